@@ -1,0 +1,353 @@
+//! The standard ROS 2 messages the ESLAS nodes use, with their exact ROS 2 names.
+
+/// Implements [`crate::RosMessage`] for a type.
+macro_rules! ros_message {
+    ($ty:ty, $pkg:literal, $name:literal, $def:expr) => {
+        impl $crate::RosMessage for $ty {
+            const PACKAGE: &'static str = $pkg;
+            const NAME: &'static str = $name;
+            const DEFINITION: &'static str = $def;
+        }
+    };
+}
+pub(crate) use ros_message;
+
+/// `builtin_interfaces`.
+pub mod builtin_interfaces {
+    use serde::{Deserialize, Serialize};
+
+    /// `builtin_interfaces/msg/Time`: seconds and nanoseconds since the epoch (or since sim start).
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+    pub struct Time {
+        /// Whole seconds.
+        pub sec: i32,
+        /// Nanoseconds, in [0, 1e9).
+        pub nanosec: u32,
+    }
+    super::ros_message!(Time, "builtin_interfaces", "Time", "int32 sec\nuint32 nanosec\n");
+
+    impl Time {
+        /// Time from seconds (as f64); negative or non-finite values give zero.
+        pub fn from_secs_f64(seconds: f64) -> Self {
+            if !seconds.is_finite() || seconds <= 0.0 {
+                return Self::default();
+            }
+            let sec = seconds.floor();
+            let mut nanosec = ((seconds - sec) * 1e9).round() as u64;
+            let mut sec = sec as i64;
+            if nanosec >= 1_000_000_000 {
+                nanosec -= 1_000_000_000;
+                sec += 1;
+            }
+            Self { sec: sec.min(i32::MAX as i64) as i32, nanosec: nanosec as u32 }
+        }
+        /// Time from whole nanoseconds.
+        pub fn from_nanos(nanos: u64) -> Self {
+            Self {
+                sec: (nanos / 1_000_000_000).min(i32::MAX as u64) as i32,
+                nanosec: (nanos % 1_000_000_000) as u32,
+            }
+        }
+        /// Total nanoseconds (0 for negative times).
+        pub fn as_nanos(&self) -> u64 {
+            if self.sec < 0 {
+                0
+            } else {
+                self.sec as u64 * 1_000_000_000 + self.nanosec as u64
+            }
+        }
+        /// Seconds as f64.
+        pub fn as_secs_f64(&self) -> f64 {
+            self.sec as f64 + self.nanosec as f64 * 1e-9
+        }
+    }
+
+    /// `builtin_interfaces/msg/Duration`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+    pub struct Duration {
+        /// Whole seconds.
+        pub sec: i32,
+        /// Nanoseconds, in [0, 1e9).
+        pub nanosec: u32,
+    }
+    super::ros_message!(Duration, "builtin_interfaces", "Duration", "int32 sec\nuint32 nanosec\n");
+}
+
+/// `std_msgs`.
+pub mod std_msgs {
+    use super::builtin_interfaces::Time;
+    use serde::{Deserialize, Serialize};
+
+    /// `std_msgs/msg/Header`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Header {
+        /// Time of the data.
+        pub stamp: Time,
+        /// Coordinate frame of the data.
+        pub frame_id: String,
+    }
+    super::ros_message!(Header, "std_msgs", "Header", "builtin_interfaces/Time stamp\nstring frame_id\n");
+}
+
+/// `geometry_msgs`.
+pub mod geometry_msgs {
+    use super::std_msgs::Header;
+    use serde::{Deserialize, Serialize};
+
+    /// `geometry_msgs/msg/Vector3`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Vector3 {
+        /// x.
+        pub x: f64,
+        /// y.
+        pub y: f64,
+        /// z.
+        pub z: f64,
+    }
+    super::ros_message!(Vector3, "geometry_msgs", "Vector3", "float64 x\nfloat64 y\nfloat64 z\n");
+
+    /// `geometry_msgs/msg/Point`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Point {
+        /// x, metres.
+        pub x: f64,
+        /// y, metres.
+        pub y: f64,
+        /// z, metres.
+        pub z: f64,
+    }
+    super::ros_message!(Point, "geometry_msgs", "Point", "float64 x\nfloat64 y\nfloat64 z\n");
+
+    /// `geometry_msgs/msg/Quaternion`.
+    #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+    pub struct Quaternion {
+        /// x.
+        pub x: f64,
+        /// y.
+        pub y: f64,
+        /// z.
+        pub z: f64,
+        /// w.
+        pub w: f64,
+    }
+    impl Default for Quaternion {
+        fn default() -> Self {
+            Self { x: 0.0, y: 0.0, z: 0.0, w: 1.0 }
+        }
+    }
+    impl Quaternion {
+        /// Rotation by `yaw_rad` about z.
+        pub fn from_yaw(yaw_rad: f64) -> Self {
+            let h = 0.5 * yaw_rad;
+            Self { x: 0.0, y: 0.0, z: h.sin(), w: h.cos() }
+        }
+        /// Yaw (rotation about z) in radians.
+        pub fn yaw(&self) -> f64 {
+            (2.0 * (self.w * self.z + self.x * self.y)).atan2(1.0 - 2.0 * (self.y * self.y + self.z * self.z))
+        }
+    }
+    super::ros_message!(
+        Quaternion,
+        "geometry_msgs",
+        "Quaternion",
+        "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n"
+    );
+
+    /// `geometry_msgs/msg/Pose`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Pose {
+        /// Position, metres.
+        pub position: Point,
+        /// Orientation.
+        pub orientation: Quaternion,
+    }
+    super::ros_message!(Pose, "geometry_msgs", "Pose", "Point position\nQuaternion orientation\n");
+
+    /// `geometry_msgs/msg/PoseStamped`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct PoseStamped {
+        /// Header.
+        pub header: Header,
+        /// Pose.
+        pub pose: Pose,
+    }
+    super::ros_message!(PoseStamped, "geometry_msgs", "PoseStamped", "std_msgs/Header header\nPose pose\n");
+
+    /// `geometry_msgs/msg/Twist`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Twist {
+        /// Linear velocity, m/s.
+        pub linear: Vector3,
+        /// Angular velocity, rad/s.
+        pub angular: Vector3,
+    }
+    super::ros_message!(Twist, "geometry_msgs", "Twist", "Vector3 linear\nVector3 angular\n");
+
+    /// `geometry_msgs/msg/Transform`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Transform {
+        /// Translation, metres.
+        pub translation: Vector3,
+        /// Rotation.
+        pub rotation: Quaternion,
+    }
+    super::ros_message!(Transform, "geometry_msgs", "Transform", "Vector3 translation\nQuaternion rotation\n");
+
+    /// `geometry_msgs/msg/TransformStamped`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct TransformStamped {
+        /// Header (frame_id = parent frame).
+        pub header: Header,
+        /// Child frame.
+        pub child_frame_id: String,
+        /// The transform.
+        pub transform: Transform,
+    }
+    super::ros_message!(
+        TransformStamped,
+        "geometry_msgs",
+        "TransformStamped",
+        "std_msgs/Header header\nstring child_frame_id\nTransform transform\n"
+    );
+
+    /// A row-major 6x6 covariance matrix, `float64[36]` on the wire (serde's derive stops at 32
+    /// elements, so this newtype serialises itself as a fixed-size tuple: no count, as CDR wants).
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Covariance(pub [f64; 36]);
+    impl Default for Covariance {
+        fn default() -> Self {
+            Self([0.0; 36])
+        }
+    }
+    impl serde::Serialize for Covariance {
+        fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            use serde::ser::SerializeTuple;
+            let mut t = s.serialize_tuple(36)?;
+            for v in &self.0 {
+                t.serialize_element(v)?;
+            }
+            t.end()
+        }
+    }
+    impl<'de> serde::Deserialize<'de> for Covariance {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct V;
+            impl<'de> serde::de::Visitor<'de> for V {
+                type Value = Covariance;
+                fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                    f.write_str("36 float64 values")
+                }
+                fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Covariance, A::Error> {
+                    let mut out = [0.0; 36];
+                    for (i, slot) in out.iter_mut().enumerate() {
+                        *slot = seq.next_element()?.ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
+                    }
+                    Ok(Covariance(out))
+                }
+            }
+            d.deserialize_tuple(36, V)
+        }
+    }
+
+    /// `geometry_msgs/msg/PoseWithCovariance`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct PoseWithCovariance {
+        /// Pose.
+        pub pose: Pose,
+        /// Covariance (x, y, z, rot x, rot y, rot z).
+        pub covariance: Covariance,
+    }
+    super::ros_message!(
+        PoseWithCovariance,
+        "geometry_msgs",
+        "PoseWithCovariance",
+        "Pose pose\nfloat64[36] covariance\n"
+    );
+
+    /// `geometry_msgs/msg/TwistWithCovariance`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct TwistWithCovariance {
+        /// Twist.
+        pub twist: Twist,
+        /// Covariance.
+        pub covariance: Covariance,
+    }
+    super::ros_message!(
+        TwistWithCovariance,
+        "geometry_msgs",
+        "TwistWithCovariance",
+        "Twist twist\nfloat64[36] covariance\n"
+    );
+}
+
+/// `nav_msgs`.
+pub mod nav_msgs {
+    use super::geometry_msgs::{PoseWithCovariance, TwistWithCovariance};
+    use super::std_msgs::Header;
+    use serde::{Deserialize, Serialize};
+
+    /// `nav_msgs/msg/Odometry`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Odometry {
+        /// Header (frame_id = odom).
+        pub header: Header,
+        /// Child frame (base_link).
+        pub child_frame_id: String,
+        /// Pose in header.frame_id.
+        pub pose: PoseWithCovariance,
+        /// Twist in child_frame_id.
+        pub twist: TwistWithCovariance,
+    }
+    super::ros_message!(
+        Odometry,
+        "nav_msgs",
+        "Odometry",
+        "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\ngeometry_msgs/TwistWithCovariance twist\n"
+    );
+}
+
+/// `tf2_msgs`.
+pub mod tf2_msgs {
+    use super::geometry_msgs::TransformStamped;
+    use serde::{Deserialize, Serialize};
+
+    /// `tf2_msgs/msg/TFMessage`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct TFMessage {
+        /// Transforms.
+        pub transforms: Vec<TransformStamped>,
+    }
+    super::ros_message!(TFMessage, "tf2_msgs", "TFMessage", "geometry_msgs/TransformStamped[] transforms\n");
+}
+
+/// `rosgraph_msgs`.
+pub mod rosgraph_msgs {
+    use super::builtin_interfaces::Time;
+    use serde::{Deserialize, Serialize};
+
+    /// `rosgraph_msgs/msg/Clock`: the sim time, on `/clock`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Clock {
+        /// Current sim time.
+        pub clock: Time,
+    }
+    super::ros_message!(Clock, "rosgraph_msgs", "Clock", "builtin_interfaces/Time clock\n");
+}
+
+/// `std_srvs`.
+pub mod std_srvs {
+    use serde::{Deserialize, Serialize};
+
+    /// `std_srvs/srv/Empty` request (an empty structure carries one dummy byte on the wire).
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+    pub struct EmptyRequest {
+        /// Placeholder required by the IDL mapping of empty structures.
+        pub structure_needs_at_least_one_member: u8,
+    }
+    /// `std_srvs/srv/Empty` response.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+    pub struct EmptyResponse {
+        /// Placeholder required by the IDL mapping of empty structures.
+        pub structure_needs_at_least_one_member: u8,
+    }
+}

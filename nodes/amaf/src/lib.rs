@@ -1,0 +1,1 @@
+//! ESLAS skill layer, AMAF (paper III-C, IV): learned basic and complex actions

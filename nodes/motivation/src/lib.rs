@@ -1,0 +1,1 @@
+//! ESLAS motivation layer (paper III-A): drives, well-being and reward

@@ -1,0 +1,1 @@
+//! Capture-The-Flag simulator on rapier2d, and the bridge to other ROS 2 robots
