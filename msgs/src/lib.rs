@@ -10,6 +10,7 @@
 //! `.msg` definition (used for the DDS type name and for MCAP schemas).
 
 pub mod eslas;
+pub mod schema;
 pub mod std_types;
 
 pub use eslas::*;
@@ -32,5 +33,12 @@ pub trait RosMessage {
     /// The DDS type name, `pkg::msg::dds_::Name_`.
     fn dds_type_name() -> String {
         format!("{}::msg::dds_::{}_", Self::PACKAGE, Self::NAME)
+    }
+
+    /// The complete `ros2msg` schema of this type for MCAP / rosbag2: its definition followed
+    /// by every dependency, as rosbag2 writes it (see [`schema`]). Errors name a dependency
+    /// this crate does not define.
+    fn ros2msg_schema() -> Result<String, schema::SchemaError> {
+        schema::ros2msg_schema(Self::PACKAGE, Self::NAME, Self::DEFINITION)
     }
 }
