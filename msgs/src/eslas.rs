@@ -15,12 +15,21 @@ pub struct PerceptionTuple {
     /// Value in SI units.
     pub value: f64,
 }
-ros_message!(PerceptionTuple, "eslas_msgs", "PerceptionTuple", include_str!("../msg/PerceptionTuple.msg"));
+ros_message!(
+    PerceptionTuple,
+    "eslas_msgs",
+    "PerceptionTuple",
+    include_str!("../msg/PerceptionTuple.msg")
+);
 
 impl PerceptionTuple {
     /// A tuple.
     pub fn new(object_id: impl Into<String>, property_id: impl Into<String>, value: f64) -> Self {
-        Self { object_id: object_id.into(), property_id: property_id.into(), value }
+        Self {
+            object_id: object_id.into(),
+            property_id: property_id.into(),
+            value,
+        }
     }
 }
 
@@ -34,12 +43,20 @@ pub struct Perception {
     /// The tuples.
     pub tuples: Vec<PerceptionTuple>,
 }
-ros_message!(Perception, "eslas_msgs", "Perception", include_str!("../msg/Perception.msg"));
+ros_message!(
+    Perception,
+    "eslas_msgs",
+    "Perception",
+    include_str!("../msg/Perception.msg")
+);
 
 impl Perception {
     /// The value of `property` of `object`, if perceived.
     pub fn get(&self, object: &str, property: &str) -> Option<f64> {
-        self.tuples.iter().find(|t| t.object_id == object && t.property_id == property).map(|t| t.value)
+        self.tuples
+            .iter()
+            .find(|t| t.object_id == object && t.property_id == property)
+            .map(|t| t.value)
     }
 }
 
@@ -53,7 +70,12 @@ pub struct MotorEffort {
     /// Efforts, percent of each actuator's maximum.
     pub effort: Vec<f64>,
 }
-ros_message!(MotorEffort, "eslas_msgs", "MotorEffort", include_str!("../msg/MotorEffort.msg"));
+ros_message!(
+    MotorEffort,
+    "eslas_msgs",
+    "MotorEffort",
+    include_str!("../msg/MotorEffort.msg")
+);
 
 /// `eslas_msgs/msg/DriveState`: one drive (Eq. 1, 4).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -71,7 +93,12 @@ pub struct DriveState {
     /// Reward rate rho of Eq. (4), per second.
     pub reward_rate: f64,
 }
-ros_message!(DriveState, "eslas_msgs", "DriveState", include_str!("../msg/DriveState.msg"));
+ros_message!(
+    DriveState,
+    "eslas_msgs",
+    "DriveState",
+    include_str!("../msg/DriveState.msg")
+);
 
 /// `eslas_msgs/msg/Motivation`: the motivation layer's output for one tick.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -89,7 +116,12 @@ pub struct Motivation {
     /// Norm of the motivation vector (Fig. 2).
     pub wellbeing: f64,
 }
-ros_message!(Motivation, "eslas_msgs", "Motivation", include_str!("../msg/Motivation.msg"));
+ros_message!(
+    Motivation,
+    "eslas_msgs",
+    "Motivation",
+    include_str!("../msg/Motivation.msg")
+);
 
 /// `eslas_msgs/msg/SkillCommand`: the strategy's choice (III-B, IV-D).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -107,7 +139,12 @@ pub struct SkillCommand {
     /// ERROR MINIMIZER deadline per decision, seconds (0 = node default).
     pub deadline_s: f64,
 }
-ros_message!(SkillCommand, "eslas_msgs", "SkillCommand", include_str!("../msg/SkillCommand.msg"));
+ros_message!(
+    SkillCommand,
+    "eslas_msgs",
+    "SkillCommand",
+    include_str!("../msg/SkillCommand.msg")
+);
 
 impl SkillCommand {
     /// The built-in action that lets AMAF train what it chooses.
@@ -136,7 +173,12 @@ pub struct SkillStatus {
     /// Latest SkillCatalog version published.
     pub catalog_version: u32,
 }
-ros_message!(SkillStatus, "eslas_msgs", "SkillStatus", include_str!("../msg/SkillStatus.msg"));
+ros_message!(
+    SkillStatus,
+    "eslas_msgs",
+    "SkillStatus",
+    include_str!("../msg/SkillStatus.msg")
+);
 
 impl SkillStatus {
     /// The action was set and has not acted yet.
@@ -161,7 +203,12 @@ pub struct Reference {
     /// Weight w.
     pub weight: f64,
 }
-ros_message!(Reference, "eslas_msgs", "Reference", include_str!("../msg/Reference.msg"));
+ros_message!(
+    Reference,
+    "eslas_msgs",
+    "Reference",
+    include_str!("../msg/Reference.msg")
+);
 
 /// `eslas_msgs/msg/WeightedAction`: `<c_a, p_a, t_a, cf_a>` of a complex step (Fig. 9, Eq. 25).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -179,7 +226,12 @@ pub struct WeightedAction {
     /// Start value of the coefficient function.
     pub start: f64,
 }
-ros_message!(WeightedAction, "eslas_msgs", "WeightedAction", include_str!("../msg/WeightedAction.msg"));
+ros_message!(
+    WeightedAction,
+    "eslas_msgs",
+    "WeightedAction",
+    include_str!("../msg/WeightedAction.msg")
+);
 
 /// `eslas_msgs/msg/ActionStep`: `<l_R, t_R, s_R, l_A>` (Eq. 24-26).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -193,7 +245,12 @@ pub struct ActionStep {
     /// l_A.
     pub actions: Vec<WeightedAction>,
 }
-ros_message!(ActionStep, "eslas_msgs", "ActionStep", include_str!("../msg/ActionStep.msg"));
+ros_message!(
+    ActionStep,
+    "eslas_msgs",
+    "ActionStep",
+    include_str!("../msg/ActionStep.msg")
+);
 
 /// `eslas_msgs/msg/SkillDefinition`: one mature skill (IV-D, IV-E).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -215,7 +272,12 @@ pub struct SkillDefinition {
     /// ACTION MANAGER score.
     pub score: f64,
 }
-ros_message!(SkillDefinition, "eslas_msgs", "SkillDefinition", include_str!("../msg/SkillDefinition.msg"));
+ros_message!(
+    SkillDefinition,
+    "eslas_msgs",
+    "SkillDefinition",
+    include_str!("../msg/SkillDefinition.msg")
+);
 
 impl SkillDefinition {
     /// A basic action `<control, property>`.
@@ -234,7 +296,12 @@ pub struct SkillCatalog {
     /// The skills.
     pub skills: Vec<SkillDefinition>,
 }
-ros_message!(SkillCatalog, "eslas_msgs", "SkillCatalog", include_str!("../msg/SkillCatalog.msg"));
+ros_message!(
+    SkillCatalog,
+    "eslas_msgs",
+    "SkillCatalog",
+    include_str!("../msg/SkillCatalog.msg")
+);
 
 /// `eslas_msgs/msg/StrategyState`: the strategy layer's state, every tick.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -262,7 +329,12 @@ pub struct StrategyState {
     /// Tick it was issued at.
     pub command_tick: u64,
 }
-ros_message!(StrategyState, "eslas_msgs", "StrategyState", include_str!("../msg/StrategyState.msg"));
+ros_message!(
+    StrategyState,
+    "eslas_msgs",
+    "StrategyState",
+    include_str!("../msg/StrategyState.msg")
+);
 
 /// `eslas_msgs/msg/EpisodeEvent`: the end of one push episode.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -280,7 +352,12 @@ pub struct EpisodeEvent {
     /// The puck concerned.
     pub object_id: String,
 }
-ros_message!(EpisodeEvent, "eslas_msgs", "EpisodeEvent", include_str!("../msg/EpisodeEvent.msg"));
+ros_message!(
+    EpisodeEvent,
+    "eslas_msgs",
+    "EpisodeEvent",
+    include_str!("../msg/EpisodeEvent.msg")
+);
 
 impl EpisodeEvent {
     /// A puck reached the goal.

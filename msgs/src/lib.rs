@@ -14,7 +14,9 @@ pub mod schema;
 pub mod std_types;
 
 pub use eslas::*;
-pub use std_types::{builtin_interfaces, geometry_msgs, nav_msgs, rosgraph_msgs, std_msgs, std_srvs, tf2_msgs};
+pub use std_types::{
+    builtin_interfaces, geometry_msgs, nav_msgs, rosgraph_msgs, std_msgs, std_srvs, tf2_msgs,
+};
 
 /// A ROS 2 message type: its package, name and `.msg` definition.
 pub trait RosMessage {

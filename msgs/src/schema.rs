@@ -19,7 +19,9 @@
 //! assert_eq!(schema::SCHEMA_ENCODING, "ros2msg");
 //! ```
 
-use crate::std_types::{builtin_interfaces, geometry_msgs, nav_msgs, rosgraph_msgs, std_msgs, tf2_msgs};
+use crate::std_types::{
+    builtin_interfaces, geometry_msgs, nav_msgs, rosgraph_msgs, std_msgs, tf2_msgs,
+};
 use crate::{eslas, RosMessage};
 use std::collections::{BTreeSet, HashSet};
 
@@ -28,15 +30,16 @@ pub const SCHEMA_ENCODING: &str = "ros2msg";
 /// MCAP message encoding of a CDR-serialised ROS 2 message (4-byte encapsulation header + body).
 pub const MESSAGE_ENCODING: &str = "cdr";
 /// The line that separates two definitions in a `ros2msg` schema: exactly 80 `=`.
-pub const DELIMITER: &str = "================================================================================";
+pub const DELIMITER: &str =
+    "================================================================================";
 
 /// Deepest nesting of dependencies followed (rosbag2 stops at the same depth).
 const MAX_DEPTH: usize = 50;
 
 /// The primitive `.msg` field types (no dependency).
 const PRIMITIVE_TYPES: &[&str] = &[
-    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64",
-    "uint64", "string", "wstring",
+    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32",
+    "uint32", "int64", "uint64", "string", "wstring",
 ];
 
 /// A message type known by name: its package, name and `.msg` definition.
@@ -53,7 +56,11 @@ pub struct TypeInfo {
 impl TypeInfo {
     /// The [`TypeInfo`] of a [`RosMessage`] type.
     pub const fn of<T: RosMessage>() -> Self {
-        Self { package: T::PACKAGE, name: T::NAME, definition: T::DEFINITION }
+        Self {
+            package: T::PACKAGE,
+            name: T::NAME,
+            definition: T::DEFINITION,
+        }
     }
 
     /// The full ROS 2 name, `pkg/msg/Name` (also the MCAP schema name).
@@ -114,7 +121,9 @@ pub fn find_type(package: &str, name: &str) -> Option<&'static TypeInfo> {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum SchemaError {
     /// A field type names a message whose definition is unknown.
-    #[error("unknown message type `{type_name}` (a field type in the definition of `{referenced_by}`)")]
+    #[error(
+        "unknown message type `{type_name}` (a field type in the definition of `{referenced_by}`)"
+    )]
     UnknownType {
         /// The type whose definition refers to it, `pkg/Name`.
         referenced_by: String,
@@ -153,7 +162,10 @@ pub fn field_dependencies(package: &str, definition: &str) -> BTreeSet<String> {
         // Strip `[]`, `[N]` and `[<=N]` array suffixes, then `<=N` string bounds.
         let base = type_token.split('[').next().unwrap_or(type_token);
         let base = base.split("<=").next().unwrap_or(base);
-        let is_type_name = !base.is_empty() && base.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '/');
+        let is_type_name = !base.is_empty()
+            && base
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '/');
         if !is_type_name || PRIMITIVE_TYPES.contains(&base) {
             continue;
         }
@@ -170,7 +182,8 @@ pub fn field_dependencies(package: &str, definition: &str) -> BTreeSet<String> {
 fn split_type_name(type_name: &str) -> Option<(&str, &str)> {
     let is_ident = |s: &str| {
         let mut chars = s.chars();
-        matches!(chars.next(), Some(c) if c.is_ascii_alphabetic()) && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        matches!(chars.next(), Some(c) if c.is_ascii_alphabetic())
+            && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
     };
     let parts: Vec<&str> = type_name.split('/').collect();
     let (pkg, name) = match parts.as_slice() {
@@ -185,14 +198,21 @@ fn split_type_name(type_name: &str) -> Option<(&str, &str)> {
 /// `definition`, resolving every dependency `(package, name)` with `resolve` (which returns
 /// its `.msg` text). Use this for types defined outside this crate; [`ros2msg_schema`]
 /// resolves with this crate's registry.
-pub fn ros2msg_schema_with<F>(package: &str, name: &str, definition: &str, resolve: F) -> Result<String, SchemaError>
+pub fn ros2msg_schema_with<F>(
+    package: &str,
+    name: &str,
+    definition: &str,
+    resolve: F,
+) -> Result<String, SchemaError>
 where
     F: Fn(&str, &str) -> Option<String>,
 {
     let root = format!("{package}/{name}");
     let mut seen: HashSet<String> = HashSet::new();
     let mut out = String::new();
-    append_recursive(&mut out, &root, package, definition, &resolve, &mut seen, MAX_DEPTH, &root)?;
+    append_recursive(
+        &mut out, &root, package, definition, &resolve, &mut seen, MAX_DEPTH, &root,
+    )?;
     Ok(out)
 }
 
@@ -212,24 +232,40 @@ where
     F: Fn(&str, &str) -> Option<String>,
 {
     if depth == 0 {
-        return Err(SchemaError::TooDeep { root: root.to_string() });
+        return Err(SchemaError::TooDeep {
+            root: root.to_string(),
+        });
     }
     out.push_str(definition);
     for dep in field_dependencies(package, definition) {
         if !seen.insert(dep.clone()) {
             continue;
         }
-        let (dep_pkg, dep_name) = split_type_name(&dep)
-            .ok_or_else(|| SchemaError::MalformedTypeName { referenced_by: this.to_string(), type_name: dep.clone() })?;
-        let dep_def = resolve(dep_pkg, dep_name)
-            .ok_or_else(|| SchemaError::UnknownType { referenced_by: this.to_string(), type_name: dep.clone() })?;
+        let (dep_pkg, dep_name) =
+            split_type_name(&dep).ok_or_else(|| SchemaError::MalformedTypeName {
+                referenced_by: this.to_string(),
+                type_name: dep.clone(),
+            })?;
+        let dep_def = resolve(dep_pkg, dep_name).ok_or_else(|| SchemaError::UnknownType {
+            referenced_by: this.to_string(),
+            type_name: dep.clone(),
+        })?;
         out.push('\n');
         out.push_str(DELIMITER);
         out.push_str("\nMSG: ");
         out.push_str(&dep);
         out.push('\n');
         let dep_full = format!("{dep_pkg}/{dep_name}");
-        append_recursive(out, &dep_full, dep_pkg, &dep_def, resolve, seen, depth - 1, root)?;
+        append_recursive(
+            out,
+            &dep_full,
+            dep_pkg,
+            &dep_def,
+            resolve,
+            seen,
+            depth - 1,
+            root,
+        )?;
     }
     Ok(())
 }
@@ -237,7 +273,9 @@ where
 /// The complete `ros2msg` schema of `package/name` (see the [module docs](self)), resolving
 /// dependencies among this crate's types ([`all_types`]).
 pub fn ros2msg_schema(package: &str, name: &str, definition: &str) -> Result<String, SchemaError> {
-    ros2msg_schema_with(package, name, definition, |p, n| find_type(p, n).map(|t| t.definition.to_string()))
+    ros2msg_schema_with(package, name, definition, |p, n| {
+        find_type(p, n).map(|t| t.definition.to_string())
+    })
 }
 
 /// The complete `ros2msg` schema of the [`RosMessage`] type `T`.
@@ -262,8 +300,17 @@ mod tests {
                    other_pkg/msg/Thing[4] things\n\
                    Point again\n\
                    \n";
-        let deps: Vec<String> = field_dependencies("geometry_msgs", def).into_iter().collect();
-        assert_eq!(deps, vec!["geometry_msgs/Point", "geometry_msgs/Vector3", "other_pkg/msg/Thing"]);
+        let deps: Vec<String> = field_dependencies("geometry_msgs", def)
+            .into_iter()
+            .collect();
+        assert_eq!(
+            deps,
+            vec![
+                "geometry_msgs/Point",
+                "geometry_msgs/Vector3",
+                "other_pkg/msg/Thing"
+            ]
+        );
     }
 
     #[test]
@@ -294,7 +341,11 @@ mod tests {
             assert!(text.starts_with(t.definition));
             // Every dependency named anywhere in the text has its own section.
             for section in text.split(&format!("\n{DELIMITER}\n")).skip(1) {
-                assert!(section.starts_with("MSG: "), "{}: section {section:?}", t.ros_type_name());
+                assert!(
+                    section.starts_with("MSG: "),
+                    "{}: section {section:?}",
+                    t.ros_type_name()
+                );
             }
         }
     }
@@ -310,16 +361,24 @@ mod tests {
         let err = ros2msg_schema("my_pkg", "Msg", "foo_msgs/Bar bar\n").unwrap_err();
         assert_eq!(
             err,
-            SchemaError::UnknownType { referenced_by: "my_pkg/Msg".into(), type_name: "foo_msgs/Bar".into() }
+            SchemaError::UnknownType {
+                referenced_by: "my_pkg/Msg".into(),
+                type_name: "foo_msgs/Bar".into()
+            }
         );
         assert!(err.to_string().contains("foo_msgs/Bar"));
         let err = ros2msg_schema("my_pkg", "Msg", "a/b/c/D d\n").unwrap_err();
-        assert!(matches!(err, SchemaError::MalformedTypeName { .. }), "{err}");
+        assert!(
+            matches!(err, SchemaError::MalformedTypeName { .. }),
+            "{err}"
+        );
     }
 
     #[test]
     fn a_cycle_is_an_error_not_a_hang() {
-        let err = ros2msg_schema_with("p", "A", "B b\n", |_, n| Some(if n == "B" { "A a\n" } else { "B b\n" }.to_string()));
+        let err = ros2msg_schema_with("p", "A", "B b\n", |_, n| {
+            Some(if n == "B" { "A a\n" } else { "B b\n" }.to_string())
+        });
         // The seen set stops the cycle at the second visit, so this terminates without error...
         assert!(err.is_ok());
         // ...and an endless chain of fresh names hits the depth limit.
@@ -327,7 +386,12 @@ mod tests {
             let i: usize = n.trim_start_matches('T').parse().unwrap_or(0);
             Some(format!("T{} next\n", i + 1))
         });
-        assert_eq!(deep, Err(SchemaError::TooDeep { root: "p/T0".into() }));
+        assert_eq!(
+            deep,
+            Err(SchemaError::TooDeep {
+                root: "p/T0".into()
+            })
+        );
     }
 
     #[test]
@@ -336,6 +400,10 @@ mod tests {
         assert_eq!(t.ros_type_name(), "eslas_msgs/msg/SkillCatalog");
         assert!(find_type("eslas_msgs", "Nope").is_none());
         let names: HashSet<_> = all_types().map(|t| (t.package, t.name)).collect();
-        assert_eq!(names.len(), ESLAS_TYPES.len() + STANDARD_TYPES.len(), "duplicate registry entries");
+        assert_eq!(
+            names.len(),
+            ESLAS_TYPES.len() + STANDARD_TYPES.len(),
+            "duplicate registry entries"
+        );
     }
 }

@@ -17,14 +17,21 @@ pub mod builtin_interfaces {
     use serde::{Deserialize, Serialize};
 
     /// `builtin_interfaces/msg/Time`: seconds and nanoseconds since the epoch (or since sim start).
-    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+    #[derive(
+        Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize,
+    )]
     pub struct Time {
         /// Whole seconds.
         pub sec: i32,
         /// Nanoseconds, in [0, 1e9).
         pub nanosec: u32,
     }
-    super::ros_message!(Time, "builtin_interfaces", "Time", "int32 sec\nuint32 nanosec\n");
+    super::ros_message!(
+        Time,
+        "builtin_interfaces",
+        "Time",
+        "int32 sec\nuint32 nanosec\n"
+    );
 
     impl Time {
         /// Time from seconds (as f64); negative or non-finite values give zero.
@@ -39,7 +46,10 @@ pub mod builtin_interfaces {
                 nanosec -= 1_000_000_000;
                 sec += 1;
             }
-            Self { sec: sec.min(i32::MAX as i64) as i32, nanosec: nanosec as u32 }
+            Self {
+                sec: sec.min(i32::MAX as i64) as i32,
+                nanosec: nanosec as u32,
+            }
         }
         /// Time from whole nanoseconds.
         pub fn from_nanos(nanos: u64) -> Self {
@@ -70,7 +80,12 @@ pub mod builtin_interfaces {
         /// Nanoseconds, in [0, 1e9).
         pub nanosec: u32,
     }
-    super::ros_message!(Duration, "builtin_interfaces", "Duration", "int32 sec\nuint32 nanosec\n");
+    super::ros_message!(
+        Duration,
+        "builtin_interfaces",
+        "Duration",
+        "int32 sec\nuint32 nanosec\n"
+    );
 }
 
 /// `std_msgs`.
@@ -86,7 +101,12 @@ pub mod std_msgs {
         /// Coordinate frame of the data.
         pub frame_id: String,
     }
-    super::ros_message!(Header, "std_msgs", "Header", "builtin_interfaces/Time stamp\nstring frame_id\n");
+    super::ros_message!(
+        Header,
+        "std_msgs",
+        "Header",
+        "builtin_interfaces/Time stamp\nstring frame_id\n"
+    );
 }
 
 /// `geometry_msgs`.
@@ -104,7 +124,12 @@ pub mod geometry_msgs {
         /// z.
         pub z: f64,
     }
-    super::ros_message!(Vector3, "geometry_msgs", "Vector3", "float64 x\nfloat64 y\nfloat64 z\n");
+    super::ros_message!(
+        Vector3,
+        "geometry_msgs",
+        "Vector3",
+        "float64 x\nfloat64 y\nfloat64 z\n"
+    );
 
     /// `geometry_msgs/msg/Point`.
     #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -116,7 +141,12 @@ pub mod geometry_msgs {
         /// z, metres.
         pub z: f64,
     }
-    super::ros_message!(Point, "geometry_msgs", "Point", "float64 x\nfloat64 y\nfloat64 z\n");
+    super::ros_message!(
+        Point,
+        "geometry_msgs",
+        "Point",
+        "float64 x\nfloat64 y\nfloat64 z\n"
+    );
 
     /// `geometry_msgs/msg/Quaternion`.
     #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -132,18 +162,29 @@ pub mod geometry_msgs {
     }
     impl Default for Quaternion {
         fn default() -> Self {
-            Self { x: 0.0, y: 0.0, z: 0.0, w: 1.0 }
+            Self {
+                x: 0.0,
+                y: 0.0,
+                z: 0.0,
+                w: 1.0,
+            }
         }
     }
     impl Quaternion {
         /// Rotation by `yaw_rad` about z.
         pub fn from_yaw(yaw_rad: f64) -> Self {
             let h = 0.5 * yaw_rad;
-            Self { x: 0.0, y: 0.0, z: h.sin(), w: h.cos() }
+            Self {
+                x: 0.0,
+                y: 0.0,
+                z: h.sin(),
+                w: h.cos(),
+            }
         }
         /// Yaw (rotation about z) in radians.
         pub fn yaw(&self) -> f64 {
-            (2.0 * (self.w * self.z + self.x * self.y)).atan2(1.0 - 2.0 * (self.y * self.y + self.z * self.z))
+            (2.0 * (self.w * self.z + self.x * self.y))
+                .atan2(1.0 - 2.0 * (self.y * self.y + self.z * self.z))
         }
     }
     super::ros_message!(
@@ -161,7 +202,12 @@ pub mod geometry_msgs {
         /// Orientation.
         pub orientation: Quaternion,
     }
-    super::ros_message!(Pose, "geometry_msgs", "Pose", "Point position\nQuaternion orientation\n");
+    super::ros_message!(
+        Pose,
+        "geometry_msgs",
+        "Pose",
+        "Point position\nQuaternion orientation\n"
+    );
 
     /// `geometry_msgs/msg/PoseStamped`.
     #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -171,7 +217,12 @@ pub mod geometry_msgs {
         /// Pose.
         pub pose: Pose,
     }
-    super::ros_message!(PoseStamped, "geometry_msgs", "PoseStamped", "std_msgs/Header header\nPose pose\n");
+    super::ros_message!(
+        PoseStamped,
+        "geometry_msgs",
+        "PoseStamped",
+        "std_msgs/Header header\nPose pose\n"
+    );
 
     /// `geometry_msgs/msg/Twist`.
     #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -181,7 +232,12 @@ pub mod geometry_msgs {
         /// Angular velocity, rad/s.
         pub angular: Vector3,
     }
-    super::ros_message!(Twist, "geometry_msgs", "Twist", "Vector3 linear\nVector3 angular\n");
+    super::ros_message!(
+        Twist,
+        "geometry_msgs",
+        "Twist",
+        "Vector3 linear\nVector3 angular\n"
+    );
 
     /// `geometry_msgs/msg/Transform`.
     #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -191,7 +247,12 @@ pub mod geometry_msgs {
         /// Rotation.
         pub rotation: Quaternion,
     }
-    super::ros_message!(Transform, "geometry_msgs", "Transform", "Vector3 translation\nQuaternion rotation\n");
+    super::ros_message!(
+        Transform,
+        "geometry_msgs",
+        "Transform",
+        "Vector3 translation\nQuaternion rotation\n"
+    );
 
     /// `geometry_msgs/msg/TransformStamped`.
     #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -237,10 +298,15 @@ pub mod geometry_msgs {
                 fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
                     f.write_str("36 float64 values")
                 }
-                fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Covariance, A::Error> {
+                fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                    self,
+                    mut seq: A,
+                ) -> Result<Covariance, A::Error> {
                     let mut out = [0.0; 36];
                     for (i, slot) in out.iter_mut().enumerate() {
-                        *slot = seq.next_element()?.ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
+                        *slot = seq
+                            .next_element()?
+                            .ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
                     }
                     Ok(Covariance(out))
                 }
@@ -317,7 +383,12 @@ pub mod tf2_msgs {
         /// Transforms.
         pub transforms: Vec<TransformStamped>,
     }
-    super::ros_message!(TFMessage, "tf2_msgs", "TFMessage", "geometry_msgs/TransformStamped[] transforms\n");
+    super::ros_message!(
+        TFMessage,
+        "tf2_msgs",
+        "TFMessage",
+        "geometry_msgs/TransformStamped[] transforms\n"
+    );
 }
 
 /// `rosgraph_msgs`.
@@ -331,7 +402,12 @@ pub mod rosgraph_msgs {
         /// Current sim time.
         pub clock: Time,
     }
-    super::ros_message!(Clock, "rosgraph_msgs", "Clock", "builtin_interfaces/Time clock\n");
+    super::ros_message!(
+        Clock,
+        "rosgraph_msgs",
+        "Clock",
+        "builtin_interfaces/Time clock\n"
+    );
 }
 
 /// `std_srvs`.
