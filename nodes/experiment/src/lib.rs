@@ -1,0 +1,6 @@
+//! ESLAS experiments (paper Sec. V): the layer cores composed in one process without DDS,
+//! the evaluation conditions, the protocol's statistics and the figures.
+
+pub mod plots;
+pub mod stats;
+pub mod summary;
