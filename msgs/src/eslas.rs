@@ -189,6 +189,17 @@ impl SkillStatus {
     pub const SUCCESS: u8 = 2;
     /// The action cannot be executed.
     pub const FAILURE: u8 = 3;
+
+    /// The name of a status constant (`"STARTING"`...), `None` for an unknown value.
+    pub fn status_name(status: u8) -> Option<&'static str> {
+        match status {
+            Self::STARTING => Some("STARTING"),
+            Self::EXECUTION => Some("EXECUTION"),
+            Self::SUCCESS => Some("SUCCESS"),
+            Self::FAILURE => Some("FAILURE"),
+            _ => None,
+        }
+    }
 }
 
 /// `eslas_msgs/msg/Reference`: `<c, p, t, w>` of a complex step (Fig. 9).
@@ -366,4 +377,46 @@ impl EpisodeEvent {
     pub const TIMEOUT: u8 = 1;
     /// The world was reset.
     pub const RESET: u8 = 2;
+
+    /// The name of an outcome constant (`"DELIVERED"`...), `None` for an unknown value.
+    pub fn outcome_name(outcome: u8) -> Option<&'static str> {
+        match outcome {
+            Self::DELIVERED => Some("DELIVERED"),
+            Self::TIMEOUT => Some("TIMEOUT"),
+            Self::RESET => Some("RESET"),
+            _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constant_names() {
+        assert_eq!(
+            SkillStatus::status_name(SkillStatus::FAILURE),
+            Some("FAILURE")
+        );
+        assert_eq!(SkillStatus::status_name(9), None);
+        assert_eq!(
+            EpisodeEvent::outcome_name(EpisodeEvent::RESET),
+            Some("RESET")
+        );
+        assert_eq!(EpisodeEvent::outcome_name(3), None);
+    }
+
+    #[test]
+    fn perception_lookup() {
+        let p = Perception {
+            tuples: vec![
+                PerceptionTuple::new("goal", "distance", 2.0),
+                PerceptionTuple::new("goal", "angle", -0.5),
+            ],
+            ..Default::default()
+        };
+        assert_eq!(p.get("goal", "angle"), Some(-0.5));
+        assert_eq!(p.get("puck0", "angle"), None);
+    }
 }

@@ -9,6 +9,8 @@
 //! Each message implements [`RosMessage`], which names its ROS 2 type and carries its
 //! `.msg` definition (used for the DDS type name and for MCAP schemas).
 
+#![warn(missing_docs)]
+
 pub mod eslas;
 pub mod schema;
 pub mod std_types;

@@ -34,6 +34,10 @@ pub mod builtin_interfaces {
     );
 
     impl Time {
+        /// Time from whole seconds and nanoseconds (`nanosec` in [0, 1e9)).
+        pub const fn new(sec: i32, nanosec: u32) -> Self {
+            Self { sec, nanosec }
+        }
         /// Time from seconds (as f64); negative or non-finite values give zero.
         pub fn from_secs_f64(seconds: f64) -> Self {
             if !seconds.is_finite() || seconds <= 0.0 {
@@ -80,6 +84,47 @@ pub mod builtin_interfaces {
         /// Nanoseconds, in [0, 1e9).
         pub nanosec: u32,
     }
+    impl Duration {
+        /// Duration from whole seconds and nanoseconds (`nanosec` in [0, 1e9)).
+        pub const fn new(sec: i32, nanosec: u32) -> Self {
+            Self { sec, nanosec }
+        }
+        /// Duration from seconds (as f64), negative allowed: `sec` is the floor and `nanosec`
+        /// the non-negative rest, as in ROS 2 (-1.7 s is `{sec: -2, nanosec: 3e8}`).
+        /// Non-finite values give zero; values beyond the i32 range saturate.
+        pub fn from_secs_f64(seconds: f64) -> Self {
+            if !seconds.is_finite() {
+                return Self::default();
+            }
+            let floor = seconds.floor();
+            let mut nanosec = ((seconds - floor) * 1e9).round() as i64;
+            let mut sec = floor as i64;
+            if nanosec >= 1_000_000_000 {
+                nanosec -= 1_000_000_000;
+                sec += 1;
+            }
+            if sec > i32::MAX as i64 {
+                return Self {
+                    sec: i32::MAX,
+                    nanosec: 999_999_999,
+                };
+            }
+            if sec < i32::MIN as i64 {
+                return Self {
+                    sec: i32::MIN,
+                    nanosec: 0,
+                };
+            }
+            Self {
+                sec: sec as i32,
+                nanosec: nanosec as u32,
+            }
+        }
+        /// Seconds as f64.
+        pub fn as_secs_f64(&self) -> f64 {
+            self.sec as f64 + self.nanosec as f64 * 1e-9
+        }
+    }
     super::ros_message!(
         Duration,
         "builtin_interfaces",
@@ -100,6 +145,15 @@ pub mod std_msgs {
         pub stamp: Time,
         /// Coordinate frame of the data.
         pub frame_id: String,
+    }
+    impl Header {
+        /// A header for data of frame `frame_id` at `stamp`.
+        pub fn new(stamp: Time, frame_id: impl Into<String>) -> Self {
+            Self {
+                stamp,
+                frame_id: frame_id.into(),
+            }
+        }
     }
     super::ros_message!(
         Header,
@@ -124,6 +178,12 @@ pub mod geometry_msgs {
         /// z.
         pub z: f64,
     }
+    impl Vector3 {
+        /// A vector.
+        pub const fn new(x: f64, y: f64, z: f64) -> Self {
+            Self { x, y, z }
+        }
+    }
     super::ros_message!(
         Vector3,
         "geometry_msgs",
@@ -140,6 +200,16 @@ pub mod geometry_msgs {
         pub y: f64,
         /// z, metres.
         pub z: f64,
+    }
+    impl Point {
+        /// A point, metres.
+        pub const fn new(x_m: f64, y_m: f64, z_m: f64) -> Self {
+            Self {
+                x: x_m,
+                y: y_m,
+                z: z_m,
+            }
+        }
     }
     super::ros_message!(
         Point,
@@ -202,6 +272,15 @@ pub mod geometry_msgs {
         /// Orientation.
         pub orientation: Quaternion,
     }
+    impl Pose {
+        /// A pose in the plane: position `(x_m, y_m, 0)`, rotation `yaw_rad` about z.
+        pub fn planar(x_m: f64, y_m: f64, yaw_rad: f64) -> Self {
+            Self {
+                position: Point::new(x_m, y_m, 0.0),
+                orientation: Quaternion::from_yaw(yaw_rad),
+            }
+        }
+    }
     super::ros_message!(
         Pose,
         "geometry_msgs",
@@ -231,6 +310,15 @@ pub mod geometry_msgs {
         pub linear: Vector3,
         /// Angular velocity, rad/s.
         pub angular: Vector3,
+    }
+    impl Twist {
+        /// A velocity in the plane: `linear_mps` along x, `angular_radps` about z.
+        pub const fn planar(linear_mps: f64, angular_radps: f64) -> Self {
+            Self {
+                linear: Vector3::new(linear_mps, 0.0, 0.0),
+                angular: Vector3::new(0.0, 0.0, angular_radps),
+            }
+        }
     }
     super::ros_message!(
         Twist,
@@ -425,5 +513,47 @@ pub mod std_srvs {
     pub struct EmptyResponse {
         /// Placeholder required by the IDL mapping of empty structures.
         pub structure_needs_at_least_one_member: u8,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::builtin_interfaces::{Duration, Time};
+    use super::geometry_msgs::{Pose, Twist};
+    use super::std_msgs::Header;
+
+    #[test]
+    fn time_constructors() {
+        assert_eq!(Time::new(3, 5), Time { sec: 3, nanosec: 5 });
+        assert_eq!(Time::from_secs_f64(1.5), Time::new(1, 500_000_000));
+        assert_eq!(Time::from_secs_f64(-1.0), Time::default());
+        assert_eq!(Time::from_nanos(2_000_000_001).as_nanos(), 2_000_000_001);
+    }
+
+    #[test]
+    fn duration_follows_ros2_negative_convention() {
+        assert_eq!(
+            Duration::from_secs_f64(-1.7),
+            Duration::new(-2, 300_000_000)
+        );
+        assert_eq!(Duration::from_secs_f64(1.7), Duration::new(1, 700_000_000));
+        assert_eq!(Duration::from_secs_f64(0.9999999999), Duration::new(1, 0));
+        assert_eq!(Duration::from_secs_f64(f64::NAN), Duration::default());
+        assert_eq!(Duration::from_secs_f64(1e12).sec, i32::MAX);
+        assert_eq!(Duration::from_secs_f64(-1e12), Duration::new(i32::MIN, 0));
+        assert!((Duration::new(-2, 300_000_000).as_secs_f64() + 1.7).abs() < 1e-12);
+    }
+
+    #[test]
+    fn planar_helpers() {
+        let p = Pose::planar(1.0, -2.0, 0.5);
+        assert_eq!((p.position.x, p.position.y, p.position.z), (1.0, -2.0, 0.0));
+        assert!((p.orientation.yaw() - 0.5).abs() < 1e-12);
+        let t = Twist::planar(0.3, -1.2);
+        assert_eq!(
+            (t.linear.x, t.angular.z, t.linear.y, t.angular.x),
+            (0.3, -1.2, 0.0, 0.0)
+        );
+        assert_eq!(Header::new(Time::new(1, 2), "odom").frame_id, "odom");
     }
 }
