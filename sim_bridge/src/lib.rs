@@ -1,1 +1,61 @@
-//! Capture-The-Flag simulator on rapier2d, and the bridge to other ROS 2 robots
+//! Capture-The-Flag simulator on rapier2d (paper Sec. V), and the bridge to other ROS 2
+//! robots.
+//!
+//! The library core has no DDS, no wall clock and no threads, and is deterministic for a
+//! seed:
+//!
+//! ```
+//! use eslas_sim::{World, WorldConfig, oracle::Oracle};
+//! let mut world = World::new(WorldConfig::default()).unwrap();
+//! let mut oracle = Oracle::new(world.config());
+//! for _ in 0..100 {
+//!     let perception = world.perception();            // tick k, Input Abstractor tuples
+//!     assert!(perception.get("puck0", "distance").is_some());
+//!     let effort = oracle.effort(&world.ground_truth()); // scripted push on ground truth
+//!     let _events = world.step(&effort);               // -> tick k + 1
+//! }
+//! ```
+//!
+//! - [`config`]: [`WorldConfig`], every world parameter (defaults = the CTF world).
+//! - [`world`]: [`World`] (step, perception, episodes, ground truth), [`WorldError`].
+//! - [`oracle`]: the scripted push controller on ground truth.
+//! - [`geom`]: angle wrapping and [`Pose2D`].
+
+pub mod config;
+pub mod geom;
+pub mod oracle;
+pub mod world;
+
+pub use config::{ConfigError, WorldConfig};
+pub use geom::{wrap_angle, Pose2D};
+pub use world::{effort_to_speeds, puck_id, Goal, GroundTruth, StepReport, World, WorldError};
+
+/// FNV-1a hash over the bits of every robot and puck pose, perception value and episode
+/// event of `ticks` steps driven by `oracle` (for determinism checks across processes).
+pub fn trajectory_hash(world: &mut World, oracle: &mut oracle::Oracle, ticks: u64) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for _ in 0..ticks {
+        for t in world.perception().tuples {
+            eat(t.value.to_bits());
+        }
+        let gt = world.ground_truth();
+        for p in std::iter::once(gt.robot).chain(gt.pucks.iter().copied()) {
+            eat(p.x_m.to_bits());
+            eat(p.y_m.to_bits());
+            eat(p.yaw_rad.to_bits());
+        }
+        let effort = oracle.effort(&gt);
+        for ev in world.step(&effort) {
+            eat(ev.tick);
+            eat(ev.outcome as u64);
+        }
+    }
+    eat(world.deliveries() as u64);
+    h
+}

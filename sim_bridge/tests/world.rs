@@ -1,0 +1,559 @@
+//! Integration tests of the CTF world core: kinematic limits, pushing, episodes,
+//! perception, bad input, determinism (also across processes) and the oracle.
+
+use eslas_msgs::{EpisodeEvent, MotorEffort};
+use eslas_sim::oracle::{self, Oracle};
+use eslas_sim::{trajectory_hash, wrap_angle, Pose2D, World, WorldConfig, WorldError};
+use std::f64::consts::PI;
+
+fn effort(t: f64, r: f64) -> MotorEffort {
+    MotorEffort {
+        effort: vec![t, r],
+        ..Default::default()
+    }
+}
+
+/// A big empty world (robot in the centre, puck and goal far away) for free driving.
+fn free_world() -> World {
+    let config = WorldConfig {
+        arena_width_m: 40.0,
+        arena_height_m: 40.0,
+        goal_x_m: 15.0,
+        goal_y_m: 15.0,
+        robot_start_x_m: 0.0,
+        robot_start_y_m: 0.0,
+        ..WorldConfig::default()
+    };
+    let mut w = World::new(config).unwrap();
+    w.set_puck_pose(0, Pose2D::new(-15.0, -15.0, 0.0)).unwrap();
+    w
+}
+
+#[test]
+fn kinematic_limits_hold() {
+    let mut w = free_world();
+    let c = w.config().clone();
+    let (vmax, wmax) = (c.max_speed_mps, c.max_turn_rate_radps);
+    let (dv, dw) = (c.max_accel_mps2 * c.dt_s, c.max_turn_accel_radps2 * c.dt_s);
+    // Full forward, full reverse, full turns both ways, and a pseudo-random sequence.
+    let mut plan: Vec<(f64, f64)> = Vec::new();
+    plan.extend(std::iter::repeat_n((100.0, 0.0), 30));
+    plan.extend(std::iter::repeat_n((-100.0, 0.0), 30));
+    plan.extend(std::iter::repeat_n((0.0, 100.0), 30));
+    plan.extend(std::iter::repeat_n((0.0, -100.0), 30));
+    plan.extend(std::iter::repeat_n((100.0, 100.0), 30));
+    let mut x: u64 = 12345;
+    for _ in 0..200 {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let a = ((x >> 33) % 201) as f64 - 100.0;
+        let b = ((x >> 13) % 201) as f64 - 100.0;
+        plan.push((a, b));
+    }
+    let (mut pv, mut pw) = (0.0, 0.0);
+    let (mut max_v, mut max_w) = (0.0f64, 0.0f64);
+    for (i, &(a, b)) in plan.iter().enumerate() {
+        let report = w.step_with_status(&effort(a, b));
+        assert!(report.input_error.is_none());
+        let gt = w.ground_truth();
+        let (v, om) = w.robot_velocity();
+        // Commanded speeds obey the bounds exactly, measured ones up to f32 rounding.
+        assert!(gt.commanded_speed_mps.abs() <= vmax + 1e-12, "tick {i}");
+        assert!(
+            gt.commanded_turn_rate_radps.abs() <= wmax + 1e-12,
+            "tick {i}"
+        );
+        assert!(v.abs() <= vmax + 1e-4, "tick {i}: speed {v}");
+        assert!(om.abs() <= wmax + 1e-4, "tick {i}: turn rate {om}");
+        assert!(
+            (v - pv).abs() <= dv + 1e-3,
+            "tick {i}: accel {} > {}",
+            (v - pv) / c.dt_s,
+            c.max_accel_mps2
+        );
+        assert!(
+            (om - pw).abs() <= dw + 1e-3,
+            "tick {i}: turn accel {}",
+            (om - pw) / c.dt_s
+        );
+        max_v = max_v.max(v.abs());
+        max_w = max_w.max(om.abs());
+        (pv, pw) = (v, om);
+    }
+    // The maxima are reached.
+    assert!(max_v > vmax - 1e-3, "{max_v}");
+    assert!(max_w > wmax - 1e-3, "{max_w}");
+}
+
+#[test]
+fn acceleration_takes_the_expected_time() {
+    let mut w = free_world();
+    // 0 -> 0.5 m/s at 0.5 m/s^2 takes 1 s = 10 ticks.
+    for _ in 0..9 {
+        w.step(&effort(100.0, 0.0));
+    }
+    assert!(w.ground_truth().commanded_speed_mps < 0.5 - 1e-9);
+    w.step(&effort(100.0, 0.0));
+    assert!((w.ground_truth().commanded_speed_mps - 0.5).abs() < 1e-9);
+    // Straight line: the robot moved along +x only (yaw 0).
+    let p = w.robot_pose();
+    assert!(
+        p.x_m > 0.2 && p.y_m.abs() < 1e-4 && p.yaw_rad.abs() < 1e-5,
+        "{p:?}"
+    );
+}
+
+#[test]
+fn twist_is_clamped_and_bad_twist_brakes() {
+    let mut w = free_world();
+    for _ in 0..30 {
+        w.step_twist(5.0, -10.0);
+    }
+    let gt = w.ground_truth();
+    assert!((gt.commanded_speed_mps - 0.5).abs() < 1e-9);
+    assert!((gt.commanded_turn_rate_radps + PI / 2.0).abs() < 1e-9);
+    let r = w.step_twist_with_status(f64::NAN, 0.0);
+    assert!(matches!(
+        r.input_error,
+        Some(WorldError::TwistNotFinite { .. })
+    ));
+    assert!(w.ground_truth().commanded_speed_mps < 0.5);
+}
+
+#[test]
+fn bad_efforts_are_reported_and_the_robot_stops() {
+    let mut w = free_world();
+    for _ in 0..20 {
+        w.step(&effort(100.0, 50.0));
+    }
+    let cases: Vec<(Vec<f64>, &str)> = vec![
+        (vec![f64::NAN, 0.0], "not finite"),
+        (vec![0.0, f64::INFINITY], "not finite"),
+        (vec![100.0], "1 elements"),
+        (vec![1.0, 2.0, 3.0], "3 elements"),
+        (vec![150.0, 0.0], "outside"),
+        (vec![0.0, -100.5], "outside"),
+    ];
+    for (e, msg) in cases {
+        let r = w.step_with_status(&MotorEffort {
+            effort: e.clone(),
+            ..Default::default()
+        });
+        let err = r.input_error.unwrap_or_else(|| panic!("{e:?} accepted"));
+        assert!(err.to_string().contains(msg), "{e:?}: {err}");
+        assert_eq!(
+            w.last_input_error().map(|e| e.to_string()),
+            Some(err.to_string())
+        );
+    }
+    // Six rejected steps braked from 0.5 m/s by 6 * 0.05 m/s.
+    assert!((w.ground_truth().commanded_speed_mps - 0.2).abs() < 1e-9);
+    for _ in 0..10 {
+        w.step(&effort(f64::NAN, 0.0));
+    }
+    let gt = w.ground_truth();
+    assert_eq!(gt.commanded_speed_mps, 0.0);
+    assert_eq!(gt.commanded_turn_rate_radps, 0.0);
+    // A good effort clears the error; +-100 (with rounding) is accepted.
+    let r = w.step_with_status(&effort(100.000_000_000_1, -100.0));
+    assert!(r.input_error.is_none());
+    assert!(w.last_input_error().is_none());
+}
+
+#[test]
+fn pushed_puck_moves_and_comes_to_rest() {
+    let mut w = World::new(WorldConfig {
+        noise_angle_rad: 0.0,
+        ..WorldConfig::default()
+    })
+    .unwrap();
+    w.set_robot_pose(Pose2D::new(-2.0, -1.0, 0.0)).unwrap();
+    w.set_puck_pose(0, Pose2D::new(-1.4, -1.0, 0.0)).unwrap();
+    let start = w.puck_poses()[0];
+    for _ in 0..40 {
+        assert!(w.step(&effort(100.0, 0.0)).is_empty());
+    }
+    let pushed = w.puck_poses()[0];
+    assert!(
+        pushed.x_m - start.x_m > 1.0,
+        "puck moved only {:?} -> {:?}",
+        start,
+        pushed
+    );
+    assert!((pushed.y_m - start.y_m).abs() < 0.3, "{pushed:?}");
+    // Back off and wait: damping stops the puck.
+    for _ in 0..10 {
+        w.step(&effort(-100.0, 0.0));
+    }
+    for _ in 0..60 {
+        w.step(&effort(0.0, 0.0));
+    }
+    let (vx, vy) = w.puck_velocities()[0];
+    assert!(libm::hypot(vx, vy) < 1e-3, "puck still moving: {vx}, {vy}");
+    let rest = w.puck_poses()[0];
+    for _ in 0..20 {
+        w.step(&effort(0.0, 0.0));
+    }
+    let later = w.puck_poses()[0];
+    assert!(later.distance_to(rest.x_m, rest.y_m) < 1e-3);
+    assert!(
+        rest.x_m > pushed.x_m - 1e-3,
+        "the puck slid on after the push"
+    );
+}
+
+#[test]
+fn walls_stop_robot_and_pucks() {
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    let half = w.config().arena_width_m / 2.0;
+    w.set_robot_pose(Pose2D::new(1.0, -2.0, 0.0)).unwrap();
+    w.set_puck_pose(0, Pose2D::new(1.6, -2.0, 0.0)).unwrap();
+    for _ in 0..200 {
+        w.step(&effort(100.0, 0.0));
+    }
+    let r = w.robot_pose();
+    let p = w.puck_poses()[0];
+    assert!(
+        p.x_m + w.config().puck_radius_m <= half + 0.02,
+        "puck through the wall: {p:?}"
+    );
+    assert!(r.x_m < p.x_m, "robot passed the puck: {r:?} {p:?}");
+    assert!(
+        w.robot_velocity().0.abs() < 0.05,
+        "robot not stalled: {:?}",
+        w.robot_velocity()
+    );
+}
+
+#[test]
+fn delivery_event_and_respawn() {
+    let config = WorldConfig::default();
+    let mut w = World::new(config.clone()).unwrap();
+    let (gx, gy) = (config.goal_x_m, config.goal_y_m);
+    // Puck just below the goal, robot behind it facing +y.
+    w.set_puck_pose(0, Pose2D::new(gx, gy - 0.7, 0.0)).unwrap();
+    w.set_robot_pose(Pose2D::new(gx, gy - 0.7 - 0.4, PI / 2.0))
+        .unwrap();
+    let mut delivered = None;
+    for _ in 0..100 {
+        let events = w.step(&effort(100.0, 0.0));
+        if let Some(ev) = events.into_iter().next() {
+            delivered = Some(ev);
+            break;
+        }
+    }
+    let ev = delivered.expect("no delivery");
+    assert_eq!(ev.outcome, EpisodeEvent::DELIVERED);
+    assert_eq!(ev.object_id, "puck0");
+    assert_eq!(ev.episode, 0);
+    assert_eq!(ev.tick, w.tick());
+    assert_eq!(ev.stamp, w.stamp());
+    assert!((ev.duration_s - w.tick() as f64 * config.dt_s).abs() < 1e-9);
+    assert_eq!(w.episode(), 1);
+    assert_eq!(w.deliveries(), 1);
+    // Respawned at a free place; the robot stayed.
+    let p = w.puck_poses()[0];
+    let r = w.robot_pose();
+    assert!(
+        p.distance_to(gx, gy) >= config.spawn_goal_clearance_m,
+        "{p:?}"
+    );
+    assert!(
+        p.distance_to(r.x_m, r.y_m) >= config.spawn_robot_clearance_m,
+        "{p:?} {r:?}"
+    );
+    let lim = config.arena_width_m / 2.0 - config.spawn_wall_margin_m + 1e-6;
+    assert!(p.x_m.abs() <= lim && p.y_m.abs() <= lim, "{p:?}");
+    assert!(r.distance_to(gx, gy) < 1.0, "robot moved away: {r:?}");
+    let per = w.perception();
+    assert_eq!(per.get("robot", "deliveries"), Some(1.0));
+    assert_eq!(per.get("robot", "time_since_delivery_s"), Some(0.0));
+    assert_eq!(per.get("robot", "episode_time_s"), Some(0.0));
+}
+
+#[test]
+fn timeout_event_and_respawn() {
+    let config = WorldConfig {
+        episode_timeout_s: 5.0,
+        ..WorldConfig::default()
+    };
+    let mut w = World::new(config).unwrap();
+    let mut events = Vec::new();
+    let mut positions = vec![w.puck_poses()[0]];
+    for _ in 0..100 {
+        let evs = w.step(&effort(0.0, 0.0));
+        if !evs.is_empty() {
+            positions.push(w.puck_poses()[0]);
+        }
+        events.extend(evs);
+    }
+    assert_eq!(events.len(), 2);
+    for (i, ev) in events.iter().enumerate() {
+        assert_eq!(ev.outcome, EpisodeEvent::TIMEOUT);
+        assert_eq!(ev.episode, i as u32);
+        assert_eq!(ev.tick, 50 * (i as u64 + 1));
+        assert!((ev.duration_s - 5.0).abs() < 1e-9);
+        assert_ne!(positions[i], positions[i + 1], "puck did not respawn");
+    }
+    assert_eq!(w.deliveries(), 0);
+    assert_eq!(w.episode(), 2);
+}
+
+#[test]
+fn reset_returns_robot_to_start_and_keeps_time() {
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    for _ in 0..30 {
+        w.step(&effort(100.0, 30.0));
+    }
+    let tick = w.tick();
+    let ev = w.reset();
+    assert_eq!(ev.outcome, EpisodeEvent::RESET);
+    assert_eq!(ev.tick, tick);
+    assert!((ev.duration_s - 3.0).abs() < 1e-9);
+    assert_eq!(w.tick(), tick);
+    assert_eq!(w.episode(), 1);
+    let c = w.config().clone();
+    let r = w.robot_pose();
+    assert!((r.x_m - c.robot_start_x_m).abs() < 1e-6 && (r.y_m - c.robot_start_y_m).abs() < 1e-6);
+    assert_eq!(w.ground_truth().commanded_speed_mps, 0.0);
+}
+
+#[test]
+fn perception_matches_ground_truth_without_noise() {
+    let config = WorldConfig {
+        noise_angle_rad: 0.0,
+        noise_distance_m: 0.0,
+        ..WorldConfig::default()
+    };
+    let mut w = World::new(config).unwrap();
+    w.set_robot_pose(Pose2D::new(0.0, 0.0, PI / 2.0)).unwrap();
+    w.set_puck_pose(0, Pose2D::new(-1.0, 0.0, 0.0)).unwrap();
+    let p = w.perception();
+    assert_eq!(p.tick, 0);
+    assert!(
+        (p.stamp.as_secs_f64() - 1.0).abs() < 1e-9,
+        "sim time starts at start_time_s"
+    );
+    let near = |a: Option<f64>, b: f64| (a.unwrap() - b).abs() < 1e-6;
+    // Goal at (1.5, 1.5): 45 deg right of a robot facing +y.
+    assert!(near(p.get("goal", "angle"), -PI / 4.0));
+    assert!(near(p.get("goal", "distance"), 1.5 * 2f64.sqrt()));
+    // Puck at (-1, 0): 90 deg to the left (CCW positive).
+    assert!(near(p.get("puck0", "angle"), PI / 2.0));
+    assert!(near(p.get("puck0", "distance"), 1.0));
+    assert!(near(p.get("puck0", "goal_distance"), libm::hypot(2.5, 1.5)));
+    for prop in [
+        "speed",
+        "turn_rate",
+        "deliveries",
+        "time_since_delivery_s",
+        "episode_time_s",
+    ] {
+        assert!(p.get("robot", prop).is_some(), "{prop}");
+    }
+    assert_eq!(p.tuples.len(), 2 + 3 + 5);
+    w.step(&effort(0.0, 0.0));
+    let p1 = w.perception();
+    assert_eq!(p1.tick, 1);
+    assert!((p1.stamp.as_secs_f64() - 1.1).abs() < 1e-9);
+    // Puck behind the robot: angle near +-pi stays in (-pi, pi].
+    w.set_puck_pose(0, Pose2D::new(0.0, -1.0, 0.0)).unwrap();
+    let a = w.perception().get("puck0", "angle").unwrap();
+    assert!(a > -PI && a <= PI && (a.abs() - PI).abs() < 1e-6, "{a}");
+}
+
+#[test]
+fn perception_noise_has_the_configured_spread() {
+    let mut w = World::new(WorldConfig {
+        noise_angle_rad: 0.05,
+        noise_distance_m: 0.1,
+        ..WorldConfig::default()
+    })
+    .unwrap();
+    let gt = w.ground_truth();
+    let true_a = gt.robot.bearing_to(gt.goal.x_m, gt.goal.y_m);
+    let true_d = gt.robot.distance_to(gt.goal.x_m, gt.goal.y_m);
+    let n = 4000;
+    let (mut sa, mut sa2, mut sd, mut sd2) = (0.0, 0.0, 0.0, 0.0);
+    for _ in 0..n {
+        let p = w.perception();
+        let ea = wrap_angle(p.get("goal", "angle").unwrap() - true_a);
+        let ed = p.get("goal", "distance").unwrap() - true_d;
+        sa += ea;
+        sa2 += ea * ea;
+        sd += ed;
+        sd2 += ed * ed;
+    }
+    let n = n as f64;
+    let std_a = (sa2 / n - (sa / n).powi(2)).sqrt();
+    let std_d = (sd2 / n - (sd / n).powi(2)).sqrt();
+    assert!(
+        (sa / n).abs() < 0.005 && (std_a - 0.05).abs() < 0.005,
+        "angle noise {} {}",
+        sa / n,
+        std_a
+    );
+    assert!(
+        (sd / n).abs() < 0.01 && (std_d - 0.1).abs() < 0.01,
+        "distance noise {} {}",
+        sd / n,
+        std_d
+    );
+    // Perception does not touch the world's own random stream: same trajectory either way.
+    let mut a = World::new(WorldConfig {
+        seed: 3,
+        ..WorldConfig::default()
+    })
+    .unwrap();
+    let mut b = World::new(WorldConfig {
+        seed: 3,
+        ..WorldConfig::default()
+    })
+    .unwrap();
+    let mut oa = Oracle::new(a.config());
+    let mut ob = Oracle::new(b.config());
+    for i in 0..1500 {
+        if i % 3 == 0 {
+            a.perception();
+        }
+        let ea = oa.effort(&a.ground_truth());
+        a.step(&ea);
+        let eb = ob.effort(&b.ground_truth());
+        b.step(&eb);
+    }
+    assert_eq!(a.ground_truth(), b.ground_truth());
+}
+
+#[test]
+fn invalid_config_is_rejected() {
+    let err = World::new(WorldConfig {
+        puck_radius_m: -1.0,
+        ..WorldConfig::default()
+    })
+    .unwrap_err();
+    assert!(err.to_string().contains("puck_radius_m"), "{err}");
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    assert!(matches!(
+        w.set_puck_pose(3, Pose2D::default()),
+        Err(WorldError::UnknownPuck { .. })
+    ));
+    assert!(w.set_robot_pose(Pose2D::new(f64::NAN, 0.0, 0.0)).is_err());
+}
+
+#[test]
+fn several_pucks_stay_in_the_arena() {
+    let config = WorldConfig {
+        puck_count: 3,
+        seed: 9,
+        ..WorldConfig::default()
+    };
+    let mut w = World::new(config.clone()).unwrap();
+    assert_eq!(w.puck_ids(), vec!["puck0", "puck1", "puck2"]);
+    let mut o = Oracle::new(&config);
+    let mut delivered = 0;
+    let lim = config.arena_width_m / 2.0;
+    for _ in 0..3000 {
+        let e = o.effort(&w.ground_truth());
+        delivered += w
+            .step(&e)
+            .iter()
+            .filter(|e| e.outcome == EpisodeEvent::DELIVERED)
+            .count();
+        for p in w.puck_poses() {
+            assert!(p.x_m.abs() < lim && p.y_m.abs() < lim, "{p:?}");
+        }
+        let r = w.robot_pose();
+        assert!(r.x_m.abs() < lim && r.y_m.abs() < lim, "{r:?}");
+    }
+    assert!(
+        delivered >= 5,
+        "oracle delivered only {delivered} of 3 pucks in 300 s"
+    );
+    assert_eq!(w.perception().tuples.len(), 2 + 3 * 3 + 5);
+}
+
+#[test]
+fn same_seed_same_trajectory_in_process() {
+    let run = |seed| {
+        let mut w = World::new(WorldConfig {
+            seed,
+            ..WorldConfig::default()
+        })
+        .unwrap();
+        let mut o = Oracle::new(w.config());
+        trajectory_hash(&mut w, &mut o, 2000)
+    };
+    assert_eq!(run(4), run(4));
+    assert_ne!(run(4), run(5));
+}
+
+const CHILD_ENV: &str = "ESLAS_SIM_HASH_CHILD";
+
+/// Helper run in a child process by `same_seed_same_trajectory_across_processes`.
+#[test]
+fn child_print_hash() {
+    if std::env::var(CHILD_ENV).is_err() {
+        return;
+    }
+    let mut w = World::new(WorldConfig {
+        seed: 11,
+        ..WorldConfig::default()
+    })
+    .unwrap();
+    let mut o = Oracle::new(w.config());
+    println!("HASH={:016x}", trajectory_hash(&mut w, &mut o, 3000));
+}
+
+#[test]
+fn same_seed_same_trajectory_across_processes() {
+    let exe = std::env::current_exe().unwrap();
+    let child = || {
+        let out = std::process::Command::new(&exe)
+            .args([
+                "--exact",
+                "child_print_hash",
+                "--nocapture",
+                "--test-threads",
+                "1",
+            ])
+            .env(CHILD_ENV, "1")
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        text.lines()
+            .find_map(|l| l.split_once("HASH=").map(|(_, h)| h.trim().to_string()))
+            .unwrap_or_else(|| panic!("no hash in {text}"))
+    };
+    let (a, b) = (child(), child());
+    assert_eq!(a, b);
+    let mut w = World::new(WorldConfig {
+        seed: 11,
+        ..WorldConfig::default()
+    })
+    .unwrap();
+    let mut o = Oracle::new(w.config());
+    assert_eq!(a, format!("{:016x}", trajectory_hash(&mut w, &mut o, 3000)));
+}
+
+#[test]
+fn oracle_delivers_at_least_99_percent_over_50_seeds() {
+    let config = WorldConfig::default();
+    let report = oracle::evaluate(&config, 0..50, 4).unwrap();
+    println!(
+        "oracle over 50 seeds x 4 pushes: {}/{} delivered = {:.1} % within the {} s timeout; mean push {:.1} s, max {:.1} s",
+        report.delivered,
+        report.pushes,
+        100.0 * report.delivery_rate(),
+        config.episode_timeout_s,
+        report.mean_delivery_time_s(),
+        report.max_delivery_time_s()
+    );
+    assert_eq!(report.pushes, 200);
+    assert!(
+        report.delivery_rate() >= 0.99,
+        "failed seeds {:?}",
+        report.failed_seeds
+    );
+}
