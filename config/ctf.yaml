@@ -10,6 +10,47 @@
 eslas_sim:
   ros__parameters:
     lockstep: false
+    # The CTF world (sim_bridge/src/config.rs documents every parameter and the choices).
+    # SI units, REP 103 frames: arena centred on the origin, x right, y up.
+    seed: 0
+    dt_s: 0.1                    # sim time per tick (one step), s
+    physics_substeps: 2
+    start_time_s: 1.0            # sim time at tick 0 (/clock is never 0)
+    arena_width_m: 6.0
+    arena_height_m: 6.0
+    wall_thickness_m: 0.5
+    robot_length_m: 0.44         # Pioneer 2-DX as in Stage's pioneer.inc
+    robot_width_m: 0.38
+    robot_mass_kg: 9.0
+    max_speed_mps: 0.5           # effort 100 % tangent
+    max_turn_rate_radps: 1.5707963267948966   # 90 deg/s, effort 100 % rotation
+    max_accel_mps2: 0.5
+    max_turn_accel_radps2: 1.5707963267948966
+    robot_start_x_m: -1.5
+    robot_start_y_m: -1.5
+    robot_start_yaw_rad: 0.0
+    robot_start_random: false
+    puck_count: 1
+    puck_radius_m: 0.15
+    puck_mass_kg: 0.5
+    puck_linear_damping: 2.0     # 1/s; no floor friction in top-down 2-D
+    puck_angular_damping: 2.0
+    friction: 0.3
+    puck_restitution: 0.1
+    goal_x_m: 1.5                # goal base: disc; delivered when a puck centre is inside
+    goal_y_m: 1.5
+    goal_radius_m: 0.5
+    spawn_wall_margin_m: 0.9
+    spawn_goal_clearance_m: 1.5
+    spawn_robot_clearance_m: 0.8
+    spawn_puck_clearance_m: 0.6
+    episode_timeout_s: 600.0     # a push fails (TIMEOUT) after this much sim time
+    noise_angle_rad: 0.02        # Gaussian sigma on perceived angles
+    noise_distance_m: 0.02       # Gaussian sigma on perceived distances
+    # Node (src/bin/eslas_sim.rs): real_time_factor 1 = real time, 0 = as fast as possible
+    # (free-running mode only); the watchdog stops the robot when no command came for this long.
+    real_time_factor: 1.0
+    command_timeout_s: 0.5
 
 # --- eslas_motivation --------------------------------------------------------
 eslas_motivation:
