@@ -2,5 +2,6 @@
 //! the evaluation conditions, the protocol's statistics and the figures.
 
 pub mod plots;
+pub mod smdp_q;
 pub mod stats;
 pub mod summary;
