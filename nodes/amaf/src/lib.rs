@@ -1,1 +1,33 @@
-//! ESLAS skill layer, AMAF (paper III-C, IV): learned basic and complex actions
+//! ESLAS skill layer, AMAF (paper III-C, IV): learned basic and complex actions.
+//!
+//! The library core [`AmafCore`] has no DDS, no wall clock (except the optional
+//! wall-time budget of free-running mode) and no threads; it is deterministic for a seed.
+//! The node binary `eslas_amaf` moves its messages over DDS.
+//!
+//! Modules, by the paper's names (IV-F):
+//! - [`interpreter`]: ACTION INTERPRETER (abstract action -> error function, status);
+//! - [`manager`]: ACTION MANAGER (creates and scores actions, decides maturity);
+//! - [`prediction`]: PREDICTION MODEL MANAGER (models <P, M, p, f>, [`regress`] algorithms);
+//! - [`minimizer`]: ERROR MINIMIZER (anytime search);
+//! - [`behavior`]: BEHAVIOR MODEL MANAGER and BEHAVIOR EXECUTOR;
+//! - [`log`]: CENTRAL LOG SYSTEM;
+//! - [`action`], [`control`]: definitions, Eq. (24)-(26), controls f_c;
+//! - [`handcrafted`]: the "manual" skill set; [`persist`]: persistence; [`fig16`]: Fig. 16.
+
+pub mod action;
+pub mod behavior;
+pub mod config;
+pub mod control;
+pub mod core;
+pub mod fig16;
+pub mod handcrafted;
+pub mod interpreter;
+pub mod log;
+pub mod manager;
+pub mod minimizer;
+pub mod persist;
+pub mod prediction;
+pub mod regress;
+
+pub use crate::config::{AmafConfig, ConfigError, ParamValue, SkillSource};
+pub use crate::core::{AmafCore, AmafError, AmafOutput, BudgetMode, DecisionStats, Knowledge};

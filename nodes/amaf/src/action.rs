@@ -1,0 +1,547 @@
+//! Basic and complex actions (paper IV-E): definitions, progress level (Eq. 24),
+//! coefficient functions with shape functions (Eq. 25) and the step error (Eq. 26).
+//!
+//! Definitions map one to one onto `eslas_msgs::SkillDefinition`, `ActionStep`,
+//! `Reference` and `WeightedAction`.
+
+use crate::config::AmafConfig;
+use crate::control::Control;
+use eslas_msgs::{ActionStep, Reference, SkillDefinition, WeightedAction};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Errors of action definitions.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ActionError {
+    /// Unknown shape function id.
+    #[error("action: unknown shape function `{0}`")]
+    UnknownShape(String),
+    /// Unknown control id.
+    #[error("action: unknown control `{0}`")]
+    UnknownControl(String),
+    /// A definition that cannot be executed.
+    #[error("action: invalid definition of `{id}`: {why}")]
+    Invalid {
+        /// Action id.
+        id: String,
+        /// Reason.
+        why: String,
+    },
+}
+
+/// A shape function f_s: [0, 1] -> R of a coefficient function (Eq. 25).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Shape {
+    /// f_s(x) = 0 (the coefficient is `start`).
+    Constant,
+    /// f_s(x) = x.
+    Linear,
+    /// f_s(x) = x^2.
+    Square,
+    /// f_s(x) = sqrt(x).
+    Sqrt,
+    /// f_s(x) = 3x^2 - 2x^3.
+    Smoothstep,
+    /// f_s(x) = 1 (a step: on as soon as the step runs).
+    Step,
+}
+
+impl Shape {
+    /// The shape's id (`WeightedAction.shape`).
+    pub fn id(self) -> &'static str {
+        match self {
+            Shape::Constant => "constant",
+            Shape::Linear => "linear",
+            Shape::Square => "square",
+            Shape::Sqrt => "sqrt",
+            Shape::Smoothstep => "smoothstep",
+            Shape::Step => "step",
+        }
+    }
+
+    /// Parses a shape id.
+    pub fn parse(s: &str) -> Result<Self, ActionError> {
+        Ok(match s {
+            "constant" => Shape::Constant,
+            "linear" => Shape::Linear,
+            "square" => Shape::Square,
+            "sqrt" => Shape::Sqrt,
+            "smoothstep" => Shape::Smoothstep,
+            "step" => Shape::Step,
+            other => return Err(ActionError::UnknownShape(other.to_string())),
+        })
+    }
+
+    /// f_s(x) for x in [0, 1] (x is clamped).
+    pub fn eval(self, x: f64) -> f64 {
+        let x = if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 };
+        match self {
+            Shape::Constant => 0.0,
+            Shape::Linear => x,
+            Shape::Square => x * x,
+            Shape::Sqrt => x.sqrt(),
+            Shape::Smoothstep => x * x * (3.0 - 2.0 * x),
+            Shape::Step => 1.0,
+        }
+    }
+}
+
+/// Progress level V_pl of a step from its reference error V_r, success threshold t_R and
+/// precondition threshold s_R. Eq. (24).
+///
+/// When s_R <= t_R the ramp is empty: V_pl is 1 at or below t_R and 0 above.
+pub fn progress_level(v_r: f64, t_r: f64, s_r: f64) -> f64 {
+    if !v_r.is_finite() {
+        return 0.0;
+    }
+    if v_r <= t_r {
+        return 1.0;
+    }
+    if v_r >= s_r || s_r <= t_r {
+        return 0.0;
+    }
+    (s_r - v_r) / (s_r - t_r)
+}
+
+/// A coefficient function cf_a(V_pl) = start + f_s(V_pl) * scale, clamped to [0, 1]:
+/// the coefficient c_a of Eq. (25).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CoefficientFn {
+    /// Shape function f_s.
+    pub shape: Shape,
+    /// Scaling factor.
+    pub scale: f64,
+    /// Starting value.
+    pub start: f64,
+}
+
+impl CoefficientFn {
+    /// A constant coefficient `c`.
+    pub fn constant(c: f64) -> Self {
+        Self { shape: Shape::Constant, scale: 0.0, start: c }
+    }
+
+    /// c_a(V_pl). Eq. (25).
+    pub fn coefficient(&self, v_pl: f64) -> f64 {
+        let cf = self.start + self.shape.eval(v_pl) * self.scale;
+        if !cf.is_finite() || cf < 0.0 {
+            0.0
+        } else if cf > 1.0 {
+            1.0
+        } else {
+            cf
+        }
+    }
+}
+
+/// A reference <c, p, t, w> of a step (IV-E.2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RefDef {
+    /// Control c.
+    pub control: Control,
+    /// Property p.
+    pub property: String,
+    /// Index t into the target list.
+    pub target_index: usize,
+    /// Weight w >= 0.
+    pub weight: f64,
+}
+
+/// A weighted basic action <c_a, p_a, t_a, cf_a> of a step (IV-E.2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WeightedDef {
+    /// Control c_a.
+    pub control: Control,
+    /// Property p_a.
+    pub property: String,
+    /// Index t_a into the target list.
+    pub target_index: usize,
+    /// Coefficient function cf_a.
+    pub coefficient: CoefficientFn,
+}
+
+/// A step <l_R, t_R, s_R, l_A> (IV-E.2, Fig. 9).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepDef {
+    /// l_R.
+    pub references: Vec<RefDef>,
+    /// t_R, success condition threshold.
+    pub success_threshold: f64,
+    /// s_R, precondition threshold.
+    pub precondition_threshold: f64,
+    /// l_A.
+    pub actions: Vec<WeightedDef>,
+}
+
+/// The value of a property of a target, and its value when the action started.
+pub trait ValueSource {
+    /// Current value av of `property` of target `target_index`.
+    fn value(&self, target_index: usize, property: &str) -> Option<f64>;
+    /// Value iv at the action's start.
+    fn initial(&self, target_index: usize, property: &str) -> Option<f64>;
+    /// Whether `property` is an angle.
+    fn angular(&self, property: &str) -> bool;
+}
+
+impl StepDef {
+    /// Reference error V_r: the weighted sum of the references' errors (IV-E.2).
+    /// `None` if a referenced value is missing.
+    pub fn reference_error(&self, src: &dyn ValueSource) -> Option<f64> {
+        let mut v = 0.0;
+        for r in &self.references {
+            let av = src.value(r.target_index, &r.property)?;
+            let iv = src.initial(r.target_index, &r.property).unwrap_or(av);
+            v += r.weight * r.control.error(iv, av, src.angular(&r.property));
+        }
+        Some(v)
+    }
+
+    /// V_pl of this step. Eq. (24).
+    pub fn progress(&self, src: &dyn ValueSource) -> Option<f64> {
+        self.reference_error(src).map(|v| progress_level(v, self.success_threshold, self.precondition_threshold))
+    }
+
+    /// The coefficients c_a of l_A at progress level `v_pl`. Eq. (25).
+    pub fn coefficients(&self, v_pl: f64) -> Vec<f64> {
+        self.actions.iter().map(|a| a.coefficient.coefficient(v_pl)).collect()
+    }
+
+    /// The step error f_s = sum_a c_a(V_pl) e_a(p_a) with given coefficients. Eq. (26).
+    pub fn step_error(&self, coefficients: &[f64], src: &dyn ValueSource) -> Option<f64> {
+        let mut e = 0.0;
+        for (a, c) in self.actions.iter().zip(coefficients) {
+            if *c == 0.0 {
+                continue;
+            }
+            let av = src.value(a.target_index, &a.property)?;
+            let iv = src.initial(a.target_index, &a.property).unwrap_or(av);
+            e += c * a.control.error(iv, av, src.angular(&a.property));
+        }
+        Some(e)
+    }
+
+    /// Number of targets referenced (max index + 1).
+    pub fn targets(&self) -> usize {
+        self.references
+            .iter()
+            .map(|r| r.target_index + 1)
+            .chain(self.actions.iter().map(|a| a.target_index + 1))
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+/// An abstract action of AMAF: basic <c, p> or complex (ordered steps) (IV-E).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum ActionDef {
+    /// A basic action <c, p> on target 0 (IV-E.1).
+    Basic {
+        /// Control.
+        control: Control,
+        /// Property.
+        property: String,
+    },
+    /// A complex action (IV-E.2).
+    Complex {
+        /// Number of targets.
+        targets: usize,
+        /// Ordered steps.
+        steps: Vec<StepDef>,
+    },
+}
+
+impl ActionDef {
+    /// The id of the basic action <c, p>: `"<control>_<property>"`.
+    pub fn basic_id(control: &Control, property: &str) -> String {
+        format!("{}_{}", control.id(), property)
+    }
+
+    /// Number of target objects.
+    pub fn targets(&self) -> usize {
+        match self {
+            ActionDef::Basic { .. } => 1,
+            ActionDef::Complex { targets, .. } => *targets,
+        }
+    }
+
+    /// The executable steps. A basic action runs as one step whose reference and only
+    /// weighted action are the action itself; t_R comes from the configuration and s_R is
+    /// the error at the start, so V_pl ramps from 0 at the start to 1 at success.
+    pub fn steps(&self, cfg: &AmafConfig, initial_error: impl Fn(&Control, &str) -> Option<f64>) -> Vec<StepDef> {
+        match self {
+            ActionDef::Basic { control, property } => {
+                let t = cfg.success_threshold(property);
+                let iv_err = initial_error(control, property).unwrap_or(t);
+                let t_r = match control {
+                    Control::Decrease | Control::ChangeBy(_) => t,
+                    // success once |av| grew by t over |iv|: 1/(1 + |iv| + t)
+                    Control::Increase => {
+                        let iv_abs = if iv_err > 0.0 { 1.0 / iv_err - 1.0 } else { 0.0 };
+                        1.0 / (1.0 + iv_abs + t)
+                    }
+                };
+                vec![StepDef {
+                    references: vec![RefDef { control: *control, property: property.clone(), target_index: 0, weight: 1.0 }],
+                    success_threshold: t_r,
+                    precondition_threshold: iv_err.max(t_r * (1.0 + 1e-9)),
+                    actions: vec![WeightedDef {
+                        control: *control,
+                        property: property.clone(),
+                        target_index: 0,
+                        coefficient: CoefficientFn::constant(1.0),
+                    }],
+                }]
+            }
+            ActionDef::Complex { steps, .. } => steps.clone(),
+        }
+    }
+
+    /// The `SkillDefinition` of this action.
+    pub fn to_definition(&self, id: &str, default_targets: Vec<String>, score: f64) -> SkillDefinition {
+        match self {
+            ActionDef::Basic { control, property } => SkillDefinition {
+                id: id.to_string(),
+                kind: SkillDefinition::BASIC,
+                control: control.id(),
+                property: property.clone(),
+                targets: 1,
+                default_targets,
+                steps: Vec::new(),
+                score,
+            },
+            ActionDef::Complex { targets, steps } => SkillDefinition {
+                id: id.to_string(),
+                kind: SkillDefinition::COMPLEX,
+                control: String::new(),
+                property: String::new(),
+                targets: *targets as u32,
+                default_targets,
+                steps: steps
+                    .iter()
+                    .map(|s| ActionStep {
+                        references: s
+                            .references
+                            .iter()
+                            .map(|r| Reference {
+                                control: r.control.id(),
+                                property: r.property.clone(),
+                                target_index: r.target_index as u32,
+                                weight: r.weight,
+                            })
+                            .collect(),
+                        success_threshold: s.success_threshold,
+                        precondition_threshold: s.precondition_threshold,
+                        actions: s
+                            .actions
+                            .iter()
+                            .map(|a| WeightedAction {
+                                control: a.control.id(),
+                                property: a.property.clone(),
+                                target_index: a.target_index as u32,
+                                shape: a.coefficient.shape.id().to_string(),
+                                scale: a.coefficient.scale,
+                                start: a.coefficient.start,
+                            })
+                            .collect(),
+                    })
+                    .collect(),
+                score,
+            },
+        }
+    }
+
+    /// Parses a `SkillDefinition` (the inverse of [`ActionDef::to_definition`]);
+    /// `delta` is the configured delta of the `change_by` control.
+    pub fn from_definition(d: &SkillDefinition, delta: f64) -> Result<Self, ActionError> {
+        let control = |s: &str| Control::parse(s, delta).map_err(|_| ActionError::UnknownControl(s.to_string()));
+        match d.kind {
+            SkillDefinition::BASIC => Ok(ActionDef::Basic { control: control(&d.control)?, property: d.property.clone() }),
+            SkillDefinition::COMPLEX => {
+                let mut steps = Vec::new();
+                for s in &d.steps {
+                    let mut references = Vec::new();
+                    for r in &s.references {
+                        references.push(RefDef {
+                            control: control(&r.control)?,
+                            property: r.property.clone(),
+                            target_index: r.target_index as usize,
+                            weight: r.weight,
+                        });
+                    }
+                    let mut actions = Vec::new();
+                    for a in &s.actions {
+                        actions.push(WeightedDef {
+                            control: control(&a.control)?,
+                            property: a.property.clone(),
+                            target_index: a.target_index as usize,
+                            coefficient: CoefficientFn { shape: Shape::parse(&a.shape)?, scale: a.scale, start: a.start },
+                        });
+                    }
+                    steps.push(StepDef {
+                        references,
+                        success_threshold: s.success_threshold,
+                        precondition_threshold: s.precondition_threshold,
+                        actions,
+                    });
+                }
+                let def = ActionDef::Complex { targets: d.targets as usize, steps };
+                def.check(&d.id)?;
+                Ok(def)
+            }
+            k => Err(ActionError::Invalid { id: d.id.clone(), why: format!("unknown kind {k}") }),
+        }
+    }
+
+    /// Checks that a complex action is executable: at least one step, target indices in
+    /// range, finite non-negative weights and thresholds.
+    pub fn check(&self, id: &str) -> Result<(), ActionError> {
+        let ActionDef::Complex { targets, steps } = self else { return Ok(()) };
+        let bad = |why: String| Err(ActionError::Invalid { id: id.to_string(), why });
+        if steps.is_empty() {
+            return bad("no steps".into());
+        }
+        for (i, s) in steps.iter().enumerate() {
+            if s.targets() > *targets {
+                return bad(format!("step {i} references a target index >= {targets}"));
+            }
+            if !(s.success_threshold.is_finite() && s.success_threshold >= 0.0 && s.precondition_threshold.is_finite()) {
+                return bad(format!("step {i} has invalid thresholds"));
+            }
+            if s.references.iter().any(|r| !(r.weight.is_finite() && r.weight >= 0.0)) {
+                return bad(format!("step {i} has an invalid reference weight"));
+            }
+            if s.actions.is_empty() {
+                return bad(format!("step {i} has no weighted actions"));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+
+    struct Vals {
+        now: BTreeMap<(usize, String), f64>,
+        init: BTreeMap<(usize, String), f64>,
+    }
+    impl ValueSource for Vals {
+        fn value(&self, t: usize, p: &str) -> Option<f64> {
+            self.now.get(&(t, p.to_string())).copied()
+        }
+        fn initial(&self, t: usize, p: &str) -> Option<f64> {
+            self.init.get(&(t, p.to_string())).copied()
+        }
+        fn angular(&self, p: &str) -> bool {
+            p == "angle"
+        }
+    }
+
+    #[test]
+    fn progress_level_eq24() {
+        // t_R = 1, s_R = 3
+        assert_eq!(progress_level(4.0, 1.0, 3.0), 0.0);
+        assert_eq!(progress_level(3.0, 1.0, 3.0), 0.0);
+        assert!((progress_level(2.0, 1.0, 3.0) - 0.5).abs() < 1e-12);
+        assert!((progress_level(1.5, 1.0, 3.0) - 0.75).abs() < 1e-12);
+        assert_eq!(progress_level(0.5, 1.0, 3.0), 1.0);
+        assert_eq!(progress_level(f64::NAN, 1.0, 3.0), 0.0);
+        // empty ramp
+        assert_eq!(progress_level(2.0, 1.0, 1.0), 0.0);
+        assert_eq!(progress_level(0.9, 1.0, 1.0), 1.0);
+    }
+
+    #[test]
+    fn coefficient_eq25() {
+        let cf = CoefficientFn { shape: Shape::Linear, scale: 2.0, start: -0.5 };
+        assert_eq!(cf.coefficient(0.0), 0.0); // -0.5 clamped
+        assert!((cf.coefficient(0.5) - 0.5).abs() < 1e-12);
+        assert_eq!(cf.coefficient(1.0), 1.0); // 1.5 clamped
+        let sq = CoefficientFn { shape: Shape::Square, scale: 1.0, start: 0.0 };
+        assert!((sq.coefficient(0.5) - 0.25).abs() < 1e-12);
+        let sm = CoefficientFn { shape: Shape::Smoothstep, scale: 1.0, start: 0.0 };
+        assert!((sm.coefficient(0.5) - 0.5).abs() < 1e-12);
+        assert_eq!(CoefficientFn::constant(0.3).coefficient(0.9), 0.3);
+        for s in ["constant", "linear", "square", "sqrt", "smoothstep", "step"] {
+            assert_eq!(Shape::parse(s).unwrap().id(), s);
+        }
+        assert!(Shape::parse("wiggle").is_err());
+    }
+
+    fn two_target_step() -> StepDef {
+        StepDef {
+            references: vec![
+                RefDef { control: Control::Decrease, property: "angle".into(), target_index: 0, weight: 1.0 },
+                RefDef { control: Control::Decrease, property: "distance".into(), target_index: 1, weight: 0.5 },
+            ],
+            success_threshold: 0.2,
+            precondition_threshold: 2.2,
+            actions: vec![
+                WeightedDef {
+                    control: Control::Decrease,
+                    property: "angle".into(),
+                    target_index: 0,
+                    coefficient: CoefficientFn::constant(1.0),
+                },
+                WeightedDef {
+                    control: Control::ChangeBy(-1.0),
+                    property: "distance".into(),
+                    target_index: 1,
+                    coefficient: CoefficientFn { shape: Shape::Linear, scale: 1.0, start: 0.0 },
+                },
+            ],
+        }
+    }
+
+    #[test]
+    fn step_error_eq26_multi_target() {
+        let s = two_target_step();
+        let mut now = BTreeMap::new();
+        now.insert((0, "angle".to_string()), -0.4);
+        now.insert((1, "distance".to_string()), 2.0);
+        let mut init = BTreeMap::new();
+        init.insert((1, "distance".to_string()), 4.0);
+        let v = Vals { now, init };
+        // V_r = |-0.4| + 0.5 * 2.0 = 1.4 ; V_pl = (2.2 - 1.4) / 2.0 = 0.4
+        let vr = s.reference_error(&v).unwrap();
+        assert!((vr - 1.4).abs() < 1e-12);
+        let vpl = s.progress(&v).unwrap();
+        assert!((vpl - 0.4).abs() < 1e-12);
+        let c = s.coefficients(vpl);
+        assert_eq!(c.len(), 2);
+        assert_eq!(c[0], 1.0);
+        assert!((c[1] - 0.4).abs() < 1e-12);
+        // f_s = 1 * 0.4 + 0.4 * |4 - 1 - 2| = 0.8
+        let e = s.step_error(&c, &v).unwrap();
+        assert!((e - 0.8).abs() < 1e-12);
+        assert_eq!(s.targets(), 2);
+    }
+
+    #[test]
+    fn definition_round_trip() {
+        let def = ActionDef::Complex { targets: 2, steps: vec![two_target_step()] };
+        let msg = def.to_definition("c1", vec!["puck0".into(), "goal".into()], 0.7);
+        assert_eq!(msg.kind, SkillDefinition::COMPLEX);
+        assert_eq!(msg.steps[0].actions[1].shape, "linear");
+        let back = ActionDef::from_definition(&msg, -1.0).unwrap();
+        assert_eq!(back, def);
+        let basic = ActionDef::Basic { control: Control::Decrease, property: "angle".into() };
+        let m = basic.to_definition("decrease_angle", vec!["puck0".into()], 1.0);
+        assert_eq!(ActionDef::from_definition(&m, 1.0).unwrap(), basic);
+        // invalid: target index out of range
+        let bad = ActionDef::Complex { targets: 1, steps: vec![two_target_step()] };
+        assert!(bad.check("bad").is_err());
+    }
+
+    #[test]
+    fn basic_action_as_one_step() {
+        let cfg = AmafConfig::default();
+        let b = ActionDef::Basic { control: Control::Decrease, property: "angle".into() };
+        let steps = b.steps(&cfg, |_, _| Some(1.0));
+        assert_eq!(steps.len(), 1);
+        assert_eq!(steps[0].success_threshold, cfg.success_threshold("angle"));
+        assert_eq!(steps[0].precondition_threshold, 1.0);
+    }
+}

@@ -1,0 +1,162 @@
+//! BEHAVIOR MODEL MANAGER and BEHAVIOR EXECUTOR (paper IV-F): behaviour models <P, M, f>,
+//! a direct mapping from the target objects' perceived properties to the output, learned
+//! per action step from the ERROR MINIMIZER's decisions in the CENTRAL LOG. The executor's
+//! proposal seeds the search; once a model is trusted it replaces the search (validated by
+//! a full search every few decisions).
+
+use crate::config::AmafConfig;
+use crate::log::CentralLog;
+use crate::prediction::fit_and_score;
+use crate::regress::Regressor;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// A behaviour model <P, M, f> of one action step on given targets (IV-F).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BehaviorModel {
+    /// Key: action, step and targets (and the input property list).
+    pub key: String,
+    /// |P|.
+    pub inputs: usize,
+    /// f, one regressor per output.
+    pub f: Vec<Regressor>,
+    /// Score: share of recent validations in which the proposal's predicted error was
+    /// within the tolerance of the searched best (its "capacity to reach the success
+    /// condition").
+    pub score: f64,
+    /// Number of validations behind the score.
+    pub validations: usize,
+}
+
+impl BehaviorModel {
+    /// The proposed output for inputs P, clamped to [-100, 100].
+    pub fn propose(&self, inputs: &[f64]) -> Option<Vec<f64>> {
+        if inputs.len() != self.inputs || inputs.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let u: Vec<f64> = self.f.iter().map(|r| (r.predict(inputs) * 100.0).clamp(-100.0, 100.0)).collect();
+        if u.iter().all(|v| v.is_finite()) {
+            Some(u)
+        } else {
+            None
+        }
+    }
+}
+
+/// The BEHAVIOR MODEL MANAGER (learning) and BEHAVIOR EXECUTOR (performing).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct BehaviorModelManager {
+    /// Models by key.
+    pub models: BTreeMap<String, BehaviorModel>,
+}
+
+impl BehaviorModelManager {
+    /// Refits the behaviour models from the logged full-search decisions and rescores
+    /// them from the logged validations (a learning step).
+    pub fn learn(&mut self, log: &mut CentralLog, cfg: &AmafConfig) {
+        let mut groups: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
+        for (i, d) in log.decisions.iter().enumerate() {
+            groups.entry(d.behavior_key.as_str()).or_default().push(i);
+        }
+        let mut ranking = Vec::new();
+        for (key, idx) in groups {
+            // validations: full searches that evaluated a behaviour proposal
+            let vals: Vec<bool> = idx
+                .iter()
+                .map(|i| &log.decisions[*i])
+                .filter(|d| d.full_search)
+                .filter_map(|d| d.behavior_error.map(|be| be <= d.best_error * (1.0 + cfg.behavior_tolerance) + 1e-9))
+                .collect();
+            let recent = &vals[vals.len().saturating_sub(50)..];
+            let score = if recent.is_empty() {
+                0.0
+            } else {
+                recent.iter().filter(|g| **g).count() as f64 / recent.len() as f64
+            };
+            let full: Vec<usize> = idx.iter().copied().filter(|i| log.decisions[*i].full_search).collect();
+            let Some(last) = full.last() else { continue };
+            let dim = log.decisions[*last].inputs.len();
+            let xs: Vec<Vec<f64>> = full
+                .iter()
+                .map(|i| &log.decisions[*i])
+                .filter(|d| d.inputs.len() == dim && d.output.len() == cfg.dof)
+                .map(|d| d.inputs.clone())
+                .collect();
+            if xs.len() < cfg.model_min_samples / 2 || dim == 0 {
+                continue;
+            }
+            let mut fs = Vec::new();
+            for j in 0..cfg.dof {
+                let ys: Vec<f64> = full
+                    .iter()
+                    .map(|i| &log.decisions[*i])
+                    .filter(|d| d.inputs.len() == dim && d.output.len() == cfg.dof)
+                    .map(|d| d.output[j] / 100.0)
+                    .collect();
+                let best = cfg
+                    .algorithms
+                    .iter()
+                    .filter_map(|a| fit_and_score(*a, &xs, &ys, cfg))
+                    .max_by(|a, b| a.1.total_cmp(&b.1));
+                match best {
+                    Some((f, _, _)) => fs.push(f),
+                    None => break,
+                }
+            }
+            if fs.len() != cfg.dof {
+                continue;
+            }
+            ranking.push((key.to_string(), score));
+            self.models.insert(
+                key.to_string(),
+                BehaviorModel { key: key.to_string(), inputs: dim, f: fs, score, validations: recent.len() },
+            );
+        }
+        log.set_ranking("behavior_models", ranking);
+    }
+
+    /// BEHAVIOR EXECUTOR: the proposal of the model for `key`, if any.
+    pub fn propose(&self, key: &str, inputs: &[f64]) -> Option<Vec<f64>> {
+        self.models.get(key)?.propose(inputs)
+    }
+
+    /// Whether the model for `key` is trusted to replace the search.
+    pub fn trusted(&self, key: &str, cfg: &AmafConfig) -> bool {
+        self.models.get(key).is_some_and(|m| m.validations >= 20 && m.score >= cfg.behavior_trust_score)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::log::Decision;
+
+    #[test]
+    fn learns_a_mapping_and_scores_it() {
+        let cfg = AmafConfig::default();
+        let mut log = CentralLog::new(10, 5000);
+        for i in 0..400 {
+            let a = -1.5 + 3.0 * (i as f64) / 400.0;
+            let d = 1.0 + (i % 7) as f64;
+            log.push_decision(Decision {
+                tick: i,
+                behavior_key: "k".into(),
+                inputs: vec![a, d],
+                output: vec![0.0, (100.0 * a).clamp(-100.0, 100.0)],
+                full_search: true,
+                behavior_error: Some(1.0),
+                best_error: if i % 10 == 0 { 0.5 } else { 1.0 },
+            });
+        }
+        let mut bmm = BehaviorModelManager::default();
+        bmm.learn(&mut log, &cfg);
+        let u = bmm.propose("k", &[0.5, 3.0]).unwrap();
+        assert!((u[1] - 50.0).abs() < 5.0, "{u:?}");
+        assert!(u[0].abs() < 5.0);
+        let m = &bmm.models["k"];
+        assert!((m.score - 0.9).abs() < 0.05, "score {}", m.score);
+        assert!(bmm.trusted("k", &cfg));
+        assert!(bmm.propose("k", &[0.5]).is_none());
+        assert!(bmm.propose("other", &[0.5, 3.0]).is_none());
+    }
+}

@@ -1,0 +1,518 @@
+//! AMAF configuration (paper IV-G): degrees of freedom, controls, modelling algorithms,
+//! and the learning parameters this implementation adds.
+//!
+//! The configuration is a flat set of ROS 2 parameters (`eslas_amaf: ros__parameters:` in
+//! `config/ctf.yaml`). [`AmafConfig::from_yaml_str`] reads that section; [`AmafConfig::set`]
+//! applies one parameter (what the node does with `-p name:=value`).
+
+use crate::control::Control;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A configuration error, naming the parameter at fault.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ConfigError {
+    /// The YAML text could not be parsed.
+    #[error("config: YAML parse error: {0}")]
+    Yaml(String),
+    /// A parameter has the wrong type.
+    #[error("config: parameter `{name}` must be {expected}")]
+    Type {
+        /// Parameter name.
+        name: String,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// A parameter is out of its range.
+    #[error("config: parameter `{name}` = {value} is out of range ({range})")]
+    Range {
+        /// Parameter name.
+        name: String,
+        /// The offending value, as text.
+        value: String,
+        /// The allowed range.
+        range: &'static str,
+    },
+    /// An unknown control name.
+    #[error("config: unknown control `{0}` (known: decrease, increase, change_by)")]
+    UnknownControl(String),
+    /// An unknown modelling algorithm.
+    #[error("config: unknown modelling algorithm `{0}` (known: radial_basis, polynomial)")]
+    UnknownAlgorithm(String),
+    /// Lists that must have the same length do not.
+    #[error("config: `{0}` and `{1}` must have the same length")]
+    Length(&'static str, &'static str),
+}
+
+/// One parameter value as read from a parameter file or the command line.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParamValue {
+    /// Boolean.
+    Bool(bool),
+    /// Integer.
+    Int(i64),
+    /// Floating point.
+    Float(f64),
+    /// String.
+    Str(String),
+    /// List of strings.
+    StrList(Vec<String>),
+    /// List of numbers.
+    FloatList(Vec<f64>),
+}
+
+/// Which skill set AMAF serves (paper V: "learning" vs "manual").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SkillSource {
+    /// Skills learned by AMAF from scratch.
+    Learned,
+    /// The handcrafted set of two near-optimal CTF skills ("manual" condition).
+    Handcrafted,
+}
+
+/// A modelling algorithm for prediction and behaviour models (IV-G).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Algorithm {
+    /// Regularised radial basis interpolation (Gaussian kernels plus a linear tail).
+    RadialBasis,
+    /// Polynomial approximation by least squares.
+    Polynomial,
+}
+
+impl Algorithm {
+    /// Parameter name of the algorithm.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::RadialBasis => "radial_basis",
+            Algorithm::Polynomial => "polynomial",
+        }
+    }
+    fn parse(s: &str) -> Result<Self, ConfigError> {
+        match s {
+            "radial_basis" | "rbf" => Ok(Algorithm::RadialBasis),
+            "polynomial" | "poly" => Ok(Algorithm::Polynomial),
+            _ => Err(ConfigError::UnknownAlgorithm(s.to_string())),
+        }
+    }
+}
+
+/// Everything AMAF can be configured with.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AmafConfig {
+    /// Seed of the ChaCha8 random stream.
+    pub seed: u64,
+    /// Degrees of freedom n: length of every MotorEffort (IV-C, IV-G). CTF: 2.
+    pub dof: usize,
+    /// Lockstep mode: the ERROR MINIMIZER budget is counted in model evaluations.
+    pub lockstep: bool,
+    /// Learned or handcrafted skills.
+    pub skills: SkillSource,
+    /// Controls used to create basic actions (IV-E.1, IV-G).
+    pub controls: Vec<Control>,
+    /// Modelling algorithms (IV-G); the best is chosen by prediction quality.
+    pub algorithms: Vec<Algorithm>,
+    /// Only these properties get basic actions and prediction models (empty = all).
+    pub properties: Vec<String>,
+    /// Only these objects are used (empty = all perceived).
+    pub objects: Vec<String>,
+    /// Properties whose values are angles: differences are wrapped to (-pi, pi].
+    pub angular_properties: Vec<String>,
+    /// Property names with a success threshold t_R of their basic action (same order as
+    /// `success_threshold_values`).
+    pub success_threshold_properties: Vec<String>,
+    /// Success thresholds t_R of the basic actions, in the property's unit.
+    pub success_threshold_values: Vec<f64>,
+    /// t_R of a property not listed above.
+    pub default_success_threshold: f64,
+    /// Ticks of pure random exploration before learned actions are trained.
+    pub explore_ticks: u64,
+    /// Ticks a random exploration output is held so its effect is observable.
+    pub explore_hold_ticks: u64,
+    /// Probability per trial decision of an exploration burst during training.
+    pub explore_probability: f64,
+    /// The learning modules run every this many ticks (inline, deterministic).
+    pub learn_interval_ticks: u64,
+    /// Transitions kept in the CENTRAL LOG for model fitting.
+    pub transition_window: usize,
+    /// At most this many samples per model fit (evenly subsampled).
+    pub max_fit_samples: usize,
+    /// Minimum samples before a model is fitted.
+    pub model_min_samples: usize,
+    /// Share of the most recent samples held out to score models.
+    pub holdout_fraction: f64,
+    /// Radial basis: number of centres.
+    pub rbf_centers: usize,
+    /// Radial basis: kernel width in standardised input units.
+    pub rbf_width: f64,
+    /// Ridge regularisation of the least-squares fits.
+    pub ridge: f64,
+    /// Polynomial degree.
+    pub poly_degree: usize,
+    /// Prediction horizon of the ERROR MINIMIZER, ticks (output held over the horizon).
+    pub horizon_ticks: usize,
+    /// Lockstep budget of the ERROR MINIMIZER per decision at the default deadline,
+    /// counted in model evaluations.
+    pub search_budget_evals: u64,
+    /// Default ERROR MINIMIZER deadline per decision, seconds (IV-D).
+    pub default_deadline_s: f64,
+    /// A trial (one action execution) fails after this many ticks.
+    pub max_action_ticks: u64,
+    /// Failure when the error has not improved by `failure_min_improvement` within this
+    /// many ticks.
+    pub failure_window_ticks: u64,
+    /// Relative improvement of the best error that counts as progress.
+    pub failure_min_improvement: f64,
+    /// Trials considered for maturity.
+    pub maturity_window: usize,
+    /// Minimum trials before maturity.
+    pub maturity_min_trials: usize,
+    /// Success rate over the window needed for maturity.
+    pub maturity_success_rate: f64,
+    /// Create complex actions from mature basic actions.
+    pub complex_actions: bool,
+    /// Behaviour model trusted (search skipped) when its score reaches this.
+    pub behavior_trust_score: f64,
+    /// A trusted behaviour model is still validated by a full search every this many decisions.
+    pub behavior_validate_every: u64,
+    /// Relative tolerance of a behaviour output's predicted error to count as good.
+    pub behavior_tolerance: f64,
+    /// Persistence file ("" = none).
+    pub persist_path: String,
+    /// Save every this many ticks (0 = only on shutdown).
+    pub persist_interval_ticks: u64,
+    /// Handcrafted skills: distance to the puck that counts as reached, m.
+    pub handcrafted_reach_distance_m: f64,
+    /// Handcrafted skills: puck-to-goal distance that counts as delivered, m.
+    pub handcrafted_goal_distance_m: f64,
+}
+
+impl Default for AmafConfig {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            dof: 2,
+            lockstep: true,
+            skills: SkillSource::Learned,
+            controls: vec![Control::Decrease],
+            algorithms: vec![Algorithm::RadialBasis, Algorithm::Polynomial],
+            properties: Vec::new(),
+            objects: Vec::new(),
+            angular_properties: vec!["angle".to_string()],
+            success_threshold_properties: vec!["angle".to_string(), "distance".to_string()],
+            success_threshold_values: vec![0.1, 0.6],
+            default_success_threshold: 0.1,
+            explore_ticks: 1200,
+            explore_hold_ticks: 10,
+            explore_probability: 0.1,
+            learn_interval_ticks: 100,
+            transition_window: 3000,
+            max_fit_samples: 1000,
+            model_min_samples: 200,
+            holdout_fraction: 0.2,
+            rbf_centers: 48,
+            rbf_width: 1.0,
+            ridge: 1e-4,
+            poly_degree: 3,
+            horizon_ticks: 10,
+            search_budget_evals: 800,
+            default_deadline_s: 0.001,
+            max_action_ticks: 400,
+            failure_window_ticks: 100,
+            failure_min_improvement: 0.02,
+            maturity_window: 10,
+            maturity_min_trials: 6,
+            maturity_success_rate: 0.8,
+            complex_actions: true,
+            behavior_trust_score: 0.9,
+            behavior_validate_every: 10,
+            behavior_tolerance: 0.05,
+            persist_path: String::new(),
+            persist_interval_ticks: 0,
+            handcrafted_reach_distance_m: 0.6,
+            handcrafted_goal_distance_m: 1.0,
+        }
+    }
+}
+
+fn as_f64(name: &str, v: &ParamValue) -> Result<f64, ConfigError> {
+    match v {
+        ParamValue::Float(x) if x.is_finite() => Ok(*x),
+        ParamValue::Int(i) => Ok(*i as f64),
+        _ => Err(ConfigError::Type { name: name.to_string(), expected: "a finite number" }),
+    }
+}
+
+fn as_u64(name: &str, v: &ParamValue) -> Result<u64, ConfigError> {
+    match v {
+        ParamValue::Int(i) if *i >= 0 => Ok(*i as u64),
+        ParamValue::Int(i) => Err(ConfigError::Range { name: name.to_string(), value: i.to_string(), range: ">= 0" }),
+        _ => Err(ConfigError::Type { name: name.to_string(), expected: "an integer" }),
+    }
+}
+
+fn as_bool(name: &str, v: &ParamValue) -> Result<bool, ConfigError> {
+    match v {
+        ParamValue::Bool(b) => Ok(*b),
+        _ => Err(ConfigError::Type { name: name.to_string(), expected: "a boolean" }),
+    }
+}
+
+fn as_str(name: &str, v: &ParamValue) -> Result<String, ConfigError> {
+    match v {
+        ParamValue::Str(s) => Ok(s.clone()),
+        _ => Err(ConfigError::Type { name: name.to_string(), expected: "a string" }),
+    }
+}
+
+fn as_str_list(name: &str, v: &ParamValue) -> Result<Vec<String>, ConfigError> {
+    match v {
+        ParamValue::StrList(l) => Ok(l.clone()),
+        ParamValue::FloatList(l) if l.is_empty() => Ok(Vec::new()),
+        ParamValue::Str(s) => Ok(vec![s.clone()]),
+        _ => Err(ConfigError::Type { name: name.to_string(), expected: "a list of strings" }),
+    }
+}
+
+fn as_f64_list(name: &str, v: &ParamValue) -> Result<Vec<f64>, ConfigError> {
+    match v {
+        ParamValue::FloatList(l) if l.iter().all(|x| x.is_finite()) => Ok(l.clone()),
+        ParamValue::StrList(l) if l.is_empty() => Ok(Vec::new()),
+        _ => Err(ConfigError::Type { name: name.to_string(), expected: "a list of finite numbers" }),
+    }
+}
+
+fn positive(name: &str, x: f64) -> Result<f64, ConfigError> {
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(ConfigError::Range { name: name.to_string(), value: x.to_string(), range: "> 0" })
+    }
+}
+
+fn unit(name: &str, x: f64) -> Result<f64, ConfigError> {
+    if (0.0..=1.0).contains(&x) {
+        Ok(x)
+    } else {
+        Err(ConfigError::Range { name: name.to_string(), value: x.to_string(), range: "[0, 1]" })
+    }
+}
+
+fn at_least(name: &str, x: u64, min: u64) -> Result<u64, ConfigError> {
+    if x >= min {
+        Ok(x)
+    } else {
+        Err(ConfigError::Range { name: name.to_string(), value: x.to_string(), range: ">= 1" })
+    }
+}
+
+impl AmafConfig {
+    /// Applies one parameter. Unknown names are ignored and reported as `Ok(false)`
+    /// (the shared `/**` section carries parameters of other nodes).
+    pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<bool, ConfigError> {
+        match name {
+            "seed" => self.seed = as_u64(name, v)?,
+            "dof" => {
+                let d = as_u64(name, v)?;
+                if !(1..=16).contains(&d) {
+                    return Err(ConfigError::Range { name: name.to_string(), value: d.to_string(), range: "1..=16" });
+                }
+                self.dof = d as usize;
+            }
+            "lockstep" => self.lockstep = as_bool(name, v)?,
+            "skills" => {
+                self.skills = match as_str(name, v)?.as_str() {
+                    "learned" => SkillSource::Learned,
+                    "handcrafted" | "manual" => SkillSource::Handcrafted,
+                    other => {
+                        return Err(ConfigError::Range {
+                            name: name.to_string(),
+                            value: other.to_string(),
+                            range: "learned | handcrafted",
+                        })
+                    }
+                }
+            }
+            "controls" => {
+                let delta = self.controls.iter().find_map(|c| match c {
+                    Control::ChangeBy(d) => Some(*d),
+                    _ => None,
+                });
+                self.controls = as_str_list(name, v)?
+                    .iter()
+                    .map(|s| Control::parse(s, delta.unwrap_or(1.0)))
+                    .collect::<Result<_, _>>()?;
+            }
+            "control_delta" => {
+                let d = as_f64(name, v)?;
+                for c in &mut self.controls {
+                    if let Control::ChangeBy(x) = c {
+                        *x = d;
+                    }
+                }
+            }
+            "algorithms" => {
+                let a: Vec<Algorithm> =
+                    as_str_list(name, v)?.iter().map(|s| Algorithm::parse(s)).collect::<Result<_, _>>()?;
+                if a.is_empty() {
+                    return Err(ConfigError::Range { name: name.to_string(), value: "[]".into(), range: "non-empty" });
+                }
+                self.algorithms = a;
+            }
+            "properties" => self.properties = as_str_list(name, v)?,
+            "objects" => self.objects = as_str_list(name, v)?,
+            "angular_properties" => self.angular_properties = as_str_list(name, v)?,
+            "success_threshold_properties" => self.success_threshold_properties = as_str_list(name, v)?,
+            "success_threshold_values" => {
+                self.success_threshold_values =
+                    as_f64_list(name, v)?.into_iter().map(|x| positive(name, x)).collect::<Result<_, _>>()?
+            }
+            "default_success_threshold" => self.default_success_threshold = positive(name, as_f64(name, v)?)?,
+            "explore_ticks" => self.explore_ticks = as_u64(name, v)?,
+            "explore_hold_ticks" => self.explore_hold_ticks = at_least(name, as_u64(name, v)?, 1)?,
+            "explore_probability" => self.explore_probability = unit(name, as_f64(name, v)?)?,
+            "learn_interval_ticks" => self.learn_interval_ticks = at_least(name, as_u64(name, v)?, 1)?,
+            "transition_window" => self.transition_window = at_least(name, as_u64(name, v)?, 10)? as usize,
+            "max_fit_samples" => self.max_fit_samples = at_least(name, as_u64(name, v)?, 10)? as usize,
+            "model_min_samples" => self.model_min_samples = at_least(name, as_u64(name, v)?, 10)? as usize,
+            "holdout_fraction" => self.holdout_fraction = unit(name, as_f64(name, v)?)?,
+            "rbf_centers" => self.rbf_centers = at_least(name, as_u64(name, v)?, 1)? as usize,
+            "rbf_width" => self.rbf_width = positive(name, as_f64(name, v)?)?,
+            "ridge" => self.ridge = positive(name, as_f64(name, v)?)?,
+            "poly_degree" => {
+                let d = as_u64(name, v)?;
+                if !(1..=5).contains(&d) {
+                    return Err(ConfigError::Range { name: name.to_string(), value: d.to_string(), range: "1..=5" });
+                }
+                self.poly_degree = d as usize;
+            }
+            "horizon_ticks" => self.horizon_ticks = at_least(name, as_u64(name, v)?, 1)? as usize,
+            "search_budget_evals" => self.search_budget_evals = at_least(name, as_u64(name, v)?, 1)?,
+            "default_deadline_s" => self.default_deadline_s = positive(name, as_f64(name, v)?)?,
+            "max_action_ticks" => self.max_action_ticks = at_least(name, as_u64(name, v)?, 1)?,
+            "failure_window_ticks" => self.failure_window_ticks = at_least(name, as_u64(name, v)?, 1)?,
+            "failure_min_improvement" => self.failure_min_improvement = unit(name, as_f64(name, v)?)?,
+            "maturity_window" => self.maturity_window = at_least(name, as_u64(name, v)?, 1)? as usize,
+            "maturity_min_trials" => self.maturity_min_trials = at_least(name, as_u64(name, v)?, 1)? as usize,
+            "maturity_success_rate" => self.maturity_success_rate = unit(name, as_f64(name, v)?)?,
+            "complex_actions" => self.complex_actions = as_bool(name, v)?,
+            "behavior_trust_score" => self.behavior_trust_score = unit(name, as_f64(name, v)?)?,
+            "behavior_validate_every" => self.behavior_validate_every = at_least(name, as_u64(name, v)?, 1)?,
+            "behavior_tolerance" => self.behavior_tolerance = positive(name, as_f64(name, v)?)?,
+            "persist_path" => self.persist_path = as_str(name, v)?,
+            "persist_interval_ticks" => self.persist_interval_ticks = as_u64(name, v)?,
+            "handcrafted_reach_distance_m" => self.handcrafted_reach_distance_m = positive(name, as_f64(name, v)?)?,
+            "handcrafted_goal_distance_m" => self.handcrafted_goal_distance_m = positive(name, as_f64(name, v)?)?,
+            _ => return Ok(false),
+        }
+        Ok(true)
+    }
+
+    /// Checks the cross-parameter constraints.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.success_threshold_properties.len() != self.success_threshold_values.len() {
+            return Err(ConfigError::Length("success_threshold_properties", "success_threshold_values"));
+        }
+        if self.controls.is_empty() {
+            return Err(ConfigError::Range { name: "controls".into(), value: "[]".into(), range: "non-empty" });
+        }
+        Ok(())
+    }
+
+    /// The success threshold t_R of the basic action on `property`.
+    pub fn success_threshold(&self, property: &str) -> f64 {
+        self.success_threshold_properties
+            .iter()
+            .position(|p| p == property)
+            .and_then(|i| self.success_threshold_values.get(i).copied())
+            .unwrap_or(self.default_success_threshold)
+    }
+
+    /// Whether `property` is an angle (differences wrapped to (-pi, pi]).
+    pub fn is_angular(&self, property: &str) -> bool {
+        self.angular_properties.iter().any(|p| p == property)
+    }
+
+    /// Reads the `node_name: ros__parameters:` section (and the shared `/**` section) of a
+    /// ROS 2 parameter file.
+    pub fn from_yaml_str(text: &str, node_name: &str) -> Result<Self, ConfigError> {
+        let mut cfg = Self::default();
+        for (k, v) in yaml_params(text, node_name)? {
+            cfg.set(&k, &v)?;
+        }
+        cfg.validate()?;
+        Ok(cfg)
+    }
+}
+
+/// The parameters of `node_name` (after those of `/**`) in a ROS 2 parameter file.
+pub fn yaml_params(text: &str, node_name: &str) -> Result<Vec<(String, ParamValue)>, ConfigError> {
+    use yaml_rust2::{Yaml, YamlLoader};
+    let docs = YamlLoader::load_from_str(text).map_err(|e| ConfigError::Yaml(e.to_string()))?;
+    let mut out = Vec::new();
+    let Some(doc) = docs.first() else { return Ok(out) };
+    for section in ["/**", node_name] {
+        let params = &doc[section]["ros__parameters"];
+        let Yaml::Hash(h) = params else { continue };
+        for (k, v) in h {
+            let Some(k) = k.as_str() else { continue };
+            let pv = match v {
+                Yaml::Boolean(b) => ParamValue::Bool(*b),
+                Yaml::Integer(i) => ParamValue::Int(*i),
+                Yaml::Real(_) => match v.as_f64() {
+                    Some(x) => ParamValue::Float(x),
+                    None => return Err(ConfigError::Type { name: k.to_string(), expected: "a number" }),
+                },
+                Yaml::String(s) => ParamValue::Str(s.clone()),
+                Yaml::Array(a) => {
+                    if a.iter().all(|x| matches!(x, Yaml::String(_))) {
+                        ParamValue::StrList(a.iter().filter_map(|x| x.as_str().map(str::to_string)).collect())
+                    } else {
+                        let mut l = Vec::new();
+                        for x in a {
+                            match x {
+                                Yaml::Integer(i) => l.push(*i as f64),
+                                Yaml::Real(_) => match x.as_f64() {
+                                    Some(f) => l.push(f),
+                                    None => {
+                                        return Err(ConfigError::Type { name: k.to_string(), expected: "a list of numbers" })
+                                    }
+                                },
+                                _ => return Err(ConfigError::Type { name: k.to_string(), expected: "a homogeneous list" }),
+                            }
+                        }
+                        ParamValue::FloatList(l)
+                    }
+                }
+                _ => continue,
+            };
+            out.push((k.to_string(), pv));
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_yaml_section() {
+        let y = "/**:\n  ros__parameters:\n    use_sim_time: true\neslas_amaf:\n  ros__parameters:\n    dof: 3\n    controls: [decrease, increase, change_by]\n    control_delta: 0.5\n    skills: handcrafted\n    success_threshold_values: [0.2, 1.0]\n";
+        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
+        assert_eq!(c.dof, 3);
+        assert_eq!(c.skills, SkillSource::Handcrafted);
+        assert_eq!(c.controls, vec![Control::Decrease, Control::Increase, Control::ChangeBy(0.5)]);
+        assert_eq!(c.success_threshold("distance"), 1.0);
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        let e = AmafConfig::from_yaml_str("eslas_amaf:\n  ros__parameters:\n    dof: 0\n", "eslas_amaf").unwrap_err();
+        assert!(e.to_string().contains("dof"), "{e}");
+        let e = AmafConfig::from_yaml_str("eslas_amaf:\n  ros__parameters:\n    dof: two\n", "eslas_amaf").unwrap_err();
+        assert!(e.to_string().contains("dof"), "{e}");
+        let e = AmafConfig::from_yaml_str("eslas_amaf:\n  ros__parameters:\n    controls: [shrink]\n", "eslas_amaf")
+            .unwrap_err();
+        assert!(e.to_string().contains("shrink"), "{e}");
+    }
+}

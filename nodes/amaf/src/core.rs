@@ -1,0 +1,679 @@
+//! [`AmafCore`]: the AMAF skill layer as a deterministic library core (paper III-C, IV):
+//! Perception (+ SkillCommand) in, MotorEffort + SkillStatus (+ SkillCatalog) out.
+//!
+//! Per tick: the performing modules act (ACTION INTERPRETER -> ERROR MINIMIZER, seeded or
+//! replaced by the BEHAVIOR EXECUTOR; or random exploration) and write to the CENTRAL LOG;
+//! every `learn_interval_ticks` the learning modules (PREDICTION MODEL MANAGER, BEHAVIOR
+//! MODEL MANAGER, ACTION MANAGER) run inline and read the log.
+
+use crate::action::ActionDef;
+use crate::behavior::BehaviorModelManager;
+use crate::config::{AmafConfig, ConfigError, SkillSource};
+use crate::handcrafted;
+use crate::interpreter::RunningAction;
+use crate::log::{CentralLog, Decision, KeyId, KeyRegistry, Transition, TrialRecord};
+use crate::manager::ActionManager;
+use crate::minimizer::{minimize, Budget, Objective};
+use crate::prediction::PredictionModelManager;
+use eslas_msgs::builtin_interfaces::Time;
+use eslas_msgs::{MotorEffort, Perception, SkillCatalog, SkillCommand, SkillStatus};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+use thiserror::Error;
+
+/// Errors of the core.
+#[derive(Debug, Error)]
+pub enum AmafError {
+    /// Invalid configuration.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// Persistence failed.
+    #[error(transparent)]
+    Persist(#[from] crate::persist::PersistError),
+    /// Unknown action or target for a diagnostic query.
+    #[error("amaf: {0}")]
+    Query(String),
+}
+
+/// One tick's output of the core.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AmafOutput {
+    /// The low-level output M, n = dof values in [-100, 100].
+    pub effort: MotorEffort,
+    /// Status of the running skill.
+    pub status: SkillStatus,
+    /// The SkillCatalog, when it changed (publish latched).
+    pub catalog: Option<SkillCatalog>,
+}
+
+/// How the ERROR MINIMIZER's budget is counted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BudgetMode {
+    /// Model evaluations (lockstep; deterministic).
+    Evaluations,
+    /// Wall time (free-running).
+    WallTime,
+}
+
+/// Decision counters (for benchmarks and reports).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DecisionStats {
+    /// ERROR MINIMIZER decisions.
+    pub decisions: u64,
+    /// Of which served by the behaviour model without a search.
+    pub served_by_behavior: u64,
+    /// Model evaluations in total.
+    pub evaluations: u64,
+    /// Ticks with a random exploration output.
+    pub exploration_ticks: u64,
+}
+
+/// Everything AMAF has learned (persisted).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Knowledge {
+    /// Perceived <object, property> keys.
+    pub registry: KeyRegistry,
+    /// The CENTRAL LOG.
+    pub log: CentralLog,
+    /// Prediction models.
+    pub prediction: PredictionModelManager,
+    /// Behaviour models.
+    pub behavior: BehaviorModelManager,
+    /// Actions and their scores.
+    pub actions: ActionManager,
+    /// Latest SkillCatalog version.
+    pub catalog_version: u32,
+    /// Ticks processed in learned mode over the knowledge's lifetime.
+    pub age_ticks: u64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Mode {
+    Train { command_id: u64 },
+    Execute { command_id: u64, skill_id: String, targets: Vec<String>, deadline_s: f64 },
+}
+
+/// The AMAF core.
+pub struct AmafCore {
+    cfg: AmafConfig,
+    rng: ChaCha8Rng,
+    k: Knowledge,
+    mode: Mode,
+    running: Option<RunningAction>,
+    last_command_id: u64,
+    explore: Option<(u64, Vec<f64>)>,
+    prev: Option<(u64, Vec<Option<f64>>, Vec<f64>)>,
+    last_output: Vec<f64>,
+    catalog_due: bool,
+    budget_mode: BudgetMode,
+    warnings: Vec<String>,
+    stats: DecisionStats,
+    last_stamp: Time,
+    handcrafted_status: u8,
+    hc_start_tick: u64,
+}
+
+impl AmafCore {
+    /// A fresh core (no knowledge: AMAF starts with random exploration).
+    pub fn new(cfg: AmafConfig) -> Result<Self, AmafError> {
+        cfg.validate()?;
+        let budget_mode = if cfg.lockstep { BudgetMode::Evaluations } else { BudgetMode::WallTime };
+        Ok(Self {
+            rng: ChaCha8Rng::seed_from_u64(cfg.seed),
+            k: Knowledge { log: CentralLog::new(cfg.transition_window, 4000), ..Default::default() },
+            mode: Mode::Train { command_id: 0 },
+            running: None,
+            last_command_id: 0,
+            explore: None,
+            prev: None,
+            last_output: vec![0.0; cfg.dof],
+            catalog_due: true,
+            budget_mode,
+            warnings: Vec::new(),
+            stats: DecisionStats::default(),
+            last_stamp: Time::default(),
+            handcrafted_status: SkillStatus::STARTING,
+            hc_start_tick: 0,
+            cfg,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &AmafConfig {
+        &self.cfg
+    }
+
+    /// The learned knowledge.
+    pub fn knowledge(&self) -> &Knowledge {
+        &self.k
+    }
+
+    /// Replaces the knowledge (restore); the catalog is re-announced.
+    pub fn set_knowledge(&mut self, mut k: Knowledge) {
+        k.registry.rebuild();
+        k.log.transition_window = self.cfg.transition_window;
+        self.k = k;
+        self.catalog_due = true;
+    }
+
+    /// Chooses how the ERROR MINIMIZER budget is counted (default: evaluations in
+    /// lockstep mode, wall time otherwise).
+    pub fn set_budget_mode(&mut self, m: BudgetMode) {
+        self.budget_mode = m;
+    }
+
+    /// Decision counters.
+    pub fn stats(&self) -> DecisionStats {
+        self.stats
+    }
+
+    /// Warnings about ignored input since the last call (each is also logged).
+    pub fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
+    }
+
+    /// The current SkillCatalog.
+    pub fn catalog(&self) -> SkillCatalog {
+        let skills = match self.cfg.skills {
+            SkillSource::Learned => self.k.actions.catalog(),
+            SkillSource::Handcrafted => handcrafted::definitions(&self.cfg),
+        };
+        SkillCatalog { stamp: self.last_stamp, version: self.k.catalog_version.max(1), skills }
+    }
+
+    fn warn(&mut self, msg: String) {
+        tracing::warn!("{msg}");
+        self.warnings.push(msg);
+        if self.warnings.len() > 1000 {
+            self.warnings.remove(0);
+        }
+    }
+
+    /// One tick (ARCHITECTURE.md): the perception of tick k and the SkillCommand issued at
+    /// tick k, if any. Non-finite tuples, unknown skills and unknown targets are logged
+    /// and ignored.
+    pub fn process(&mut self, perception: &Perception, command: Option<&SkillCommand>) -> AmafOutput {
+        let tick = perception.tick;
+        self.last_stamp = perception.stamp;
+        // 1. sanitise the perception
+        let mut values: BTreeMap<(String, String), f64> = BTreeMap::new();
+        let mut bad = Vec::new();
+        for t in &perception.tuples {
+            if !t.value.is_finite() {
+                bad.push(format!("perception tick {tick}: ignored non-finite {}.{} = {}", t.object_id, t.property_id, t.value));
+                continue;
+            }
+            if (!self.cfg.objects.is_empty() && !self.cfg.objects.contains(&t.object_id))
+                || (!self.cfg.properties.is_empty() && !self.cfg.properties.contains(&t.property_id))
+            {
+                continue;
+            }
+            values.insert((t.object_id.clone(), t.property_id.clone()), t.value);
+        }
+        for b in bad {
+            self.warn(b);
+        }
+        for (o, p) in values.keys() {
+            self.k.registry.intern(o, p);
+        }
+        let mut by_key: Vec<Option<f64>> = vec![None; self.k.registry.len()];
+        for ((o, p), v) in &values {
+            if let Some(k) = self.k.registry.get(o, p) {
+                by_key[k] = Some(*v);
+            }
+        }
+        // 2. log the transition of the previous output
+        if let Some((pt, before, out)) = self.prev.take() {
+            if tick == pt + 1 && self.cfg.skills == SkillSource::Learned {
+                self.k.log.push_transition(Transition { tick: pt, before, output: out, after: by_key.clone() });
+            }
+        }
+        // 3. a new command
+        if let Some(cmd) = command {
+            if cmd.command_id != self.last_command_id {
+                self.last_command_id = cmd.command_id;
+                self.accept_command(cmd, &values, tick);
+            }
+        }
+        // 4. act
+        let (effort, status) = match self.cfg.skills {
+            SkillSource::Learned => self.act_learned(&values, tick),
+            SkillSource::Handcrafted => self.act_handcrafted(&values, tick),
+        };
+        // 5. learn (inline, fixed interval)
+        if self.cfg.skills == SkillSource::Learned {
+            self.k.age_ticks += 1;
+            if self.k.age_ticks % self.cfg.learn_interval_ticks == 0 {
+                self.learn();
+            }
+        }
+        self.prev = Some((tick, by_key, effort.clone()));
+        self.last_output.clone_from(&effort);
+        let catalog = if self.catalog_due {
+            self.catalog_due = false;
+            if self.k.catalog_version == 0 {
+                self.k.catalog_version = 1;
+            }
+            Some(self.catalog())
+        } else {
+            None
+        };
+        let mut status = status;
+        status.catalog_version = self.k.catalog_version;
+        status.stamp = perception.stamp;
+        status.tick = tick;
+        AmafOutput { effort: MotorEffort { stamp: perception.stamp, tick, effort }, status, catalog }
+    }
+
+    fn accept_command(&mut self, cmd: &SkillCommand, values: &BTreeMap<(String, String), f64>, tick: u64) {
+        let deadline_s = if cmd.deadline_s.is_finite() && cmd.deadline_s >= 0.0 {
+            if cmd.deadline_s == 0.0 {
+                self.cfg.default_deadline_s
+            } else {
+                cmd.deadline_s
+            }
+        } else {
+            self.warn(format!("command {}: ignored invalid deadline_s {}", cmd.command_id, cmd.deadline_s));
+            self.cfg.default_deadline_s
+        };
+        if cmd.skill_id == SkillCommand::TRAIN {
+            self.mode = Mode::Train { command_id: cmd.command_id };
+            if self.running.as_ref().is_some_and(|r| !r.training) {
+                self.running = None;
+            }
+            return;
+        }
+        let def: Option<ActionDef> = match self.cfg.skills {
+            SkillSource::Learned => self.k.actions.actions.get(&cmd.skill_id).filter(|a| a.mature).map(|a| a.def.clone()),
+            SkillSource::Handcrafted => handcrafted::definitions(&self.cfg)
+                .iter()
+                .find(|d| d.id == cmd.skill_id)
+                .and_then(|d| ActionDef::from_definition(d, 1.0).ok()),
+        };
+        let Some(def) = def else {
+            self.warn(format!("command {}: ignored unknown skill id `{}`", cmd.command_id, cmd.skill_id));
+            return;
+        };
+        if cmd.targets.len() != def.targets() {
+            self.warn(format!(
+                "command {}: ignored, skill `{}` takes {} target(s), got {}",
+                cmd.command_id,
+                cmd.skill_id,
+                def.targets(),
+                cmd.targets.len()
+            ));
+            return;
+        }
+        let objects = self.k.registry.objects();
+        if let Some(t) = cmd.targets.iter().find(|t| !objects.contains(t)) {
+            self.warn(format!("command {}: ignored unknown target `{t}`", cmd.command_id));
+            return;
+        }
+        self.mode = Mode::Execute {
+            command_id: cmd.command_id,
+            skill_id: cmd.skill_id.clone(),
+            targets: cmd.targets.clone(),
+            deadline_s,
+        };
+        self.handcrafted_status = SkillStatus::STARTING;
+        self.hc_start_tick = tick;
+        self.explore = None;
+        self.running = match RunningAction::start(&cmd.skill_id, &def, &cmd.targets, values, &self.cfg, tick, false, cmd.command_id) {
+            Ok(r) => Some(r),
+            Err(e) => {
+                self.warn(format!("command {}: {e}", cmd.command_id));
+                None
+            }
+        };
+    }
+
+    fn random_output(&mut self) -> Vec<f64> {
+        (0..self.cfg.dof).map(|_| self.rng.random_range(-100.0..=100.0)).collect()
+    }
+
+    fn exploring(&mut self, tick: u64) -> Vec<f64> {
+        match &self.explore {
+            Some((until, u)) if tick < *until => u.clone(),
+            _ => {
+                let u = self.random_output();
+                self.explore = Some((tick + self.cfg.explore_hold_ticks, u.clone()));
+                u
+            }
+        }
+    }
+
+    fn log_trial(&mut self) {
+        if let Some(r) = &mut self.running {
+            if r.finished() && !r.logged {
+                r.logged = true;
+                let rec = TrialRecord {
+                    start_tick: r.start_tick,
+                    end_tick: self.prev.as_ref().map(|p| p.0 + 1).unwrap_or(r.start_tick),
+                    action_id: r.action_id.clone(),
+                    targets: r.targets.clone(),
+                    success: r.status == SkillStatus::SUCCESS,
+                    initial_error: r.initial_error,
+                    training: r.training,
+                };
+                self.k.log.push_trial(rec);
+            }
+        }
+    }
+
+    fn act_learned(&mut self, values: &BTreeMap<(String, String), f64>, tick: u64) -> (Vec<f64>, SkillStatus) {
+        match self.mode.clone() {
+            Mode::Execute { command_id, skill_id, targets, deadline_s } => {
+                let Some(mut r) = self.running.take() else {
+                    let status = SkillStatus {
+                        command_id,
+                        skill_id,
+                        targets,
+                        status: SkillStatus::FAILURE,
+                        ..Default::default()
+                    };
+                    return (vec![0.0; self.cfg.dof], status);
+                };
+                if tick > r.start_tick {
+                    r.update(values, &self.cfg, tick);
+                }
+                let u = self.decide(&r, values, tick, deadline_s);
+                self.running = Some(r);
+                self.log_trial();
+                let r = self.running.as_ref().map(|r| (r.status, r.progress, r.error)).unwrap_or_default();
+                (u, SkillStatus { command_id, skill_id, targets, status: r.0, progress: r.1, error: r.2, ..Default::default() })
+            }
+            Mode::Train { command_id } => {
+                if let Some(mut r) = self.running.take() {
+                    if tick > r.start_tick {
+                        r.update(values, &self.cfg, tick);
+                    }
+                    self.running = Some(r);
+                    self.log_trial();
+                    if self.running.as_ref().is_some_and(|r| r.finished()) {
+                        self.running = None;
+                        if self.rng.random::<f64>() < self.cfg.explore_probability {
+                            let u = self.random_output();
+                            self.explore = Some((tick + self.cfg.explore_hold_ticks, u));
+                        }
+                    }
+                }
+                let exploring = self.explore.as_ref().is_some_and(|(until, _)| tick < *until);
+                if self.running.is_none() && !exploring {
+                    let ready = self.k.age_ticks >= self.cfg.explore_ticks && !self.k.prediction.is_empty();
+                    if ready {
+                        self.running = self.choose_trial(values, tick, command_id);
+                    }
+                }
+                if let Some(r) = self.running.clone() {
+                    let u = self.decide(&r, values, tick, self.cfg.default_deadline_s);
+                    let status = SkillStatus {
+                        command_id,
+                        skill_id: r.action_id.clone(),
+                        targets: r.targets.clone(),
+                        status: r.status,
+                        progress: r.progress,
+                        error: r.error,
+                        ..Default::default()
+                    };
+                    (u, status)
+                } else {
+                    self.stats.exploration_ticks += 1;
+                    let u = self.exploring(tick);
+                    let status = SkillStatus {
+                        command_id,
+                        skill_id: SkillCommand::TRAIN.to_string(),
+                        status: SkillStatus::EXECUTION,
+                        ..Default::default()
+                    };
+                    (u, status)
+                }
+            }
+        }
+    }
+
+    /// ACTION INTERPRETER in the training modality: the most interesting (action, targets)
+    /// by the ACTION MANAGER's ranking, among those not already at success.
+    fn choose_trial(&mut self, values: &BTreeMap<(String, String), f64>, tick: u64, command_id: u64) -> Option<RunningAction> {
+        let mut best: Option<(f64, RunningAction)> = None;
+        let ids: Vec<String> = self.k.actions.actions.keys().cloned().collect();
+        for id in ids {
+            let Some(def) = self.k.actions.actions.get(&id).map(|a| a.def.clone()) else { continue };
+            for targets in self.k.actions.applicable_targets(&id, &self.k.registry) {
+                let Ok(r) = RunningAction::start(&id, &def, &targets, values, &self.cfg, tick, true, command_id) else {
+                    continue;
+                };
+                if r.progress >= 1.0 || !r.initial_error.is_finite() {
+                    continue;
+                }
+                let score = self.k.actions.interest(&id, &targets) + self.rng.random_range(0.0..0.05);
+                if best.as_ref().is_none_or(|(s, _)| score > *s) {
+                    best = Some((score, r));
+                }
+            }
+        }
+        best.map(|(_, r)| r)
+    }
+
+    fn behavior_inputs(&self, targets: &[String], now: &BTreeMap<KeyId, f64>) -> (String, Vec<f64>) {
+        let mut sig = Vec::new();
+        let mut inputs = Vec::new();
+        for t in targets {
+            for k in self.k.registry.keys_of(t) {
+                if let Some(v) = now.get(&k) {
+                    inputs.push(*v);
+                    if let Some((_, p)) = self.k.registry.key(k) {
+                        sig.push(p.to_string());
+                    }
+                }
+            }
+        }
+        (sig.join(","), inputs)
+    }
+
+    /// ERROR MINIMIZER (with the BEHAVIOR EXECUTOR) for the running action's current step.
+    fn decide(&mut self, r: &RunningAction, values: &BTreeMap<(String, String), f64>, tick: u64, deadline_s: f64) -> Vec<f64> {
+        let now: BTreeMap<KeyId, f64> =
+            values.iter().filter_map(|((o, p), v)| self.k.registry.get(o, p).map(|k| (k, *v))).collect();
+        let Some(step) = r.steps.get(r.step) else { return vec![0.0; self.cfg.dof] };
+        let coefficients = step.coefficients(r.progress);
+        let (sig, inputs) = self.behavior_inputs(&r.targets, &now);
+        let bkey = format!("{}#{}@{}|{}", r.action_id, r.step, r.targets.join(","), sig);
+        let budget = match self.budget_mode {
+            BudgetMode::Evaluations => Budget::Evaluations(
+                ((self.cfg.search_budget_evals as f64) * deadline_s / self.cfg.default_deadline_s).round().max(1.0) as u64,
+            ),
+            BudgetMode::WallTime => Budget::WallTime(std::time::Instant::now() + std::time::Duration::from_secs_f64(deadline_s)),
+        };
+        let proposal = self.k.behavior.propose(&bkey, &inputs);
+        let trusted = self.k.behavior.trusted(&bkey, &self.cfg);
+        let serve = proposal.is_some() && trusted && self.stats.decisions % self.cfg.behavior_validate_every != 0;
+        let Some(obj) = Objective::new(
+            step,
+            coefficients,
+            &r.targets,
+            &self.k.registry,
+            &self.k.prediction,
+            &now,
+            r.initial.clone(),
+            self.cfg.angular_properties.clone(),
+            self.cfg.horizon_ticks,
+            self.cfg.dof,
+        ) else {
+            // nothing predictable yet: keep exploring
+            self.stats.exploration_ticks += 1;
+            return self.exploring(tick);
+        };
+        self.stats.decisions += 1;
+        let (u, err, full, berr) = match (serve, proposal) {
+            (true, Some(p)) => {
+                let mut ev = 0;
+                let e = obj.evaluate(&p, &mut ev);
+                self.stats.evaluations += ev;
+                self.stats.served_by_behavior += 1;
+                (p, e, false, Some(e))
+            }
+            (_, proposal) => {
+                let mut seeds = Vec::new();
+                if let Some(p) = &proposal {
+                    seeds.push(p.clone());
+                }
+                seeds.push(self.last_output.clone());
+                let res = minimize(&obj, &seeds, budget, &mut self.rng);
+                self.stats.evaluations += res.evaluations;
+                let berr = proposal.as_ref().and_then(|_| res.seed_errors.first().copied());
+                (res.output, res.error, true, berr)
+            }
+        };
+        if err.is_finite() && berr.is_none_or(f64::is_finite) {
+            self.k.log.push_decision(Decision {
+                tick,
+                behavior_key: bkey,
+                inputs,
+                output: u.clone(),
+                full_search: full,
+                behavior_error: berr,
+                best_error: err,
+            });
+        }
+        u
+    }
+
+    fn act_handcrafted(&mut self, values: &BTreeMap<(String, String), f64>, tick: u64) -> (Vec<f64>, SkillStatus) {
+        let Mode::Execute { command_id, skill_id, targets, .. } = self.mode.clone() else {
+            let command_id = match self.mode {
+                Mode::Train { command_id } => command_id,
+                Mode::Execute { command_id, .. } => command_id,
+            };
+            self.stats.exploration_ticks += 1;
+            let u = self.exploring(tick);
+            let st = SkillStatus {
+                command_id,
+                skill_id: SkillCommand::TRAIN.to_string(),
+                status: SkillStatus::EXECUTION,
+                ..Default::default()
+            };
+            return (u, st);
+        };
+        let get = |i: usize, p: &str| targets.get(i).and_then(|o| values.get(&(o.clone(), p.to_string())).copied());
+        let mut u = vec![0.0; self.cfg.dof];
+        let (ok, err, vr_ok) = if skill_id == handcrafted::APPROACH_PUCK {
+            match (get(0, "angle"), get(0, "distance")) {
+                (Some(a), Some(d)) => {
+                    let (o, s) = handcrafted::approach(a, d, &self.cfg);
+                    u[..2.min(self.cfg.dof)].copy_from_slice(&o[..2.min(self.cfg.dof)]);
+                    (s, d, true)
+                }
+                _ => (false, 0.0, false),
+            }
+        } else {
+            match (get(0, "angle"), get(0, "distance"), get(1, "angle"), get(1, "distance")) {
+                (Some(a), Some(d), Some(ga), Some(gd)) => {
+                    let (o, s, pg) = handcrafted::push(a, d, ga, gd, &self.cfg);
+                    u[..2.min(self.cfg.dof)].copy_from_slice(&o[..2.min(self.cfg.dof)]);
+                    (s, pg, true)
+                }
+                _ => (false, 0.0, false),
+            }
+        };
+        let status = if tick == self.hc_start_tick {
+            SkillStatus::STARTING
+        } else if !vr_ok {
+            SkillStatus::FAILURE
+        } else if ok || self.handcrafted_status == SkillStatus::SUCCESS {
+            SkillStatus::SUCCESS
+        } else {
+            SkillStatus::EXECUTION
+        };
+        self.handcrafted_status = status;
+        let progress = if ok { 1.0 } else { 0.0 };
+        (u, SkillStatus { command_id, skill_id, targets, status, progress, error: err, ..Default::default() })
+    }
+
+    /// Runs the learning modules once (normally every `learn_interval_ticks`).
+    pub fn learn(&mut self) {
+        self.k.actions.create_basic(&self.cfg, &self.k.registry);
+        self.k.prediction.learn(&mut self.k.log, &self.k.registry, &self.cfg, &|_| true);
+        self.k.behavior.learn(&mut self.k.log, &self.cfg);
+        if self.k.actions.learn(&mut self.k.log, &self.cfg) {
+            self.k.catalog_version = self.k.catalog_version.max(1) + 1;
+            self.catalog_due = true;
+        }
+    }
+
+    /// Fig. 16: the output the ERROR MINIMIZER chooses for `action_id` on `target` at
+    /// every (angle, distance) of a grid (other properties absent). Returns rows by
+    /// distance, columns by angle.
+    pub fn output_map(&self, action_id: &str, target: &str, angles_rad: &[f64], distances_m: &[f64], budget_evals: u64) -> Result<Vec<Vec<Vec<f64>>>, AmafError> {
+        let def = self
+            .k
+            .actions
+            .actions
+            .get(action_id)
+            .map(|a| a.def.clone())
+            .ok_or_else(|| AmafError::Query(format!("unknown action `{action_id}`")))?;
+        if self.k.registry.get(target, "angle").is_none() || self.k.registry.get(target, "distance").is_none() {
+            return Err(AmafError::Query(format!("target `{target}` has no perceived angle and distance")));
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed ^ 0x16);
+        let targets = vec![target.to_string()];
+        let mut rows = Vec::new();
+        for &d in distances_m {
+            let mut row = Vec::new();
+            for &a in angles_rad {
+                let values: BTreeMap<(String, String), f64> =
+                    [((target.to_string(), "angle".to_string()), a), ((target.to_string(), "distance".to_string()), d)]
+                        .into_iter()
+                        .collect();
+                let r = RunningAction::start(action_id, &def, &targets, &values, &self.cfg, 0, false, 0)
+                    .map_err(|e| AmafError::Query(e.to_string()))?;
+                let now: BTreeMap<KeyId, f64> =
+                    values.iter().filter_map(|((o, p), v)| self.k.registry.get(o, p).map(|k| (k, *v))).collect();
+                let step = &r.steps[0];
+                let u = match Objective::new(
+                    step,
+                    step.coefficients(r.progress),
+                    &targets,
+                    &self.k.registry,
+                    &self.k.prediction,
+                    &now,
+                    r.initial.clone(),
+                    self.cfg.angular_properties.clone(),
+                    self.cfg.horizon_ticks,
+                    self.cfg.dof,
+                ) {
+                    Some(obj) => minimize(&obj, &[vec![0.0; self.cfg.dof]], Budget::Evaluations(budget_evals), &mut rng).output,
+                    None => return Err(AmafError::Query(format!("no prediction model for `{action_id}` on `{target}`"))),
+                };
+                row.push(u);
+            }
+            rows.push(row);
+        }
+        Ok(rows)
+    }
+
+    /// Saves the knowledge to `path` (atomic: temporary file + rename).
+    pub fn save(&self, path: &Path) -> Result<(), AmafError> {
+        crate::persist::save(path, &self.cfg, &self.k)?;
+        Ok(())
+    }
+
+    /// Restores the knowledge from `path`; `Ok(false)` if there is no such file.
+    /// A corrupt or incompatible file gives an error naming it (and is left untouched).
+    pub fn restore(&mut self, path: &Path) -> Result<bool, AmafError> {
+        match crate::persist::load(path, &self.cfg)? {
+            Some(k) => {
+                self.set_knowledge(k);
+                Ok(true)
+            }
+            None => Ok(false),
+        }
+    }
+
+    /// Whether a periodic save is due after the tick just processed.
+    pub fn persist_due(&self) -> bool {
+        self.cfg.persist_interval_ticks > 0 && self.k.age_ticks > 0 && self.k.age_ticks % self.cfg.persist_interval_ticks == 0
+    }
+}

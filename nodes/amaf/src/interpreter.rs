@@ -1,0 +1,267 @@
+//! ACTION INTERPRETER (paper IV-F, IV-D): turns an abstract action on its targets into the
+//! error function of its current step and determines its status (starting, execution,
+//! success, failure).
+
+use crate::action::{ActionDef, StepDef, ValueSource};
+use crate::config::AmafConfig;
+use eslas_msgs::SkillStatus;
+use std::collections::BTreeMap;
+use thiserror::Error;
+
+/// Errors starting an action.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum InterpretError {
+    /// Wrong number of targets.
+    #[error("interpreter: action `{id}` takes {expected} target(s), got {got}")]
+    Targets {
+        /// Action id.
+        id: String,
+        /// Expected count.
+        expected: usize,
+        /// Given count.
+        got: usize,
+    },
+    /// A target does not perceive a property the action needs.
+    #[error("interpreter: target `{target}` has no perceived property `{property}`")]
+    Missing {
+        /// Target object.
+        target: String,
+        /// Property.
+        property: String,
+    },
+}
+
+/// Perceived values by <object, property>, viewed through a target list.
+pub struct TargetView<'a> {
+    /// Target objects.
+    pub targets: &'a [String],
+    /// Current values.
+    pub values: &'a BTreeMap<(String, String), f64>,
+    /// Values at the action's start, by (target index, property).
+    pub initial: &'a [(usize, String, f64)],
+    /// Angular properties.
+    pub angular: &'a [String],
+}
+
+impl ValueSource for TargetView<'_> {
+    fn value(&self, t: usize, p: &str) -> Option<f64> {
+        let o = self.targets.get(t)?;
+        self.values.get(&(o.clone(), p.to_string())).copied()
+    }
+    fn initial(&self, t: usize, p: &str) -> Option<f64> {
+        self.initial.iter().find(|(ti, pp, _)| *ti == t && pp == p).map(|(_, _, v)| *v)
+    }
+    fn angular(&self, p: &str) -> bool {
+        self.angular.iter().any(|a| a == p)
+    }
+}
+
+/// An action being executed (the ACTION INTERPRETER's state).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunningAction {
+    /// Action id.
+    pub action_id: String,
+    /// Target objects.
+    pub targets: Vec<String>,
+    /// Steps (a basic action is one step).
+    pub steps: Vec<StepDef>,
+    /// Current step index.
+    pub step: usize,
+    /// Values at the start, (target index, property, value).
+    pub initial: Vec<(usize, String, f64)>,
+    /// Status (SkillStatus constants).
+    pub status: u8,
+    /// Tick of the start.
+    pub start_tick: u64,
+    /// Best reference error of the current step.
+    pub best_error: f64,
+    /// Tick of the last improvement of `best_error`.
+    pub last_improve_tick: u64,
+    /// Training (AMAF chose) or execution (the strategy chose).
+    pub training: bool,
+    /// The command it answers (0 = training without a command).
+    pub command_id: u64,
+    /// Reference error of the first step at the start.
+    pub initial_error: f64,
+    /// Current progress level V_pl (Eq. 24).
+    pub progress: f64,
+    /// Current step error f_s (Eq. 26).
+    pub error: f64,
+    /// Whether the trial outcome was logged.
+    pub logged: bool,
+}
+
+/// Every (target index, property) an action uses.
+pub fn used_properties(steps: &[StepDef]) -> Vec<(usize, String)> {
+    let mut v: Vec<(usize, String)> = Vec::new();
+    for s in steps {
+        for (t, p) in s
+            .references
+            .iter()
+            .map(|r| (r.target_index, &r.property))
+            .chain(s.actions.iter().map(|a| (a.target_index, &a.property)))
+        {
+            if !v.iter().any(|(tt, pp)| *tt == t && pp == p) {
+                v.push((t, p.clone()));
+            }
+        }
+    }
+    v
+}
+
+impl RunningAction {
+    /// Starts `def` on `targets` (status STARTING).
+    #[allow(clippy::too_many_arguments)]
+    pub fn start(
+        id: &str,
+        def: &ActionDef,
+        targets: &[String],
+        values: &BTreeMap<(String, String), f64>,
+        cfg: &AmafConfig,
+        tick: u64,
+        training: bool,
+        command_id: u64,
+    ) -> Result<Self, InterpretError> {
+        if targets.len() != def.targets() {
+            return Err(InterpretError::Targets { id: id.to_string(), expected: def.targets(), got: targets.len() });
+        }
+        let value = |t: usize, p: &str| targets.get(t).and_then(|o| values.get(&(o.clone(), p.to_string())).copied());
+        let steps = def.steps(cfg, |c, p| value(0, p).map(|v| c.error(v, v, cfg.is_angular(p))));
+        let mut initial = Vec::new();
+        for (t, p) in used_properties(&steps) {
+            match value(t, &p) {
+                Some(v) => initial.push((t, p, v)),
+                None => {
+                    return Err(InterpretError::Missing {
+                        target: targets.get(t).cloned().unwrap_or_default(),
+                        property: p,
+                    })
+                }
+            }
+        }
+        let mut ra = RunningAction {
+            action_id: id.to_string(),
+            targets: targets.to_vec(),
+            steps,
+            step: 0,
+            initial,
+            status: SkillStatus::STARTING,
+            start_tick: tick,
+            best_error: f64::INFINITY,
+            last_improve_tick: tick,
+            training,
+            command_id,
+            initial_error: f64::INFINITY,
+            progress: 0.0,
+            error: 0.0,
+            logged: false,
+        };
+        let (vr, vpl, e) = ra.evaluate(values, cfg).unwrap_or((f64::INFINITY, 0.0, f64::INFINITY));
+        ra.initial_error = vr;
+        ra.best_error = vr;
+        ra.progress = vpl;
+        ra.error = e;
+        Ok(ra)
+    }
+
+    /// (V_r, V_pl, f_s) of the current step at `values`.
+    pub fn evaluate(&self, values: &BTreeMap<(String, String), f64>, cfg: &AmafConfig) -> Option<(f64, f64, f64)> {
+        let step = self.steps.get(self.step)?;
+        let view = TargetView { targets: &self.targets, values, initial: &self.initial, angular: &cfg.angular_properties };
+        let vr = step.reference_error(&view)?;
+        let vpl = step.progress(&view)?;
+        let e = step.step_error(&step.coefficients(vpl), &view)?;
+        Some((vr, vpl, e))
+    }
+
+    /// Whether the status is final (success or failure).
+    pub fn finished(&self) -> bool {
+        self.status == SkillStatus::SUCCESS || self.status == SkillStatus::FAILURE
+    }
+
+    /// Updates the status after a low-level interaction (IV-D): success when the last
+    /// step reaches V_pl = 1; failure when a needed property is not perceived, when the
+    /// reference error has not improved for `failure_window_ticks`, or after
+    /// `max_action_ticks`. A final status is kept.
+    pub fn update(&mut self, values: &BTreeMap<(String, String), f64>, cfg: &AmafConfig, tick: u64) -> u8 {
+        if self.finished() {
+            if let Some((_, vpl, e)) = self.evaluate(values, cfg) {
+                self.progress = vpl;
+                self.error = e;
+            }
+            return self.status;
+        }
+        loop {
+            let Some((vr, vpl, e)) = self.evaluate(values, cfg) else {
+                self.status = SkillStatus::FAILURE;
+                return self.status;
+            };
+            self.progress = vpl;
+            self.error = e;
+            if vpl >= 1.0 {
+                if self.step + 1 < self.steps.len() {
+                    self.step += 1;
+                    self.best_error = f64::INFINITY;
+                    self.last_improve_tick = tick;
+                    continue;
+                }
+                self.status = SkillStatus::SUCCESS;
+                return self.status;
+            }
+            if vr < self.best_error * (1.0 - cfg.failure_min_improvement) || !self.best_error.is_finite() {
+                self.best_error = vr;
+                self.last_improve_tick = tick;
+            }
+            break;
+        }
+        if tick.saturating_sub(self.last_improve_tick) > cfg.failure_window_ticks
+            || tick.saturating_sub(self.start_tick) > cfg.max_action_ticks
+        {
+            self.status = SkillStatus::FAILURE;
+        } else {
+            self.status = SkillStatus::EXECUTION;
+        }
+        self.status
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::Control;
+
+    fn vals(a: f64) -> BTreeMap<(String, String), f64> {
+        [(("puck0".to_string(), "angle".to_string()), a)].into_iter().collect()
+    }
+
+    #[test]
+    fn status_flow() {
+        let cfg = AmafConfig { failure_window_ticks: 5, max_action_ticks: 100, ..Default::default() };
+        let def = ActionDef::Basic { control: Control::Decrease, property: "angle".into() };
+        let t = vec!["puck0".to_string()];
+        let mut ra = RunningAction::start("decrease_angle", &def, &t, &vals(1.0), &cfg, 0, true, 0).unwrap();
+        assert_eq!(ra.status, SkillStatus::STARTING);
+        assert_eq!(ra.update(&vals(0.8), &cfg, 1), SkillStatus::EXECUTION);
+        assert!((ra.progress - (1.0 - 0.8) / (1.0 - 0.1)).abs() < 1e-9);
+        assert_eq!(ra.update(&vals(0.05), &cfg, 2), SkillStatus::SUCCESS);
+        assert_eq!(ra.update(&vals(0.9), &cfg, 3), SkillStatus::SUCCESS, "final status is kept");
+        // no improvement -> failure
+        let mut rb = RunningAction::start("decrease_angle", &def, &t, &vals(1.0), &cfg, 0, true, 0).unwrap();
+        for k in 1..=6 {
+            rb.update(&vals(1.0), &cfg, k);
+        }
+        assert_eq!(rb.status, SkillStatus::FAILURE);
+        // target not perceived -> failure
+        let mut rc = RunningAction::start("decrease_angle", &def, &t, &vals(1.0), &cfg, 0, true, 0).unwrap();
+        assert_eq!(rc.update(&BTreeMap::new(), &cfg, 1), SkillStatus::FAILURE);
+        // errors at start
+        assert!(matches!(
+            RunningAction::start("decrease_angle", &def, &[], &vals(1.0), &cfg, 0, true, 0),
+            Err(InterpretError::Targets { .. })
+        ));
+        assert!(matches!(
+            RunningAction::start("decrease_angle", &def, &["goal".to_string()], &vals(1.0), &cfg, 0, true, 0),
+            Err(InterpretError::Missing { .. })
+        ));
+    }
+}

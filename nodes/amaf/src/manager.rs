@@ -1,0 +1,312 @@
+//! ACTION MANAGER (paper IV-F): creates basic actions (one per control and property) and
+//! complex actions (from pairs of mature basic actions), scores how interesting each is
+//! to train, and decides maturity from the trial outcomes in the CENTRAL LOG.
+
+use crate::action::{ActionDef, CoefficientFn, RefDef, Shape, StepDef, WeightedDef};
+use crate::config::AmafConfig;
+use crate::control::Control;
+use crate::log::{CentralLog, KeyRegistry};
+use eslas_msgs::SkillDefinition;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, VecDeque};
+
+/// Trial statistics of an action on one target list.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TargetStats {
+    /// Trials so far.
+    pub trials: u64,
+    /// Successes so far.
+    pub successes: u64,
+    /// Outcomes of the last `maturity_window` trials.
+    pub recent: VecDeque<bool>,
+    /// Largest reference error seen at a trial start.
+    pub max_initial_error: f64,
+    /// Mature on this target list.
+    pub mature: bool,
+}
+
+impl TargetStats {
+    /// Success rate over the recent window (0 with no trials).
+    pub fn recent_rate(&self) -> f64 {
+        if self.recent.is_empty() {
+            0.0
+        } else {
+            self.recent.iter().filter(|s| **s).count() as f64 / self.recent.len() as f64
+        }
+    }
+}
+
+/// An action known to the ACTION MANAGER (a knowledge unit).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ManagedAction {
+    /// Id.
+    pub id: String,
+    /// Definition.
+    pub def: ActionDef,
+    /// Statistics per target list (targets joined by ",").
+    pub stats: BTreeMap<String, TargetStats>,
+    /// Mature: announced to the strategy layer.
+    pub mature: bool,
+    /// Score (ranking value): best recent success rate over its target lists.
+    pub score: f64,
+}
+
+impl ManagedAction {
+    /// Target lists on which the action is mature.
+    pub fn mature_targets(&self) -> Vec<Vec<String>> {
+        self.stats.iter().filter(|(_, s)| s.mature).map(|(k, _)| k.split(',').map(str::to_string).collect()).collect()
+    }
+}
+
+/// The ACTION MANAGER.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ActionManager {
+    /// Actions by id.
+    pub actions: BTreeMap<String, ManagedAction>,
+}
+
+fn target_key(targets: &[String]) -> String {
+    targets.join(",")
+}
+
+impl ActionManager {
+    /// Creates the basic action <c, p> for every configured control and every perceived
+    /// property not yet covered (IV-G: "each control can produce a basic action for each
+    /// perceived property").
+    pub fn create_basic(&mut self, cfg: &AmafConfig, reg: &KeyRegistry) {
+        for k in 0..reg.len() {
+            let Some((_, p)) = reg.key(k) else { continue };
+            for c in &cfg.controls {
+                let id = ActionDef::basic_id(c, p);
+                self.actions.entry(id.clone()).or_insert_with(|| ManagedAction {
+                    id,
+                    def: ActionDef::Basic { control: *c, property: p.to_string() },
+                    stats: BTreeMap::new(),
+                    mature: false,
+                    score: 0.0,
+                });
+            }
+        }
+    }
+
+    /// The target lists an action can be trained on: every object perceiving the
+    /// properties it needs (one-target actions).
+    pub fn applicable_targets(&self, id: &str, reg: &KeyRegistry) -> Vec<Vec<String>> {
+        let Some(a) = self.actions.get(id) else { return Vec::new() };
+        let props: Vec<String> = match &a.def {
+            ActionDef::Basic { property, .. } => vec![property.clone()],
+            ActionDef::Complex { targets: 1, steps } => {
+                let mut v: Vec<String> = Vec::new();
+                for s in steps {
+                    for p in s.references.iter().map(|r| &r.property).chain(s.actions.iter().map(|a| &a.property)) {
+                        if !v.contains(p) {
+                            v.push(p.clone());
+                        }
+                    }
+                }
+                v
+            }
+            ActionDef::Complex { .. } => {
+                // multi-target actions are trained on the targets they were built for
+                return a.stats.keys().map(|k| k.split(',').map(str::to_string).collect()).collect();
+            }
+        };
+        reg.objects()
+            .into_iter()
+            .filter(|o| props.iter().all(|p| reg.get(o, p).is_some()))
+            .map(|o| vec![o])
+            .collect()
+    }
+
+    /// How interesting it is to train `id` on `targets` (ranking score, IV-F): high for
+    /// untried and unreliable actions, low for mature ones.
+    pub fn interest(&self, id: &str, targets: &[String]) -> f64 {
+        let Some(a) = self.actions.get(id) else { return 0.0 };
+        match a.stats.get(&target_key(targets)) {
+            None => 2.0,
+            Some(s) if s.mature => 0.1 + 0.3 * (1.0 - s.recent_rate()),
+            Some(s) => 1.0 - 0.5 * s.recent_rate() + 1.0 / (1.0 + s.trials as f64),
+        }
+    }
+
+    /// Reads the new trials from the log, updates statistics, maturity, complex actions
+    /// and scores (a learning step). Returns true when the set of mature skills or their
+    /// targets changed (a new SkillCatalog is due).
+    pub fn learn(&mut self, log: &mut CentralLog, cfg: &AmafConfig) -> bool {
+        let before = self.catalog_signature();
+        while let Some(t) = log.trials.pop_front() {
+            let Some(a) = self.actions.get_mut(&t.action_id) else { continue };
+            let s = a.stats.entry(target_key(&t.targets)).or_default();
+            s.trials += 1;
+            s.successes += u64::from(t.success);
+            s.recent.push_back(t.success);
+            while s.recent.len() > cfg.maturity_window {
+                s.recent.pop_front();
+            }
+            if t.initial_error.is_finite() {
+                s.max_initial_error = s.max_initial_error.max(t.initial_error);
+            }
+        }
+        for a in self.actions.values_mut() {
+            for s in a.stats.values_mut() {
+                if !s.mature && s.recent.len() >= cfg.maturity_min_trials && s.recent_rate() >= cfg.maturity_success_rate {
+                    s.mature = true;
+                }
+            }
+            a.mature = a.stats.values().any(|s| s.mature);
+            a.score = a.stats.values().map(|s| s.recent_rate()).fold(0.0, f64::max);
+        }
+        if cfg.complex_actions {
+            self.create_complex(cfg);
+        }
+        log.set_ranking("actions", self.actions.values().map(|a| (a.id.clone(), a.score)).collect());
+        before != self.catalog_signature()
+    }
+
+    /// Complex actions from ordered pairs (A, B) of mature basic actions on different
+    /// properties sharing a mature target: step 1 controls A and fades B in as A
+    /// progresses; step 2 controls B and keeps A at half weight (Fig. 8, 9).
+    fn create_complex(&mut self, cfg: &AmafConfig) {
+        let basics: Vec<(String, Control, String, Vec<Vec<String>>, f64)> = self
+            .actions
+            .values()
+            .filter(|a| a.mature)
+            .filter_map(|a| match &a.def {
+                ActionDef::Basic { control, property } => Some((
+                    a.id.clone(),
+                    *control,
+                    property.clone(),
+                    a.mature_targets(),
+                    a.stats.values().map(|s| s.max_initial_error).fold(0.0, f64::max),
+                )),
+                _ => None,
+            })
+            .collect();
+        for (ia, ca, pa, ta, ea) in &basics {
+            for (ib, cb, pb, tb, eb) in &basics {
+                if ia == ib || pa == pb || !ta.iter().any(|t| tb.contains(t)) {
+                    continue;
+                }
+                let id = format!("{ia}_then_{ib}");
+                if self.actions.contains_key(&id) {
+                    continue;
+                }
+                let (t_a, t_b) = (cfg.success_threshold(pa), cfg.success_threshold(pb));
+                let wd = |c: &Control, p: &str, cf: CoefficientFn| WeightedDef {
+                    control: *c,
+                    property: p.to_string(),
+                    target_index: 0,
+                    coefficient: cf,
+                };
+                let rd = |c: &Control, p: &str| RefDef { control: *c, property: p.to_string(), target_index: 0, weight: 1.0 };
+                let steps = vec![
+                    StepDef {
+                        references: vec![rd(ca, pa)],
+                        success_threshold: t_a,
+                        precondition_threshold: ea.max(2.0 * t_a),
+                        actions: vec![
+                            wd(ca, pa, CoefficientFn::constant(1.0)),
+                            wd(cb, pb, CoefficientFn { shape: Shape::Linear, scale: 1.0, start: 0.0 }),
+                        ],
+                    },
+                    StepDef {
+                        references: vec![rd(cb, pb)],
+                        success_threshold: t_b,
+                        precondition_threshold: eb.max(2.0 * t_b),
+                        actions: vec![wd(cb, pb, CoefficientFn::constant(1.0)), wd(ca, pa, CoefficientFn::constant(0.5))],
+                    },
+                ];
+                self.actions.insert(
+                    id.clone(),
+                    ManagedAction {
+                        id,
+                        def: ActionDef::Complex { targets: 1, steps },
+                        stats: BTreeMap::new(),
+                        mature: false,
+                        score: 0.0,
+                    },
+                );
+            }
+        }
+    }
+
+    fn catalog_signature(&self) -> Vec<(String, Vec<Vec<String>>)> {
+        self.actions.values().filter(|a| a.mature).map(|a| (a.id.clone(), a.mature_targets())).collect()
+    }
+
+    /// Definitions of every mature action, for the SkillCatalog.
+    pub fn catalog(&self) -> Vec<SkillDefinition> {
+        self.actions
+            .values()
+            .filter(|a| a.mature)
+            .map(|a| {
+                let mut defaults = a.mature_targets().into_iter().flatten().collect::<Vec<_>>();
+                defaults.dedup();
+                a.def.to_definition(&a.id, defaults, a.score)
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::log::TrialRecord;
+
+    #[test]
+    fn maturity_and_complex_creation() {
+        let cfg = AmafConfig { maturity_min_trials: 4, maturity_window: 5, maturity_success_rate: 0.75, ..Default::default() };
+        let mut reg = KeyRegistry::default();
+        reg.intern("puck0", "angle");
+        reg.intern("puck0", "distance");
+        reg.intern("goal", "angle");
+        let mut am = ActionManager::default();
+        am.create_basic(&cfg, &reg);
+        assert!(am.actions.contains_key("decrease_angle") && am.actions.contains_key("decrease_distance"));
+        assert_eq!(am.applicable_targets("decrease_angle", &reg).len(), 2);
+        assert_eq!(am.applicable_targets("decrease_distance", &reg), vec![vec!["puck0".to_string()]]);
+        assert_eq!(am.interest("decrease_angle", &["puck0".into()]), 2.0);
+        let mut log = CentralLog::new(10, 10);
+        let mut push = |id: &str, ok: bool| {
+            log.push_trial(TrialRecord {
+                start_tick: 0,
+                end_tick: 1,
+                action_id: id.into(),
+                targets: vec!["puck0".into()],
+                success: ok,
+                initial_error: 1.0,
+                training: true,
+            })
+        };
+        for ok in [true, false, true, true] {
+            push("decrease_angle", ok);
+        }
+        assert!(am.learn(&mut log, &cfg), "decrease_angle matured");
+        assert!(am.actions["decrease_angle"].mature);
+        assert!(am.interest("decrease_angle", &["puck0".into()]) < 0.5);
+        for _ in 0..4 {
+            log.push_trial(TrialRecord {
+                start_tick: 0,
+                end_tick: 1,
+                action_id: "decrease_distance".into(),
+                targets: vec!["puck0".into()],
+                success: true,
+                initial_error: 3.0,
+                training: true,
+            });
+        }
+        assert!(am.learn(&mut log, &cfg));
+        let cat = am.catalog();
+        assert_eq!(cat.len(), 2);
+        assert!(am.actions.contains_key("decrease_angle_then_decrease_distance"));
+        let c = &am.actions["decrease_angle_then_decrease_distance"].def;
+        if let ActionDef::Complex { steps, .. } = c {
+            assert_eq!(steps.len(), 2);
+            assert_eq!(steps[1].precondition_threshold, 3.0);
+        } else {
+            panic!("not complex");
+        }
+        // nothing new: no catalog change
+        assert!(!am.learn(&mut log, &cfg));
+    }
+}

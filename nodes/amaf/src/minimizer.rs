@@ -1,0 +1,361 @@
+//! ERROR MINIMIZER (paper IV-F, IV-D): for each input, the output vector M that minimises
+//! the predicted error of the current step, found by an anytime search that returns the
+//! best output found when its budget ends.
+//!
+//! Prediction: the best prediction model of every property involved is rolled forward
+//! `horizon_ticks` ticks with M held; the objective is the mean step error (Eq. 26) over
+//! the horizon, with the coefficients c_a fixed at the current progress level (Eq. 25).
+//! A horizon of 1 tick is the paper's "error associated to the next received input"; a
+//! longer one lets one-step-blind errors (distance with the target beside the robot)
+//! still be decreased.
+//!
+//! Budget: in lockstep mode counted in model evaluations (deterministic); in
+//! free-running mode a wall-clock deadline.
+
+use crate::action::{StepDef, ValueSource};
+use crate::log::{KeyId, KeyRegistry};
+use crate::prediction::{PredictionModel, PredictionModelManager};
+use crate::regress::MAX_DIM;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use std::collections::BTreeMap;
+
+/// The search budget of one decision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Budget {
+    /// At most this many model evaluations (lockstep; deterministic).
+    Evaluations(u64),
+    /// Until this instant (free-running).
+    WallTime(std::time::Instant),
+}
+
+impl Budget {
+    fn exhausted(&self, evals: u64) -> bool {
+        match self {
+            Budget::Evaluations(n) => evals >= *n,
+            Budget::WallTime(t) => std::time::Instant::now() >= *t,
+        }
+    }
+}
+
+struct RolloutModel<'a> {
+    model: &'a PredictionModel,
+    target: usize,
+    inputs: Vec<usize>,
+}
+
+/// The predicted error of an output for one step at one perception.
+pub struct Objective<'a> {
+    keys: Vec<KeyId>,
+    state0: Vec<f64>,
+    models: Vec<RolloutModel<'a>>,
+    step: &'a StepDef,
+    coefficients: Vec<f64>,
+    /// (target index, property, state index)
+    map: Vec<(usize, String, usize)>,
+    initial: Vec<(usize, String, f64)>,
+    angular: Vec<String>,
+    horizon: usize,
+    dof: usize,
+}
+
+struct StateView<'o, 's> {
+    obj: &'o Objective<'o>,
+    state: &'s [f64],
+}
+
+impl ValueSource for StateView<'_, '_> {
+    fn value(&self, t: usize, p: &str) -> Option<f64> {
+        self.obj.map.iter().find(|(ti, pp, _)| *ti == t && pp == p).map(|(_, _, i)| self.state[*i])
+    }
+    fn initial(&self, t: usize, p: &str) -> Option<f64> {
+        self.obj.initial.iter().find(|(ti, pp, _)| *ti == t && pp == p).map(|(_, _, v)| *v)
+    }
+    fn angular(&self, p: &str) -> bool {
+        self.obj.angular.iter().any(|a| a == p)
+    }
+}
+
+impl<'a> Objective<'a> {
+    /// Builds the objective of `step` on `targets` at the current values `now`, or `None`
+    /// if no property the step acts on has a usable prediction model.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        step: &'a StepDef,
+        coefficients: Vec<f64>,
+        targets: &[String],
+        reg: &KeyRegistry,
+        pmm: &'a PredictionModelManager,
+        now: &BTreeMap<KeyId, f64>,
+        initial: Vec<(usize, String, f64)>,
+        angular: Vec<String>,
+        horizon: usize,
+        dof: usize,
+    ) -> Option<Self> {
+        let available = |k: KeyId| now.contains_key(&k);
+        let mut keys: Vec<KeyId> = Vec::new();
+        let mut map = Vec::new();
+        let mut acted = Vec::new();
+        let refs = step.references.iter().map(|r| (r.target_index, &r.property, true));
+        let acts =
+            step.actions.iter().zip(&coefficients).map(|(a, c)| (a.target_index, &a.property, *c > 0.0));
+        for (t, p, used) in refs.chain(acts) {
+            let obj = targets.get(t)?;
+            let k = reg.get(obj, p)?;
+            if !available(k) {
+                return None;
+            }
+            if !keys.contains(&k) {
+                keys.push(k);
+            }
+            let si = keys.iter().position(|x| *x == k)?;
+            if !map.iter().any(|(ti, pp, _): &(usize, String, usize)| *ti == t && pp == p) {
+                map.push((t, p.clone(), si));
+            }
+            if used {
+                acted.push(k);
+            }
+        }
+        // close the state under the inputs of the chosen models
+        let mut models: Vec<(KeyId, &PredictionModel)> = Vec::new();
+        let mut i = 0;
+        while i < keys.len() {
+            let k = keys[i];
+            if let Some(m) = pmm.best(k, &available) {
+                for inp in &m.inputs {
+                    if !keys.contains(inp) {
+                        keys.push(*inp);
+                    }
+                }
+                models.push((k, m));
+            }
+            i += 1;
+        }
+        if !acted.iter().any(|k| models.iter().any(|(mk, _)| mk == k)) {
+            return None;
+        }
+        let state0: Vec<f64> = keys.iter().map(|k| now.get(k).copied().unwrap_or(0.0)).collect();
+        let models = models
+            .into_iter()
+            .filter_map(|(k, m)| {
+                let target = keys.iter().position(|x| *x == k)?;
+                let inputs = m.inputs.iter().map(|inp| keys.iter().position(|x| x == inp)).collect::<Option<Vec<_>>>()?;
+                Some(RolloutModel { model: m, target, inputs })
+            })
+            .collect();
+        Some(Self { keys, state0, models, step, coefficients, map, initial, angular, horizon: horizon.max(1), dof })
+    }
+
+    /// Number of model evaluations one call of [`Objective::evaluate`] costs.
+    pub fn cost(&self) -> u64 {
+        (self.models.len() * self.horizon) as u64
+    }
+
+    /// The keys of the rollout state.
+    pub fn keys(&self) -> &[KeyId] {
+        &self.keys
+    }
+
+    /// The current (unpredicted) step error.
+    pub fn current_error(&self) -> f64 {
+        let v = StateView { obj: self, state: &self.state0 };
+        self.step.step_error(&self.coefficients, &v).unwrap_or(f64::INFINITY)
+    }
+
+    /// Predicted error of holding output `u` (Eq. 26 averaged over the horizon).
+    pub fn evaluate(&self, u: &[f64], evals: &mut u64) -> f64 {
+        if u.len() != self.dof {
+            return f64::INFINITY;
+        }
+        let mut state = self.state0.clone();
+        let mut next = state.clone();
+        let mut inbuf = [0.0f64; MAX_DIM];
+        let mut buf = [0.0f64; MAX_DIM];
+        let mut total = 0.0;
+        for _ in 0..self.horizon {
+            for rm in &self.models {
+                for (j, &i) in rm.inputs.iter().enumerate() {
+                    inbuf[j] = state[i];
+                }
+                let n = rm.inputs.len();
+                if n + u.len() > MAX_DIM {
+                    return f64::INFINITY;
+                }
+                next[rm.target] = rm.model.predict_next(state[rm.target], &inbuf[..n], u, &mut buf);
+                *evals += 1;
+            }
+            state.copy_from_slice(&next);
+            let v = StateView { obj: self, state: &state };
+            total += self.step.step_error(&self.coefficients, &v).unwrap_or(f64::INFINITY);
+        }
+        let e = total / self.horizon as f64;
+        if e.is_finite() {
+            e
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// Result of one search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchResult {
+    /// The best output found.
+    pub output: Vec<f64>,
+    /// Its predicted error.
+    pub error: f64,
+    /// Model evaluations used.
+    pub evaluations: u64,
+    /// Candidates evaluated.
+    pub candidates: u32,
+    /// Predicted error of each seed, in order.
+    pub seed_errors: Vec<f64>,
+}
+
+fn clamp_output(u: &mut [f64]) {
+    for x in u.iter_mut() {
+        *x = if x.is_finite() { x.clamp(-100.0, 100.0) } else { 0.0 };
+    }
+}
+
+/// The ERROR MINIMIZER's anytime search: the seeds first (a behaviour model's proposal,
+/// the previous output), then a coarse grid, then alternating random and shrinking
+/// local candidates around the best, until the budget ends. At least one candidate is
+/// always evaluated.
+pub fn minimize(obj: &Objective<'_>, seeds: &[Vec<f64>], budget: Budget, rng: &mut ChaCha8Rng) -> SearchResult {
+    struct Search<'o, 'a> {
+        obj: &'o Objective<'a>,
+        evals: u64,
+        candidates: u32,
+        best: Vec<f64>,
+        best_e: f64,
+    }
+    impl Search<'_, '_> {
+        fn try_u(&mut self, mut u: Vec<f64>) -> f64 {
+            clamp_output(&mut u);
+            let e = self.obj.evaluate(&u, &mut self.evals);
+            self.candidates += 1;
+            if e < self.best_e {
+                self.best_e = e;
+                self.best = u;
+            }
+            e
+        }
+        fn done(&self, budget: &Budget) -> bool {
+            self.candidates > 0 && budget.exhausted(self.evals)
+        }
+    }
+    let dof = obj.dof;
+    let mut s = Search { obj, evals: 0, candidates: 0, best: vec![0.0; dof], best_e: f64::INFINITY };
+    let mut seed_errors = Vec::new();
+    for seed in seeds {
+        if seed.len() != dof {
+            continue;
+        }
+        if s.done(&budget) {
+            break;
+        }
+        seed_errors.push(s.try_u(seed.clone()));
+    }
+    // coarse grid: {-100, 0, 100}^n (n <= 3), else the axes
+    let mut grid: Vec<Vec<f64>> = Vec::new();
+    if dof <= 3 {
+        let total = 3usize.pow(dof as u32);
+        for g in 0..total {
+            let mut u = vec![0.0; dof];
+            let mut r = g;
+            for x in u.iter_mut() {
+                *x = [-100.0, 0.0, 100.0][r % 3];
+                r /= 3;
+            }
+            grid.push(u);
+        }
+    } else {
+        grid.push(vec![0.0; dof]);
+        for i in 0..dof {
+            for v in [-100.0, 100.0] {
+                let mut u = vec![0.0; dof];
+                u[i] = v;
+                grid.push(u);
+            }
+        }
+    }
+    for u in grid {
+        if s.done(&budget) {
+            break;
+        }
+        s.try_u(u);
+    }
+    let mut sigma = 50.0;
+    let mut k = 0u32;
+    while !s.done(&budget) && obj.cost() > 0 {
+        let u: Vec<f64> = if k % 3 == 2 {
+            (0..dof).map(|_| rng.random_range(-100.0..=100.0)).collect()
+        } else {
+            s.best.iter().map(|b| b + rng.random_range(-sigma..=sigma)).collect()
+        };
+        s.try_u(u);
+        sigma = (sigma * 0.9).max(4.0);
+        k += 1;
+    }
+    SearchResult { output: s.best, error: s.best_e, evaluations: s.evals, candidates: s.candidates, seed_errors }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::action::{ActionDef, ValueSource as _};
+    use crate::config::{Algorithm, AmafConfig};
+    use crate::control::Control;
+    use crate::log::{CentralLog, Transition};
+    use rand::SeedableRng;
+
+    /// x' = x + 0.1 * m0 / 100 ; decreasing |x| means m0 = -100 * sign(x), and the
+    /// search must find it within its budget.
+    #[test]
+    fn finds_the_minimising_output_within_budget() {
+        let mut reg = KeyRegistry::default();
+        let kx = reg.intern("o", "x");
+        let mut log = CentralLog::new(5000, 10);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for t in 0..600 {
+            let x: f64 = rng.random_range(-1.0..1.0);
+            let m0: f64 = rng.random_range(-100.0..100.0);
+            let m1: f64 = rng.random_range(-100.0..100.0);
+            log.push_transition(Transition {
+                tick: t,
+                before: vec![Some(x)],
+                output: vec![m0, m1],
+                after: vec![Some(x + 0.1 * m0 / 100.0)],
+            });
+        }
+        let cfg = AmafConfig { algorithms: vec![Algorithm::Polynomial], ..AmafConfig::default() };
+        let mut pmm = PredictionModelManager::default();
+        pmm.learn(&mut log, &reg, &cfg, &|_| true);
+        let def = ActionDef::Basic { control: Control::Decrease, property: "x".into() };
+        let steps = def.steps(&cfg, |_, _| Some(0.5));
+        let targets = vec!["o".to_string()];
+        for x0 in [0.5, -0.5, 0.02] {
+            let now: BTreeMap<KeyId, f64> = [(kx, x0)].into_iter().collect();
+            let obj =
+                Objective::new(&steps[0], vec![1.0], &targets, &reg, &pmm, &now, vec![], vec![], 1, 2).unwrap();
+            let r = minimize(&obj, &[vec![0.0, 0.0]], Budget::Evaluations(200), &mut rng);
+            assert!(r.evaluations <= 200);
+            if x0.abs() > 0.1 {
+                assert!((r.output[0] + 100.0 * x0.signum()).abs() < 1.0, "x0 {x0}: {:?}", r.output);
+            } else {
+                // |x| = 0.02: the best output is m0 = -20, overshooting is worse
+                assert!((r.output[0] + 20.0).abs() < 10.0, "x0 {x0}: {:?}", r.output);
+            }
+            assert!(r.error < obj.current_error());
+        }
+        // a budget of one evaluation still returns an output
+        let now: BTreeMap<KeyId, f64> = [(kx, 0.5)].into_iter().collect();
+        let obj = Objective::new(&steps[0], vec![1.0], &targets, &reg, &pmm, &now, vec![], vec![], 1, 2).unwrap();
+        let r = minimize(&obj, &[vec![0.0, 0.0]], Budget::Evaluations(1), &mut rng);
+        assert_eq!(r.candidates, 1);
+        assert_eq!(r.output.len(), 2);
+        let v = StateView { obj: &obj, state: &[0.5] };
+        assert_eq!(v.value(0, "x"), Some(0.5));
+    }
+}

@@ -1,0 +1,267 @@
+//! PREDICTION MODEL MANAGER (paper IV-F, IV-H): prediction models <P, M, p, f> that predict
+//! the value property p takes at the next perception from the values of the properties P
+//! and the output M, for several subsets P and every configured algorithm, each scored by
+//! its prediction quality on the most recent data; the best usable one is chosen.
+
+use crate::config::{Algorithm, AmafConfig};
+use crate::control::wrap_angle;
+use crate::log::{CentralLog, KeyId, KeyRegistry};
+use crate::regress::{FitParams, Regressor};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// A prediction model <P, M, p, f> (IV-F). f predicts the change of p over one tick from
+/// (values of P, M / 100); the prediction is the current value plus that change
+/// (wrapped for angles).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PredictionModel {
+    /// Id, e.g. `pm/puck0.angle/P=puck0.angle,puck0.distance/radial_basis`.
+    pub id: String,
+    /// P: the input properties.
+    pub inputs: Vec<KeyId>,
+    /// |M|: the model uses every output (M = all n outputs).
+    pub outputs: usize,
+    /// p: the predicted property.
+    pub predicted: KeyId,
+    /// Whether p is an angle.
+    pub angular: bool,
+    /// f.
+    pub f: Regressor,
+    /// Score in (0, 1]: 1 / (1 + normalised RMSE on held-out recent data).
+    pub score: f64,
+    /// RMSE of the predicted change on the held-out data.
+    pub holdout_rmse: f64,
+}
+
+impl PredictionModel {
+    /// Predicted next value of p, given the input values (in the order of `inputs`)
+    /// and the output M (percent). `buf` is scratch space of at least |P| + |M| entries.
+    #[inline]
+    pub fn predict_next(&self, current: f64, inputs: &[f64], output: &[f64], buf: &mut [f64]) -> f64 {
+        let n = inputs.len();
+        buf[..n].copy_from_slice(inputs);
+        for (b, m) in buf[n..n + output.len()].iter_mut().zip(output) {
+            *b = m / 100.0;
+        }
+        let d = self.f.predict(&buf[..n + output.len()]);
+        if self.angular {
+            wrap_angle(current + d)
+        } else {
+            current + d
+        }
+    }
+}
+
+/// Builds training samples for predicting `predicted` from `inputs`: (P values ++ M/100,
+/// change of p) from consecutive transitions of the log.
+pub fn samples(log: &CentralLog, inputs: &[KeyId], predicted: KeyId, angular: bool, dof: usize) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let mut xs = Vec::new();
+    let mut ys = Vec::new();
+    'outer: for t in &log.transitions {
+        if t.output.len() != dof {
+            continue;
+        }
+        let (Some(Some(b)), Some(Some(a))) = (t.before.get(predicted), t.after.get(predicted)) else { continue };
+        let mut x = Vec::with_capacity(inputs.len() + dof);
+        for k in inputs {
+            match t.before.get(*k) {
+                Some(Some(v)) => x.push(*v),
+                _ => continue 'outer,
+            }
+        }
+        x.extend(t.output.iter().map(|m| m / 100.0));
+        let d = if angular { wrap_angle(a - b) } else { a - b };
+        xs.push(x);
+        ys.push(d);
+    }
+    (xs, ys)
+}
+
+/// Fits `algorithm` on the older part of the samples and scores it on the newest
+/// `holdout` share: returns (regressor, score, holdout RMSE).
+pub fn fit_and_score(
+    algorithm: Algorithm,
+    xs: &[Vec<f64>],
+    ys: &[f64],
+    cfg: &AmafConfig,
+) -> Option<(Regressor, f64, f64)> {
+    let n = xs.len();
+    let n_hold = ((n as f64 * cfg.holdout_fraction).round() as usize).clamp(1, n.saturating_sub(1).max(1));
+    let n_fit = n - n_hold;
+    if n_fit < 2 {
+        return None;
+    }
+    let step = (n_fit as f64 / cfg.max_fit_samples as f64).max(1.0);
+    let mut fx = Vec::new();
+    let mut fy = Vec::new();
+    let mut i = 0.0;
+    while (i as usize) < n_fit {
+        fx.push(xs[i as usize].clone());
+        fy.push(ys[i as usize]);
+        i += step;
+    }
+    let p = FitParams {
+        rbf_centers: cfg.rbf_centers,
+        rbf_width: cfg.rbf_width,
+        ridge: cfg.ridge,
+        poly_degree: cfg.poly_degree,
+    };
+    let f = Regressor::fit(algorithm, &fx, &fy, &p).ok()?;
+    let hx = &xs[n_fit..];
+    let hy = &ys[n_fit..];
+    let rmse = crate::regress::rmse(&f, hx, hy);
+    let mean = ys.iter().sum::<f64>() / n as f64;
+    let sd = (ys.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let score = 1.0 / (1.0 + rmse / sd.max(1e-9));
+    if !score.is_finite() {
+        return None;
+    }
+    Some((f, score, rmse))
+}
+
+/// The PREDICTION MODEL MANAGER.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PredictionModelManager {
+    /// Every model, by id.
+    pub models: BTreeMap<String, PredictionModel>,
+    /// Per predicted key, model ids from best to worst score.
+    pub ranking: BTreeMap<KeyId, Vec<String>>,
+}
+
+fn key_name(reg: &KeyRegistry, k: KeyId) -> String {
+    reg.key(k).map(|(o, p)| format!("{o}.{p}")).unwrap_or_else(|| format!("#{k}"))
+}
+
+impl PredictionModelManager {
+    /// Refits every model from the log and updates the rankings (a learning step).
+    pub fn learn(&mut self, log: &mut CentralLog, reg: &KeyRegistry, cfg: &AmafConfig, usable: &dyn Fn(KeyId) -> bool) {
+        let mut ranking_out = Vec::new();
+        for key in 0..reg.len() {
+            if !usable(key) {
+                continue;
+            }
+            let Some((object, property)) = reg.key(key) else { continue };
+            let angular = cfg.is_angular(property);
+            let mut subsets: Vec<Vec<KeyId>> = vec![vec![key]];
+            let all: Vec<KeyId> = reg.keys_of(object).into_iter().filter(|k| usable(*k)).collect();
+            if all.len() > 1 {
+                subsets.push(all);
+            }
+            let mut ranked: Vec<(String, f64)> = Vec::new();
+            for inputs in subsets {
+                let (xs, ys) = samples(log, &inputs, key, angular, cfg.dof);
+                if xs.len() < cfg.model_min_samples {
+                    continue;
+                }
+                for alg in &cfg.algorithms {
+                    let id = format!(
+                        "pm/{}/P={}/{}",
+                        key_name(reg, key),
+                        inputs.iter().map(|k| key_name(reg, *k)).collect::<Vec<_>>().join(","),
+                        alg.name()
+                    );
+                    match fit_and_score(*alg, &xs, &ys, cfg) {
+                        Some((f, score, holdout_rmse)) => {
+                            ranked.push((id.clone(), score));
+                            self.models.insert(
+                                id.clone(),
+                                PredictionModel {
+                                    id,
+                                    inputs: inputs.clone(),
+                                    outputs: cfg.dof,
+                                    predicted: key,
+                                    angular,
+                                    f,
+                                    score,
+                                    holdout_rmse,
+                                },
+                            );
+                        }
+                        None => {
+                            self.models.remove(&id);
+                        }
+                    }
+                }
+            }
+            ranked.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+            ranking_out.extend(ranked.iter().cloned());
+            self.ranking.insert(key, ranked.into_iter().map(|(id, _)| id).collect());
+        }
+        log.set_ranking("prediction_models", ranking_out);
+    }
+
+    /// The best-scored model predicting `key` whose P is a subset of the available
+    /// properties (IV-H).
+    pub fn best(&self, key: KeyId, available: &dyn Fn(KeyId) -> bool) -> Option<&PredictionModel> {
+        self.ranking
+            .get(&key)?
+            .iter()
+            .filter_map(|id| self.models.get(id))
+            .find(|m| m.inputs.iter().all(|k| available(*k)))
+    }
+
+    /// Whether any model exists.
+    pub fn is_empty(&self) -> bool {
+        self.models.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::log::Transition;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Data from a known function: x' = x + 0.05 * m0 + 0.1 * sin(3 y); y' = y.
+    /// A sine in y is not a cubic: radial basis must win over the polynomial.
+    #[test]
+    fn scoring_picks_the_better_algorithm() {
+        let mut reg = KeyRegistry::default();
+        let kx = reg.intern("o", "x");
+        let ky = reg.intern("o", "y");
+        let mut log = CentralLog::new(5000, 10);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for t in 0..1500 {
+            let x: f64 = rng.random_range(-1.0..1.0);
+            let y: f64 = rng.random_range(-1.5..1.5);
+            let m0: f64 = rng.random_range(-100.0..100.0);
+            let dx = 0.05 * m0 / 100.0 + 0.1 * (3.0 * y).sin();
+            log.push_transition(Transition {
+                tick: t,
+                before: vec![Some(x), Some(y)],
+                output: vec![m0, 0.0],
+                after: vec![Some(x + dx), Some(y)],
+            });
+        }
+        let cfg = AmafConfig { poly_degree: 2, ..AmafConfig::default() };
+        let mut pmm = PredictionModelManager::default();
+        pmm.learn(&mut log, &reg, &cfg, &|_| true);
+        let best = pmm.best(kx, &|_| true).unwrap();
+        assert_eq!(best.f.algorithm, Algorithm::RadialBasis, "{:?}", pmm.ranking[&kx]);
+        assert_eq!(best.inputs, vec![kx, ky]);
+        assert!(best.score > 0.75, "score {}", best.score);
+        // with y unavailable, only the P = {x} models can be used
+        let only_x = pmm.best(kx, &|k| k == kx).unwrap();
+        assert_eq!(only_x.inputs, vec![kx]);
+        // and a known linear function makes the polynomial at least as good
+        let mut log2 = CentralLog::new(5000, 10);
+        for t in 0..1500 {
+            let x: f64 = rng.random_range(-1.0..1.0);
+            let m0: f64 = rng.random_range(-100.0..100.0);
+            log2.push_transition(Transition {
+                tick: t,
+                before: vec![Some(x), Some(0.0)],
+                output: vec![m0, 0.0],
+                after: vec![Some(x + 0.02 * m0 / 100.0 - 0.01 * x * x), Some(0.0)],
+            });
+        }
+        let mut pmm2 = PredictionModelManager::default();
+        pmm2.learn(&mut log2, &reg, &cfg, &|_| true);
+        let best2 = pmm2.best(kx, &|_| true).unwrap();
+        assert_eq!(best2.f.algorithm, Algorithm::Polynomial, "{:?}", pmm2.ranking[&kx]);
+        let v = best2.predict_next(0.5, &best2.inputs.iter().map(|_| 0.5).collect::<Vec<_>>(), &[50.0, 0.0], &mut [0.0; 8]);
+        let truth = 0.5 + 0.02 * 0.5 - 0.01 * 0.25;
+        assert!((v - truth).abs() < 1e-3, "{v} vs {truth}");
+    }
+}

@@ -1,0 +1,354 @@
+//! The modelling algorithms of AMAF (IV-G): regularised radial basis interpolation and
+//! polynomial approximation, both by (ridge) least squares with nalgebra.
+//!
+//! Inputs and the target are standardised before fitting, so one kernel width and one
+//! ridge factor fit properties of any unit.
+
+use crate::config::Algorithm;
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Largest input dimension a regressor accepts.
+pub const MAX_DIM: usize = 32;
+
+/// Errors of model fitting.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum RegressError {
+    /// Not enough samples for the number of parameters.
+    #[error("regress: {samples} samples are too few for {params} parameters")]
+    TooFewSamples {
+        /// Samples given.
+        samples: usize,
+        /// Parameters of the model.
+        params: usize,
+    },
+    /// Inputs of inconsistent or unsupported dimension.
+    #[error("regress: input dimension {0} is unsupported or inconsistent")]
+    Dimension(usize),
+    /// A non-finite sample.
+    #[error("regress: non-finite sample")]
+    NonFinite,
+    /// The normal equations could not be solved.
+    #[error("regress: singular system")]
+    Singular,
+}
+
+/// Affine standardisation x -> (x - mean) / scale.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Standardizer {
+    /// Means.
+    pub mean: Vec<f64>,
+    /// Scales (standard deviations, at least 1e-9).
+    pub scale: Vec<f64>,
+}
+
+impl Standardizer {
+    fn fit(x: &[Vec<f64>], dim: usize) -> Self {
+        let n = x.len().max(1) as f64;
+        let mut mean = vec![0.0; dim];
+        for r in x {
+            for (m, v) in mean.iter_mut().zip(r) {
+                *m += v / n;
+            }
+        }
+        let mut var = vec![0.0; dim];
+        for r in x {
+            for ((s, v), m) in var.iter_mut().zip(r).zip(&mean) {
+                *s += (v - m) * (v - m) / n;
+            }
+        }
+        Self { mean, scale: var.into_iter().map(|v| v.sqrt().max(1e-9)).collect() }
+    }
+
+    #[inline]
+    fn apply(&self, x: &[f64], out: &mut [f64]) {
+        for i in 0..self.mean.len() {
+            out[i] = (x[i] - self.mean[i]) / self.scale[i];
+        }
+    }
+}
+
+/// A fitted function f: R^d -> R.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Regressor {
+    /// The algorithm.
+    pub algorithm: Algorithm,
+    dim: usize,
+    xs: Standardizer,
+    y_mean: f64,
+    y_scale: f64,
+    /// Radial basis: centres (flattened, standardised); empty for polynomials.
+    centers: Vec<f64>,
+    inv_two_w2: f64,
+    /// Polynomial: exponent of each input per term (flattened, `dim` per term).
+    exponents: Vec<u8>,
+    degree: usize,
+    weights: Vec<f64>,
+}
+
+/// Fitting parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitParams {
+    /// Radial basis centres.
+    pub rbf_centers: usize,
+    /// Kernel width (standardised units).
+    pub rbf_width: f64,
+    /// Relative ridge factor.
+    pub ridge: f64,
+    /// Polynomial degree.
+    pub poly_degree: usize,
+}
+
+fn monomials(dim: usize, degree: usize) -> Vec<u8> {
+    let mut out = Vec::new();
+    let mut cur = vec![0u8; dim];
+    fn rec(i: usize, left: usize, cur: &mut Vec<u8>, out: &mut Vec<u8>) {
+        if i == cur.len() {
+            out.extend_from_slice(cur);
+            return;
+        }
+        for e in 0..=left {
+            cur[i] = e as u8;
+            rec(i + 1, left - e, cur, out);
+        }
+        cur[i] = 0;
+    }
+    rec(0, degree, &mut cur, &mut out);
+    out
+}
+
+impl Regressor {
+    /// Input dimension.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Number of fitted parameters.
+    pub fn params(&self) -> usize {
+        self.weights.len()
+    }
+
+    /// Fits `algorithm` to samples (x_i, y_i) by ridge least squares.
+    pub fn fit(algorithm: Algorithm, x: &[Vec<f64>], y: &[f64], p: &FitParams) -> Result<Self, RegressError> {
+        let dim = x.first().map(|r| r.len()).unwrap_or(0);
+        if dim == 0 || dim > MAX_DIM || x.iter().any(|r| r.len() != dim) || x.len() != y.len() {
+            return Err(RegressError::Dimension(dim));
+        }
+        if x.iter().flatten().chain(y).any(|v| !v.is_finite()) {
+            return Err(RegressError::NonFinite);
+        }
+        let n = x.len();
+        let xs = Standardizer::fit(x, dim);
+        let y_mean = y.iter().sum::<f64>() / n as f64;
+        let y_scale = (y.iter().map(|v| (v - y_mean) * (v - y_mean)).sum::<f64>() / n as f64).sqrt().max(1e-12);
+        let mut model = Regressor {
+            algorithm,
+            dim,
+            xs,
+            y_mean,
+            y_scale,
+            centers: Vec::new(),
+            inv_two_w2: 0.0,
+            exponents: Vec::new(),
+            degree: 0,
+            weights: Vec::new(),
+        };
+        let mut zbuf = vec![0.0; dim];
+        match algorithm {
+            Algorithm::RadialBasis => {
+                let k = p.rbf_centers.min(n.saturating_sub(1 + dim)).max(1);
+                for c in 0..k {
+                    let idx = (c * n) / k + (n / k) / 2;
+                    model.xs.apply(&x[idx.min(n - 1)], &mut zbuf);
+                    model.centers.extend_from_slice(&zbuf);
+                }
+                model.inv_two_w2 = 1.0 / (2.0 * p.rbf_width * p.rbf_width);
+            }
+            Algorithm::Polynomial => {
+                model.exponents = monomials(dim, p.poly_degree);
+                model.degree = p.poly_degree;
+            }
+        }
+        let m = model.feature_count();
+        if n < m {
+            return Err(RegressError::TooFewSamples { samples: n, params: m });
+        }
+        let mut phi = DMatrix::<f64>::zeros(n, m);
+        let mut feat = vec![0.0; m];
+        for (i, r) in x.iter().enumerate() {
+            model.xs.apply(r, &mut zbuf);
+            model.features(&zbuf, &mut feat);
+            for j in 0..m {
+                phi[(i, j)] = feat[j];
+            }
+        }
+        let yv = DVector::from_iterator(n, y.iter().map(|v| (v - y_mean) / y_scale));
+        let mut a = phi.transpose() * &phi;
+        let tr = (0..m).map(|i| a[(i, i)]).sum::<f64>() / m as f64;
+        let lambda = p.ridge * tr.max(1e-12);
+        for i in 0..m {
+            a[(i, i)] += lambda;
+        }
+        let b = phi.transpose() * yv;
+        let w = match a.clone().cholesky() {
+            Some(ch) => ch.solve(&b),
+            None => a.lu().solve(&b).ok_or(RegressError::Singular)?,
+        };
+        if w.iter().any(|v| !v.is_finite()) {
+            return Err(RegressError::Singular);
+        }
+        model.weights = w.iter().copied().collect();
+        Ok(model)
+    }
+
+    fn feature_count(&self) -> usize {
+        match self.algorithm {
+            Algorithm::RadialBasis => 1 + self.dim + self.centers.len() / self.dim,
+            Algorithm::Polynomial => self.exponents.len() / self.dim,
+        }
+    }
+
+    #[inline]
+    fn features(&self, z: &[f64], out: &mut [f64]) {
+        match self.algorithm {
+            Algorithm::RadialBasis => {
+                out[0] = 1.0;
+                out[1..=self.dim].copy_from_slice(&z[..self.dim]);
+                for (c, o) in self.centers.chunks_exact(self.dim).zip(out[1 + self.dim..].iter_mut()) {
+                    let mut d2 = 0.0;
+                    for i in 0..self.dim {
+                        let d = z[i] - c[i];
+                        d2 += d * d;
+                    }
+                    *o = (-d2 * self.inv_two_w2).exp();
+                }
+            }
+            Algorithm::Polynomial => {
+                let mut pw = [[1.0f64; 6]; MAX_DIM];
+                for i in 0..self.dim {
+                    for e in 1..=self.degree.min(5) {
+                        pw[i][e] = pw[i][e - 1] * z[i];
+                    }
+                }
+                for (t, o) in self.exponents.chunks_exact(self.dim).zip(out.iter_mut()) {
+                    let mut v = 1.0;
+                    for i in 0..self.dim {
+                        v *= pw[i][t[i] as usize];
+                    }
+                    *o = v;
+                }
+            }
+        }
+    }
+
+    /// f(x). `x` must have [`Regressor::dim`] entries; a wrong length gives NaN.
+    pub fn predict(&self, x: &[f64]) -> f64 {
+        if x.len() != self.dim {
+            return f64::NAN;
+        }
+        let mut z = [0.0f64; MAX_DIM];
+        self.xs.apply(x, &mut z);
+        let mut acc = 0.0;
+        match self.algorithm {
+            Algorithm::RadialBasis => {
+                acc += self.weights[0];
+                for i in 0..self.dim {
+                    acc += self.weights[1 + i] * z[i];
+                }
+                for (c, w) in self.centers.chunks_exact(self.dim).zip(&self.weights[1 + self.dim..]) {
+                    let mut d2 = 0.0;
+                    for i in 0..self.dim {
+                        let d = z[i] - c[i];
+                        d2 += d * d;
+                    }
+                    acc += w * (-d2 * self.inv_two_w2).exp();
+                }
+            }
+            Algorithm::Polynomial => {
+                let mut pw = [[1.0f64; 6]; MAX_DIM];
+                for i in 0..self.dim {
+                    for e in 1..=self.degree.min(5) {
+                        pw[i][e] = pw[i][e - 1] * z[i];
+                    }
+                }
+                for (t, w) in self.exponents.chunks_exact(self.dim).zip(&self.weights) {
+                    let mut v = *w;
+                    for i in 0..self.dim {
+                        v *= pw[i][t[i] as usize];
+                    }
+                    acc += v;
+                }
+            }
+        }
+        self.y_mean + acc * self.y_scale
+    }
+}
+
+/// Root mean square error of `f` on samples.
+pub fn rmse(f: &Regressor, x: &[Vec<f64>], y: &[f64]) -> f64 {
+    if x.is_empty() {
+        return f64::INFINITY;
+    }
+    let s: f64 = x.iter().zip(y).map(|(r, v)| (f.predict(r) - v).powi(2)).sum();
+    (s / x.len() as f64).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn params() -> FitParams {
+        FitParams { rbf_centers: 60, rbf_width: 1.0, ridge: 1e-6, poly_degree: 3 }
+    }
+
+    fn sample(n: usize, f: impl Fn(f64, f64) -> f64, seed: u64) -> (Vec<Vec<f64>>, Vec<f64>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut x = Vec::new();
+        let mut y = Vec::new();
+        for _ in 0..n {
+            let a: f64 = rng.random_range(-2.0..2.0);
+            let b: f64 = rng.random_range(-2.0..2.0);
+            x.push(vec![a, b]);
+            y.push(f(a, b));
+        }
+        (x, y)
+    }
+
+    #[test]
+    fn polynomial_fits_a_cubic_exactly() {
+        let f = |a: f64, b: f64| 1.0 + 2.0 * a - 0.5 * a * b + 0.25 * b * b * b;
+        let (x, y) = sample(300, f, 1);
+        let m = Regressor::fit(Algorithm::Polynomial, &x, &y, &params()).unwrap();
+        let (xt, yt) = sample(100, f, 2);
+        assert!(rmse(&m, &xt, &yt) < 1e-3, "rmse {}", rmse(&m, &xt, &yt));
+        assert_eq!(m.params(), 10); // monomials of degree <= 3 in 2 variables
+    }
+
+    #[test]
+    fn radial_basis_fits_a_smooth_nonpolynomial() {
+        let f = |a: f64, b: f64| (1.5 * a).sin() * (-0.3 * b * b).exp();
+        let (x, y) = sample(600, f, 3);
+        let m = Regressor::fit(Algorithm::RadialBasis, &x, &y, &params()).unwrap();
+        let (xt, yt) = sample(200, f, 4);
+        let e = rmse(&m, &xt, &yt);
+        assert!(e < 0.03, "rmse {e}");
+    }
+
+    #[test]
+    fn rejects_bad_samples() {
+        let x = vec![vec![0.0, f64::NAN]; 20];
+        let y = vec![0.0; 20];
+        assert_eq!(Regressor::fit(Algorithm::Polynomial, &x, &y, &params()), Err(RegressError::NonFinite));
+        let x: Vec<Vec<f64>> = vec![];
+        assert!(Regressor::fit(Algorithm::Polynomial, &x, &[], &params()).is_err());
+        let m = Regressor::fit(Algorithm::Polynomial, &[vec![0.0], vec![1.0], vec![2.0]], &[0.0, 1.0, 2.0], &params());
+        // degree 3 in 1 variable: 4 parameters, 3 samples
+        assert!(matches!(m, Err(RegressError::TooFewSamples { .. })));
+        let good = Regressor::fit(Algorithm::Polynomial, &sample(50, |a, _| a, 5).0, &sample(50, |a, _| a, 5).1, &params())
+            .unwrap();
+        assert!(good.predict(&[1.0]).is_nan());
+    }
+}
