@@ -543,6 +543,9 @@ mod tests {
             std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../config/ctf.yaml"))
                 .unwrap();
         // The file spells out the defaults (so users see every parameter).
-        assert_eq!(WorldConfig::from_ros_yaml(&text).unwrap(), WorldConfig::default());
+        assert_eq!(
+            WorldConfig::from_ros_yaml(&text).unwrap(),
+            WorldConfig::default()
+        );
     }
 }

@@ -19,11 +19,15 @@
 //! - [`config`]: [`WorldConfig`], every world parameter (defaults = the CTF world).
 //! - [`world`]: [`World`] (step, perception, episodes, ground truth), [`WorldError`].
 //! - [`oracle`]: the scripted push controller on ground truth.
+//! - [`render`]: PNG pictures of episodes.
+//! - [`bridge`]: Odometry + object poses -> Perception, MotorEffort -> Twist, for other robots.
 //! - [`geom`]: angle wrapping and [`Pose2D`].
 
+pub mod bridge;
 pub mod config;
 pub mod geom;
 pub mod oracle;
+pub mod render;
 pub mod world;
 
 pub use config::{ConfigError, WorldConfig};
