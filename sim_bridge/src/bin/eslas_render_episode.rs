@@ -37,7 +37,7 @@ fn run() -> Result<(), String> {
     if let Some(s) = seed {
         config.seed = s;
     }
-    if !(seconds.is_finite() && seconds > 0.0) || !(16..=8192).contains(&size) {
+    if !(seconds.is_finite() && seconds > 0.0 && (16..=8192).contains(&size)) {
         return Err("--seconds must be > 0 and --size in [16, 8192]".into());
     }
     let mut world = World::new(config.clone()).map_err(|e| e.to_string())?;
