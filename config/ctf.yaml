@@ -56,6 +56,19 @@ eslas_sim:
 eslas_motivation:
   ros__parameters:
     lockstep: false
+    # Drives (paper III-A; reading in nodes/motivation/README.md). Expressions are evalexpr
+    # over `object.property` (+ `.delta`, `.rate`, `.seen`) of the properties listed here
+    # and internal state (dt_s, time_s, time_since_success_s, mu, threshold, pi, deg).
+    properties: ["goal.angle", "goal.distance", "puck0.angle", "puck0.distance", "puck0.goal_distance", "robot.deliveries"]
+    rho_theta: 5.0            # Eq. (4): |d(mu)/dt| > rho_theta is a lump sum, else a rate (1/s)
+    drives: ["capture_flag"]  # order breaks ties in the selection
+    drive:
+      capture_flag:           # the paper's CTF drive (Sec. V)
+        mode: "rate"          # expression = d(mu)/dt; mu = max(0, mu + e * dt_s)
+        on_missing: "hold"    # object out of sight: use its last value (delta, rate 0)
+        threshold: 0.0
+        initial: 0.0
+        excitation: "if(robot.deliveries.delta > 0, -100, if(math::abs(puck0.angle) < 20 * deg, if(math::abs(puck0.goal_distance.rate) < 3, puck0.goal_distance.rate, 0), 0.01))"
 
 # --- eslas_strategy ----------------------------------------------------------
 eslas_strategy:

@@ -44,6 +44,8 @@ pub enum ParamValue {
     DoubleArray(Vec<f64>),
     /// `string[]`.
     StringArray(Vec<String>),
+    /// A value no ROS 2 parameter type fits (a list of mappings, a mixed list...), described.
+    Unsupported(String),
 }
 
 /// How a drive's expression moves mu.
@@ -176,6 +178,16 @@ impl DriveConfig {
     }
 }
 
+/// The per-drive parameter fields, `drive.<name>.<field>`.
+pub const DRIVE_FIELDS: [&str; 6] = [
+    "excitation",
+    "threshold",
+    "initial",
+    "mode",
+    "on_missing",
+    "rho_theta",
+];
+
 /// The default CTF drive's excitation (Sec. V, our reading: see the crate README), as
 /// d(mu)/dt in 1/s:
 /// * -100 on a delivery (the `robot.deliveries` counter went up): a lump sum of +100;
@@ -210,6 +222,34 @@ impl MotivationConfig {
     /// Reads the configuration from flattened ROS 2 parameters (names relative to the
     /// node's `ros__parameters`; other parameters, e.g. `lockstep`, are ignored).
     pub fn from_params(params: &BTreeMap<String, ParamValue>) -> Result<Self, ConfigError> {
+        Self::from_lookup(|name| params.get(name).cloned())
+    }
+
+    /// Like [`MotivationConfig::from_params`], reading each parameter by name through
+    /// `lookup` (only the parameters of the table in the module docs are asked for).
+    pub fn from_lookup(lookup: impl Fn(&str) -> Option<ParamValue>) -> Result<Self, ConfigError> {
+        let mut params = BTreeMap::new();
+        let mut fetch = |name: String| {
+            if let Some(v) = lookup(&name) {
+                params.insert(name, v);
+            }
+        };
+        fetch("properties".into());
+        fetch("rho_theta".into());
+        fetch("drives".into());
+        let names = match lookup("drives") {
+            Some(ParamValue::StringArray(names)) => names,
+            _ => Vec::new(),
+        };
+        for name in &names {
+            for field in DRIVE_FIELDS {
+                fetch(format!("drive.{name}.{field}"));
+            }
+        }
+        Self::parse(&params)
+    }
+
+    fn parse(params: &BTreeMap<String, ParamValue>) -> Result<Self, ConfigError> {
         let properties = string_list(params, "properties", "*")?;
         let default_rho = optional_f64(params, "rho_theta")?.unwrap_or(DEFAULT_RHO_THETA);
         let names = string_list(params, "drives", "*")?;

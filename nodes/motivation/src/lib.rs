@@ -16,6 +16,7 @@
 
 pub mod config;
 pub mod core;
+pub mod driver;
 pub mod expression;
 pub mod reward;
 
@@ -24,5 +25,6 @@ pub use crate::config::{
     CTF_EXCITATION, DEFAULT_RHO_THETA,
 };
 pub use crate::core::{MotivationCore, MotivationWarning};
+pub use crate::driver::{Handled, Mode, MotivationDriver};
 pub use crate::expression::{Expression, ExpressionError};
 pub use crate::reward::{select_drive, split_reward, wellbeing};

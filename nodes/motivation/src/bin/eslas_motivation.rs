@@ -1,0 +1,152 @@
+//! Node `eslas_motivation` (paper III-A): subscribes `perception`
+//! (`eslas_msgs/msg/Perception`), publishes `motivation` (`eslas_msgs/msg/Motivation`).
+//!
+//! Parameters (section `eslas_motivation` of `config/ctf.yaml`): `lockstep` (bool, default
+//! false: free-running) and the drive configuration of [`eslas_motivation::config`]; with no
+//! `drives` parameter the paper's CTF drive is used. QoS: [`Qos::Lockstep`] on both topics in
+//! lockstep mode, [`Qos::Default`] otherwise. A bad configuration stops the node at start-up
+//! (exit code 1) with an error naming the drive and expression; bad input is logged and the
+//! node keeps running.
+
+use std::collections::HashMap;
+use std::process::ExitCode;
+
+use eslas_motivation::driver::config_from_parameters;
+use eslas_motivation::{
+    Handled, Mode, MotivationConfig, MotivationCore, MotivationDriver, MotivationWarning,
+};
+use eslas_msgs::{Motivation, Perception};
+use eslas_runtime::{
+    ros_debug, ros_error, ros_info, ros_warn, shutdown_signal, Node, Qos, RosArgs,
+};
+
+const NODE_NAME: &str = "eslas_motivation";
+
+#[tokio::main]
+async fn main() -> ExitCode {
+    let args = match RosArgs::from_env() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("{NODE_NAME}: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let node = match Node::new(NODE_NAME, &args) {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("{NODE_NAME}: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let code = match run(&node).await {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            ros_error!(node, "{e}");
+            ExitCode::FAILURE
+        }
+    };
+    node.shutdown().await;
+    code
+}
+
+async fn run(node: &Node) -> Result<(), String> {
+    let params = node.params();
+    let lockstep = params
+        .get_bool("lockstep", false)
+        .map_err(|e| e.to_string())?;
+    let config = if params.contains("drives") {
+        config_from_parameters(params).map_err(|e| format!("configuration: {e}"))?
+    } else {
+        ros_warn!(node, "no `drives` parameter: using the paper's CTF drive");
+        MotivationConfig::ctf_default()
+    };
+    let core = MotivationCore::new(config).map_err(|e| format!("configuration: {e}"))?;
+    node.warn_unused_params();
+    let mode = if lockstep {
+        Mode::Lockstep
+    } else {
+        Mode::FreeRunning
+    };
+    let qos = if lockstep {
+        Qos::Lockstep
+    } else {
+        Qos::Default
+    };
+    let sub = node
+        .subscription::<Perception>("perception", qos.clone())
+        .map_err(|e| e.to_string())?;
+    let publ = node
+        .publisher::<Motivation>("motivation", qos.clone())
+        .map_err(|e| e.to_string())?;
+    ros_info!(
+        node,
+        "{mode:?} mode, QoS {}: {} -> {}; drives: {}",
+        qos.name(),
+        sub.topic(),
+        publ.topic(),
+        core.config()
+            .drives
+            .iter()
+            .map(|d| d.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let mut driver = MotivationDriver::new(core, mode);
+    let mut counts: HashMap<String, u64> = HashMap::new();
+    let mut stale: u64 = 0;
+    let mut stop = std::pin::pin!(shutdown_signal());
+    loop {
+        tokio::select! {
+            sig = &mut stop => {
+                ros_info!(node, "{sig}: shutting down");
+                return Ok(());
+            }
+            p = sub.recv() => {
+                match driver.on_perception(p) {
+                    Handled::Answered(m) => {
+                        log_warnings(node, driver.core().warnings(), &mut counts);
+                        let tick = m.tick;
+                        if let Err(e) = publ.publish_async(m).await {
+                            ros_error!(node, "tick {tick}: {e}");
+                        }
+                    }
+                    Handled::Stale { tick } => {
+                        stale += 1;
+                        if stale.is_power_of_two() {
+                            ros_warn!(node, "lockstep: perception of tick {tick} already answered or too old; ignored ({stale} so far)");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Logs each kind of warning at its 1st, 10th, 100th... occurrence (out-of-sight
+/// properties at debug level), so a steady condition does not flood the log.
+fn log_warnings(node: &Node, warnings: &[MotivationWarning], counts: &mut HashMap<String, u64>) {
+    for w in warnings {
+        let key = match w {
+            MotivationWarning::NonFiniteValue {
+                object, property, ..
+            } => format!("nan {object}.{property}"),
+            MotivationWarning::StampNotAdvancing { .. } => "stamp".to_string(),
+            MotivationWarning::TimeWentBackwards { .. } => "back".to_string(),
+            MotivationWarning::PropertyMissing { drive, property } => {
+                format!("missing {drive} {property}")
+            }
+            MotivationWarning::EvaluationFailed { drive, .. } => format!("eval {drive}"),
+        };
+        let n = counts.entry(key).or_insert(0);
+        *n += 1;
+        let decade = *n == 1 || (*n % 10 == 0 && (*n as f64).log10().fract() == 0.0);
+        if !decade {
+            continue;
+        }
+        if matches!(w, MotivationWarning::PropertyMissing { .. }) {
+            ros_debug!(node, "{w} ({n} times)");
+        } else {
+            ros_warn!(node, "{w} ({n} times)");
+        }
+    }
+}
