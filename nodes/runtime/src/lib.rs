@@ -1,1 +1,65 @@
-//! ROS 2 node runtime shared by every ESLAS node: --ros-args, parameters, names, QoS, time, logging, lockstep protocol
+//! ROS 2 node runtime shared by every ESLAS node: `--ros-args`, parameters, names, QoS,
+//! time, logging, shutdown and the lockstep tick protocol (docs/interfaces.md).
+//!
+//! A node binary is a thin wrapper:
+//!
+//! ```no_run
+//! use eslas_runtime::{ros_info, ros_warn, shutdown_signal, Node, Qos, RosArgs};
+//! use eslas_msgs::geometry_msgs::Twist;
+//!
+//! #[tokio::main]
+//! async fn main() -> std::process::ExitCode {
+//!     let args = match RosArgs::from_env() {
+//!         Ok(a) => a,
+//!         Err(e) => { eprintln!("{e}"); return std::process::ExitCode::from(2); }
+//!     };
+//!     let node = match Node::new("my_node", &args) {
+//!         Ok(n) => n,
+//!         Err(e) => { eprintln!("{e}"); return std::process::ExitCode::FAILURE; }
+//!     };
+//!     let cmd = node.subscription::<Twist>("cmd_vel", Qos::Default).expect("subscription");
+//!     let mut stop = std::pin::pin!(shutdown_signal());
+//!     loop {
+//!         tokio::select! {
+//!             sig = &mut stop => { ros_info!(node, "{sig}: shutting down"); break; }
+//!             t = cmd.recv() => ros_info!(node, "cmd_vel {:.2} m/s at {:?}", t.linear.x, node.now()),
+//!         }
+//!     }
+//!     node.shutdown().await;
+//!     std::process::ExitCode::SUCCESS
+//! }
+//! ```
+//!
+//! Pieces:
+//! - [`RosArgs`]: the ROS 2 command line (`--ros-args -r/-p/--params-file/--log-level`).
+//! - [`Parameters`]: typed getters with defaults; errors name the parameter, file and line.
+//! - [`Node`]: participant from `ROS_DOMAIN_ID` / `ROS_AUTOMATIC_DISCOVERY_RANGE` /
+//!   `ROS_LOCALHOST_ONLY`, name resolution with remaps, [`Qos`] profiles on both ends,
+//!   publishers/subscriptions of `eslas_msgs` types, services, sim time, `/rosout`.
+//! - [`shutdown_signal`]: SIGINT / SIGTERM.
+//! - [`TickJoin`]: the lockstep input join (pure, no DDS).
+
+pub mod args;
+pub mod log;
+pub mod names;
+pub mod node;
+pub mod params;
+pub mod qos;
+pub mod tick;
+pub mod time;
+pub mod yaml;
+
+pub use args::{ArgsError, LogLevel, RosArgs};
+pub use log::{init_tracing, Logger};
+pub use names::{NameError, NameResolver, Remap};
+pub use node::{
+    shutdown_signal, DdsEnv, DiscoveryRange, Node, NodeError, Publisher, RequestId, ServiceClient,
+    ServiceServer, Subscription,
+};
+pub use params::{ParamError, ParamValue, Parameters};
+pub use qos::Qos;
+pub use tick::{Insert, TickJoin, TickJoinError, TickSet};
+pub use time::Clock;
+
+/// Re-export of ros2-client for escape hatches ([`Node::with_ros_node`]).
+pub use ros2_client;

@@ -1,0 +1,154 @@
+//! Logging to stderr (through `tracing`) and to `/rosout` (`rcl_interfaces/msg/Log`).
+//!
+//! Use the macros with a [`crate::Node`] or a [`Logger`]:
+//! `ros_info!(node, "tick {} done", k)`, `ros_warn!`, `ros_error!`, `ros_debug!`.
+
+pub use crate::args::LogLevel;
+use crate::time::Clock;
+use ros2_client::rosout::RosoutRaw;
+use std::sync::Arc;
+
+/// A cheap, cloneable logger of one node (can be moved into tasks).
+#[derive(Clone)]
+pub struct Logger {
+    name: String,
+    level: LogLevel,
+    rosout: Option<Arc<ros2_client::NodeLoggingHandle>>,
+    clock: Clock,
+}
+
+impl std::fmt::Debug for Logger {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Logger")
+            .field("name", &self.name)
+            .field("level", &self.level)
+            .finish()
+    }
+}
+
+impl Logger {
+    /// A logger named `name` (ROS 2 style, e.g. `robot1.eslas_sim`) that prints messages at
+    /// `level` and above, and also publishes them on `/rosout` when `rosout` is given.
+    pub fn new(
+        name: &str,
+        level: LogLevel,
+        rosout: Option<ros2_client::NodeLoggingHandle>,
+        clock: Clock,
+    ) -> Logger {
+        Logger {
+            name: name.to_string(),
+            level,
+            rosout: rosout.map(Arc::new),
+            clock,
+        }
+    }
+
+    /// A logger that only prints to stderr (for tests and tools).
+    pub fn stderr(name: &str, level: LogLevel) -> Logger {
+        Logger::new(name, level, None, Clock::wall())
+    }
+
+    /// The logger name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Would a message at `level` be logged?
+    pub fn enabled(&self, level: LogLevel) -> bool {
+        level >= self.level
+    }
+
+    /// Logs `msg` at `level` (source `file:line`) to stderr and `/rosout`.
+    pub fn log(&self, level: LogLevel, msg: &str, file: &str, line: u32) {
+        if !self.enabled(level) {
+            return;
+        }
+        let name = &self.name;
+        match level {
+            LogLevel::Debug => tracing::debug!(target: "eslas", "[{name}] {msg}"),
+            LogLevel::Info => tracing::info!(target: "eslas", "[{name}] {msg}"),
+            LogLevel::Warn => tracing::warn!(target: "eslas", "[{name}] {msg}"),
+            LogLevel::Error | LogLevel::Fatal => tracing::error!(target: "eslas", "[{name}] {msg}"),
+        }
+        if let Some(handle) = &self.rosout {
+            let stamp = ros2_client::builtin_interfaces::Time::from_nanos(
+                i64::try_from(self.clock.now().as_nanos()).unwrap_or(i64::MAX),
+            );
+            let lvl = match level {
+                LogLevel::Debug => ros2_client::ros2::LogLevel::Debug,
+                LogLevel::Info => ros2_client::ros2::LogLevel::Info,
+                LogLevel::Warn => ros2_client::ros2::LogLevel::Warn,
+                LogLevel::Error => ros2_client::ros2::LogLevel::Error,
+                LogLevel::Fatal => ros2_client::ros2::LogLevel::Fatal,
+            };
+            handle.rosout_raw(stamp, lvl, name, msg, file, "", line);
+        }
+    }
+
+    /// Logs at debug level.
+    pub fn debug(&self, msg: &str) {
+        self.log(LogLevel::Debug, msg, "", 0);
+    }
+    /// Logs at info level.
+    pub fn info(&self, msg: &str) {
+        self.log(LogLevel::Info, msg, "", 0);
+    }
+    /// Logs at warn level.
+    pub fn warn(&self, msg: &str) {
+        self.log(LogLevel::Warn, msg, "", 0);
+    }
+    /// Logs at error level.
+    pub fn error(&self, msg: &str) {
+        self.log(LogLevel::Error, msg, "", 0);
+    }
+}
+
+/// Installs the stderr `tracing` subscriber once per process: `RUST_LOG` when set, else
+/// `level` for the nodes, errors only for the DDS stack (`rustdds`, `ros2_client`).
+pub fn init_tracing(level: LogLevel) {
+    let filter = match std::env::var("RUST_LOG") {
+        Ok(f) if !f.trim().is_empty() => f,
+        _ => format!(
+            "{},rustdds=error,ros2_client=error,ros2_client::rosout=off",
+            level.as_filter()
+        ),
+    };
+    let env_filter = tracing_subscriber::EnvFilter::try_new(&filter)
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level.as_filter()));
+    let _ = tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_env_filter(env_filter)
+        .try_init();
+}
+
+/// Logs at info level: `ros_info!(node_or_logger, "format {}", args)`.
+#[macro_export]
+macro_rules! ros_info {
+    ($target:expr, $($arg:tt)+) => {
+        $target.log($crate::LogLevel::Info, &format!($($arg)+), file!(), line!())
+    };
+}
+
+/// Logs at warn level: `ros_warn!(node_or_logger, "format {}", args)`.
+#[macro_export]
+macro_rules! ros_warn {
+    ($target:expr, $($arg:tt)+) => {
+        $target.log($crate::LogLevel::Warn, &format!($($arg)+), file!(), line!())
+    };
+}
+
+/// Logs at error level: `ros_error!(node_or_logger, "format {}", args)`.
+#[macro_export]
+macro_rules! ros_error {
+    ($target:expr, $($arg:tt)+) => {
+        $target.log($crate::LogLevel::Error, &format!($($arg)+), file!(), line!())
+    };
+}
+
+/// Logs at debug level: `ros_debug!(node_or_logger, "format {}", args)`.
+#[macro_export]
+macro_rules! ros_debug {
+    ($target:expr, $($arg:tt)+) => {
+        $target.log($crate::LogLevel::Debug, &format!($($arg)+), file!(), line!())
+    };
+}

@@ -1,0 +1,782 @@
+//! The ROS 2 node: DDS participant from the ROS 2 environment, node name and namespace
+//! from the command line, parameters declared to the ROS 2 parameter services, name
+//! resolution, QoS, publishers and subscriptions, services, time, logging and shutdown.
+
+use crate::args::RosArgs;
+use crate::log::{init_tracing, LogLevel, Logger};
+use crate::names::{NameError, NameResolver};
+use crate::params::{ParamError, Parameters};
+use crate::qos::Qos;
+use crate::time::{Clock, SimTimeSetter};
+use eslas_msgs::builtin_interfaces::Time;
+use eslas_msgs::rosgraph_msgs::Clock as ClockMsg;
+use eslas_msgs::RosMessage;
+use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, ServiceMapping, ServiceTypeName};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use std::net::Ipv4Addr;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+use thiserror::Error;
+use tokio::task::JoinHandle;
+
+/// A node error.
+#[derive(Debug, Error)]
+pub enum NodeError {
+    /// A ROS 2 environment variable is malformed.
+    #[error("environment variable {var}='{value}': {reason}")]
+    Env {
+        /// Variable.
+        var: &'static str,
+        /// Its value.
+        value: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A name does not resolve.
+    #[error(transparent)]
+    Name(#[from] NameError),
+    /// A parameter is wrong.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The DDS layer failed.
+    #[error("DDS: {0}")]
+    Dds(String),
+    /// Not called inside a tokio runtime.
+    #[error("eslas_runtime::Node must be created inside a tokio runtime")]
+    NoRuntime,
+    /// A service call got no answer in time.
+    #[error("service '{service}': no response within {timeout_s} s")]
+    Timeout {
+        /// Service.
+        service: String,
+        /// Timeout, seconds.
+        timeout_s: f64,
+    },
+}
+
+fn dds<E: std::fmt::Display>(what: &str) -> impl FnOnce(E) -> NodeError + '_ {
+    move |e| NodeError::Dds(format!("{what}: {e}"))
+}
+
+/// How far DDS discovery reaches (`ROS_AUTOMATIC_DISCOVERY_RANGE`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DiscoveryRange {
+    /// `LOCALHOST` (or legacy `ROS_LOCALHOST_ONLY=1`): only the loopback interface is
+    /// used for multicast and advertised (`with_only_networks([127.0.0.1])`).
+    Localhost,
+    /// `SUBNET` (default): every interface.
+    Subnet,
+    /// `OFF`: RustDDS cannot switch discovery off, so this behaves like `Localhost` (a
+    /// warning says so): never beyond this machine.
+    Off,
+}
+
+/// The ROS 2 DDS environment: `ROS_DOMAIN_ID`, `ROS_AUTOMATIC_DISCOVERY_RANGE`,
+/// `ROS_LOCALHOST_ONLY`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DdsEnv {
+    /// Domain id, 0..=232.
+    pub domain_id: u16,
+    /// Discovery range.
+    pub range: DiscoveryRange,
+}
+
+impl DdsEnv {
+    /// Reads the process environment.
+    pub fn from_env() -> Result<DdsEnv, NodeError> {
+        Self::from_vars(|k| std::env::var(k).ok())
+    }
+
+    /// Reads the variables through `get` (for tests).
+    pub fn from_vars(get: impl Fn(&str) -> Option<String>) -> Result<DdsEnv, NodeError> {
+        let domain_id = match get("ROS_DOMAIN_ID").map(|s| s.trim().to_string()) {
+            None => 0,
+            Some(s) if s.is_empty() => 0,
+            Some(s) => match s.parse::<u16>() {
+                Ok(d) if d <= 232 => d,
+                _ => {
+                    return Err(NodeError::Env {
+                        var: "ROS_DOMAIN_ID",
+                        value: s,
+                        reason: "must be an integer in 0..=232".into(),
+                    })
+                }
+            },
+        };
+        let range =
+            match get("ROS_AUTOMATIC_DISCOVERY_RANGE").map(|s| s.trim().to_ascii_uppercase()) {
+                Some(s) if s == "LOCALHOST" => DiscoveryRange::Localhost,
+                Some(s) if s == "SUBNET" => DiscoveryRange::Subnet,
+                Some(s) if s == "OFF" => DiscoveryRange::Off,
+                Some(s) if !s.is_empty() && s != "SYSTEM_DEFAULT" => {
+                    return Err(NodeError::Env {
+                        var: "ROS_AUTOMATIC_DISCOVERY_RANGE",
+                        value: s,
+                        reason: "must be LOCALHOST, SUBNET, OFF or SYSTEM_DEFAULT".into(),
+                    })
+                }
+                _ => match get("ROS_LOCALHOST_ONLY").map(|s| s.trim().to_string()) {
+                    Some(s) if s == "1" => DiscoveryRange::Localhost,
+                    _ => DiscoveryRange::Subnet,
+                },
+            };
+        Ok(DdsEnv { domain_id, range })
+    }
+
+    /// Builds the DDS participant.
+    pub fn participant(&self) -> Result<rustdds::DomainParticipant, NodeError> {
+        let mut b = rustdds::DomainParticipantBuilder::new(self.domain_id);
+        if self.range != DiscoveryRange::Subnet {
+            b = b.with_only_networks([Ipv4Addr::LOCALHOST]);
+        }
+        b.build().map_err(dds("creating the DDS participant"))
+    }
+}
+
+/// CDR wrapper that makes any serde type a `ros2_client::Message` (for services).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(transparent)]
+struct Wire<T>(T);
+impl<T: Serialize + DeserializeOwned> ros2_client::Message for Wire<T> {}
+
+/// A typed publisher (see [`Node::publisher`]).
+pub struct Publisher<T: Serialize> {
+    inner: ros2_client::Publisher<T>,
+    topic: String,
+}
+
+impl<T: Serialize> Publisher<T> {
+    /// Publishes `msg` (a reliable writer may wait up to 100 ms for buffer space).
+    pub fn publish(&self, msg: T) -> Result<(), NodeError> {
+        self.inner
+            .publish(msg)
+            .map_err(|e| NodeError::Dds(format!("publishing on {}: {e}", self.topic)))
+    }
+
+    /// Publishes `msg`, awaiting buffer space instead of blocking the thread.
+    pub async fn publish_async(&self, msg: T) -> Result<(), NodeError> {
+        self.inner
+            .async_publish(msg)
+            .await
+            .map_err(|e| NodeError::Dds(format!("publishing on {}: {e}", self.topic)))
+    }
+
+    /// The fully qualified topic name.
+    pub fn topic(&self) -> &str {
+        &self.topic
+    }
+}
+
+/// A typed subscription (see [`Node::subscription`]).
+pub struct Subscription<T> {
+    inner: ros2_client::Subscription<T>,
+    topic: String,
+}
+
+impl<T: DeserializeOwned + 'static> Subscription<T> {
+    /// The next message. Samples that do not decode are logged (warn) and skipped, so this
+    /// only returns good messages. Cancel-safe (usable in `tokio::select!`).
+    pub async fn recv(&self) -> T {
+        loop {
+            match self.inner.async_take().await {
+                Ok((msg, _info)) => return msg,
+                Err(e) => {
+                    tracing::warn!(target: "eslas", "dropping a bad sample on {}: {e}", self.topic);
+                    tokio::task::yield_now().await;
+                }
+            }
+        }
+    }
+
+    /// A message if one is waiting (bad samples are logged and skipped).
+    pub fn try_recv(&self) -> Option<T> {
+        loop {
+            match self.inner.take() {
+                Ok(Some((msg, _))) => return Some(msg),
+                Ok(None) => return None,
+                Err(e) => {
+                    tracing::warn!(target: "eslas", "dropping a bad sample on {}: {e}", self.topic)
+                }
+            }
+        }
+    }
+
+    /// The fully qualified topic name.
+    pub fn topic(&self) -> &str {
+        &self.topic
+    }
+}
+
+/// The id of a service request, to answer it with [`ServiceServer::respond`].
+#[derive(Debug, Clone, Copy)]
+pub struct RequestId(ros2_client::RmwRequestId);
+
+/// A service server (see [`Node::service_server`]).
+pub struct ServiceServer<Req, Resp>
+where
+    Req: Serialize + DeserializeOwned + Clone + 'static,
+    Resp: Serialize + DeserializeOwned + 'static,
+{
+    inner: ros2_client::Server<Wire<Req>, Wire<Resp>>,
+    service: String,
+}
+
+impl<Req, Resp> ServiceServer<Req, Resp>
+where
+    Req: Serialize + DeserializeOwned + Clone + 'static,
+    Resp: Serialize + DeserializeOwned + 'static,
+{
+    /// The next request (bad samples are logged and skipped). Cancel-safe.
+    pub async fn recv(&self) -> (RequestId, Req) {
+        loop {
+            match self.inner.async_receive_request().await {
+                Ok((id, Wire(req))) => return (RequestId(id), req),
+                Err(e) => {
+                    tracing::warn!(target: "eslas", "dropping a bad request on {}: {e}", self.service);
+                    tokio::task::yield_now().await;
+                }
+            }
+        }
+    }
+
+    /// Answers request `id`.
+    pub async fn respond(&self, id: RequestId, resp: Resp) -> Result<(), NodeError> {
+        self.inner
+            .async_send_response(id.0, Wire(resp))
+            .await
+            .map_err(|e| NodeError::Dds(format!("responding on {}: {e:?}", self.service)))
+    }
+
+    /// The fully qualified service name.
+    pub fn service(&self) -> &str {
+        &self.service
+    }
+}
+
+/// A service client (see [`Node::service_client`]).
+pub struct ServiceClient<Req, Resp>
+where
+    Req: Serialize + DeserializeOwned + Clone + 'static,
+    Resp: Serialize + DeserializeOwned + 'static,
+{
+    inner: ros2_client::Client<Wire<Req>, Wire<Resp>>,
+    service: String,
+}
+
+impl<Req, Resp> ServiceClient<Req, Resp>
+where
+    Req: Serialize + DeserializeOwned + Clone + 'static,
+    Resp: Serialize + DeserializeOwned + 'static,
+{
+    /// Calls the service, waiting at most `timeout` for the response. The server must have
+    /// been discovered (requests are volatile): retry on [`NodeError::Timeout`].
+    pub async fn call(&self, req: Req, timeout: Duration) -> Result<Resp, NodeError> {
+        let fut = self.inner.async_call_service(Wire(req));
+        match tokio::time::timeout(timeout, fut).await {
+            Ok(Ok(Wire(resp))) => Ok(resp),
+            Ok(Err(e)) => Err(NodeError::Dds(format!("calling {}: {e:?}", self.service))),
+            Err(_) => Err(NodeError::Timeout {
+                service: self.service.clone(),
+                timeout_s: timeout.as_secs_f64(),
+            }),
+        }
+    }
+
+    /// The fully qualified service name.
+    pub fn service(&self) -> &str {
+        &self.service
+    }
+}
+
+/// A ROS 2 node on ros2-client / RustDDS.
+///
+/// ```no_run
+/// use eslas_runtime::{ros_info, shutdown_signal, Node, Qos, RosArgs};
+/// use eslas_msgs::{Motivation, Perception};
+///
+/// #[tokio::main]
+/// async fn main() -> Result<(), Box<dyn std::error::Error>> {
+///     let args = RosArgs::from_env()?;
+///     let node = Node::new("eslas_motivation", &args)?;
+///     let gain = node.params().get_f64("gain", 1.0)?;
+///     let sub = node.subscription::<Perception>("perception", Qos::Lockstep)?;
+///     let publ = node.publisher::<Motivation>("motivation", Qos::Lockstep)?;
+///     let mut stop = std::pin::pin!(shutdown_signal());
+///     loop {
+///         tokio::select! {
+///             _ = &mut stop => break,
+///             p = sub.recv() => {
+///                 let m = Motivation { stamp: p.stamp, tick: p.tick, wellbeing: gain, ..Default::default() };
+///                 if let Err(e) = publ.publish(m) { ros_info!(node, "{e}"); }
+///             }
+///         }
+///     }
+///     node.shutdown().await;
+///     Ok(())
+/// }
+/// ```
+pub struct Node {
+    /// `None` once shut down.
+    ros: Mutex<Option<ros2_client::Node>>,
+    resolver: NameResolver,
+    params: Parameters,
+    clock: Clock,
+    logger: Logger,
+    env: DdsEnv,
+    spinner: Option<JoinHandle<()>>,
+    clock_task: Option<JoinHandle<()>>,
+}
+
+impl Node {
+    /// Creates the node `default_name` (renamed by `-r __node:=`, placed by `-r __ns:=`) with
+    /// the DDS settings of the environment. Must run inside a tokio runtime (the spinner
+    /// and the `/clock` subscription run as tasks).
+    pub fn new(default_name: &str, args: &RosArgs) -> Result<Node, NodeError> {
+        Self::with_env(default_name, args, DdsEnv::from_env()?)
+    }
+
+    /// Like [`Node::new`] with explicit DDS settings.
+    pub fn with_env(default_name: &str, args: &RosArgs, env: DdsEnv) -> Result<Node, NodeError> {
+        let rt = tokio::runtime::Handle::try_current().map_err(|_| NodeError::NoRuntime)?;
+        let name = args.node_name(default_name);
+        let resolver = NameResolver::new(
+            &args.namespace(default_name),
+            &name,
+            default_name,
+            &args.remaps,
+        )?;
+        let fqn = resolver.node_fqn();
+        let level = args.log_level_for(&name);
+        init_tracing(level);
+        let params = Parameters::resolve(&args.param_rules, &fqn, default_name);
+        let use_sim_time = params.get_bool("use_sim_time", false)?;
+
+        let participant = env.participant()?;
+        let context = ros2_client::Context::from_domain_participant(participant)
+            .map_err(dds("creating the ROS 2 context"))?;
+
+        let started = Arc::new(AtomicBool::new(false));
+        let started_v = Arc::clone(&started);
+        let mut options = NodeOptions::new()
+            .enable_rosout(args.rosout.unwrap_or(true))
+            .parameter_validator(Box::new(move |_name, _value| {
+                if started_v.load(Ordering::SeqCst) {
+                    Err("eslas nodes read their parameters at start-up: set it in the parameter file and restart".into())
+                } else {
+                    Ok(())
+                }
+            }));
+        for (n, v) in params.ros_values() {
+            options = options.declare_parameter(&n, v);
+        }
+        let node_name = NodeName::new(resolver.namespace(), &name).map_err(dds("node name"))?;
+        let mut ros = context
+            .new_node(node_name, options)
+            .map_err(dds("creating the node"))?;
+        started.store(true, Ordering::SeqCst);
+
+        let spinner = ros.spinner().map_err(dds("creating the spinner"))?;
+        let spinner = rt.spawn(async move {
+            if let Err(e) = spinner.spin().await {
+                tracing::error!(target: "eslas", "ROS 2 spinner stopped: {e}");
+            }
+        });
+
+        let (clock, clock_task) = if use_sim_time {
+            let (clock, setter) = Clock::sim();
+            let topic = ros
+                .create_topic(
+                    &Name::new("/", "clock").map_err(dds("clock topic"))?,
+                    MessageTypeName::new(ClockMsg::PACKAGE, ClockMsg::NAME),
+                    &Qos::Clock.profile(),
+                )
+                .map_err(dds("creating /clock"))?;
+            let sub = ros
+                .create_subscription::<ClockMsg>(&topic, Some(Qos::Clock.profile()))
+                .map_err(dds("subscribing /clock"))?;
+            (clock, Some(rt.spawn(follow_clock(sub, setter))))
+        } else {
+            (Clock::wall(), None)
+        };
+
+        let logger_name = fqn.trim_start_matches('/').replace('/', ".");
+        let rosout = if args.rosout.unwrap_or(true) {
+            Some(ros.logging_handle())
+        } else {
+            None
+        };
+        let logger = Logger::new(&logger_name, level, rosout, clock.clone());
+        if env.range == DiscoveryRange::Off {
+            logger.warn("ROS_AUTOMATIC_DISCOVERY_RANGE=OFF is not supported by RustDDS: discovery stays on this host (LOCALHOST)");
+        }
+        Ok(Node {
+            ros: Mutex::new(Some(ros)),
+            resolver,
+            params,
+            clock,
+            logger,
+            env,
+            spinner: Some(spinner),
+            clock_task,
+        })
+    }
+
+    fn with_ros<R>(&self, f: impl FnOnce(&mut ros2_client::Node) -> R) -> Result<R, NodeError> {
+        let mut guard = match self.ros.lock() {
+            Ok(g) => g,
+            Err(poisoned) => poisoned.into_inner(),
+        };
+        match guard.as_mut() {
+            Some(n) => Ok(f(n)),
+            None => Err(NodeError::Dds("the node is shut down".into())),
+        }
+    }
+
+    /// Escape hatch: runs `f` on the underlying ros2-client node.
+    pub fn with_ros_node<R>(
+        &self,
+        f: impl FnOnce(&mut ros2_client::Node) -> R,
+    ) -> Result<R, NodeError> {
+        self.with_ros(f)
+    }
+
+    fn topic(
+        &self,
+        name: &str,
+        type_name: MessageTypeName,
+        qos: &Qos,
+    ) -> Result<(String, ros2_client::dds::rustdds::Topic), NodeError> {
+        let fqn = self.resolver.resolve(name)?;
+        let ros_name = Name::parse(&fqn).map_err(|e| {
+            NodeError::Name(NameError::Invalid {
+                name: fqn.clone(),
+                reason: e.to_string(),
+            })
+        })?;
+        let topic = self
+            .with_ros(|n| n.create_topic(&ros_name, type_name, &qos.profile()))?
+            .map_err(|e| NodeError::Dds(format!("creating topic {fqn}: {e}")))?;
+        Ok((fqn, topic))
+    }
+
+    /// A publisher of `T` on `topic` (resolved and remapped), with `qos` on both the topic
+    /// and the writer.
+    pub fn publisher<T: RosMessage + Serialize>(
+        &self,
+        topic: &str,
+        qos: Qos,
+    ) -> Result<Publisher<T>, NodeError> {
+        let (fqn, t) = self.topic(topic, MessageTypeName::new(T::PACKAGE, T::NAME), &qos)?;
+        let inner = self
+            .with_ros(|n| n.create_publisher::<T>(&t, Some(qos.profile())))?
+            .map_err(|e| NodeError::Dds(format!("creating publisher on {fqn}: {e}")))?;
+        Ok(Publisher { inner, topic: fqn })
+    }
+
+    /// A subscription to `T` on `topic` (resolved and remapped), with `qos` on both the
+    /// topic and the reader.
+    pub fn subscription<T: RosMessage + DeserializeOwned + 'static>(
+        &self,
+        topic: &str,
+        qos: Qos,
+    ) -> Result<Subscription<T>, NodeError> {
+        let (fqn, t) = self.topic(topic, MessageTypeName::new(T::PACKAGE, T::NAME), &qos)?;
+        let inner = self
+            .with_ros(|n| n.create_subscription::<T>(&t, Some(qos.profile())))?
+            .map_err(|e| NodeError::Dds(format!("creating subscription on {fqn}: {e}")))?;
+        Ok(Subscription { inner, topic: fqn })
+    }
+
+    /// A server of the service `name` of type `package/srv/type_name` (e.g. `std_srvs`,
+    /// `Empty`), with reliable keep-last-10 volatile QoS.
+    pub fn service_server<Req, Resp>(
+        &self,
+        name: &str,
+        package: &str,
+        type_name: &str,
+    ) -> Result<ServiceServer<Req, Resp>, NodeError>
+    where
+        Req: Serialize + DeserializeOwned + Clone + 'static,
+        Resp: Serialize + DeserializeOwned + 'static,
+    {
+        let fqn = self.resolver.resolve(name)?;
+        let ros_name = Name::parse(&fqn).map_err(|e| {
+            NodeError::Name(NameError::Invalid {
+                name: fqn.clone(),
+                reason: e.to_string(),
+            })
+        })?;
+        let q = Qos::Default.profile();
+        let inner = self
+            .with_ros(|n| {
+                n.create_server::<Wire<Req>, Wire<Resp>>(
+                    ServiceMapping::Enhanced,
+                    &ros_name,
+                    &ServiceTypeName::new(package, type_name),
+                    q.clone(),
+                    q.clone(),
+                )
+            })?
+            .map_err(|e| NodeError::Dds(format!("creating service {fqn}: {e}")))?;
+        Ok(ServiceServer {
+            inner,
+            service: fqn,
+        })
+    }
+
+    /// A client of the service `name` of type `package/srv/type_name`.
+    pub fn service_client<Req, Resp>(
+        &self,
+        name: &str,
+        package: &str,
+        type_name: &str,
+    ) -> Result<ServiceClient<Req, Resp>, NodeError>
+    where
+        Req: Serialize + DeserializeOwned + Clone + 'static,
+        Resp: Serialize + DeserializeOwned + 'static,
+    {
+        let fqn = self.resolver.resolve(name)?;
+        let ros_name = Name::parse(&fqn).map_err(|e| {
+            NodeError::Name(NameError::Invalid {
+                name: fqn.clone(),
+                reason: e.to_string(),
+            })
+        })?;
+        let q = Qos::Default.profile();
+        let inner = self
+            .with_ros(|n| {
+                n.create_client::<Wire<Req>, Wire<Resp>>(
+                    ServiceMapping::Enhanced,
+                    &ros_name,
+                    &ServiceTypeName::new(package, type_name),
+                    q.clone(),
+                    q.clone(),
+                )
+            })?
+            .map_err(|e| NodeError::Dds(format!("creating client of {fqn}: {e}")))?;
+        Ok(ServiceClient {
+            inner,
+            service: fqn,
+        })
+    }
+
+    /// The node's parameters (from `--params-file` and `-p`, for this node's name).
+    pub fn params(&self) -> &Parameters {
+        &self.params
+    }
+
+    /// The node's base name.
+    pub fn name(&self) -> &str {
+        self.resolver.node_name()
+    }
+
+    /// The node's namespace (`/` or `/robot1`).
+    pub fn namespace(&self) -> &str {
+        self.resolver.namespace()
+    }
+
+    /// The fully qualified node name (`/robot1/eslas_sim`).
+    pub fn fqn(&self) -> String {
+        self.resolver.node_fqn()
+    }
+
+    /// Resolves a topic or service name as this node would (`odom` -> `/robot1/odom`).
+    pub fn resolve(&self, name: &str) -> Result<String, NodeError> {
+        Ok(self.resolver.resolve(name)?)
+    }
+
+    /// The DDS environment the node was created with.
+    pub fn dds_env(&self) -> DdsEnv {
+        self.env
+    }
+
+    /// The current time: sim time (parameter `use_sim_time: true`, from `/clock`; zero
+    /// before the first message) or wall time.
+    pub fn now(&self) -> Time {
+        self.clock.now()
+    }
+
+    /// The node's clock (cloneable, for tasks).
+    pub fn clock(&self) -> Clock {
+        self.clock.clone()
+    }
+
+    /// Does the node use sim time?
+    pub fn use_sim_time(&self) -> bool {
+        self.clock.use_sim_time()
+    }
+
+    /// The node's logger (cloneable, for tasks).
+    pub fn logger(&self) -> Logger {
+        self.logger.clone()
+    }
+
+    /// Logs to stderr and `/rosout` (the `ros_info!`... macros call this).
+    pub fn log(&self, level: LogLevel, msg: &str, file: &str, line: u32) {
+        self.logger.log(level, msg, file, line);
+    }
+
+    /// Logs at info level.
+    pub fn info(&self, msg: &str) {
+        self.logger.info(msg);
+    }
+    /// Logs at warn level.
+    pub fn warn(&self, msg: &str) {
+        self.logger.warn(msg);
+    }
+    /// Logs at error level.
+    pub fn error(&self, msg: &str) {
+        self.logger.error(msg);
+    }
+    /// Logs at debug level.
+    pub fn debug(&self, msg: &str) {
+        self.logger.debug(msg);
+    }
+
+    /// Logs a warning for every parameter that was set but never read (call after reading
+    /// the configuration: it catches typos in parameter files).
+    pub fn warn_unused_params(&self) {
+        for n in self.params.unused() {
+            if n != "use_sim_time" {
+                let src = self
+                    .params
+                    .get(&n)
+                    .map(|p| p.source.to_string())
+                    .unwrap_or_default();
+                self.logger
+                    .warn(&format!("parameter '{n}' ({src}) is not used by this node"));
+            }
+        }
+    }
+
+    fn drop_ros_node(&mut self) {
+        let node = match self.ros.lock() {
+            Ok(mut g) => g.take(),
+            Err(poisoned) => poisoned.into_inner().take(),
+        };
+        drop(node);
+        if let Some(t) = self.clock_task.take() {
+            t.abort();
+        }
+    }
+
+    /// Stops the spinner and the `/clock` task, withdraws the node from
+    /// `ros_discovery_info` and drops the DDS participant, so that peers see the node leave.
+    /// (RustDDS may log a few harmless "Cannot remove Writer/Reader" errors here.)
+    pub async fn shutdown(mut self) {
+        let _ = self.with_ros(|n| n.stop_spinner());
+        if let Some(s) = self.spinner.take() {
+            let _ = tokio::time::timeout(Duration::from_secs(2), s).await;
+        }
+        self.drop_ros_node();
+    }
+}
+
+impl Drop for Node {
+    fn drop(&mut self) {
+        if let Some(s) = self.spinner.take() {
+            s.abort();
+        }
+        self.drop_ros_node();
+    }
+}
+
+async fn follow_clock(sub: ros2_client::Subscription<ClockMsg>, setter: SimTimeSetter) {
+    loop {
+        match sub.async_take().await {
+            Ok((msg, _)) => setter.set(msg.clock),
+            Err(e) => {
+                tracing::warn!(target: "eslas", "bad /clock sample: {e}");
+                tokio::task::yield_now().await;
+            }
+        }
+    }
+}
+
+/// Resolves on SIGINT (Ctrl-C) or SIGTERM and returns the signal's name. Create it once,
+/// pinned, before the node's loop: `let mut stop = std::pin::pin!(shutdown_signal());`.
+pub async fn shutdown_signal() -> &'static str {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{signal, SignalKind};
+        match (
+            signal(SignalKind::interrupt()),
+            signal(SignalKind::terminate()),
+        ) {
+            (Ok(mut int), Ok(mut term)) => {
+                tokio::select! {
+                    _ = int.recv() => "SIGINT",
+                    _ = term.recv() => "SIGTERM",
+                }
+            }
+            _ => {
+                let _ = tokio::signal::ctrl_c().await;
+                "SIGINT"
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = tokio::signal::ctrl_c().await;
+        "SIGINT"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env(vars: &[(&str, &str)]) -> Result<DdsEnv, NodeError> {
+        let owned: Vec<(String, String)> = vars
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        DdsEnv::from_vars(|k| owned.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone()))
+    }
+
+    #[test]
+    fn dds_environment() {
+        assert_eq!(
+            env(&[]).unwrap(),
+            DdsEnv {
+                domain_id: 0,
+                range: DiscoveryRange::Subnet
+            }
+        );
+        assert_eq!(env(&[("ROS_DOMAIN_ID", "42")]).unwrap().domain_id, 42);
+        assert_eq!(env(&[("ROS_DOMAIN_ID", "")]).unwrap().domain_id, 0);
+        assert!(env(&[("ROS_DOMAIN_ID", "233")])
+            .unwrap_err()
+            .to_string()
+            .contains("ROS_DOMAIN_ID"));
+        assert!(env(&[("ROS_DOMAIN_ID", "x")]).is_err());
+        assert_eq!(
+            env(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "localhost")])
+                .unwrap()
+                .range,
+            DiscoveryRange::Localhost
+        );
+        assert_eq!(
+            env(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")])
+                .unwrap()
+                .range,
+            DiscoveryRange::Off
+        );
+        assert_eq!(
+            env(&[("ROS_LOCALHOST_ONLY", "1")]).unwrap().range,
+            DiscoveryRange::Localhost
+        );
+        assert_eq!(
+            env(&[
+                ("ROS_LOCALHOST_ONLY", "1"),
+                ("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")
+            ])
+            .unwrap()
+            .range,
+            DiscoveryRange::Subnet
+        );
+        assert!(env(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "PLANET")]).is_err());
+    }
+}
