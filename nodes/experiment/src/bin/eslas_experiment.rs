@@ -1,0 +1,173 @@
+//! `eslas_experiment`: the paper's evaluation protocol in one process (no DDS).
+//!
+//! Runs `--experiments N` independent experiments (seeds S, S+1, ...) of `--pushes K`
+//! pushes for a `--condition`, in parallel over the cores, and writes `OUT/summary.json`,
+//! `OUT/pushes.csv` and the figures.
+
+use clap::Parser;
+use eslas_experiment::config::load_layer_configs;
+use eslas_experiment::pipeline::{run_experiment, Condition, ExperimentParams, LayerConfigs};
+use eslas_experiment::plots;
+use eslas_experiment::summary::{write_pushes_csv, write_summary, ExperimentResult, Summary};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+#[derive(Parser, Debug)]
+#[command(
+    version,
+    about = "ESLAS experiments: the four layer cores in one process"
+)]
+struct Cli {
+    /// Evaluation condition.
+    #[arg(long, value_enum, default_value = "learning")]
+    condition: Condition,
+    /// Independent experiments (seeds).
+    #[arg(long, default_value_t = 10)]
+    experiments: u32,
+    /// Pushes per experiment.
+    #[arg(long, default_value_t = 30)]
+    pushes: u32,
+    /// First seed; experiment i uses seed + i.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "results/experiment")]
+    out: PathBuf,
+    /// ROS 2 parameter file of the node set.
+    #[arg(long, default_value = "config/ctf.yaml")]
+    config: PathBuf,
+    /// Worker threads (default: available cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Safety bound of sim seconds per experiment.
+    #[arg(long, default_value_t = 200_000.0)]
+    max_sim_s: f64,
+    /// Sample period of the learning curves (Fig. 14, 15), sim seconds.
+    #[arg(long, default_value_t = 50.0)]
+    sample_period_s: f64,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn run(cli: Cli) -> Result<Summary, String> {
+    let cfg: LayerConfigs = if cli.config.exists() {
+        load_layer_configs(&cli.config).map_err(|e| e.to_string())?
+    } else {
+        return Err(format!(
+            "{}: parameter file not found",
+            cli.config.display()
+        ));
+    };
+    std::fs::create_dir_all(&cli.out).map_err(|e| format!("{}: {e}", cli.out.display()))?;
+    let params = ExperimentParams {
+        condition: cli.condition,
+        pushes: cli.pushes,
+        max_sim_s: cli.max_sim_s,
+        sample_period_s: cli.sample_period_s,
+    };
+    let jobs = cli
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let bar = if cli.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(cli.experiments as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{prefix} [{bar:30}] {pos}/{len} experiments, {elapsed} elapsed, eta {eta}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_prefix(cli.condition.name());
+    let next = AtomicU32::new(0);
+    let results: Mutex<Vec<ExperimentResult>> = Mutex::new(Vec::new());
+    let failure: Mutex<Option<String>> = Mutex::new(None);
+    let t0 = Instant::now();
+    std::thread::scope(|s| {
+        for _ in 0..jobs {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= cli.experiments {
+                    break;
+                }
+                match run_experiment(&cfg, &params, i, cli.seed + i as u64) {
+                    Ok(r) => {
+                        if let Ok(mut v) = results.lock() {
+                            v.push(r);
+                        }
+                    }
+                    Err(e) => {
+                        if let Ok(mut f) = failure.lock() {
+                            *f = Some(format!(
+                                "experiment {i} (seed {}): {e}",
+                                cli.seed + i as u64
+                            ));
+                        }
+                    }
+                }
+                bar.inc(1);
+            });
+        }
+    });
+    bar.finish_and_clear();
+    if let Some(e) = failure.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    let mut results = results
+        .into_inner()
+        .map_err(|_| "a worker panicked".to_string())?;
+    results.sort_by_key(|r| r.experiment);
+    let wall_s = t0.elapsed().as_secs_f64();
+    let summary =
+        Summary::from_results(cli.condition.name(), cli.seed, cli.pushes, &results, wall_s);
+    write_summary(&cli.out.join("summary.json"), &summary).map_err(|e| e.to_string())?;
+    write_pushes_csv(&cli.out.join("pushes.csv"), &results).map_err(|e| e.to_string())?;
+    let one = std::slice::from_ref(&summary);
+    plots::fig13_push_time(&cli.out.join("fig13_push_time.png"), one).map_err(|e| e.to_string())?;
+    plots::fig14_experience_regions(&cli.out.join("fig14_experience_regions.png"), one)
+        .map_err(|e| e.to_string())?;
+    plots::fig15_reward_rate(&cli.out.join("fig15_reward_rate.png"), one)
+        .map_err(|e| e.to_string())?;
+    Ok(summary)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let out = cli.out.clone();
+    match run(cli) {
+        Ok(s) => {
+            let first = s.push_time_mean_s.first().copied().unwrap_or(f64::NAN);
+            println!(
+                "{}: {} experiments x {} pushes: first push {:.1} s, converged (pushes 21-30) {:.1} s, \
+                 delivered {:.1} %, regions {:.1}, experience {:.0}, sim {:.0} s in {:.1} s wall ({:.0}x)",
+                s.condition,
+                s.experiments,
+                s.pushes,
+                first,
+                s.converged_push_time_s,
+                100.0 * s.success_rate,
+                s.regions_final_mean,
+                s.experience_final_mean,
+                s.sim_s,
+                s.wall_s,
+                s.sim_s / s.wall_s.max(1e-9)
+            );
+            println!(
+                "wrote {}/summary.json, pushes.csv, fig13-15 PNG",
+                out.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("eslas_experiment: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,404 @@
+//! The four layer cores composed in one process, in exactly the order the lockstep tick
+//! protocol runs them over DDS (docs/interfaces.md), and the experiment loop of every
+//! evaluation condition.
+
+use crate::smdp_q::{SmdpQ, SmdpQConfig, SmdpQError};
+use crate::summary::{ExperimentResult, PushRecord, SeriesPoint};
+use eslas_amaf::config::SkillSource;
+use eslas_amaf::{AmafConfig, AmafCore, AmafOutput};
+use eslas_motivation::{MotivationConfig, MotivationCore};
+use eslas_msgs::{
+    EpisodeEvent, Motivation, MotorEffort, Perception, SkillCatalog, SkillCommand, SkillStatus,
+};
+use eslas_sim::oracle::Oracle;
+use eslas_sim::{World, WorldConfig};
+use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput, StrategyOutput};
+use serde::{Deserialize, Serialize};
+
+/// An evaluation condition (paper Sec. V plus two references of ours).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Condition {
+    /// Full ESLAS: strategy layer + skills learned by AMAF.
+    Learning,
+    /// The same strategy layer + AMAF's handcrafted skill set (the paper's "manual").
+    Manual,
+    /// The ground-truth scripted push controller: what this world allows.
+    Oracle,
+    /// SMDP Q-learning over the handcrafted skills on a uniform grid of the same 4-D state.
+    SmdpQ,
+}
+
+impl Condition {
+    /// The name used in files and figures.
+    pub fn name(self) -> &'static str {
+        match self {
+            Condition::Learning => "learning",
+            Condition::Manual => "manual",
+            Condition::Oracle => "oracle",
+            Condition::SmdpQ => "smdp-q",
+        }
+    }
+}
+
+/// Error setting up an experiment.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// The world configuration.
+    #[error("world: {0}")]
+    World(#[from] eslas_sim::WorldError),
+    /// The motivation configuration.
+    #[error("motivation: {0}")]
+    Motivation(#[from] eslas_motivation::ConfigError),
+    /// The strategy configuration.
+    #[error("strategy: {0}")]
+    Strategy(#[from] eslas_strategy::CoreError),
+    /// The AMAF configuration.
+    #[error("amaf: {0}")]
+    Amaf(#[from] eslas_amaf::AmafError),
+    /// The smdp-q grid.
+    #[error("smdp-q: {0}")]
+    SmdpQ(#[from] SmdpQError),
+    /// The handcrafted skill set offers no skills.
+    #[error("smdp-q: the handcrafted skill set is empty")]
+    NoSkills,
+}
+
+/// Configuration of every layer for one experiment.
+#[derive(Debug, Clone)]
+pub struct LayerConfigs {
+    /// Simulator.
+    pub world: WorldConfig,
+    /// Motivation layer.
+    pub motivation: MotivationConfig,
+    /// Strategy layer.
+    pub strategy: StrategyConfig,
+    /// AMAF.
+    pub amaf: AmafConfig,
+}
+
+impl Default for LayerConfigs {
+    fn default() -> Self {
+        Self {
+            world: WorldConfig::default(),
+            motivation: MotivationConfig::ctf_default(),
+            strategy: StrategyConfig::default(),
+            amaf: AmafConfig::default(),
+        }
+    }
+}
+
+impl LayerConfigs {
+    /// The same configuration with every layer's seed derived from `seed` (each layer gets
+    /// its own stream, so changing one layer's randomness does not shift another's).
+    pub fn seeded(&self, seed: u64) -> Self {
+        let mut c = self.clone();
+        c.world.seed = seed;
+        c.strategy.seed = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(1);
+        c.amaf.seed = seed.wrapping_mul(0xbf58_476d_1ce4_e5b9).wrapping_add(2);
+        c
+    }
+}
+
+/// Everything one lockstep tick produced.
+#[derive(Debug, Clone)]
+pub struct TickOutputs {
+    /// Perception k.
+    pub perception: Perception,
+    /// Motivation k.
+    pub motivation: Motivation,
+    /// Strategy output k.
+    pub strategy: StrategyOutput,
+    /// AMAF output k.
+    pub amaf: AmafOutput,
+    /// Episode events of the step k -> k+1.
+    pub events: Vec<EpisodeEvent>,
+}
+
+/// The four cores of ESLAS in one process.
+pub struct EslasCores {
+    /// Simulator core.
+    pub world: World,
+    /// Motivation core.
+    pub motivation: MotivationCore,
+    /// Strategy core.
+    pub strategy: StrategyCore,
+    /// AMAF core.
+    pub amaf: AmafCore,
+    last_status: Option<SkillStatus>,
+    new_catalog: Option<SkillCatalog>,
+}
+
+impl EslasCores {
+    /// Builds the cores (configs as given, seeds included).
+    pub fn new(cfg: &LayerConfigs) -> Result<Self, PipelineError> {
+        let amaf = AmafCore::new(cfg.amaf.clone())?;
+        // A skill set known from the start (handcrafted) is announced before tick 0, as the
+        // latched SkillCatalog is over DDS.
+        let catalog = amaf.catalog();
+        Ok(Self {
+            world: World::new(cfg.world.clone())?,
+            motivation: MotivationCore::new(cfg.motivation.clone())?,
+            strategy: StrategyCore::new(cfg.strategy.clone())?,
+            amaf,
+            last_status: None,
+            new_catalog: (!catalog.skills.is_empty()).then_some(catalog),
+        })
+    }
+
+    /// One tick of the lockstep protocol: perception k -> motivation k -> strategy k (with
+    /// status k-1 and any new catalog) -> AMAF k -> world step.
+    pub fn tick(&mut self) -> TickOutputs {
+        let perception = self.world.perception();
+        let motivation = self.motivation.process(&perception);
+        let input = StrategyInput {
+            perception,
+            motivation,
+            status: self.last_status.take(),
+            catalog: self.new_catalog.take(),
+        };
+        let strategy = self.strategy.process(&input);
+        let amaf = self
+            .amaf
+            .process(&input.perception, strategy.command.as_ref());
+        if let Some(c) = &amaf.catalog {
+            self.new_catalog = Some(c.clone());
+        }
+        self.last_status = Some(amaf.status.clone());
+        let events = self.world.step(&amaf.effort);
+        let StrategyInput {
+            perception,
+            motivation,
+            ..
+        } = input;
+        TickOutputs {
+            perception,
+            motivation,
+            strategy,
+            amaf,
+            events,
+        }
+    }
+}
+
+/// Parameters of the experiment loop.
+#[derive(Debug, Clone)]
+pub struct ExperimentParams {
+    /// Condition.
+    pub condition: Condition,
+    /// Pushes to run.
+    pub pushes: u32,
+    /// Safety bound on sim seconds for one experiment (ends it even if pushes remain).
+    pub max_sim_s: f64,
+    /// Sample period of the learning curves, sim seconds.
+    pub sample_period_s: f64,
+}
+
+/// Bookkeeping shared by every condition: pushes, rewards and curve samples.
+struct Recorder {
+    result: ExperimentResult,
+    pushes: u32,
+    reward_push: f64,
+    reward_window: f64,
+    window_start_s: f64,
+    sample_period_s: f64,
+}
+
+impl Recorder {
+    fn new(experiment: u32, seed: u64, p: &ExperimentParams) -> Self {
+        Self {
+            result: ExperimentResult {
+                experiment,
+                seed,
+                ..Default::default()
+            },
+            pushes: p.pushes,
+            reward_push: 0.0,
+            reward_window: 0.0,
+            window_start_s: 0.0,
+            sample_period_s: p.sample_period_s.max(1e-3),
+        }
+    }
+
+    /// Records one tick; returns true when all pushes are done.
+    fn tick(
+        &mut self,
+        now_s: f64,
+        dt_s: f64,
+        motivation: &Motivation,
+        events: &[EpisodeEvent],
+        stats: (u32, u32),
+    ) -> bool {
+        let r = usize::try_from(motivation.selected)
+            .ok()
+            .and_then(|i| motivation.drives.get(i))
+            .map_or(0.0, |d| d.reward_lump + d.reward_rate * dt_s);
+        self.reward_push += r;
+        self.reward_window += r;
+        let end_s = now_s + dt_s;
+        while end_s - self.window_start_s >= self.sample_period_s {
+            self.window_start_s += self.sample_period_s;
+            self.result.series.push(SeriesPoint {
+                sim_s: self.window_start_s,
+                regions: stats.0,
+                experience: stats.1,
+                reward_per_s: self.reward_window / self.sample_period_s,
+            });
+            self.reward_window = 0.0;
+        }
+        for ev in events {
+            if ev.outcome == EpisodeEvent::RESET {
+                continue;
+            }
+            let push = self.result.pushes.len() as u32 + 1;
+            self.result.pushes.push(PushRecord {
+                experiment: self.result.experiment,
+                seed: self.result.seed,
+                push,
+                push_time_s: ev.duration_s,
+                delivered: ev.outcome == EpisodeEvent::DELIVERED,
+                sim_end_s: end_s,
+                regions: stats.0,
+                experience: stats.1,
+                reward: self.reward_push,
+            });
+            self.reward_push = 0.0;
+        }
+        self.result.sim_s = end_s;
+        self.result.pushes.len() as u32 >= self.pushes
+    }
+}
+
+/// The strategy layer's state vector read from a perception (the smdp-q grid uses the same).
+fn state_vector(p: &Perception, dims: &[String]) -> Vec<f64> {
+    dims.iter()
+        .map(|d| {
+            let (o, prop) = d.split_once('.').unwrap_or((d.as_str(), ""));
+            p.get(o, prop).unwrap_or(f64::NAN)
+        })
+        .collect()
+}
+
+/// The default smdp-q grid over (alpha_g, d_g, alpha_q, d_q): 8 angle cells, 5 distance
+/// cells over the arena's diagonal.
+pub fn default_smdp_q_grid(world: &WorldConfig, actions: usize) -> SmdpQConfig {
+    let pi = std::f64::consts::PI;
+    let diag = world.arena_width_m.hypot(world.arena_height_m);
+    SmdpQConfig {
+        low: vec![-pi, 0.0, -pi, 0.0],
+        high: vec![pi, diag, pi, diag],
+        cells: vec![8, 5, 8, 5],
+        actions,
+        alpha: 0.2,
+        beta_per_s: 0.1,
+        epsilon_start: 0.3,
+        epsilon_end: 0.02,
+        epsilon_decay_options: 300,
+        q_init: 0.0,
+    }
+}
+
+/// Runs one experiment of `params.condition` from scratch with `seed`.
+pub fn run_experiment(
+    cfg: &LayerConfigs,
+    params: &ExperimentParams,
+    experiment: u32,
+    seed: u64,
+) -> Result<ExperimentResult, PipelineError> {
+    let mut cfg = cfg.seeded(seed);
+    let mut rec = Recorder::new(experiment, seed, params);
+    let dt_s = cfg.world.dt_s;
+    match params.condition {
+        Condition::Learning | Condition::Manual => {
+            cfg.amaf.skills = if params.condition == Condition::Manual {
+                SkillSource::Handcrafted
+            } else {
+                SkillSource::Learned
+            };
+            let mut cores = EslasCores::new(&cfg)?;
+            loop {
+                let out = cores.tick();
+                let now_s = out.perception.stamp.as_secs_f64();
+                let st = (out.strategy.state.regions, out.strategy.state.experience);
+                if rec.tick(now_s, dt_s, &out.motivation, &out.events, st)
+                    || now_s >= params.max_sim_s
+                {
+                    break;
+                }
+            }
+        }
+        Condition::Oracle => {
+            let mut world = World::new(cfg.world.clone())?;
+            let mut motivation = MotivationCore::new(cfg.motivation.clone())?;
+            let mut oracle = Oracle::new(world.config());
+            loop {
+                let p = world.perception();
+                let m = motivation.process(&p);
+                let effort = oracle.effort(&world.ground_truth());
+                let events = world.step(&effort);
+                let now_s = p.stamp.as_secs_f64();
+                if rec.tick(now_s, dt_s, &m, &events, (0, 0)) || now_s >= params.max_sim_s {
+                    break;
+                }
+            }
+        }
+        Condition::SmdpQ => {
+            cfg.amaf.skills = SkillSource::Handcrafted;
+            let mut world = World::new(cfg.world.clone())?;
+            let mut motivation = MotivationCore::new(cfg.motivation.clone())?;
+            let mut amaf = AmafCore::new(cfg.amaf.clone())?;
+            let skills = amaf.catalog().skills;
+            if skills.is_empty() {
+                return Err(PipelineError::NoSkills);
+            }
+            let mut q = SmdpQ::new(
+                default_smdp_q_grid(&cfg.world, skills.len()),
+                cfg.strategy.seed,
+            )?;
+            let dims = cfg.strategy.state_dims.clone();
+            let mut next_id = 1u64;
+            let mut decide = true;
+            loop {
+                let p = world.perception();
+                let m = motivation.process(&p);
+                let issued = decide.then(|| {
+                    let a = q.decide(&state_vector(&p, &dims));
+                    next_id += 1;
+                    SkillCommand {
+                        stamp: p.stamp,
+                        tick: p.tick,
+                        command_id: next_id - 1,
+                        skill_id: skills[a].id.clone(),
+                        targets: skills[a].default_targets.clone(),
+                        deadline_s: 0.0,
+                    }
+                });
+                let out = amaf.process(&p, issued.as_ref());
+                decide = matches!(
+                    out.status.status,
+                    SkillStatus::SUCCESS | SkillStatus::FAILURE
+                );
+                let effort: MotorEffort = out.effort;
+                let events = world.step(&effort);
+                let r = usize::try_from(m.selected)
+                    .ok()
+                    .and_then(|i| m.drives.get(i));
+                q.reward(
+                    r.map_or(0.0, |d| d.reward_lump),
+                    r.map_or(0.0, |d| d.reward_rate),
+                    dt_s,
+                );
+                if !events.is_empty() {
+                    decide = true; // the puck respawned: a new decision point
+                }
+                let now_s = p.stamp.as_secs_f64();
+                if rec.tick(now_s, dt_s, &m, &events, (q.cells() as u32, 0))
+                    || now_s >= params.max_sim_s
+                {
+                    break;
+                }
+            }
+        }
+    }
+    Ok(rec.result)
+}
