@@ -3,9 +3,14 @@
 //!
 //! Parameters (section `eslas_motivation` of `config/ctf.yaml`): `lockstep` (bool, default
 //! false: free-running) and the drive configuration of [`eslas_motivation::config`]; with no
-//! `drives` parameter the paper's CTF drive is used. QoS: [`Qos::Lockstep`] on both topics in
-//! lockstep mode, [`Qos::Default`] otherwise. A bad configuration stops the node at start-up
-//! (exit code 1) with an error naming the drive and expression; bad input is logged and the
+//! `drives` parameter the paper's CTF drive is used.
+//!
+//! QoS: `motivation` is always published [`Qos::Lockstep`] (reliable, transient-local: it
+//! matches volatile and transient-local readers); `perception` is read [`Qos::Lockstep`] in
+//! lockstep mode and [`Qos::Default`] (reliable, volatile: matches any reliable writer) when
+//! free-running.
+//!
+//! A bad configuration stops the node at start-up (exit code 1) with an error naming the drive and expression; bad input is logged and the
 //! node keeps running.
 
 use std::collections::HashMap;
@@ -67,22 +72,22 @@ async fn run(node: &Node) -> Result<(), String> {
     } else {
         Mode::FreeRunning
     };
-    let qos = if lockstep {
+    let sub_qos = if lockstep {
         Qos::Lockstep
     } else {
         Qos::Default
     };
     let sub = node
-        .subscription::<Perception>("perception", qos.clone())
+        .subscription::<Perception>("perception", sub_qos.clone())
         .map_err(|e| e.to_string())?;
     let publ = node
-        .publisher::<Motivation>("motivation", qos.clone())
+        .publisher::<Motivation>("motivation", Qos::Lockstep)
         .map_err(|e| e.to_string())?;
     ros_info!(
         node,
-        "{mode:?} mode, QoS {}: {} -> {}; drives: {}",
-        qos.name(),
+        "{mode:?} mode: {} (QoS {}) -> {} (QoS lockstep); drives: {}",
         sub.topic(),
+        sub_qos.name(),
         publ.topic(),
         core.config()
             .drives
@@ -139,8 +144,7 @@ fn log_warnings(node: &Node, warnings: &[MotivationWarning], counts: &mut HashMa
         };
         let n = counts.entry(key).or_insert(0);
         *n += 1;
-        let decade = *n == 1 || (*n % 10 == 0 && (*n as f64).log10().fract() == 0.0);
-        if !decade {
+        if !is_power_of_ten(*n) {
             continue;
         }
         if matches!(w, MotivationWarning::PropertyMissing { .. }) {
@@ -149,4 +153,10 @@ fn log_warnings(node: &Node, warnings: &[MotivationWarning], counts: &mut HashMa
             ros_warn!(node, "{w} ({n} times)");
         }
     }
+}
+
+/// 1, 10, 100, ...
+fn is_power_of_ten(n: u64) -> bool {
+    let digits = n.to_string();
+    digits.starts_with('1') && digits[1..].bytes().all(|b| b == b'0')
 }

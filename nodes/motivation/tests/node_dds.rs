@@ -1,0 +1,234 @@
+//! The `eslas_motivation` node binary over DDS, in lockstep and free-running mode, and its
+//! start-up error on a bad drive.
+//!
+//! These tests open DDS participants, so they must run in a private network namespace.
+//! Outside one, each test re-runs itself under `/work/shared/bin/isolated` (and is skipped,
+//! saying so, when that tool is absent).
+
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use eslas_motivation::{MotivationConfig, MotivationCore};
+use eslas_msgs::builtin_interfaces::Time;
+use eslas_msgs::{Motivation, Perception, PerceptionTuple};
+use eslas_runtime::{DdsEnv, Node, Qos, RosArgs, Subscription};
+
+const ISOLATED: &str = "/work/shared/bin/isolated";
+
+/// True inside a network namespace holding only `lo` (/proc/net/dev is per namespace).
+fn in_private_netns() -> bool {
+    std::fs::read_to_string("/proc/net/dev").is_ok_and(|dev| {
+        dev.lines()
+            .skip(2)
+            .filter_map(|l| l.split(':').next())
+            .all(|name| name.trim() == "lo")
+    })
+}
+
+/// Runs the test `name` of this binary under `isolated` when not isolated yet. Returns true
+/// when the caller should go on (already isolated).
+fn ensure_isolated(name: &str) -> bool {
+    if in_private_netns() {
+        return true;
+    }
+    if !std::path::Path::new(ISOLATED).exists() {
+        eprintln!("SKIPPED {name}: not in a private network namespace and {ISOLATED} is absent");
+        return false;
+    }
+    let exe = std::env::current_exe().unwrap();
+    let status = Command::new(ISOLATED)
+        .arg(exe)
+        .args(["--exact", name, "--nocapture", "--test-threads=1"])
+        .status()
+        .unwrap();
+    assert!(status.success(), "{name} failed under {ISOLATED}");
+    false
+}
+
+fn config_file() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml")
+}
+
+fn start_node(domain: u16, extra: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_eslas_motivation"))
+        .args(["--ros-args", "--params-file"])
+        .arg(config_file())
+        .args(["-p", "use_sim_time:=false"])
+        .args(extra)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env("RUST_LOG", "warn")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn stop_node(mut child: Child) {
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    for _ in 0..50 {
+        if let Ok(Some(status)) = child.try_wait() {
+            assert!(status.success(), "node exited with {status}");
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    panic!("node did not stop within 5 s of SIGINT");
+}
+
+fn peer(domain: u16) -> Node {
+    let args = RosArgs::parse(Vec::<String>::new()).unwrap();
+    let env = DdsEnv::from_vars(|k| (k == "ROS_DOMAIN_ID").then(|| domain.to_string())).unwrap();
+    Node::with_env("motivation_test_peer", &args, env).unwrap()
+}
+
+/// Puck pushed toward the goal at 0.3 m/s for 10 ticks, delivered at tick 10, then idle.
+fn scripted(tick: u64) -> Perception {
+    let (angle, goal_distance, deliveries) = if tick < 10 {
+        (0.0, 2.0 - 0.03 * tick as f64, 0.0)
+    } else {
+        (2.0, 3.5, 1.0)
+    };
+    Perception {
+        stamp: Time::from_secs_f64(50.0 + 0.1 * tick as f64),
+        tick,
+        tuples: vec![
+            PerceptionTuple::new("goal", "angle", 0.1),
+            PerceptionTuple::new("goal", "distance", 2.5),
+            PerceptionTuple::new("puck0", "angle", angle),
+            PerceptionTuple::new("puck0", "distance", 0.4),
+            PerceptionTuple::new("puck0", "goal_distance", goal_distance),
+            PerceptionTuple::new("robot", "deliveries", deliveries),
+        ],
+    }
+}
+
+async fn next(sub: &Subscription<Motivation>, timeout: Duration) -> Option<Motivation> {
+    tokio::time::timeout(timeout, sub.recv()).await.ok()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn lockstep_answers_every_tick_once_like_the_core() {
+    if !ensure_isolated("lockstep_answers_every_tick_once_like_the_core") {
+        return;
+    }
+    let domain = 61;
+    let child = start_node(domain, &["-p", "lockstep:=true"]);
+    let node = peer(domain);
+    let publ = node
+        .publisher::<Perception>("perception", Qos::Lockstep)
+        .unwrap();
+    let sub = node
+        .subscription::<Motivation>("motivation", Qos::Lockstep)
+        .unwrap();
+    let mut core = MotivationCore::new(MotivationConfig::ctf_default()).unwrap();
+    let mut lumps = Vec::new();
+    for tick in 0..15u64 {
+        publ.publish(scripted(tick)).unwrap();
+        if tick == 6 {
+            // A repeated tick must not be answered again.
+            publ.publish(scripted(5)).unwrap();
+        }
+        let wait = if tick == 0 {
+            Duration::from_secs(30)
+        } else {
+            Duration::from_secs(5)
+        };
+        let m = next(&sub, wait)
+            .await
+            .unwrap_or_else(|| panic!("no motivation for tick {tick}"));
+        // Lockstep over DDS reproduces the in-process core exactly.
+        assert_eq!(m, core.process(&scripted(tick)), "tick {tick}");
+        lumps.push(m.drives[0].reward_lump);
+        if (1..10).contains(&tick) {
+            assert!(
+                (m.drives[0].reward_rate - 0.3).abs() < 1e-9,
+                "tick {tick}: {:?}",
+                m.drives[0]
+            );
+        }
+    }
+    assert_eq!(lumps[10], 100.0);
+    assert!(
+        next(&sub, Duration::from_millis(500)).await.is_none(),
+        "an extra motivation was published"
+    );
+    node.shutdown().await;
+    stop_node(child);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn free_running_processes_perceptions_as_they_arrive() {
+    if !ensure_isolated("free_running_processes_perceptions_as_they_arrive") {
+        return;
+    }
+    let domain = 62;
+    let child = start_node(domain, &["-p", "lockstep:=false"]);
+    let node = peer(domain);
+    let publ = node
+        .publisher::<Perception>("perception", Qos::Default)
+        .unwrap();
+    let sub = node
+        .subscription::<Motivation>("motivation", Qos::Default)
+        .unwrap();
+    // Volatile QoS: publish at 20 Hz until answers come; some early ones may be lost
+    // before discovery, which the stamps make harmless.
+    let mut answers: Vec<Motivation> = Vec::new();
+    let deadline = tokio::time::Instant::now() + Duration::from_secs(30);
+    let mut tick = 0u64;
+    while answers.len() < 8 && tokio::time::Instant::now() < deadline {
+        // Keep pushing (ticks < 10 of the script), wrapping the distance back each 9 ticks.
+        let mut p = scripted(tick % 9);
+        p.tick = tick;
+        p.stamp = Time::from_secs_f64(50.0 + 0.1 * tick as f64);
+        let gd = 2.0 - 0.03 * tick as f64;
+        for t in &mut p.tuples {
+            if t.property_id == "goal_distance" {
+                t.value = gd;
+            }
+        }
+        publ.publish(p).unwrap();
+        tick += 1;
+        while let Some(m) = next(&sub, Duration::from_millis(50)).await {
+            answers.push(m);
+        }
+    }
+    assert!(answers.len() >= 8, "only {} answers", answers.len());
+    // Answers come in publication order; after the first (the core's baseline) every one
+    // is the push rate 0.3.
+    for w in answers.windows(2) {
+        assert!(w[1].tick > w[0].tick);
+    }
+    assert_eq!(answers[0].drives[0].reward_rate, 0.0);
+    for m in &answers[1..] {
+        assert!(
+            (m.drives[0].reward_rate - 0.3).abs() < 1e-6,
+            "{:?}",
+            m.drives[0]
+        );
+        assert_eq!(m.selected_name, "capture_flag");
+    }
+    node.shutdown().await;
+    stop_node(child);
+}
+
+#[test]
+fn bad_drive_stops_the_node_naming_drive_and_expression() {
+    if !ensure_isolated("bad_drive_stops_the_node_naming_drive_and_expression") {
+        return;
+    }
+    let child = start_node(63, &["-p", "drive.capture_flag.excitation:=puck9.angle*2"]);
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("capture_flag")
+            && stderr.contains("puck9.angle*2")
+            && stderr.contains("puck9.angle"),
+        "{stderr}"
+    );
+}
