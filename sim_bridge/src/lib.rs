@@ -20,6 +20,7 @@
 //! - [`world`]: [`World`] (step, perception, episodes, ground truth), [`WorldError`].
 //! - [`oracle`]: the scripted push controller on ground truth.
 //! - [`render`]: PNG pictures of episodes.
+//! - [`ros_out`]: the node's ROS 2 messages (clock, odom, tf, ground truth) and command watchdog.
 //! - [`bridge`]: Odometry + object poses -> Perception, MotorEffort -> Twist, for other robots.
 //! - [`geom`]: angle wrapping and [`Pose2D`].
 
@@ -28,6 +29,7 @@ pub mod config;
 pub mod geom;
 pub mod oracle;
 pub mod render;
+pub mod ros_out;
 pub mod world;
 
 pub use config::{ConfigError, WorldConfig};

@@ -1,0 +1,339 @@
+//! `eslas_sim`: the Capture-The-Flag simulator node (paper Sec. V) on the `eslas_sim::World`
+//! core. Run: `eslas_sim --ros-args --params-file config/ctf.yaml`.
+//!
+//! Parameters (node `eslas_sim`): every world parameter of `eslas_sim::WorldConfig`
+//! (`seed`, `dt_s`, `arena_width_m`, ...), plus
+//! - `lockstep` (bool, default false): step once per `motor_effort` of the current tick
+//!   (docs/interfaces.md, tick protocol); otherwise free-running.
+//! - `real_time_factor` (double >= 0, default 1): free-running speed; 0 = as fast as possible.
+//! - `command_timeout_s` (double, default 0.5): free-running watchdog, wall seconds: the
+//!   robot stops when neither `motor_effort` nor `cmd_vel` arrived for this long.
+//!
+//! Publishes: `/clock` (rosgraph_msgs/Clock, never 0), `perception` (eslas_msgs/Perception,
+//! lockstep QoS), `episode_event` (eslas_msgs/EpisodeEvent, lockstep QoS), `odom`
+//! (nav_msgs/Odometry, `odom` -> `base_link`), `/tf` (odom -> base_link), `/tf_static`
+//! (map -> odom identity), `ground_truth/robot`, `ground_truth/goal`,
+//! `ground_truth/puck<i>` (geometry_msgs/PoseStamped in `map`).
+//! Subscribes: `motor_effort` (eslas_msgs/MotorEffort), `cmd_vel` (geometry_msgs/Twist,
+//! free-running only). Service: `reset` (std_srvs/Empty): ends the episode (RESET event)
+//! and puts the robot back to its start; takes effect at the next tick.
+//! Bad commands (NaN, wrong length, out of range) are logged and the robot stops.
+
+use eslas_msgs::geometry_msgs::{PoseStamped, Twist};
+use eslas_msgs::nav_msgs::Odometry;
+use eslas_msgs::rosgraph_msgs::Clock;
+use eslas_msgs::std_srvs::{EmptyRequest, EmptyResponse};
+use eslas_msgs::tf2_msgs::TFMessage;
+use eslas_msgs::{EpisodeEvent, MotorEffort, Perception};
+use eslas_runtime::{
+    ros_error, ros_info, ros_warn, shutdown_signal, Node, NodeError, Publisher, Qos, RosArgs,
+};
+use eslas_sim::ros_out::{self, Command, CommandMux};
+use eslas_sim::{effort_to_speeds, World, WorldConfig};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+struct Settings {
+    world: WorldConfig,
+    lockstep: bool,
+    real_time_factor: f64,
+    command_timeout_s: f64,
+}
+
+fn settings(node: &Node) -> Result<Settings, String> {
+    let p = node.params();
+    let mut world = WorldConfig::default();
+    for &key in WorldConfig::KEYS {
+        if !p.contains(key) {
+            continue;
+        }
+        let value = match key {
+            "robot_start_random" => p.get_bool(key, false).map(|b| if b { 1.0 } else { 0.0 }),
+            "seed" | "physics_substeps" | "puck_count" => p.get_u64(key, 0).map(|v| v as f64),
+            _ => p.get_f64(key, 0.0),
+        }
+        .map_err(|e| e.to_string())?;
+        world.set(key, value).map_err(|e| e.to_string())?;
+    }
+    world.validate().map_err(|e| e.to_string())?;
+    let lockstep = p.get_bool("lockstep", false).map_err(|e| e.to_string())?;
+    let real_time_factor = p
+        .get_finite_f64("real_time_factor", 1.0)
+        .map_err(|e| e.to_string())?;
+    if real_time_factor < 0.0 {
+        return Err(format!(
+            "parameter real_time_factor = {real_time_factor} must be >= 0"
+        ));
+    }
+    let command_timeout_s = p
+        .get_finite_f64("command_timeout_s", 0.5)
+        .map_err(|e| e.to_string())?;
+    if command_timeout_s <= 0.0 {
+        return Err(format!(
+            "parameter command_timeout_s = {command_timeout_s} must be > 0"
+        ));
+    }
+    Ok(Settings {
+        world,
+        lockstep,
+        real_time_factor,
+        command_timeout_s,
+    })
+}
+
+struct Outputs {
+    clock: Publisher<Clock>,
+    perception: Publisher<Perception>,
+    events: Publisher<EpisodeEvent>,
+    odom: Publisher<Odometry>,
+    tf: Publisher<TFMessage>,
+    ground_truth: Vec<Publisher<PoseStamped>>,
+}
+
+impl Outputs {
+    fn new(node: &Node, world: &World) -> Result<Self, NodeError> {
+        let mut ground_truth = Vec::new();
+        for (name, _) in ros_out::ground_truth_poses(world) {
+            ground_truth.push(
+                node.publisher::<PoseStamped>(&format!("ground_truth/{name}"), Qos::Default)?,
+            );
+        }
+        Ok(Self {
+            clock: node.publisher::<Clock>("/clock", Qos::Clock)?,
+            perception: node.publisher::<Perception>("perception", Qos::Lockstep)?,
+            events: node.publisher::<EpisodeEvent>("episode_event", Qos::Lockstep)?,
+            odom: node.publisher::<Odometry>("odom", Qos::Default)?,
+            tf: node.publisher::<TFMessage>("/tf", Qos::Default)?,
+            ground_truth,
+        })
+    }
+
+    /// Publishes the state of the current tick; the perception last, so that a lockstep
+    /// peer that reacts to it already has this tick's clock.
+    fn publish(&self, node: &Node, world: &mut World, events: &[EpisodeEvent]) {
+        let report = |r: Result<(), NodeError>| {
+            if let Err(e) = r {
+                ros_warn!(node, "{e}");
+            }
+        };
+        report(self.clock.publish(ros_out::clock(world)));
+        for ev in events {
+            report(self.events.publish(ev.clone()));
+        }
+        report(self.odom.publish(ros_out::odometry(world)));
+        report(self.tf.publish(ros_out::odom_tf(world)));
+        for (p, (_, msg)) in self
+            .ground_truth
+            .iter()
+            .zip(ros_out::ground_truth_poses(world))
+        {
+            report(p.publish(msg));
+        }
+        report(self.perception.publish(world.perception()));
+    }
+}
+
+fn log_events(node: &Node, events: &[EpisodeEvent]) {
+    for ev in events {
+        let what = match ev.outcome {
+            EpisodeEvent::DELIVERED => "delivered",
+            EpisodeEvent::TIMEOUT => "timeout",
+            _ => "reset",
+        };
+        ros_info!(
+            node,
+            "episode {} {what} ({}) after {:.1} s at tick {}",
+            ev.episode,
+            ev.object_id,
+            ev.duration_s,
+            ev.tick
+        );
+    }
+}
+
+async fn run(node: &Node, s: Settings) -> Result<(), String> {
+    let mut world = World::new(s.world.clone()).map_err(|e| e.to_string())?;
+    let out = Outputs::new(node, &world).map_err(|e| e.to_string())?;
+    let tf_static = node
+        .publisher::<TFMessage>("/tf_static", Qos::Latched)
+        .map_err(|e| e.to_string())?;
+    if let Err(e) = tf_static.publish(ros_out::static_tf(world.stamp())) {
+        ros_warn!(node, "{e}");
+    }
+    // Lockstep: reliable transient-local like every tick topic. Free-running: a best-effort
+    // reader, which matches reliable and best-effort writers alike.
+    let cmd_qos = if s.lockstep {
+        Qos::Lockstep
+    } else {
+        Qos::SensorData
+    };
+    let effort_sub = node
+        .subscription::<MotorEffort>("motor_effort", cmd_qos)
+        .map_err(|e| e.to_string())?;
+    let cmd_vel_sub = node
+        .subscription::<Twist>("cmd_vel", Qos::SensorData)
+        .map_err(|e| e.to_string())?;
+    let reset_srv = node
+        .service_server::<EmptyRequest, EmptyResponse>("reset", "std_srvs", "Empty")
+        .map_err(|e| e.to_string())?;
+    let (vmax, wmax) = (s.world.max_speed_mps, s.world.max_turn_rate_radps);
+    ros_info!(
+        node,
+        "CTF world: {} x {} m, {} puck(s), dt {} s, seed {}; {}",
+        s.world.arena_width_m,
+        s.world.arena_height_m,
+        s.world.puck_count,
+        s.world.dt_s,
+        s.world.seed,
+        if s.lockstep {
+            "lockstep".to_string()
+        } else {
+            format!("free-running at real-time factor {}", s.real_time_factor)
+        }
+    );
+    out.publish(node, &mut world, &[]);
+
+    let mut stop = std::pin::pin!(shutdown_signal());
+    let mut pending_reset = false;
+    let started = Instant::now();
+    let wall_s = || started.elapsed().as_secs_f64();
+    let mut mux = CommandMux::new(s.command_timeout_s);
+    let period = if s.real_time_factor > 0.0 {
+        Duration::from_secs_f64(s.world.dt_s / s.real_time_factor)
+    } else {
+        Duration::ZERO
+    };
+    let mut next = tokio::time::Instant::now() + period;
+    let mut waiting_log = tokio::time::interval(Duration::from_secs(5));
+    waiting_log.tick().await;
+    let mut last_progress = Instant::now();
+    let mut cmd_vel_warned = false;
+
+    loop {
+        // One step (lockstep: the effort of the current tick; free-running: the latest command).
+        let step: Option<Option<Command>>;
+        tokio::select! {
+            sig = &mut stop => {
+                ros_info!(node, "{sig}: shutting down at tick {}", world.tick());
+                return Ok(());
+            }
+            (id, _req) = reset_srv.recv() => {
+                pending_reset = true;
+                ros_info!(node, "reset requested: takes effect at the next tick");
+                if let Err(e) = reset_srv.respond(id, EmptyResponse::default()).await {
+                    ros_warn!(node, "{e}");
+                }
+                step = None;
+            }
+            e = effort_sub.recv() => {
+                if s.lockstep {
+                    if e.tick == world.tick() {
+                        step = Some(Some(Command::Effort(e.effort)));
+                    } else {
+                        if e.tick > world.tick() {
+                            ros_warn!(node, "motor_effort for tick {} while at tick {}: ignored", e.tick, world.tick());
+                        }
+                        step = None;
+                    }
+                } else {
+                    match effort_to_speeds(&e.effort, vmax, wmax) {
+                        Ok(_) => mux.set(Command::Effort(e.effort), wall_s()),
+                        Err(err) => {
+                            ros_error!(node, "motor_effort ignored, robot stops: {err}");
+                            mux.clear();
+                        }
+                    }
+                    step = None;
+                }
+            }
+            t = cmd_vel_sub.recv() => {
+                if s.lockstep {
+                    if !cmd_vel_warned {
+                        ros_warn!(node, "cmd_vel ignored in lockstep mode (the robot follows motor_effort)");
+                        cmd_vel_warned = true;
+                    }
+                } else if t.linear.x.is_finite() && t.angular.z.is_finite() {
+                    mux.set(Command::Twist(t.linear.x, t.angular.z), wall_s());
+                } else {
+                    ros_error!(node, "cmd_vel ignored, robot stops: not finite ({}, {})", t.linear.x, t.angular.z);
+                    mux.clear();
+                }
+                step = None;
+            }
+            _ = tokio::time::sleep_until(next), if !s.lockstep => {
+                step = Some(mux.current(wall_s()).cloned());
+            }
+            _ = waiting_log.tick(), if s.lockstep => {
+                if last_progress.elapsed() > Duration::from_secs(5) {
+                    ros_warn!(node, "lockstep: waiting for motor_effort of tick {}", world.tick());
+                }
+                step = None;
+            }
+        }
+        let Some(command) = step else { continue };
+        let report = ros_out::step_with(&mut world, command.as_ref());
+        if let Some(err) = &report.input_error {
+            ros_error!(
+                node,
+                "tick {}: command rejected, robot brakes: {err}",
+                world.tick() - 1
+            );
+        }
+        let mut events = report.events;
+        if pending_reset {
+            pending_reset = false;
+            mux.clear();
+            events.push(world.reset());
+        }
+        log_events(node, &events);
+        out.publish(node, &mut world, &events);
+        last_progress = Instant::now();
+        if !s.lockstep {
+            next += period;
+            let now = tokio::time::Instant::now();
+            if period.is_zero() {
+                next = now;
+                tokio::task::yield_now().await;
+            } else if next + Duration::from_secs(1) < now {
+                // Fell behind by more than a second (slow machine): do not try to catch up.
+                next = now + period;
+            }
+        }
+    }
+}
+
+#[tokio::main]
+async fn main() -> ExitCode {
+    let args = match RosArgs::from_env() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("eslas_sim: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let node = match Node::new("eslas_sim", &args) {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("eslas_sim: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let s = match settings(&node) {
+        Ok(s) => s,
+        Err(e) => {
+            ros_error!(node, "bad configuration: {e}");
+            node.shutdown().await;
+            return ExitCode::from(2);
+        }
+    };
+    node.warn_unused_params();
+    let code = match run(&node, s).await {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            ros_error!(node, "{e}");
+            ExitCode::FAILURE
+        }
+    };
+    node.shutdown().await;
+    code
+}

@@ -1,0 +1,159 @@
+//! Interop tests of the `eslas_sim` node with an independent DDS stack (Eclipse Cyclone DDS
+//! from Python, pinned by launch_scripts/setup_venv.sh): free-running (/clock, perception,
+//! odom, cmd_vel, watchdog) and lockstep (the DDS trajectory equals the in-process one).
+//!
+//! The Python interpreter is `$ESLAS_PYTHON` or the one `launch_scripts/setup_venv.sh`
+//! prints. Every DDS process runs inside a private network namespace: if this test is not
+//! already in one (run it as `/work/shared/bin/isolated cargo test -p eslas_sim`), it wraps
+//! the peers with the `isolated` script (`$ESLAS_ISOLATED`, or `shared/bin/isolated` next
+//! to the repository) and fails rather than open DDS on a real network.
+
+use eslas_msgs::MotorEffort;
+use eslas_sim::{World, WorldConfig};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn python() -> String {
+    if let Ok(p) = std::env::var("ESLAS_PYTHON") {
+        return p;
+    }
+    let out = Command::new("bash")
+        .arg(repo().join("launch_scripts/setup_venv.sh"))
+        .output()
+        .expect("setup_venv.sh");
+    assert!(
+        out.status.success(),
+        "setup_venv.sh failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).trim().to_string()
+}
+
+fn in_private_netns() -> bool {
+    let out = Command::new("ip")
+        .args(["-o", "link", "show"])
+        .output()
+        .expect("ip link");
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .all(|l| l.split(": ").nth(1).is_some_and(|n| n.starts_with("lo")))
+}
+
+/// The command prefix that puts a process into a private network namespace.
+fn isolation() -> Vec<String> {
+    if in_private_netns() {
+        return vec![];
+    }
+    let candidates = [
+        std::env::var("ESLAS_ISOLATED").ok().map(PathBuf::from),
+        Some(repo().join("../shared/bin/isolated")),
+        Some(PathBuf::from("/work/shared/bin/isolated")),
+    ];
+    for c in candidates.into_iter().flatten() {
+        if c.exists() {
+            return vec![c.display().to_string()];
+        }
+    }
+    panic!("not in a private network namespace and no `isolated` script found: run under /work/shared/bin/isolated");
+}
+
+/// Runs a Python peer on DDS domain `domain` (each test has its own, so that tests running
+/// in parallel in one namespace do not hear each other).
+fn run_peer(script: &str, domain: u32, args: &[&str]) -> String {
+    let mut cmd = isolation();
+    cmd.push(python());
+    cmd.push(
+        repo()
+            .join("sim_bridge/tests")
+            .join(script)
+            .display()
+            .to_string(),
+    );
+    cmd.extend(args.iter().map(|s| s.to_string()));
+    let out = Command::new(&cmd[0])
+        .args(&cmd[1..])
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .output()
+        .expect("run the peer");
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    println!("{stdout}");
+    assert!(
+        out.status.success(),
+        "{script} failed:\n{stdout}\n--- stderr ---\n{}",
+        &stderr[stderr.len().saturating_sub(4000)..]
+    );
+    stdout
+}
+
+#[test]
+fn free_running_sim_talks_to_cyclonedds() {
+    let params = repo().join("config/ctf.yaml");
+    let out = run_peer(
+        "interop_sim.py",
+        41,
+        &[
+            env!("CARGO_BIN_EXE_eslas_sim"),
+            &params.display().to_string(),
+        ],
+    );
+    assert!(out.contains("INTEROP OK"), "{out}");
+}
+
+/// The effort the lockstep peer sends for tick k (the Python script computes the same).
+fn scripted_effort(k: u64) -> Vec<f64> {
+    vec![
+        ((k * 37) % 201) as f64 - 100.0,
+        ((k * 91) % 201) as f64 - 100.0,
+    ]
+}
+
+#[test]
+fn lockstep_sim_over_dds_equals_in_process() {
+    let ticks = 60u64;
+    let params = repo().join("config/ctf.yaml");
+    let out = run_peer(
+        "interop_lockstep.py",
+        42,
+        &[
+            env!("CARGO_BIN_EXE_eslas_sim"),
+            &params.display().to_string(),
+            &ticks.to_string(),
+        ],
+    );
+    let line = out
+        .lines()
+        .find_map(|l| l.strip_prefix("FINAL "))
+        .unwrap_or_else(|| panic!("no FINAL line in {out}"));
+    let v: Vec<f64> = line
+        .split_whitespace()
+        .map(|s| s.parse().unwrap())
+        .collect();
+    assert_eq!(v.len(), 4, "{line}");
+    // The same world (ctf.yaml) stepped in-process with the same efforts.
+    let text = std::fs::read_to_string(&params).unwrap();
+    let mut world = World::new(WorldConfig::from_ros_yaml(&text).unwrap()).unwrap();
+    let mut perceptions = Vec::new();
+    for k in 0..ticks {
+        perceptions.push(world.perception());
+        world.step(&MotorEffort {
+            tick: k,
+            effort: scripted_effort(k),
+            ..Default::default()
+        });
+    }
+    let p = world.perception();
+    let r = world.robot_pose();
+    assert_eq!(v[0] as u64, ticks);
+    assert_eq!(v[1], r.x_m, "x over DDS {} vs in-process {}", v[1], r.x_m);
+    assert_eq!(v[2], r.y_m);
+    assert_eq!(
+        v[3],
+        p.get("goal", "distance").unwrap(),
+        "perception of tick {ticks} differs"
+    );
+}

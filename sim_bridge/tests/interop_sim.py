@@ -1,0 +1,213 @@
+"""Interop test of the eslas_sim node with an independent DDS stack (Eclipse Cyclone DDS).
+
+usage: python interop_sim.py SIM_BINARY PARAMS_FILE
+
+Starts the simulator free-running at real time, then, as a cyclonedds participant:
+reads /clock, perception and odom; publishes geometry_msgs/Twist on cmd_vel and checks
+that the robot moves; stops publishing and checks that the watchdog stops the robot.
+Must run inside a private network namespace (/work/shared/bin/isolated). Prints one
+line per check and "INTEROP OK" at the end; exits non-zero on the first failure.
+"""
+
+import math
+import os
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+
+from cyclonedds.core import Policy, Qos
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.idl import IdlStruct
+from cyclonedds.idl.types import array, float64, int32, sequence, uint32, uint64
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+from cyclonedds.util import duration
+
+
+@dataclass
+class Time(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
+    sec: int32
+    nanosec: uint32
+
+
+@dataclass
+class Clock(IdlStruct, typename="rosgraph_msgs::msg::dds_::Clock_"):
+    clock: Time
+
+
+@dataclass
+class PerceptionTuple(IdlStruct, typename="eslas_msgs::msg::dds_::PerceptionTuple_"):
+    object_id: str
+    property_id: str
+    value: float64
+
+
+@dataclass
+class Perception(IdlStruct, typename="eslas_msgs::msg::dds_::Perception_"):
+    stamp: Time
+    tick: uint64
+    tuples: sequence[PerceptionTuple]
+
+
+@dataclass
+class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
+    stamp: Time
+    frame_id: str
+
+
+@dataclass
+class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
+    x: float64
+    y: float64
+    z: float64
+
+
+@dataclass
+class Quaternion(IdlStruct, typename="geometry_msgs::msg::dds_::Quaternion_"):
+    x: float64
+    y: float64
+    z: float64
+    w: float64
+
+
+@dataclass
+class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
+    x: float64
+    y: float64
+    z: float64
+
+
+@dataclass
+class Pose(IdlStruct, typename="geometry_msgs::msg::dds_::Pose_"):
+    position: Point
+    orientation: Quaternion
+
+
+@dataclass
+class PoseWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::PoseWithCovariance_"):
+    pose: Pose
+    covariance: array[float64, 36]
+
+
+@dataclass
+class Twist(IdlStruct, typename="geometry_msgs::msg::dds_::Twist_"):
+    linear: Vector3
+    angular: Vector3
+
+
+@dataclass
+class TwistWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::TwistWithCovariance_"):
+    twist: Twist
+    covariance: array[float64, 36]
+
+
+@dataclass
+class Odometry(IdlStruct, typename="nav_msgs::msg::dds_::Odometry_"):
+    header: Header
+    child_frame_id: str
+    pose: PoseWithCovariance
+    twist: TwistWithCovariance
+
+
+def fail(msg):
+    print("FAIL:", msg, flush=True)
+    sys.exit(1)
+
+
+def main():
+    sim_bin, params = sys.argv[1], sys.argv[2]
+    sim = subprocess.Popen(
+        [sim_bin, "--ros-args", "--params-file", params, "-p", "real_time_factor:=1.0", "-p", "lockstep:=false"],
+        stdout=sys.stderr,
+        stderr=sys.stderr,
+    )
+    try:
+        run(sim)
+    finally:
+        sim.terminate()
+        try:
+            sim.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            sim.kill()
+
+
+def latest(reader):
+    samples = reader.take(N=100)
+    return samples[-1] if samples else None
+
+
+def run(sim):
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    best_effort = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(5))
+    reliable = Qos(Policy.Reliability.Reliable(duration(milliseconds=100)), Policy.History.KeepLast(10))
+    clock_r = DataReader(dp, Topic(dp, "rt/clock", Clock), qos=best_effort)
+    perc_r = DataReader(dp, Topic(dp, "rt/perception", Perception), qos=reliable)
+    odom_r = DataReader(dp, Topic(dp, "rt/odom", Odometry), qos=reliable)
+    cmd_w = DataWriter(dp, Topic(dp, "rt/cmd_vel", Twist), qos=reliable)
+
+    got = {}
+    deadline = time.time() + 20
+    while time.time() < deadline and len(got) < 3:
+        if sim.poll() is not None:
+            fail(f"eslas_sim exited with {sim.returncode}")
+        for name, r in (("clock", clock_r), ("perception", perc_r), ("odom", odom_r)):
+            s = latest(r)
+            if s is not None:
+                got[name] = s
+        time.sleep(0.05)
+    for name in ("clock", "perception", "odom"):
+        if name not in got:
+            fail(f"no {name} sample within 20 s")
+    c = got["clock"].clock
+    if c.sec == 0 and c.nanosec == 0:
+        fail("/clock is 0")
+    print(f"clock ok: {c.sec}.{c.nanosec:09d}", flush=True)
+    p = got["perception"]
+    keys = {(t.object_id, t.property_id) for t in p.tuples}
+    for k in [("goal", "angle"), ("goal", "distance"), ("puck0", "angle"), ("puck0", "distance")]:
+        if k not in keys:
+            fail(f"perception lacks {k}: {sorted(keys)}")
+    print(f"perception ok: tick {p.tick}, {len(p.tuples)} tuples", flush=True)
+    o = got["odom"]
+    if o.header.frame_id != "odom" or o.child_frame_id != "base_link":
+        fail(f"odom frames {o.header.frame_id} -> {o.child_frame_id}")
+    x0, y0 = o.pose.pose.position.x, o.pose.pose.position.y
+    print(f"odom ok: ({x0:.3f}, {y0:.3f})", flush=True)
+
+    # Drive forward with cmd_vel for 3 s.
+    cmd = Twist(Vector3(0.4, 0.0, 0.0), Vector3(0.0, 0.0, 0.0))
+    end = time.time() + 3.0
+    while time.time() < end:
+        cmd_w.write(cmd)
+        time.sleep(0.1)
+    time.sleep(0.3)
+    o = None
+    for _ in range(40):
+        o = latest(odom_r) or o
+        if o is not None:
+            break
+        time.sleep(0.05)
+    if o is None:
+        fail("no odom after driving")
+    moved = math.hypot(o.pose.pose.position.x - x0, o.pose.pose.position.y - y0)
+    if moved < 0.5:
+        fail(f"robot moved only {moved:.3f} m under cmd_vel 0.4 m/s for 3 s")
+    print(f"cmd_vel ok: moved {moved:.2f} m, speed {o.twist.twist.linear.x:.2f} m/s", flush=True)
+
+    # Stop publishing: the watchdog (0.5 s) and the braking (1 s) stop the robot.
+    time.sleep(2.5)
+    latest(odom_r)
+    time.sleep(0.3)
+    o = latest(odom_r)
+    if o is None:
+        fail("no odom after stopping")
+    if abs(o.twist.twist.linear.x) > 0.02:
+        fail(f"watchdog did not stop the robot: {o.twist.twist.linear.x:.3f} m/s")
+    print("watchdog ok: robot stopped", flush=True)
+    print("INTEROP OK", flush=True)
+
+
+if __name__ == "__main__":
+    main()
