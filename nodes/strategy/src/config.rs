@@ -1,0 +1,286 @@
+//! Configuration of the strategy layer: every threshold of paper III-B as a parameter,
+//! with serde defaults equal to the paper's CTF values (Sec. V) where the paper gives
+//! one, and a documented choice where it does not.
+//!
+//! The struct is flat (no nesting) so that every field maps to one ROS 2 parameter of
+//! the `eslas_strategy:` section of `config/ctf.yaml`.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// The largest state dimension the region tree supports.
+pub const MAX_STATE_DIMS: usize = 8;
+
+/// Error in a [`StrategyConfig`].
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ConfigError {
+    /// A parameter is out of its range.
+    #[error("strategy config: parameter `{name}` = {value} is invalid: {reason}")]
+    Invalid {
+        /// Parameter name.
+        name: &'static str,
+        /// Its value, printed.
+        value: String,
+        /// Why it is rejected.
+        reason: &'static str,
+    },
+}
+
+fn invalid(name: &'static str, value: impl std::fmt::Display, reason: &'static str) -> ConfigError {
+    ConfigError::Invalid { name, value: value.to_string(), reason }
+}
+
+/// Exploration scheme (the paper leaves it open; see [`crate::exploration`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExplorationKind {
+    /// Optimism in the face of uncertainty (Moore & Atkeson 1993): a pair (s, a) tried
+    /// fewer than `optimism_visits` times is valued `optimistic_value`.
+    Optimism,
+    /// Decaying epsilon-greedy with a seeded ChaCha8Rng.
+    EpsilonGreedy,
+}
+
+/// All parameters of the strategy layer. Field names follow the paper (theta_*).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StrategyConfig {
+    /// The state: `object.property` names read from Perception (Sec. V: alpha_g, d_g,
+    /// alpha_q, d_q).
+    pub state_dims: Vec<String>,
+    /// Per-dimension scale: each value is divided by its scale before any distance
+    /// (state heuristic, nearest neighbour) is computed.
+    pub state_scales: Vec<f64>,
+    /// Continuous discount beta, 1/s (Sec. V: 0.1).
+    pub beta_per_s: f64,
+    /// theta_o: state distance (scaled Euclidean) that ends an interaction (Eq. 14 heuristics).
+    pub theta_o: f64,
+    /// theta_r: motivation change |m_t2 - m_t1| that ends an interaction.
+    pub theta_r: f64,
+    /// theta_t: elapsed sim time that ends an interaction, seconds.
+    pub theta_t_s: f64,
+    /// theta_M: memory horizon in interactions, 0 = unbounded (Sec. V: unbounded).
+    pub theta_m: usize,
+    /// theta_TV: QVar threshold of the transition heuristic (Eq. 17, 18; Sec. V: 0.2).
+    pub theta_tv: f64,
+    /// Minimum n(s, pi(s)) before the transition heuristic may split s.
+    pub transition_min_visits: u32,
+    /// theta_f of the failure heuristic (Eq. 19; Sec. V: 0.01).
+    pub theta_f: f64,
+    /// Minimum number of success + failure outcomes of the greedy action before Eq. (19) is tested.
+    pub failure_min_signals: u32,
+    /// n: number of latest reward rates the reward heuristic considers (Sec. V: 20).
+    pub reward_window: usize,
+    /// theta_RV: high-variance threshold of the reward heuristic (Eq. 20; Sec. V: 0.01).
+    pub theta_rv: f64,
+    /// theta_l: minimum length of the low-variance run (Eq. 20; Sec. V "theta_t = 6").
+    pub theta_l: usize,
+    /// What "Var approx 0" of Eq. (20) means: a variance below this.
+    pub reward_var_zero: f64,
+    /// "Deterministic" in Eq. (21): P(s'|s, a) above this (Sec. V: 0.8).
+    pub p_deterministic: f64,
+    /// Eq. (21) on exits only: P(s'|s, a) computed without the self-transitions s -> s
+    /// (a region is left after a run of self-transitions; see `heuristics` docs).
+    pub merge_ignores_self_loops: bool,
+    /// Minimum n(s, pi(s)) of both regions before a merge (Eq. 22, 23) is considered.
+    pub merge_min_visits: u32,
+    /// Minimum number of points on each side of a split.
+    pub min_split_points: usize,
+    /// No split once this many regions exist.
+    pub max_regions: usize,
+    /// Prioritized sweeping: at most this many backups per event.
+    pub max_backups: usize,
+    /// Prioritized sweeping: priorities below this are not queued.
+    pub sweep_epsilon: f64,
+    /// Exploration scheme.
+    pub exploration: ExplorationKind,
+    /// Optimism: the least value of an untried pair (the value used is
+    /// max(this, max_s |V(s)|)).
+    pub optimistic_value: f64,
+    /// Optimism: a pair is untried while n(s, a) < this.
+    pub optimism_visits: u32,
+    /// Epsilon-greedy: epsilon at the first decision.
+    pub epsilon_start: f64,
+    /// Epsilon-greedy: epsilon is multiplied by this at every decision.
+    pub epsilon_decay: f64,
+    /// Epsilon-greedy: lower bound of epsilon.
+    pub epsilon_min: f64,
+    /// Seed of the ChaCha8Rng.
+    pub seed: u64,
+    /// Targets sent with the built-in `train` action.
+    pub train_targets: Vec<String>,
+    /// ERROR MINIMIZER deadline sent with every command, seconds (0 = AMAF default).
+    pub deadline_s: f64,
+    /// Drives beyond this number are ignored (bad-input guard).
+    pub max_drives: usize,
+    /// Every drive's strategy learns from every interaction (the model is off-policy);
+    /// when false only the followed drive's strategy learns.
+    pub learn_all_drives: bool,
+}
+
+impl Default for StrategyConfig {
+    fn default() -> Self {
+        Self {
+            state_dims: vec![
+                "goal.angle".into(),
+                "goal.distance".into(),
+                "puck0.angle".into(),
+                "puck0.distance".into(),
+            ],
+            state_scales: vec![std::f64::consts::PI, 10.0, std::f64::consts::PI, 10.0],
+            beta_per_s: 0.1,
+            theta_o: 0.1,
+            theta_r: 0.5,
+            theta_t_s: 2.0,
+            theta_m: 0,
+            theta_tv: 0.2,
+            transition_min_visits: 20,
+            theta_f: 0.01,
+            failure_min_signals: 6,
+            reward_window: 20,
+            theta_rv: 0.01,
+            theta_l: 6,
+            reward_var_zero: 1e-6,
+            p_deterministic: 0.8,
+            merge_ignores_self_loops: true,
+            merge_min_visits: 20,
+            min_split_points: 3,
+            max_regions: 256,
+            max_backups: 32,
+            sweep_epsilon: 1e-6,
+            exploration: ExplorationKind::Optimism,
+            optimistic_value: 100.0,
+            optimism_visits: 10,
+            epsilon_start: 0.3,
+            epsilon_decay: 0.999,
+            epsilon_min: 0.01,
+            seed: 0,
+            train_targets: Vec::new(),
+            deadline_s: 0.0,
+            max_drives: 16,
+            learn_all_drives: true,
+        }
+    }
+}
+
+impl StrategyConfig {
+    /// Check every parameter; the first problem found is returned.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.state_dims.is_empty() || self.state_dims.len() > MAX_STATE_DIMS {
+            return Err(invalid("state_dims", self.state_dims.len(), "needs 1..=8 dimensions"));
+        }
+        for d in &self.state_dims {
+            match d.split_once('.') {
+                Some((o, p)) if !o.is_empty() && !p.is_empty() => {}
+                _ => return Err(invalid("state_dims", d, "each entry must be `object.property`")),
+            }
+        }
+        if self.state_scales.len() != self.state_dims.len() {
+            return Err(invalid("state_scales", self.state_scales.len(), "needs one scale per state dimension"));
+        }
+        if let Some(s) = self.state_scales.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+            return Err(invalid("state_scales", s, "scales must be finite and > 0"));
+        }
+        let pos = |name: &'static str, v: f64| -> Result<(), ConfigError> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(name, v, "must be finite and > 0"))
+            }
+        };
+        let nonneg = |name: &'static str, v: f64| -> Result<(), ConfigError> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(name, v, "must be finite and >= 0"))
+            }
+        };
+        pos("beta_per_s", self.beta_per_s)?;
+        pos("theta_o", self.theta_o)?;
+        pos("theta_r", self.theta_r)?;
+        pos("theta_t_s", self.theta_t_s)?;
+        nonneg("theta_tv", self.theta_tv)?;
+        if !(self.theta_f > 0.0 && self.theta_f < 0.5) {
+            return Err(invalid("theta_f", self.theta_f, "Eq. (19) needs 0 < theta_f < 1/2"));
+        }
+        if self.reward_window < 4 {
+            return Err(invalid("reward_window", self.reward_window, "needs at least 4 reward rates"));
+        }
+        if self.theta_l < 2 || self.theta_l >= self.reward_window {
+            return Err(invalid("theta_l", self.theta_l, "needs 2 <= theta_l < reward_window"));
+        }
+        nonneg("theta_rv", self.theta_rv)?;
+        nonneg("reward_var_zero", self.reward_var_zero)?;
+        if !(self.p_deterministic > 0.5 && self.p_deterministic <= 1.0) {
+            return Err(invalid("p_deterministic", self.p_deterministic, "needs 0.5 < p <= 1"));
+        }
+        if self.min_split_points < 1 {
+            return Err(invalid("min_split_points", self.min_split_points, "needs >= 1"));
+        }
+        if self.max_regions < 1 {
+            return Err(invalid("max_regions", self.max_regions, "needs >= 1"));
+        }
+        if self.max_backups < 1 {
+            return Err(invalid("max_backups", self.max_backups, "needs >= 1"));
+        }
+        nonneg("sweep_epsilon", self.sweep_epsilon)?;
+        if !self.optimistic_value.is_finite() {
+            return Err(invalid("optimistic_value", self.optimistic_value, "must be finite"));
+        }
+        for (name, v) in [
+            ("epsilon_start", self.epsilon_start),
+            ("epsilon_decay", self.epsilon_decay),
+            ("epsilon_min", self.epsilon_min),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(invalid(name, v, "must be in [0, 1]"));
+            }
+        }
+        nonneg("deadline_s", self.deadline_s)?;
+        if self.max_drives < 1 {
+            return Err(invalid("max_drives", self.max_drives, "needs >= 1"));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_paper_values_and_valid() {
+        let c = StrategyConfig::default();
+        c.validate().unwrap();
+        assert_eq!(c.beta_per_s, 0.1);
+        assert_eq!(c.theta_tv, 0.2);
+        assert_eq!(c.theta_f, 0.01);
+        assert_eq!(c.reward_window, 20);
+        assert_eq!(c.theta_rv, 0.01);
+        assert_eq!(c.theta_l, 6);
+        assert_eq!(c.p_deterministic, 0.8);
+        assert_eq!(c.theta_m, 0);
+        assert_eq!(c.state_dims.len(), 4);
+    }
+
+    #[test]
+    fn rejects_bad_values_naming_them() {
+        let c = StrategyConfig { theta_f: 0.7, ..Default::default() };
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("theta_f"), "{e}");
+        let c = StrategyConfig { state_scales: vec![1.0], ..Default::default() };
+        assert!(c.validate().unwrap_err().to_string().contains("state_scales"));
+        let c = StrategyConfig { beta_per_s: f64::NAN, ..Default::default() };
+        assert!(c.validate().unwrap_err().to_string().contains("beta_per_s"));
+        let c = StrategyConfig { state_dims: vec!["goal".into()], state_scales: vec![1.0], ..Default::default() };
+        assert!(c.validate().unwrap_err().to_string().contains("object.property"));
+    }
+
+    #[test]
+    fn serde_defaults_fill_missing_fields() {
+        let c: StrategyConfig = serde_json::from_str(r#"{"theta_tv": 0.5}"#).unwrap();
+        assert_eq!(c.theta_tv, 0.5);
+        assert_eq!(c.beta_per_s, 0.1);
+        assert!(serde_json::from_str::<StrategyConfig>(r#"{"nope": 1}"#).is_err());
+    }
+}

@@ -1,0 +1,539 @@
+//! [`StrategyCore`]: the strategy layer as messages in, messages out (no DDS, no wall
+//! clock, deterministic for a seed). One call per tick:
+//!
+//! ```text
+//! StrategyCore::process(&StrategyInput { perception_k, motivation_k, status_{k-1}, catalog })
+//!     -> StrategyOutput { command (when one is issued), state (every tick), warnings, adaptations }
+//! ```
+//!
+//! Per tick: the catalog (if newer) updates the action set; the status (if it answers
+//! the running command) may end the running skill; the perception gives the state and
+//! the sim time (message stamps only); the motivation gives each drive's reward (Eq. 4)
+//! and the drive to follow (`selected_name`). When an interaction ends (Eq. 14
+//! heuristics, skill success/failure, drive switch) every drive's strategy records it
+//! with its own reward, the followed drive's policy chooses the next action, and a
+//! SkillCommand is issued when that choice differs from the running one or the running
+//! skill ended.
+//!
+//! Bad input (NaN or missing perception, NaN motivation, time going backwards, statuses
+//! for a command or skill not running, malformed catalog entries) never panics: it is
+//! reported in [`StrategyOutput::warnings`] and ignored.
+
+use crate::config::{ConfigError, StrategyConfig};
+use crate::exploration::Explorer;
+use crate::interaction::{check_triggers, motivation_change, ActionIdx, Interaction, InteractionId, MotivationVector, Outcome, RewardAcc, Trigger, TriggerParams};
+use crate::state::{distance, StateError, StateSpec};
+use crate::strategy::{AdaptationEvent, Strategy, StrategyError};
+use eslas_msgs::{Motivation, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
+use std::collections::BTreeMap;
+use thiserror::Error;
+
+/// Input of one tick (owned messages; the node moves them in, tests build them).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StrategyInput {
+    /// Perception k.
+    pub perception: Perception,
+    /// Motivation k.
+    pub motivation: Motivation,
+    /// SkillStatus k-1 (None at k = 0 or when none arrived).
+    pub status: Option<SkillStatus>,
+    /// The latest SkillCatalog, when new (a catalog already applied is ignored).
+    pub catalog: Option<SkillCatalog>,
+}
+
+/// Output of one tick.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StrategyOutput {
+    /// A command, when the policy changed its choice or a skill ended.
+    pub command: Option<SkillCommand>,
+    /// The state, every tick.
+    pub state: StrategyState,
+    /// Bad input met this tick (logged by the node, otherwise ignored).
+    pub warnings: Vec<StrategyWarning>,
+    /// Splits and merges this tick, per drive.
+    pub adaptations: Vec<(String, AdaptationEvent)>,
+}
+
+/// Bad input, ignored.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum StrategyWarning {
+    /// The perception lacks a state dimension or has a non-finite value.
+    #[error("perception ignored: {0}")]
+    Perception(#[from] StateError),
+    /// The motivation has a non-finite value.
+    #[error("motivation tick {tick} ignored: drive `{drive}` has a non-finite value")]
+    Motivation {
+        /// Tick.
+        tick: u64,
+        /// Drive.
+        drive: String,
+    },
+    /// Sim time went backwards; the interaction in progress is dropped.
+    #[error("sim time went back from {from_s} s to {to_s} s: interaction in progress dropped")]
+    TimeWentBack {
+        /// Previous time.
+        from_s: f64,
+        /// New time.
+        to_s: f64,
+    },
+    /// A status for a command that is not the running one.
+    #[error("status for command {got} ignored: command {running} is running")]
+    StatusNotRunning {
+        /// Its command id.
+        got: u64,
+        /// Running command.
+        running: u64,
+    },
+    /// A status naming a skill that is not the running one.
+    #[error("status for skill `{got}` ignored: `{running}` is running")]
+    StatusWrongSkill {
+        /// Its skill.
+        got: String,
+        /// Running skill.
+        running: String,
+    },
+    /// A status code out of range.
+    #[error("status code {0} unknown")]
+    StatusCode(u8),
+    /// A catalog entry was rejected.
+    #[error("catalog entry ignored: {0}")]
+    Catalog(String),
+    /// More drives than `max_drives`.
+    #[error("drive `{0}` ignored: max_drives reached")]
+    TooManyDrives(String),
+    /// A strategy reported an internal inconsistency (the tick's learning is skipped).
+    #[error("{0}")]
+    Strategy(#[from] StrategyError),
+}
+
+/// Error creating a core.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CoreError {
+    /// Bad configuration.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// Bad state specification.
+    #[error(transparent)]
+    State(#[from] StateError),
+    /// Strategy creation failed.
+    #[error(transparent)]
+    Strategy(#[from] StrategyError),
+}
+
+/// One entry of the action set A.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActionDef {
+    /// Skill id (or `train`).
+    pub skill_id: String,
+    /// Targets sent with it.
+    pub targets: Vec<String>,
+    /// In the latest catalog (train always).
+    pub available: bool,
+}
+
+#[derive(Debug, Clone)]
+struct Open {
+    id: InteractionId,
+    start: Vec<f64>,
+    start_time_s: f64,
+    start_mu: MotivationVector,
+    rewards: BTreeMap<String, RewardAcc>,
+    action: ActionIdx,
+    command_id: u64,
+}
+
+/// The strategy layer core.
+pub struct StrategyCore {
+    pub(crate) cfg: StrategyConfig,
+    spec: StateSpec,
+    trig: TriggerParams,
+    pub(crate) actions: Vec<ActionDef>,
+    pub(crate) catalog_version: Option<u32>,
+    pub(crate) strategies: BTreeMap<String, Strategy>,
+    pub(crate) explorer: Explorer,
+    open: Option<Open>,
+    last_time_s: Option<f64>,
+    pub(crate) next_id: InteractionId,
+    followed: String,
+    running: Option<ActionIdx>,
+    skill_ended: Option<Outcome>,
+    pub(crate) command_id: u64,
+    command_tick: u64,
+}
+
+impl std::fmt::Debug for StrategyCore {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StrategyCore").field("strategies", &self.strategies).field("actions", &self.actions.len()).finish()
+    }
+}
+
+impl StrategyCore {
+    /// A core from a validated configuration, with the action set {`train`}.
+    pub fn new(cfg: StrategyConfig) -> Result<Self, CoreError> {
+        cfg.validate()?;
+        let spec = StateSpec::new(&cfg.state_dims, &cfg.state_scales)?;
+        let trig = TriggerParams { theta_o: cfg.theta_o, theta_r: cfg.theta_r, theta_t_s: cfg.theta_t_s };
+        let explorer = Explorer::new(cfg.exploration, cfg.seed, cfg.epsilon_start, cfg.epsilon_decay, cfg.epsilon_min);
+        let actions = vec![ActionDef { skill_id: SkillCommand::TRAIN.into(), targets: cfg.train_targets.clone(), available: true }];
+        Ok(Self {
+            cfg,
+            spec,
+            trig,
+            actions,
+            catalog_version: None,
+            strategies: BTreeMap::new(),
+            explorer,
+            open: None,
+            last_time_s: None,
+            next_id: 0,
+            followed: String::new(),
+            running: None,
+            skill_ended: None,
+            command_id: 0,
+            command_tick: 0,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &StrategyConfig {
+        &self.cfg
+    }
+
+    /// The state space.
+    pub fn state_spec(&self) -> &StateSpec {
+        &self.spec
+    }
+
+    /// The action set (index = [`ActionIdx`]).
+    pub fn actions(&self) -> &[ActionDef] {
+        &self.actions
+    }
+
+    /// Indices of the available actions.
+    pub fn available(&self) -> Vec<ActionIdx> {
+        self.actions.iter().enumerate().filter(|(_, a)| a.available).map(|(i, _)| i as ActionIdx).collect()
+    }
+
+    /// The strategy of a drive.
+    pub fn strategy(&self, drive: &str) -> Option<&Strategy> {
+        self.strategies.get(drive)
+    }
+
+    /// All strategies by drive.
+    pub fn strategies(&self) -> &BTreeMap<String, Strategy> {
+        &self.strategies
+    }
+
+    /// The drive followed.
+    pub fn followed(&self) -> &str {
+        &self.followed
+    }
+
+    /// Latest command id issued.
+    pub fn command_id(&self) -> u64 {
+        self.command_id
+    }
+
+    /// The policy of a drive at a raw (unscaled) state: the action pi(s) would choose.
+    pub fn policy_at(&self, drive: &str, raw: &[f64]) -> Option<&str> {
+        let st = self.strategies.get(drive)?;
+        if raw.len() != self.spec.len() {
+            return None;
+        }
+        let scaled: Vec<f64> = raw.iter().zip(self.spec.dims()).map(|(v, d)| v / d.scale).collect();
+        let s = st.lookup(&scaled);
+        let a = st.greedy(s, &self.available())?;
+        self.actions.get(a as usize).map(|d| d.skill_id.as_str())
+    }
+
+    fn apply_catalog(&mut self, cat: &SkillCatalog, w: &mut Vec<StrategyWarning>) {
+        if self.catalog_version == Some(cat.version) {
+            return;
+        }
+        self.catalog_version = Some(cat.version);
+        let mut seen: Vec<&str> = Vec::new();
+        for sk in &cat.skills {
+            if sk.id.is_empty() || sk.id == SkillCommand::TRAIN {
+                w.push(StrategyWarning::Catalog(format!("skill id `{}` is reserved or empty", sk.id)));
+                continue;
+            }
+            if seen.contains(&sk.id.as_str()) {
+                w.push(StrategyWarning::Catalog(format!("skill `{}` listed twice (first kept)", sk.id)));
+                continue;
+            }
+            if sk.default_targets.len() != sk.targets as usize {
+                w.push(StrategyWarning::Catalog(format!(
+                    "skill `{}` takes {} targets but has {} default targets (used as given)",
+                    sk.id,
+                    sk.targets,
+                    sk.default_targets.len()
+                )));
+            }
+            seen.push(&sk.id);
+            match self.actions.iter_mut().find(|a| a.skill_id == sk.id) {
+                Some(a) => {
+                    a.available = true;
+                    a.targets = sk.default_targets.clone();
+                }
+                None => self.actions.push(ActionDef { skill_id: sk.id.clone(), targets: sk.default_targets.clone(), available: true }),
+            }
+        }
+        for a in self.actions.iter_mut().skip(1) {
+            a.available = seen.contains(&a.skill_id.as_str());
+        }
+    }
+
+    fn apply_status(&mut self, st: &SkillStatus, w: &mut Vec<StrategyWarning>) {
+        if st.command_id == 0 {
+            return; // AMAF idles before the first command
+        }
+        if st.command_id != self.command_id {
+            w.push(StrategyWarning::StatusNotRunning { got: st.command_id, running: self.command_id });
+            return;
+        }
+        let running = self.running.and_then(|a| self.actions.get(a as usize)).map(|a| a.skill_id.clone()).unwrap_or_default();
+        if running != SkillCommand::TRAIN && st.skill_id != running {
+            w.push(StrategyWarning::StatusWrongSkill { got: st.skill_id.clone(), running });
+            return;
+        }
+        match st.status {
+            SkillStatus::STARTING | SkillStatus::EXECUTION => {}
+            SkillStatus::SUCCESS => self.skill_ended = Some(Outcome::Success),
+            SkillStatus::FAILURE => self.skill_ended = Some(Outcome::Failure),
+            c => w.push(StrategyWarning::StatusCode(c)),
+        }
+    }
+
+    fn followed_drive(&mut self, m: &Motivation) -> String {
+        if !m.selected_name.is_empty() && self.strategies.contains_key(&m.selected_name) {
+            return m.selected_name.clone();
+        }
+        if self.strategies.contains_key(&self.followed) {
+            return self.followed.clone();
+        }
+        self.strategies.keys().next().cloned().unwrap_or_default()
+    }
+
+    fn learners(&self) -> Vec<String> {
+        if self.cfg.learn_all_drives {
+            self.strategies.keys().cloned().collect()
+        } else {
+            self.strategies.contains_key(&self.followed).then(|| vec![self.followed.clone()]).unwrap_or_default()
+        }
+    }
+
+    /// One tick.
+    pub fn process(&mut self, input: &StrategyInput) -> StrategyOutput {
+        let mut out = StrategyOutput::default();
+        if let Some(cat) = &input.catalog {
+            self.apply_catalog(cat, &mut out.warnings);
+        }
+        if let Some(st) = &input.status {
+            self.apply_status(st, &mut out.warnings);
+        }
+        let p = &input.perception;
+        let m = &input.motivation;
+        match self.learn(p, m, &mut out) {
+            Ok(()) => {}
+            Err(wn) => out.warnings.push(wn),
+        }
+        out.state = self.state_msg(p);
+        out
+    }
+
+    fn learn(&mut self, p: &Perception, m: &Motivation, out: &mut StrategyOutput) -> Result<(), StrategyWarning> {
+        let state = self.spec.read(p)?;
+        for d in &m.drives {
+            if !(d.mu.is_finite() && d.reward_lump.is_finite() && d.reward_rate.is_finite()) {
+                return Err(StrategyWarning::Motivation { tick: m.tick, drive: d.name.clone() });
+            }
+        }
+        let t = p.stamp.as_secs_f64();
+        for d in &m.drives {
+            if !self.strategies.contains_key(&d.name) {
+                if self.strategies.len() >= self.cfg.max_drives {
+                    out.warnings.push(StrategyWarning::TooManyDrives(d.name.clone()));
+                    continue;
+                }
+                let s = Strategy::new(&d.name, &self.cfg)?;
+                self.strategies.insert(d.name.clone(), s);
+            }
+        }
+        let mu: MotivationVector = m.drives.iter().map(|d| (d.name.clone(), d.mu)).collect();
+        if let Some(last) = self.last_time_s {
+            if t < last {
+                out.warnings.push(StrategyWarning::TimeWentBack { from_s: last, to_s: t });
+                for s in self.strategies.values_mut() {
+                    s.abandon_pending();
+                }
+                self.open = None;
+            }
+        }
+        let prev_time = self.last_time_s.filter(|l| *l <= t);
+        self.last_time_s = Some(t);
+        let new_followed = self.followed_drive(m);
+        let Some(mut open) = self.open.take() else {
+            self.followed = new_followed;
+            self.start_open(state, t, mu, p, out)?;
+            return Ok(());
+        };
+        let dt = prev_time.map_or(0.0, |l| t - l);
+        for d in &m.drives {
+            open.rewards.entry(d.name.clone()).or_default().add(d.reward_lump, d.reward_rate, dt);
+        }
+        let elapsed = t - open.start_time_s;
+        let running_unavailable = self.running.and_then(|a| self.actions.get(a as usize)).is_some_and(|a| !a.available);
+        let trigger = if self.skill_ended.is_some() {
+            Some(Trigger::SkillEnded)
+        } else if new_followed != self.followed {
+            Some(Trigger::DriveSwitch)
+        } else if running_unavailable {
+            Some(Trigger::ActionUnavailable)
+        } else {
+            check_triggers(&self.trig, distance(&open.start, &state), motivation_change(&open.start_mu, &mu), elapsed)
+        };
+        if trigger.is_none() || elapsed <= 0.0 {
+            self.open = Some(open);
+            return Ok(());
+        }
+        let signal = self.skill_ended.unwrap_or(Outcome::None);
+        let next_id = self.next_id;
+        self.next_id += 1;
+        let avail = self.available();
+        for name in self.strategies.keys().cloned().collect::<Vec<_>>() {
+            let r = open.rewards.get(&name).copied().unwrap_or_default();
+            let it = Interaction {
+                id: open.id,
+                start: open.start.clone(),
+                end: state.clone(),
+                action: open.action,
+                command_id: open.command_id,
+                start_time_s: open.start_time_s,
+                duration_s: elapsed,
+                lump: r.lump,
+                rate: r.mean_rate(elapsed),
+                signal,
+                outcome: Outcome::None,
+            };
+            if let Some(st) = self.strategies.get_mut(&name) {
+                if st.pending() == Some(open.id) {
+                    st.record(it, next_id, &avail)?;
+                    for e in st.take_events() {
+                        out.adaptations.push((name.clone(), e));
+                    }
+                }
+            }
+        }
+        self.followed = new_followed;
+        // strategies that learn but had no pending point start here
+        for name in self.learners() {
+            if let Some(st) = self.strategies.get_mut(&name) {
+                if st.pending() != Some(next_id) {
+                    st.begin(next_id, &state)?;
+                }
+            }
+        }
+        let action = self.decide(&avail);
+        let must_issue = self.skill_ended.is_some() || self.running != Some(action) || trigger == Some(Trigger::ActionUnavailable);
+        self.skill_ended = None;
+        if must_issue {
+            self.issue(action, p, out);
+        }
+        self.open = Some(Open {
+            id: next_id,
+            start: state,
+            start_time_s: t,
+            start_mu: mu,
+            rewards: BTreeMap::new(),
+            action,
+            command_id: self.command_id,
+        });
+        Ok(())
+    }
+
+    fn start_open(&mut self, state: Vec<f64>, t: f64, mu: MotivationVector, p: &Perception, out: &mut StrategyOutput) -> Result<(), StrategyWarning> {
+        let id = self.next_id;
+        self.next_id += 1;
+        for name in self.learners() {
+            if let Some(st) = self.strategies.get_mut(&name) {
+                st.begin(id, &state)?;
+            }
+        }
+        let avail = self.available();
+        let action = self.decide(&avail);
+        if self.skill_ended.is_some() || self.running != Some(action) || self.command_id == 0 {
+            self.issue(action, p, out);
+        }
+        self.skill_ended = None;
+        self.open = Some(Open { id, start: state, start_time_s: t, start_mu: mu, rewards: BTreeMap::new(), action, command_id: self.command_id });
+        Ok(())
+    }
+
+    fn decide(&mut self, avail: &[ActionIdx]) -> ActionIdx {
+        let greedy = self
+            .strategies
+            .get(&self.followed)
+            .and_then(|st| st.current_region().and_then(|s| st.greedy(s, avail)))
+            .unwrap_or(0);
+        self.explorer.choose(greedy, avail)
+    }
+
+    fn issue(&mut self, action: ActionIdx, p: &Perception, out: &mut StrategyOutput) {
+        let Some(def) = self.actions.get(action as usize) else { return };
+        self.command_id += 1;
+        self.command_tick = p.tick;
+        self.running = Some(action);
+        out.command = Some(SkillCommand {
+            stamp: p.stamp,
+            tick: p.tick,
+            command_id: self.command_id,
+            skill_id: def.skill_id.clone(),
+            targets: def.targets.clone(),
+            deadline_s: self.cfg.deadline_s,
+        });
+    }
+
+    fn state_msg(&self, p: &Perception) -> StrategyState {
+        let st = self.strategies.get(&self.followed);
+        let region = st.and_then(|s| s.current_region());
+        let def = self.running.and_then(|a| self.actions.get(a as usize));
+        StrategyState {
+            stamp: p.stamp,
+            tick: p.tick,
+            drive: self.followed.clone(),
+            region: region.map_or(-1, |r| i32::try_from(r).unwrap_or(i32::MAX)),
+            regions: st.map_or(0, |s| s.regions().region_count() as u32),
+            experience: st.map_or(0, |s| s.experience_len() as u32),
+            value: match (st, region) {
+                (Some(s), Some(r)) => s.value(r),
+                _ => 0.0,
+            },
+            action: def.map(|d| d.skill_id.clone()).unwrap_or_default(),
+            targets: def.map(|d| d.targets.clone()).unwrap_or_default(),
+            command_id: self.command_id,
+            command_tick: self.command_tick,
+        }
+    }
+
+    /// Forget the interaction in progress (before a save on shutdown, or after a restore):
+    /// the next tick starts a new one and issues a command.
+    pub fn reset_open(&mut self) {
+        for s in self.strategies.values_mut() {
+            s.abandon_pending();
+        }
+        self.open = None;
+        self.running = None;
+        self.skill_ended = None;
+        self.last_time_s = None;
+    }
+
+    pub(crate) fn insert_restored(&mut self, name: String, st: Strategy) {
+        self.strategies.insert(name, st);
+    }
+
+    pub(crate) fn set_restored_counters(&mut self, next_id: InteractionId, command_id: u64, followed: String) {
+        self.next_id = next_id;
+        self.command_id = command_id;
+        self.followed = followed;
+    }
+}
