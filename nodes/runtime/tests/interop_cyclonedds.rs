@@ -1,0 +1,123 @@
+//! Interop with an independent DDS stack: Python `cyclonedds` (pinned 11.0.1) speaking raw
+//! DDS with the ROS 2 names and types (`tests/python/cyclone_peer.py`), against the demo
+//! node started with a namespace, a remap and a parameter file.
+//!
+//! Run through `launch_scripts/test.sh` (or `/work/shared/bin/isolated cargo test -p
+//! eslas_runtime`): it fails, never skips, without isolation or without cyclonedds.
+
+mod common;
+
+use common::{python, repo_root, require_isolation, spawn_demo};
+use std::io::Write;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+#[test]
+fn demo_node_interoperates_with_cyclonedds() {
+    require_isolation();
+    let py = python();
+    let domain = 31;
+    let mut params = tempfile::NamedTempFile::new().unwrap();
+    write!(
+        params,
+        "/**:\n  ros__parameters:\n    use_sim_time: true\n\
+         /robot1/eslas_demo_node:\n  ros__parameters:\n    object_id: puck7\n    properties: [angle, distance]\n    values: [0.25, 1.5]\n    period_s: 0.05\n\
+         eslas_demo_node:\n  ros__parameters:\n    object_id: wrong_section\n"
+    )
+    .unwrap();
+    let path = params.path().display().to_string();
+    let mut demo = spawn_demo(
+        domain,
+        &[
+            "-r",
+            "__ns:=/robot1",
+            "-r",
+            "perception:=percept_remapped",
+            "--params-file",
+            &path,
+        ],
+    );
+
+    let peer = Command::new(&py)
+        .arg(repo_root().join("nodes/runtime/tests/python/cyclone_peer.py"))
+        .args([
+            "demo",
+            "--domain",
+            &domain.to_string(),
+            "--ns",
+            "/robot1",
+            "--perception",
+            "percept_remapped",
+        ])
+        .args([
+            "--clock-sec",
+            "1000",
+            "--clock-nanosec",
+            "250000000",
+            "--linear-x",
+            "0.7",
+            "--angular-z",
+            "-0.3",
+        ])
+        .args(["--timeout", "40"])
+        .stdin(Stdio::null())
+        .stderr(Stdio::inherit())
+        .output()
+        .expect("run cyclone_peer.py");
+    assert!(
+        peer.status.success(),
+        "cyclone peer failed: {:?}",
+        peer.status
+    );
+    let out = String::from_utf8_lossy(&peer.stdout);
+    let line = out.lines().last().unwrap_or("");
+    let v: serde_json::Value =
+        serde_json::from_str(line).unwrap_or_else(|e| panic!("bad peer output {out:?}: {e}"));
+
+    // 1. the Perception on rt/robot1/percept_remapped carries the values of the params file
+    let tuples = &v["perception"]["tuples"];
+    assert_eq!(tuples.as_array().map(Vec::len), Some(2), "{v}");
+    assert_eq!(tuples[0]["object_id"], "puck7");
+    assert_eq!(tuples[0]["property_id"], "angle");
+    assert_eq!(tuples[0]["value"], 0.25);
+    assert_eq!(tuples[1]["property_id"], "distance");
+    assert_eq!(tuples[1]["value"], 1.5);
+
+    // 2. the Twist from cyclonedds reached the node, and its time followed /clock
+    let echo: Vec<(String, f64)> = v["echo"]["tuples"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| {
+            (
+                format!(
+                    "{}/{}",
+                    t["object_id"].as_str().unwrap(),
+                    t["property_id"].as_str().unwrap()
+                ),
+                t["value"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    assert!(echo.contains(&("cmd_vel/linear.x".into(), 0.7)), "{echo:?}");
+    assert!(
+        echo.contains(&("cmd_vel/angular.z".into(), -0.3)),
+        "{echo:?}"
+    );
+    assert!(echo.contains(&("clock/now_s".into(), 1000.25)), "{echo:?}");
+    assert_eq!(v["echo"]["stamp"]["sec"], 1000);
+    assert_eq!(v["echo"]["stamp"]["nanosec"], 250_000_000);
+    assert_eq!(v["stamped_perception"]["stamp"]["sec"], 1000);
+
+    // 3. ros_discovery_info lists the node under its namespace and name
+    assert_eq!(v["node"]["namespace"], "/robot1");
+    assert_eq!(v["node"]["name"], "eslas_demo_node");
+    assert!(v["node"]["writers"].as_u64().unwrap() >= 3, "{v}");
+
+    // 4. SIGTERM stops the node cleanly
+    demo.terminate();
+    let status = demo
+        .wait_timeout(Duration::from_secs(10))
+        .expect("demo node did not stop on SIGTERM");
+    assert!(status.success(), "demo node exit status {status:?}");
+}

@@ -1,0 +1,79 @@
+//! Lockstep over DDS, Rust to Rust: a driver (this test) and the demo node in lockstep mode
+//! (`TickJoin` + `Qos::Lockstep`). Checks that the first tick, published before the demo node
+//! exists, is not lost (transient-local), that every tick is answered exactly once and in
+//! order, and that duplicates and stale ticks are not answered.
+
+mod common;
+
+use common::{require_isolation, spawn_demo};
+use eslas_msgs::builtin_interfaces::Time;
+use eslas_msgs::{MotorEffort, Perception, PerceptionTuple};
+use eslas_runtime::{DdsEnv, DiscoveryRange, Node, Qos, RosArgs};
+use std::time::Duration;
+
+const TICKS: u64 = 40;
+
+fn perception(tick: u64) -> Perception {
+    Perception {
+        stamp: Time::from_nanos(tick * 50_000_000),
+        tick,
+        tuples: (0..(tick % 3))
+            .map(|i| PerceptionTuple::new("puck0", format!("p{i}"), i as f64))
+            .collect(),
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn lockstep_chain_loses_nothing_and_answers_once() {
+    require_isolation();
+    let domain = 32;
+    let env = DdsEnv::from_env().unwrap();
+    let env = DdsEnv {
+        domain_id: domain,
+        range: if env.range == DiscoveryRange::Subnet {
+            DiscoveryRange::Subnet
+        } else {
+            DiscoveryRange::Localhost
+        },
+    };
+    let args = RosArgs::parse(["--ros-args", "-r", "__ns:=/lockstep_test"]).unwrap();
+    let driver = Node::with_env("lockstep_driver", &args, env).unwrap();
+    let out = driver
+        .publisher::<Perception>("lockstep_in", Qos::Lockstep)
+        .unwrap();
+    let back = driver
+        .subscription::<MotorEffort>("lockstep_out", Qos::Lockstep)
+        .unwrap();
+
+    // tick 0 (and a duplicate) before the demo node even exists
+    out.publish(perception(0)).unwrap();
+    out.publish(perception(0)).unwrap();
+    let mut demo = spawn_demo(
+        domain,
+        &["-r", "__ns:=/lockstep_test", "-p", "lockstep:=true"],
+    );
+
+    for k in 0..TICKS {
+        let e = tokio::time::timeout(Duration::from_secs(30), back.recv())
+            .await
+            .unwrap_or_else(|_| panic!("no answer to tick {k}"));
+        assert_eq!(e.tick, k, "answers must come once per tick, in order");
+        assert_eq!(e.effort, vec![(k % 3) as f64]);
+        assert_eq!(e.stamp, perception(k).stamp);
+        // a stale repeat of tick k, then tick k+1
+        out.publish(perception(k)).unwrap();
+        if k + 1 < TICKS {
+            out.publish(perception(k + 1)).unwrap();
+        }
+    }
+    // nothing more may come: the duplicate of the last tick is stale
+    let extra = tokio::time::timeout(Duration::from_millis(500), back.recv()).await;
+    assert!(extra.is_err(), "unexpected extra answer {extra:?}");
+
+    demo.terminate();
+    let status = demo
+        .wait_timeout(Duration::from_secs(10))
+        .expect("demo node did not stop");
+    assert!(status.success(), "{status:?}");
+    driver.shutdown().await;
+}
