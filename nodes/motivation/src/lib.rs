@@ -14,6 +14,8 @@
 //! The library has no DDS, no wall clock and no threads; the node binary
 //! `eslas_motivation` wraps it.
 
+#![warn(missing_docs)]
+
 pub mod config;
 pub mod core;
 pub mod driver;

@@ -13,6 +13,8 @@
 //! A bad configuration stops the node at start-up (exit code 1) with an error naming the drive and expression; bad input is logged and the
 //! node keeps running.
 
+#![warn(missing_docs)]
+
 use std::collections::HashMap;
 use std::process::ExitCode;
 
