@@ -1,6 +1,7 @@
 //! Interop tests of the `eslas_sim` node with an independent DDS stack (Eclipse Cyclone DDS
 //! from Python, pinned by launch_scripts/setup_venv.sh): free-running (/clock, perception,
-//! odom, cmd_vel, watchdog) and lockstep (the DDS trajectory equals the in-process one).
+//! odom, cmd_vel, watchdog), lockstep (the DDS trajectory equals the in-process one) and the
+//! bridge nodes (`eslas_input_abstractor`, `eslas_effort_to_twist`).
 //!
 //! The Python interpreter is `$ESLAS_PYTHON` or the one `launch_scripts/setup_venv.sh`
 //! prints. Every DDS process runs inside a private network namespace: if this test is not
@@ -99,6 +100,19 @@ fn free_running_sim_talks_to_cyclonedds() {
         &[
             env!("CARGO_BIN_EXE_eslas_sim"),
             &params.display().to_string(),
+        ],
+    );
+    assert!(out.contains("INTEROP OK"), "{out}");
+}
+
+#[test]
+fn bridge_nodes_talk_to_cyclonedds() {
+    let out = run_peer(
+        "interop_bridge.py",
+        43,
+        &[
+            env!("CARGO_BIN_EXE_eslas_input_abstractor"),
+            env!("CARGO_BIN_EXE_eslas_effort_to_twist"),
         ],
     );
     assert!(out.contains("INTEROP OK"), "{out}");
