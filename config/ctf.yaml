@@ -79,3 +79,21 @@ eslas_strategy:
 eslas_amaf:
   ros__parameters:
     lockstep: false
+
+# --- eslas_input_abstractor (sim_bridge): Odometry + object poses of any robot -> perception
+eslas_input_abstractor:
+  ros__parameters:
+    objects: ["goal", "puck0"]
+    object_topics: ["goal_pose", "puck0_pose"]   # geometry_msgs/PoseStamped, in frame_id
+    goal_object: "goal"          # goal_distance of the other objects is measured to it
+    odom_topic: "odom"
+    frame_id: "odom"             # "" = the odometry's own frame
+    max_age_s: 1.0               # staler object poses are left out
+    period_s: 0.1                # perception period
+
+# --- eslas_effort_to_twist (sim_bridge): MotorEffort -> cmd_vel for any diff-drive robot
+eslas_effort_to_twist:
+  ros__parameters:
+    max_speed_mps: 0.5           # linear.x at effort 100 %
+    max_turn_rate_radps: 1.5707963267948966   # angular.z at effort 100 %
+    stop_after_s: 0.5            # zero Twist once when efforts stop (0 = never)
