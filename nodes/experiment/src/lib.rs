@@ -4,6 +4,7 @@
 pub mod config;
 pub mod pipeline;
 pub mod plots;
+pub mod recorder;
 pub mod smdp_q;
 pub mod stats;
 pub mod summary;

@@ -89,15 +89,23 @@ impl Default for LayerConfigs {
 }
 
 impl LayerConfigs {
-    /// The same configuration with every layer's seed derived from `seed` (each layer gets
-    /// its own stream, so changing one layer's randomness does not shift another's).
+    /// The same configuration with every layer's seed derived from `seed` by
+    /// [`layer_seeds`] (each layer its own stream; launch_scripts/ctf.sh derives the same).
     pub fn seeded(&self, seed: u64) -> Self {
         let mut c = self.clone();
-        c.world.seed = seed;
-        c.strategy.seed = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(1);
-        c.amaf.seed = seed.wrapping_mul(0xbf58_476d_1ce4_e5b9).wrapping_add(2);
+        (c.world.seed, c.strategy.seed, c.amaf.seed) = layer_seeds(seed);
         c
     }
+}
+
+/// The seeds of (world, strategy, AMAF) for an experiment seed: `seed`,
+/// `seed * 104729 + 1` and `seed * 7919 + 2` (wrapping), as launch_scripts/ctf.sh passes them.
+pub fn layer_seeds(seed: u64) -> (u64, u64, u64) {
+    (
+        seed,
+        seed.wrapping_mul(104_729).wrapping_add(1),
+        seed.wrapping_mul(7_919).wrapping_add(2),
+    )
 }
 
 /// Everything one lockstep tick produced.
@@ -194,8 +202,9 @@ pub struct ExperimentParams {
     pub sample_period_s: f64,
 }
 
-/// Bookkeeping shared by every condition: pushes, rewards and curve samples.
-struct Recorder {
+/// Bookkeeping shared by every condition and by the DDS monitor of the main job: pushes,
+/// rewards and learning-curve samples.
+pub struct PushBook {
     result: ExperimentResult,
     pushes: u32,
     reward_push: f64,
@@ -204,31 +213,26 @@ struct Recorder {
     sample_period_s: f64,
 }
 
-impl Recorder {
-    fn new(experiment: u32, seed: u64, p: &ExperimentParams) -> Self {
+impl PushBook {
+    /// Empty book for `pushes` pushes, sampling curves every `sample_period_s`.
+    pub fn new(experiment: u32, seed: u64, pushes: u32, sample_period_s: f64) -> Self {
         Self {
             result: ExperimentResult {
                 experiment,
                 seed,
                 ..Default::default()
             },
-            pushes: p.pushes,
+            pushes,
             reward_push: 0.0,
             reward_window: 0.0,
             window_start_s: 0.0,
-            sample_period_s: p.sample_period_s.max(1e-3),
+            sample_period_s: sample_period_s.max(1e-3),
         }
     }
 
-    /// Records one tick; returns true when all pushes are done.
-    fn tick(
-        &mut self,
-        now_s: f64,
-        dt_s: f64,
-        motivation: &Motivation,
-        events: &[EpisodeEvent],
-        stats: (u32, u32),
-    ) -> bool {
+    /// The reward of the tick that starts at `now_s` and lasts `dt_s` (the selected drive's
+    /// lump sum plus rate x dt), and the curve samples it completes.
+    pub fn reward(&mut self, now_s: f64, dt_s: f64, motivation: &Motivation, stats: (u32, u32)) {
         let r = usize::try_from(motivation.selected)
             .ok()
             .and_then(|i| motivation.drives.get(i))
@@ -246,26 +250,64 @@ impl Recorder {
             });
             self.reward_window = 0.0;
         }
-        for ev in events {
-            if ev.outcome == EpisodeEvent::RESET {
-                continue;
-            }
-            let push = self.result.pushes.len() as u32 + 1;
-            self.result.pushes.push(PushRecord {
-                experiment: self.result.experiment,
-                seed: self.result.seed,
-                push,
-                push_time_s: ev.duration_s,
-                delivered: ev.outcome == EpisodeEvent::DELIVERED,
-                sim_end_s: end_s,
-                regions: stats.0,
-                experience: stats.1,
-                reward: self.reward_push,
-            });
-            self.reward_push = 0.0;
+        self.result.sim_s = self.result.sim_s.max(end_s);
+    }
+
+    /// An episode event at `end_s`: a push record (resets are not pushes).
+    pub fn event(&mut self, ev: &EpisodeEvent, end_s: f64, stats: (u32, u32)) {
+        if ev.outcome == EpisodeEvent::RESET {
+            return;
         }
-        self.result.sim_s = end_s;
+        let push = self.result.pushes.len() as u32 + 1;
+        self.result.pushes.push(PushRecord {
+            experiment: self.result.experiment,
+            seed: self.result.seed,
+            push,
+            push_time_s: ev.duration_s,
+            delivered: ev.outcome == EpisodeEvent::DELIVERED,
+            sim_end_s: end_s,
+            regions: stats.0,
+            experience: stats.1,
+            reward: self.reward_push,
+        });
+        self.reward_push = 0.0;
+        self.result.sim_s = self.result.sim_s.max(end_s);
+    }
+
+    /// Records one whole tick; returns true when all pushes are done.
+    pub fn tick(
+        &mut self,
+        now_s: f64,
+        dt_s: f64,
+        motivation: &Motivation,
+        events: &[EpisodeEvent],
+        stats: (u32, u32),
+    ) -> bool {
+        self.reward(now_s, dt_s, motivation, stats);
+        for ev in events {
+            self.event(ev, now_s + dt_s, stats);
+        }
+        self.done()
+    }
+
+    /// Whether all pushes are recorded.
+    pub fn done(&self) -> bool {
         self.result.pushes.len() as u32 >= self.pushes
+    }
+
+    /// The pushes so far.
+    pub fn records(&self) -> &[PushRecord] {
+        &self.result.pushes
+    }
+
+    /// The result so far.
+    pub fn result(&self) -> &ExperimentResult {
+        &self.result
+    }
+
+    /// The result.
+    pub fn into_result(self) -> ExperimentResult {
+        self.result
     }
 }
 
@@ -306,7 +348,7 @@ pub fn run_experiment(
     seed: u64,
 ) -> Result<ExperimentResult, PipelineError> {
     let mut cfg = cfg.seeded(seed);
-    let mut rec = Recorder::new(experiment, seed, params);
+    let mut rec = PushBook::new(experiment, seed, params.pushes, params.sample_period_s);
     let dt_s = cfg.world.dt_s;
     match params.condition {
         Condition::Learning | Condition::Manual => {
@@ -400,5 +442,5 @@ pub fn run_experiment(
             }
         }
     }
-    Ok(rec.result)
+    Ok(rec.into_result())
 }

@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# ctf.sh: the main job. Builds the node set in release and starts eslas_sim,
+# eslas_motivation, eslas_strategy and eslas_amaf as four ROS 2 processes over DDS, plus
+# eslas_monitor (records every topic to MCAP, prints progress, writes results). The robot
+# learns Capture-The-Flag from scratch for N pushes.
+#
+#   launch_scripts/ctf.sh [--pushes N] [--seed S] [--realtime] [--isolated] [--manual]
+#                         [--out DIR] [--no-record]
+#
+#   --pushes N    pushes to learn (default 30)
+#   --seed S      seed of the simulator and the learners (default 1)
+#   --realtime    free-running at real time instead of lockstep (lockstep is the default
+#                 and runs as fast as the nodes answer)
+#   --isolated    run all processes in a private network namespace (loopback only)
+#   --manual      the paper's "manual" condition: AMAF serves the handcrafted skill set
+#   --out DIR     results folder (default results/ctf-<date>)
+#   --no-record   no MCAP recording
+#
+# Discovery is loopback-only unless ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise.
+# Ctrl-C stops all five processes cleanly; what was written is kept.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+
+pushes=30 seed=1 realtime=0 isolated=0 manual=0 record=true out=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --pushes) pushes=${2:?--pushes needs a number}; shift 2 ;;
+    --seed) seed=${2:?--seed needs a number}; shift 2 ;;
+    --realtime) realtime=1; shift ;;
+    --isolated) isolated=1; shift ;;
+    --manual) manual=1; shift ;;
+    --out) out=${2:?--out needs a folder}; shift 2 ;;
+    --no-record) record=false; shift ;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    *) echo "ctf.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+case "$pushes" in ''|*[!0-9]*) echo "ctf.sh: --pushes must be a whole number, got '$pushes'" >&2; exit 2 ;; esac
+case "$seed" in ''|*[!0-9]*) echo "ctf.sh: --seed must be a whole number, got '$seed'" >&2; exit 2 ;; esac
+
+only_lo() { [ -z "$(ip -o link show 2>/dev/null | awk -F': ' '$2 != "lo" {print $2}')" ]; }
+if [ "$isolated" = 1 ] && ! only_lo; then
+  # Build outside the namespace (crates may need the network), then re-run inside it.
+  cargo build --release -q -p eslas_sim -p eslas_motivation -p eslas_strategy -p eslas_amaf -p eslas_experiment --bins
+  as_root=()
+  [ "$(id -u)" = 0 ] || as_root=(--map-root-user)
+  exec unshare --net "${as_root[@]}" -- bash -c '
+    ip link set lo up
+    ip link set lo multicast on
+    ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
+    exec "$@"' isolated "$0" --pushes "$pushes" --seed "$seed" \
+      $([ "$realtime" = 1 ] && echo --realtime) $([ "$manual" = 1 ] && echo --manual) \
+      $([ "$record" = false ] && echo --no-record) ${out:+--out "$out"}
+fi
+
+if ! only_lo; then
+  cargo build --release -q -p eslas_sim -p eslas_motivation -p eslas_strategy -p eslas_amaf -p eslas_experiment --bins
+fi
+export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
+bin="$root/target/release"
+[ -n "$out" ] || out="results/ctf-$(date +%Y%m%d-%H%M%S)"
+mkdir -p "$out/state" "$out/logs"
+condition=learning; skills=learned
+[ "$manual" = 1 ] && { condition=manual; skills=handcrafted; }
+if [ "$realtime" = 1 ]; then lockstep=false; rtf=1.0; else lockstep=true; rtf=0.0; fi
+
+common=(--ros-args --params-file "$root/config/ctf.yaml" -p "lockstep:=$lockstep")
+echo "ctf.sh: $condition, $pushes pushes, seed $seed, $([ "$lockstep" = true ] && echo lockstep || echo 'free-running at real time'); results in $out" >&2
+
+pids=()
+stop_all() {
+  for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+}
+trap 'echo "ctf.sh: stopping" >&2; stop_all; exit 130' INT TERM
+
+"$bin/eslas_monitor" "${common[@]}" -p "pushes:=$pushes" -p "out_dir:=$out" -p "record:=$record" \
+  -p "condition:=$condition" 2> >(tee "$out/logs/monitor.log" >&2) &
+monitor=$!
+"$bin/eslas_amaf" "${common[@]}" -p "seed:=$((seed * 7919 + 2))" -p "skills:=$skills" \
+  -p "state_file:=$out/state/amaf.json" 2>"$out/logs/amaf.log" &
+pids+=($!)
+"$bin/eslas_strategy" "${common[@]}" -p "seed:=$((seed * 104729 + 1))" \
+  -p "state_file:=$out/state/strategy.json" 2>"$out/logs/strategy.log" &
+pids+=($!)
+"$bin/eslas_motivation" "${common[@]}" 2>"$out/logs/motivation.log" &
+pids+=($!)
+"$bin/eslas_sim" "${common[@]}" -p "seed:=$seed" -p "real_time_factor:=$rtf" 2>"$out/logs/sim.log" &
+pids+=($!)
+
+status=0
+wait "$monitor" || status=$?
+stop_all
+trap - INT TERM
+exit "$status"

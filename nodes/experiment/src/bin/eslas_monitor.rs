@@ -1,0 +1,293 @@
+//! `eslas_monitor`: the observer of the main job (launch_scripts/ctf.sh). Subscribes to
+//! every topic of the node set, records them all to an MCAP file with ROS 2 schemas, keeps
+//! the per-push bookkeeping, prints progress (push k of N, sim time, real-time factor, last
+//! push time), and when N pushes are done, or on SIGINT/SIGTERM, writes `pushes.csv`,
+//! `summary.json` and the figures into `out_dir` and exits.
+//!
+//! Parameters: `pushes` (int, 30; 0 = run until stopped), `out_dir` (string, "results/ctf"),
+//! `record` (bool, true: write `out_dir/ctf.mcap`), `condition` (string, "learning"),
+//! `sample_period_s` (float, 50).
+
+use eslas_experiment::pipeline::PushBook;
+use eslas_experiment::plots;
+use eslas_experiment::recorder::{cdr_bytes, McapRecorder};
+use eslas_experiment::summary::{write_pushes_csv, write_summary, Summary};
+use eslas_msgs::geometry_msgs::PoseStamped;
+use eslas_msgs::nav_msgs::Odometry;
+use eslas_msgs::rosgraph_msgs::Clock;
+use eslas_msgs::tf2_msgs::TFMessage;
+use eslas_msgs::{
+    EpisodeEvent, Motivation, MotorEffort, Perception, RosMessage, SkillCatalog, SkillCommand,
+    SkillStatus, StrategyState,
+};
+use eslas_runtime::{ros_error, ros_info, shutdown_signal, Node, Qos, RosArgs};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::Instant;
+use tokio::sync::mpsc;
+
+/// What the bookkeeping needs from a few topics.
+enum Tracked {
+    Motivation(Motivation),
+    Strategy(StrategyState),
+    Event(EpisodeEvent),
+    Clock(Clock),
+    Other,
+}
+
+/// One received message, encoded for the recording.
+struct Received {
+    topic: Arc<String>,
+    type_name: Arc<String>,
+    schema: Arc<String>,
+    data: Vec<u8>,
+    tracked: Tracked,
+}
+
+fn subscribe<T>(
+    node: &Node,
+    topic: &str,
+    qos: Qos,
+    tx: mpsc::UnboundedSender<Received>,
+    track: fn(&T) -> Tracked,
+) -> Result<(), String>
+where
+    T: RosMessage + Serialize + DeserializeOwned + Send + Sync + 'static,
+{
+    let sub = node
+        .subscription::<T>(topic, qos)
+        .map_err(|e| e.to_string())?;
+    let name = Arc::new(node.resolve(topic).map_err(|e| e.to_string())?);
+    let type_name = Arc::new(T::ros_type_name());
+    let schema = Arc::new(T::ros2msg_schema().map_err(|e| e.to_string())?);
+    tokio::spawn(async move {
+        loop {
+            let msg = sub.recv().await;
+            let data = match cdr_bytes(&msg) {
+                Ok(d) => d,
+                Err(e) => {
+                    tracing::warn!(target: "eslas", "{e}");
+                    continue;
+                }
+            };
+            let r = Received {
+                topic: name.clone(),
+                type_name: type_name.clone(),
+                schema: schema.clone(),
+                data,
+                tracked: track(&msg),
+            };
+            if tx.send(r).is_err() {
+                break;
+            }
+        }
+    });
+    Ok(())
+}
+
+fn other<T>(_: &T) -> Tracked {
+    Tracked::Other
+}
+
+fn write_outputs(
+    out: &Path,
+    condition: &str,
+    pushes: u32,
+    book: &PushBook,
+    wall_s: f64,
+) -> Result<Summary, String> {
+    let results = std::slice::from_ref(book.result());
+    let summary = Summary::from_results(condition, book.result().seed, pushes, results, wall_s);
+    write_summary(&out.join("summary.json"), &summary).map_err(|e| e.to_string())?;
+    write_pushes_csv(&out.join("pushes.csv"), results).map_err(|e| e.to_string())?;
+    let one = std::slice::from_ref(&summary);
+    plots::fig13_push_time(&out.join("fig13_push_time.png"), one).map_err(|e| e.to_string())?;
+    plots::fig14_experience_regions(&out.join("fig14_experience_regions.png"), one)
+        .map_err(|e| e.to_string())?;
+    plots::fig15_reward_rate(&out.join("fig15_reward_rate.png"), one).map_err(|e| e.to_string())?;
+    Ok(summary)
+}
+
+async fn run(node: &Node) -> Result<(), String> {
+    let p = node.params();
+    let pushes = p.get_i64("pushes", 30).map_err(|e| e.to_string())?;
+    let pushes = u32::try_from(pushes)
+        .map_err(|_| format!("parameter pushes: {pushes} is not in 0..{}", u32::MAX))?;
+    let out = PathBuf::from(
+        p.get_string("out_dir", "results/ctf")
+            .map_err(|e| e.to_string())?,
+    );
+    let record = p.get_bool("record", true).map_err(|e| e.to_string())?;
+    let condition = p
+        .get_string("condition", "learning")
+        .map_err(|e| e.to_string())?;
+    let sample_period_s = p
+        .get_finite_f64("sample_period_s", 50.0)
+        .map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut mcap = if record {
+        Some(McapRecorder::create(&out.join("ctf.mcap")).map_err(|e| e.to_string())?)
+    } else {
+        None
+    };
+
+    let (tx, mut rx) = mpsc::unbounded_channel();
+    subscribe::<Perception>(node, "perception", Qos::Lockstep, tx.clone(), other)?;
+    subscribe::<Motivation>(node, "motivation", Qos::Lockstep, tx.clone(), |m| {
+        Tracked::Motivation(m.clone())
+    })?;
+    subscribe::<StrategyState>(node, "strategy_state", Qos::Lockstep, tx.clone(), |m| {
+        Tracked::Strategy(m.clone())
+    })?;
+    subscribe::<SkillCommand>(node, "skill_command", Qos::Lockstep, tx.clone(), other)?;
+    subscribe::<SkillStatus>(node, "skill_status", Qos::Lockstep, tx.clone(), other)?;
+    subscribe::<SkillCatalog>(node, "skill_catalog", Qos::Latched, tx.clone(), other)?;
+    subscribe::<MotorEffort>(node, "motor_effort", Qos::Lockstep, tx.clone(), other)?;
+    subscribe::<EpisodeEvent>(node, "episode_event", Qos::Lockstep, tx.clone(), |m| {
+        Tracked::Event(m.clone())
+    })?;
+    subscribe::<Clock>(node, "/clock", Qos::Clock, tx.clone(), |m| {
+        Tracked::Clock(*m)
+    })?;
+    subscribe::<Odometry>(node, "odom", Qos::Default, tx.clone(), other)?;
+    subscribe::<TFMessage>(node, "/tf", Qos::Default, tx.clone(), other)?;
+    for gt in [
+        "ground_truth/robot",
+        "ground_truth/goal",
+        "ground_truth/puck0",
+    ] {
+        subscribe::<PoseStamped>(node, gt, Qos::Default, tx.clone(), other)?;
+    }
+    drop(tx);
+
+    let mut book = PushBook::new(0, 0, pushes, sample_period_s);
+    let mut stats = (0u32, 0u32);
+    let mut last_mot_s: Option<f64> = None;
+    let mut sim_s = 0.0f64;
+    let wall0 = Instant::now();
+    let mut last_print = Instant::now();
+    let mut first_sim: Option<(f64, Instant)> = None;
+    let mut stop = std::pin::pin!(shutdown_signal());
+    ros_info!(node, "recording to {} ({} pushes)", out.display(), pushes);
+    loop {
+        let r = tokio::select! {
+            sig = &mut stop => { ros_info!(node, "{sig}: writing results"); break; }
+            r = rx.recv() => match r { Some(r) => r, None => break },
+        };
+        match &r.tracked {
+            Tracked::Clock(c) => {
+                sim_s = c.clock.as_secs_f64();
+                first_sim.get_or_insert((sim_s, Instant::now()));
+            }
+            Tracked::Strategy(s) => stats = (s.regions, s.experience),
+            Tracked::Motivation(m) => {
+                let now_s = m.stamp.as_secs_f64();
+                if let Some(prev) = last_mot_s {
+                    if now_s > prev {
+                        book.reward(prev, now_s - prev, m, stats);
+                    }
+                }
+                last_mot_s = Some(now_s);
+            }
+            Tracked::Event(ev) => {
+                book.event(ev, ev.stamp.as_secs_f64(), stats);
+                let k = book.records().len();
+                let what = if ev.outcome == EpisodeEvent::DELIVERED {
+                    "delivered"
+                } else {
+                    "timed out"
+                };
+                eprintln!(
+                    "push {k} of {pushes}: {what} after {:.1} s (sim {:.0} s)",
+                    ev.duration_s,
+                    ev.stamp.as_secs_f64()
+                );
+            }
+            Tracked::Other => {}
+        }
+        if let Some(m) = mcap.as_mut() {
+            let t = (sim_s * 1e9) as u64;
+            if let Err(e) = m.write_raw(&r.topic, &r.type_name, &r.schema, t, &r.data) {
+                ros_error!(node, "{e}; recording stopped");
+                mcap = None;
+            }
+        }
+        if last_print.elapsed().as_secs_f64() >= 2.0 {
+            last_print = Instant::now();
+            let rtf = first_sim.map_or(0.0, |(s0, w0)| {
+                (sim_s - s0) / w0.elapsed().as_secs_f64().max(1e-9)
+            });
+            let last = book
+                .records()
+                .last()
+                .map_or("-".to_string(), |p| format!("{:.1} s", p.push_time_s));
+            eprintln!(
+                "push {} of {pushes} | sim {:.0} s | {:.0}x real time | last push {last} | regions {} | experience {}",
+                book.records().len() + 1,
+                sim_s,
+                rtf,
+                stats.0,
+                stats.1
+            );
+        }
+        if pushes > 0 && book.done() {
+            ros_info!(node, "{pushes} pushes done");
+            break;
+        }
+    }
+    if let Some(m) = mcap {
+        m.finish().map_err(|e| e.to_string())?;
+    }
+    let s = write_outputs(
+        &out,
+        &condition,
+        pushes,
+        &book,
+        wall0.elapsed().as_secs_f64(),
+    )?;
+    println!(
+        "summary: {} pushes recorded, delivered {:.1} %, first push {:.1} s, last push {:.1} s, converged {:.1} s, \
+         regions {:.0}, experience {:.0}; sim {:.0} s in {:.0} s wall; results in {}",
+        book.records().len(),
+        100.0 * s.success_rate,
+        book.records().first().map_or(f64::NAN, |p| p.push_time_s),
+        book.records().last().map_or(f64::NAN, |p| p.push_time_s),
+        s.converged_push_time_s,
+        s.regions_final_mean,
+        s.experience_final_mean,
+        s.sim_s,
+        s.wall_s,
+        out.display()
+    );
+    Ok(())
+}
+
+#[tokio::main]
+async fn main() -> ExitCode {
+    let args = match RosArgs::from_env() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("eslas_monitor: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let node = match Node::new("eslas_monitor", &args) {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("eslas_monitor: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let code = match run(&node).await {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            ros_error!(node, "{e}");
+            ExitCode::FAILURE
+        }
+    };
+    node.shutdown().await;
+    code
+}
