@@ -5,6 +5,7 @@ pub mod config;
 pub mod pipeline;
 pub mod plots;
 pub mod recorder;
+pub mod report;
 pub mod smdp_q;
 pub mod stats;
 pub mod summary;

@@ -76,6 +76,7 @@ pub fn fig13_push_time(path: &Path, summaries: &[Summary]) -> Result<(), PlotErr
     chart
         .configure_mesh()
         .x_desc("push")
+        .x_label_formatter(&|x| format!("{x:.0}"))
         .y_desc("sim seconds per push")
         .label_style(("sans-serif", 14))
         .draw()
