@@ -39,6 +39,8 @@
 //! - [`shutdown_signal`]: SIGINT / SIGTERM.
 //! - [`TickJoin`]: the lockstep input join (pure, no DDS).
 
+#![warn(missing_docs)]
+
 pub mod args;
 pub mod log;
 pub mod names;

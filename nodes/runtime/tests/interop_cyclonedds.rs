@@ -109,6 +109,18 @@ fn demo_node_interoperates_with_cyclonedds() {
     assert_eq!(v["echo"]["stamp"]["nanosec"], 250_000_000);
     assert_eq!(v["stamped_perception"]["stamp"]["sec"], 1000);
 
+    // the node logged the Twist on /rosout, as logger robot1.eslas_demo_node, in sim time
+    assert_eq!(v["rosout"]["name"], "robot1.eslas_demo_node", "{v}");
+    assert_eq!(v["rosout"]["level"], 20, "info level");
+    assert!(
+        v["rosout"]["msg"]
+            .as_str()
+            .unwrap()
+            .contains("linear.x=0.7"),
+        "{v}"
+    );
+    assert_eq!(v["rosout"]["stamp"]["sec"], 1000);
+
     // 3. ros_discovery_info lists the node under its namespace and name
     assert_eq!(v["node"]["namespace"], "/robot1");
     assert_eq!(v["node"]["name"], "eslas_demo_node");

@@ -70,6 +70,60 @@ async fn lockstep_chain_loses_nothing_and_answers_once() {
     let extra = tokio::time::timeout(Duration::from_millis(500), back.recv()).await;
     assert!(extra.is_err(), "unexpected extra answer {extra:?}");
 
+    // the demo node's parameters are declared: list / get work, set is refused
+    use eslas_runtime::ros2_client::rcl_interfaces as rcl;
+    let list = driver
+        .service_client::<rcl::ListParametersRequest, rcl::ListParametersResponse>(
+            "/lockstep_test/eslas_demo_node/list_parameters",
+            "rcl_interfaces",
+            "ListParameters",
+        )
+        .unwrap();
+    let mut names = None;
+    for _ in 0..30 {
+        let req = rcl::ListParametersRequest {
+            prefixes: vec![],
+            depth: 0,
+        };
+        if let Ok(r) = list.call(req, Duration::from_secs(1)).await {
+            names = Some(r.result.names);
+            break;
+        }
+    }
+    let names = names.expect("list_parameters answered");
+    assert!(
+        names.contains(&"lockstep".to_string()) && names.contains(&"use_sim_time".to_string()),
+        "{names:?}"
+    );
+    let get = driver
+        .service_client::<rcl::GetParametersRequest, rcl::GetParametersResponse>(
+            "/lockstep_test/eslas_demo_node/get_parameters",
+            "rcl_interfaces",
+            "GetParameters",
+        )
+        .unwrap();
+    let mut values = None;
+    for _ in 0..30 {
+        if let Ok(r) = get
+            .call(
+                rcl::GetParametersRequest {
+                    names: vec!["lockstep".into()],
+                },
+                Duration::from_secs(1),
+            )
+            .await
+        {
+            values = Some(r.values);
+            break;
+        }
+    }
+    let values = values.expect("get_parameters answered");
+    assert_eq!(values.len(), 1);
+    assert!(
+        values[0].boolean_value && values[0].ptype == 1,
+        "{values:?}"
+    );
+
     demo.terminate();
     let status = demo
         .wait_timeout(Duration::from_secs(10))

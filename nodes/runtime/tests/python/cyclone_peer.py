@@ -8,6 +8,7 @@ Scenario `demo` (against `eslas_demo_node --ros-args -r __ns:=/<ns> -r perceptio
   2. publish rosgraph_msgs/Clock on rt/clock and geometry_msgs/Twist on rt/<ns>/cmd_vel,
      and read the node's echo on rt/<ns>/eslas_demo_node/echo until its node time equals the
      published sim time, and a Perception stamped with that sim time;
+     and the node's /rosout log of that Twist (logger <ns>.<node>, stamped with sim time);
   3. read ros_discovery_info until a participant lists the node under <ns>.
 Prints one JSON object on stdout; exits 1 (with the reason on stderr) on a timeout.
 """
@@ -84,6 +85,17 @@ class ParticipantEntitiesInfo(IdlStruct, typename="rmw_dds_common::msg::dds_::Pa
     node_entities_info_seq: sequence[NodeEntitiesInfo]
 
 
+@dataclass
+class Log(IdlStruct, typename="rcl_interfaces::msg::dds_::Log_"):
+    stamp: Time
+    level: uint8
+    name: str
+    msg: str
+    file: str
+    function: str
+    line: uint32
+
+
 RELIABLE = Policy.Reliability.Reliable(duration(seconds=1))
 DEFAULT_QOS = Qos(RELIABLE, Policy.Durability.Volatile, Policy.History.KeepLast(10))
 CLOCK_QOS = Qos(Policy.Reliability.BestEffort, Policy.Durability.Volatile, Policy.History.KeepLast(1))
@@ -120,6 +132,7 @@ def demo(args):
     echo_reader = DataReader(dp, echo_topic, qos=DEFAULT_QOS)
     discovery_topic = Topic(dp, "ros_discovery_info", ParticipantEntitiesInfo, qos=DISCOVERY_QOS)
     discovery_reader = DataReader(dp, discovery_topic, qos=DISCOVERY_QOS)
+    rosout_reader = DataReader(dp, Topic(dp, "rt/rosout", Log, qos=DEFAULT_QOS), qos=DEFAULT_QOS)
     clock_writer = DataWriter(dp, Topic(dp, "rt/clock", Clock, qos=CLOCK_QOS), qos=CLOCK_QOS)
     twist_writer = DataWriter(dp, Topic(dp, f"rt{ns}/cmd_vel", Twist, qos=DEFAULT_QOS), qos=DEFAULT_QOS)
 
@@ -136,7 +149,8 @@ def demo(args):
     sim = Time(sec=args.clock_sec, nanosec=args.clock_nanosec)
     sim_s = sim.sec + sim.nanosec * 1e-9
     twist = Twist(linear=Vector3(args.linear_x, 0.0, 0.0), angular=Vector3(0.0, 0.0, args.angular_z))
-    while "echo" not in result or "stamped_perception" not in result:
+    logger = ns.strip("/").replace("/", ".") + "." + args.node if ns else args.node
+    while not all(k in result for k in ("echo", "stamped_perception", "rosout")):
         clock_writer.write(Clock(clock=sim))
         twist_writer.write(twist)
         for e in take(echo_reader, Perception):
@@ -146,8 +160,12 @@ def demo(args):
         for p in take(perception_reader, Perception):
             if (p.stamp.sec, p.stamp.nanosec) == (sim.sec, sim.nanosec):
                 result["stamped_perception"] = perception_json(p)
+        for log in take(rosout_reader, Log):
+            if log.name == logger and "cmd_vel" in log.msg:
+                result["rosout"] = {"name": log.name, "level": log.level, "msg": log.msg,
+                                    "stamp": {"sec": log.stamp.sec, "nanosec": log.stamp.nanosec}}
         if time.monotonic() > deadline:
-            fail(f"sim time / cmd_vel echo not seen within {args.timeout} s (have {sorted(result)})")
+            fail(f"sim time / cmd_vel echo / rosout not seen within {args.timeout} s (have {sorted(result)})")
         time.sleep(0.05)
 
     # 3. ros_discovery_info
