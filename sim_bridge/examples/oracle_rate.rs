@@ -1,12 +1,19 @@
 //! Oracle delivery rate over seeds: `cargo run --release -p eslas_sim --example oracle_rate
-//! [-- SEEDS [PUSHES_PER_SEED]]` (defaults 50 and 1). Prints the rate and push times.
+//! [-- SEEDS [PUSHES_PER_SEED [PUCKS [RANDOM_START]]]]` (defaults 50, 1, 1, 0). Prints the rate
+//! and push times of the default CTF world (with PUCKS pucks, random robot start if 1).
 use eslas_sim::{oracle, WorldConfig};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let seeds: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(50);
     let pushes: u32 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
-    let config = WorldConfig::default();
+    let pucks: u32 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let random_start = args.get(4).is_some_and(|s| s == "1");
+    let config = WorldConfig {
+        puck_count: pucks,
+        robot_start_random: random_start,
+        ..WorldConfig::default()
+    };
     match oracle::evaluate(&config, 0..seeds, pushes) {
         Ok(r) => {
             println!(

@@ -24,6 +24,8 @@
 //! - [`bridge`]: Odometry + object poses -> Perception, MotorEffort -> Twist, for other robots.
 //! - [`geom`]: angle wrapping and [`Pose2D`].
 
+#![warn(missing_docs)]
+
 pub mod bridge;
 pub mod config;
 pub mod geom;
