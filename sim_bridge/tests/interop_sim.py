@@ -119,7 +119,8 @@ def fail(msg):
 def main():
     sim_bin, params = sys.argv[1], sys.argv[2]
     sim = subprocess.Popen(
-        [sim_bin, "--ros-args", "--params-file", params, "-p", "real_time_factor:=1.0", "-p", "lockstep:=false"],
+        # Exactly as a user starts it: the parameter file alone must give free-running at real time.
+        [sim_bin, "--ros-args", "--params-file", params],
         stdout=sys.stderr,
         stderr=sys.stderr,
     )
@@ -176,12 +177,25 @@ def run(sim):
     x0, y0 = o.pose.pose.position.x, o.pose.pose.position.y
     print(f"odom ok: ({x0:.3f}, {y0:.3f})", flush=True)
 
-    # Drive forward with cmd_vel for 3 s.
+    # Drive forward with cmd_vel for 3 s, and compare sim time with wall time meanwhile.
     cmd = Twist(Vector3(0.4, 0.0, 0.0), Vector3(0.0, 0.0, 0.0))
+    latest(clock_r)
+    c0, w0 = None, None
     end = time.time() + 3.0
     while time.time() < end:
         cmd_w.write(cmd)
+        c = latest(clock_r)
+        if c is not None:
+            if c0 is None:
+                c0, w0 = c.clock.sec + c.clock.nanosec * 1e-9, time.time()
+            c1, w1 = c.clock.sec + c.clock.nanosec * 1e-9, time.time()
         time.sleep(0.1)
+    if c0 is None or w1 - w0 < 2.0:
+        fail("too few /clock samples while driving")
+    rtf = (c1 - c0) / (w1 - w0)
+    if not 0.8 < rtf < 1.2:
+        fail(f"sim runs at {rtf:.2f}x real time, expected 1")
+    print(f"real time ok: {rtf:.2f}x", flush=True)
     time.sleep(0.3)
     o = None
     for _ in range(40):
