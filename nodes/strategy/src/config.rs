@@ -84,6 +84,9 @@ pub struct StrategyConfig {
     pub merge_ignores_self_loops: bool,
     /// Minimum n(s, pi(s)) of both regions before a merge (Eq. 22, 23) is considered.
     pub merge_min_visits: u32,
+    /// Merges (Eq. 22, 23) also need |V(s') - V(s'')| <= this * max|V| (a guard, not in
+    /// the paper, against merging what the transition heuristic would split again).
+    pub merge_value_tolerance: f64,
     /// Minimum number of points on each side of a split.
     pub min_split_points: usize,
     /// No split once this many regions exist.
@@ -144,6 +147,7 @@ impl Default for StrategyConfig {
             p_deterministic: 0.8,
             merge_ignores_self_loops: true,
             merge_min_visits: 20,
+            merge_value_tolerance: 0.1,
             min_split_points: 3,
             max_regions: 256,
             max_backups: 32,
@@ -210,6 +214,7 @@ impl StrategyConfig {
             return Err(invalid("theta_l", self.theta_l, "needs 2 <= theta_l < reward_window"));
         }
         nonneg("theta_rv", self.theta_rv)?;
+        nonneg("merge_value_tolerance", self.merge_value_tolerance)?;
         nonneg("reward_var_zero", self.reward_var_zero)?;
         if !(self.p_deterministic > 0.5 && self.p_deterministic <= 1.0) {
             return Err(invalid("p_deterministic", self.p_deterministic, "needs 0.5 < p <= 1"));

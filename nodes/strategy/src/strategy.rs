@@ -624,6 +624,12 @@ impl Strategy {
         age_ok && self.greedy(r, avail).is_some_and(|a| self.model.n(r, a) >= self.cfg.merge_min_visits)
     }
 
+    /// Guard against split/merge oscillation: |V(a) - V(b)| <= merge_value_tolerance * V_max.
+    fn values_close(&self, a: RegionId, b: RegionId) -> bool {
+        let vmax = self.planner.v_max_abs();
+        (self.planner.value(a) - self.planner.value(b)).abs() <= self.cfg.merge_value_tolerance * vmax
+    }
+
     fn try_merges(&mut self, s: RegionId, avail: &[ActionIdx]) -> Vec<RegionId> {
         let pi = |r: RegionId| -> Option<ActionIdx> {
             if self.regions.contains_region(r) {
@@ -641,7 +647,7 @@ impl Strategy {
         cands.dedup();
         for x in cands {
             if let Some((a, b)) = chain_merge(x, pi, succ) {
-                if self.mergeable(a, avail) && self.mergeable(b, avail) {
+                if self.mergeable(a, avail) && self.mergeable(b, avail) && self.values_close(a, b) {
                     self.merge(a, b, Adaptation::ChainMerge);
                     return vec![a];
                 }
@@ -651,7 +657,7 @@ impl Strategy {
         if let Some(target) = pi(s).and_then(|a| succ(s, a)) {
             let others: BTreeSet<RegionId> = self.model.preds(target).map(|((p, _), _)| p).collect();
             if let Some((a, b)) = sibling_merge(s, others, pi, succ) {
-                if self.mergeable(a, avail) && self.mergeable(b, avail) {
+                if self.mergeable(a, avail) && self.mergeable(b, avail) && self.values_close(a, b) {
                     self.merge(a, b, Adaptation::SiblingMerge);
                     return vec![a];
                 }
