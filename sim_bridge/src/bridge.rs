@@ -58,8 +58,9 @@ pub struct InputAbstractorConfig {
     pub objects: Vec<String>,
     /// The object whose distance to the others is reported as `goal_distance` ("" = none).
     pub goal_object: String,
-    /// Frame the odometry pose and every object pose must be in; "" = take the odometry's
-    /// header frame, whatever it is.
+    /// Frame the odometry pose and every object pose must be in; "" = no check (the caller
+    /// knows the frames coincide, e.g. `map` and `odom` of `eslas_sim`, whose odometry is
+    /// perfect).
     pub frame_id: String,
     /// Object poses older than this (against the odometry stamp) are left out, seconds;
     /// 0 = never.
@@ -120,7 +121,7 @@ fn yaw_of(q: &Quaternion) -> f64 {
 #[derive(Debug, Clone)]
 pub struct InputAbstractor {
     config: InputAbstractorConfig,
-    robot: Option<(Pose2D, f64, f64, Time, String)>,
+    robot: Option<(Pose2D, f64, f64, Time)>,
     objects: Vec<Option<(Pose2D, Time)>>,
 }
 
@@ -166,13 +167,7 @@ impl InputAbstractor {
             });
         }
         let pose = Pose2D::new(p.position.x, p.position.y, yaw_of(&p.orientation));
-        self.robot = Some((
-            pose,
-            t.linear.x,
-            t.angular.z,
-            odom.header.stamp,
-            odom.header.frame_id.clone(),
-        ));
+        self.robot = Some((pose, t.linear.x, t.angular.z, odom.header.stamp));
         Ok(())
     }
 
@@ -190,19 +185,12 @@ impl InputAbstractor {
                 what: format!("pose of `{object}`"),
             });
         }
-        let expected = if self.config.frame_id.is_empty() {
-            self.robot.as_ref().map(|r| r.4.clone())
-        } else {
-            Some(self.config.frame_id.clone())
-        };
-        if let Some(expected) = expected {
-            if pose.header.frame_id != expected {
-                return Err(BridgeError::WrongFrame {
-                    object: object.to_string(),
-                    expected,
-                    got: pose.header.frame_id.clone(),
-                });
-            }
+        if !self.config.frame_id.is_empty() && pose.header.frame_id != self.config.frame_id {
+            return Err(BridgeError::WrongFrame {
+                object: object.to_string(),
+                expected: self.config.frame_id.clone(),
+                got: pose.header.frame_id.clone(),
+            });
         }
         self.objects[i] = Some((
             Pose2D::new(p.position.x, p.position.y, yaw_of(&p.orientation)),
@@ -214,7 +202,7 @@ impl InputAbstractor {
     /// The perception for `tick` at `stamp` (None until odometry arrived). Objects not seen
     /// yet, or older than `max_age_s` against the odometry stamp, are left out.
     pub fn perception(&self, tick: u64, stamp: Time) -> Option<Perception> {
-        let (robot, v, w, odom_stamp, _) = self.robot.as_ref()?;
+        let (robot, v, w, odom_stamp) = self.robot.as_ref()?;
         let fresh = |t: &Time| {
             self.config.max_age_s <= 0.0
                 || (odom_stamp.as_secs_f64() - t.as_secs_f64()).abs() <= self.config.max_age_s
@@ -387,6 +375,25 @@ mod tests {
         assert_eq!(p.get("puck0", "distance"), Some(1.0));
         // Goal not seen: no goal_distance.
         assert!(p.get("puck0", "goal_distance").is_none());
+    }
+
+    #[test]
+    fn empty_frame_id_accepts_any_frame() {
+        let mut ia = InputAbstractor::new(InputAbstractorConfig {
+            frame_id: String::new(),
+            ..Default::default()
+        })
+        .unwrap();
+        ia.update_odometry(&odom(0.0, 0.0, 0.0, 0.0, 0.0, 1.0))
+            .unwrap();
+        ia.update_object("goal", &pose(2.0, 0.0, 1.0, "map"))
+            .unwrap();
+        assert_eq!(
+            ia.perception(0, Time::default())
+                .unwrap()
+                .get("goal", "distance"),
+            Some(2.0)
+        );
     }
 
     #[test]

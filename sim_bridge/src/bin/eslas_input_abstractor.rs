@@ -7,8 +7,9 @@
 //! - `object_topics` (string[], same length, default `["goal_pose", "puck0_pose"]`): the
 //!   PoseStamped topic of each object (poses in `frame_id`).
 //! - `goal_object` (string, default `goal`, "" = none): `goal_distance` is measured to it.
-//! - `odom_topic` (string, default `odom`), `frame_id` (string, default `odom`, "" = the
-//!   odometry's own frame), `max_age_s` (double, default 1): staler poses are left out.
+//! - `odom_topic` (string, default `odom`), `frame_id` (string, default `odom`; "" = no
+//!   frame check, e.g. for `eslas_sim`'s `ground_truth/*` in `map`, which coincides with its
+//!   `odom`), `max_age_s` (double, default 1): staler poses are left out.
 //! - `period_s` (double, default 0.1): perception period (wall time or sim time, as the
 //!   node's clock); the tick counts perceptions from 0 and the stamp is the node's time.
 //!

@@ -116,10 +116,11 @@ impl Outputs {
                 ros_warn!(node, "{e}");
             }
         };
-        report(self.clock.publish(ros_out::clock(world)));
+        // docs/interfaces.md, tick protocol: EpisodeEvent k+1, then /clock k+1, ..., Perception k+1.
         for ev in events {
             report(self.events.publish(ev.clone()));
         }
+        report(self.clock.publish(ros_out::clock(world)));
         report(self.odom.publish(ros_out::odometry(world)));
         report(self.tf.publish(ros_out::odom_tf(world)));
         for (p, (_, msg)) in self
