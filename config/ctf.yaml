@@ -87,7 +87,7 @@ eslas_input_abstractor:
     object_topics: ["goal_pose", "puck0_pose"]   # geometry_msgs/PoseStamped, in frame_id
     goal_object: "goal"          # goal_distance of the other objects is measured to it
     odom_topic: "odom"
-    frame_id: "odom"             # "" = the odometry's own frame
+    frame_id: "odom"             # "" = no frame check (frames known to coincide)
     max_age_s: 1.0               # staler object poses are left out
     period_s: 0.1                # perception period
 
