@@ -1,0 +1,142 @@
+//! Kill and restart keeps the learned policy; corrupt or incompatible files are errors
+//! naming the file and are left untouched; bad input is reported and ignored.
+mod common;
+use common::*;
+use eslas_msgs::{SkillCatalog, SkillStatus};
+use eslas_strategy::{load, load_or_new, save, PersistError, StrategyConfig, StrategyCore, StrategyWarning};
+
+fn policy_grid(core: &StrategyCore) -> Vec<Option<String>> {
+    (0..50).map(|i| core.policy_at(DRIVE, &[0.1 + 0.2 * i as f64, 0.5]).map(str::to_string)).collect()
+}
+
+#[test]
+fn kill_and_restart_keeps_the_policy() {
+    let cfg = StrategyConfig { optimism_visits: 30, theta_tv: 0.02, ..config() };
+    let mut core = StrategyCore::new(cfg.clone()).unwrap();
+    let mut w = Corridor::new(3);
+    w.run(&mut core, 3000);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("strategy.json");
+    save(&core, &path).unwrap();
+    let before = policy_grid(&core);
+    let st = core.strategy(DRIVE).unwrap();
+    let (regions, exp) = (st.regions().region_count(), st.experience_len());
+    drop(core); // "kill"
+    let mut restored = load(cfg.clone(), &path).unwrap();
+    assert_eq!(policy_grid(&restored), before, "same policy after restart");
+    let st = restored.strategy(DRIVE).unwrap();
+    assert_eq!((st.regions().region_count(), st.experience_len()), (regions, exp));
+    // it goes on learning: commands continue from the saved id
+    let id0 = restored.command_id();
+    w.catalog_sent = false;
+    w.status = None;
+    let inp = w.input();
+    let out = restored.process(&inp);
+    assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+    assert_eq!(out.command.as_ref().map(|c| c.command_id), Some(id0 + 1));
+    w.step(&out);
+    w.run(&mut restored, 200);
+    assert!(restored.strategy(DRIVE).unwrap().experience_len() > exp);
+    let (again, existed) = load_or_new(cfg, &path).unwrap();
+    assert!(existed);
+    assert_eq!(policy_grid(&again), before);
+}
+
+#[test]
+fn corrupt_or_incompatible_files_are_errors_and_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.json");
+    std::fs::write(&path, b"{ not json").unwrap();
+    let e = load_or_new(config(), &path).err().unwrap();
+    assert!(matches!(e, PersistError::Corrupt { .. }), "{e}");
+    assert!(e.to_string().contains("bad.json"), "{e}");
+    assert_eq!(std::fs::read(&path).unwrap(), b"{ not json", "never overwritten");
+    std::fs::write(&path, br#"{"format":"eslas_strategy_state","version":99}"#).unwrap();
+    let e = load(config(), &path).err().unwrap();
+    assert!(matches!(e, PersistError::Incompatible { .. }) && e.to_string().contains("version 99"), "{e}");
+    // a valid file for another state space
+    let core = StrategyCore::new(config()).unwrap();
+    let good = dir.path().join("good.json");
+    save(&core, &good).unwrap();
+    let e = load(StrategyConfig::default(), &good).err().unwrap();
+    assert!(matches!(e, PersistError::Incompatible { .. }), "{e}");
+    // missing file: a fresh core
+    let (_, existed) = load_or_new(config(), &dir.path().join("none.json")).unwrap();
+    assert!(!existed);
+    // no temporary file left behind
+    let names: Vec<String> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+}
+
+#[test]
+fn bad_input_is_reported_and_ignored() {
+    let mut core = StrategyCore::new(config()).unwrap();
+    let mut w = Corridor::new(5);
+    w.run(&mut core, 50);
+    // go on until a skill (not `train`) runs, so that the wrong-skill check applies
+    for _ in 0..1000 {
+        if w.command.as_ref().is_some_and(|c| c.skill_id != "train") {
+            break;
+        }
+        w.run(&mut core, 1);
+    }
+    assert_ne!(w.command.as_ref().unwrap().skill_id, "train");
+    let exp = core.strategy(DRIVE).unwrap().experience_len();
+    let running = core.command_id();
+
+    // NaN perception (the world's pending SUCCESS status is withheld so that no
+    // interaction may end in this part of the test)
+    w.status = None;
+    let mut inp = w.input();
+    inp.perception.tuples[0].value = f64::NAN;
+    let out = core.process(&inp);
+    assert!(matches!(out.warnings.as_slice(), [StrategyWarning::Perception(_)]), "{:?}", out.warnings);
+    assert!(out.command.is_none());
+    assert_eq!(out.state.command_id, running, "state still published");
+
+    // missing dimension
+    let mut inp = w.input();
+    inp.perception.tuples.clear();
+    assert!(matches!(core.process(&inp).warnings.as_slice(), [StrategyWarning::Perception(_)]));
+
+    // NaN motivation
+    let mut inp = w.input();
+    inp.motivation.drives[0].reward_rate = f64::NAN;
+    assert!(matches!(core.process(&inp).warnings.as_slice(), [StrategyWarning::Motivation { .. }]));
+
+    // status for a command that is not running
+    let mut inp = w.input();
+    inp.status = Some(SkillStatus { command_id: running + 7, skill_id: "left".into(), status: SkillStatus::FAILURE, ..Default::default() });
+    let out = core.process(&inp);
+    assert!(out.warnings.iter().any(|x| matches!(x, StrategyWarning::StatusNotRunning { .. })), "{:?}", out.warnings);
+    assert_eq!(core.command_id(), running, "no new command from a foreign status");
+
+    // status naming another skill than the running one
+    let running_skill = w.command.as_ref().unwrap().skill_id.clone();
+    let other = if running_skill == "left" { "right" } else { "left" };
+    let mut inp = w.input();
+    inp.status = Some(SkillStatus { command_id: running, skill_id: other.into(), status: SkillStatus::FAILURE, ..Default::default() });
+    let out = core.process(&inp);
+    assert!(out.warnings.iter().any(|x| matches!(x, StrategyWarning::StatusWrongSkill { .. })), "{:?}", out.warnings);
+
+    // unknown skill ids / malformed catalog entries
+    let mut inp = w.input();
+    inp.catalog = Some(SkillCatalog { version: 2, skills: vec![skill("left"), skill("right"), skill("left"), skill(""), skill("train")], ..Default::default() });
+    let out = core.process(&inp);
+    assert_eq!(out.warnings.iter().filter(|x| matches!(x, StrategyWarning::Catalog(_))).count(), 3, "{:?}", out.warnings);
+    assert_eq!(core.actions().len(), 3, "train, left, right");
+
+    // time going backwards
+    let mut inp = w.input();
+    inp.perception.stamp = eslas_msgs::builtin_interfaces::Time::from_secs_f64(0.5);
+    inp.status = None;
+    let out = core.process(&inp);
+    assert!(out.warnings.iter().any(|x| matches!(x, StrategyWarning::TimeWentBack { .. })), "{:?}", out.warnings);
+
+    // experience unchanged by all of it, and learning goes on afterwards
+    assert_eq!(core.strategy(DRIVE).unwrap().experience_len(), exp);
+    w.status = None;
+    w.t += 1.0;
+    w.run(&mut core, 50);
+    assert!(core.strategy(DRIVE).unwrap().experience_len() > exp);
+}
