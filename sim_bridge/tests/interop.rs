@@ -118,6 +118,21 @@ fn bridge_nodes_talk_to_cyclonedds() {
     assert!(out.contains("INTEROP OK"), "{out}");
 }
 
+#[test]
+fn sim_ground_truth_through_the_input_abstractor() {
+    let params = repo().join("config/ctf.yaml");
+    let out = run_peer(
+        "interop_chain.py",
+        44,
+        &[
+            env!("CARGO_BIN_EXE_eslas_sim"),
+            env!("CARGO_BIN_EXE_eslas_input_abstractor"),
+            &params.display().to_string(),
+        ],
+    );
+    assert!(out.contains("INTEROP OK"), "{out}");
+}
+
 /// The effort the lockstep peer sends for tick k (the Python script computes the same).
 fn scripted_effort(k: u64) -> Vec<f64> {
     vec![

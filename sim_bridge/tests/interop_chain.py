@@ -1,0 +1,212 @@
+"""Interop test: eslas_sim as "another robot" for eslas_input_abstractor, over Cyclone DDS.
+
+usage: python interop_chain.py SIM_BINARY INPUT_ABSTRACTOR_BINARY PARAMS_FILE
+
+Runs eslas_sim free-running and eslas_input_abstractor on the sim's odom and
+ground_truth/goal, ground_truth/puck0 (frame check off: the sim's map and odom coincide),
+publishing on perception_bridge. A cyclonedds reader compares the bridge's tuples with the
+robot pose and the ground truth it reads itself. Prints "INTEROP OK". Run inside
+/work/shared/bin/isolated.
+"""
+
+import math
+import os
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+
+from cyclonedds.core import Policy, Qos
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.idl import IdlStruct
+from cyclonedds.idl.types import array, float64, int32, sequence, uint32, uint64
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+from cyclonedds.util import duration
+
+
+@dataclass
+class Time(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
+    sec: int32
+    nanosec: uint32
+
+
+@dataclass
+class Clock(IdlStruct, typename="rosgraph_msgs::msg::dds_::Clock_"):
+    clock: Time
+
+
+@dataclass
+class PerceptionTuple(IdlStruct, typename="eslas_msgs::msg::dds_::PerceptionTuple_"):
+    object_id: str
+    property_id: str
+    value: float64
+
+
+@dataclass
+class Perception(IdlStruct, typename="eslas_msgs::msg::dds_::Perception_"):
+    stamp: Time
+    tick: uint64
+    tuples: sequence[PerceptionTuple]
+
+
+@dataclass
+class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
+    stamp: Time
+    frame_id: str
+
+
+@dataclass
+class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
+    x: float64
+    y: float64
+    z: float64
+
+
+@dataclass
+class Quaternion(IdlStruct, typename="geometry_msgs::msg::dds_::Quaternion_"):
+    x: float64
+    y: float64
+    z: float64
+    w: float64
+
+
+@dataclass
+class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
+    x: float64
+    y: float64
+    z: float64
+
+
+@dataclass
+class Pose(IdlStruct, typename="geometry_msgs::msg::dds_::Pose_"):
+    position: Point
+    orientation: Quaternion
+
+
+@dataclass
+class PoseWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::PoseWithCovariance_"):
+    pose: Pose
+    covariance: array[float64, 36]
+
+
+@dataclass
+class Twist(IdlStruct, typename="geometry_msgs::msg::dds_::Twist_"):
+    linear: Vector3
+    angular: Vector3
+
+
+@dataclass
+class TwistWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::TwistWithCovariance_"):
+    twist: Twist
+    covariance: array[float64, 36]
+
+
+@dataclass
+class Odometry(IdlStruct, typename="nav_msgs::msg::dds_::Odometry_"):
+    header: Header
+    child_frame_id: str
+    pose: PoseWithCovariance
+    twist: TwistWithCovariance
+
+
+@dataclass
+class MotorEffort(IdlStruct, typename="eslas_msgs::msg::dds_::MotorEffort_"):
+    stamp: Time
+    tick: uint64
+    effort: sequence[float64]
+
+
+@dataclass
+class PoseStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PoseStamped_"):
+    header: Header
+    pose: Pose
+
+
+def fail(msg):
+    print("FAIL:", msg, flush=True)
+    sys.exit(1)
+
+
+def main():
+    sim_bin, ia_bin, params = sys.argv[1], sys.argv[2], sys.argv[3]
+    procs = [
+        subprocess.Popen([sim_bin, "--ros-args", "--params-file", params], stdout=sys.stderr, stderr=sys.stderr),
+        subprocess.Popen(
+            [
+                ia_bin, "--ros-args", "--params-file", params,
+                "-p", "frame_id:=",
+                "-p", "object_topics:=[ground_truth/goal, ground_truth/puck0]",
+                "-r", "perception:=perception_bridge",
+            ],
+            stdout=sys.stderr,
+            stderr=sys.stderr,
+        ),
+    ]
+    try:
+        run(procs)
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+def yaw(q):
+    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+
+def run(procs):
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    reliable = Qos(Policy.Reliability.Reliable(duration(milliseconds=100)), Policy.History.KeepLast(10))
+    bridge_r = DataReader(dp, Topic(dp, "rt/perception_bridge", Perception), qos=reliable)
+    robot_r = DataReader(dp, Topic(dp, "rt/ground_truth/robot", PoseStamped), qos=reliable)
+    goal_r = DataReader(dp, Topic(dp, "rt/ground_truth/goal", PoseStamped), qos=reliable)
+    puck_r = DataReader(dp, Topic(dp, "rt/ground_truth/puck0", PoseStamped), qos=reliable)
+    robot = goal = puck = None
+    deadline = time.time() + 20
+    while time.time() < deadline:
+        for p in procs:
+            if p.poll() is not None:
+                fail(f"{p.args[0]} exited with {p.returncode}")
+        for r, name in ((robot_r, "robot"), (goal_r, "goal"), (puck_r, "puck")):
+            s = r.take(N=100)
+            if s:
+                if name == "robot":
+                    robot = s[-1]
+                elif name == "goal":
+                    goal = s[-1]
+                else:
+                    puck = s[-1]
+        for b in bridge_r.take(N=100):
+            v = {(t.object_id, t.property_id): t.value for t in b.tuples}
+            if robot is None or goal is None or puck is None or ("puck0", "goal_distance") not in v:
+                continue
+            # The robot stands still (no command), so its pose is the same in every message.
+            rx, ry, ryaw = robot.pose.position.x, robot.pose.position.y, yaw(robot.pose.orientation)
+            gx, gy = goal.pose.position.x, goal.pose.position.y
+            px, py = puck.pose.position.x, puck.pose.position.y
+            want = {
+                ("goal", "distance"): math.hypot(gx - rx, gy - ry),
+                ("puck0", "distance"): math.hypot(px - rx, py - ry),
+                ("puck0", "goal_distance"): math.hypot(gx - px, gy - py),
+            }
+            for k, x in want.items():
+                if abs(v[k] - x) > 1e-6:
+                    fail(f"bridge {k} = {v[k]} expected {x}")
+            a = math.atan2(gy - ry, gx - rx) - ryaw
+            a = math.atan2(math.sin(a), math.cos(a))
+            if abs(v[("goal", "angle")] - a) > 1e-6:
+                fail(f"bridge goal angle {v[('goal', 'angle')]} expected {a}")
+            print(f"chain ok: tick {b.tick}, goal {want[('goal', 'distance')]:.3f} m, puck {want[('puck0', 'distance')]:.3f} m", flush=True)
+            print("INTEROP OK", flush=True)
+            return
+        time.sleep(0.05)
+    fail("no matching perception from the bridge within 20 s")
+
+
+if __name__ == "__main__":
+    main()
