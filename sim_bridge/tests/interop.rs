@@ -133,6 +133,37 @@ fn sim_ground_truth_through_the_input_abstractor() {
     assert!(out.contains("INTEROP OK"), "{out}");
 }
 
+/// The reset service over DDS (server: eslas_sim, client: eslas_sim_reset, both on
+/// ros2-client): the call is answered and the RESET EpisodeEvent arrives.
+#[test]
+fn reset_service_ends_the_episode() {
+    let params = repo().join("config/ctf.yaml");
+    let script = format!(
+        "{sim} --ros-args --params-file {p} & sim=$!; sleep 1; {reset} --ros-args -p timeout_s:=20.0; rc=$?; kill $sim; wait $sim; exit $rc",
+        sim = env!("CARGO_BIN_EXE_eslas_sim"),
+        reset = env!("CARGO_BIN_EXE_eslas_sim_reset"),
+        p = params.display()
+    );
+    let mut cmd = isolation();
+    cmd.extend(["bash".to_string(), "-c".to_string(), script]);
+    let out = Command::new(&cmd[0])
+        .args(&cmd[1..])
+        .env("ROS_DOMAIN_ID", "45")
+        .output()
+        .expect("run");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        &stderr[stderr.len().saturating_sub(3000)..]
+    );
+    assert!(
+        stdout.contains("reset: episode 0 ended at tick"),
+        "{stdout}"
+    );
+}
+
 /// The effort the lockstep peer sends for tick k (the Python script computes the same).
 fn scripted_effort(k: u64) -> Vec<f64> {
     vec![

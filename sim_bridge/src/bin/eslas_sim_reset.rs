@@ -1,0 +1,90 @@
+//! `eslas_sim_reset [--ros-args ...]`: calls the simulator's `reset` service
+//! (std_srvs/srv/Empty), retrying until the server is discovered, and waits for the RESET
+//! `episode_event` it causes. Prints `reset: episode <n> ended at tick <k>` and exits 0, or
+//! exits 1 after `timeout_s` (parameter, default 10 s). For users and scripts without the
+//! ROS 2 command line tools (`ros2 service call /reset std_srvs/srv/Empty` does the same).
+
+use eslas_msgs::std_srvs::{EmptyRequest, EmptyResponse};
+use eslas_msgs::EpisodeEvent;
+use eslas_runtime::{ros_error, Node, NodeError, Qos, RosArgs};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+async fn run(node: &Node) -> Result<EpisodeEvent, String> {
+    let timeout_s = node
+        .params()
+        .get_finite_f64("timeout_s", 10.0)
+        .map_err(|e| e.to_string())?;
+    let events = node
+        .subscription::<EpisodeEvent>("episode_event", Qos::Default)
+        .map_err(|e| e.to_string())?;
+    let client = node
+        .service_client::<EmptyRequest, EmptyResponse>("reset", "std_srvs", "Empty")
+        .map_err(|e| e.to_string())?;
+    let start = Instant::now();
+    let left = || Duration::from_secs_f64(timeout_s).saturating_sub(start.elapsed());
+    loop {
+        if left().is_zero() {
+            return Err(format!(
+                "no answer from {} within {timeout_s} s",
+                client.service()
+            ));
+        }
+        match client
+            .call(
+                EmptyRequest::default(),
+                Duration::from_millis(500).min(left()),
+            )
+            .await
+        {
+            Ok(_) => break,
+            Err(NodeError::Timeout { .. }) => continue,
+            Err(e) => return Err(e.to_string()),
+        }
+    }
+    loop {
+        match tokio::time::timeout(left(), events.recv()).await {
+            Ok(ev) if ev.outcome == EpisodeEvent::RESET => return Ok(ev),
+            Ok(_) => continue,
+            Err(_) => {
+                return Err(format!(
+                    "reset answered but no RESET event on {} within {timeout_s} s",
+                    events.topic()
+                ))
+            }
+        }
+    }
+}
+
+#[tokio::main]
+async fn main() -> ExitCode {
+    let args = match RosArgs::from_env() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("eslas_sim_reset: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let node = match Node::new("eslas_sim_reset", &args) {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("eslas_sim_reset: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let code = match run(&node).await {
+        Ok(ev) => {
+            println!(
+                "reset: episode {} ended at tick {} after {:.1} s",
+                ev.episode, ev.tick, ev.duration_s
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            ros_error!(node, "{e}");
+            ExitCode::FAILURE
+        }
+    };
+    node.shutdown().await;
+    code
+}
