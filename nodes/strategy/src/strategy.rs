@@ -118,7 +118,7 @@ impl std::fmt::Debug for Strategy {
 }
 
 /// Interactions after which a failed split attempt in a region is retried.
-const SPLIT_RETRY: u64 = 10;
+const SPLIT_RETRY: u64 = 200;
 
 impl Strategy {
     /// A strategy with one region and no experience.
