@@ -91,6 +91,11 @@ async fn run(node: &Node) -> Result<(), String> {
     let mut timer = tokio::time::interval(Duration::from_secs_f64(period_s));
     let mut tick = 0u64;
     let mut waiting_warned = false;
+    // A topic nobody publishes (a typo in object_topics) gets a warning after 5 s.
+    let mut seen = vec![false; objects.len()];
+    let mut unseen_check = tokio::time::interval(Duration::from_secs(5));
+    unseen_check.tick().await;
+    let mut unseen_warned = false;
     let result = loop {
         tokio::select! {
             sig = &mut stop => {
@@ -103,9 +108,18 @@ async fn run(node: &Node) -> Result<(), String> {
                 }
             }
             Some((i, pose)) = rx.recv() => {
+                seen[i] = true;
                 if let Err(err) = abstractor.update_object(&objects[i], &pose) {
                     ros_error!(node, "pose ignored: {err}");
                 }
+            }
+            _ = unseen_check.tick(), if !unseen_warned => {
+                for (i, o) in objects.iter().enumerate() {
+                    if !seen[i] {
+                        ros_warn!(node, "object `{o}`: nothing received on `{}` for 5 s (check object_topics)", topics[i]);
+                    }
+                }
+                unseen_warned = true;
             }
             _ = timer.tick() => {
                 match abstractor.perception(tick, node.now()) {
