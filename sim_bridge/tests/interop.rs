@@ -18,20 +18,27 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+/// The Python interpreter, found once per test binary (tests run in parallel and must not
+/// run setup_venv.sh concurrently).
 fn python() -> String {
-    if let Ok(p) = std::env::var("ESLAS_PYTHON") {
-        return p;
-    }
-    let out = Command::new("bash")
-        .arg(repo().join("launch_scripts/setup_venv.sh"))
-        .output()
-        .expect("setup_venv.sh");
-    assert!(
-        out.status.success(),
-        "setup_venv.sh failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).trim().to_string()
+    static PYTHON: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    PYTHON
+        .get_or_init(|| {
+            if let Ok(p) = std::env::var("ESLAS_PYTHON") {
+                return p;
+            }
+            let out = Command::new("bash")
+                .arg(repo().join("launch_scripts/setup_venv.sh"))
+                .output()
+                .expect("setup_venv.sh");
+            assert!(
+                out.status.success(),
+                "setup_venv.sh failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            String::from_utf8_lossy(&out.stdout).trim().to_string()
+        })
+        .clone()
 }
 
 fn in_private_netns() -> bool {
