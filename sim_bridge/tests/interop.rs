@@ -7,7 +7,9 @@
 //! prints. Every DDS process runs inside a private network namespace: if this test is not
 //! already in one (run it as `/work/shared/bin/isolated cargo test -p eslas_sim`), it wraps
 //! the peers with the `isolated` script (`$ESLAS_ISOLATED`, or `shared/bin/isolated` next
-//! to the repository) and fails rather than open DDS on a real network.
+//! to the repository) and fails rather than open DDS on a real network. The one exception
+//! is launch_scripts/test.sh's loopback-only fallback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+//! and a CYCLONEDDS_URI restricted to `lo`), used where namespaces are not permitted.
 
 use eslas_msgs::MotorEffort;
 use eslas_sim::{World, WorldConfig};
@@ -54,6 +56,12 @@ fn in_private_netns() -> bool {
 /// The command prefix that puts a process into a private network namespace.
 fn isolation() -> Vec<String> {
     if in_private_netns() {
+        return vec![];
+    }
+    // launch_scripts/test.sh's fallback where namespaces are not permitted: loopback-only
+    // discovery for both stacks.
+    let localhost = std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE").is_ok_and(|v| v == "LOCALHOST");
+    if localhost && std::env::var("CYCLONEDDS_URI").is_ok_and(|v| v.contains("\"lo\"")) {
         return vec![];
     }
     let candidates = [
