@@ -73,12 +73,43 @@ eslas_motivation:
 # --- eslas_strategy ----------------------------------------------------------
 eslas_strategy:
   ros__parameters:
-    lockstep: false
+    lockstep: false            # lockstep not implemented in the node yet (it refuses to start)
+    state_file: ""             # "" = no persistence; else saved every save_period_s and on shutdown
+    save_period_s: 60.0        # sim seconds
+    seed: 0
+    state_dims: ["goal.angle", "goal.distance", "puck0.angle", "puck0.distance"]  # (alpha_g, d_g, alpha_q, d_q)
+    state_scales: [3.141592653589793, 10.0, 3.141592653589793, 10.0]
+    beta_per_s: 0.1            # paper Sec. V
+    theta_tv: 0.2              # paper Sec. V
+    theta_f: 0.01              # paper Sec. V
+    optimism_visits: 10
 
 # --- eslas_amaf --------------------------------------------------------------
 eslas_amaf:
   ros__parameters:
     lockstep: false
+    seed: 1
+    dof: 2                       # tangent speed %, rotation speed % (paper V)
+    skills: learned              # learned | handcrafted (the paper's "manual" condition)
+    controls: [decrease]         # paper V; also available: increase, change_by
+    control_delta: 0.5
+    algorithms: [radial_basis, polynomial]
+    properties: [angle, distance, speed, turn_rate]
+    context_objects: [robot]     # the robot's own speed/turn rate feed every model
+    angular_properties: [angle]
+    success_threshold_properties: [angle, distance, speed, turn_rate]
+    success_threshold_values: [0.1, 0.6, 0.05, 0.1]
+    explore_ticks: 1200          # 120 s of random exploration before training
+    explore_hold_ticks: 10
+    learn_interval_ticks: 100
+    horizon_ticks: 20
+    search_budget_evals: 2000
+    switch_penalty: 0.01
+    default_deadline_s: 0.001
+    max_action_ticks: 400
+    failure_window_ticks: 100
+    persist_path: ""
+    persist_interval_ticks: 3000
 
 # --- eslas_input_abstractor (sim_bridge): Odometry + object poses of any robot -> perception
 eslas_input_abstractor:

@@ -13,7 +13,12 @@ use eslas_strategy::{StrategyConfig, StrategyCore};
 use std::time::Instant;
 
 fn main() {
-    let cfg = StrategyConfig { theta_m: 10_000, optimism_visits: 30, theta_tv: 0.02, ..config() };
+    let cfg = StrategyConfig {
+        theta_m: 10_000,
+        optimism_visits: 30,
+        theta_tv: 0.02,
+        ..config()
+    };
     let mut core = match StrategyCore::new(cfg) {
         Ok(c) => c,
         Err(e) => {
@@ -31,7 +36,9 @@ fn main() {
         times.push(t0.elapsed().as_secs_f64() * 1e6);
         w.step(&out);
     }
-    let st = core.strategy(DRIVE).map(|s| (s.experience_len(), s.regions().region_count(), s.counts()));
+    let st = core
+        .strategy(DRIVE)
+        .map(|s| (s.experience_len(), s.regions().region_count(), s.counts()));
     times.sort_by(f64::total_cmp);
     let p = |q: f64| times[((times.len() as f64 - 1.0) * q).round() as usize];
     let mean = times.iter().sum::<f64>() / times.len() as f64;

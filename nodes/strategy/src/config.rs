@@ -27,7 +27,11 @@ pub enum ConfigError {
 }
 
 fn invalid(name: &'static str, value: impl std::fmt::Display, reason: &'static str) -> ConfigError {
-    ConfigError::Invalid { name, value: value.to_string(), reason }
+    ConfigError::Invalid {
+        name,
+        value: value.to_string(),
+        reason,
+    }
 }
 
 /// Exploration scheme (the paper leaves it open; see [`crate::exploration`]).
@@ -171,18 +175,36 @@ impl StrategyConfig {
     /// Check every parameter; the first problem found is returned.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if self.state_dims.is_empty() || self.state_dims.len() > MAX_STATE_DIMS {
-            return Err(invalid("state_dims", self.state_dims.len(), "needs 1..=8 dimensions"));
+            return Err(invalid(
+                "state_dims",
+                self.state_dims.len(),
+                "needs 1..=8 dimensions",
+            ));
         }
         for d in &self.state_dims {
             match d.split_once('.') {
                 Some((o, p)) if !o.is_empty() && !p.is_empty() => {}
-                _ => return Err(invalid("state_dims", d, "each entry must be `object.property`")),
+                _ => {
+                    return Err(invalid(
+                        "state_dims",
+                        d,
+                        "each entry must be `object.property`",
+                    ))
+                }
             }
         }
         if self.state_scales.len() != self.state_dims.len() {
-            return Err(invalid("state_scales", self.state_scales.len(), "needs one scale per state dimension"));
+            return Err(invalid(
+                "state_scales",
+                self.state_scales.len(),
+                "needs one scale per state dimension",
+            ));
         }
-        if let Some(s) = self.state_scales.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+        if let Some(s) = self
+            .state_scales
+            .iter()
+            .find(|s| !(s.is_finite() && **s > 0.0))
+        {
             return Err(invalid("state_scales", s, "scales must be finite and > 0"));
         }
         let pos = |name: &'static str, v: f64| -> Result<(), ConfigError> {
@@ -205,22 +227,42 @@ impl StrategyConfig {
         pos("theta_t_s", self.theta_t_s)?;
         nonneg("theta_tv", self.theta_tv)?;
         if !(self.theta_f > 0.0 && self.theta_f < 0.5) {
-            return Err(invalid("theta_f", self.theta_f, "Eq. (19) needs 0 < theta_f < 1/2"));
+            return Err(invalid(
+                "theta_f",
+                self.theta_f,
+                "Eq. (19) needs 0 < theta_f < 1/2",
+            ));
         }
         if self.reward_window < 4 {
-            return Err(invalid("reward_window", self.reward_window, "needs at least 4 reward rates"));
+            return Err(invalid(
+                "reward_window",
+                self.reward_window,
+                "needs at least 4 reward rates",
+            ));
         }
         if self.theta_l < 2 || self.theta_l >= self.reward_window {
-            return Err(invalid("theta_l", self.theta_l, "needs 2 <= theta_l < reward_window"));
+            return Err(invalid(
+                "theta_l",
+                self.theta_l,
+                "needs 2 <= theta_l < reward_window",
+            ));
         }
         nonneg("theta_rv", self.theta_rv)?;
         nonneg("merge_value_tolerance", self.merge_value_tolerance)?;
         nonneg("reward_var_zero", self.reward_var_zero)?;
         if !(self.p_deterministic > 0.5 && self.p_deterministic <= 1.0) {
-            return Err(invalid("p_deterministic", self.p_deterministic, "needs 0.5 < p <= 1"));
+            return Err(invalid(
+                "p_deterministic",
+                self.p_deterministic,
+                "needs 0.5 < p <= 1",
+            ));
         }
         if self.min_split_points < 1 {
-            return Err(invalid("min_split_points", self.min_split_points, "needs >= 1"));
+            return Err(invalid(
+                "min_split_points",
+                self.min_split_points,
+                "needs >= 1",
+            ));
         }
         if self.max_regions < 1 {
             return Err(invalid("max_regions", self.max_regions, "needs >= 1"));
@@ -230,7 +272,11 @@ impl StrategyConfig {
         }
         nonneg("sweep_epsilon", self.sweep_epsilon)?;
         if !self.optimistic_value.is_finite() {
-            return Err(invalid("optimistic_value", self.optimistic_value, "must be finite"));
+            return Err(invalid(
+                "optimistic_value",
+                self.optimistic_value,
+                "must be finite",
+            ));
         }
         for (name, v) in [
             ("epsilon_start", self.epsilon_start),
@@ -270,15 +316,36 @@ mod tests {
 
     #[test]
     fn rejects_bad_values_naming_them() {
-        let c = StrategyConfig { theta_f: 0.7, ..Default::default() };
+        let c = StrategyConfig {
+            theta_f: 0.7,
+            ..Default::default()
+        };
         let e = c.validate().unwrap_err().to_string();
         assert!(e.contains("theta_f"), "{e}");
-        let c = StrategyConfig { state_scales: vec![1.0], ..Default::default() };
-        assert!(c.validate().unwrap_err().to_string().contains("state_scales"));
-        let c = StrategyConfig { beta_per_s: f64::NAN, ..Default::default() };
+        let c = StrategyConfig {
+            state_scales: vec![1.0],
+            ..Default::default()
+        };
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("state_scales"));
+        let c = StrategyConfig {
+            beta_per_s: f64::NAN,
+            ..Default::default()
+        };
         assert!(c.validate().unwrap_err().to_string().contains("beta_per_s"));
-        let c = StrategyConfig { state_dims: vec!["goal".into()], state_scales: vec![1.0], ..Default::default() };
-        assert!(c.validate().unwrap_err().to_string().contains("object.property"));
+        let c = StrategyConfig {
+            state_dims: vec!["goal".into()],
+            state_scales: vec![1.0],
+            ..Default::default()
+        };
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("object.property"));
     }
 
     #[test]

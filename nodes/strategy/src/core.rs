@@ -21,7 +21,10 @@
 
 use crate::config::{ConfigError, StrategyConfig};
 use crate::exploration::Explorer;
-use crate::interaction::{check_triggers, motivation_change, ActionIdx, Interaction, InteractionId, MotivationVector, Outcome, RewardAcc, Trigger, TriggerParams};
+use crate::interaction::{
+    check_triggers, motivation_change, ActionIdx, Interaction, InteractionId, MotivationVector,
+    Outcome, RewardAcc, Trigger, TriggerParams,
+};
 use crate::state::{distance, StateError, StateSpec};
 use crate::strategy::{AdaptationEvent, Strategy, StrategyError};
 use eslas_msgs::{Motivation, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
@@ -163,7 +166,10 @@ pub struct StrategyCore {
 
 impl std::fmt::Debug for StrategyCore {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("StrategyCore").field("strategies", &self.strategies).field("actions", &self.actions.len()).finish()
+        f.debug_struct("StrategyCore")
+            .field("strategies", &self.strategies)
+            .field("actions", &self.actions.len())
+            .finish()
     }
 }
 
@@ -172,9 +178,23 @@ impl StrategyCore {
     pub fn new(cfg: StrategyConfig) -> Result<Self, CoreError> {
         cfg.validate()?;
         let spec = StateSpec::new(&cfg.state_dims, &cfg.state_scales)?;
-        let trig = TriggerParams { theta_o: cfg.theta_o, theta_r: cfg.theta_r, theta_t_s: cfg.theta_t_s };
-        let explorer = Explorer::new(cfg.exploration, cfg.seed, cfg.epsilon_start, cfg.epsilon_decay, cfg.epsilon_min);
-        let actions = vec![ActionDef { skill_id: SkillCommand::TRAIN.into(), targets: cfg.train_targets.clone(), available: true }];
+        let trig = TriggerParams {
+            theta_o: cfg.theta_o,
+            theta_r: cfg.theta_r,
+            theta_t_s: cfg.theta_t_s,
+        };
+        let explorer = Explorer::new(
+            cfg.exploration,
+            cfg.seed,
+            cfg.epsilon_start,
+            cfg.epsilon_decay,
+            cfg.epsilon_min,
+        );
+        let actions = vec![ActionDef {
+            skill_id: SkillCommand::TRAIN.into(),
+            targets: cfg.train_targets.clone(),
+            available: true,
+        }];
         Ok(Self {
             cfg,
             spec,
@@ -211,7 +231,12 @@ impl StrategyCore {
 
     /// Indices of the available actions.
     pub fn available(&self) -> Vec<ActionIdx> {
-        self.actions.iter().enumerate().filter(|(_, a)| a.available).map(|(i, _)| i as ActionIdx).collect()
+        self.actions
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| a.available)
+            .map(|(i, _)| i as ActionIdx)
+            .collect()
     }
 
     /// The strategy of a drive.
@@ -240,7 +265,11 @@ impl StrategyCore {
         if raw.len() != self.spec.len() {
             return None;
         }
-        let scaled: Vec<f64> = raw.iter().zip(self.spec.dims()).map(|(v, d)| v / d.scale).collect();
+        let scaled: Vec<f64> = raw
+            .iter()
+            .zip(self.spec.dims())
+            .map(|(v, d)| v / d.scale)
+            .collect();
         let s = st.lookup(&scaled);
         let a = st.greedy(s, &self.available())?;
         self.actions.get(a as usize).map(|d| d.skill_id.as_str())
@@ -254,11 +283,17 @@ impl StrategyCore {
         let mut seen: Vec<&str> = Vec::new();
         for sk in &cat.skills {
             if sk.id.is_empty() || sk.id == SkillCommand::TRAIN {
-                w.push(StrategyWarning::Catalog(format!("skill id `{}` is reserved or empty", sk.id)));
+                w.push(StrategyWarning::Catalog(format!(
+                    "skill id `{}` is reserved or empty",
+                    sk.id
+                )));
                 continue;
             }
             if seen.contains(&sk.id.as_str()) {
-                w.push(StrategyWarning::Catalog(format!("skill `{}` listed twice (first kept)", sk.id)));
+                w.push(StrategyWarning::Catalog(format!(
+                    "skill `{}` listed twice (first kept)",
+                    sk.id
+                )));
                 continue;
             }
             if sk.default_targets.len() != sk.targets as usize {
@@ -275,7 +310,11 @@ impl StrategyCore {
                     a.available = true;
                     a.targets = sk.default_targets.clone();
                 }
-                None => self.actions.push(ActionDef { skill_id: sk.id.clone(), targets: sk.default_targets.clone(), available: true }),
+                None => self.actions.push(ActionDef {
+                    skill_id: sk.id.clone(),
+                    targets: sk.default_targets.clone(),
+                    available: true,
+                }),
             }
         }
         for a in self.actions.iter_mut().skip(1) {
@@ -288,12 +327,22 @@ impl StrategyCore {
             return; // AMAF idles before the first command
         }
         if st.command_id != self.command_id {
-            w.push(StrategyWarning::StatusNotRunning { got: st.command_id, running: self.command_id });
+            w.push(StrategyWarning::StatusNotRunning {
+                got: st.command_id,
+                running: self.command_id,
+            });
             return;
         }
-        let running = self.running.and_then(|a| self.actions.get(a as usize)).map(|a| a.skill_id.clone()).unwrap_or_default();
+        let running = self
+            .running
+            .and_then(|a| self.actions.get(a as usize))
+            .map(|a| a.skill_id.clone())
+            .unwrap_or_default();
         if running != SkillCommand::TRAIN && st.skill_id != running {
-            w.push(StrategyWarning::StatusWrongSkill { got: st.skill_id.clone(), running });
+            w.push(StrategyWarning::StatusWrongSkill {
+                got: st.skill_id.clone(),
+                running,
+            });
             return;
         }
         match st.status {
@@ -318,7 +367,11 @@ impl StrategyCore {
         if self.cfg.learn_all_drives {
             self.strategies.keys().cloned().collect()
         } else {
-            self.strategies.contains_key(&self.followed).then(|| vec![self.followed.clone()]).unwrap_or_default()
+            if self.strategies.contains_key(&self.followed) {
+                vec![self.followed.clone()]
+            } else {
+                Vec::new()
+            }
         }
     }
 
@@ -341,18 +394,27 @@ impl StrategyCore {
         out
     }
 
-    fn learn(&mut self, p: &Perception, m: &Motivation, out: &mut StrategyOutput) -> Result<(), StrategyWarning> {
+    fn learn(
+        &mut self,
+        p: &Perception,
+        m: &Motivation,
+        out: &mut StrategyOutput,
+    ) -> Result<(), StrategyWarning> {
         let state = self.spec.read(p)?;
         for d in &m.drives {
             if !(d.mu.is_finite() && d.reward_lump.is_finite() && d.reward_rate.is_finite()) {
-                return Err(StrategyWarning::Motivation { tick: m.tick, drive: d.name.clone() });
+                return Err(StrategyWarning::Motivation {
+                    tick: m.tick,
+                    drive: d.name.clone(),
+                });
             }
         }
         let t = p.stamp.as_secs_f64();
         for d in &m.drives {
             if !self.strategies.contains_key(&d.name) {
                 if self.strategies.len() >= self.cfg.max_drives {
-                    out.warnings.push(StrategyWarning::TooManyDrives(d.name.clone()));
+                    out.warnings
+                        .push(StrategyWarning::TooManyDrives(d.name.clone()));
                     continue;
                 }
                 let s = Strategy::new(&d.name, &self.cfg)?;
@@ -362,7 +424,10 @@ impl StrategyCore {
         let mu: MotivationVector = m.drives.iter().map(|d| (d.name.clone(), d.mu)).collect();
         if let Some(last) = self.last_time_s {
             if t < last {
-                out.warnings.push(StrategyWarning::TimeWentBack { from_s: last, to_s: t });
+                out.warnings.push(StrategyWarning::TimeWentBack {
+                    from_s: last,
+                    to_s: t,
+                });
                 for s in self.strategies.values_mut() {
                     s.abandon_pending();
                 }
@@ -379,10 +444,16 @@ impl StrategyCore {
         };
         let dt = prev_time.map_or(0.0, |l| t - l);
         for d in &m.drives {
-            open.rewards.entry(d.name.clone()).or_default().add(d.reward_lump, d.reward_rate, dt);
+            open.rewards
+                .entry(d.name.clone())
+                .or_default()
+                .add(d.reward_lump, d.reward_rate, dt);
         }
         let elapsed = t - open.start_time_s;
-        let running_unavailable = self.running.and_then(|a| self.actions.get(a as usize)).is_some_and(|a| !a.available);
+        let running_unavailable = self
+            .running
+            .and_then(|a| self.actions.get(a as usize))
+            .is_some_and(|a| !a.available);
         let trigger = if self.skill_ended.is_some() {
             Some(Trigger::SkillEnded)
         } else if new_followed != self.followed {
@@ -390,7 +461,12 @@ impl StrategyCore {
         } else if running_unavailable {
             Some(Trigger::ActionUnavailable)
         } else {
-            check_triggers(&self.trig, distance(&open.start, &state), motivation_change(&open.start_mu, &mu), elapsed)
+            check_triggers(
+                &self.trig,
+                distance(&open.start, &state),
+                motivation_change(&open.start_mu, &mu),
+                elapsed,
+            )
         };
         if trigger.is_none() || elapsed <= 0.0 {
             self.open = Some(open);
@@ -434,7 +510,9 @@ impl StrategyCore {
             }
         }
         let action = self.decide(&avail);
-        let must_issue = self.skill_ended.is_some() || self.running != Some(action) || trigger == Some(Trigger::ActionUnavailable);
+        let must_issue = self.skill_ended.is_some()
+            || self.running != Some(action)
+            || trigger == Some(Trigger::ActionUnavailable);
         self.skill_ended = None;
         if must_issue {
             self.issue(action, p, out);
@@ -451,7 +529,14 @@ impl StrategyCore {
         Ok(())
     }
 
-    fn start_open(&mut self, state: Vec<f64>, t: f64, mu: MotivationVector, p: &Perception, out: &mut StrategyOutput) -> Result<(), StrategyWarning> {
+    fn start_open(
+        &mut self,
+        state: Vec<f64>,
+        t: f64,
+        mu: MotivationVector,
+        p: &Perception,
+        out: &mut StrategyOutput,
+    ) -> Result<(), StrategyWarning> {
         let id = self.next_id;
         self.next_id += 1;
         for name in self.learners() {
@@ -465,7 +550,15 @@ impl StrategyCore {
             self.issue(action, p, out);
         }
         self.skill_ended = None;
-        self.open = Some(Open { id, start: state, start_time_s: t, start_mu: mu, rewards: BTreeMap::new(), action, command_id: self.command_id });
+        self.open = Some(Open {
+            id,
+            start: state,
+            start_time_s: t,
+            start_mu: mu,
+            rewards: BTreeMap::new(),
+            action,
+            command_id: self.command_id,
+        });
         Ok(())
     }
 
@@ -479,7 +572,9 @@ impl StrategyCore {
     }
 
     fn issue(&mut self, action: ActionIdx, p: &Perception, out: &mut StrategyOutput) {
-        let Some(def) = self.actions.get(action as usize) else { return };
+        let Some(def) = self.actions.get(action as usize) else {
+            return;
+        };
         self.command_id += 1;
         self.command_tick = p.tick;
         self.running = Some(action);
@@ -531,7 +626,12 @@ impl StrategyCore {
         self.strategies.insert(name, st);
     }
 
-    pub(crate) fn set_restored_counters(&mut self, next_id: InteractionId, command_id: u64, followed: String) {
+    pub(crate) fn set_restored_counters(
+        &mut self,
+        next_id: InteractionId,
+        command_id: u64,
+        followed: String,
+    ) {
         self.next_id = next_id;
         self.command_id = command_id;
         self.followed = followed;

@@ -29,7 +29,13 @@ pub struct Explorer {
 
 impl Explorer {
     /// A new explorer.
-    pub fn new(kind: ExplorationKind, seed: u64, epsilon_start: f64, epsilon_decay: f64, epsilon_min: f64) -> Self {
+    pub fn new(
+        kind: ExplorationKind,
+        seed: u64,
+        epsilon_start: f64,
+        epsilon_decay: f64,
+        epsilon_min: f64,
+    ) -> Self {
         Self {
             kind,
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -56,7 +62,8 @@ impl Explorer {
     pub fn restore(&mut self, epsilon: f64, decisions: u64) {
         self.epsilon = epsilon.clamp(0.0, 1.0);
         self.decisions = decisions;
-        self.rng = ChaCha8Rng::seed_from_u64(self.seed ^ decisions.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        self.rng =
+            ChaCha8Rng::seed_from_u64(self.seed ^ decisions.wrapping_mul(0x9E37_79B9_7F4A_7C15));
     }
 
     /// The action to run, given the greedy one and the available ones.
@@ -93,7 +100,9 @@ mod tests {
     fn epsilon_decays_and_is_seeded() {
         let run = |seed| {
             let mut e = Explorer::new(ExplorationKind::EpsilonGreedy, seed, 0.5, 0.99, 0.0);
-            (0..1000).map(|_| e.choose(0, &[0, 1, 2])).collect::<Vec<_>>()
+            (0..1000)
+                .map(|_| e.choose(0, &[0, 1, 2]))
+                .collect::<Vec<_>>()
         };
         assert_eq!(run(7), run(7));
         assert_ne!(run(7), run(8));

@@ -25,10 +25,16 @@ pub fn qvar(sa: &SaStats, v: impl Fn(RegionId) -> f64, v_max: f64, beta_per_s: f
     if sa.n == 0 || sa.succ.is_empty() || v_max.abs() < 1e-12 {
         return 0.0;
     }
-    let qs: Vec<(f64, f64)> = sa.succ.keys().map(|s2| (sa.p(*s2), sa.q_to(*s2, v(*s2), beta_per_s))).collect();
+    let qs: Vec<(f64, f64)> = sa
+        .succ
+        .keys()
+        .map(|s2| (sa.p(*s2), sa.q_to(*s2, v(*s2), beta_per_s)))
+        .collect();
     let mean: f64 = qs.iter().map(|(p, q)| p * q).sum();
     let m = qs.len() as f64;
-    qs.iter().map(|(p, q)| p / (v_max * v_max * m) * (mean - q) * (mean - q)).sum()
+    qs.iter()
+        .map(|(p, q)| p / (v_max * v_max * m) * (mean - q) * (mean - q))
+        .sum()
 }
 
 /// Eq. (19): theta_f < f < 1 - theta_f.
@@ -73,8 +79,17 @@ pub fn reward_switch(rates: &[f64], theta_rv: f64, var_zero: f64, theta_l: usize
 
 /// Eq. (21): the successor s' of (s, a) if P(s'|s, a) > p_det, else None. With
 /// `ignore_self_loops`, P over the transitions leaving s (and s' != s).
-pub fn succ_det(sa: &SaStats, s: RegionId, p_det: f64, ignore_self_loops: bool) -> Option<RegionId> {
-    let total = if ignore_self_loops { sa.n - sa.succ.get(&s).map_or(0, |t| t.n) } else { sa.n };
+pub fn succ_det(
+    sa: &SaStats,
+    s: RegionId,
+    p_det: f64,
+    ignore_self_loops: bool,
+) -> Option<RegionId> {
+    let total = if ignore_self_loops {
+        sa.n - sa.succ.get(&s).map_or(0, |t| t.n)
+    } else {
+        sa.n
+    };
     if total == 0 {
         return None;
     }
@@ -114,7 +129,10 @@ pub fn sibling_merge(
     if s == x {
         return None;
     }
-    others.into_iter().find(|&y| y != x && y != s && pi(y) == Some(a) && succ(y, a) == Some(s)).map(|y| (x, y))
+    others
+        .into_iter()
+        .find(|&y| y != x && y != s && pi(y) == Some(a) && succ(y, a) == Some(s))
+        .map(|y| (x, y))
 }
 
 /// Optimal two-cluster split of 1-D values (exact 2-means by a sorted scan): the
@@ -158,7 +176,15 @@ mod tests {
         let mut x = SaStats::default();
         for &(s2, n, g, r, rho) in succ {
             x.n += n;
-            x.succ.insert(s2, TransStats { n, gamma_hat: g, sigma_r: r, sigma_rho: rho });
+            x.succ.insert(
+                s2,
+                TransStats {
+                    n,
+                    gamma_hat: g,
+                    sigma_r: r,
+                    sigma_rho: rho,
+                },
+            );
         }
         x
     }
@@ -199,12 +225,16 @@ mod tests {
         assert_eq!(reward_switch(&rev, 0.01, 1e-9, 6), Some(10));
         // the low part too short (theta_l = 6 needs > 6)
         let mut s = vec![-0.01; 6];
-        s.extend([0.3, -0.2, 0.4, -0.3, 0.2, -0.4, 0.35, -0.25, 0.3, -0.3, 0.3, -0.3, 0.3, -0.3]);
+        s.extend([
+            0.3, -0.2, 0.4, -0.3, 0.2, -0.4, 0.35, -0.25, 0.3, -0.3, 0.3, -0.3, 0.3, -0.3,
+        ]);
         assert_eq!(reward_switch(&s, 0.01, 1e-9, 6), None);
         // no high-variance part
         assert_eq!(reward_switch(&[-0.01; 20], 0.01, 1e-9, 6), None);
         // everything noisy
-        let noisy: Vec<f64> = (0..20).map(|i| if i % 2 == 0 { 0.3 } else { -0.3 }).collect();
+        let noisy: Vec<f64> = (0..20)
+            .map(|i| if i % 2 == 0 { 0.3 } else { -0.3 })
+            .collect();
         assert_eq!(reward_switch(&noisy, 0.01, 1e-9, 6), None);
     }
 
@@ -250,7 +280,11 @@ mod tests {
         assert!(t > 1.1 && t < 4.8);
         assert_eq!(two_means_split(&[1.0, 1.0, 1.0, 1.0], 1), None);
         assert_eq!(two_means_split(&[1.0, 5.0], 2), None);
-        assert_eq!(two_means_split(&[0.0, 10.0, 10.0, 10.0], 2), None, "a cluster of one is too small");
+        assert_eq!(
+            two_means_split(&[0.0, 10.0, 10.0, 10.0], 2),
+            None,
+            "a cluster of one is too small"
+        );
         let t = two_means_split(&[0.0, 0.5, 10.0, 10.0, 10.0], 2).unwrap();
         assert!(t > 0.5 && t < 10.0);
     }

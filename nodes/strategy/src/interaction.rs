@@ -109,7 +109,12 @@ pub fn motivation_change(a: &MotivationVector, b: &MotivationVector) -> f64 {
 }
 
 /// The three heuristics of Sec. III-B.2, in order state, motivation, time.
-pub fn check_triggers(p: &TriggerParams, state_distance: f64, motivation_delta: f64, elapsed_s: f64) -> Option<Trigger> {
+pub fn check_triggers(
+    p: &TriggerParams,
+    state_distance: f64,
+    motivation_delta: f64,
+    elapsed_s: f64,
+) -> Option<Trigger> {
     if state_distance > p.theta_o {
         Some(Trigger::State)
     } else if motivation_delta > p.theta_r {
@@ -151,12 +156,20 @@ impl RewardAcc {
 mod tests {
     use super::*;
 
-    const P: TriggerParams = TriggerParams { theta_o: 0.1, theta_r: 0.5, theta_t_s: 2.0 };
+    const P: TriggerParams = TriggerParams {
+        theta_o: 0.1,
+        theta_r: 0.5,
+        theta_t_s: 2.0,
+    };
 
     #[test]
     fn heuristics_fire_above_thresholds_only() {
         assert_eq!(check_triggers(&P, 0.05, 0.1, 1.0), None);
-        assert_eq!(check_triggers(&P, 0.1, 0.5, 2.0), None, "thresholds are strict");
+        assert_eq!(
+            check_triggers(&P, 0.1, 0.5, 2.0),
+            None,
+            "thresholds are strict"
+        );
         assert_eq!(check_triggers(&P, 0.11, 0.0, 0.0), Some(Trigger::State));
         assert_eq!(check_triggers(&P, 0.0, 0.6, 0.0), Some(Trigger::Motivation));
         assert_eq!(check_triggers(&P, 0.0, 0.0, 2.5), Some(Trigger::Time));

@@ -33,7 +33,9 @@ pub mod strategy;
 pub mod values;
 
 pub use crate::config::{ConfigError, ExplorationKind, StrategyConfig};
-pub use crate::core::{ActionDef, CoreError, StrategyCore, StrategyInput, StrategyOutput, StrategyWarning};
+pub use crate::core::{
+    ActionDef, CoreError, StrategyCore, StrategyInput, StrategyOutput, StrategyWarning,
+};
 
 pub use crate::persist::{load, load_or_new, save, PersistError};
 pub use crate::strategy::{Adaptation, AdaptationCounts, AdaptationEvent, Strategy};

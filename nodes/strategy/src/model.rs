@@ -97,7 +97,9 @@ impl SaStats {
         if self.n == 0 {
             return 0.0;
         }
-        self.succ.get(&s2).map_or(0.0, |t| f64::from(t.n) / f64::from(self.n))
+        self.succ
+            .get(&s2)
+            .map_or(0.0, |t| f64::from(t.n) / f64::from(self.n))
     }
 
     /// R-hat(s, a) by Eq. (13): (1/n(s,a)) sum_s' (gamma (sigma_r - sigma_rho/beta) + sigma_rho/beta).
@@ -105,7 +107,11 @@ impl SaStats {
         if self.n == 0 {
             return 0.0;
         }
-        self.succ.values().map(|t| t.reward_sum(beta_per_s)).sum::<f64>() / f64::from(self.n)
+        self.succ
+            .values()
+            .map(|t| t.reward_sum(beta_per_s))
+            .sum::<f64>()
+            / f64::from(self.n)
     }
 
     /// Q(s, a, s') by Eq. (15, 16): gamma (r + V(s')) + lambda rho, with the mean r and rho of (s, a, s').
@@ -162,15 +168,28 @@ impl Model {
 
     /// Add one interaction's contribution.
     pub fn add(&mut self, c: &Contribution) {
-        let sa = self.sa.entry(c.from).or_default().entry(c.action).or_default();
+        let sa = self
+            .sa
+            .entry(c.from)
+            .or_default()
+            .entry(c.action)
+            .or_default();
         sa.n += 1;
-        sa.succ.entry(c.to).or_default().add(c.discount, c.lump, c.rate);
+        sa.succ
+            .entry(c.to)
+            .or_default()
+            .add(c.discount, c.lump, c.rate);
         match c.outcome {
             Outcome::Failure => sa.failures += 1,
             Outcome::Success => sa.successes += 1,
             Outcome::None => {}
         }
-        *self.preds.entry(c.to).or_default().entry((c.from, c.action)).or_default() += 1;
+        *self
+            .preds
+            .entry(c.to)
+            .or_default()
+            .entry((c.from, c.action))
+            .or_default() += 1;
     }
 
     /// Remove a contribution added before.
@@ -238,12 +257,18 @@ impl Model {
 
     /// All tried actions of s.
     pub fn actions_of(&self, s: RegionId) -> impl Iterator<Item = (ActionIdx, &SaStats)> {
-        self.sa.get(&s).into_iter().flat_map(|m| m.iter().map(|(a, x)| (*a, x)))
+        self.sa
+            .get(&s)
+            .into_iter()
+            .flat_map(|m| m.iter().map(|(a, x)| (*a, x)))
     }
 
     /// The (p, a) pairs with a transition into s, with their counts n(p, a, s).
     pub fn preds(&self, s: RegionId) -> impl Iterator<Item = ((RegionId, ActionIdx), u32)> + '_ {
-        self.preds.get(&s).into_iter().flat_map(|m| m.iter().map(|(k, v)| (*k, *v)))
+        self.preds
+            .get(&s)
+            .into_iter()
+            .flat_map(|m| m.iter().map(|(k, v)| (*k, *v)))
     }
 
     /// True when no statistic mentions s (as start or successor).
@@ -257,7 +282,15 @@ mod tests {
     use super::*;
 
     fn c(from: RegionId, to: RegionId, d: f64, lump: f64, rate: f64) -> Contribution {
-        Contribution { from, action: 0, to, discount: (-0.1f64 * d).exp(), lump, rate, outcome: Outcome::None }
+        Contribution {
+            from,
+            action: 0,
+            to,
+            discount: (-0.1f64 * d).exp(),
+            lump,
+            rate,
+            outcome: Outcome::None,
+        }
     }
 
     #[test]
@@ -303,7 +336,10 @@ mod tests {
     fn remove_undoes_add() {
         let mut m = Model::new();
         let a = c(0, 1, 3.0, 1.0, 0.5);
-        let b = Contribution { outcome: Outcome::Failure, ..c(0, 2, 1.0, 0.0, 0.1) };
+        let b = Contribution {
+            outcome: Outcome::Failure,
+            ..c(0, 2, 1.0, 0.0, 0.1)
+        };
         m.add(&a);
         m.add(&b);
         assert_eq!(m.sa(0, 0).unwrap().failure_rate(), Some(1.0));

@@ -99,7 +99,12 @@ struct Saved {
 
 fn saved_strategy(st: &Strategy) -> SavedStrategy {
     let c = st.counts();
-    let mut values: Vec<(RegionId, f64)> = st.planner().values().iter().map(|(k, v)| (*k, *v)).collect();
+    let mut values: Vec<(RegionId, f64)> = st
+        .planner()
+        .values()
+        .iter()
+        .map(|(k, v)| (*k, *v))
+        .collect();
     values.sort_by_key(|x| x.0);
     SavedStrategy {
         drive: st.drive().to_string(),
@@ -107,8 +112,17 @@ fn saved_strategy(st: &Strategy) -> SavedStrategy {
         next_region: st.regions().next_region_id(),
         values,
         recorded: st.recorded(),
-        counts: [c.transition_splits, c.failure_splits, c.reward_splits, c.chain_merges, c.sibling_merges],
-        interactions: st.experience().filter_map(|i| st.regions().region_of_point(i.id).map(|r| (i.clone(), r))).collect(),
+        counts: [
+            c.transition_splits,
+            c.failure_splits,
+            c.reward_splits,
+            c.chain_merges,
+            c.sibling_merges,
+        ],
+        interactions: st
+            .experience()
+            .filter_map(|i| st.regions().region_of_point(i.id).map(|r| (i.clone(), r)))
+            .collect(),
     }
 }
 
@@ -120,7 +134,15 @@ pub fn save(core: &StrategyCore, path: &Path) -> Result<(), PersistError> {
         state_dims: core.cfg.state_dims.clone(),
         state_scales: core.cfg.state_scales.clone(),
         beta_per_s: core.cfg.beta_per_s,
-        actions: core.actions.iter().map(|a| SavedAction { skill_id: a.skill_id.clone(), targets: a.targets.clone(), available: a.available }).collect(),
+        actions: core
+            .actions
+            .iter()
+            .map(|a| SavedAction {
+                skill_id: a.skill_id.clone(),
+                targets: a.targets.clone(),
+                available: a.available,
+            })
+            .collect(),
         catalog_version: core.catalog_version,
         next_id: core.next_id,
         command_id: core.command_id,
@@ -129,10 +151,22 @@ pub fn save(core: &StrategyCore, path: &Path) -> Result<(), PersistError> {
         decisions: core.explorer.decisions(),
         strategies: core.strategies.values().map(saved_strategy).collect(),
     };
-    let io = |source| PersistError::Io { path: path.to_path_buf(), source };
-    let bytes = serde_json::to_vec(&saved).map_err(|e| PersistError::Corrupt { path: path.to_path_buf(), reason: e.to_string() })?;
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "state".into());
+    let io = |source| PersistError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let bytes = serde_json::to_vec(&saved).map_err(|e| PersistError::Corrupt {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "state".into());
     let tmp = dir.join(format!(".{name}.tmp"));
     {
         let mut f = std::fs::File::create(&tmp).map_err(io)?;
@@ -145,41 +179,79 @@ pub fn save(core: &StrategyCore, path: &Path) -> Result<(), PersistError> {
 
 /// Load a core saved by [`save`], with `cfg` (whose state space must match the file's).
 pub fn load(cfg: StrategyConfig, path: &Path) -> Result<StrategyCore, PersistError> {
-    let bytes = std::fs::read(path).map_err(|source| PersistError::Io { path: path.to_path_buf(), source })?;
-    let corrupt = |reason: String| PersistError::Corrupt { path: path.to_path_buf(), reason };
-    let incompatible = |reason: String| PersistError::Incompatible { path: path.to_path_buf(), reason };
+    let bytes = std::fs::read(path).map_err(|source| PersistError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let corrupt = |reason: String| PersistError::Corrupt {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let incompatible = |reason: String| PersistError::Incompatible {
+        path: path.to_path_buf(),
+        reason,
+    };
     let header: Header = serde_json::from_slice(&bytes).map_err(|e| corrupt(e.to_string()))?;
     if header.format != FORMAT {
-        return Err(incompatible(format!("format `{}`, expected `{FORMAT}`", header.format)));
+        return Err(incompatible(format!(
+            "format `{}`, expected `{FORMAT}`",
+            header.format
+        )));
     }
     if header.version != VERSION {
-        return Err(incompatible(format!("version {}, this build reads {VERSION}", header.version)));
+        return Err(incompatible(format!(
+            "version {}, this build reads {VERSION}",
+            header.version
+        )));
     }
     let saved: Saved = serde_json::from_slice(&bytes).map_err(|e| corrupt(e.to_string()))?;
     if saved.state_dims != cfg.state_dims || saved.state_scales != cfg.state_scales {
-        return Err(incompatible(format!("state {:?} / scales {:?}, configured {:?} / {:?}", saved.state_dims, saved.state_scales, cfg.state_dims, cfg.state_scales)));
+        return Err(incompatible(format!(
+            "state {:?} / scales {:?}, configured {:?} / {:?}",
+            saved.state_dims, saved.state_scales, cfg.state_dims, cfg.state_scales
+        )));
     }
     if saved.beta_per_s != cfg.beta_per_s {
-        return Err(incompatible(format!("beta {} , configured {}", saved.beta_per_s, cfg.beta_per_s)));
+        return Err(incompatible(format!(
+            "beta {} , configured {}",
+            saved.beta_per_s, cfg.beta_per_s
+        )));
     }
     if saved.actions.first().map(|a| a.skill_id.as_str()) != Some(eslas_msgs::SkillCommand::TRAIN) {
         return Err(corrupt("the first action is not `train`".into()));
     }
     let mut core = StrategyCore::new(cfg.clone())?;
-    core.actions = saved.actions.into_iter().map(|a| ActionDef { skill_id: a.skill_id, targets: a.targets, available: a.available }).collect();
+    core.actions = saved
+        .actions
+        .into_iter()
+        .map(|a| ActionDef {
+            skill_id: a.skill_id,
+            targets: a.targets,
+            available: a.available,
+        })
+        .collect();
     core.catalog_version = saved.catalog_version;
     core.explorer.restore(saved.epsilon, saved.decisions);
     let n_actions = core.actions.len() as u32;
     for s in saved.strategies {
         for (i, _) in &s.interactions {
             if i.action >= n_actions {
-                return Err(corrupt(format!("drive `{}`: interaction {} uses action {} of {}", s.drive, i.id, i.action, n_actions)));
+                return Err(corrupt(format!(
+                    "drive `{}`: interaction {} uses action {} of {}",
+                    s.drive, i.id, i.action, n_actions
+                )));
             }
             if i.start.len() != cfg.state_dims.len() || i.end.len() != cfg.state_dims.len() {
-                return Err(corrupt(format!("drive `{}`: interaction {} has a state of the wrong size", s.drive, i.id)));
+                return Err(corrupt(format!(
+                    "drive `{}`: interaction {} has a state of the wrong size",
+                    s.drive, i.id
+                )));
             }
             if i.id >= saved.next_id {
-                return Err(corrupt(format!("drive `{}`: interaction {} not below next id {}", s.drive, i.id, saved.next_id)));
+                return Err(corrupt(format!(
+                    "drive `{}`: interaction {} not below next id {}",
+                    s.drive, i.id, saved.next_id
+                )));
             }
         }
         let mut st = Strategy::new(&s.drive, &cfg).map_err(|e| corrupt(e.to_string()))?;
@@ -191,7 +263,13 @@ pub fn load(cfg: StrategyConfig, path: &Path) -> Result<StrategyCore, PersistErr
             next_region: s.next_region,
             values: s.values,
             recorded: s.recorded,
-            counts: AdaptationCounts { transition_splits: c[0], failure_splits: c[1], reward_splits: c[2], chain_merges: c[3], sibling_merges: c[4] },
+            counts: AdaptationCounts {
+                transition_splits: c[0],
+                failure_splits: c[1],
+                reward_splits: c[2],
+                chain_merges: c[3],
+                sibling_merges: c[4],
+            },
         })
         .map_err(|e| corrupt(e.to_string()))?;
         core.insert_restored(s.drive, st);

@@ -66,7 +66,16 @@ macro_rules! trees {
         }
     };
 }
-trees!(D1 = 1, D2 = 2, D3 = 3, D4 = 4, D5 = 5, D6 = 6, D7 = 7, D8 = 8);
+trees!(
+    D1 = 1,
+    D2 = 2,
+    D3 = 3,
+    D4 = 4,
+    D5 = 5,
+    D6 = 6,
+    D7 = 7,
+    D8 = 8
+);
 
 struct Point {
     coords: Vec<f64>,
@@ -85,13 +94,19 @@ pub struct Regions {
 
 impl std::fmt::Debug for Regions {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Regions").field("dims", &self.dims).field("points", &self.points.len()).field("regions", &self.members.len()).finish()
+        f.debug_struct("Regions")
+            .field("dims", &self.dims)
+            .field("points", &self.points.len())
+            .field("regions", &self.members.len())
+            .finish()
     }
 }
 
 fn key(p: &[f64]) -> Vec<u64> {
     // +0.0 and -0.0 are the same point.
-    p.iter().map(|v| if *v == 0.0 { 0 } else { v.to_bits() }).collect()
+    p.iter()
+        .map(|v| if *v == 0.0 { 0 } else { v.to_bits() })
+        .collect()
 }
 
 impl Regions {
@@ -101,7 +116,14 @@ impl Regions {
         let tree = Tree::new(dims).ok_or(RegionError::Unsupported(dims))?;
         let mut members = BTreeMap::new();
         members.insert(0, BTreeSet::new());
-        Ok(Self { dims, tree, points: HashMap::new(), groups: HashMap::new(), members, next_region: 1 })
+        Ok(Self {
+            dims,
+            tree,
+            points: HashMap::new(),
+            groups: HashMap::new(),
+            members,
+            next_region: 1,
+        })
     }
 
     /// Rebuild from saved parts: regions (id, points) and the next free region id.
@@ -197,7 +219,10 @@ impl Regions {
 
     fn check(&self, id: InteractionId, c: &[f64]) -> Result<(), RegionError> {
         if c.len() != self.dims {
-            return Err(RegionError::Dims { got: c.len(), expected: self.dims });
+            return Err(RegionError::Dims {
+                got: c.len(),
+                expected: self.dims,
+            });
         }
         if c.iter().any(|v| !v.is_finite()) {
             return Err(RegionError::NotFinite(id));
@@ -206,7 +231,12 @@ impl Regions {
     }
 
     /// Store point `id` at `coords` with label `region` (created if missing).
-    pub fn insert(&mut self, id: InteractionId, coords: Vec<f64>, region: RegionId) -> Result<(), RegionError> {
+    pub fn insert(
+        &mut self,
+        id: InteractionId,
+        coords: Vec<f64>,
+        region: RegionId,
+    ) -> Result<(), RegionError> {
         self.check(id, &coords)?;
         if self.points.contains_key(&id) {
             return Err(RegionError::Duplicate(id));
@@ -223,7 +253,10 @@ impl Regions {
 
     /// Remove point `id`; returns its label.
     pub fn remove(&mut self, id: InteractionId) -> Result<RegionId, RegionError> {
-        let p = self.points.remove(&id).ok_or(RegionError::UnknownPoint(id))?;
+        let p = self
+            .points
+            .remove(&id)
+            .ok_or(RegionError::UnknownPoint(id))?;
         let k = key(&p.coords);
         if let Some(g) = self.groups.get_mut(&k) {
             let was_rep = g.first() == Some(&id);
@@ -246,7 +279,10 @@ impl Regions {
 
     /// Move point `id` to region `to` (created if missing); returns the old label.
     pub fn relabel(&mut self, id: InteractionId, to: RegionId) -> Result<RegionId, RegionError> {
-        let p = self.points.get_mut(&id).ok_or(RegionError::UnknownPoint(id))?;
+        let p = self
+            .points
+            .get_mut(&id)
+            .ok_or(RegionError::UnknownPoint(id))?;
         let from = p.region;
         if from != to {
             p.region = to;
@@ -316,17 +352,27 @@ mod tests {
     #[test]
     fn rejects_bad_points() {
         let mut r = Regions::new(2).unwrap();
-        assert!(matches!(r.insert(1, vec![0.0], 0), Err(RegionError::Dims { .. })));
-        assert!(matches!(r.insert(1, vec![f64::NAN, 0.0], 0), Err(RegionError::NotFinite(1))));
+        assert!(matches!(
+            r.insert(1, vec![0.0], 0),
+            Err(RegionError::Dims { .. })
+        ));
+        assert!(matches!(
+            r.insert(1, vec![f64::NAN, 0.0], 0),
+            Err(RegionError::NotFinite(1))
+        ));
         r.insert(1, vec![0.0, 0.0], 0).unwrap();
-        assert!(matches!(r.insert(1, vec![1.0, 0.0], 0), Err(RegionError::Duplicate(1))));
+        assert!(matches!(
+            r.insert(1, vec![1.0, 0.0], 0),
+            Err(RegionError::Duplicate(1))
+        ));
         assert!(Regions::new(9).is_err());
         assert_eq!(r.nearest_point(&[f64::NAN, 0.0]), None);
     }
 
     #[test]
     fn restore_rebuilds() {
-        let r = Regions::restore(1, &[0, 3], vec![(1, vec![0.0], 0), (2, vec![1.0], 3)], 4).unwrap();
+        let r =
+            Regions::restore(1, &[0, 3], vec![(1, vec![0.0], 0), (2, vec![1.0], 3)], 4).unwrap();
         assert_eq!(r.lookup(&[0.9]), 3);
         assert_eq!(r.next_region_id(), 4);
     }

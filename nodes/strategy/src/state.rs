@@ -59,15 +59,28 @@ impl StateSpec {
     /// From `object.property` names and scales.
     pub fn new(names: &[String], scales: &[f64]) -> Result<Self, StateError> {
         if names.len() != scales.len() {
-            return Err(StateError::BadScales(format!("{} dimensions but {} scales", names.len(), scales.len())));
+            return Err(StateError::BadScales(format!(
+                "{} dimensions but {} scales",
+                names.len(),
+                scales.len()
+            )));
         }
         let mut dims = Vec::with_capacity(names.len());
         for (n, s) in names.iter().zip(scales) {
-            let (o, p) = n.split_once('.').filter(|(o, p)| !o.is_empty() && !p.is_empty()).ok_or_else(|| StateError::BadName(n.clone()))?;
+            let (o, p) = n
+                .split_once('.')
+                .filter(|(o, p)| !o.is_empty() && !p.is_empty())
+                .ok_or_else(|| StateError::BadName(n.clone()))?;
             if !(s.is_finite() && *s > 0.0) {
-                return Err(StateError::BadScales(format!("scale {s} of `{n}` is not > 0")));
+                return Err(StateError::BadScales(format!(
+                    "scale {s} of `{n}` is not > 0"
+                )));
             }
-            dims.push(StateDim { object: o.to_string(), property: p.to_string(), scale: *s });
+            dims.push(StateDim {
+                object: o.to_string(),
+                property: p.to_string(),
+                scale: *s,
+            });
         }
         Ok(Self { dims })
     }
@@ -91,13 +104,20 @@ impl StateSpec {
     pub fn read(&self, p: &Perception) -> Result<Vec<f64>, StateError> {
         let mut out = Vec::with_capacity(self.dims.len());
         for d in &self.dims {
-            let v = p.get(&d.object, &d.property).ok_or_else(|| StateError::Missing {
-                tick: p.tick,
-                object: d.object.clone(),
-                property: d.property.clone(),
-            })?;
+            let v = p
+                .get(&d.object, &d.property)
+                .ok_or_else(|| StateError::Missing {
+                    tick: p.tick,
+                    object: d.object.clone(),
+                    property: d.property.clone(),
+                })?;
             if !v.is_finite() {
-                return Err(StateError::NotFinite { tick: p.tick, object: d.object.clone(), property: d.property.clone(), value: v });
+                return Err(StateError::NotFinite {
+                    tick: p.tick,
+                    object: d.object.clone(),
+                    property: d.property.clone(),
+                    value: v,
+                });
             }
             out.push(v / d.scale);
         }
@@ -106,13 +126,21 @@ impl StateSpec {
 
     /// Raw (unscaled) values of a scaled state.
     pub fn unscale(&self, scaled: &[f64]) -> Vec<f64> {
-        scaled.iter().zip(&self.dims).map(|(v, d)| v * d.scale).collect()
+        scaled
+            .iter()
+            .zip(&self.dims)
+            .map(|(v, d)| v * d.scale)
+            .collect()
     }
 }
 
 /// Euclidean distance of two scaled states: d(o_t1, o_t2) of the state heuristic.
 pub fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
 }
 
 #[cfg(test)]
@@ -128,7 +156,10 @@ mod tests {
     fn reads_and_scales() {
         let p = Perception {
             tick: 3,
-            tuples: vec![PerceptionTuple::new("goal", "distance", 5.0), PerceptionTuple::new("goal", "angle", 1.0)],
+            tuples: vec![
+                PerceptionTuple::new("goal", "distance", 5.0),
+                PerceptionTuple::new("goal", "angle", 1.0),
+            ],
             ..Default::default()
         };
         assert_eq!(spec().read(&p).unwrap(), vec![0.5, 0.5]);
@@ -137,12 +168,24 @@ mod tests {
 
     #[test]
     fn missing_and_nan_are_errors_naming_the_pair() {
-        let p = Perception { tick: 7, tuples: vec![PerceptionTuple::new("goal", "angle", f64::NAN)], ..Default::default() };
+        let p = Perception {
+            tick: 7,
+            tuples: vec![PerceptionTuple::new("goal", "angle", f64::NAN)],
+            ..Default::default()
+        };
         let e = spec().read(&p).unwrap_err();
         assert!(matches!(e, StateError::NotFinite { .. }));
         assert!(e.to_string().contains("goal.angle"));
-        let p = Perception { tick: 7, tuples: vec![PerceptionTuple::new("goal", "angle", 0.0)], ..Default::default() };
-        assert!(spec().read(&p).unwrap_err().to_string().contains("goal.distance"));
+        let p = Perception {
+            tick: 7,
+            tuples: vec![PerceptionTuple::new("goal", "angle", 0.0)],
+            ..Default::default()
+        };
+        assert!(spec()
+            .read(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("goal.distance"));
     }
 
     #[test]

@@ -14,7 +14,10 @@
 //!   merge touches").
 
 use crate::config::StrategyConfig;
-use crate::heuristics::{chain_merge, failure_inhomogeneous, qvar, reward_switch, sibling_merge, succ_det, two_means_split};
+use crate::heuristics::{
+    chain_merge, failure_inhomogeneous, qvar, reward_switch, sibling_merge, succ_det,
+    two_means_split,
+};
 use crate::interaction::{ActionIdx, Interaction, InteractionId, Outcome};
 use crate::model::{Contribution, Model};
 use crate::regions::{RegionError, RegionId, Regions};
@@ -123,7 +126,10 @@ const SPLIT_RETRY: u64 = 200;
 impl Strategy {
     /// A strategy with one region and no experience.
     pub fn new(drive: &str, cfg: &StrategyConfig) -> Result<Self, StrategyError> {
-        let regions = Regions::new(cfg.state_dims.len()).map_err(|e| StrategyError::Region { drive: drive.into(), source: e })?;
+        let regions = Regions::new(cfg.state_dims.len()).map_err(|e| StrategyError::Region {
+            drive: drive.into(),
+            source: e,
+        })?;
         let plan = PlanParams {
             beta_per_s: cfg.beta_per_s,
             exploration: cfg.exploration,
@@ -154,7 +160,10 @@ impl Strategy {
     }
 
     fn rerr(&self, e: RegionError) -> StrategyError {
-        StrategyError::Region { drive: self.drive.clone(), source: e }
+        StrategyError::Region {
+            drive: self.drive.clone(),
+            source: e,
+        }
     }
 
     /// The drive.
@@ -224,7 +233,9 @@ impl Strategy {
 
     /// pi(s) by Eq. (10) over the available actions.
     pub fn greedy(&self, s: RegionId, avail: &[ActionIdx]) -> Option<ActionIdx> {
-        self.planner.greedy(&self.model, s, avail, &self.plan).map(|x| x.0)
+        self.planner
+            .greedy(&self.model, s, avail, &self.plan)
+            .map(|x| x.0)
     }
 
     /// Q(s, a) of the available actions.
@@ -256,7 +267,9 @@ impl Strategy {
             self.abandon_pending();
         }
         let s = self.regions.lookup(start);
-        self.regions.insert(id, start.to_vec(), s).map_err(|e| self.rerr(e))?;
+        self.regions
+            .insert(id, start.to_vec(), s)
+            .map_err(|e| self.rerr(e))?;
         self.pending = Some(id);
         Ok(s)
     }
@@ -276,15 +289,26 @@ impl Strategy {
     /// Record the interaction in progress (its id must be the pending one) and start the
     /// next one, `next_id` at `it.end`. Runs the experience heuristic, the split and merge
     /// heuristics on the region concerned, and prioritized sweeping.
-    pub fn record(&mut self, mut it: Interaction, next_id: InteractionId, avail: &[ActionIdx]) -> Result<(), StrategyError> {
+    pub fn record(
+        &mut self,
+        mut it: Interaction,
+        next_id: InteractionId,
+        avail: &[ActionIdx],
+    ) -> Result<(), StrategyError> {
         if self.pending != Some(it.id) {
-            return Err(StrategyError::NotPending { drive: self.drive.clone(), got: it.id, expected: self.pending });
+            return Err(StrategyError::NotPending {
+                drive: self.drive.clone(),
+                got: it.id,
+                expected: self.pending,
+            });
         }
         if it.signal != Outcome::None {
             it.outcome = it.signal;
         }
         let s2 = self.regions.lookup(&it.end);
-        self.regions.insert(next_id, it.end.clone(), s2).map_err(|e| self.rerr(e))?;
+        self.regions
+            .insert(next_id, it.end.clone(), s2)
+            .map_err(|e| self.rerr(e))?;
         self.pending = Some(next_id);
         self.succ_of.insert(it.id, next_id);
         self.pred_of.insert(next_id, it.id);
@@ -321,9 +345,17 @@ impl Strategy {
 
     /// Set the command's outcome on its earlier interactions (failure heuristic, Eq. 19).
     fn propagate_outcome(&mut self, last: InteractionId, command: u64, outcome: Outcome) {
-        let ids: Vec<InteractionId> = self.experience.range(..last).rev().take_while(|(_, i)| i.command_id == command).map(|(k, _)| *k).collect();
+        let ids: Vec<InteractionId> = self
+            .experience
+            .range(..last)
+            .rev()
+            .take_while(|(_, i)| i.command_id == command)
+            .map(|(k, _)| *k)
+            .collect();
         for k in ids {
-            let Some(r) = self.regions.region_of_point(k) else { continue };
+            let Some(r) = self.regions.region_of_point(k) else {
+                continue;
+            };
             if let Some(i) = self.experience.get_mut(&k) {
                 if i.outcome != outcome {
                     self.model.set_outcome(r, i.action, i.outcome, outcome);
@@ -370,7 +402,9 @@ impl Strategy {
     fn refresh_dangling(&mut self) {
         let ids: Vec<InteractionId> = self.dangling.iter().copied().collect();
         for id in ids {
-            let Some(i) = self.experience.get(&id) else { continue };
+            let Some(i) = self.experience.get(&id) else {
+                continue;
+            };
             let new = self.regions.lookup(&i.end);
             if self.end_label.get(&id) != Some(&new) {
                 if let Some(c) = self.contribution(i) {
@@ -412,7 +446,11 @@ impl Strategy {
             let _ = self.regions.relabel(*id, *r);
         }
         for id in &affected {
-            let label = match self.succ_of.get(id).and_then(|n| self.regions.region_of_point(*n)) {
+            let label = match self
+                .succ_of
+                .get(id)
+                .and_then(|n| self.regions.region_of_point(*n))
+            {
                 Some(l) => Some(l),
                 None => self.experience.get(id).map(|i| self.regions.lookup(&i.end)),
             };
@@ -432,7 +470,12 @@ impl Strategy {
 
     /// Split `s`: `labeled` points go to the new region (true) or stay (false); every
     /// other point of s follows its nearest labeled point. Returns the new region.
-    fn split(&mut self, s: RegionId, labeled: &[(InteractionId, bool)], kind: Adaptation) -> Option<RegionId> {
+    fn split(
+        &mut self,
+        s: RegionId,
+        labeled: &[(InteractionId, bool)],
+        kind: Adaptation,
+    ) -> Option<RegionId> {
         let n_true = labeled.iter().filter(|x| x.1).count();
         let n_false = labeled.len() - n_true;
         let min = self.cfg.min_split_points;
@@ -472,13 +515,21 @@ impl Strategy {
             Adaptation::RewardSplit => self.counts.reward_splits += 1,
             _ => {}
         }
-        self.events.push(AdaptationEvent { kind, region: s, other: b });
+        self.events.push(AdaptationEvent {
+            kind,
+            region: s,
+            other: b,
+        });
         Some(b)
     }
 
     /// Merge `y` into `x`.
     fn merge(&mut self, x: RegionId, y: RegionId, kind: Adaptation) {
-        let relabels: Vec<(InteractionId, RegionId)> = self.regions.members(y).map(|m| m.iter().map(|id| (*id, x)).collect()).unwrap_or_default();
+        let relabels: Vec<(InteractionId, RegionId)> = self
+            .regions
+            .members(y)
+            .map(|m| m.iter().map(|id| (*id, x)).collect())
+            .unwrap_or_default();
         self.restructure(&relabels, &[x, y]);
         self.region_born.insert(x, self.recorded);
         match kind {
@@ -486,7 +537,11 @@ impl Strategy {
             Adaptation::SiblingMerge => self.counts.sibling_merges += 1,
             _ => {}
         }
-        self.events.push(AdaptationEvent { kind, region: x, other: y });
+        self.events.push(AdaptationEvent {
+            kind,
+            region: x,
+            other: y,
+        });
     }
 
     /// Q of every greedy point of s: the discounted return of its trace (the run of
@@ -494,11 +549,15 @@ impl Strategy {
     /// discounted V of the region the trace leaves to.
     fn trace_values(&self, s: RegionId, a: ActionIdx) -> Vec<(InteractionId, f64)> {
         let beta = self.cfg.beta_per_s;
-        let Some(m) = self.regions.members(s) else { return Vec::new() };
+        let Some(m) = self.regions.members(s) else {
+            return Vec::new();
+        };
         let mut g: HashMap<InteractionId, f64> = HashMap::new();
         let mut out = Vec::new();
         for id in m.iter().rev() {
-            let Some(i) = self.experience.get(id) else { continue };
+            let Some(i) = self.experience.get(id) else {
+                continue;
+            };
             if i.action != a {
                 continue;
             }
@@ -506,7 +565,10 @@ impl Strategy {
             let lambda = (1.0 - gamma) / beta;
             let cont = match self.succ_of.get(id).and_then(|n| g.get(n)) {
                 Some(v) => *v,
-                None => self.end_label.get(id).map_or(0.0, |r| self.planner.value(*r)),
+                None => self
+                    .end_label
+                    .get(id)
+                    .map_or(0.0, |r| self.planner.value(*r)),
             };
             let q = gamma * (i.lump + cont) + lambda * i.rate;
             g.insert(*id, q);
@@ -530,7 +592,12 @@ impl Strategy {
         self.try_merges(s, avail)
     }
 
-    fn try_splits(&mut self, s: RegionId, last: ActionIdx, avail: &[ActionIdx]) -> Option<RegionId> {
+    fn try_splits(
+        &mut self,
+        s: RegionId,
+        last: ActionIdx,
+        avail: &[ActionIdx],
+    ) -> Option<RegionId> {
         let mut attempted = false;
         if let Some(a) = self.greedy(s, avail) {
             if let Some(sa) = self.model.sa(s, a) {
@@ -543,7 +610,8 @@ impl Strategy {
                         let tv = self.trace_values(s, a);
                         let qs: Vec<f64> = tv.iter().map(|x| x.1).collect();
                         if let Some(t) = two_means_split(&qs, self.cfg.min_split_points) {
-                            let labeled: Vec<(InteractionId, bool)> = tv.iter().map(|(id, q)| (*id, *q > t)).collect();
+                            let labeled: Vec<(InteractionId, bool)> =
+                                tv.iter().map(|(id, q)| (*id, *q > t)).collect();
                             if let Some(b) = self.split(s, &labeled, Adaptation::TransitionSplit) {
                                 return Some(b);
                             }
@@ -576,14 +644,26 @@ impl Strategy {
         let n = self.cfg.reward_window;
         let window: Vec<(InteractionId, f64)> = {
             let m = self.regions.members(s)?;
-            let mut w: Vec<(InteractionId, f64)> =
-                m.iter().rev().take(20 * n).filter_map(|id| self.experience.get(id)).filter(|i| i.action == last).take(n).map(|i| (i.id, i.rate)).collect();
+            let mut w: Vec<(InteractionId, f64)> = m
+                .iter()
+                .rev()
+                .take(20 * n)
+                .filter_map(|id| self.experience.get(id))
+                .filter(|i| i.action == last)
+                .take(n)
+                .map(|i| (i.id, i.rate))
+                .collect();
             w.reverse();
             w
         };
         if window.len() == n {
             let rates: Vec<f64> = window.iter().map(|x| x.1).collect();
-            if let Some(k) = reward_switch(&rates, self.cfg.theta_rv, self.cfg.reward_var_zero, self.cfg.theta_l) {
+            if let Some(k) = reward_switch(
+                &rates,
+                self.cfg.theta_rv,
+                self.cfg.reward_var_zero,
+                self.cfg.theta_l,
+            ) {
                 attempted = true;
                 // The low-variance part has (nearly) one rate c: every interaction of `last`
                 // in s is labelled by whether its rate is c (within 3 sqrt(var_zero)),
@@ -620,14 +700,20 @@ impl Strategy {
     }
 
     fn mergeable(&self, r: RegionId, avail: &[ActionIdx]) -> bool {
-        let age_ok = self.region_born.get(&r).is_none_or(|b| self.recorded.saturating_sub(*b) >= u64::from(self.cfg.merge_min_visits));
-        age_ok && self.greedy(r, avail).is_some_and(|a| self.model.n(r, a) >= self.cfg.merge_min_visits)
+        let age_ok = self.region_born.get(&r).is_none_or(|b| {
+            self.recorded.saturating_sub(*b) >= u64::from(self.cfg.merge_min_visits)
+        });
+        age_ok
+            && self
+                .greedy(r, avail)
+                .is_some_and(|a| self.model.n(r, a) >= self.cfg.merge_min_visits)
     }
 
     /// Guard against split/merge oscillation: |V(a) - V(b)| <= merge_value_tolerance * V_max.
     fn values_close(&self, a: RegionId, b: RegionId) -> bool {
         let vmax = self.planner.v_max_abs();
-        (self.planner.value(a) - self.planner.value(b)).abs() <= self.cfg.merge_value_tolerance * vmax
+        (self.planner.value(a) - self.planner.value(b)).abs()
+            <= self.cfg.merge_value_tolerance * vmax
     }
 
     fn try_merges(&mut self, s: RegionId, avail: &[ActionIdx]) -> Vec<RegionId> {
@@ -639,7 +725,14 @@ impl Strategy {
             }
         };
         let succ = |r: RegionId, a: ActionIdx| -> Option<RegionId> {
-            self.model.sa(r, a).and_then(|sa| succ_det(sa, r, self.cfg.p_deterministic, self.cfg.merge_ignores_self_loops))
+            self.model.sa(r, a).and_then(|sa| {
+                succ_det(
+                    sa,
+                    r,
+                    self.cfg.p_deterministic,
+                    self.cfg.merge_ignores_self_loops,
+                )
+            })
         };
         // Chain merge, Eq. (22): s as s', or s as s'' (a predecessor as s').
         let mut cands = vec![s];
@@ -655,7 +748,8 @@ impl Strategy {
         }
         // Sibling merge, Eq. (23).
         if let Some(target) = pi(s).and_then(|a| succ(s, a)) {
-            let others: BTreeSet<RegionId> = self.model.preds(target).map(|((p, _), _)| p).collect();
+            let others: BTreeSet<RegionId> =
+                self.model.preds(target).map(|((p, _), _)| p).collect();
             if let Some((a, b)) = sibling_merge(s, others, pi, succ) {
                 if self.mergeable(a, avail) && self.mergeable(b, avail) && self.values_close(a, b) {
                     self.merge(a, b, Adaptation::SiblingMerge);
@@ -669,17 +763,28 @@ impl Strategy {
     /// Value iteration over all regions (after a restore).
     pub fn solve(&mut self, avail: &[ActionIdx]) {
         let regions: Vec<RegionId> = self.regions.region_ids().collect();
-        self.planner.solve(&self.model, &regions, avail, &self.plan, 1e-9, 10_000);
+        self.planner
+            .solve(&self.model, &regions, avail, &self.plan, 1e-9, 10_000);
     }
 
     /// Rebuild everything from saved parts: the experience (oldest first), each
     /// interaction's start label and successor link, the pending point and the regions.
     pub(crate) fn restore_parts(&mut self, parts: RestoreParts) -> Result<(), StrategyError> {
-        let mut pts: Vec<(InteractionId, Vec<f64>, RegionId)> = parts.interactions.iter().map(|(i, r)| (i.id, i.start.clone(), *r)).collect();
+        let mut pts: Vec<(InteractionId, Vec<f64>, RegionId)> = parts
+            .interactions
+            .iter()
+            .map(|(i, r)| (i.id, i.start.clone(), *r))
+            .collect();
         if let Some((pid, c, r)) = &parts.pending {
             pts.push((*pid, c.clone(), *r));
         }
-        self.regions = Regions::restore(self.cfg.state_dims.len(), &parts.region_ids, pts, parts.next_region).map_err(|e| self.rerr(e))?;
+        self.regions = Regions::restore(
+            self.cfg.state_dims.len(),
+            &parts.region_ids,
+            pts,
+            parts.next_region,
+        )
+        .map_err(|e| self.rerr(e))?;
         self.pending = parts.pending.as_ref().map(|p| p.0);
         self.recorded = parts.recorded;
         self.counts = parts.counts;

@@ -41,7 +41,11 @@ pub struct PlanParams {
 
 /// The Eq. (10) term of one action: R-hat(s, a) + sum_s' P(s'|s, a) gamma(s, a, s') V(s').
 pub fn q_value(sa: &SaStats, v: impl Fn(RegionId) -> f64, beta_per_s: f64) -> f64 {
-    sa.r_hat(beta_per_s) + sa.succ.keys().map(|s2| sa.p(*s2) * sa.succ[s2].gamma_hat * v(*s2)).sum::<f64>()
+    sa.r_hat(beta_per_s)
+        + sa.succ
+            .keys()
+            .map(|s2| sa.p(*s2) * sa.succ[s2].gamma_hat * v(*s2))
+            .sum::<f64>()
 }
 
 /// The Eq. (10) term of action a in s split as c + k V(s) (k: the self-transition part).
@@ -119,7 +123,13 @@ impl Planner {
     }
 
     /// (action, c, k) of every available action in s: Q(s, a) = c + k V(s).
-    fn parts(&self, model: &Model, s: RegionId, avail: &[ActionIdx], p: &PlanParams) -> Vec<(ActionIdx, f64, f64)> {
+    fn parts(
+        &self,
+        model: &Model,
+        s: RegionId,
+        avail: &[ActionIdx],
+        p: &PlanParams,
+    ) -> Vec<(ActionIdx, f64, f64)> {
         let mut out = Vec::with_capacity(avail.len());
         let optimistic = p.optimistic_value.max(self.v_max);
         for &a in avail {
@@ -140,14 +150,29 @@ impl Planner {
 
     /// Q(s, a) of every available action (Eq. 10 terms, with the current V and exploration
     /// values), in the order of `avail`.
-    pub fn q_values(&self, model: &Model, s: RegionId, avail: &[ActionIdx], p: &PlanParams) -> Vec<(ActionIdx, f64)> {
+    pub fn q_values(
+        &self,
+        model: &Model,
+        s: RegionId,
+        avail: &[ActionIdx],
+        p: &PlanParams,
+    ) -> Vec<(ActionIdx, f64)> {
         let vs = self.value(s);
-        self.parts(model, s, avail, p).into_iter().map(|(a, c, k)| (a, c + k * vs)).collect()
+        self.parts(model, s, avail, p)
+            .into_iter()
+            .map(|(a, c, k)| (a, c + k * vs))
+            .collect()
     }
 
     /// pi(s) by Eq. (10) and its Q; ties go to the earlier action. With no tried action
     /// (epsilon-greedy) the first available action.
-    pub fn greedy(&self, model: &Model, s: RegionId, avail: &[ActionIdx], p: &PlanParams) -> Option<(ActionIdx, f64)> {
+    pub fn greedy(
+        &self,
+        model: &Model,
+        s: RegionId,
+        avail: &[ActionIdx],
+        p: &PlanParams,
+    ) -> Option<(ActionIdx, f64)> {
         let q = self.q_values(model, s, avail, p);
         let mut best: Option<(ActionIdx, f64)> = None;
         for (a, v) in q {
@@ -159,10 +184,19 @@ impl Planner {
     }
 
     /// Back up s by Eq. (9) (self-transition solved exactly); returns |delta V|.
-    pub fn backup(&mut self, model: &Model, s: RegionId, avail: &[ActionIdx], p: &PlanParams) -> f64 {
+    pub fn backup(
+        &mut self,
+        model: &Model,
+        s: RegionId,
+        avail: &[ActionIdx],
+        p: &PlanParams,
+    ) -> f64 {
         self.backups_total += 1;
         let parts = self.parts(model, s, avail, p);
-        let new = parts.iter().map(|(_, c, k)| c / (1.0 - k)).fold(f64::NEG_INFINITY, f64::max);
+        let new = parts
+            .iter()
+            .map(|(_, c, k)| c / (1.0 - k))
+            .fold(f64::NEG_INFINITY, f64::max);
         let new = if new.is_finite() { new } else { 0.0 };
         let old = self.v.insert(s, new).unwrap_or(0.0);
         self.v_max = self.v_max.max(new.abs());
@@ -195,7 +229,13 @@ impl Planner {
 
     /// Prioritized sweeping after the model changed in `changed`: back them up, queue their
     /// predecessors, then back up at most `max_backups` queued regions. Returns the backups done.
-    pub fn sweep(&mut self, model: &Model, changed: &[RegionId], avail: &[ActionIdx], p: &PlanParams) -> usize {
+    pub fn sweep(
+        &mut self,
+        model: &Model,
+        changed: &[RegionId],
+        avail: &[ActionIdx],
+        p: &PlanParams,
+    ) -> usize {
         self.v_max = self.v_max_abs();
         let mut done = 0;
         for &s in changed {
@@ -206,7 +246,9 @@ impl Planner {
         }
         let mut k = 0;
         while k < p.max_backups {
-            let Some(Entry(pr, s)) = self.heap.pop() else { break };
+            let Some(Entry(pr, s)) = self.heap.pop() else {
+                break;
+            };
             match self.prio.get(&s) {
                 Some(q) if *q == pr => {}
                 _ => continue, // stale entry
@@ -227,7 +269,15 @@ impl Planner {
 
     /// Back up every region until |delta V| < tol or `max_sweeps` passes (value iteration;
     /// used after a restore and in tests).
-    pub fn solve(&mut self, model: &Model, regions: &[RegionId], avail: &[ActionIdx], p: &PlanParams, tol: f64, max_sweeps: usize) {
+    pub fn solve(
+        &mut self,
+        model: &Model,
+        regions: &[RegionId],
+        avail: &[ActionIdx],
+        p: &PlanParams,
+        tol: f64,
+        max_sweeps: usize,
+    ) {
         for _ in 0..max_sweeps {
             let mut d: f64 = 0.0;
             for &s in regions {
@@ -257,8 +307,24 @@ mod tests {
         max_backups: 100,
     };
 
-    fn add(m: &mut Model, from: RegionId, a: ActionIdx, to: RegionId, d: f64, lump: f64, rate: f64) {
-        m.add(&Contribution { from, action: a, to, discount: (-0.1 * d).exp(), lump, rate, outcome: Outcome::None });
+    fn add(
+        m: &mut Model,
+        from: RegionId,
+        a: ActionIdx,
+        to: RegionId,
+        d: f64,
+        lump: f64,
+        rate: f64,
+    ) {
+        m.add(&Contribution {
+            from,
+            action: a,
+            to,
+            discount: (-0.1 * d).exp(),
+            lump,
+            rate,
+            outcome: Outcome::None,
+        });
     }
 
     /// Two regions: in 0, action 0 goes to 1 in 10 s with lump 10; action 1 stays in 0 for 10 s with rate 1.
@@ -283,7 +349,12 @@ mod tests {
         let want = v_a0.max(v_a1);
         let mut pl = Planner::new();
         pl.solve(&m, &[0, 1], &[0, 1], &P, 1e-12, 1000);
-        assert!((pl.value(0) - want).abs() < 1e-6, "{} vs {}", pl.value(0), want);
+        assert!(
+            (pl.value(0) - want).abs() < 1e-6,
+            "{} vs {}",
+            pl.value(0),
+            want
+        );
         assert!((pl.value(1) - g * want).abs() < 1e-6);
         // Eq. 9 holds at the fixed point
         let v = |s: RegionId| pl.value(s);
@@ -299,7 +370,15 @@ mod tests {
         // chain 0 -> 1 -> 2 -> 3, lump 100 on reaching 3, 3 stays.
         let mut m = Model::new();
         for s in 0..3 {
-            add(&mut m, s, 0, s + 1, 5.0, if s == 2 { 100.0 } else { 0.0 }, 0.0);
+            add(
+                &mut m,
+                s,
+                0,
+                s + 1,
+                5.0,
+                if s == 2 { 100.0 } else { 0.0 },
+                0.0,
+            );
         }
         add(&mut m, 3, 0, 3, 5.0, 0.0, 0.0);
         let mut pl = Planner::new();
@@ -321,9 +400,20 @@ mod tests {
     fn bounded_backups_per_event() {
         let mut m = Model::new();
         for s in 0..50 {
-            add(&mut m, s, 0, s + 1, 1.0, if s == 49 { 10.0 } else { 0.0 }, 0.0);
+            add(
+                &mut m,
+                s,
+                0,
+                s + 1,
+                1.0,
+                if s == 49 { 10.0 } else { 0.0 },
+                0.0,
+            );
         }
-        let p = PlanParams { max_backups: 5, ..P };
+        let p = PlanParams {
+            max_backups: 5,
+            ..P
+        };
         let mut pl = Planner::new();
         assert_eq!(pl.sweep(&m, &[49], &[0], &p), 6);
         assert!(pl.queued() > 0);
@@ -337,11 +427,18 @@ mod tests {
     #[test]
     fn optimism_for_untried_pairs() {
         let m = world();
-        let p = PlanParams { exploration: ExplorationKind::Optimism, optimism_visits: 1, ..P };
+        let p = PlanParams {
+            exploration: ExplorationKind::Optimism,
+            optimism_visits: 1,
+            ..P
+        };
         let pl = Planner::new();
         // action 2 is untried everywhere: it is greedy with the optimistic value
         assert_eq!(pl.greedy(&m, 0, &[0, 1, 2], &p), Some((2, 100.0)));
-        let p2 = PlanParams { optimism_visits: 2, ..p };
+        let p2 = PlanParams {
+            optimism_visits: 2,
+            ..p
+        };
         // with 2 visits needed, action 0 (1 visit) is optimistic too; ties go to the earlier
         assert_eq!(pl.greedy(&m, 0, &[0, 1, 2], &p2), Some((0, 100.0)));
     }

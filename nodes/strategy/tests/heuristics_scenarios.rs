@@ -20,10 +20,24 @@ struct Sim {
 
 impl Sim {
     fn new(x: f64) -> Self {
-        Self { x, t: 1.0, lump: 0.0, rate: 0.0, k: 0, status: None, cmd: None }
+        Self {
+            x,
+            t: 1.0,
+            lump: 0.0,
+            rate: 0.0,
+            k: 0,
+            status: None,
+            cmd: None,
+        }
     }
 
-    fn run(&mut self, core: &mut StrategyCore, ticks: usize, cat: &SkillCatalog, mut next: impl FnMut(f64, &str, u64) -> (f64, f64, f64, f64, u8)) -> Vec<AdaptationEvent> {
+    fn run(
+        &mut self,
+        core: &mut StrategyCore,
+        ticks: usize,
+        cat: &SkillCatalog,
+        mut next: impl FnMut(f64, &str, u64) -> (f64, f64, f64, f64, u8),
+    ) -> Vec<AdaptationEvent> {
         let mut seen = Vec::new();
         for _ in 0..ticks {
             let k = self.k;
@@ -46,23 +60,46 @@ impl Sim {
             self.lump = l;
             self.rate = r;
             self.k += 1;
-            self.status = Some(SkillStatus { command_id: c.command_id, skill_id: c.skill_id.clone(), status: st, tick: k, ..Default::default() });
+            self.status = Some(SkillStatus {
+                command_id: c.command_id,
+                skill_id: c.skill_id.clone(),
+                status: st,
+                tick: k,
+                ..Default::default()
+            });
         }
         seen
     }
 }
 
-fn drive(core: &mut StrategyCore, ticks: usize, x0: f64, cat: SkillCatalog, next: impl FnMut(f64, &str, u64) -> (f64, f64, f64, f64, u8)) -> Vec<Adaptation> {
-    Sim::new(x0).run(core, ticks, &cat, next).into_iter().map(|e| e.kind).collect()
+fn drive(
+    core: &mut StrategyCore,
+    ticks: usize,
+    x0: f64,
+    cat: SkillCatalog,
+    next: impl FnMut(f64, &str, u64) -> (f64, f64, f64, f64, u8),
+) -> Vec<Adaptation> {
+    Sim::new(x0)
+        .run(core, ticks, &cat, next)
+        .into_iter()
+        .map(|e| e.kind)
+        .collect()
 }
 
 fn one_skill() -> SkillCatalog {
-    SkillCatalog { version: 1, skills: vec![skill("go")], ..Default::default() }
+    SkillCatalog {
+        version: 1,
+        skills: vec![skill("go")],
+        ..Default::default()
+    }
 }
 
 /// Only the skill, no optimism for train (so the scenario is about one action).
 fn cfg() -> StrategyConfig {
-    StrategyConfig { optimism_visits: 1, ..config() }
+    StrategyConfig {
+        optimism_visits: 1,
+        ..config()
+    }
 }
 
 #[test]
@@ -73,7 +110,13 @@ fn reward_heuristic_splits_at_a_variance_switch() {
     let seen = drive(&mut core, 300, 0.0, one_skill(), |x, _, _| {
         n += 1;
         let nx = if x + 0.25 >= 10.0 { 0.0 } else { x + 0.25 };
-        let rate = if x < 5.0 { -0.01 } else if n % 2 == 0 { 0.3 } else { -0.3 };
+        let rate = if x < 5.0 {
+            -0.01
+        } else if n.is_multiple_of(2) {
+            0.3
+        } else {
+            -0.3
+        };
         (nx, 0.5, 0.0, rate, SkillStatus::SUCCESS)
     });
     assert!(seen.contains(&Adaptation::RewardSplit), "{seen:?}");
@@ -101,9 +144,15 @@ fn failure_heuristic_splits_mixed_failures() {
     let mut core = StrategyCore::new(cfg()).unwrap();
     let mut rng = 12345u64;
     let seen = drive(&mut core, 200, 3.0, one_skill(), |x, _, _| {
-        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let nx = (rng >> 11) as f64 / (1u64 << 53) as f64 * 10.0;
-        let st = if x < 5.0 { SkillStatus::FAILURE } else { SkillStatus::SUCCESS };
+        let st = if x < 5.0 {
+            SkillStatus::FAILURE
+        } else {
+            SkillStatus::SUCCESS
+        };
         (nx, 1.0, 0.0, -0.01, st)
     });
     assert!(seen.contains(&Adaptation::FailureSplit), "{seen:?}");
@@ -125,17 +174,29 @@ fn transition_heuristic_splits_an_aliased_region() {
     // and jumps into R, from B = [2.5, 5) it costs -100 and lands in L again; from R it
     // lands in L. Rates in L are constant, failures never happen: only the transition
     // heuristic (Q(L, go, R) >> Q(L, go, L)) can separate A from B.
-    let mut core = StrategyCore::new(StrategyConfig { transition_min_visits: 10, ..cfg() }).unwrap();
+    let mut core = StrategyCore::new(StrategyConfig {
+        transition_min_visits: 10,
+        ..cfg()
+    })
+    .unwrap();
     let mut rng = 99u64;
     let mut n = 0u64;
     let seen = drive(&mut core, 600, 0.0, one_skill(), |x, _, k| {
         n += 1;
-        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let u = (rng >> 11) as f64 / (1u64 << 53) as f64;
-        let noisy = if n % 2 == 0 { 0.3 } else { -0.3 };
+        let noisy = if n.is_multiple_of(2) { 0.3 } else { -0.3 };
         if k < 80 {
             let nx = if x + 0.25 >= 10.0 { 0.0 } else { x + 0.25 };
-            return (nx, 0.5, 0.0, if x < 5.0 { -0.01 } else { noisy }, SkillStatus::SUCCESS);
+            return (
+                nx,
+                0.5,
+                0.0,
+                if x < 5.0 { -0.01 } else { noisy },
+                SkillStatus::SUCCESS,
+            );
         }
         if x < 2.5 {
             (5.0 + 5.0 * u, 1.0, 100.0, -0.01, SkillStatus::SUCCESS)
@@ -147,7 +208,11 @@ fn transition_heuristic_splits_an_aliased_region() {
     });
     assert!(seen.contains(&Adaptation::TransitionSplit), "{seen:?}");
     let st = core.strategy(DRIVE).unwrap();
-    assert_ne!(st.lookup(&[0.1, 0.05]), st.lookup(&[0.4, 0.05]), "A and B are separated");
+    assert_ne!(
+        st.lookup(&[0.1, 0.05]),
+        st.lookup(&[0.4, 0.05]),
+        "A and B are separated"
+    );
 }
 
 /// Phase 1 walk over [0, 15) in 0.25 m steps with rates -0.01 (A = [0, 5)), noisy
@@ -157,7 +222,7 @@ fn three_zone_phase1(x: f64, n: u64) -> (f64, f64, f64, f64, u8) {
     let rate = if x < 5.0 {
         -0.01
     } else if x < 10.0 {
-        if n % 2 == 0 {
+        if n.is_multiple_of(2) {
             0.3
         } else {
             -0.3
@@ -169,7 +234,12 @@ fn three_zone_phase1(x: f64, n: u64) -> (f64, f64, f64, f64, u8) {
 }
 
 /// Run until A, B and C are three different regions; their ids.
-fn until_three_zones(core: &mut StrategyCore, sim: &mut Sim, cat: &SkillCatalog, mut next: impl FnMut(f64, &str, u64) -> (f64, f64, f64, f64, u8)) -> [u32; 3] {
+fn until_three_zones(
+    core: &mut StrategyCore,
+    sim: &mut Sim,
+    cat: &SkillCatalog,
+    mut next: impl FnMut(f64, &str, u64) -> (f64, f64, f64, f64, u8),
+) -> [u32; 3] {
     for _ in 0..300 {
         let e = sim.run(core, 1, cat, &mut next);
         assert!(e.iter().all(|e| e.kind == Adaptation::RewardSplit), "{e:?}");
@@ -183,7 +253,11 @@ fn until_three_zones(core: &mut StrategyCore, sim: &mut Sim, cat: &SkillCatalog,
 
 fn zones(core: &StrategyCore) -> [u32; 3] {
     let st = core.strategy(DRIVE).unwrap();
-    [st.lookup(&[0.25, 0.05]), st.lookup(&[0.75, 0.05]), st.lookup(&[1.25, 0.05])]
+    [
+        st.lookup(&[0.25, 0.05]),
+        st.lookup(&[0.75, 0.05]),
+        st.lookup(&[1.25, 0.05]),
+    ]
 }
 
 #[test]
@@ -193,7 +267,11 @@ fn chain_merge_where_eq22_holds() {
     // does not hold for (B, C) (succ(C) = A is not distinct from... it is, but then A, B, C
     // all qualify in turn): the first merge must be a chain merge of two consecutive zones.
     // The value guard is off (tolerance 1): this tests Eq. (22) itself.
-    let mut core = StrategyCore::new(StrategyConfig { merge_value_tolerance: 1.0, ..cfg() }).unwrap();
+    let mut core = StrategyCore::new(StrategyConfig {
+        merge_value_tolerance: 1.0,
+        ..cfg()
+    })
+    .unwrap();
     let mut sim = Sim::new(0.0);
     let mut n = 0u64;
     let cat = one_skill();
@@ -209,11 +287,17 @@ fn chain_merge_where_eq22_holds() {
             break;
         }
     }
-    let first = e2.iter().find(|e| e.kind != Adaptation::RewardSplit).expect("a merge");
+    let first = e2
+        .iter()
+        .find(|e| e.kind != Adaptation::RewardSplit)
+        .expect("a merge");
     assert_eq!(first.kind, Adaptation::ChainMerge, "{e2:?}");
     let pair = [first.region, first.other];
     let consecutive = [(z[0], z[1]), (z[1], z[2]), (z[2], z[0])];
-    assert!(consecutive.iter().any(|(a, b)| pair == [*a, *b]), "merged {pair:?}, zones {z:?}");
+    assert!(
+        consecutive.iter().any(|(a, b)| pair == [*a, *b]),
+        "merged {pair:?}, zones {z:?}"
+    );
 }
 
 #[test]
@@ -221,7 +305,11 @@ fn sibling_merge_where_eq23_holds() {
     // Phase 2: from A and from B "go" jumps into C; from C it jumps into A or B, with
     // the zones' rates unchanged. Eq. (23) holds for (A, B): succ(A) = succ(B) = C with
     // the same action; Eq. (22) does not (succ(C) is not deterministic).
-    let mut core = StrategyCore::new(StrategyConfig { merge_value_tolerance: 1.0, ..cfg() }).unwrap();
+    let mut core = StrategyCore::new(StrategyConfig {
+        merge_value_tolerance: 1.0,
+        ..cfg()
+    })
+    .unwrap();
     let mut sim = Sim::new(0.0);
     let mut n = 0u64;
     let cat = one_skill();
@@ -232,13 +320,18 @@ fn sibling_merge_where_eq23_holds() {
     let mut rng = 7u64;
     let e2 = sim.run(&mut core, 400, &cat, |x, _, _| {
         n += 1;
-        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let u = (rng >> 11) as f64 / (1u64 << 53) as f64;
         let nx = if x < 10.0 { 10.0 + 5.0 * u } else { 10.0 * u };
         let (_, _, _, rate, st) = three_zone_phase1(x, n);
         (nx, 0.5, 0.0, rate, st)
     });
-    let first = e2.iter().find(|e| e.kind != Adaptation::RewardSplit && e.kind != Adaptation::TransitionSplit).expect("a merge");
+    let first = e2
+        .iter()
+        .find(|e| e.kind != Adaptation::RewardSplit && e.kind != Adaptation::TransitionSplit)
+        .expect("a merge");
     assert_eq!(first.kind, Adaptation::SiblingMerge, "{e2:?}");
     let mut pair = [first.region, first.other];
     pair.sort();

@@ -3,15 +3,26 @@
 mod common;
 use common::*;
 use eslas_msgs::{SkillCatalog, SkillStatus};
-use eslas_strategy::{load, load_or_new, save, PersistError, StrategyConfig, StrategyCore, StrategyWarning};
+use eslas_strategy::{
+    load, load_or_new, save, PersistError, StrategyConfig, StrategyCore, StrategyWarning,
+};
 
 fn policy_grid(core: &StrategyCore) -> Vec<Option<String>> {
-    (0..50).map(|i| core.policy_at(DRIVE, &[0.1 + 0.2 * i as f64, 0.5]).map(str::to_string)).collect()
+    (0..50)
+        .map(|i| {
+            core.policy_at(DRIVE, &[0.1 + 0.2 * i as f64, 0.5])
+                .map(str::to_string)
+        })
+        .collect()
 }
 
 #[test]
 fn kill_and_restart_keeps_the_policy() {
-    let cfg = StrategyConfig { optimism_visits: 30, theta_tv: 0.02, ..config() };
+    let cfg = StrategyConfig {
+        optimism_visits: 30,
+        theta_tv: 0.02,
+        ..config()
+    };
     let mut core = StrategyCore::new(cfg.clone()).unwrap();
     let mut w = Corridor::new(3);
     w.run(&mut core, 3000);
@@ -25,7 +36,10 @@ fn kill_and_restart_keeps_the_policy() {
     let mut restored = load(cfg.clone(), &path).unwrap();
     assert_eq!(policy_grid(&restored), before, "same policy after restart");
     let st = restored.strategy(DRIVE).unwrap();
-    assert_eq!((st.regions().region_count(), st.experience_len()), (regions, exp));
+    assert_eq!(
+        (st.regions().region_count(), st.experience_len()),
+        (regions, exp)
+    );
     // it goes on learning: commands continue from the saved id
     let id0 = restored.command_id();
     w.catalog_sent = false;
@@ -50,10 +64,17 @@ fn corrupt_or_incompatible_files_are_errors_and_untouched() {
     let e = load_or_new(config(), &path).err().unwrap();
     assert!(matches!(e, PersistError::Corrupt { .. }), "{e}");
     assert!(e.to_string().contains("bad.json"), "{e}");
-    assert_eq!(std::fs::read(&path).unwrap(), b"{ not json", "never overwritten");
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        b"{ not json",
+        "never overwritten"
+    );
     std::fs::write(&path, br#"{"format":"eslas_strategy_state","version":99}"#).unwrap();
     let e = load(config(), &path).err().unwrap();
-    assert!(matches!(e, PersistError::Incompatible { .. }) && e.to_string().contains("version 99"), "{e}");
+    assert!(
+        matches!(e, PersistError::Incompatible { .. }) && e.to_string().contains("version 99"),
+        "{e}"
+    );
     // a valid file for another state space
     let core = StrategyCore::new(config()).unwrap();
     let good = dir.path().join("good.json");
@@ -64,7 +85,10 @@ fn corrupt_or_incompatible_files_are_errors_and_untouched() {
     let (_, existed) = load_or_new(config(), &dir.path().join("none.json")).unwrap();
     assert!(!existed);
     // no temporary file left behind
-    let names: Vec<String> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
 }
 
@@ -90,40 +114,98 @@ fn bad_input_is_reported_and_ignored() {
     let mut inp = w.input();
     inp.perception.tuples[0].value = f64::NAN;
     let out = core.process(&inp);
-    assert!(matches!(out.warnings.as_slice(), [StrategyWarning::Perception(_)]), "{:?}", out.warnings);
+    assert!(
+        matches!(out.warnings.as_slice(), [StrategyWarning::Perception(_)]),
+        "{:?}",
+        out.warnings
+    );
     assert!(out.command.is_none());
     assert_eq!(out.state.command_id, running, "state still published");
 
     // missing dimension
     let mut inp = w.input();
     inp.perception.tuples.clear();
-    assert!(matches!(core.process(&inp).warnings.as_slice(), [StrategyWarning::Perception(_)]));
+    assert!(matches!(
+        core.process(&inp).warnings.as_slice(),
+        [StrategyWarning::Perception(_)]
+    ));
 
     // NaN motivation
     let mut inp = w.input();
     inp.motivation.drives[0].reward_rate = f64::NAN;
-    assert!(matches!(core.process(&inp).warnings.as_slice(), [StrategyWarning::Motivation { .. }]));
+    assert!(matches!(
+        core.process(&inp).warnings.as_slice(),
+        [StrategyWarning::Motivation { .. }]
+    ));
 
     // status for a command that is not running
     let mut inp = w.input();
-    inp.status = Some(SkillStatus { command_id: running + 7, skill_id: "left".into(), status: SkillStatus::FAILURE, ..Default::default() });
+    inp.status = Some(SkillStatus {
+        command_id: running + 7,
+        skill_id: "left".into(),
+        status: SkillStatus::FAILURE,
+        ..Default::default()
+    });
     let out = core.process(&inp);
-    assert!(out.warnings.iter().any(|x| matches!(x, StrategyWarning::StatusNotRunning { .. })), "{:?}", out.warnings);
-    assert_eq!(core.command_id(), running, "no new command from a foreign status");
+    assert!(
+        out.warnings
+            .iter()
+            .any(|x| matches!(x, StrategyWarning::StatusNotRunning { .. })),
+        "{:?}",
+        out.warnings
+    );
+    assert_eq!(
+        core.command_id(),
+        running,
+        "no new command from a foreign status"
+    );
 
     // status naming another skill than the running one
     let running_skill = w.command.as_ref().unwrap().skill_id.clone();
-    let other = if running_skill == "left" { "right" } else { "left" };
+    let other = if running_skill == "left" {
+        "right"
+    } else {
+        "left"
+    };
     let mut inp = w.input();
-    inp.status = Some(SkillStatus { command_id: running, skill_id: other.into(), status: SkillStatus::FAILURE, ..Default::default() });
+    inp.status = Some(SkillStatus {
+        command_id: running,
+        skill_id: other.into(),
+        status: SkillStatus::FAILURE,
+        ..Default::default()
+    });
     let out = core.process(&inp);
-    assert!(out.warnings.iter().any(|x| matches!(x, StrategyWarning::StatusWrongSkill { .. })), "{:?}", out.warnings);
+    assert!(
+        out.warnings
+            .iter()
+            .any(|x| matches!(x, StrategyWarning::StatusWrongSkill { .. })),
+        "{:?}",
+        out.warnings
+    );
 
     // unknown skill ids / malformed catalog entries
     let mut inp = w.input();
-    inp.catalog = Some(SkillCatalog { version: 2, skills: vec![skill("left"), skill("right"), skill("left"), skill(""), skill("train")], ..Default::default() });
+    inp.catalog = Some(SkillCatalog {
+        version: 2,
+        skills: vec![
+            skill("left"),
+            skill("right"),
+            skill("left"),
+            skill(""),
+            skill("train"),
+        ],
+        ..Default::default()
+    });
     let out = core.process(&inp);
-    assert_eq!(out.warnings.iter().filter(|x| matches!(x, StrategyWarning::Catalog(_))).count(), 3, "{:?}", out.warnings);
+    assert_eq!(
+        out.warnings
+            .iter()
+            .filter(|x| matches!(x, StrategyWarning::Catalog(_)))
+            .count(),
+        3,
+        "{:?}",
+        out.warnings
+    );
     assert_eq!(core.actions().len(), 3, "train, left, right");
 
     // time going backwards
@@ -131,7 +213,13 @@ fn bad_input_is_reported_and_ignored() {
     inp.perception.stamp = eslas_msgs::builtin_interfaces::Time::from_secs_f64(0.5);
     inp.status = None;
     let out = core.process(&inp);
-    assert!(out.warnings.iter().any(|x| matches!(x, StrategyWarning::TimeWentBack { .. })), "{:?}", out.warnings);
+    assert!(
+        out.warnings
+            .iter()
+            .any(|x| matches!(x, StrategyWarning::TimeWentBack { .. })),
+        "{:?}",
+        out.warnings
+    );
 
     // experience unchanged by all of it, and learning goes on afterwards
     assert_eq!(core.strategy(DRIVE).unwrap().experience_len(), exp);

@@ -9,7 +9,11 @@ fn learn(cfg: StrategyConfig, seed: u64, ticks: usize) -> (StrategyCore, Corrido
     let mut core = StrategyCore::new(cfg).unwrap();
     let mut w = Corridor::new(seed);
     w.run(&mut core, 1);
-    assert_eq!(core.strategy(DRIVE).unwrap().regions().region_count(), 1, "starts from one region");
+    assert_eq!(
+        core.strategy(DRIVE).unwrap().regions().region_count(),
+        1,
+        "starts from one region"
+    );
     w.run(&mut core, ticks - 1);
     (core, w)
 }
@@ -18,9 +22,20 @@ fn describe(core: &StrategyCore) {
     let st = core.strategy(DRIVE).unwrap();
     for r in st.regions().region_ids() {
         let m = st.regions().members(r).unwrap();
-        let xs: Vec<f64> = m.iter().filter_map(|id| st.regions().coords(*id)).map(|c| c[0] * 10.0).collect();
+        let xs: Vec<f64> = m
+            .iter()
+            .filter_map(|id| st.regions().coords(*id))
+            .map(|c| c[0] * 10.0)
+            .collect();
         let mean = xs.iter().sum::<f64>() / xs.len().max(1) as f64;
-        eprintln!("  region {r}: {} pts mean x {mean:.2} V {:.1} pi {:?} q {:?} n {:?}", xs.len(), st.value(r), st.greedy(r, &core.available()), st.q_values(r, &core.available()), (0..3).map(|a| st.model().n(r, a)).collect::<Vec<_>>());
+        eprintln!(
+            "  region {r}: {} pts mean x {mean:.2} V {:.1} pi {:?} q {:?} n {:?}",
+            xs.len(),
+            st.value(r),
+            st.greedy(r, &core.available()),
+            st.q_values(r, &core.available()),
+            (0..3).map(|a| st.model().n(r, a)).collect::<Vec<_>>()
+        );
     }
 }
 
@@ -30,19 +45,35 @@ fn describe(core: &StrategyCore) {
 /// normalisation the paper's 0.2 needs Q differences close to V_max, which the
 /// corridor's aliasing does not produce).
 fn corridor_config() -> StrategyConfig {
-    StrategyConfig { theta_tv: 0.02, optimism_visits: 30, ..config() }
+    StrategyConfig {
+        theta_tv: 0.02,
+        optimism_visits: 30,
+        ..config()
+    }
 }
 
 fn check(seed: u64) {
-    let ticks: usize = std::env::var("TICKS").ok().and_then(|v| v.parse().ok()).unwrap_or(8000);
+    let ticks: usize = std::env::var("TICKS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(8000);
     {
         let (core, w) = learn(corridor_config(), seed, ticks);
         let st = core.strategy(DRIVE).unwrap();
         let acc = policy_accuracy(&core);
-        eprintln!("seed {seed}: regions {} counts {:?} accuracy {acc} deliveries {}", st.regions().region_count(), st.counts(), w.deliveries);
+        eprintln!(
+            "seed {seed}: regions {} counts {:?} accuracy {acc} deliveries {}",
+            st.regions().region_count(),
+            st.counts(),
+            w.deliveries
+        );
         describe(&core);
         assert!(acc >= 0.9, "seed {seed}: policy accuracy {acc}");
-        assert!(st.regions().region_count() <= 25, "seed {seed}: {} regions", st.regions().region_count());
+        assert!(
+            st.regions().region_count() <= 25,
+            "seed {seed}: {} regions",
+            st.regions().region_count()
+        );
     }
 }
 

@@ -29,7 +29,10 @@ fn main() -> ExitCode {
     let args = Args::parse();
     let cfg = match &args.config {
         None => StrategyConfig::default(),
-        Some(p) => match std::fs::read_to_string(p).map_err(|e| e.to_string()).and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string())) {
+        Some(p) => match std::fs::read_to_string(p)
+            .map_err(|e| e.to_string())
+            .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
+        {
             Ok(c) => c,
             Err(e) => {
                 eprintln!("config `{}`: {e}", p.display());
@@ -46,7 +49,11 @@ fn main() -> ExitCode {
     };
     print!("{}", inspect::table(&core));
     if let Some(png) = &args.png {
-        let dims: Vec<usize> = args.dims.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+        let dims: Vec<usize> = args
+            .dims
+            .split(',')
+            .filter_map(|x| x.trim().parse().ok())
+            .collect();
         let (dx, dy) = match dims.as_slice() {
             [x, y] => (*x, *y),
             _ => {
@@ -54,7 +61,11 @@ fn main() -> ExitCode {
                 return ExitCode::FAILURE;
             }
         };
-        let drive = args.drive.clone().or_else(|| core.strategies().keys().next().cloned()).unwrap_or_default();
+        let drive = args
+            .drive
+            .clone()
+            .or_else(|| core.strategies().keys().next().cloned())
+            .unwrap_or_default();
         if let Err(e) = inspect::plot(&core, &drive, dx, dy, png) {
             eprintln!("{e}");
             return ExitCode::FAILURE;

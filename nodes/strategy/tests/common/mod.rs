@@ -15,7 +15,8 @@
 
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{
-    DriveState, Motivation, Perception, PerceptionTuple, SkillCatalog, SkillCommand, SkillDefinition, SkillStatus,
+    DriveState, Motivation, Perception, PerceptionTuple, SkillCatalog, SkillCommand,
+    SkillDefinition, SkillStatus,
 };
 use eslas_strategy::{StrategyCore, StrategyInput, StrategyOutput};
 use rand::{Rng, SeedableRng};
@@ -42,18 +43,30 @@ pub struct Corridor {
 }
 
 pub fn skill(id: &str) -> SkillDefinition {
-    SkillDefinition { id: id.into(), kind: SkillDefinition::BASIC, targets: 0, ..Default::default() }
+    SkillDefinition {
+        id: id.into(),
+        kind: SkillDefinition::BASIC,
+        targets: 0,
+        ..Default::default()
+    }
 }
 
 pub fn catalog() -> SkillCatalog {
-    SkillCatalog { version: 1, skills: vec![skill("left"), skill("right")], ..Default::default() }
+    SkillCatalog {
+        version: 1,
+        skills: vec![skill("left"), skill("right")],
+        ..Default::default()
+    }
 }
 
 pub fn perception(tick: u64, t: f64, x: f64, y: f64) -> Perception {
     Perception {
         stamp: Time::from_secs_f64(t),
         tick,
-        tuples: vec![PerceptionTuple::new("robot", "x", x), PerceptionTuple::new("robot", "y", y)],
+        tuples: vec![
+            PerceptionTuple::new("robot", "x", x),
+            PerceptionTuple::new("robot", "y", y),
+        ],
     }
 }
 
@@ -61,7 +74,14 @@ pub fn motivation(tick: u64, t: f64, lump: f64, rate: f64) -> Motivation {
     Motivation {
         stamp: Time::from_secs_f64(t),
         tick,
-        drives: vec![DriveState { name: DRIVE.into(), mu: 1.0, threshold: 0.5, dmu_dt: 0.0, reward_lump: lump, reward_rate: rate }],
+        drives: vec![DriveState {
+            name: DRIVE.into(),
+            mu: 1.0,
+            threshold: 0.5,
+            dmu_dt: 0.0,
+            reward_lump: lump,
+            reward_rate: rate,
+        }],
         selected: 0,
         selected_name: DRIVE.into(),
         wellbeing: 1.0,
@@ -114,7 +134,9 @@ impl Corridor {
         if let Some(c) = &out.command {
             self.command = Some(c.clone());
         }
-        let Some(cmd) = self.command.clone() else { return };
+        let Some(cmd) = self.command.clone() else {
+            return;
+        };
         let x0 = self.x;
         let (dx, dur) = match cmd.skill_id.as_str() {
             "left" | "right" => {
@@ -152,7 +174,11 @@ impl Corridor {
         for _ in 0..ticks {
             let inp = self.input();
             let out = core.process(&inp);
-            assert!(out.warnings.is_empty(), "unexpected warnings: {:?}", out.warnings);
+            assert!(
+                out.warnings.is_empty(),
+                "unexpected warnings: {:?}",
+                out.warnings
+            );
             self.step(&out);
         }
     }
@@ -169,7 +195,13 @@ pub fn optimal(x: f64) -> &'static str {
 
 /// Fraction of test points x in [0.5, 4] u [6, 9.5] where the learned policy is optimal.
 pub fn policy_accuracy(core: &StrategyCore) -> f64 {
-    let xs: Vec<f64> = (0..=35).map(|i| 0.5 + 0.1 * i as f64).chain((0..=35).map(|i| 6.0 + 0.1 * i as f64)).collect();
-    let ok = xs.iter().filter(|x| core.policy_at(DRIVE, &[**x, 0.5]) == Some(optimal(**x))).count();
+    let xs: Vec<f64> = (0..=35)
+        .map(|i| 0.5 + 0.1 * i as f64)
+        .chain((0..=35).map(|i| 6.0 + 0.1 * i as f64))
+        .collect();
+    let ok = xs
+        .iter()
+        .filter(|x| core.policy_at(DRIVE, &[**x, 0.5]) == Some(optimal(**x)))
+        .count();
     ok as f64 / xs.len() as f64
 }
