@@ -15,6 +15,9 @@
 #   --manual      the paper's "manual" condition: AMAF serves the handcrafted skill set
 #   --out DIR     results folder (default results/ctf-<date>)
 #   --no-record   no MCAP recording
+#   --set K:=V    one more ROS 2 parameter for every node (repeatable), e.g.
+#                 --set episode_timeout_s:=120
+#   --no-build    use the binaries as built (with --bin-dir DIR, default target/release)
 #
 # Discovery is loopback-only unless ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise.
 # Ctrl-C stops all five processes cleanly; what was written is kept.
@@ -22,7 +25,8 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
-pushes=30 seed=1 realtime=0 isolated=0 manual=0 record=true out=""
+pushes=30 seed=1 realtime=0 isolated=0 manual=0 record=true out="" build=1 bin=""
+extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --pushes) pushes=${2:?--pushes needs a number}; shift 2 ;;
@@ -32,6 +36,9 @@ while [ $# -gt 0 ]; do
     --manual) manual=1; shift ;;
     --out) out=${2:?--out needs a folder}; shift 2 ;;
     --no-record) record=false; shift ;;
+    --set) extra+=(-p "${2:?--set needs K:=V}"); shift 2 ;;
+    --no-build) build=0; shift ;;
+    --bin-dir) bin=${2:?--bin-dir needs a folder}; shift 2 ;;
     -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
     *) echo "ctf.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -40,9 +47,13 @@ case "$pushes" in ''|*[!0-9]*) echo "ctf.sh: --pushes must be a whole number, go
 case "$seed" in ''|*[!0-9]*) echo "ctf.sh: --seed must be a whole number, got '$seed'" >&2; exit 2 ;; esac
 
 only_lo() { [ -z "$(ip -o link show 2>/dev/null | awk -F': ' '$2 != "lo" {print $2}')" ]; }
+build_all() {
+  [ "$build" = 1 ] || return 0
+  cargo build --release -q -p eslas_sim -p eslas_motivation -p eslas_strategy -p eslas_amaf -p eslas_experiment --bins
+}
 if [ "$isolated" = 1 ] && ! only_lo; then
   # Build outside the namespace (crates may need the network), then re-run inside it.
-  cargo build --release -q -p eslas_sim -p eslas_motivation -p eslas_strategy -p eslas_amaf -p eslas_experiment --bins
+  build_all
   as_root=()
   [ "$(id -u)" = 0 ] || as_root=(--map-root-user)
   exec unshare --net "${as_root[@]}" -- bash -c '
@@ -51,21 +62,23 @@ if [ "$isolated" = 1 ] && ! only_lo; then
     ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
     exec "$@"' isolated "$0" --pushes "$pushes" --seed "$seed" \
       $([ "$realtime" = 1 ] && echo --realtime) $([ "$manual" = 1 ] && echo --manual) \
-      $([ "$record" = false ] && echo --no-record) ${out:+--out "$out"}
+      $([ "$record" = false ] && echo --no-record) ${out:+--out "$out"} --no-build \
+      ${bin:+--bin-dir "$bin"} "${extra[@]/#-p/--set}"
 fi
 
-if ! only_lo; then
-  cargo build --release -q -p eslas_sim -p eslas_motivation -p eslas_strategy -p eslas_amaf -p eslas_experiment --bins
-fi
+only_lo || build_all
 export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
-bin="$root/target/release"
+[ -n "$bin" ] || bin="$root/target/release"
+for b in eslas_sim eslas_motivation eslas_strategy eslas_amaf eslas_monitor; do
+  [ -x "$bin/$b" ] || { echo "ctf.sh: $bin/$b is missing (build it, or drop --no-build)" >&2; exit 1; }
+done
 [ -n "$out" ] || out="results/ctf-$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$out/state" "$out/logs"
 condition=learning; skills=learned
 [ "$manual" = 1 ] && { condition=manual; skills=handcrafted; }
 if [ "$realtime" = 1 ]; then lockstep=false; rtf=1.0; else lockstep=true; rtf=0.0; fi
 
-common=(--ros-args --params-file "$root/config/ctf.yaml" -p "lockstep:=$lockstep")
+common=(--ros-args --params-file "$root/config/ctf.yaml" -p "lockstep:=$lockstep" "${extra[@]}")
 echo "ctf.sh: $condition, $pushes pushes, seed $seed, $([ "$lockstep" = true ] && echo lockstep || echo 'free-running at real time'); results in $out" >&2
 
 pids=()
@@ -73,7 +86,15 @@ stop_all() {
   for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
   for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
 }
-trap 'echo "ctf.sh: stopping" >&2; stop_all; exit 130' INT TERM
+monitor=""
+on_signal() {
+  echo "ctf.sh: stopping" >&2
+  # The monitor writes what it has (results, a closed MCAP file) before it exits.
+  [ -z "$monitor" ] || { kill -INT "$monitor" 2>/dev/null || true; wait "$monitor" 2>/dev/null || true; }
+  stop_all
+  exit 130
+}
+trap on_signal INT TERM
 
 "$bin/eslas_monitor" "${common[@]}" -p "pushes:=$pushes" -p "out_dir:=$out" -p "record:=$record" \
   -p "condition:=$condition" 2> >(tee "$out/logs/monitor.log" >&2) &
