@@ -1,0 +1,85 @@
+//! The main job's equivalence guarantee: for one seed, the four-process lockstep run over
+//! DDS (launch_scripts/ctf.sh: eslas_sim, eslas_motivation, eslas_strategy, eslas_amaf, and
+//! eslas_monitor recording the pushes) and the in-process composition of the same cores
+//! (eslas_experiment) give the same push times, to the bit.
+//!
+//! The DDS processes run in a private network namespace (ctf.sh --isolated, or the test
+//! runner's own namespace).
+
+use eslas_experiment::config::load_layer_configs;
+use eslas_experiment::pipeline::{run_experiment, Condition, ExperimentParams};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const PUSHES: u32 = 2;
+const SEED: u64 = 3;
+/// A short episode timeout bounds the test's run time: a push that times out is a push too.
+const TIMEOUT_S: f64 = 40.0;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// target/<profile>, where cargo put this test and the workspace's node binaries.
+fn bin_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    exe.parent().and_then(Path::parent).expect("target/<profile>/deps").to_path_buf()
+}
+
+fn push_times_from_csv(path: &Path) -> Vec<f64> {
+    let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let headers = r.headers().expect("csv header").clone();
+    let col = headers.iter().position(|h| h == "push_time_s").expect("push_time_s column");
+    r.records().map(|rec| rec.expect("csv row")[col].parse::<f64>().expect("push time")).collect()
+}
+
+#[test]
+fn four_process_lockstep_run_equals_in_process_run() {
+    let bins = bin_dir();
+    for b in ["eslas_sim", "eslas_motivation", "eslas_strategy", "eslas_amaf", "eslas_monitor"] {
+        assert!(
+            bins.join(b).exists(),
+            "{} missing: build the workspace's binaries first (cargo test --workspace builds them)",
+            bins.join(b).display()
+        );
+    }
+    let out = std::env::temp_dir().join(format!("eslas_equivalence_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let mut child = Command::new("bash")
+        .arg(root().join("launch_scripts/ctf.sh"))
+        .args(["--isolated", "--no-build", "--no-record"])
+        .arg("--bin-dir")
+        .arg(&bins)
+        .args(["--pushes", &PUSHES.to_string(), "--seed", &SEED.to_string()])
+        .arg("--out")
+        .arg(&out)
+        .args(["--set", &format!("episode_timeout_s:={TIMEOUT_S}")])
+        .stdin(Stdio::null())
+        .spawn()
+        .expect("start ctf.sh");
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("wait ctf.sh") {
+            break s;
+        }
+        if t0.elapsed() > Duration::from_secs(600) {
+            let _ = child.kill();
+            panic!("ctf.sh did not finish {PUSHES} pushes within 600 s");
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    assert!(status.success(), "ctf.sh failed: {status}");
+    let dds = push_times_from_csv(&out.join("pushes.csv"));
+
+    let mut cfg = load_layer_configs(&root().join("config/ctf.yaml")).expect("config/ctf.yaml");
+    cfg.world.episode_timeout_s = TIMEOUT_S;
+    let params = ExperimentParams { condition: Condition::Learning, pushes: PUSHES, max_sim_s: 1e9, sample_period_s: 50.0 };
+    let inproc: Vec<f64> =
+        run_experiment(&cfg, &params, 0, SEED).expect("in-process run").pushes.iter().map(|p| p.push_time_s).collect();
+
+    assert_eq!(dds.len(), PUSHES as usize, "DDS run recorded {dds:?}");
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&dds), bits(&inproc), "push times over DDS {dds:?} vs in-process {inproc:?}");
+    let _ = std::fs::remove_dir_all(&out);
+}
