@@ -538,6 +538,25 @@ mod tests {
     }
 
     #[test]
+    fn serde_round_trip_and_defaults() {
+        let c = WorldConfig {
+            seed: 42,
+            puck_count: 3,
+            ..WorldConfig::default()
+        };
+        let text = serde_json::to_string(&c).unwrap();
+        assert_eq!(serde_json::from_str::<WorldConfig>(&text).unwrap(), c);
+        let partial: WorldConfig = serde_json::from_str(r#"{"seed": 9}"#).unwrap();
+        assert_eq!(
+            partial,
+            WorldConfig {
+                seed: 9,
+                ..WorldConfig::default()
+            }
+        );
+    }
+
+    #[test]
     fn reads_the_project_config() {
         let text =
             std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../config/ctf.yaml"))
