@@ -63,8 +63,9 @@ fn dds<E: std::fmt::Display>(what: &str) -> impl FnOnce(E) -> NodeError + '_ {
 /// How far DDS discovery reaches (`ROS_AUTOMATIC_DISCOVERY_RANGE`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DiscoveryRange {
-    /// `LOCALHOST` (or legacy `ROS_LOCALHOST_ONLY=1`): only the loopback interface is
-    /// used for multicast and advertised (`with_only_networks([127.0.0.1])`).
+    /// `LOCALHOST` (or legacy `ROS_LOCALHOST_ONLY=1`, which wins over `SUBNET` as in rcl):
+    /// only the loopback interface is used for multicast and advertised
+    /// (`with_only_networks([127.0.0.1])`).
     Localhost,
     /// `SUBNET` (default): every interface.
     Subnet,
@@ -117,11 +118,15 @@ impl DdsEnv {
                         reason: "must be LOCALHOST, SUBNET, OFF or SYSTEM_DEFAULT".into(),
                     })
                 }
-                _ => match get("ROS_LOCALHOST_ONLY").map(|s| s.trim().to_string()) {
-                    Some(s) if s == "1" => DiscoveryRange::Localhost,
-                    _ => DiscoveryRange::Subnet,
-                },
+                _ => DiscoveryRange::Subnet,
             };
+        // rcl: the deprecated ROS_LOCALHOST_ONLY=1 is still honoured and wins
+        let legacy_localhost = get("ROS_LOCALHOST_ONLY").is_some_and(|s| s.trim() == "1");
+        let range = if legacy_localhost && range != DiscoveryRange::Off {
+            DiscoveryRange::Localhost
+        } else {
+            range
+        };
         Ok(DdsEnv { domain_id, range })
     }
 
@@ -775,7 +780,7 @@ mod tests {
             ])
             .unwrap()
             .range,
-            DiscoveryRange::Subnet
+            DiscoveryRange::Localhost
         );
         assert!(env(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "PLANET")]).is_err());
     }
