@@ -74,7 +74,11 @@ impl Shape {
 
     /// f_s(x) for x in [0, 1] (x is clamped).
     pub fn eval(self, x: f64) -> f64 {
-        let x = if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 };
+        let x = if x.is_finite() {
+            x.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         match self {
             Shape::Constant => 0.0,
             Shape::Linear => x,
@@ -118,7 +122,11 @@ pub struct CoefficientFn {
 impl CoefficientFn {
     /// A constant coefficient `c`.
     pub fn constant(c: f64) -> Self {
-        Self { shape: Shape::Constant, scale: 0.0, start: c }
+        Self {
+            shape: Shape::Constant,
+            scale: 0.0,
+            start: c,
+        }
     }
 
     /// c_a(V_pl). Eq. (25).
@@ -198,12 +206,16 @@ impl StepDef {
 
     /// V_pl of this step. Eq. (24).
     pub fn progress(&self, src: &dyn ValueSource) -> Option<f64> {
-        self.reference_error(src).map(|v| progress_level(v, self.success_threshold, self.precondition_threshold))
+        self.reference_error(src)
+            .map(|v| progress_level(v, self.success_threshold, self.precondition_threshold))
     }
 
     /// The coefficients c_a of l_A at progress level `v_pl`. Eq. (25).
     pub fn coefficients(&self, v_pl: f64) -> Vec<f64> {
-        self.actions.iter().map(|a| a.coefficient.coefficient(v_pl)).collect()
+        self.actions
+            .iter()
+            .map(|a| a.coefficient.coefficient(v_pl))
+            .collect()
     }
 
     /// The step error f_s = sum_a c_a(V_pl) e_a(p_a) with given coefficients. Eq. (26).
@@ -267,7 +279,11 @@ impl ActionDef {
     /// The executable steps. A basic action runs as one step whose reference and only
     /// weighted action are the action itself; t_R comes from the configuration and s_R is
     /// the error at the start, so V_pl ramps from 0 at the start to 1 at success.
-    pub fn steps(&self, cfg: &AmafConfig, initial_error: impl Fn(&Control, &str) -> Option<f64>) -> Vec<StepDef> {
+    pub fn steps(
+        &self,
+        cfg: &AmafConfig,
+        initial_error: impl Fn(&Control, &str) -> Option<f64>,
+    ) -> Vec<StepDef> {
         match self {
             ActionDef::Basic { control, property } => {
                 let t = cfg.success_threshold(property);
@@ -276,12 +292,21 @@ impl ActionDef {
                     Control::Decrease | Control::ChangeBy(_) => t,
                     // success once |av| grew by t over |iv|: 1/(1 + |iv| + t)
                     Control::Increase => {
-                        let iv_abs = if iv_err > 0.0 { 1.0 / iv_err - 1.0 } else { 0.0 };
+                        let iv_abs = if iv_err > 0.0 {
+                            1.0 / iv_err - 1.0
+                        } else {
+                            0.0
+                        };
                         1.0 / (1.0 + iv_abs + t)
                     }
                 };
                 vec![StepDef {
-                    references: vec![RefDef { control: *control, property: property.clone(), target_index: 0, weight: 1.0 }],
+                    references: vec![RefDef {
+                        control: *control,
+                        property: property.clone(),
+                        target_index: 0,
+                        weight: 1.0,
+                    }],
                     success_threshold: t_r,
                     precondition_threshold: iv_err.max(t_r * (1.0 + 1e-9)),
                     actions: vec![WeightedDef {
@@ -297,7 +322,12 @@ impl ActionDef {
     }
 
     /// The `SkillDefinition` of this action.
-    pub fn to_definition(&self, id: &str, default_targets: Vec<String>, score: f64) -> SkillDefinition {
+    pub fn to_definition(
+        &self,
+        id: &str,
+        default_targets: Vec<String>,
+        score: f64,
+    ) -> SkillDefinition {
         match self {
             ActionDef::Basic { control, property } => SkillDefinition {
                 id: id.to_string(),
@@ -353,9 +383,14 @@ impl ActionDef {
     /// Parses a `SkillDefinition` (the inverse of [`ActionDef::to_definition`]);
     /// `delta` is the configured delta of the `change_by` control.
     pub fn from_definition(d: &SkillDefinition, delta: f64) -> Result<Self, ActionError> {
-        let control = |s: &str| Control::parse(s, delta).map_err(|_| ActionError::UnknownControl(s.to_string()));
+        let control = |s: &str| {
+            Control::parse(s, delta).map_err(|_| ActionError::UnknownControl(s.to_string()))
+        };
         match d.kind {
-            SkillDefinition::BASIC => Ok(ActionDef::Basic { control: control(&d.control)?, property: d.property.clone() }),
+            SkillDefinition::BASIC => Ok(ActionDef::Basic {
+                control: control(&d.control)?,
+                property: d.property.clone(),
+            }),
             SkillDefinition::COMPLEX => {
                 let mut steps = Vec::new();
                 for s in &d.steps {
@@ -374,7 +409,11 @@ impl ActionDef {
                             control: control(&a.control)?,
                             property: a.property.clone(),
                             target_index: a.target_index as usize,
-                            coefficient: CoefficientFn { shape: Shape::parse(&a.shape)?, scale: a.scale, start: a.start },
+                            coefficient: CoefficientFn {
+                                shape: Shape::parse(&a.shape)?,
+                                scale: a.scale,
+                                start: a.start,
+                            },
                         });
                     }
                     steps.push(StepDef {
@@ -384,19 +423,32 @@ impl ActionDef {
                         actions,
                     });
                 }
-                let def = ActionDef::Complex { targets: d.targets as usize, steps };
+                let def = ActionDef::Complex {
+                    targets: d.targets as usize,
+                    steps,
+                };
                 def.check(&d.id)?;
                 Ok(def)
             }
-            k => Err(ActionError::Invalid { id: d.id.clone(), why: format!("unknown kind {k}") }),
+            k => Err(ActionError::Invalid {
+                id: d.id.clone(),
+                why: format!("unknown kind {k}"),
+            }),
         }
     }
 
     /// Checks that a complex action is executable: at least one step, target indices in
     /// range, finite non-negative weights and thresholds.
     pub fn check(&self, id: &str) -> Result<(), ActionError> {
-        let ActionDef::Complex { targets, steps } = self else { return Ok(()) };
-        let bad = |why: String| Err(ActionError::Invalid { id: id.to_string(), why });
+        let ActionDef::Complex { targets, steps } = self else {
+            return Ok(());
+        };
+        let bad = |why: String| {
+            Err(ActionError::Invalid {
+                id: id.to_string(),
+                why,
+            })
+        };
         if steps.is_empty() {
             return bad("no steps".into());
         }
@@ -404,10 +456,16 @@ impl ActionDef {
             if s.targets() > *targets {
                 return bad(format!("step {i} references a target index >= {targets}"));
             }
-            if !(s.success_threshold.is_finite() && s.success_threshold >= 0.0 && s.precondition_threshold.is_finite()) {
+            if !(s.success_threshold.is_finite()
+                && s.success_threshold >= 0.0
+                && s.precondition_threshold.is_finite())
+            {
                 return bad(format!("step {i} has invalid thresholds"));
             }
-            if s.references.iter().any(|r| !(r.weight.is_finite() && r.weight >= 0.0)) {
+            if s.references
+                .iter()
+                .any(|r| !(r.weight.is_finite() && r.weight >= 0.0))
+            {
                 return bad(format!("step {i} has an invalid reference weight"));
             }
             if s.actions.is_empty() {
@@ -455,13 +513,25 @@ mod tests {
 
     #[test]
     fn coefficient_eq25() {
-        let cf = CoefficientFn { shape: Shape::Linear, scale: 2.0, start: -0.5 };
+        let cf = CoefficientFn {
+            shape: Shape::Linear,
+            scale: 2.0,
+            start: -0.5,
+        };
         assert_eq!(cf.coefficient(0.0), 0.0); // -0.5 clamped
         assert!((cf.coefficient(0.5) - 0.5).abs() < 1e-12);
         assert_eq!(cf.coefficient(1.0), 1.0); // 1.5 clamped
-        let sq = CoefficientFn { shape: Shape::Square, scale: 1.0, start: 0.0 };
+        let sq = CoefficientFn {
+            shape: Shape::Square,
+            scale: 1.0,
+            start: 0.0,
+        };
         assert!((sq.coefficient(0.5) - 0.25).abs() < 1e-12);
-        let sm = CoefficientFn { shape: Shape::Smoothstep, scale: 1.0, start: 0.0 };
+        let sm = CoefficientFn {
+            shape: Shape::Smoothstep,
+            scale: 1.0,
+            start: 0.0,
+        };
         assert!((sm.coefficient(0.5) - 0.5).abs() < 1e-12);
         assert_eq!(CoefficientFn::constant(0.3).coefficient(0.9), 0.3);
         for s in ["constant", "linear", "square", "sqrt", "smoothstep", "step"] {
@@ -473,8 +543,18 @@ mod tests {
     fn two_target_step() -> StepDef {
         StepDef {
             references: vec![
-                RefDef { control: Control::Decrease, property: "angle".into(), target_index: 0, weight: 1.0 },
-                RefDef { control: Control::Decrease, property: "distance".into(), target_index: 1, weight: 0.5 },
+                RefDef {
+                    control: Control::Decrease,
+                    property: "angle".into(),
+                    target_index: 0,
+                    weight: 1.0,
+                },
+                RefDef {
+                    control: Control::Decrease,
+                    property: "distance".into(),
+                    target_index: 1,
+                    weight: 0.5,
+                },
             ],
             success_threshold: 0.2,
             precondition_threshold: 2.2,
@@ -489,7 +569,11 @@ mod tests {
                     control: Control::ChangeBy(-1.0),
                     property: "distance".into(),
                     target_index: 1,
-                    coefficient: CoefficientFn { shape: Shape::Linear, scale: 1.0, start: 0.0 },
+                    coefficient: CoefficientFn {
+                        shape: Shape::Linear,
+                        scale: 1.0,
+                        start: 0.0,
+                    },
                 },
             ],
         }
@@ -521,24 +605,36 @@ mod tests {
 
     #[test]
     fn definition_round_trip() {
-        let def = ActionDef::Complex { targets: 2, steps: vec![two_target_step()] };
+        let def = ActionDef::Complex {
+            targets: 2,
+            steps: vec![two_target_step()],
+        };
         let msg = def.to_definition("c1", vec!["puck0".into(), "goal".into()], 0.7);
         assert_eq!(msg.kind, SkillDefinition::COMPLEX);
         assert_eq!(msg.steps[0].actions[1].shape, "linear");
         let back = ActionDef::from_definition(&msg, -1.0).unwrap();
         assert_eq!(back, def);
-        let basic = ActionDef::Basic { control: Control::Decrease, property: "angle".into() };
+        let basic = ActionDef::Basic {
+            control: Control::Decrease,
+            property: "angle".into(),
+        };
         let m = basic.to_definition("decrease_angle", vec!["puck0".into()], 1.0);
         assert_eq!(ActionDef::from_definition(&m, 1.0).unwrap(), basic);
         // invalid: target index out of range
-        let bad = ActionDef::Complex { targets: 1, steps: vec![two_target_step()] };
+        let bad = ActionDef::Complex {
+            targets: 1,
+            steps: vec![two_target_step()],
+        };
         assert!(bad.check("bad").is_err());
     }
 
     #[test]
     fn basic_action_as_one_step() {
         let cfg = AmafConfig::default();
-        let b = ActionDef::Basic { control: Control::Decrease, property: "angle".into() };
+        let b = ActionDef::Basic {
+            control: Control::Decrease,
+            property: "angle".into(),
+        };
         let steps = b.steps(&cfg, |_, _| Some(1.0));
         assert_eq!(steps.len(), 1);
         assert_eq!(steps[0].success_threshold, cfg.success_threshold("angle"));

@@ -20,8 +20,8 @@ pub struct BehaviorModel {
     pub inputs: usize,
     /// f, one regressor per output.
     pub f: Vec<Regressor>,
-    /// Score: share of recent validations in which the proposal's predicted error was
-    /// within the tolerance of the searched best (its "capacity to reach the success
+    /// Score: share of recent validations in which the proposal achieved at least
+    /// (1 - `behavior_tolerance`) of the searched best's predicted error decrease (its "capacity to reach the success
     /// condition").
     pub score: f64,
     /// Number of validations behind the score.
@@ -34,7 +34,11 @@ impl BehaviorModel {
         if inputs.len() != self.inputs || inputs.iter().any(|v| !v.is_finite()) {
             return None;
         }
-        let u: Vec<f64> = self.f.iter().map(|r| (r.predict(inputs) * 100.0).clamp(-100.0, 100.0)).collect();
+        let u: Vec<f64> = self
+            .f
+            .iter()
+            .map(|r| (r.predict(inputs) * 100.0).clamp(-100.0, 100.0))
+            .collect();
         if u.iter().all(|v| v.is_finite()) {
             Some(u)
         } else {
@@ -65,7 +69,13 @@ impl BehaviorModelManager {
                 .iter()
                 .map(|i| &log.decisions[*i])
                 .filter(|d| d.full_search)
-                .filter_map(|d| d.behavior_error.map(|be| be <= d.best_error * (1.0 + cfg.behavior_tolerance) + 1e-9))
+                .filter_map(|d| {
+                    // good: the proposal achieves (1 - tolerance) of the best predicted improvement
+                    d.behavior_error.map(|be| {
+                        let best_gain = d.current_error - d.best_error;
+                        d.current_error - be >= (1.0 - cfg.behavior_tolerance) * best_gain - 1e-12
+                    })
+                })
                 .collect();
             let recent = &vals[vals.len().saturating_sub(50)..];
             let score = if recent.is_empty() {
@@ -73,7 +83,11 @@ impl BehaviorModelManager {
             } else {
                 recent.iter().filter(|g| **g).count() as f64 / recent.len() as f64
             };
-            let full: Vec<usize> = idx.iter().copied().filter(|i| log.decisions[*i].full_search).collect();
+            let full: Vec<usize> = idx
+                .iter()
+                .copied()
+                .filter(|i| log.decisions[*i].full_search)
+                .collect();
             let Some(last) = full.last() else { continue };
             let dim = log.decisions[*last].inputs.len();
             let xs: Vec<Vec<f64>> = full
@@ -96,7 +110,15 @@ impl BehaviorModelManager {
                 let best = cfg
                     .algorithms
                     .iter()
-                    .filter_map(|a| fit_and_score(*a, &xs, &ys, cfg))
+                    .filter_map(|a| {
+                        fit_and_score(
+                            *a,
+                            cfg.rbf_widths.first().copied().unwrap_or(1.0),
+                            &xs,
+                            &ys,
+                            cfg,
+                        )
+                    })
                     .max_by(|a, b| a.1.total_cmp(&b.1));
                 match best {
                     Some((f, _, _)) => fs.push(f),
@@ -109,7 +131,13 @@ impl BehaviorModelManager {
             ranking.push((key.to_string(), score));
             self.models.insert(
                 key.to_string(),
-                BehaviorModel { key: key.to_string(), inputs: dim, f: fs, score, validations: recent.len() },
+                BehaviorModel {
+                    key: key.to_string(),
+                    inputs: dim,
+                    f: fs,
+                    score,
+                    validations: recent.len(),
+                },
             );
         }
         log.set_ranking("behavior_models", ranking);
@@ -122,7 +150,9 @@ impl BehaviorModelManager {
 
     /// Whether the model for `key` is trusted to replace the search.
     pub fn trusted(&self, key: &str, cfg: &AmafConfig) -> bool {
-        self.models.get(key).is_some_and(|m| m.validations >= 20 && m.score >= cfg.behavior_trust_score)
+        self.models
+            .get(key)
+            .is_some_and(|m| m.validations >= 20 && m.score >= cfg.behavior_trust_score)
     }
 }
 
@@ -146,6 +176,7 @@ mod tests {
                 full_search: true,
                 behavior_error: Some(1.0),
                 best_error: if i % 10 == 0 { 0.5 } else { 1.0 },
+                current_error: 2.0,
             });
         }
         let mut bmm = BehaviorModelManager::default();

@@ -115,6 +115,9 @@ pub struct AmafConfig {
     pub properties: Vec<String>,
     /// Only these objects are used (empty = all perceived).
     pub objects: Vec<String>,
+    /// Objects whose properties (e.g. the robot's own speed and turn rate) are added as
+    /// inputs to the models of every other object's properties (a third subset P).
+    pub context_objects: Vec<String>,
     /// Properties whose values are angles: differences are wrapped to (-pi, pi].
     pub angular_properties: Vec<String>,
     /// Property names with a success threshold t_R of their basic action (same order as
@@ -142,14 +145,17 @@ pub struct AmafConfig {
     pub holdout_fraction: f64,
     /// Radial basis: number of centres.
     pub rbf_centers: usize,
-    /// Radial basis: kernel width in standardised input units.
-    pub rbf_width: f64,
+    /// Radial basis: kernel widths in standardised input units; one model variant per width
+    /// (the scoring picks the best).
+    pub rbf_widths: Vec<f64>,
     /// Ridge regularisation of the least-squares fits.
     pub ridge: f64,
     /// Polynomial degree.
     pub poly_degree: usize,
     /// Prediction horizon of the ERROR MINIMIZER, ticks (output held over the horizon).
     pub horizon_ticks: usize,
+    /// Relative penalty on switching the output away from the previous one (0 = none).
+    pub switch_penalty: f64,
     /// Lockstep budget of the ERROR MINIMIZER per decision at the default deadline,
     /// counted in model evaluations.
     pub search_budget_evals: u64,
@@ -174,7 +180,8 @@ pub struct AmafConfig {
     pub behavior_trust_score: f64,
     /// A trusted behaviour model is still validated by a full search every this many decisions.
     pub behavior_validate_every: u64,
-    /// Relative tolerance of a behaviour output's predicted error to count as good.
+    /// A behaviour output counts as good when it achieves at least (1 - this) of the
+    /// best predicted error decrease found by the search.
     pub behavior_tolerance: f64,
     /// Persistence file ("" = none).
     pub persist_path: String,
@@ -197,6 +204,7 @@ impl Default for AmafConfig {
             algorithms: vec![Algorithm::RadialBasis, Algorithm::Polynomial],
             properties: Vec::new(),
             objects: Vec::new(),
+            context_objects: Vec::new(),
             angular_properties: vec!["angle".to_string()],
             success_threshold_properties: vec!["angle".to_string(), "distance".to_string()],
             success_threshold_values: vec![0.1, 0.6],
@@ -205,15 +213,16 @@ impl Default for AmafConfig {
             explore_hold_ticks: 10,
             explore_probability: 0.1,
             learn_interval_ticks: 100,
-            transition_window: 3000,
-            max_fit_samples: 1000,
+            transition_window: 4000,
+            max_fit_samples: 2000,
             model_min_samples: 200,
             holdout_fraction: 0.2,
-            rbf_centers: 48,
-            rbf_width: 1.0,
-            ridge: 1e-4,
+            rbf_centers: 64,
+            rbf_widths: vec![1.0, 3.0],
+            ridge: 1e-6,
             poly_degree: 3,
             horizon_ticks: 10,
+            switch_penalty: 0.05,
             search_budget_evals: 800,
             default_deadline_s: 0.001,
             max_action_ticks: 400,
@@ -225,7 +234,7 @@ impl Default for AmafConfig {
             complex_actions: true,
             behavior_trust_score: 0.9,
             behavior_validate_every: 10,
-            behavior_tolerance: 0.05,
+            behavior_tolerance: 0.2,
             persist_path: String::new(),
             persist_interval_ticks: 0,
             handcrafted_reach_distance_m: 0.6,
@@ -238,29 +247,45 @@ fn as_f64(name: &str, v: &ParamValue) -> Result<f64, ConfigError> {
     match v {
         ParamValue::Float(x) if x.is_finite() => Ok(*x),
         ParamValue::Int(i) => Ok(*i as f64),
-        _ => Err(ConfigError::Type { name: name.to_string(), expected: "a finite number" }),
+        _ => Err(ConfigError::Type {
+            name: name.to_string(),
+            expected: "a finite number",
+        }),
     }
 }
 
 fn as_u64(name: &str, v: &ParamValue) -> Result<u64, ConfigError> {
     match v {
         ParamValue::Int(i) if *i >= 0 => Ok(*i as u64),
-        ParamValue::Int(i) => Err(ConfigError::Range { name: name.to_string(), value: i.to_string(), range: ">= 0" }),
-        _ => Err(ConfigError::Type { name: name.to_string(), expected: "an integer" }),
+        ParamValue::Int(i) => Err(ConfigError::Range {
+            name: name.to_string(),
+            value: i.to_string(),
+            range: ">= 0",
+        }),
+        _ => Err(ConfigError::Type {
+            name: name.to_string(),
+            expected: "an integer",
+        }),
     }
 }
 
 fn as_bool(name: &str, v: &ParamValue) -> Result<bool, ConfigError> {
     match v {
         ParamValue::Bool(b) => Ok(*b),
-        _ => Err(ConfigError::Type { name: name.to_string(), expected: "a boolean" }),
+        _ => Err(ConfigError::Type {
+            name: name.to_string(),
+            expected: "a boolean",
+        }),
     }
 }
 
 fn as_str(name: &str, v: &ParamValue) -> Result<String, ConfigError> {
     match v {
         ParamValue::Str(s) => Ok(s.clone()),
-        _ => Err(ConfigError::Type { name: name.to_string(), expected: "a string" }),
+        _ => Err(ConfigError::Type {
+            name: name.to_string(),
+            expected: "a string",
+        }),
     }
 }
 
@@ -269,7 +294,10 @@ fn as_str_list(name: &str, v: &ParamValue) -> Result<Vec<String>, ConfigError> {
         ParamValue::StrList(l) => Ok(l.clone()),
         ParamValue::FloatList(l) if l.is_empty() => Ok(Vec::new()),
         ParamValue::Str(s) => Ok(vec![s.clone()]),
-        _ => Err(ConfigError::Type { name: name.to_string(), expected: "a list of strings" }),
+        _ => Err(ConfigError::Type {
+            name: name.to_string(),
+            expected: "a list of strings",
+        }),
     }
 }
 
@@ -277,7 +305,10 @@ fn as_f64_list(name: &str, v: &ParamValue) -> Result<Vec<f64>, ConfigError> {
     match v {
         ParamValue::FloatList(l) if l.iter().all(|x| x.is_finite()) => Ok(l.clone()),
         ParamValue::StrList(l) if l.is_empty() => Ok(Vec::new()),
-        _ => Err(ConfigError::Type { name: name.to_string(), expected: "a list of finite numbers" }),
+        _ => Err(ConfigError::Type {
+            name: name.to_string(),
+            expected: "a list of finite numbers",
+        }),
     }
 }
 
@@ -285,7 +316,11 @@ fn positive(name: &str, x: f64) -> Result<f64, ConfigError> {
     if x > 0.0 {
         Ok(x)
     } else {
-        Err(ConfigError::Range { name: name.to_string(), value: x.to_string(), range: "> 0" })
+        Err(ConfigError::Range {
+            name: name.to_string(),
+            value: x.to_string(),
+            range: "> 0",
+        })
     }
 }
 
@@ -293,7 +328,11 @@ fn unit(name: &str, x: f64) -> Result<f64, ConfigError> {
     if (0.0..=1.0).contains(&x) {
         Ok(x)
     } else {
-        Err(ConfigError::Range { name: name.to_string(), value: x.to_string(), range: "[0, 1]" })
+        Err(ConfigError::Range {
+            name: name.to_string(),
+            value: x.to_string(),
+            range: "[0, 1]",
+        })
     }
 }
 
@@ -301,7 +340,11 @@ fn at_least(name: &str, x: u64, min: u64) -> Result<u64, ConfigError> {
     if x >= min {
         Ok(x)
     } else {
-        Err(ConfigError::Range { name: name.to_string(), value: x.to_string(), range: ">= 1" })
+        Err(ConfigError::Range {
+            name: name.to_string(),
+            value: x.to_string(),
+            range: ">= 1",
+        })
     }
 }
 
@@ -314,7 +357,11 @@ impl AmafConfig {
             "dof" => {
                 let d = as_u64(name, v)?;
                 if !(1..=16).contains(&d) {
-                    return Err(ConfigError::Range { name: name.to_string(), value: d.to_string(), range: "1..=16" });
+                    return Err(ConfigError::Range {
+                        name: name.to_string(),
+                        value: d.to_string(),
+                        range: "1..=16",
+                    });
                 }
                 self.dof = d as usize;
             }
@@ -351,57 +398,125 @@ impl AmafConfig {
                 }
             }
             "algorithms" => {
-                let a: Vec<Algorithm> =
-                    as_str_list(name, v)?.iter().map(|s| Algorithm::parse(s)).collect::<Result<_, _>>()?;
+                let a: Vec<Algorithm> = as_str_list(name, v)?
+                    .iter()
+                    .map(|s| Algorithm::parse(s))
+                    .collect::<Result<_, _>>()?;
                 if a.is_empty() {
-                    return Err(ConfigError::Range { name: name.to_string(), value: "[]".into(), range: "non-empty" });
+                    return Err(ConfigError::Range {
+                        name: name.to_string(),
+                        value: "[]".into(),
+                        range: "non-empty",
+                    });
                 }
                 self.algorithms = a;
             }
             "properties" => self.properties = as_str_list(name, v)?,
             "objects" => self.objects = as_str_list(name, v)?,
+            "context_objects" => self.context_objects = as_str_list(name, v)?,
             "angular_properties" => self.angular_properties = as_str_list(name, v)?,
-            "success_threshold_properties" => self.success_threshold_properties = as_str_list(name, v)?,
-            "success_threshold_values" => {
-                self.success_threshold_values =
-                    as_f64_list(name, v)?.into_iter().map(|x| positive(name, x)).collect::<Result<_, _>>()?
+            "success_threshold_properties" => {
+                self.success_threshold_properties = as_str_list(name, v)?
             }
-            "default_success_threshold" => self.default_success_threshold = positive(name, as_f64(name, v)?)?,
+            "success_threshold_values" => {
+                self.success_threshold_values = as_f64_list(name, v)?
+                    .into_iter()
+                    .map(|x| positive(name, x))
+                    .collect::<Result<_, _>>()?
+            }
+            "default_success_threshold" => {
+                self.default_success_threshold = positive(name, as_f64(name, v)?)?
+            }
             "explore_ticks" => self.explore_ticks = as_u64(name, v)?,
             "explore_hold_ticks" => self.explore_hold_ticks = at_least(name, as_u64(name, v)?, 1)?,
             "explore_probability" => self.explore_probability = unit(name, as_f64(name, v)?)?,
-            "learn_interval_ticks" => self.learn_interval_ticks = at_least(name, as_u64(name, v)?, 1)?,
-            "transition_window" => self.transition_window = at_least(name, as_u64(name, v)?, 10)? as usize,
-            "max_fit_samples" => self.max_fit_samples = at_least(name, as_u64(name, v)?, 10)? as usize,
-            "model_min_samples" => self.model_min_samples = at_least(name, as_u64(name, v)?, 10)? as usize,
+            "learn_interval_ticks" => {
+                self.learn_interval_ticks = at_least(name, as_u64(name, v)?, 1)?
+            }
+            "transition_window" => {
+                self.transition_window = at_least(name, as_u64(name, v)?, 10)? as usize
+            }
+            "max_fit_samples" => {
+                self.max_fit_samples = at_least(name, as_u64(name, v)?, 10)? as usize
+            }
+            "model_min_samples" => {
+                self.model_min_samples = at_least(name, as_u64(name, v)?, 10)? as usize
+            }
             "holdout_fraction" => self.holdout_fraction = unit(name, as_f64(name, v)?)?,
             "rbf_centers" => self.rbf_centers = at_least(name, as_u64(name, v)?, 1)? as usize,
-            "rbf_width" => self.rbf_width = positive(name, as_f64(name, v)?)?,
+            "rbf_widths" | "rbf_width" => {
+                let w: Vec<f64> = match v {
+                    ParamValue::FloatList(_) => as_f64_list(name, v)?,
+                    _ => vec![as_f64(name, v)?],
+                };
+                if w.is_empty() {
+                    return Err(ConfigError::Range {
+                        name: name.to_string(),
+                        value: "[]".into(),
+                        range: "non-empty",
+                    });
+                }
+                self.rbf_widths = w
+                    .into_iter()
+                    .map(|x| positive(name, x))
+                    .collect::<Result<_, _>>()?;
+            }
             "ridge" => self.ridge = positive(name, as_f64(name, v)?)?,
             "poly_degree" => {
                 let d = as_u64(name, v)?;
                 if !(1..=5).contains(&d) {
-                    return Err(ConfigError::Range { name: name.to_string(), value: d.to_string(), range: "1..=5" });
+                    return Err(ConfigError::Range {
+                        name: name.to_string(),
+                        value: d.to_string(),
+                        range: "1..=5",
+                    });
                 }
                 self.poly_degree = d as usize;
             }
             "horizon_ticks" => self.horizon_ticks = at_least(name, as_u64(name, v)?, 1)? as usize,
-            "search_budget_evals" => self.search_budget_evals = at_least(name, as_u64(name, v)?, 1)?,
+            "switch_penalty" => {
+                let x = as_f64(name, v)?;
+                if x < 0.0 {
+                    return Err(ConfigError::Range {
+                        name: name.to_string(),
+                        value: x.to_string(),
+                        range: ">= 0",
+                    });
+                }
+                self.switch_penalty = x;
+            }
+            "search_budget_evals" => {
+                self.search_budget_evals = at_least(name, as_u64(name, v)?, 1)?
+            }
             "default_deadline_s" => self.default_deadline_s = positive(name, as_f64(name, v)?)?,
             "max_action_ticks" => self.max_action_ticks = at_least(name, as_u64(name, v)?, 1)?,
-            "failure_window_ticks" => self.failure_window_ticks = at_least(name, as_u64(name, v)?, 1)?,
-            "failure_min_improvement" => self.failure_min_improvement = unit(name, as_f64(name, v)?)?,
-            "maturity_window" => self.maturity_window = at_least(name, as_u64(name, v)?, 1)? as usize,
-            "maturity_min_trials" => self.maturity_min_trials = at_least(name, as_u64(name, v)?, 1)? as usize,
+            "failure_window_ticks" => {
+                self.failure_window_ticks = at_least(name, as_u64(name, v)?, 1)?
+            }
+            "failure_min_improvement" => {
+                self.failure_min_improvement = unit(name, as_f64(name, v)?)?
+            }
+            "maturity_window" => {
+                self.maturity_window = at_least(name, as_u64(name, v)?, 1)? as usize
+            }
+            "maturity_min_trials" => {
+                self.maturity_min_trials = at_least(name, as_u64(name, v)?, 1)? as usize
+            }
             "maturity_success_rate" => self.maturity_success_rate = unit(name, as_f64(name, v)?)?,
             "complex_actions" => self.complex_actions = as_bool(name, v)?,
             "behavior_trust_score" => self.behavior_trust_score = unit(name, as_f64(name, v)?)?,
-            "behavior_validate_every" => self.behavior_validate_every = at_least(name, as_u64(name, v)?, 1)?,
+            "behavior_validate_every" => {
+                self.behavior_validate_every = at_least(name, as_u64(name, v)?, 1)?
+            }
             "behavior_tolerance" => self.behavior_tolerance = positive(name, as_f64(name, v)?)?,
             "persist_path" => self.persist_path = as_str(name, v)?,
             "persist_interval_ticks" => self.persist_interval_ticks = as_u64(name, v)?,
-            "handcrafted_reach_distance_m" => self.handcrafted_reach_distance_m = positive(name, as_f64(name, v)?)?,
-            "handcrafted_goal_distance_m" => self.handcrafted_goal_distance_m = positive(name, as_f64(name, v)?)?,
+            "handcrafted_reach_distance_m" => {
+                self.handcrafted_reach_distance_m = positive(name, as_f64(name, v)?)?
+            }
+            "handcrafted_goal_distance_m" => {
+                self.handcrafted_goal_distance_m = positive(name, as_f64(name, v)?)?
+            }
             _ => return Ok(false),
         }
         Ok(true)
@@ -410,10 +525,17 @@ impl AmafConfig {
     /// Checks the cross-parameter constraints.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if self.success_threshold_properties.len() != self.success_threshold_values.len() {
-            return Err(ConfigError::Length("success_threshold_properties", "success_threshold_values"));
+            return Err(ConfigError::Length(
+                "success_threshold_properties",
+                "success_threshold_values",
+            ));
         }
         if self.controls.is_empty() {
-            return Err(ConfigError::Range { name: "controls".into(), value: "[]".into(), range: "non-empty" });
+            return Err(ConfigError::Range {
+                name: "controls".into(),
+                value: "[]".into(),
+                range: "non-empty",
+            });
         }
         Ok(())
     }
@@ -449,7 +571,9 @@ pub fn yaml_params(text: &str, node_name: &str) -> Result<Vec<(String, ParamValu
     use yaml_rust2::{Yaml, YamlLoader};
     let docs = YamlLoader::load_from_str(text).map_err(|e| ConfigError::Yaml(e.to_string()))?;
     let mut out = Vec::new();
-    let Some(doc) = docs.first() else { return Ok(out) };
+    let Some(doc) = docs.first() else {
+        return Ok(out);
+    };
     for section in ["/**", node_name] {
         let params = &doc[section]["ros__parameters"];
         let Yaml::Hash(h) = params else { continue };
@@ -460,12 +584,21 @@ pub fn yaml_params(text: &str, node_name: &str) -> Result<Vec<(String, ParamValu
                 Yaml::Integer(i) => ParamValue::Int(*i),
                 Yaml::Real(_) => match v.as_f64() {
                     Some(x) => ParamValue::Float(x),
-                    None => return Err(ConfigError::Type { name: k.to_string(), expected: "a number" }),
+                    None => {
+                        return Err(ConfigError::Type {
+                            name: k.to_string(),
+                            expected: "a number",
+                        })
+                    }
                 },
                 Yaml::String(s) => ParamValue::Str(s.clone()),
                 Yaml::Array(a) => {
                     if a.iter().all(|x| matches!(x, Yaml::String(_))) {
-                        ParamValue::StrList(a.iter().filter_map(|x| x.as_str().map(str::to_string)).collect())
+                        ParamValue::StrList(
+                            a.iter()
+                                .filter_map(|x| x.as_str().map(str::to_string))
+                                .collect(),
+                        )
                     } else {
                         let mut l = Vec::new();
                         for x in a {
@@ -474,10 +607,18 @@ pub fn yaml_params(text: &str, node_name: &str) -> Result<Vec<(String, ParamValu
                                 Yaml::Real(_) => match x.as_f64() {
                                     Some(f) => l.push(f),
                                     None => {
-                                        return Err(ConfigError::Type { name: k.to_string(), expected: "a list of numbers" })
+                                        return Err(ConfigError::Type {
+                                            name: k.to_string(),
+                                            expected: "a list of numbers",
+                                        })
                                     }
                                 },
-                                _ => return Err(ConfigError::Type { name: k.to_string(), expected: "a homogeneous list" }),
+                                _ => {
+                                    return Err(ConfigError::Type {
+                                        name: k.to_string(),
+                                        expected: "a homogeneous list",
+                                    })
+                                }
                             }
                         }
                         ParamValue::FloatList(l)
@@ -501,18 +642,32 @@ mod tests {
         let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
         assert_eq!(c.dof, 3);
         assert_eq!(c.skills, SkillSource::Handcrafted);
-        assert_eq!(c.controls, vec![Control::Decrease, Control::Increase, Control::ChangeBy(0.5)]);
+        assert_eq!(
+            c.controls,
+            vec![Control::Decrease, Control::Increase, Control::ChangeBy(0.5)]
+        );
         assert_eq!(c.success_threshold("distance"), 1.0);
     }
 
     #[test]
     fn bad_values_are_named() {
-        let e = AmafConfig::from_yaml_str("eslas_amaf:\n  ros__parameters:\n    dof: 0\n", "eslas_amaf").unwrap_err();
+        let e = AmafConfig::from_yaml_str(
+            "eslas_amaf:\n  ros__parameters:\n    dof: 0\n",
+            "eslas_amaf",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("dof"), "{e}");
-        let e = AmafConfig::from_yaml_str("eslas_amaf:\n  ros__parameters:\n    dof: two\n", "eslas_amaf").unwrap_err();
+        let e = AmafConfig::from_yaml_str(
+            "eslas_amaf:\n  ros__parameters:\n    dof: two\n",
+            "eslas_amaf",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("dof"), "{e}");
-        let e = AmafConfig::from_yaml_str("eslas_amaf:\n  ros__parameters:\n    controls: [shrink]\n", "eslas_amaf")
-            .unwrap_err();
+        let e = AmafConfig::from_yaml_str(
+            "eslas_amaf:\n  ros__parameters:\n    controls: [shrink]\n",
+            "eslas_amaf",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("shrink"), "{e}");
     }
 }

@@ -92,8 +92,15 @@ pub struct Knowledge {
 
 #[derive(Debug, Clone, PartialEq)]
 enum Mode {
-    Train { command_id: u64 },
-    Execute { command_id: u64, skill_id: String, targets: Vec<String>, deadline_s: f64 },
+    Train {
+        command_id: u64,
+    },
+    Execute {
+        command_id: u64,
+        skill_id: String,
+        targets: Vec<String>,
+        deadline_s: f64,
+    },
 }
 
 /// The AMAF core.
@@ -120,10 +127,17 @@ impl AmafCore {
     /// A fresh core (no knowledge: AMAF starts with random exploration).
     pub fn new(cfg: AmafConfig) -> Result<Self, AmafError> {
         cfg.validate()?;
-        let budget_mode = if cfg.lockstep { BudgetMode::Evaluations } else { BudgetMode::WallTime };
+        let budget_mode = if cfg.lockstep {
+            BudgetMode::Evaluations
+        } else {
+            BudgetMode::WallTime
+        };
         Ok(Self {
             rng: ChaCha8Rng::seed_from_u64(cfg.seed),
-            k: Knowledge { log: CentralLog::new(cfg.transition_window, 4000), ..Default::default() },
+            k: Knowledge {
+                log: CentralLog::new(cfg.transition_window, 4000),
+                ..Default::default()
+            },
             mode: Mode::Train { command_id: 0 },
             running: None,
             last_command_id: 0,
@@ -181,7 +195,11 @@ impl AmafCore {
             SkillSource::Learned => self.k.actions.catalog(),
             SkillSource::Handcrafted => handcrafted::definitions(&self.cfg),
         };
-        SkillCatalog { stamp: self.last_stamp, version: self.k.catalog_version.max(1), skills }
+        SkillCatalog {
+            stamp: self.last_stamp,
+            version: self.k.catalog_version.max(1),
+            skills,
+        }
     }
 
     fn warn(&mut self, msg: String) {
@@ -195,7 +213,11 @@ impl AmafCore {
     /// One tick (ARCHITECTURE.md): the perception of tick k and the SkillCommand issued at
     /// tick k, if any. Non-finite tuples, unknown skills and unknown targets are logged
     /// and ignored.
-    pub fn process(&mut self, perception: &Perception, command: Option<&SkillCommand>) -> AmafOutput {
+    pub fn process(
+        &mut self,
+        perception: &Perception,
+        command: Option<&SkillCommand>,
+    ) -> AmafOutput {
         let tick = perception.tick;
         self.last_stamp = perception.stamp;
         // 1. sanitise the perception
@@ -203,11 +225,15 @@ impl AmafCore {
         let mut bad = Vec::new();
         for t in &perception.tuples {
             if !t.value.is_finite() {
-                bad.push(format!("perception tick {tick}: ignored non-finite {}.{} = {}", t.object_id, t.property_id, t.value));
+                bad.push(format!(
+                    "perception tick {tick}: ignored non-finite {}.{} = {}",
+                    t.object_id, t.property_id, t.value
+                ));
                 continue;
             }
             if (!self.cfg.objects.is_empty() && !self.cfg.objects.contains(&t.object_id))
-                || (!self.cfg.properties.is_empty() && !self.cfg.properties.contains(&t.property_id))
+                || (!self.cfg.properties.is_empty()
+                    && !self.cfg.properties.contains(&t.property_id))
             {
                 continue;
             }
@@ -228,7 +254,12 @@ impl AmafCore {
         // 2. log the transition of the previous output
         if let Some((pt, before, out)) = self.prev.take() {
             if tick == pt + 1 && self.cfg.skills == SkillSource::Learned {
-                self.k.log.push_transition(Transition { tick: pt, before, output: out, after: by_key.clone() });
+                self.k.log.push_transition(Transition {
+                    tick: pt,
+                    before,
+                    output: out,
+                    after: by_key.clone(),
+                });
             }
         }
         // 3. a new command
@@ -265,10 +296,23 @@ impl AmafCore {
         status.catalog_version = self.k.catalog_version;
         status.stamp = perception.stamp;
         status.tick = tick;
-        AmafOutput { effort: MotorEffort { stamp: perception.stamp, tick, effort }, status, catalog }
+        AmafOutput {
+            effort: MotorEffort {
+                stamp: perception.stamp,
+                tick,
+                effort,
+            },
+            status,
+            catalog,
+        }
     }
 
-    fn accept_command(&mut self, cmd: &SkillCommand, values: &BTreeMap<(String, String), f64>, tick: u64) {
+    fn accept_command(
+        &mut self,
+        cmd: &SkillCommand,
+        values: &BTreeMap<(String, String), f64>,
+        tick: u64,
+    ) {
         let deadline_s = if cmd.deadline_s.is_finite() && cmd.deadline_s >= 0.0 {
             if cmd.deadline_s == 0.0 {
                 self.cfg.default_deadline_s
@@ -276,25 +320,39 @@ impl AmafCore {
                 cmd.deadline_s
             }
         } else {
-            self.warn(format!("command {}: ignored invalid deadline_s {}", cmd.command_id, cmd.deadline_s));
+            self.warn(format!(
+                "command {}: ignored invalid deadline_s {}",
+                cmd.command_id, cmd.deadline_s
+            ));
             self.cfg.default_deadline_s
         };
         if cmd.skill_id == SkillCommand::TRAIN {
-            self.mode = Mode::Train { command_id: cmd.command_id };
+            self.mode = Mode::Train {
+                command_id: cmd.command_id,
+            };
             if self.running.as_ref().is_some_and(|r| !r.training) {
                 self.running = None;
             }
             return;
         }
         let def: Option<ActionDef> = match self.cfg.skills {
-            SkillSource::Learned => self.k.actions.actions.get(&cmd.skill_id).filter(|a| a.mature).map(|a| a.def.clone()),
+            SkillSource::Learned => self
+                .k
+                .actions
+                .actions
+                .get(&cmd.skill_id)
+                .filter(|a| a.mature)
+                .map(|a| a.def.clone()),
             SkillSource::Handcrafted => handcrafted::definitions(&self.cfg)
                 .iter()
                 .find(|d| d.id == cmd.skill_id)
                 .and_then(|d| ActionDef::from_definition(d, 1.0).ok()),
         };
         let Some(def) = def else {
-            self.warn(format!("command {}: ignored unknown skill id `{}`", cmd.command_id, cmd.skill_id));
+            self.warn(format!(
+                "command {}: ignored unknown skill id `{}`",
+                cmd.command_id, cmd.skill_id
+            ));
             return;
         };
         if cmd.targets.len() != def.targets() {
@@ -309,7 +367,10 @@ impl AmafCore {
         }
         let objects = self.k.registry.objects();
         if let Some(t) = cmd.targets.iter().find(|t| !objects.contains(t)) {
-            self.warn(format!("command {}: ignored unknown target `{t}`", cmd.command_id));
+            self.warn(format!(
+                "command {}: ignored unknown target `{t}`",
+                cmd.command_id
+            ));
             return;
         }
         self.mode = Mode::Execute {
@@ -321,7 +382,16 @@ impl AmafCore {
         self.handcrafted_status = SkillStatus::STARTING;
         self.hc_start_tick = tick;
         self.explore = None;
-        self.running = match RunningAction::start(&cmd.skill_id, &def, &cmd.targets, values, &self.cfg, tick, false, cmd.command_id) {
+        self.running = match RunningAction::start(
+            &cmd.skill_id,
+            &def,
+            &cmd.targets,
+            values,
+            &self.cfg,
+            tick,
+            false,
+            cmd.command_id,
+        ) {
             Ok(r) => Some(r),
             Err(e) => {
                 self.warn(format!("command {}: {e}", cmd.command_id));
@@ -331,7 +401,9 @@ impl AmafCore {
     }
 
     fn random_output(&mut self) -> Vec<f64> {
-        (0..self.cfg.dof).map(|_| self.rng.random_range(-100.0..=100.0)).collect()
+        (0..self.cfg.dof)
+            .map(|_| self.rng.random_range(-100.0..=100.0))
+            .collect()
     }
 
     fn exploring(&mut self, tick: u64) -> Vec<f64> {
@@ -363,9 +435,18 @@ impl AmafCore {
         }
     }
 
-    fn act_learned(&mut self, values: &BTreeMap<(String, String), f64>, tick: u64) -> (Vec<f64>, SkillStatus) {
+    fn act_learned(
+        &mut self,
+        values: &BTreeMap<(String, String), f64>,
+        tick: u64,
+    ) -> (Vec<f64>, SkillStatus) {
         match self.mode.clone() {
-            Mode::Execute { command_id, skill_id, targets, deadline_s } => {
+            Mode::Execute {
+                command_id,
+                skill_id,
+                targets,
+                deadline_s,
+            } => {
                 let Some(mut r) = self.running.take() else {
                     let status = SkillStatus {
                         command_id,
@@ -382,27 +463,47 @@ impl AmafCore {
                 let u = self.decide(&r, values, tick, deadline_s);
                 self.running = Some(r);
                 self.log_trial();
-                let r = self.running.as_ref().map(|r| (r.status, r.progress, r.error)).unwrap_or_default();
-                (u, SkillStatus { command_id, skill_id, targets, status: r.0, progress: r.1, error: r.2, ..Default::default() })
+                let r = self
+                    .running
+                    .as_ref()
+                    .map(|r| (r.status, r.progress, r.error))
+                    .unwrap_or_default();
+                (
+                    u,
+                    SkillStatus {
+                        command_id,
+                        skill_id,
+                        targets,
+                        status: r.0,
+                        progress: r.1,
+                        error: r.2,
+                        ..Default::default()
+                    },
+                )
             }
             Mode::Train { command_id } => {
+                // a trial that ended at the previous tick (its final status was reported)
+                if self.running.as_ref().is_some_and(|r| r.finished()) {
+                    self.running = None;
+                    if self.rng.random::<f64>() < self.cfg.explore_probability {
+                        let u = self.random_output();
+                        self.explore = Some((tick + self.cfg.explore_hold_ticks, u));
+                    }
+                }
                 if let Some(mut r) = self.running.take() {
                     if tick > r.start_tick {
                         r.update(values, &self.cfg, tick);
                     }
                     self.running = Some(r);
                     self.log_trial();
-                    if self.running.as_ref().is_some_and(|r| r.finished()) {
-                        self.running = None;
-                        if self.rng.random::<f64>() < self.cfg.explore_probability {
-                            let u = self.random_output();
-                            self.explore = Some((tick + self.cfg.explore_hold_ticks, u));
-                        }
-                    }
                 }
-                let exploring = self.explore.as_ref().is_some_and(|(until, _)| tick < *until);
+                let exploring = self
+                    .explore
+                    .as_ref()
+                    .is_some_and(|(until, _)| tick < *until);
                 if self.running.is_none() && !exploring {
-                    let ready = self.k.age_ticks >= self.cfg.explore_ticks && !self.k.prediction.is_empty();
+                    let ready =
+                        self.k.age_ticks >= self.cfg.explore_ticks && !self.k.prediction.is_empty();
                     if ready {
                         self.running = self.choose_trial(values, tick, command_id);
                     }
@@ -436,19 +537,29 @@ impl AmafCore {
 
     /// ACTION INTERPRETER in the training modality: the most interesting (action, targets)
     /// by the ACTION MANAGER's ranking, among those not already at success.
-    fn choose_trial(&mut self, values: &BTreeMap<(String, String), f64>, tick: u64, command_id: u64) -> Option<RunningAction> {
+    fn choose_trial(
+        &mut self,
+        values: &BTreeMap<(String, String), f64>,
+        tick: u64,
+        command_id: u64,
+    ) -> Option<RunningAction> {
         let mut best: Option<(f64, RunningAction)> = None;
         let ids: Vec<String> = self.k.actions.actions.keys().cloned().collect();
         for id in ids {
-            let Some(def) = self.k.actions.actions.get(&id).map(|a| a.def.clone()) else { continue };
+            let Some(def) = self.k.actions.actions.get(&id).map(|a| a.def.clone()) else {
+                continue;
+            };
             for targets in self.k.actions.applicable_targets(&id, &self.k.registry) {
-                let Ok(r) = RunningAction::start(&id, &def, &targets, values, &self.cfg, tick, true, command_id) else {
+                let Ok(r) = RunningAction::start(
+                    &id, &def, &targets, values, &self.cfg, tick, true, command_id,
+                ) else {
                     continue;
                 };
                 if r.progress >= 1.0 || !r.initial_error.is_finite() {
                     continue;
                 }
-                let score = self.k.actions.interest(&id, &targets) + self.rng.random_range(0.0..0.05);
+                let score =
+                    self.k.actions.interest(&id, &targets) + self.rng.random_range(0.0..0.05);
                 if best.as_ref().is_none_or(|(s, _)| score > *s) {
                     best = Some((score, r));
                 }
@@ -457,7 +568,11 @@ impl AmafCore {
         best.map(|(_, r)| r)
     }
 
-    fn behavior_inputs(&self, targets: &[String], now: &BTreeMap<KeyId, f64>) -> (String, Vec<f64>) {
+    fn behavior_inputs(
+        &self,
+        targets: &[String],
+        now: &BTreeMap<KeyId, f64>,
+    ) -> (String, Vec<f64>) {
         let mut sig = Vec::new();
         let mut inputs = Vec::new();
         for t in targets {
@@ -474,22 +589,38 @@ impl AmafCore {
     }
 
     /// ERROR MINIMIZER (with the BEHAVIOR EXECUTOR) for the running action's current step.
-    fn decide(&mut self, r: &RunningAction, values: &BTreeMap<(String, String), f64>, tick: u64, deadline_s: f64) -> Vec<f64> {
-        let now: BTreeMap<KeyId, f64> =
-            values.iter().filter_map(|((o, p), v)| self.k.registry.get(o, p).map(|k| (k, *v))).collect();
-        let Some(step) = r.steps.get(r.step) else { return vec![0.0; self.cfg.dof] };
+    fn decide(
+        &mut self,
+        r: &RunningAction,
+        values: &BTreeMap<(String, String), f64>,
+        tick: u64,
+        deadline_s: f64,
+    ) -> Vec<f64> {
+        let now: BTreeMap<KeyId, f64> = values
+            .iter()
+            .filter_map(|((o, p), v)| self.k.registry.get(o, p).map(|k| (k, *v)))
+            .collect();
+        let Some(step) = r.steps.get(r.step) else {
+            return vec![0.0; self.cfg.dof];
+        };
         let coefficients = step.coefficients(r.progress);
         let (sig, inputs) = self.behavior_inputs(&r.targets, &now);
         let bkey = format!("{}#{}@{}|{}", r.action_id, r.step, r.targets.join(","), sig);
         let budget = match self.budget_mode {
             BudgetMode::Evaluations => Budget::Evaluations(
-                ((self.cfg.search_budget_evals as f64) * deadline_s / self.cfg.default_deadline_s).round().max(1.0) as u64,
+                ((self.cfg.search_budget_evals as f64) * deadline_s / self.cfg.default_deadline_s)
+                    .round()
+                    .max(1.0) as u64,
             ),
-            BudgetMode::WallTime => Budget::WallTime(std::time::Instant::now() + std::time::Duration::from_secs_f64(deadline_s)),
+            BudgetMode::WallTime => Budget::WallTime(
+                std::time::Instant::now() + std::time::Duration::from_secs_f64(deadline_s),
+            ),
         };
         let proposal = self.k.behavior.propose(&bkey, &inputs);
         let trusted = self.k.behavior.trusted(&bkey, &self.cfg);
-        let serve = proposal.is_some() && trusted && self.stats.decisions % self.cfg.behavior_validate_every != 0;
+        let serve = proposal.is_some()
+            && trusted
+            && self.stats.decisions % self.cfg.behavior_validate_every != 0;
         let Some(obj) = Objective::new(
             step,
             coefficients,
@@ -501,7 +632,8 @@ impl AmafCore {
             self.cfg.angular_properties.clone(),
             self.cfg.horizon_ticks,
             self.cfg.dof,
-        ) else {
+        )
+        .map(|o| o.with_switch_penalty(&self.last_output, self.cfg.switch_penalty)) else {
             // nothing predictable yet: keep exploring
             self.stats.exploration_ticks += 1;
             return self.exploring(tick);
@@ -523,7 +655,9 @@ impl AmafCore {
                 seeds.push(self.last_output.clone());
                 let res = minimize(&obj, &seeds, budget, &mut self.rng);
                 self.stats.evaluations += res.evaluations;
-                let berr = proposal.as_ref().and_then(|_| res.seed_errors.first().copied());
+                let berr = proposal
+                    .as_ref()
+                    .and_then(|_| res.seed_errors.first().copied());
                 (res.output, res.error, true, berr)
             }
         };
@@ -536,13 +670,24 @@ impl AmafCore {
                 full_search: full,
                 behavior_error: berr,
                 best_error: err,
+                current_error: obj.current_error(),
             });
         }
         u
     }
 
-    fn act_handcrafted(&mut self, values: &BTreeMap<(String, String), f64>, tick: u64) -> (Vec<f64>, SkillStatus) {
-        let Mode::Execute { command_id, skill_id, targets, .. } = self.mode.clone() else {
+    fn act_handcrafted(
+        &mut self,
+        values: &BTreeMap<(String, String), f64>,
+        tick: u64,
+    ) -> (Vec<f64>, SkillStatus) {
+        let Mode::Execute {
+            command_id,
+            skill_id,
+            targets,
+            ..
+        } = self.mode.clone()
+        else {
             let command_id = match self.mode {
                 Mode::Train { command_id } => command_id,
                 Mode::Execute { command_id, .. } => command_id,
@@ -557,7 +702,11 @@ impl AmafCore {
             };
             return (u, st);
         };
-        let get = |i: usize, p: &str| targets.get(i).and_then(|o| values.get(&(o.clone(), p.to_string())).copied());
+        let get = |i: usize, p: &str| {
+            targets
+                .get(i)
+                .and_then(|o| values.get(&(o.clone(), p.to_string())).copied())
+        };
         let mut u = vec![0.0; self.cfg.dof];
         let (ok, err, vr_ok) = if skill_id == handcrafted::APPROACH_PUCK {
             match (get(0, "angle"), get(0, "distance")) {
@@ -569,7 +718,12 @@ impl AmafCore {
                 _ => (false, 0.0, false),
             }
         } else {
-            match (get(0, "angle"), get(0, "distance"), get(1, "angle"), get(1, "distance")) {
+            match (
+                get(0, "angle"),
+                get(0, "distance"),
+                get(1, "angle"),
+                get(1, "distance"),
+            ) {
                 (Some(a), Some(d), Some(ga), Some(gd)) => {
                     let (o, s, pg) = handcrafted::push(a, d, ga, gd, &self.cfg);
                     u[..2.min(self.cfg.dof)].copy_from_slice(&o[..2.min(self.cfg.dof)]);
@@ -589,13 +743,26 @@ impl AmafCore {
         };
         self.handcrafted_status = status;
         let progress = if ok { 1.0 } else { 0.0 };
-        (u, SkillStatus { command_id, skill_id, targets, status, progress, error: err, ..Default::default() })
+        (
+            u,
+            SkillStatus {
+                command_id,
+                skill_id,
+                targets,
+                status,
+                progress,
+                error: err,
+                ..Default::default()
+            },
+        )
     }
 
     /// Runs the learning modules once (normally every `learn_interval_ticks`).
     pub fn learn(&mut self) {
         self.k.actions.create_basic(&self.cfg, &self.k.registry);
-        self.k.prediction.learn(&mut self.k.log, &self.k.registry, &self.cfg, &|_| true);
+        self.k
+            .prediction
+            .learn(&mut self.k.log, &self.k.registry, &self.cfg, &|_| true);
         self.k.behavior.learn(&mut self.k.log, &self.cfg);
         if self.k.actions.learn(&mut self.k.log, &self.cfg) {
             self.k.catalog_version = self.k.catalog_version.max(1) + 1;
@@ -606,7 +773,14 @@ impl AmafCore {
     /// Fig. 16: the output the ERROR MINIMIZER chooses for `action_id` on `target` at
     /// every (angle, distance) of a grid (other properties absent). Returns rows by
     /// distance, columns by angle.
-    pub fn output_map(&self, action_id: &str, target: &str, angles_rad: &[f64], distances_m: &[f64], budget_evals: u64) -> Result<Vec<Vec<Vec<f64>>>, AmafError> {
+    pub fn output_map(
+        &self,
+        action_id: &str,
+        target: &str,
+        angles_rad: &[f64],
+        distances_m: &[f64],
+        budget_evals: u64,
+    ) -> Result<Vec<Vec<Vec<f64>>>, AmafError> {
         let def = self
             .k
             .actions
@@ -614,8 +788,12 @@ impl AmafCore {
             .get(action_id)
             .map(|a| a.def.clone())
             .ok_or_else(|| AmafError::Query(format!("unknown action `{action_id}`")))?;
-        if self.k.registry.get(target, "angle").is_none() || self.k.registry.get(target, "distance").is_none() {
-            return Err(AmafError::Query(format!("target `{target}` has no perceived angle and distance")));
+        if self.k.registry.get(target, "angle").is_none()
+            || self.k.registry.get(target, "distance").is_none()
+        {
+            return Err(AmafError::Query(format!(
+                "target `{target}` has no perceived angle and distance"
+            )));
         }
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed ^ 0x16);
         let targets = vec![target.to_string()];
@@ -623,14 +801,20 @@ impl AmafCore {
         for &d in distances_m {
             let mut row = Vec::new();
             for &a in angles_rad {
-                let values: BTreeMap<(String, String), f64> =
-                    [((target.to_string(), "angle".to_string()), a), ((target.to_string(), "distance".to_string()), d)]
-                        .into_iter()
-                        .collect();
-                let r = RunningAction::start(action_id, &def, &targets, &values, &self.cfg, 0, false, 0)
-                    .map_err(|e| AmafError::Query(e.to_string()))?;
-                let now: BTreeMap<KeyId, f64> =
-                    values.iter().filter_map(|((o, p), v)| self.k.registry.get(o, p).map(|k| (k, *v))).collect();
+                let values: BTreeMap<(String, String), f64> = [
+                    ((target.to_string(), "angle".to_string()), a),
+                    ((target.to_string(), "distance".to_string()), d),
+                ]
+                .into_iter()
+                .collect();
+                let r = RunningAction::start(
+                    action_id, &def, &targets, &values, &self.cfg, 0, false, 0,
+                )
+                .map_err(|e| AmafError::Query(e.to_string()))?;
+                let now: BTreeMap<KeyId, f64> = values
+                    .iter()
+                    .filter_map(|((o, p), v)| self.k.registry.get(o, p).map(|k| (k, *v)))
+                    .collect();
                 let step = &r.steps[0];
                 let u = match Objective::new(
                     step,
@@ -644,8 +828,20 @@ impl AmafCore {
                     self.cfg.horizon_ticks,
                     self.cfg.dof,
                 ) {
-                    Some(obj) => minimize(&obj, &[vec![0.0; self.cfg.dof]], Budget::Evaluations(budget_evals), &mut rng).output,
-                    None => return Err(AmafError::Query(format!("no prediction model for `{action_id}` on `{target}`"))),
+                    Some(obj) => {
+                        minimize(
+                            &obj,
+                            &[vec![0.0; self.cfg.dof]],
+                            Budget::Evaluations(budget_evals),
+                            &mut rng,
+                        )
+                        .output
+                    }
+                    None => {
+                        return Err(AmafError::Query(format!(
+                            "no prediction model for `{action_id}` on `{target}`"
+                        )))
+                    }
                 };
                 row.push(u);
             }
@@ -674,6 +870,8 @@ impl AmafCore {
 
     /// Whether a periodic save is due after the tick just processed.
     pub fn persist_due(&self) -> bool {
-        self.cfg.persist_interval_ticks > 0 && self.k.age_ticks > 0 && self.k.age_ticks % self.cfg.persist_interval_ticks == 0
+        self.cfg.persist_interval_ticks > 0
+            && self.k.age_ticks > 0
+            && self.k.age_ticks % self.cfg.persist_interval_ticks == 0
     }
 }

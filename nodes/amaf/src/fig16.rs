@@ -22,9 +22,33 @@ pub enum Fig16Error {
     Shape,
 }
 
+/// The Fig. 16 grid: `n_angle` angles evenly in [-pi, pi] and `n_distance` distances
+/// evenly in [0.3, 6] m.
+pub fn grid(n_angle: usize, n_distance: usize) -> (Vec<f64>, Vec<f64>) {
+    let lin = |n: usize, a: f64, b: f64| -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                if n > 1 {
+                    a + (b - a) * i as f64 / (n - 1) as f64
+                } else {
+                    a
+                }
+            })
+            .collect()
+    };
+    (
+        lin(n_angle, -std::f64::consts::PI, std::f64::consts::PI),
+        lin(n_distance, 0.3, 6.0),
+    )
+}
+
 /// Colour of an effort in [-100, 100]: red at -100, white at 0, blue at +100.
 pub fn effort_color(e: f64) -> RGBColor {
-    let x = if e.is_finite() { (e / 100.0).clamp(-1.0, 1.0) } else { 0.0 };
+    let x = if e.is_finite() {
+        (e / 100.0).clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
     let fade = |v: f64| (255.0 * (1.0 - v.abs())).round() as u8;
     if x < 0.0 {
         RGBColor(255, fade(x), fade(x))
@@ -35,13 +59,26 @@ pub fn effort_color(e: f64) -> RGBColor {
 
 /// Renders component `dim` of `map` (rows by distance, columns by angle) to `path` as a
 /// heat map of `cell_px` pixels per grid cell; distance grows upward, angle to the right.
-pub fn render(map: &[Vec<Vec<f64>>], dim: usize, path: &Path, cell_px: u32) -> Result<(), Fig16Error> {
+pub fn render(
+    map: &[Vec<Vec<f64>>],
+    dim: usize,
+    path: &Path,
+    cell_px: u32,
+) -> Result<(), Fig16Error> {
     let rows = map.len();
     let cols = map.first().map(|r| r.len()).unwrap_or(0);
-    if rows == 0 || cols == 0 || map.iter().any(|r| r.len() != cols || r.iter().any(|u| u.len() <= dim)) {
+    if rows == 0
+        || cols == 0
+        || map
+            .iter()
+            .any(|r| r.len() != cols || r.iter().any(|u| u.len() <= dim))
+    {
         return Err(Fig16Error::Shape);
     }
-    let err = |e: String| Fig16Error::Render { path: path.display().to_string(), reason: e };
+    let err = |e: String| Fig16Error::Render {
+        path: path.display().to_string(),
+        reason: e,
+    };
     let (w, h) = (cols as u32 * cell_px, rows as u32 * cell_px);
     let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
@@ -49,8 +86,11 @@ pub fn render(map: &[Vec<Vec<f64>>], dim: usize, path: &Path, cell_px: u32) -> R
         for (ci, u) in row.iter().enumerate() {
             let x0 = ci as i32 * cell_px as i32;
             let y0 = (rows - 1 - ri) as i32 * cell_px as i32;
-            root.draw(&Rectangle::new([(x0, y0), (x0 + cell_px as i32, y0 + cell_px as i32)], effort_color(u[dim]).filled()))
-                .map_err(|e| err(e.to_string()))?;
+            root.draw(&Rectangle::new(
+                [(x0, y0), (x0 + cell_px as i32, y0 + cell_px as i32)],
+                effort_color(u[dim]).filled(),
+            ))
+            .map_err(|e| err(e.to_string()))?;
         }
     }
     root.present().map_err(|e| err(e.to_string()))?;
@@ -72,8 +112,13 @@ mod tests {
     #[test]
     fn renders_png() {
         let dir = tempfile::tempdir().unwrap();
-        let map: Vec<Vec<Vec<f64>>> =
-            (0..3).map(|r| (0..4).map(|c| vec![r as f64 * 50.0 - 50.0, c as f64 * 60.0 - 90.0]).collect()).collect();
+        let map: Vec<Vec<Vec<f64>>> = (0..3)
+            .map(|r| {
+                (0..4)
+                    .map(|c| vec![r as f64 * 50.0 - 50.0, c as f64 * 60.0 - 90.0])
+                    .collect()
+            })
+            .collect();
         let p = dir.path().join("x.png");
         render(&map, 1, &p, 5).unwrap();
         let bytes = std::fs::read(&p).unwrap();

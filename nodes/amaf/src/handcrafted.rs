@@ -21,12 +21,21 @@ pub const PUSH_PUCK_TO_GOAL: &str = "push_puck_to_goal";
 /// Definitions of the two handcrafted skills, for the SkillCatalog. Their steps describe
 /// the success conditions (reference errors); the outputs come from the controllers.
 pub fn definitions(cfg: &AmafConfig) -> Vec<SkillDefinition> {
-    let dec = |p: &str, t: usize, w: f64| RefDef { control: Control::Decrease, property: p.into(), target_index: t, weight: w };
+    let dec = |p: &str, t: usize, w: f64| RefDef {
+        control: Control::Decrease,
+        property: p.into(),
+        target_index: t,
+        weight: w,
+    };
     let act = |p: &str, t: usize| WeightedDef {
         control: Control::Decrease,
         property: p.into(),
         target_index: t,
-        coefficient: CoefficientFn { shape: Shape::Step, scale: 1.0, start: 0.0 },
+        coefficient: CoefficientFn {
+            shape: Shape::Step,
+            scale: 1.0,
+            start: 0.0,
+        },
     };
     let approach = ActionDef::Complex {
         targets: 1,
@@ -57,7 +66,11 @@ fn steer(x: f64, y: f64, slow_within_m: f64) -> [f64; 2] {
     let a = y.atan2(x);
     let d = x.hypot(y);
     let rot = (a / (std::f64::consts::FRAC_PI_4) * 100.0).clamp(-100.0, 100.0);
-    let mut tan = if a.abs() < std::f64::consts::FRAC_PI_3 { 100.0 * a.cos() } else { 0.0 };
+    let mut tan = if a.abs() < std::f64::consts::FRAC_PI_3 {
+        100.0 * a.cos()
+    } else {
+        0.0
+    };
     if d < slow_within_m {
         tan *= (d / slow_within_m).max(0.3);
     }
@@ -68,13 +81,28 @@ fn steer(x: f64, y: f64, slow_within_m: f64) -> [f64; 2] {
 pub fn approach(puck_angle_rad: f64, puck_distance_m: f64, cfg: &AmafConfig) -> ([f64; 2], bool) {
     let x = puck_distance_m * puck_angle_rad.cos();
     let y = puck_distance_m * puck_angle_rad.sin();
-    (steer(x, y, 0.0), puck_distance_m < cfg.handcrafted_reach_distance_m)
+    (
+        steer(x, y, 0.0),
+        puck_distance_m < cfg.handcrafted_reach_distance_m,
+    )
 }
 
 /// `push_puck_to_goal`: (output, success, puck-to-goal distance in m).
-pub fn push(puck_angle_rad: f64, puck_distance_m: f64, goal_angle_rad: f64, goal_distance_m: f64, cfg: &AmafConfig) -> ([f64; 2], bool, f64) {
-    let (px, py) = (puck_distance_m * puck_angle_rad.cos(), puck_distance_m * puck_angle_rad.sin());
-    let (gx, gy) = (goal_distance_m * goal_angle_rad.cos(), goal_distance_m * goal_angle_rad.sin());
+pub fn push(
+    puck_angle_rad: f64,
+    puck_distance_m: f64,
+    goal_angle_rad: f64,
+    goal_distance_m: f64,
+    cfg: &AmafConfig,
+) -> ([f64; 2], bool, f64) {
+    let (px, py) = (
+        puck_distance_m * puck_angle_rad.cos(),
+        puck_distance_m * puck_angle_rad.sin(),
+    );
+    let (gx, gy) = (
+        goal_distance_m * goal_angle_rad.cos(),
+        goal_distance_m * goal_angle_rad.sin(),
+    );
     let (dx, dy) = (gx - px, gy - py);
     let pg = dx.hypot(dy).max(1e-6);
     let (ux, uy) = (dx / pg, dy / pg);
@@ -92,8 +120,15 @@ pub fn push(puck_angle_rad: f64, puck_distance_m: f64, goal_angle_rad: f64, goal
         if robot_ahead && puck_distance_m < 1.2 {
             // side waypoint, on the robot's side of the puck-goal line
             let (nx, ny) = (-uy, ux);
-            let side = if -(px * nx + py * ny) >= 0.0 { 1.0 } else { -1.0 };
-            (px + nx * side * 0.8 - ux * 0.3, py + ny * side * 0.8 - uy * 0.3)
+            let side = if -(px * nx + py * ny) >= 0.0 {
+                1.0
+            } else {
+                -1.0
+            };
+            (
+                px + nx * side * 0.8 - ux * 0.3,
+                py + ny * side * 0.8 - uy * 0.3,
+            )
         } else {
             (bx, by)
         }

@@ -49,7 +49,10 @@ impl ValueSource for TargetView<'_> {
         self.values.get(&(o.clone(), p.to_string())).copied()
     }
     fn initial(&self, t: usize, p: &str) -> Option<f64> {
-        self.initial.iter().find(|(ti, pp, _)| *ti == t && pp == p).map(|(_, _, v)| *v)
+        self.initial
+            .iter()
+            .find(|(ti, pp, _)| *ti == t && pp == p)
+            .map(|(_, _, v)| *v)
     }
     fn angular(&self, p: &str) -> bool {
         self.angular.iter().any(|a| a == p)
@@ -123,10 +126,20 @@ impl RunningAction {
         command_id: u64,
     ) -> Result<Self, InterpretError> {
         if targets.len() != def.targets() {
-            return Err(InterpretError::Targets { id: id.to_string(), expected: def.targets(), got: targets.len() });
+            return Err(InterpretError::Targets {
+                id: id.to_string(),
+                expected: def.targets(),
+                got: targets.len(),
+            });
         }
-        let value = |t: usize, p: &str| targets.get(t).and_then(|o| values.get(&(o.clone(), p.to_string())).copied());
-        let steps = def.steps(cfg, |c, p| value(0, p).map(|v| c.error(v, v, cfg.is_angular(p))));
+        let value = |t: usize, p: &str| {
+            targets
+                .get(t)
+                .and_then(|o| values.get(&(o.clone(), p.to_string())).copied())
+        };
+        let steps = def.steps(cfg, |c, p| {
+            value(0, p).map(|v| c.error(v, v, cfg.is_angular(p)))
+        });
         let mut initial = Vec::new();
         for (t, p) in used_properties(&steps) {
             match value(t, &p) {
@@ -156,7 +169,9 @@ impl RunningAction {
             error: 0.0,
             logged: false,
         };
-        let (vr, vpl, e) = ra.evaluate(values, cfg).unwrap_or((f64::INFINITY, 0.0, f64::INFINITY));
+        let (vr, vpl, e) = ra
+            .evaluate(values, cfg)
+            .unwrap_or((f64::INFINITY, 0.0, f64::INFINITY));
         ra.initial_error = vr;
         ra.best_error = vr;
         ra.progress = vpl;
@@ -165,9 +180,18 @@ impl RunningAction {
     }
 
     /// (V_r, V_pl, f_s) of the current step at `values`.
-    pub fn evaluate(&self, values: &BTreeMap<(String, String), f64>, cfg: &AmafConfig) -> Option<(f64, f64, f64)> {
+    pub fn evaluate(
+        &self,
+        values: &BTreeMap<(String, String), f64>,
+        cfg: &AmafConfig,
+    ) -> Option<(f64, f64, f64)> {
         let step = self.steps.get(self.step)?;
-        let view = TargetView { targets: &self.targets, values, initial: &self.initial, angular: &cfg.angular_properties };
+        let view = TargetView {
+            targets: &self.targets,
+            values,
+            initial: &self.initial,
+            angular: &cfg.angular_properties,
+        };
         let vr = step.reference_error(&view)?;
         let vpl = step.progress(&view)?;
         let e = step.step_error(&step.coefficients(vpl), &view)?;
@@ -183,7 +207,12 @@ impl RunningAction {
     /// step reaches V_pl = 1; failure when a needed property is not perceived, when the
     /// reference error has not improved for `failure_window_ticks`, or after
     /// `max_action_ticks`. A final status is kept.
-    pub fn update(&mut self, values: &BTreeMap<(String, String), f64>, cfg: &AmafConfig, tick: u64) -> u8 {
+    pub fn update(
+        &mut self,
+        values: &BTreeMap<(String, String), f64>,
+        cfg: &AmafConfig,
+        tick: u64,
+    ) -> u8 {
         if self.finished() {
             if let Some((_, vpl, e)) = self.evaluate(values, cfg) {
                 self.progress = vpl;
@@ -208,7 +237,9 @@ impl RunningAction {
                 self.status = SkillStatus::SUCCESS;
                 return self.status;
             }
-            if vr < self.best_error * (1.0 - cfg.failure_min_improvement) || !self.best_error.is_finite() {
+            if vr < self.best_error * (1.0 - cfg.failure_min_improvement)
+                || !self.best_error.is_finite()
+            {
                 self.best_error = vr;
                 self.last_improve_tick = tick;
             }
@@ -231,28 +262,44 @@ mod tests {
     use crate::control::Control;
 
     fn vals(a: f64) -> BTreeMap<(String, String), f64> {
-        [(("puck0".to_string(), "angle".to_string()), a)].into_iter().collect()
+        [(("puck0".to_string(), "angle".to_string()), a)]
+            .into_iter()
+            .collect()
     }
 
     #[test]
     fn status_flow() {
-        let cfg = AmafConfig { failure_window_ticks: 5, max_action_ticks: 100, ..Default::default() };
-        let def = ActionDef::Basic { control: Control::Decrease, property: "angle".into() };
+        let cfg = AmafConfig {
+            failure_window_ticks: 5,
+            max_action_ticks: 100,
+            ..Default::default()
+        };
+        let def = ActionDef::Basic {
+            control: Control::Decrease,
+            property: "angle".into(),
+        };
         let t = vec!["puck0".to_string()];
-        let mut ra = RunningAction::start("decrease_angle", &def, &t, &vals(1.0), &cfg, 0, true, 0).unwrap();
+        let mut ra =
+            RunningAction::start("decrease_angle", &def, &t, &vals(1.0), &cfg, 0, true, 0).unwrap();
         assert_eq!(ra.status, SkillStatus::STARTING);
         assert_eq!(ra.update(&vals(0.8), &cfg, 1), SkillStatus::EXECUTION);
         assert!((ra.progress - (1.0 - 0.8) / (1.0 - 0.1)).abs() < 1e-9);
         assert_eq!(ra.update(&vals(0.05), &cfg, 2), SkillStatus::SUCCESS);
-        assert_eq!(ra.update(&vals(0.9), &cfg, 3), SkillStatus::SUCCESS, "final status is kept");
+        assert_eq!(
+            ra.update(&vals(0.9), &cfg, 3),
+            SkillStatus::SUCCESS,
+            "final status is kept"
+        );
         // no improvement -> failure
-        let mut rb = RunningAction::start("decrease_angle", &def, &t, &vals(1.0), &cfg, 0, true, 0).unwrap();
+        let mut rb =
+            RunningAction::start("decrease_angle", &def, &t, &vals(1.0), &cfg, 0, true, 0).unwrap();
         for k in 1..=6 {
             rb.update(&vals(1.0), &cfg, k);
         }
         assert_eq!(rb.status, SkillStatus::FAILURE);
         // target not perceived -> failure
-        let mut rc = RunningAction::start("decrease_angle", &def, &t, &vals(1.0), &cfg, 0, true, 0).unwrap();
+        let mut rc =
+            RunningAction::start("decrease_angle", &def, &t, &vals(1.0), &cfg, 0, true, 0).unwrap();
         assert_eq!(rc.update(&BTreeMap::new(), &cfg, 1), SkillStatus::FAILURE);
         // errors at start
         assert!(matches!(
@@ -260,7 +307,16 @@ mod tests {
             Err(InterpretError::Targets { .. })
         ));
         assert!(matches!(
-            RunningAction::start("decrease_angle", &def, &["goal".to_string()], &vals(1.0), &cfg, 0, true, 0),
+            RunningAction::start(
+                "decrease_angle",
+                &def,
+                &["goal".to_string()],
+                &vals(1.0),
+                &cfg,
+                0,
+                true,
+                0
+            ),
             Err(InterpretError::Missing { .. })
         ));
     }

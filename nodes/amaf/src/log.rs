@@ -34,15 +34,25 @@ impl KeyRegistry {
     /// The id of <object, property> if known.
     pub fn get(&self, object: &str, property: &str) -> Option<KeyId> {
         if self.index.len() == self.keys.len() {
-            self.index.get(&(object.to_string(), property.to_string())).copied()
+            self.index
+                .get(&(object.to_string(), property.to_string()))
+                .copied()
         } else {
-            self.keys.iter().position(|(o, p)| o == object && p == property)
+            self.keys
+                .iter()
+                .position(|(o, p)| o == object && p == property)
         }
     }
 
     /// Rebuilds the lookup index (after deserialisation).
     pub fn rebuild(&mut self) {
-        self.index = self.keys.iter().cloned().enumerate().map(|(i, k)| (k, i)).collect();
+        self.index = self
+            .keys
+            .iter()
+            .cloned()
+            .enumerate()
+            .map(|(i, k)| (k, i))
+            .collect();
     }
 
     /// <object, property> of an id.
@@ -62,7 +72,12 @@ impl KeyRegistry {
 
     /// All keys of `object`.
     pub fn keys_of(&self, object: &str) -> Vec<KeyId> {
-        self.keys.iter().enumerate().filter(|(_, (o, _))| o == object).map(|(i, _)| i).collect()
+        self.keys
+            .iter()
+            .enumerate()
+            .filter(|(_, (o, _))| o == object)
+            .map(|(i, _)| i)
+            .collect()
     }
 
     /// Distinct object ids, in order of appearance.
@@ -107,6 +122,8 @@ pub struct Decision {
     pub behavior_error: Option<f64>,
     /// Predicted error of the chosen output.
     pub best_error: f64,
+    /// The step error at the decision's perception (before acting).
+    pub current_error: f64,
 }
 
 /// One execution of an action (a trial), from start to success or failure.
@@ -148,7 +165,11 @@ pub struct CentralLog {
 impl CentralLog {
     /// An empty log with bounds.
     pub fn new(transition_window: usize, decision_window: usize) -> Self {
-        Self { transition_window, decision_window, ..Default::default() }
+        Self {
+            transition_window,
+            decision_window,
+            ..Default::default()
+        }
     }
 
     /// Appends a transition.
@@ -196,7 +217,12 @@ mod tests {
         assert_eq!(r2.get("goal", "angle"), Some(1));
         let mut log = CentralLog::new(2, 2);
         for t in 0..5 {
-            log.push_transition(Transition { tick: t, before: vec![], output: vec![], after: vec![] });
+            log.push_transition(Transition {
+                tick: t,
+                before: vec![],
+                output: vec![],
+                after: vec![],
+            });
         }
         assert_eq!(log.transitions.len(), 2);
         assert_eq!(log.transitions[0].tick, 3);

@@ -54,7 +54,11 @@ pub struct ManagedAction {
 impl ManagedAction {
     /// Target lists on which the action is mature.
     pub fn mature_targets(&self) -> Vec<Vec<String>> {
-        self.stats.iter().filter(|(_, s)| s.mature).map(|(k, _)| k.split(',').map(str::to_string).collect()).collect()
+        self.stats
+            .iter()
+            .filter(|(_, s)| s.mature)
+            .map(|(k, _)| k.split(',').map(str::to_string).collect())
+            .collect()
     }
 }
 
@@ -78,13 +82,18 @@ impl ActionManager {
             let Some((_, p)) = reg.key(k) else { continue };
             for c in &cfg.controls {
                 let id = ActionDef::basic_id(c, p);
-                self.actions.entry(id.clone()).or_insert_with(|| ManagedAction {
-                    id,
-                    def: ActionDef::Basic { control: *c, property: p.to_string() },
-                    stats: BTreeMap::new(),
-                    mature: false,
-                    score: 0.0,
-                });
+                self.actions
+                    .entry(id.clone())
+                    .or_insert_with(|| ManagedAction {
+                        id,
+                        def: ActionDef::Basic {
+                            control: *c,
+                            property: p.to_string(),
+                        },
+                        stats: BTreeMap::new(),
+                        mature: false,
+                        score: 0.0,
+                    });
             }
         }
     }
@@ -92,13 +101,20 @@ impl ActionManager {
     /// The target lists an action can be trained on: every object perceiving the
     /// properties it needs (one-target actions).
     pub fn applicable_targets(&self, id: &str, reg: &KeyRegistry) -> Vec<Vec<String>> {
-        let Some(a) = self.actions.get(id) else { return Vec::new() };
+        let Some(a) = self.actions.get(id) else {
+            return Vec::new();
+        };
         let props: Vec<String> = match &a.def {
             ActionDef::Basic { property, .. } => vec![property.clone()],
             ActionDef::Complex { targets: 1, steps } => {
                 let mut v: Vec<String> = Vec::new();
                 for s in steps {
-                    for p in s.references.iter().map(|r| &r.property).chain(s.actions.iter().map(|a| &a.property)) {
+                    for p in s
+                        .references
+                        .iter()
+                        .map(|r| &r.property)
+                        .chain(s.actions.iter().map(|a| &a.property))
+                    {
                         if !v.contains(p) {
                             v.push(p.clone());
                         }
@@ -108,7 +124,11 @@ impl ActionManager {
             }
             ActionDef::Complex { .. } => {
                 // multi-target actions are trained on the targets they were built for
-                return a.stats.keys().map(|k| k.split(',').map(str::to_string).collect()).collect();
+                return a
+                    .stats
+                    .keys()
+                    .map(|k| k.split(',').map(str::to_string).collect())
+                    .collect();
             }
         };
         reg.objects()
@@ -121,7 +141,9 @@ impl ActionManager {
     /// How interesting it is to train `id` on `targets` (ranking score, IV-F): high for
     /// untried and unreliable actions, low for mature ones.
     pub fn interest(&self, id: &str, targets: &[String]) -> f64 {
-        let Some(a) = self.actions.get(id) else { return 0.0 };
+        let Some(a) = self.actions.get(id) else {
+            return 0.0;
+        };
         match a.stats.get(&target_key(targets)) {
             None => 2.0,
             Some(s) if s.mature => 0.1 + 0.3 * (1.0 - s.recent_rate()),
@@ -135,7 +157,9 @@ impl ActionManager {
     pub fn learn(&mut self, log: &mut CentralLog, cfg: &AmafConfig) -> bool {
         let before = self.catalog_signature();
         while let Some(t) = log.trials.pop_front() {
-            let Some(a) = self.actions.get_mut(&t.action_id) else { continue };
+            let Some(a) = self.actions.get_mut(&t.action_id) else {
+                continue;
+            };
             let s = a.stats.entry(target_key(&t.targets)).or_default();
             s.trials += 1;
             s.successes += u64::from(t.success);
@@ -149,17 +173,30 @@ impl ActionManager {
         }
         for a in self.actions.values_mut() {
             for s in a.stats.values_mut() {
-                if !s.mature && s.recent.len() >= cfg.maturity_min_trials && s.recent_rate() >= cfg.maturity_success_rate {
+                if !s.mature
+                    && s.recent.len() >= cfg.maturity_min_trials
+                    && s.recent_rate() >= cfg.maturity_success_rate
+                {
                     s.mature = true;
                 }
             }
             a.mature = a.stats.values().any(|s| s.mature);
-            a.score = a.stats.values().map(|s| s.recent_rate()).fold(0.0, f64::max);
+            a.score = a
+                .stats
+                .values()
+                .map(|s| s.recent_rate())
+                .fold(0.0, f64::max);
         }
         if cfg.complex_actions {
             self.create_complex(cfg);
         }
-        log.set_ranking("actions", self.actions.values().map(|a| (a.id.clone(), a.score)).collect());
+        log.set_ranking(
+            "actions",
+            self.actions
+                .values()
+                .map(|a| (a.id.clone(), a.score))
+                .collect(),
+        );
         before != self.catalog_signature()
     }
 
@@ -177,7 +214,10 @@ impl ActionManager {
                     *control,
                     property.clone(),
                     a.mature_targets(),
-                    a.stats.values().map(|s| s.max_initial_error).fold(0.0, f64::max),
+                    a.stats
+                        .values()
+                        .map(|s| s.max_initial_error)
+                        .fold(0.0, f64::max),
                 )),
                 _ => None,
             })
@@ -198,7 +238,12 @@ impl ActionManager {
                     target_index: 0,
                     coefficient: cf,
                 };
-                let rd = |c: &Control, p: &str| RefDef { control: *c, property: p.to_string(), target_index: 0, weight: 1.0 };
+                let rd = |c: &Control, p: &str| RefDef {
+                    control: *c,
+                    property: p.to_string(),
+                    target_index: 0,
+                    weight: 1.0,
+                };
                 let steps = vec![
                     StepDef {
                         references: vec![rd(ca, pa)],
@@ -206,14 +251,25 @@ impl ActionManager {
                         precondition_threshold: ea.max(2.0 * t_a),
                         actions: vec![
                             wd(ca, pa, CoefficientFn::constant(1.0)),
-                            wd(cb, pb, CoefficientFn { shape: Shape::Linear, scale: 1.0, start: 0.0 }),
+                            wd(
+                                cb,
+                                pb,
+                                CoefficientFn {
+                                    shape: Shape::Linear,
+                                    scale: 1.0,
+                                    start: 0.0,
+                                },
+                            ),
                         ],
                     },
                     StepDef {
                         references: vec![rd(cb, pb)],
                         success_threshold: t_b,
                         precondition_threshold: eb.max(2.0 * t_b),
-                        actions: vec![wd(cb, pb, CoefficientFn::constant(1.0)), wd(ca, pa, CoefficientFn::constant(0.5))],
+                        actions: vec![
+                            wd(cb, pb, CoefficientFn::constant(1.0)),
+                            wd(ca, pa, CoefficientFn::constant(0.5)),
+                        ],
                     },
                 ];
                 self.actions.insert(
@@ -231,7 +287,11 @@ impl ActionManager {
     }
 
     fn catalog_signature(&self) -> Vec<(String, Vec<Vec<String>>)> {
-        self.actions.values().filter(|a| a.mature).map(|a| (a.id.clone(), a.mature_targets())).collect()
+        self.actions
+            .values()
+            .filter(|a| a.mature)
+            .map(|a| (a.id.clone(), a.mature_targets()))
+            .collect()
     }
 
     /// Definitions of every mature action, for the SkillCatalog.
@@ -255,16 +315,27 @@ mod tests {
 
     #[test]
     fn maturity_and_complex_creation() {
-        let cfg = AmafConfig { maturity_min_trials: 4, maturity_window: 5, maturity_success_rate: 0.75, ..Default::default() };
+        let cfg = AmafConfig {
+            maturity_min_trials: 4,
+            maturity_window: 5,
+            maturity_success_rate: 0.75,
+            ..Default::default()
+        };
         let mut reg = KeyRegistry::default();
         reg.intern("puck0", "angle");
         reg.intern("puck0", "distance");
         reg.intern("goal", "angle");
         let mut am = ActionManager::default();
         am.create_basic(&cfg, &reg);
-        assert!(am.actions.contains_key("decrease_angle") && am.actions.contains_key("decrease_distance"));
+        assert!(
+            am.actions.contains_key("decrease_angle")
+                && am.actions.contains_key("decrease_distance")
+        );
         assert_eq!(am.applicable_targets("decrease_angle", &reg).len(), 2);
-        assert_eq!(am.applicable_targets("decrease_distance", &reg), vec![vec!["puck0".to_string()]]);
+        assert_eq!(
+            am.applicable_targets("decrease_distance", &reg),
+            vec![vec!["puck0".to_string()]]
+        );
         assert_eq!(am.interest("decrease_angle", &["puck0".into()]), 2.0);
         let mut log = CentralLog::new(10, 10);
         let mut push = |id: &str, ok: bool| {
@@ -298,7 +369,9 @@ mod tests {
         assert!(am.learn(&mut log, &cfg));
         let cat = am.catalog();
         assert_eq!(cat.len(), 2);
-        assert!(am.actions.contains_key("decrease_angle_then_decrease_distance"));
+        assert!(am
+            .actions
+            .contains_key("decrease_angle_then_decrease_distance"));
         let c = &am.actions["decrease_angle_then_decrease_distance"].def;
         if let ActionDef::Complex { steps, .. } = c {
             assert_eq!(steps.len(), 2);

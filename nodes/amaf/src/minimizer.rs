@@ -3,8 +3,8 @@
 //! best output found when its budget ends.
 //!
 //! Prediction: the best prediction model of every property involved is rolled forward
-//! `horizon_ticks` ticks with M held; the objective is the mean step error (Eq. 26) over
-//! the horizon, with the coefficients c_a fixed at the current progress level (Eq. 25).
+//! `horizon_ticks` ticks with M held; the objective is the step error (Eq. 26) at the end
+//! of the horizon, with the coefficients c_a fixed at the current progress level (Eq. 25).
 //! A horizon of 1 tick is the paper's "error associated to the next received input"; a
 //! longer one lets one-step-blind errors (distance with the target beside the robot)
 //! still be decreased.
@@ -57,6 +57,7 @@ pub struct Objective<'a> {
     angular: Vec<String>,
     horizon: usize,
     dof: usize,
+    previous: Option<(Vec<f64>, f64)>,
 }
 
 struct StateView<'o, 's> {
@@ -66,10 +67,18 @@ struct StateView<'o, 's> {
 
 impl ValueSource for StateView<'_, '_> {
     fn value(&self, t: usize, p: &str) -> Option<f64> {
-        self.obj.map.iter().find(|(ti, pp, _)| *ti == t && pp == p).map(|(_, _, i)| self.state[*i])
+        self.obj
+            .map
+            .iter()
+            .find(|(ti, pp, _)| *ti == t && pp == p)
+            .map(|(_, _, i)| self.state[*i])
     }
     fn initial(&self, t: usize, p: &str) -> Option<f64> {
-        self.obj.initial.iter().find(|(ti, pp, _)| *ti == t && pp == p).map(|(_, _, v)| *v)
+        self.obj
+            .initial
+            .iter()
+            .find(|(ti, pp, _)| *ti == t && pp == p)
+            .map(|(_, _, v)| *v)
     }
     fn angular(&self, p: &str) -> bool {
         self.obj.angular.iter().any(|a| a == p)
@@ -96,9 +105,15 @@ impl<'a> Objective<'a> {
         let mut keys: Vec<KeyId> = Vec::new();
         let mut map = Vec::new();
         let mut acted = Vec::new();
-        let refs = step.references.iter().map(|r| (r.target_index, &r.property, true));
-        let acts =
-            step.actions.iter().zip(&coefficients).map(|(a, c)| (a.target_index, &a.property, *c > 0.0));
+        let refs = step
+            .references
+            .iter()
+            .map(|r| (r.target_index, &r.property, true));
+        let acts = step
+            .actions
+            .iter()
+            .zip(&coefficients)
+            .map(|(a, c)| (a.target_index, &a.property, *c > 0.0));
         for (t, p, used) in refs.chain(acts) {
             let obj = targets.get(t)?;
             let k = reg.get(obj, p)?;
@@ -109,7 +124,10 @@ impl<'a> Objective<'a> {
                 keys.push(k);
             }
             let si = keys.iter().position(|x| *x == k)?;
-            if !map.iter().any(|(ti, pp, _): &(usize, String, usize)| *ti == t && pp == p) {
+            if !map
+                .iter()
+                .any(|(ti, pp, _): &(usize, String, usize)| *ti == t && pp == p)
+            {
                 map.push((t, p.clone(), si));
             }
             if used {
@@ -134,16 +152,50 @@ impl<'a> Objective<'a> {
         if !acted.iter().any(|k| models.iter().any(|(mk, _)| mk == k)) {
             return None;
         }
-        let state0: Vec<f64> = keys.iter().map(|k| now.get(k).copied().unwrap_or(0.0)).collect();
+        let state0: Vec<f64> = keys
+            .iter()
+            .map(|k| now.get(k).copied().unwrap_or(0.0))
+            .collect();
         let models = models
             .into_iter()
             .filter_map(|(k, m)| {
                 let target = keys.iter().position(|x| *x == k)?;
-                let inputs = m.inputs.iter().map(|inp| keys.iter().position(|x| x == inp)).collect::<Option<Vec<_>>>()?;
-                Some(RolloutModel { model: m, target, inputs })
+                let inputs = m
+                    .inputs
+                    .iter()
+                    .map(|inp| keys.iter().position(|x| x == inp))
+                    .collect::<Option<Vec<_>>>()?;
+                Some(RolloutModel {
+                    model: m,
+                    target,
+                    inputs,
+                })
             })
             .collect();
-        Some(Self { keys, state0, models, step, coefficients, map, initial, angular, horizon: horizon.max(1), dof })
+        Some(Self {
+            keys,
+            state0,
+            models,
+            step,
+            coefficients,
+            map,
+            initial,
+            angular,
+            horizon: horizon.max(1),
+            dof,
+            previous: None,
+        })
+    }
+
+    /// Penalises switching away from the previous output `u_prev`: the objective is
+    /// multiplied by 1 + `penalty` * |u - u_prev| / (200 sqrt(n)), so that of two nearly
+    /// equal outputs the search keeps the one it is executing (acceleration-limited
+    /// actuators lose progress when the output flips).
+    pub fn with_switch_penalty(mut self, u_prev: &[f64], penalty: f64) -> Self {
+        if u_prev.len() == self.dof && penalty > 0.0 && u_prev.iter().all(|x| x.is_finite()) {
+            self.previous = Some((u_prev.to_vec(), penalty));
+        }
+        self
     }
 
     /// Number of model evaluations one call of [`Objective::evaluate`] costs.
@@ -158,11 +210,17 @@ impl<'a> Objective<'a> {
 
     /// The current (unpredicted) step error.
     pub fn current_error(&self) -> f64 {
-        let v = StateView { obj: self, state: &self.state0 };
-        self.step.step_error(&self.coefficients, &v).unwrap_or(f64::INFINITY)
+        let v = StateView {
+            obj: self,
+            state: &self.state0,
+        };
+        self.step
+            .step_error(&self.coefficients, &v)
+            .unwrap_or(f64::INFINITY)
     }
 
-    /// Predicted error of holding output `u` (Eq. 26 averaged over the horizon).
+    /// Predicted error of holding output `u`: the step error (Eq. 26) at the end of the
+    /// horizon.
     pub fn evaluate(&self, u: &[f64], evals: &mut u64) -> f64 {
         if u.len() != self.dof {
             return f64::INFINITY;
@@ -181,14 +239,26 @@ impl<'a> Objective<'a> {
                 if n + u.len() > MAX_DIM {
                     return f64::INFINITY;
                 }
-                next[rm.target] = rm.model.predict_next(state[rm.target], &inbuf[..n], u, &mut buf);
+                next[rm.target] = rm
+                    .model
+                    .predict_next(state[rm.target], &inbuf[..n], u, &mut buf);
                 *evals += 1;
             }
             state.copy_from_slice(&next);
-            let v = StateView { obj: self, state: &state };
-            total += self.step.step_error(&self.coefficients, &v).unwrap_or(f64::INFINITY);
         }
-        let e = total / self.horizon as f64;
+        let v = StateView {
+            obj: self,
+            state: &state,
+        };
+        total += self
+            .step
+            .step_error(&self.coefficients, &v)
+            .unwrap_or(f64::INFINITY);
+        let mut e = total;
+        if let Some((prev, k)) = &self.previous {
+            let d2: f64 = u.iter().zip(prev).map(|(a, b)| (a - b) * (a - b)).sum();
+            e *= 1.0 + k * d2.sqrt() / (200.0 * (self.dof as f64).sqrt());
+        }
         if e.is_finite() {
             e
         } else {
@@ -214,7 +284,11 @@ pub struct SearchResult {
 
 fn clamp_output(u: &mut [f64]) {
     for x in u.iter_mut() {
-        *x = if x.is_finite() { x.clamp(-100.0, 100.0) } else { 0.0 };
+        *x = if x.is_finite() {
+            x.clamp(-100.0, 100.0)
+        } else {
+            0.0
+        };
     }
 }
 
@@ -222,7 +296,12 @@ fn clamp_output(u: &mut [f64]) {
 /// the previous output), then a coarse grid, then alternating random and shrinking
 /// local candidates around the best, until the budget ends. At least one candidate is
 /// always evaluated.
-pub fn minimize(obj: &Objective<'_>, seeds: &[Vec<f64>], budget: Budget, rng: &mut ChaCha8Rng) -> SearchResult {
+pub fn minimize(
+    obj: &Objective<'_>,
+    seeds: &[Vec<f64>],
+    budget: Budget,
+    rng: &mut ChaCha8Rng,
+) -> SearchResult {
     struct Search<'o, 'a> {
         obj: &'o Objective<'a>,
         evals: u64,
@@ -246,7 +325,13 @@ pub fn minimize(obj: &Objective<'_>, seeds: &[Vec<f64>], budget: Budget, rng: &m
         }
     }
     let dof = obj.dof;
-    let mut s = Search { obj, evals: 0, candidates: 0, best: vec![0.0; dof], best_e: f64::INFINITY };
+    let mut s = Search {
+        obj,
+        evals: 0,
+        candidates: 0,
+        best: vec![0.0; dof],
+        best_e: f64::INFINITY,
+    };
     let mut seed_errors = Vec::new();
     for seed in seeds {
         if seed.len() != dof {
@@ -292,13 +377,22 @@ pub fn minimize(obj: &Objective<'_>, seeds: &[Vec<f64>], budget: Budget, rng: &m
         let u: Vec<f64> = if k % 3 == 2 {
             (0..dof).map(|_| rng.random_range(-100.0..=100.0)).collect()
         } else {
-            s.best.iter().map(|b| b + rng.random_range(-sigma..=sigma)).collect()
+            s.best
+                .iter()
+                .map(|b| b + rng.random_range(-sigma..=sigma))
+                .collect()
         };
         s.try_u(u);
         sigma = (sigma * 0.9).max(4.0);
         k += 1;
     }
-    SearchResult { output: s.best, error: s.best_e, evaluations: s.evals, candidates: s.candidates, seed_errors }
+    SearchResult {
+        output: s.best,
+        error: s.best_e,
+        evaluations: s.evals,
+        candidates: s.candidates,
+        seed_errors,
+    }
 }
 
 #[cfg(test)]
@@ -329,20 +423,41 @@ mod tests {
                 after: vec![Some(x + 0.1 * m0 / 100.0)],
             });
         }
-        let cfg = AmafConfig { algorithms: vec![Algorithm::Polynomial], ..AmafConfig::default() };
+        let cfg = AmafConfig {
+            algorithms: vec![Algorithm::Polynomial],
+            ..AmafConfig::default()
+        };
         let mut pmm = PredictionModelManager::default();
         pmm.learn(&mut log, &reg, &cfg, &|_| true);
-        let def = ActionDef::Basic { control: Control::Decrease, property: "x".into() };
+        let def = ActionDef::Basic {
+            control: Control::Decrease,
+            property: "x".into(),
+        };
         let steps = def.steps(&cfg, |_, _| Some(0.5));
         let targets = vec!["o".to_string()];
         for x0 in [0.5, -0.5, 0.02] {
             let now: BTreeMap<KeyId, f64> = [(kx, x0)].into_iter().collect();
-            let obj =
-                Objective::new(&steps[0], vec![1.0], &targets, &reg, &pmm, &now, vec![], vec![], 1, 2).unwrap();
+            let obj = Objective::new(
+                &steps[0],
+                vec![1.0],
+                &targets,
+                &reg,
+                &pmm,
+                &now,
+                vec![],
+                vec![],
+                1,
+                2,
+            )
+            .unwrap();
             let r = minimize(&obj, &[vec![0.0, 0.0]], Budget::Evaluations(200), &mut rng);
             assert!(r.evaluations <= 200);
             if x0.abs() > 0.1 {
-                assert!((r.output[0] + 100.0 * x0.signum()).abs() < 1.0, "x0 {x0}: {:?}", r.output);
+                assert!(
+                    (r.output[0] + 100.0 * x0.signum()).abs() < 1.0,
+                    "x0 {x0}: {:?}",
+                    r.output
+                );
             } else {
                 // |x| = 0.02: the best output is m0 = -20, overshooting is worse
                 assert!((r.output[0] + 20.0).abs() < 10.0, "x0 {x0}: {:?}", r.output);
@@ -351,11 +466,26 @@ mod tests {
         }
         // a budget of one evaluation still returns an output
         let now: BTreeMap<KeyId, f64> = [(kx, 0.5)].into_iter().collect();
-        let obj = Objective::new(&steps[0], vec![1.0], &targets, &reg, &pmm, &now, vec![], vec![], 1, 2).unwrap();
+        let obj = Objective::new(
+            &steps[0],
+            vec![1.0],
+            &targets,
+            &reg,
+            &pmm,
+            &now,
+            vec![],
+            vec![],
+            1,
+            2,
+        )
+        .unwrap();
         let r = minimize(&obj, &[vec![0.0, 0.0]], Budget::Evaluations(1), &mut rng);
         assert_eq!(r.candidates, 1);
         assert_eq!(r.output.len(), 2);
-        let v = StateView { obj: &obj, state: &[0.5] };
+        let v = StateView {
+            obj: &obj,
+            state: &[0.5],
+        };
         assert_eq!(v.value(0, "x"), Some(0.5));
     }
 }

@@ -60,9 +60,20 @@ struct SnapshotRef<'a> {
 
 /// Writes `k` to `path` atomically.
 pub fn save(path: &Path, cfg: &AmafConfig, k: &Knowledge) -> Result<(), PersistError> {
-    let io = |source| PersistError::Io { path: path.to_path_buf(), source };
-    let snap = SnapshotRef { format: "eslas_amaf", version: FORMAT_VERSION, dof: cfg.dof, knowledge: k };
-    let text = serde_json::to_vec(&snap).map_err(|e| PersistError::Corrupt { path: path.to_path_buf(), reason: e.to_string() })?;
+    let io = |source| PersistError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let snap = SnapshotRef {
+        format: "eslas_amaf",
+        version: FORMAT_VERSION,
+        dof: cfg.dof,
+        knowledge: k,
+    };
+    let text = serde_json::to_vec(&snap).map_err(|e| PersistError::Corrupt {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
     if let Some(dir) = path.parent() {
         if !dir.as_os_str().is_empty() {
             std::fs::create_dir_all(dir).map_err(io)?;
@@ -85,17 +96,30 @@ pub fn load(path: &Path, cfg: &AmafConfig) -> Result<Option<Knowledge>, PersistE
     let text = match std::fs::read(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(source) => return Err(PersistError::Io { path: path.to_path_buf(), source }),
+        Err(source) => {
+            return Err(PersistError::Io {
+                path: path.to_path_buf(),
+                source,
+            })
+        }
     };
-    let snap: Snapshot =
-        serde_json::from_slice(&text).map_err(|e| PersistError::Corrupt { path: path.to_path_buf(), reason: e.to_string() })?;
+    let snap: Snapshot = serde_json::from_slice(&text).map_err(|e| PersistError::Corrupt {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
     if snap.format != "eslas_amaf" {
-        return Err(PersistError::Corrupt { path: path.to_path_buf(), reason: format!("format `{}`", snap.format) });
+        return Err(PersistError::Corrupt {
+            path: path.to_path_buf(),
+            reason: format!("format `{}`", snap.format),
+        });
     }
     if snap.version != FORMAT_VERSION {
         return Err(PersistError::Incompatible {
             path: path.to_path_buf(),
-            reason: format!("version {} (this build reads {FORMAT_VERSION})", snap.version),
+            reason: format!(
+                "version {} (this build reads {FORMAT_VERSION})",
+                snap.version
+            ),
         });
     }
     if snap.dof != cfg.dof {

@@ -37,7 +37,13 @@ impl PredictionModel {
     /// Predicted next value of p, given the input values (in the order of `inputs`)
     /// and the output M (percent). `buf` is scratch space of at least |P| + |M| entries.
     #[inline]
-    pub fn predict_next(&self, current: f64, inputs: &[f64], output: &[f64], buf: &mut [f64]) -> f64 {
+    pub fn predict_next(
+        &self,
+        current: f64,
+        inputs: &[f64],
+        output: &[f64],
+        buf: &mut [f64],
+    ) -> f64 {
         let n = inputs.len();
         buf[..n].copy_from_slice(inputs);
         for (b, m) in buf[n..n + output.len()].iter_mut().zip(output) {
@@ -54,14 +60,23 @@ impl PredictionModel {
 
 /// Builds training samples for predicting `predicted` from `inputs`: (P values ++ M/100,
 /// change of p) from consecutive transitions of the log.
-pub fn samples(log: &CentralLog, inputs: &[KeyId], predicted: KeyId, angular: bool, dof: usize) -> (Vec<Vec<f64>>, Vec<f64>) {
+pub fn samples(
+    log: &CentralLog,
+    inputs: &[KeyId],
+    predicted: KeyId,
+    angular: bool,
+    dof: usize,
+) -> (Vec<Vec<f64>>, Vec<f64>) {
     let mut xs = Vec::new();
     let mut ys = Vec::new();
     'outer: for t in &log.transitions {
         if t.output.len() != dof {
             continue;
         }
-        let (Some(Some(b)), Some(Some(a))) = (t.before.get(predicted), t.after.get(predicted)) else { continue };
+        let (Some(Some(b)), Some(Some(a))) = (t.before.get(predicted), t.after.get(predicted))
+        else {
+            continue;
+        };
         let mut x = Vec::with_capacity(inputs.len() + dof);
         for k in inputs {
             match t.before.get(*k) {
@@ -81,12 +96,14 @@ pub fn samples(log: &CentralLog, inputs: &[KeyId], predicted: KeyId, angular: bo
 /// `holdout` share: returns (regressor, score, holdout RMSE).
 pub fn fit_and_score(
     algorithm: Algorithm,
+    rbf_width: f64,
     xs: &[Vec<f64>],
     ys: &[f64],
     cfg: &AmafConfig,
 ) -> Option<(Regressor, f64, f64)> {
     let n = xs.len();
-    let n_hold = ((n as f64 * cfg.holdout_fraction).round() as usize).clamp(1, n.saturating_sub(1).max(1));
+    let n_hold =
+        ((n as f64 * cfg.holdout_fraction).round() as usize).clamp(1, n.saturating_sub(1).max(1));
     let n_fit = n - n_hold;
     if n_fit < 2 {
         return None;
@@ -102,7 +119,7 @@ pub fn fit_and_score(
     }
     let p = FitParams {
         rbf_centers: cfg.rbf_centers,
-        rbf_width: cfg.rbf_width,
+        rbf_width,
         ridge: cfg.ridge,
         poly_degree: cfg.poly_degree,
     };
@@ -129,23 +146,46 @@ pub struct PredictionModelManager {
 }
 
 fn key_name(reg: &KeyRegistry, k: KeyId) -> String {
-    reg.key(k).map(|(o, p)| format!("{o}.{p}")).unwrap_or_else(|| format!("#{k}"))
+    reg.key(k)
+        .map(|(o, p)| format!("{o}.{p}"))
+        .unwrap_or_else(|| format!("#{k}"))
 }
 
 impl PredictionModelManager {
     /// Refits every model from the log and updates the rankings (a learning step).
-    pub fn learn(&mut self, log: &mut CentralLog, reg: &KeyRegistry, cfg: &AmafConfig, usable: &dyn Fn(KeyId) -> bool) {
+    pub fn learn(
+        &mut self,
+        log: &mut CentralLog,
+        reg: &KeyRegistry,
+        cfg: &AmafConfig,
+        usable: &dyn Fn(KeyId) -> bool,
+    ) {
         let mut ranking_out = Vec::new();
         for key in 0..reg.len() {
             if !usable(key) {
                 continue;
             }
-            let Some((object, property)) = reg.key(key) else { continue };
+            let Some((object, property)) = reg.key(key) else {
+                continue;
+            };
             let angular = cfg.is_angular(property);
             let mut subsets: Vec<Vec<KeyId>> = vec![vec![key]];
-            let all: Vec<KeyId> = reg.keys_of(object).into_iter().filter(|k| usable(*k)).collect();
+            let all: Vec<KeyId> = reg
+                .keys_of(object)
+                .into_iter()
+                .filter(|k| usable(*k))
+                .collect();
             if all.len() > 1 {
-                subsets.push(all);
+                subsets.push(all.clone());
+            }
+            if !cfg.context_objects.iter().any(|c| c == object) {
+                let mut with_ctx = all;
+                for c in &cfg.context_objects {
+                    with_ctx.extend(reg.keys_of(c).into_iter().filter(|k| usable(*k)));
+                }
+                if with_ctx.len() > subsets.last().map_or(0, |s| s.len()) {
+                    subsets.push(with_ctx);
+                }
             }
             let mut ranked: Vec<(String, f64)> = Vec::new();
             for inputs in subsets {
@@ -153,14 +193,32 @@ impl PredictionModelManager {
                 if xs.len() < cfg.model_min_samples {
                     continue;
                 }
-                for alg in &cfg.algorithms {
+                let variants: Vec<(Algorithm, f64, String)> = cfg
+                    .algorithms
+                    .iter()
+                    .flat_map(|a| match a {
+                        Algorithm::RadialBasis => cfg
+                            .rbf_widths
+                            .iter()
+                            .map(|w| (*a, *w, format!("{}_w{w}", a.name())))
+                            .collect::<Vec<_>>(),
+                        Algorithm::Polynomial => {
+                            vec![(*a, 1.0, format!("{}_d{}", a.name(), cfg.poly_degree))]
+                        }
+                    })
+                    .collect();
+                for (alg, width, vname) in variants {
                     let id = format!(
                         "pm/{}/P={}/{}",
                         key_name(reg, key),
-                        inputs.iter().map(|k| key_name(reg, *k)).collect::<Vec<_>>().join(","),
-                        alg.name()
+                        inputs
+                            .iter()
+                            .map(|k| key_name(reg, *k))
+                            .collect::<Vec<_>>()
+                            .join(","),
+                        vname
                     );
-                    match fit_and_score(*alg, &xs, &ys, cfg) {
+                    match fit_and_score(alg, width, &xs, &ys, cfg) {
                         Some((f, score, holdout_rmse)) => {
                             ranked.push((id.clone(), score));
                             self.models.insert(
@@ -185,7 +243,8 @@ impl PredictionModelManager {
             }
             ranked.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
             ranking_out.extend(ranked.iter().cloned());
-            self.ranking.insert(key, ranked.into_iter().map(|(id, _)| id).collect());
+            self.ranking
+                .insert(key, ranked.into_iter().map(|(id, _)| id).collect());
         }
         log.set_ranking("prediction_models", ranking_out);
     }
@@ -234,11 +293,19 @@ mod tests {
                 after: vec![Some(x + dx), Some(y)],
             });
         }
-        let cfg = AmafConfig { poly_degree: 2, ..AmafConfig::default() };
+        let cfg = AmafConfig {
+            poly_degree: 2,
+            ..AmafConfig::default()
+        };
         let mut pmm = PredictionModelManager::default();
         pmm.learn(&mut log, &reg, &cfg, &|_| true);
         let best = pmm.best(kx, &|_| true).unwrap();
-        assert_eq!(best.f.algorithm, Algorithm::RadialBasis, "{:?}", pmm.ranking[&kx]);
+        assert_eq!(
+            best.f.algorithm,
+            Algorithm::RadialBasis,
+            "{:?}",
+            pmm.ranking[&kx]
+        );
         assert_eq!(best.inputs, vec![kx, ky]);
         assert!(best.score > 0.75, "score {}", best.score);
         // with y unavailable, only the P = {x} models can be used
@@ -259,8 +326,18 @@ mod tests {
         let mut pmm2 = PredictionModelManager::default();
         pmm2.learn(&mut log2, &reg, &cfg, &|_| true);
         let best2 = pmm2.best(kx, &|_| true).unwrap();
-        assert_eq!(best2.f.algorithm, Algorithm::Polynomial, "{:?}", pmm2.ranking[&kx]);
-        let v = best2.predict_next(0.5, &best2.inputs.iter().map(|_| 0.5).collect::<Vec<_>>(), &[50.0, 0.0], &mut [0.0; 8]);
+        assert_eq!(
+            best2.f.algorithm,
+            Algorithm::Polynomial,
+            "{:?}",
+            pmm2.ranking[&kx]
+        );
+        let v = best2.predict_next(
+            0.5,
+            &best2.inputs.iter().map(|_| 0.5).collect::<Vec<_>>(),
+            &[50.0, 0.0],
+            &mut [0.0; 8],
+        );
         let truth = 0.5 + 0.02 * 0.5 - 0.01 * 0.25;
         assert!((v - truth).abs() < 1e-3, "{v} vs {truth}");
     }

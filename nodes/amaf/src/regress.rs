@@ -58,7 +58,10 @@ impl Standardizer {
                 *s += (v - m) * (v - m) / n;
             }
         }
-        Self { mean, scale: var.into_iter().map(|v| v.sqrt().max(1e-9)).collect() }
+        Self {
+            mean,
+            scale: var.into_iter().map(|v| v.sqrt().max(1e-9)).collect(),
+        }
     }
 
     #[inline]
@@ -130,7 +133,12 @@ impl Regressor {
     }
 
     /// Fits `algorithm` to samples (x_i, y_i) by ridge least squares.
-    pub fn fit(algorithm: Algorithm, x: &[Vec<f64>], y: &[f64], p: &FitParams) -> Result<Self, RegressError> {
+    pub fn fit(
+        algorithm: Algorithm,
+        x: &[Vec<f64>],
+        y: &[f64],
+        p: &FitParams,
+    ) -> Result<Self, RegressError> {
         let dim = x.first().map(|r| r.len()).unwrap_or(0);
         if dim == 0 || dim > MAX_DIM || x.iter().any(|r| r.len() != dim) || x.len() != y.len() {
             return Err(RegressError::Dimension(dim));
@@ -141,7 +149,9 @@ impl Regressor {
         let n = x.len();
         let xs = Standardizer::fit(x, dim);
         let y_mean = y.iter().sum::<f64>() / n as f64;
-        let y_scale = (y.iter().map(|v| (v - y_mean) * (v - y_mean)).sum::<f64>() / n as f64).sqrt().max(1e-12);
+        let y_scale = (y.iter().map(|v| (v - y_mean) * (v - y_mean)).sum::<f64>() / n as f64)
+            .sqrt()
+            .max(1e-12);
         let mut model = Regressor {
             algorithm,
             dim,
@@ -172,7 +182,10 @@ impl Regressor {
         }
         let m = model.feature_count();
         if n < m {
-            return Err(RegressError::TooFewSamples { samples: n, params: m });
+            return Err(RegressError::TooFewSamples {
+                samples: n,
+                params: m,
+            });
         }
         let mut phi = DMatrix::<f64>::zeros(n, m);
         let mut feat = vec![0.0; m];
@@ -215,7 +228,11 @@ impl Regressor {
             Algorithm::RadialBasis => {
                 out[0] = 1.0;
                 out[1..=self.dim].copy_from_slice(&z[..self.dim]);
-                for (c, o) in self.centers.chunks_exact(self.dim).zip(out[1 + self.dim..].iter_mut()) {
+                for (c, o) in self
+                    .centers
+                    .chunks_exact(self.dim)
+                    .zip(out[1 + self.dim..].iter_mut())
+                {
                     let mut d2 = 0.0;
                     for i in 0..self.dim {
                         let d = z[i] - c[i];
@@ -256,7 +273,11 @@ impl Regressor {
                 for i in 0..self.dim {
                     acc += self.weights[1 + i] * z[i];
                 }
-                for (c, w) in self.centers.chunks_exact(self.dim).zip(&self.weights[1 + self.dim..]) {
+                for (c, w) in self
+                    .centers
+                    .chunks_exact(self.dim)
+                    .zip(&self.weights[1 + self.dim..])
+                {
                     let mut d2 = 0.0;
                     for i in 0..self.dim {
                         let d = z[i] - c[i];
@@ -290,7 +311,11 @@ pub fn rmse(f: &Regressor, x: &[Vec<f64>], y: &[f64]) -> f64 {
     if x.is_empty() {
         return f64::INFINITY;
     }
-    let s: f64 = x.iter().zip(y).map(|(r, v)| (f.predict(r) - v).powi(2)).sum();
+    let s: f64 = x
+        .iter()
+        .zip(y)
+        .map(|(r, v)| (f.predict(r) - v).powi(2))
+        .sum();
     (s / x.len() as f64).sqrt()
 }
 
@@ -301,7 +326,12 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     fn params() -> FitParams {
-        FitParams { rbf_centers: 60, rbf_width: 1.0, ridge: 1e-6, poly_degree: 3 }
+        FitParams {
+            rbf_centers: 60,
+            rbf_width: 1.0,
+            ridge: 1e-6,
+            poly_degree: 3,
+        }
     }
 
     fn sample(n: usize, f: impl Fn(f64, f64) -> f64, seed: u64) -> (Vec<Vec<f64>>, Vec<f64>) {
@@ -341,14 +371,27 @@ mod tests {
     fn rejects_bad_samples() {
         let x = vec![vec![0.0, f64::NAN]; 20];
         let y = vec![0.0; 20];
-        assert_eq!(Regressor::fit(Algorithm::Polynomial, &x, &y, &params()), Err(RegressError::NonFinite));
+        assert_eq!(
+            Regressor::fit(Algorithm::Polynomial, &x, &y, &params()),
+            Err(RegressError::NonFinite)
+        );
         let x: Vec<Vec<f64>> = vec![];
         assert!(Regressor::fit(Algorithm::Polynomial, &x, &[], &params()).is_err());
-        let m = Regressor::fit(Algorithm::Polynomial, &[vec![0.0], vec![1.0], vec![2.0]], &[0.0, 1.0, 2.0], &params());
+        let m = Regressor::fit(
+            Algorithm::Polynomial,
+            &[vec![0.0], vec![1.0], vec![2.0]],
+            &[0.0, 1.0, 2.0],
+            &params(),
+        );
         // degree 3 in 1 variable: 4 parameters, 3 samples
         assert!(matches!(m, Err(RegressError::TooFewSamples { .. })));
-        let good = Regressor::fit(Algorithm::Polynomial, &sample(50, |a, _| a, 5).0, &sample(50, |a, _| a, 5).1, &params())
-            .unwrap();
+        let good = Regressor::fit(
+            Algorithm::Polynomial,
+            &sample(50, |a, _| a, 5).0,
+            &sample(50, |a, _| a, 5).1,
+            &params(),
+        )
+        .unwrap();
         assert!(good.predict(&[1.0]).is_nan());
     }
 }

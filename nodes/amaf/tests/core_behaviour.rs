@@ -1,0 +1,206 @@
+//! Determinism in lockstep mode, bad input, persistence and the handcrafted skill set.
+
+mod common;
+use common::*;
+use eslas_amaf::{AmafConfig, AmafCore, SkillSource};
+use eslas_msgs::{Perception, PerceptionTuple, SkillCommand, SkillStatus};
+
+fn run(seed: u64, ticks: u64) -> (Vec<Vec<f64>>, AmafCore) {
+    let mut cfg = ctf_config(seed);
+    cfg.explore_ticks = 600;
+    let mut amaf = AmafCore::new(cfg).unwrap();
+    let mut world = ctf_world(seed);
+    let mut efforts = Vec::new();
+    train(&mut amaf, &mut world, ticks, |o| {
+        efforts.push(o.effort.effort.clone())
+    });
+    (efforts, amaf)
+}
+
+#[test]
+fn a_seed_repeats_exactly_in_lockstep_mode() {
+    let (a, ca) = run(5, 1500);
+    let (b, cb) = run(5, 1500);
+    assert_eq!(a, b, "same seed, same efforts");
+    assert!(
+        ca.knowledge() == cb.knowledge(),
+        "same seed, same knowledge"
+    );
+    assert!(ca.stats().decisions > 0, "the run went past exploration");
+    let (c, _) = run(6, 300);
+    assert_ne!(a[..300], c[..], "another seed differs");
+}
+
+fn perception(tick: u64, tuples: Vec<PerceptionTuple>) -> Perception {
+    Perception {
+        tick,
+        tuples,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn bad_input_is_logged_and_ignored() {
+    let mut amaf = AmafCore::new(AmafConfig::default()).unwrap();
+    let good = |t| {
+        perception(
+            t,
+            vec![
+                PerceptionTuple::new("puck0", "angle", 0.5),
+                PerceptionTuple::new("puck0", "distance", 2.0),
+            ],
+        )
+    };
+    let out = amaf.process(&good(0), None);
+    assert_eq!(out.effort.effort.len(), 2);
+    assert!(out.catalog.is_some(), "first catalog announced");
+    // NaN tuple
+    let mut p = good(1);
+    p.tuples
+        .push(PerceptionTuple::new("goal", "angle", f64::NAN));
+    let out = amaf.process(&p, None);
+    assert!(out
+        .effort
+        .effort
+        .iter()
+        .all(|e| e.is_finite() && e.abs() <= 100.0));
+    let w = amaf.take_warnings();
+    assert!(
+        w.iter()
+            .any(|w| w.contains("non-finite") && w.contains("goal.angle")),
+        "{w:?}"
+    );
+    assert!(
+        amaf.knowledge().registry.get("goal", "angle").is_none(),
+        "NaN tuple not registered"
+    );
+    // unknown skill id
+    let cmd = command(7, 2, "fly_to_the_moon", &["puck0"]);
+    let out = amaf.process(&good(2), Some(&cmd));
+    assert_ne!(out.status.command_id, 7, "unknown skill ignored");
+    assert!(amaf
+        .take_warnings()
+        .iter()
+        .any(|w| w.contains("unknown skill id `fly_to_the_moon`")));
+    // unknown target (handcrafted skills exist from the start)
+    let mut hc = AmafCore::new(AmafConfig {
+        skills: SkillSource::Handcrafted,
+        ..Default::default()
+    })
+    .unwrap();
+    hc.process(&good(0), None);
+    let cmd = command(8, 1, "approach_puck", &["puck9"]);
+    let out = hc.process(&good(1), Some(&cmd));
+    assert_ne!(out.status.command_id, 8);
+    assert!(hc
+        .take_warnings()
+        .iter()
+        .any(|w| w.contains("unknown target `puck9`")));
+    let cmd = command(9, 2, "approach_puck", &["puck0", "goal"]);
+    hc.process(&good(2), Some(&cmd));
+    assert!(hc
+        .take_warnings()
+        .iter()
+        .any(|w| w.contains("takes 1 target(s), got 2")));
+    // a wrong effort dimension in the configuration is reported, not applied
+    let y = "eslas_amaf:\n  ros__parameters:\n    dof: 0\n";
+    let e = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap_err();
+    assert!(e.to_string().contains("`dof`"), "{e}");
+    let mut cfg = AmafConfig::default();
+    assert!(cfg.set("dof", &eslas_amaf::ParamValue::Float(2.5)).is_err());
+    assert_eq!(cfg.dof, 2, "default kept");
+    // a NaN deadline is ignored (default used)
+    let mut cmd = command(10, 3, SkillCommand::TRAIN, &[]);
+    cmd.deadline_s = f64::NAN;
+    let out = amaf.process(&good(3), Some(&cmd));
+    assert_eq!(out.status.command_id, 10);
+    assert!(amaf
+        .take_warnings()
+        .iter()
+        .any(|w| w.contains("deadline_s")));
+}
+
+#[test]
+fn handcrafted_skills_served_through_the_same_interface() {
+    let seed = 3;
+    let mut cfg = ctf_config(seed);
+    cfg.skills = SkillSource::Handcrafted;
+    let mut amaf = AmafCore::new(cfg).unwrap();
+    let mut world = ctf_world(seed);
+    let p = world.perception();
+    let out = amaf.process(&p, None);
+    let cat = out.catalog.expect("catalog");
+    assert_eq!(
+        cat.skills.iter().map(|s| s.id.as_str()).collect::<Vec<_>>(),
+        ["approach_puck", "push_puck_to_goal"]
+    );
+    world.step(&out.effort);
+    let mut ok = 0;
+    for i in 0..5 {
+        let t = trial(
+            &mut amaf,
+            &mut world,
+            100 + i,
+            "approach_puck",
+            &["puck0"],
+            300,
+        );
+        ok += t.success as u32;
+    }
+    assert!(ok >= 4, "approach_puck {ok}/5");
+    let mut delivered = 0;
+    for i in 0..3 {
+        let t = trial(
+            &mut amaf,
+            &mut world,
+            200 + i,
+            "push_puck_to_goal",
+            &["puck0", "goal"],
+            1500,
+        );
+        delivered += t.success as u32;
+    }
+    assert!(delivered >= 2, "push_puck_to_goal {delivered}/3");
+    let out = amaf.process(&world.perception(), None);
+    assert!(
+        out.status.status == SkillStatus::SUCCESS || out.status.status == SkillStatus::EXECUTION
+    );
+}
+
+#[test]
+fn knowledge_persists_atomically_and_corruption_is_reported() {
+    let (_, amaf) = run(9, 900);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("amaf.json");
+    amaf.save(&path).unwrap();
+    assert!(
+        !dir.path().join("amaf.json.tmp").exists(),
+        "temporary file renamed"
+    );
+    let mut restored = AmafCore::new(ctf_config(9)).unwrap();
+    assert!(restored.restore(&path).unwrap());
+    assert!(
+        restored.knowledge() == amaf.knowledge(),
+        "restored knowledge equals the saved one"
+    );
+    // no file: a fresh start
+    let mut fresh = AmafCore::new(ctf_config(9)).unwrap();
+    assert!(!fresh.restore(&dir.path().join("missing.json")).unwrap());
+    // corrupt: an error naming the file, and the file is left as it was
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, b"{\"format\": \"eslas_amaf\", trunc").unwrap();
+    let e = fresh.restore(&bad).unwrap_err().to_string();
+    assert!(e.contains("bad.json") && e.contains("corrupt"), "{e}");
+    assert_eq!(
+        std::fs::read(&bad).unwrap(),
+        b"{\"format\": \"eslas_amaf\", trunc"
+    );
+    // incompatible dof
+    let mut three = AmafCore::new(AmafConfig {
+        dof: 3,
+        ..ctf_config(9)
+    })
+    .unwrap();
+    let e = three.restore(&path).unwrap_err().to_string();
+    assert!(e.contains("dof 2") && e.contains("amaf.json"), "{e}");
+}
