@@ -43,6 +43,8 @@ pub enum ExplorationKind {
     Optimism,
     /// Decaying epsilon-greedy with a seeded ChaCha8Rng.
     EpsilonGreedy,
+    /// Both: optimistic values for untried pairs and decaying epsilon-greedy choices.
+    OptimismEpsilon,
 }
 
 /// All parameters of the strategy layer. Field names follow the paper (theta_*).
@@ -91,6 +93,9 @@ pub struct StrategyConfig {
     /// Merges (Eq. 22, 23) also need |V(s') - V(s'')| <= this * max|V| (a guard, not in
     /// the paper, against merging what the transition heuristic would split again).
     pub merge_value_tolerance: f64,
+    /// A split follows the axis-aligned cut that best reproduces the heuristic's two
+    /// clusters; it is made only if that cut's balanced accuracy reaches this.
+    pub split_min_accuracy: f64,
     /// Minimum number of points on each side of a split.
     pub min_split_points: usize,
     /// No split once this many regions exist.
@@ -152,6 +157,7 @@ impl Default for StrategyConfig {
             merge_ignores_self_loops: true,
             merge_min_visits: 20,
             merge_value_tolerance: 0.1,
+            split_min_accuracy: 0.75,
             min_split_points: 3,
             max_regions: 256,
             max_backups: 32,
@@ -255,6 +261,13 @@ impl StrategyConfig {
                 "p_deterministic",
                 self.p_deterministic,
                 "needs 0.5 < p <= 1",
+            ));
+        }
+        if !(0.5..=1.0).contains(&self.split_min_accuracy) {
+            return Err(invalid(
+                "split_min_accuracy",
+                self.split_min_accuracy,
+                "must be in [0.5, 1]",
             ));
         }
         if self.min_split_points < 1 {

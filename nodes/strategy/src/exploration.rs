@@ -9,6 +9,8 @@
 //!   available action; epsilon starts at `epsilon_start`, is multiplied by
 //!   `epsilon_decay` at every decision and never drops below `epsilon_min`. The random
 //!   numbers come from a ChaCha8Rng seeded from the configuration.
+//! - [`ExplorationKind::OptimismEpsilon`]: both (optimistic values for untried pairs,
+//!   and epsilon-greedy choices on top).
 
 use crate::config::ExplorationKind;
 use crate::interaction::ActionIdx;
@@ -71,7 +73,7 @@ impl Explorer {
         self.decisions += 1;
         match self.kind {
             ExplorationKind::Optimism => greedy,
-            ExplorationKind::EpsilonGreedy => {
+            ExplorationKind::EpsilonGreedy | ExplorationKind::OptimismEpsilon => {
                 let eps = self.epsilon;
                 self.epsilon = (self.epsilon * self.decay).max(self.min);
                 if !avail.is_empty() && self.rng.random::<f64>() < eps {

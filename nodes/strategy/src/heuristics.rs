@@ -6,7 +6,11 @@
 //! - failure heuristic: [`failure_inhomogeneous`] (Eq. 19);
 //! - reward heuristic: [`reward_switch`] (Eq. 20);
 //! - simplification heuristic: [`succ_det`] (Eq. 21), [`chain_merge`] (Eq. 22),
-//!   [`sibling_merge`] (Eq. 23).
+//!   [`sibling_merge`] (Eq. 23);
+//! - every split follows the axis-aligned cut ([`best_stump`]) that best reproduces the
+//!   heuristic's two clusters, so that the new regions are spatially coherent under the
+//!   nearest-neighbour abstraction (labelling the clustered points directly leaves the
+//!   two regions interleaved, and their transition model meaningless).
 //!
 //! Readings (documented choices):
 //! - Eq. (18): the mean of the Q values is the P-weighted mean (it equals Q(s, a) of
@@ -166,6 +170,82 @@ pub fn two_means_split(values: &[f64], min_size: usize) -> Option<f64> {
     best.map(|(_, t)| t)
 }
 
+/// An axis-aligned cut of the state space: points with `coords[dim] > threshold` go to
+/// the side `above`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stump {
+    /// Dimension cut.
+    pub dim: usize,
+    /// Cut value (scaled units).
+    pub threshold: f64,
+    /// The label of the points above the cut.
+    pub above: bool,
+    /// Balanced accuracy of the cut on the labelled points, in [0.5, 1].
+    pub accuracy: f64,
+}
+
+impl Stump {
+    /// The side of a point.
+    pub fn side(&self, coords: &[f64]) -> bool {
+        if coords.get(self.dim).is_some_and(|v| *v > self.threshold) {
+            self.above
+        } else {
+            !self.above
+        }
+    }
+}
+
+/// The axis-aligned cut that best separates two labelled clusters (balanced accuracy),
+/// with at least `min_side` labelled points on each side. A split of a region follows
+/// this cut, so the two new regions are spatially coherent (a cluster of Q values,
+/// failures or reward rates is turned into a region by the cut that reproduces it best).
+pub fn best_stump(samples: &[(&[f64], bool)], min_side: usize) -> Option<Stump> {
+    let n = samples.len();
+    let n_true = samples.iter().filter(|x| x.1).count();
+    let n_false = n - n_true;
+    if n_true == 0 || n_false == 0 || n < 2 * min_side.max(1) {
+        return None;
+    }
+    let dims = samples[0].0.len();
+    let mut best: Option<Stump> = None;
+    let mut idx: Vec<usize> = (0..n).collect();
+    for d in 0..dims {
+        idx.sort_by(|a, b| samples[*a].0[d].total_cmp(&samples[*b].0[d]));
+        let mut left_true = 0usize;
+        for (i, &k) in idx.iter().enumerate().take(n - 1) {
+            if samples[k].1 {
+                left_true += 1;
+            }
+            let left = i + 1;
+            let (v, w) = (samples[k].0[d], samples[idx[i + 1]].0[d]);
+            if left < min_side || n - left < min_side || v == w {
+                continue;
+            }
+            let left_false = left - left_true;
+            let (right_true, right_false) = (n_true - left_true, n_false - left_false);
+            // true above: TPR = right_true / n_true, TNR = left_false / n_false
+            let acc_above =
+                0.5 * (right_true as f64 / n_true as f64 + left_false as f64 / n_false as f64);
+            let acc_below =
+                0.5 * (left_true as f64 / n_true as f64 + right_false as f64 / n_false as f64);
+            let (acc, above) = if acc_above >= acc_below {
+                (acc_above, true)
+            } else {
+                (acc_below, false)
+            };
+            if best.is_none_or(|b| acc > b.accuracy) {
+                best = Some(Stump {
+                    dim: d,
+                    threshold: 0.5 * (v + w),
+                    above,
+                    accuracy: acc,
+                });
+            }
+        }
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -271,6 +351,23 @@ mod tests {
         // chain into a cycle x -> y -> x is not a chain
         let succ2 = |s: RegionId, _a: ActionIdx| if s == 1 { Some(2) } else { Some(1) };
         assert_eq!(chain_merge(1, pi, succ2), None);
+    }
+
+    #[test]
+    fn stump_finds_the_separating_axis() {
+        let pts: Vec<[f64; 2]> = (0..20)
+            .map(|i| [((i * 7) % 20) as f64 / 20.0, i as f64 / 20.0])
+            .collect();
+        // label: second coordinate > 0.5
+        let samples: Vec<(&[f64], bool)> = pts.iter().map(|p| (&p[..], p[1] > 0.5)).collect();
+        let s = best_stump(&samples, 3).unwrap();
+        assert_eq!(s.dim, 1);
+        assert!(s.above && s.accuracy == 1.0);
+        assert!(s.threshold > 0.5 && s.threshold < 0.55);
+        assert!(s.side(&[0.0, 0.9]) && !s.side(&[0.0, 0.1]));
+        // a single class has no cut
+        let one: Vec<(&[f64], bool)> = pts.iter().map(|p| (&p[..], true)).collect();
+        assert!(best_stump(&one, 1).is_none());
     }
 
     #[test]

@@ -15,7 +15,7 @@
 
 use crate::config::StrategyConfig;
 use crate::heuristics::{
-    chain_merge, failure_inhomogeneous, qvar, reward_switch, sibling_merge, succ_det,
+    best_stump, chain_merge, failure_inhomogeneous, qvar, reward_switch, sibling_merge, succ_det,
     two_means_split,
 };
 use crate::interaction::{ActionIdx, Interaction, InteractionId, Outcome};
@@ -468,8 +468,9 @@ impl Strategy {
         }
     }
 
-    /// Split `s`: `labeled` points go to the new region (true) or stay (false); every
-    /// other point of s follows its nearest labeled point. Returns the new region.
+    /// Split `s` into the two sides of the axis-aligned cut that best reproduces the
+    /// labels (`true`: new region), if its balanced accuracy reaches
+    /// `split_min_accuracy`. Returns the new region.
     fn split(
         &mut self,
         s: RegionId,
@@ -482,23 +483,20 @@ impl Strategy {
         if n_true < min || n_false < min || self.regions.region_count() >= self.cfg.max_regions {
             return None;
         }
-        let mut idx = Regions::new(self.regions.dims()).ok()?;
-        for (id, t) in labeled {
-            let c = self.regions.coords(*id)?.to_vec();
-            idx.insert(*id, c, u32::from(*t)).ok()?;
+        let samples: Vec<(&[f64], bool)> = labeled
+            .iter()
+            .filter_map(|(id, t)| self.regions.coords(*id).map(|c| (c, *t)))
+            .collect();
+        let stump = best_stump(&samples, min)?;
+        if stump.accuracy < self.cfg.split_min_accuracy {
+            return None;
         }
-        let members: Vec<InteractionId> = self.regions.members(s)?.iter().copied().collect();
-        let lab: HashMap<InteractionId, bool> = labeled.iter().copied().collect();
-        let mut to_new = Vec::new();
-        for id in &members {
-            let t = match lab.get(id) {
-                Some(t) => *t,
-                None => self.regions.coords(*id).is_some_and(|c| idx.lookup(c) == 1),
-            };
-            if t {
-                to_new.push(*id);
-            }
-        }
+        let members = self.regions.members(s)?;
+        let to_new: Vec<InteractionId> = members
+            .iter()
+            .copied()
+            .filter(|id| self.regions.coords(*id).is_some_and(|c| stump.side(c)))
+            .collect();
         if to_new.len() < min || members.len() - to_new.len() < min {
             return None;
         }

@@ -135,7 +135,9 @@ impl Planner {
         for &a in avail {
             let sa = model.sa(s, a).filter(|x| x.n > 0);
             match (p.exploration, sa) {
-                (ExplorationKind::Optimism, sa) if sa.map_or(0, |x| x.n) < p.optimism_visits => {
+                (ExplorationKind::Optimism | ExplorationKind::OptimismEpsilon, sa)
+                    if sa.map_or(0, |x| x.n) < p.optimism_visits =>
+                {
                     out.push((a, optimistic, 0.0))
                 }
                 (_, Some(sa)) => {
