@@ -155,6 +155,186 @@ pub fn step_with(world: &mut World, command: Option<&Command>) -> crate::world::
     }
 }
 
+/// Wall-time statistics of the lockstep loop, measured by the `eslas_sim` node (issue 7's
+/// speed targets). Per tick `k` the node records two spans in whole microseconds:
+/// - the **round trip**: from publishing `Perception k` to receiving `MotorEffort k`, i.e. the
+///   whole chain sim -> motivation -> strategy -> amaf -> sim over DDS;
+/// - the **sim span**: from receiving `MotorEffort k` to publishing `Perception k+1` (the
+///   step and the other messages of the tick).
+///
+/// The two spans tile the wall time, so the achieved real-time factor of the measured window
+/// is `ticks x dt_s / sum(round trip + sim span)`. The first `warmup_ticks` ticks (discovery,
+/// page faults, first allocations) are recorded but left out of the summary. Recording never
+/// allocates while the pre-sized capacity lasts. The caller reads the wall clock (this module
+/// stays clock-free).
+#[derive(Debug, Clone)]
+pub struct LockstepStats {
+    dt_s: f64,
+    warmup_ticks: usize,
+    round_trip_us: Vec<u32>,
+    sim_us: Vec<u32>,
+}
+
+/// Percentiles of one span over the measured ticks, microseconds.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SpanSummary {
+    /// Median (nearest rank).
+    pub p50_us: u32,
+    /// 90th percentile (nearest rank).
+    pub p90_us: u32,
+    /// 99th percentile (nearest rank).
+    pub p99_us: u32,
+    /// Largest value.
+    pub max_us: u32,
+    /// Arithmetic mean.
+    pub mean_us: f64,
+}
+
+impl SpanSummary {
+    /// The summary of `values` (sorted in place); all zero when empty.
+    pub fn of(values: &mut [u32]) -> Self {
+        if values.is_empty() {
+            return Self::default();
+        }
+        values.sort_unstable();
+        let n = values.len();
+        let rank = |p: f64| values[((p * n as f64).ceil() as usize).clamp(1, n) - 1];
+        let sum: u64 = values.iter().map(|&v| u64::from(v)).sum();
+        Self {
+            p50_us: rank(0.50),
+            p90_us: rank(0.90),
+            p99_us: rank(0.99),
+            max_us: values[n - 1],
+            mean_us: sum as f64 / n as f64,
+        }
+    }
+
+    fn json(&self) -> String {
+        format!(
+            "{{\"p50_us\": {}, \"p90_us\": {}, \"p99_us\": {}, \"max_us\": {}, \"mean_us\": {:.1}}}",
+            self.p50_us, self.p90_us, self.p99_us, self.max_us, self.mean_us
+        )
+    }
+}
+
+/// The figures of [`LockstepStats`] over its measured ticks (warm-up excluded).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LockstepSummary {
+    /// Ticks recorded in all, warm-up included.
+    pub ticks_total: usize,
+    /// Warm-up ticks left out.
+    pub warmup_ticks: usize,
+    /// Ticks summarised.
+    pub ticks_measured: usize,
+    /// Perception k published -> MotorEffort k received.
+    pub round_trip: SpanSummary,
+    /// MotorEffort k received -> Perception k+1 published (the sim's own share).
+    pub sim: SpanSummary,
+    /// Wall time of the measured ticks, s.
+    pub wall_s: f64,
+    /// Sim time of the measured ticks, s.
+    pub sim_time_s: f64,
+    /// Achieved real-time factor: sim seconds per wall second.
+    pub real_time_factor: f64,
+    /// Ticks per wall second.
+    pub ticks_per_s: f64,
+}
+
+impl LockstepSummary {
+    /// The summary as one JSON object (`dt_s` and any `extra` fields, already JSON-encoded
+    /// as `"name": value`, are added).
+    pub fn to_json(&self, dt_s: f64, extra: &[String]) -> String {
+        let mut s = format!(
+            "{{\n  \"ticks_total\": {},\n  \"warmup_ticks\": {},\n  \"ticks_measured\": {},\n  \
+             \"dt_s\": {dt_s},\n  \"round_trip\": {},\n  \"sim_step\": {},\n  \
+             \"wall_s\": {:.6},\n  \"sim_time_s\": {:.6},\n  \"real_time_factor\": {:.3},\n  \
+             \"ticks_per_s\": {:.3}",
+            self.ticks_total,
+            self.warmup_ticks,
+            self.ticks_measured,
+            self.round_trip.json(),
+            self.sim.json(),
+            self.wall_s,
+            self.sim_time_s,
+            self.real_time_factor,
+            self.ticks_per_s
+        );
+        for e in extra {
+            s.push_str(",\n  ");
+            s.push_str(e);
+        }
+        s.push_str("\n}\n");
+        s
+    }
+}
+
+impl LockstepStats {
+    /// Statistics for ticks of `dt_s` sim seconds, leaving out the first `warmup_ticks`,
+    /// with room for `capacity` ticks before the buffers grow.
+    pub fn new(dt_s: f64, warmup_ticks: usize, capacity: usize) -> Self {
+        Self {
+            dt_s,
+            warmup_ticks,
+            round_trip_us: Vec::with_capacity(capacity),
+            sim_us: Vec::with_capacity(capacity),
+        }
+    }
+
+    /// Records one tick: its round trip and its sim span, microseconds.
+    pub fn record(&mut self, round_trip_us: u32, sim_us: u32) {
+        self.round_trip_us.push(round_trip_us);
+        self.sim_us.push(sim_us);
+    }
+
+    /// Ticks recorded so far.
+    pub fn len(&self) -> usize {
+        self.round_trip_us.len()
+    }
+
+    /// Whether no tick was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.round_trip_us.is_empty()
+    }
+
+    /// The summary of ticks `from..` (clamped to the warm-up), sorting copies into `scratch`
+    /// (reused between calls, so periodic summaries do not allocate once it is big enough).
+    pub fn summary_from(&self, from: usize, scratch: &mut Vec<u32>) -> LockstepSummary {
+        let from = from.max(self.warmup_ticks).min(self.len());
+        let rt = &self.round_trip_us[from..];
+        let sim = &self.sim_us[from..];
+        let wall_us: u64 = rt
+            .iter()
+            .zip(sim)
+            .map(|(&a, &b)| u64::from(a) + u64::from(b))
+            .sum();
+        let wall_s = wall_us as f64 * 1e-6;
+        let sim_time_s = rt.len() as f64 * self.dt_s;
+        let rate = |x: f64| if wall_s > 0.0 { x / wall_s } else { 0.0 };
+        scratch.clear();
+        scratch.extend_from_slice(rt);
+        let round_trip = SpanSummary::of(scratch);
+        scratch.clear();
+        scratch.extend_from_slice(sim);
+        let sim_span = SpanSummary::of(scratch);
+        LockstepSummary {
+            ticks_total: self.len(),
+            warmup_ticks: self.warmup_ticks.min(self.len()),
+            ticks_measured: rt.len(),
+            round_trip,
+            sim: sim_span,
+            wall_s,
+            sim_time_s,
+            real_time_factor: rate(sim_time_s),
+            ticks_per_s: rate(rt.len() as f64),
+        }
+    }
+
+    /// The summary of every tick after the warm-up.
+    pub fn summary(&self) -> LockstepSummary {
+        self.summary_from(0, &mut Vec::new())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -208,5 +388,44 @@ mod tests {
             step_with(&mut w, None);
         }
         assert!(w.robot_velocity().0.abs() < 1e-6);
+    }
+
+    #[test]
+    fn lockstep_stats_leave_out_the_warmup() {
+        let mut st = LockstepStats::new(0.1, 2, 8);
+        assert!(st.is_empty());
+        assert_eq!(st.summary().ticks_measured, 0);
+        assert_eq!(st.summary().real_time_factor, 0.0);
+        st.record(1_000_000, 1_000_000); // warm-up: discovery
+        st.record(900_000, 0);
+        for rt in [100, 300, 200, 400] {
+            st.record(rt, 100);
+        }
+        let s = st.summary();
+        assert_eq!((s.ticks_total, s.warmup_ticks, s.ticks_measured), (6, 2, 4));
+        assert_eq!(s.round_trip.p50_us, 200);
+        assert_eq!(s.round_trip.p99_us, 400);
+        assert_eq!(s.round_trip.max_us, 400);
+        assert!((s.round_trip.mean_us - 250.0).abs() < 1e-9);
+        assert_eq!(s.sim.p50_us, 100);
+        // 4 ticks of 0.1 s in 1400 us of wall time.
+        assert!((s.wall_s - 1400e-6).abs() < 1e-12);
+        assert!((s.real_time_factor - 0.4 / 1400e-6).abs() < 1e-6);
+        assert!((s.ticks_per_s - 4.0 / 1400e-6).abs() < 1e-6);
+        let mut scratch = Vec::new();
+        let last = st.summary_from(5, &mut scratch);
+        assert_eq!((last.ticks_measured, last.round_trip.max_us), (1, 400));
+        let json = s.to_json(0.1, &["\"cores\": 2".to_string()]);
+        assert!(json.contains("\"ticks_measured\": 4"), "{json}");
+        assert!(json.contains("\"p50_us\": 200"), "{json}");
+        assert!(json.trim_end().ends_with("\"cores\": 2\n}"), "{json}");
+    }
+
+    #[test]
+    fn percentiles_use_the_nearest_rank() {
+        let mut v: Vec<u32> = (1..=100).rev().collect();
+        let s = SpanSummary::of(&mut v);
+        assert_eq!((s.p50_us, s.p90_us, s.p99_us, s.max_us), (50, 90, 99, 100));
+        assert_eq!(SpanSummary::of(&mut []), SpanSummary::default());
     }
 }

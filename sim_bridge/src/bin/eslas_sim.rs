@@ -8,6 +8,13 @@
 //! - `real_time_factor` (double >= 0, default 1): free-running speed; 0 = as fast as possible.
 //! - `command_timeout_s` (double, default 0.5): free-running watchdog, wall seconds: the
 //!   robot stops when neither `motor_effort` nor `cmd_vel` arrived for this long.
+//! - `lockstep_stats_file` (string, default ""): lockstep only: at shutdown, write the
+//!   per-tick wall-time statistics ([`eslas_sim::ros_out::LockstepStats`]: round trip
+//!   Perception k published -> MotorEffort k received, p50/p90/p99/max, the sim's own span,
+//!   the achieved real-time factor) to this file as JSON. They are logged at shutdown anyway.
+//! - `lockstep_stats_warmup_ticks` (integer, default 100): first ticks left out of them.
+//! - `lockstep_stats_period_s` (double, default 10): wall seconds between info logs of the
+//!   last period's figures (0 = only at shutdown).
 //!
 //! Publishes: `/clock` (rosgraph_msgs/Clock, never 0), `perception` (eslas_msgs/Perception,
 //! lockstep QoS), `episode_event` (eslas_msgs/EpisodeEvent, lockstep QoS), `odom`
@@ -28,7 +35,7 @@ use eslas_msgs::{EpisodeEvent, MotorEffort, Perception};
 use eslas_runtime::{
     ros_error, ros_info, ros_warn, shutdown_signal, Node, NodeError, Publisher, Qos, RosArgs,
 };
-use eslas_sim::ros_out::{self, Command, CommandMux};
+use eslas_sim::ros_out::{self, Command, CommandMux, LockstepStats, LockstepSummary};
 use eslas_sim::{effort_to_speeds, World, WorldConfig};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -38,6 +45,9 @@ struct Settings {
     lockstep: bool,
     real_time_factor: f64,
     command_timeout_s: f64,
+    stats_file: String,
+    stats_warmup_ticks: usize,
+    stats_period_s: f64,
 }
 
 fn settings(node: &Node) -> Result<Settings, String> {
@@ -73,11 +83,31 @@ fn settings(node: &Node) -> Result<Settings, String> {
             "parameter command_timeout_s = {command_timeout_s} must be > 0"
         ));
     }
+    let stats_file = p
+        .get_string("lockstep_stats_file", "")
+        .map_err(|e| e.to_string())?;
+    let stats_warmup_ticks = p
+        .get_u64("lockstep_stats_warmup_ticks", 100)
+        .map_err(|e| e.to_string())?;
+    let stats_warmup_ticks = usize::try_from(stats_warmup_ticks).map_err(|_| {
+        format!("parameter lockstep_stats_warmup_ticks = {stats_warmup_ticks} is too large")
+    })?;
+    let stats_period_s = p
+        .get_finite_f64("lockstep_stats_period_s", 10.0)
+        .map_err(|e| e.to_string())?;
+    if stats_period_s < 0.0 {
+        return Err(format!(
+            "parameter lockstep_stats_period_s = {stats_period_s} must be >= 0"
+        ));
+    }
     Ok(Settings {
         world,
         lockstep,
         real_time_factor,
         command_timeout_s,
+        stats_file,
+        stats_warmup_ticks,
+        stats_period_s,
     })
 }
 
@@ -109,8 +139,9 @@ impl Outputs {
     }
 
     /// Publishes the state of the current tick; the perception last, so that a lockstep
-    /// peer that reacts to it already has this tick's clock.
-    fn publish(&self, node: &Node, world: &mut World, events: &[EpisodeEvent]) {
+    /// peer that reacts to it already has this tick's clock. Returns the wall time just
+    /// before the perception was published (the start of the tick's round trip).
+    fn publish(&self, node: &Node, world: &mut World, events: &[EpisodeEvent]) -> Instant {
         let report = |r: Result<(), NodeError>| {
             if let Err(e) = r {
                 ros_warn!(node, "{e}");
@@ -130,7 +161,82 @@ impl Outputs {
         {
             report(p.publish(msg));
         }
-        report(self.perception.publish(world.perception()));
+        let perception = world.perception();
+        let at = Instant::now();
+        report(self.perception.publish(perception));
+        at
+    }
+}
+
+/// Microseconds of `d`, saturating.
+fn micros(d: Duration) -> u32 {
+    u32::try_from(d.as_micros()).unwrap_or(u32::MAX)
+}
+
+fn log_summary(node: &Node, what: &str, s: &LockstepSummary) {
+    ros_info!(
+        node,
+        "lockstep {what}: {} ticks, {:.0} ticks/s, real-time factor {:.1}; round trip \
+         perception -> motor_effort p50 {} us, p99 {} us, max {} us (mean {:.0}); sim step \
+         + publish p50 {} us, p99 {} us",
+        s.ticks_measured,
+        s.ticks_per_s,
+        s.real_time_factor,
+        s.round_trip.p50_us,
+        s.round_trip.p99_us,
+        s.round_trip.max_us,
+        s.round_trip.mean_us,
+        s.sim.p50_us,
+        s.sim.p99_us
+    );
+}
+
+/// Logs the lockstep statistics and writes them to `s.stats_file` (if set).
+fn finish_stats(node: &Node, s: &Settings, stats: &LockstepStats, since_first_s: f64) {
+    if !s.lockstep {
+        return;
+    }
+    let summary = stats.summary();
+    log_summary(
+        node,
+        &format!(
+            "statistics (warm-up of {} ticks excluded)",
+            summary.warmup_ticks
+        ),
+        &summary,
+    );
+    if s.stats_file.is_empty() {
+        return;
+    }
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    let build = if cfg!(debug_assertions) {
+        "debug"
+    } else {
+        "release"
+    };
+    let overall = if since_first_s > 0.0 {
+        stats.len() as f64 * s.world.dt_s / since_first_s
+    } else {
+        0.0
+    };
+    let extra = [
+        format!("\"machine_cores\": {cores}"),
+        format!("\"build\": \"{build}\""),
+        format!("\"wall_s_since_first_perception\": {since_first_s:.6}"),
+        format!("\"real_time_factor_with_warmup\": {overall:.3}"),
+        "\"method\": \"eslas_sim node, lockstep: round trip = wall time from just before \
+         publishing Perception k to receiving MotorEffort k; sim_step = MotorEffort k \
+         received to just before publishing Perception k+1; wall_s = sum of both over the \
+         measured ticks\""
+            .to_string(),
+    ];
+    match std::fs::write(&s.stats_file, summary.to_json(s.world.dt_s, &extra)) {
+        Ok(()) => ros_info!(node, "lockstep statistics written to {}", s.stats_file),
+        Err(e) => ros_error!(
+            node,
+            "cannot write lockstep statistics to {}: {e}",
+            s.stats_file
+        ),
     }
 }
 
@@ -192,7 +298,18 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
             format!("free-running at real-time factor {}", s.real_time_factor)
         }
     );
-    out.publish(node, &mut world, &[]);
+    let mut perception_at = out.publish(node, &mut world, &[]);
+    let first_perception_at = perception_at;
+    // Lockstep statistics: two u32 per tick, pre-sized for ~1 h at 300 ticks/s.
+    let mut stats = LockstepStats::new(
+        s.world.dt_s,
+        s.stats_warmup_ticks,
+        if s.lockstep { 1 << 20 } else { 0 },
+    );
+    let mut stats_scratch: Vec<u32> = Vec::new();
+    let mut stats_logged_at = Instant::now();
+    let mut stats_logged_len = 0usize;
+    let mut effort_at: Option<Instant> = None;
 
     let mut stop = std::pin::pin!(shutdown_signal());
     let mut pending_reset = false;
@@ -216,6 +333,7 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
         tokio::select! {
             sig = &mut stop => {
                 ros_info!(node, "{sig}: shutting down at tick {}", world.tick());
+                finish_stats(node, &s, &stats, perception_at.duration_since(first_perception_at).as_secs_f64());
                 return Ok(());
             }
             (id, _req) = reset_srv.recv() => {
@@ -229,6 +347,7 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
             e = effort_sub.recv() => {
                 if s.lockstep {
                     if e.tick == world.tick() {
+                        effort_at = Some(Instant::now());
                         step = Some(Some(Command::Effort(e.effort)));
                     } else {
                         if e.tick > world.tick() {
@@ -287,8 +406,28 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
             events.push(world.reset());
         }
         log_events(node, &events);
-        out.publish(node, &mut world, &events);
-        last_progress = Instant::now();
+        let published_at = out.publish(node, &mut world, &events);
+        if let Some(got) = effort_at.take() {
+            stats.record(
+                micros(got.saturating_duration_since(perception_at)),
+                micros(published_at.saturating_duration_since(got)),
+            );
+            if s.stats_period_s > 0.0
+                && published_at
+                    .saturating_duration_since(stats_logged_at)
+                    .as_secs_f64()
+                    >= s.stats_period_s
+            {
+                let last = stats.summary_from(stats_logged_len, &mut stats_scratch);
+                if last.ticks_measured > 0 {
+                    log_summary(node, "last period", &last);
+                }
+                stats_logged_at = published_at;
+                stats_logged_len = stats.len();
+            }
+        }
+        perception_at = published_at;
+        last_progress = published_at;
         if !s.lockstep {
             next += period;
             let now = tokio::time::Instant::now();
