@@ -64,15 +64,25 @@ fn learns_ctf_basic_skills_from_scratch() {
             row.iter().map(|u| u[1].round()).collect::<Vec<_>>()
         );
         for (u, a) in row.iter().zip(angles) {
-            if a.abs() >= 0.5 {
+            // with a 2 s horizon a moderate turn is optimal for a small angle (a full turn
+            // would overshoot: the paper's one-step search turns fully), a strong one for a
+            // large angle
+            let toward = u[1] * a.signum();
+            if a.abs() >= 2.0 {
                 assert!(
-                    u[1] * a.signum() > 50.0,
+                    toward > 50.0,
+                    "angle {a} distance {d}: rotation {} not toward the puck",
+                    u[1]
+                );
+            } else if a.abs() >= 0.5 {
+                assert!(
+                    toward > 10.0,
                     "angle {a} distance {d}: rotation {} not toward the puck",
                     u[1]
                 );
             } else {
                 assert!(
-                    u[1].abs() < 50.0,
+                    u[1].abs() < 30.0,
                     "centred, distance {d}: rotation {}",
                     u[1]
                 );
