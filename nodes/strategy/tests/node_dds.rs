@@ -1,0 +1,232 @@
+//! The `eslas_strategy` node binary over DDS in lockstep mode: every tick answered once,
+//! exactly like the in-process core, waiting for the catalog a status names.
+//!
+//! This test opens DDS participants, so it must run in a private network namespace;
+//! outside one it re-runs itself under `/work/shared/bin/isolated` (skipped, saying so,
+//! when that tool is absent).
+
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use eslas_msgs::builtin_interfaces::Time;
+use eslas_msgs::{
+    DriveState, Motivation, Perception, PerceptionTuple, SkillCatalog, SkillCommand,
+    SkillDefinition, SkillStatus, StrategyState,
+};
+use eslas_runtime::{DdsEnv, Node, Qos, RosArgs, Subscription};
+use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput};
+
+const ISOLATED: &str = "/work/shared/bin/isolated";
+
+fn in_private_netns() -> bool {
+    std::fs::read_to_string("/proc/net/dev").is_ok_and(|dev| {
+        dev.lines()
+            .skip(2)
+            .filter_map(|l| l.split(':').next())
+            .all(|name| name.trim() == "lo")
+    })
+}
+
+fn ensure_isolated(name: &str) -> bool {
+    if in_private_netns() {
+        return true;
+    }
+    if !std::path::Path::new(ISOLATED).exists() {
+        eprintln!("SKIPPED {name}: not in a private network namespace and {ISOLATED} is absent");
+        return false;
+    }
+    let exe = std::env::current_exe().unwrap();
+    let status = Command::new(ISOLATED)
+        .arg(exe)
+        .args(["--exact", name, "--nocapture", "--test-threads=1"])
+        .status()
+        .unwrap();
+    assert!(status.success(), "{name} failed under {ISOLATED}");
+    false
+}
+
+fn start_node(domain: u16, extra: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_eslas_strategy"))
+        .args(["--ros-args", "--params-file"])
+        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml"))
+        .args(["-p", "use_sim_time:=false"])
+        .args(extra)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env("RUST_LOG", "warn")
+        .stdout(Stdio::null())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .unwrap()
+}
+
+fn stop_node(mut child: Child) {
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    for _ in 0..50 {
+        if let Ok(Some(status)) = child.try_wait() {
+            assert!(status.success(), "node exited with {status}");
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    panic!("node did not stop within 5 s of SIGINT");
+}
+
+fn perception(tick: u64) -> Perception {
+    let x = (tick as f64 * 0.37).sin();
+    Perception {
+        stamp: Time::from_secs_f64(10.0 + 0.5 * tick as f64),
+        tick,
+        tuples: vec![
+            PerceptionTuple::new("goal", "angle", x),
+            PerceptionTuple::new("goal", "distance", 3.0 + x),
+            PerceptionTuple::new("puck0", "angle", -x),
+            PerceptionTuple::new("puck0", "distance", 1.0 + 0.1 * tick as f64),
+        ],
+    }
+}
+
+fn motivation(tick: u64) -> Motivation {
+    Motivation {
+        stamp: Time::from_secs_f64(10.0 + 0.5 * tick as f64),
+        tick,
+        drives: vec![DriveState {
+            name: "capture_flag".into(),
+            mu: 1.0,
+            threshold: 0.5,
+            reward_lump: if tick % 7 == 6 { 100.0 } else { 0.0 },
+            reward_rate: -0.01,
+            ..Default::default()
+        }],
+        selected: 0,
+        selected_name: "capture_flag".into(),
+        wellbeing: 1.0,
+    }
+}
+
+fn catalog() -> SkillCatalog {
+    SkillCatalog {
+        version: 1,
+        skills: vec![SkillDefinition {
+            id: "push".into(),
+            targets: 1,
+            default_targets: vec!["puck0".into()],
+            ..Default::default()
+        }],
+        ..Default::default()
+    }
+}
+
+async fn next<T: serde::de::DeserializeOwned + 'static>(
+    sub: &Subscription<T>,
+    timeout: Duration,
+) -> Option<T> {
+    tokio::time::timeout(timeout, sub.recv()).await.ok()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn lockstep_answers_every_tick_once_like_the_core() {
+    if !ensure_isolated("lockstep_answers_every_tick_once_like_the_core") {
+        return;
+    }
+    let domain = 73;
+    let child = start_node(domain, &["-p", "lockstep:=true"]);
+    let args = RosArgs::parse(Vec::<String>::new()).unwrap();
+    let env = DdsEnv::from_vars(|k| (k == "ROS_DOMAIN_ID").then(|| domain.to_string())).unwrap();
+    let node = Node::with_env("strategy_test_peer", &args, env).unwrap();
+    let pub_p = node
+        .publisher::<Perception>("perception", Qos::Lockstep)
+        .unwrap();
+    let pub_m = node
+        .publisher::<Motivation>("motivation", Qos::Lockstep)
+        .unwrap();
+    let pub_s = node
+        .publisher::<SkillStatus>("skill_status", Qos::Lockstep)
+        .unwrap();
+    let pub_c = node
+        .publisher::<SkillCatalog>("skill_catalog", Qos::Latched)
+        .unwrap();
+    let sub_state = node
+        .subscription::<StrategyState>("strategy_state", Qos::Lockstep)
+        .unwrap();
+    let sub_cmd = node
+        .subscription::<SkillCommand>("skill_command", Qos::Lockstep)
+        .unwrap();
+    let mut core = StrategyCore::new(StrategyConfig::default()).unwrap();
+    let mut status: Option<SkillStatus> = None;
+    let mut catalog_for_core: Option<SkillCatalog> = None;
+    let mut last_cmd: Option<SkillCommand> = None;
+    for tick in 0..30u64 {
+        if tick == 3 {
+            // the status of tick 3 names catalog 1: the node must wait for it at tick 4
+            catalog_for_core = Some(catalog());
+        }
+        pub_p.publish(perception(tick)).unwrap();
+        pub_m.publish(motivation(tick)).unwrap();
+        if tick == 6 {
+            pub_p.publish(perception(5)).unwrap(); // a repeated tick is not answered again
+        }
+        if let Some(s) = status.clone() {
+            pub_s.publish(s).unwrap();
+        }
+        if tick == 4 {
+            // catalog published after the status that names it
+            tokio::time::sleep(Duration::from_millis(300)).await;
+            pub_c.publish(catalog()).unwrap();
+        }
+        let want = core.process(&StrategyInput {
+            perception: perception(tick),
+            motivation: motivation(tick),
+            status: status.clone(),
+            catalog: if tick == 4 {
+                catalog_for_core.clone()
+            } else {
+                None
+            },
+        });
+        let wait = if tick == 0 {
+            Duration::from_secs(30)
+        } else {
+            Duration::from_secs(5)
+        };
+        let got = next(&sub_state, wait)
+            .await
+            .unwrap_or_else(|| panic!("no strategy_state for tick {tick}"));
+        assert_eq!(got, want.state, "tick {tick}");
+        if let Some(c) = want.command {
+            let gc = next(&sub_cmd, Duration::from_secs(5))
+                .await
+                .unwrap_or_else(|| panic!("no command at tick {tick}"));
+            assert_eq!(gc, c, "tick {tick}");
+            last_cmd = Some(c);
+        }
+        // the test plays AMAF: the running command ends every 3rd tick
+        let c = last_cmd.clone().unwrap();
+        status = Some(SkillStatus {
+            tick,
+            command_id: c.command_id,
+            skill_id: c.skill_id.clone(),
+            status: if tick % 3 == 2 {
+                SkillStatus::SUCCESS
+            } else {
+                SkillStatus::EXECUTION
+            },
+            catalog_version: if tick >= 3 { 1 } else { 0 },
+            ..Default::default()
+        });
+    }
+    assert!(
+        next(&sub_state, Duration::from_millis(500)).await.is_none(),
+        "an extra state was published"
+    );
+    assert!(
+        core.actions().iter().any(|a| a.skill_id == "push"),
+        "the catalog reached the core"
+    );
+    node.shutdown().await;
+    stop_node(child);
+}
