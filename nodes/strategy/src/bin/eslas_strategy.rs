@@ -247,13 +247,10 @@ async fn run(node: &Node) -> Result<(), String> {
             }
         }
         // answer every complete tick whose catalog condition holds
-        loop {
-            let need = match join.peek_ready() {
-                Some((_, slots)) => match &slots[2] {
-                    Some(Msg::S(s)) => s.catalog_version,
-                    _ => 0,
-                },
-                None => break,
+        while let Some((_, slots)) = join.peek_ready() {
+            let need = match &slots[2] {
+                Some(Msg::S(s)) => s.catalog_version,
+                _ => 0,
             };
             if need > 0 && catalog.as_ref().is_none_or(|c| c.version < need) {
                 break; // wait for the catalog that status names
