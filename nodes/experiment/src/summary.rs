@@ -304,3 +304,53 @@ mod tests {
         assert_eq!(converged_range(1), 0..1);
     }
 }
+
+/// FNV-1a digest of a run's motor efforts in tick order: the lockstep equivalence check
+/// compares it between the DDS run (recorded by eslas_monitor) and the in-process run.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct EffortDigest {
+    /// Efforts digested.
+    pub efforts: u64,
+    /// Tick the next effort must carry.
+    pub next_tick: u64,
+    /// The digest (FNV-1a over tick and effort bits).
+    pub fnv1a: u64,
+    /// Whether an effort arrived out of order or was missing (the digest is then void).
+    pub gap: bool,
+}
+
+impl Default for EffortDigest {
+    fn default() -> Self {
+        Self {
+            efforts: 0,
+            next_tick: 0,
+            fnv1a: 0xcbf2_9ce4_8422_2325,
+            gap: false,
+        }
+    }
+}
+
+impl EffortDigest {
+    fn eat(&mut self, x: u64) {
+        for b in x.to_le_bytes() {
+            self.fnv1a ^= b as u64;
+            self.fnv1a = self.fnv1a.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+
+    /// Adds the effort of the next tick (a duplicate is ignored; a gap voids the digest).
+    pub fn push(&mut self, tick: u64, effort: &[f64]) {
+        if tick < self.next_tick {
+            return;
+        }
+        if tick > self.next_tick {
+            self.gap = true;
+        }
+        self.eat(tick);
+        for e in effort {
+            self.eat(e.to_bits());
+        }
+        self.efforts += 1;
+        self.next_tick = tick + 1;
+    }
+}

@@ -7,12 +7,14 @@
 //! runner's own namespace).
 
 use eslas_experiment::config::load_layer_configs;
-use eslas_experiment::pipeline::{run_experiment, Condition, ExperimentParams};
+use eslas_experiment::pipeline::{run_experiment, Condition, EslasCores, ExperimentParams};
+use eslas_experiment::summary::EffortDigest;
+use eslas_msgs::EpisodeEvent;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-const PUSHES: u32 = 2;
+const PUSHES: u32 = 3;
 const SEED: u64 = 3;
 /// A short episode timeout bounds the test's run time: a push that times out is a push too.
 const TIMEOUT_S: f64 = 40.0;
@@ -24,20 +26,38 @@ fn root() -> PathBuf {
 /// target/<profile>, where cargo put this test and the workspace's node binaries.
 fn bin_dir() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
-    exe.parent().and_then(Path::parent).expect("target/<profile>/deps").to_path_buf()
+    exe.parent()
+        .and_then(Path::parent)
+        .expect("target/<profile>/deps")
+        .to_path_buf()
 }
 
 fn push_times_from_csv(path: &Path) -> Vec<f64> {
     let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let headers = r.headers().expect("csv header").clone();
-    let col = headers.iter().position(|h| h == "push_time_s").expect("push_time_s column");
-    r.records().map(|rec| rec.expect("csv row")[col].parse::<f64>().expect("push time")).collect()
+    let col = headers
+        .iter()
+        .position(|h| h == "push_time_s")
+        .expect("push_time_s column");
+    r.records()
+        .map(|rec| {
+            rec.expect("csv row")[col]
+                .parse::<f64>()
+                .expect("push time")
+        })
+        .collect()
 }
 
 #[test]
 fn four_process_lockstep_run_equals_in_process_run() {
     let bins = bin_dir();
-    for b in ["eslas_sim", "eslas_motivation", "eslas_strategy", "eslas_amaf", "eslas_monitor"] {
+    for b in [
+        "eslas_sim",
+        "eslas_motivation",
+        "eslas_strategy",
+        "eslas_amaf",
+        "eslas_monitor",
+    ] {
         assert!(
             bins.join(b).exists(),
             "{} missing: build the workspace's binaries first (cargo test --workspace builds them)",
@@ -74,12 +94,53 @@ fn four_process_lockstep_run_equals_in_process_run() {
 
     let mut cfg = load_layer_configs(&root().join("config/ctf.yaml")).expect("config/ctf.yaml");
     cfg.world.episode_timeout_s = TIMEOUT_S;
-    let params = ExperimentParams { condition: Condition::Learning, pushes: PUSHES, max_sim_s: 1e9, sample_period_s: 50.0 };
-    let inproc: Vec<f64> =
-        run_experiment(&cfg, &params, 0, SEED).expect("in-process run").pushes.iter().map(|p| p.push_time_s).collect();
+    let params = ExperimentParams {
+        condition: Condition::Learning,
+        pushes: PUSHES,
+        max_sim_s: 1e9,
+        sample_period_s: 50.0,
+    };
+    let inproc: Vec<f64> = run_experiment(&cfg, &params, 0, SEED)
+        .expect("in-process run")
+        .pushes
+        .iter()
+        .map(|p| p.push_time_s)
+        .collect();
 
     assert_eq!(dds.len(), PUSHES as usize, "DDS run recorded {dds:?}");
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-    assert_eq!(bits(&dds), bits(&inproc), "push times over DDS {dds:?} vs in-process {inproc:?}");
+    assert_eq!(
+        bits(&dds),
+        bits(&inproc),
+        "push times over DDS {dds:?} vs in-process {inproc:?}"
+    );
+
+    // Stronger than the push times: every motor effort of every tick, bit for bit.
+    let text = std::fs::read_to_string(out.join("effort_digest.json")).expect("effort_digest.json");
+    let dds_digest: EffortDigest = serde_json::from_str(&text).expect("digest json");
+    assert!(
+        !dds_digest.gap,
+        "the monitor missed an effort: {dds_digest:?}"
+    );
+    let mut cores = EslasCores::new(&cfg.seeded(SEED)).expect("cores");
+    let mut digest = EffortDigest::default();
+    let mut pushes = 0;
+    while pushes < PUSHES {
+        let t = cores.tick();
+        digest.push(t.amaf.effort.tick, &t.amaf.effort.effort);
+        pushes += t
+            .events
+            .iter()
+            .filter(|e| e.outcome != EpisodeEvent::RESET)
+            .count() as u32;
+    }
+    assert!(
+        digest.efforts > 100,
+        "too short a run to compare: {digest:?}"
+    );
+    assert_eq!(
+        dds_digest, digest,
+        "motor efforts over DDS differ from the in-process run"
+    );
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -11,7 +11,7 @@
 use eslas_experiment::pipeline::PushBook;
 use eslas_experiment::plots;
 use eslas_experiment::recorder::{cdr_bytes, McapRecorder};
-use eslas_experiment::summary::{write_pushes_csv, write_summary, Summary};
+use eslas_experiment::summary::{write_pushes_csv, write_summary, EffortDigest, Summary};
 use eslas_msgs::geometry_msgs::PoseStamped;
 use eslas_msgs::nav_msgs::Odometry;
 use eslas_msgs::rosgraph_msgs::Clock;
@@ -34,6 +34,7 @@ enum Tracked {
     Motivation(Motivation),
     Strategy(StrategyState),
     Event(EpisodeEvent),
+    Effort(MotorEffort),
     Clock(Clock),
     Other,
 }
@@ -145,7 +146,9 @@ async fn run(node: &Node) -> Result<(), String> {
     subscribe::<SkillCommand>(node, "skill_command", Qos::Lockstep, tx.clone(), other)?;
     subscribe::<SkillStatus>(node, "skill_status", Qos::Lockstep, tx.clone(), other)?;
     subscribe::<SkillCatalog>(node, "skill_catalog", Qos::Latched, tx.clone(), other)?;
-    subscribe::<MotorEffort>(node, "motor_effort", Qos::Lockstep, tx.clone(), other)?;
+    subscribe::<MotorEffort>(node, "motor_effort", Qos::Lockstep, tx.clone(), |m| {
+        Tracked::Effort(m.clone())
+    })?;
     subscribe::<EpisodeEvent>(node, "episode_event", Qos::Lockstep, tx.clone(), |m| {
         Tracked::Event(m.clone())
     })?;
@@ -170,6 +173,11 @@ async fn run(node: &Node) -> Result<(), String> {
     let wall0 = Instant::now();
     let mut last_print = Instant::now();
     let mut first_sim: Option<(f64, Instant)> = None;
+    let mut digest = EffortDigest::default();
+    // After the last push: the tick of its event, until whose efforts the digest runs.
+    let mut digest_until: Option<u64> = None;
+    let mut digest_wait: Option<Instant> = None;
+    let mut last_event_tick = 0u64;
     let mut stop = std::pin::pin!(shutdown_signal());
     ros_info!(node, "recording to {} ({} pushes)", out.display(), pushes);
     loop {
@@ -193,6 +201,7 @@ async fn run(node: &Node) -> Result<(), String> {
                 last_mot_s = Some(now_s);
             }
             Tracked::Event(ev) => {
+                last_event_tick = ev.tick;
                 book.event(ev, ev.stamp.as_secs_f64(), stats);
                 let k = book.records().len();
                 let what = if ev.outcome == EpisodeEvent::DELIVERED {
@@ -205,6 +214,11 @@ async fn run(node: &Node) -> Result<(), String> {
                     ev.duration_s,
                     ev.stamp.as_secs_f64()
                 );
+            }
+            Tracked::Effort(e) => {
+                if digest_until.is_none_or(|t| e.tick < t) {
+                    digest.push(e.tick, &e.effort);
+                }
             }
             Tracked::Other => {}
         }
@@ -234,8 +248,20 @@ async fn run(node: &Node) -> Result<(), String> {
             );
         }
         if pushes > 0 && book.done() {
-            ros_info!(node, "{pushes} pushes done");
-            break;
+            // The efforts up to the last event's tick may still be in flight on their topic.
+            let until = *digest_until.get_or_insert_with(|| {
+                ros_info!(node, "{pushes} pushes done");
+                last_event_tick
+            });
+            if digest.next_tick >= until
+                || digest_wait
+                    .get_or_insert_with(Instant::now)
+                    .elapsed()
+                    .as_secs_f64()
+                    > 5.0
+            {
+                break;
+            }
         }
     }
     if let Some(m) = mcap {
@@ -248,6 +274,10 @@ async fn run(node: &Node) -> Result<(), String> {
         &book,
         wall0.elapsed().as_secs_f64(),
     )?;
+    let digest_path = out.join("effort_digest.json");
+    let text = serde_json::to_string_pretty(&digest).map_err(|e| e.to_string())?;
+    std::fs::write(&digest_path, text + "\n")
+        .map_err(|e| format!("{}: {e}", digest_path.display()))?;
     println!(
         "summary: {} pushes recorded, delivered {:.1} %, first push {:.1} s, last push {:.1} s, converged {:.1} s, \
          regions {:.0}, experience {:.0}; sim {:.0} s in {:.0} s wall; results in {}",
