@@ -76,7 +76,7 @@ fn main() {
             let t = Instant::now();
             let out = amaf.process(&p, cmd.as_ref());
             let dt = t.elapsed().as_secs_f64();
-            if amaf.knowledge().age_ticks % interval == 0 {
+            if amaf.knowledge().age_ticks.is_multiple_of(interval) {
                 learn_times.push(dt);
             } else if amaf.stats().decisions > d0 {
                 times.push(dt);

@@ -277,7 +277,11 @@ impl AmafCore {
         // 5. learn (inline, fixed interval)
         if self.cfg.skills == SkillSource::Learned {
             self.k.age_ticks += 1;
-            if self.k.age_ticks % self.cfg.learn_interval_ticks == 0 {
+            if self
+                .k
+                .age_ticks
+                .is_multiple_of(self.cfg.learn_interval_ticks)
+            {
                 self.learn();
             }
         }
@@ -620,7 +624,10 @@ impl AmafCore {
         let trusted = self.k.behavior.trusted(&bkey, &self.cfg);
         let serve = proposal.is_some()
             && trusted
-            && self.stats.decisions % self.cfg.behavior_validate_every != 0;
+            && !self
+                .stats
+                .decisions
+                .is_multiple_of(self.cfg.behavior_validate_every);
         let Some(obj) = Objective::new(
             step,
             coefficients,
@@ -771,14 +778,16 @@ impl AmafCore {
     }
 
     /// Fig. 16: the output the ERROR MINIMIZER chooses for `action_id` on `target` at
-    /// every (angle, distance) of a grid (other properties absent). Returns rows by
-    /// distance, columns by angle.
+    /// every (angle, distance) of a grid, with the robot at rest (context properties at
+    /// zero), predicting `horizon_ticks` ahead (1 = the paper's "next value"). Returns rows
+    /// by distance, columns by angle.
     pub fn output_map(
         &self,
         action_id: &str,
         target: &str,
         angles_rad: &[f64],
         distances_m: &[f64],
+        horizon_ticks: usize,
         budget_evals: u64,
     ) -> Result<Vec<Vec<Vec<f64>>>, AmafError> {
         let def = self
@@ -801,12 +810,16 @@ impl AmafCore {
         for &d in distances_m {
             let mut row = Vec::new();
             for &a in angles_rad {
-                let values: BTreeMap<(String, String), f64> = [
-                    ((target.to_string(), "angle".to_string()), a),
-                    ((target.to_string(), "distance".to_string()), d),
-                ]
-                .into_iter()
-                .collect();
+                let mut values: BTreeMap<(String, String), f64> = BTreeMap::new();
+                for c in &self.cfg.context_objects {
+                    for k in self.k.registry.keys_of(c) {
+                        if let Some((o, p)) = self.k.registry.key(k) {
+                            values.insert((o.to_string(), p.to_string()), 0.0);
+                        }
+                    }
+                }
+                values.insert((target.to_string(), "angle".to_string()), a);
+                values.insert((target.to_string(), "distance".to_string()), d);
                 let r = RunningAction::start(
                     action_id, &def, &targets, &values, &self.cfg, 0, false, 0,
                 )
@@ -825,7 +838,7 @@ impl AmafCore {
                     &now,
                     r.initial.clone(),
                     self.cfg.angular_properties.clone(),
-                    self.cfg.horizon_ticks,
+                    horizon_ticks,
                     self.cfg.dof,
                 ) {
                     Some(obj) => {
@@ -872,6 +885,9 @@ impl AmafCore {
     pub fn persist_due(&self) -> bool {
         self.cfg.persist_interval_ticks > 0
             && self.k.age_ticks > 0
-            && self.k.age_ticks % self.cfg.persist_interval_ticks == 0
+            && self
+                .k
+                .age_ticks
+                .is_multiple_of(self.cfg.persist_interval_ticks)
     }
 }

@@ -69,6 +69,9 @@ pub struct ActionManager {
     pub actions: BTreeMap<String, ManagedAction>,
 }
 
+/// (id, control, property, mature target lists, largest initial error) of a mature basic action.
+type MatureBasic = (String, Control, String, Vec<Vec<String>>, f64);
+
 fn target_key(targets: &[String]) -> String {
     targets.join(",")
 }
@@ -204,7 +207,7 @@ impl ActionManager {
     /// properties sharing a mature target: step 1 controls A and fades B in as A
     /// progresses; step 2 controls B and keeps A at half weight (Fig. 8, 9).
     fn create_complex(&mut self, cfg: &AmafConfig) {
-        let basics: Vec<(String, Control, String, Vec<Vec<String>>, f64)> = self
+        let basics: Vec<MatureBasic> = self
             .actions
             .values()
             .filter(|a| a.mature)

@@ -398,7 +398,7 @@ pub fn minimize(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::action::{ActionDef, ValueSource as _};
+    use crate::action::ActionDef;
     use crate::config::{Algorithm, AmafConfig};
     use crate::control::Control;
     use crate::log::{CentralLog, Transition};

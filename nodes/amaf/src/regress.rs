@@ -223,6 +223,7 @@ impl Regressor {
     }
 
     #[inline]
+    #[allow(clippy::needless_range_loop)]
     fn features(&self, z: &[f64], out: &mut [f64]) {
         match self.algorithm {
             Algorithm::RadialBasis => {
@@ -259,6 +260,7 @@ impl Regressor {
         }
     }
 
+    #[allow(clippy::needless_range_loop)] // indexed loops over small fixed arrays: the hot path
     /// f(x). `x` must have [`Regressor::dim`] entries; a wrong length gives NaN.
     pub fn predict(&self, x: &[f64]) -> f64 {
         if x.len() != self.dim {

@@ -56,7 +56,14 @@ fn learns_ctf_basic_skills_from_scratch() {
     let angles = [-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0];
     let distances = [1.0, 2.0, 3.0];
     let map = amaf
-        .output_map("decrease_angle", "puck0", &angles, &distances, 4000)
+        .output_map(
+            "decrease_angle",
+            "puck0",
+            &angles,
+            &distances,
+            amaf.config().horizon_ticks,
+            4000,
+        )
         .unwrap();
     for (row, d) in map.iter().zip(distances) {
         eprintln!(
@@ -64,9 +71,9 @@ fn learns_ctf_basic_skills_from_scratch() {
             row.iter().map(|u| u[1].round()).collect::<Vec<_>>()
         );
         for (u, a) in row.iter().zip(angles) {
-            // with a 2 s horizon a moderate turn is optimal for a small angle (a full turn
-            // would overshoot: the paper's one-step search turns fully), a strong one for a
-            // large angle
+            // With the configured 2 s horizon a moderate turn is optimal for a small angle
+            // (a full one would overshoot; the paper's one-step search turns fully), a
+            // strong one for a large angle, none when centred.
             let toward = u[1] * a.signum();
             if a.abs() >= 2.0 {
                 assert!(

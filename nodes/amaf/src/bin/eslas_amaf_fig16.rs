@@ -4,7 +4,8 @@
 //! eslas_amaf_fig16 --state <knowledge.json> [--config config/ctf.yaml] [--target puck0]
 //!                  [--action decrease_angle] [--out-dir .] [--budget-evals 4000]
 //! ```
-//! For each point of a 30 x 30 grid of (angle in [-pi, pi], distance in [0.3, 6] m) to the
+//! `--horizon-ticks N` sets the prediction horizon (default: the configured
+//! `horizon_ticks`; 1 is the paper's next-value prediction). For each point of a 30 x 30 grid of (angle in [-pi, pi], distance in [0.3, 6] m) to the
 //! target, the ERROR MINIMIZER chooses the output for the action with the learned models;
 //! writes `fig16_tangent.png` and `fig16_rotation.png` (red -100 %, white 0, blue +100 %;
 //! angle grows to the right, distance upward) and prints the grid as CSV-like lines.
@@ -21,6 +22,7 @@ fn main() -> ExitCode {
     let mut action = "decrease_angle".to_string();
     let mut out_dir = PathBuf::from(".");
     let mut budget: u64 = 4000;
+    let mut horizon: Option<usize> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut val = || args.next().ok_or_else(|| format!("{a} needs a value"));
@@ -31,6 +33,13 @@ fn main() -> ExitCode {
                 "--target" => target = val()?,
                 "--action" => action = val()?,
                 "--out-dir" => out_dir = PathBuf::from(val()?),
+                "--horizon-ticks" => {
+                    horizon = Some(
+                        val()?
+                            .parse()
+                            .map_err(|e| format!("--horizon-ticks: {e}"))?,
+                    )
+                }
                 "--budget-evals" => {
                     budget = val()?.parse().map_err(|e| format!("--budget-evals: {e}"))?
                 }
@@ -83,7 +92,14 @@ fn main() -> ExitCode {
         }
     }
     let (angles, distances) = fig16::grid(30, 30);
-    let map = match core.output_map(&action, &target, &angles, &distances, budget) {
+    let map = match core.output_map(
+        &action,
+        &target,
+        &angles,
+        &distances,
+        horizon.unwrap_or(core.config().horizon_ticks),
+        budget,
+    ) {
         Ok(m) => m,
         Err(e) => {
             eprintln!("eslas_amaf_fig16: {e}");
