@@ -13,6 +13,12 @@ use eslas_strategy::{StrategyConfig, StrategyCore};
 use std::time::Instant;
 
 fn main() {
+    for seed in [1, 2, 3] {
+        bench(seed);
+    }
+}
+
+fn bench(seed: u64) {
     let cfg = StrategyConfig {
         theta_m: 10_000,
         optimism_visits: 30,
@@ -26,7 +32,7 @@ fn main() {
             return;
         }
     };
-    let mut w = Corridor::new(1);
+    let mut w = Corridor::new(seed);
     w.run(&mut core, 10_001);
     let mut times = Vec::with_capacity(5000);
     for _ in 0..5000 {
@@ -42,6 +48,13 @@ fn main() {
     times.sort_by(f64::total_cmp);
     let p = |q: f64| times[((times.len() as f64 - 1.0) * q).round() as usize];
     let mean = times.iter().sum::<f64>() / times.len() as f64;
-    println!("interactions in memory, regions, heuristics fired: {st:?}");
-    println!("time per interaction over {} interactions: p50 {:.1} us, p99 {:.1} us, max {:.1} us, mean {:.1} us", times.len(), p(0.5), p(0.99), times[times.len() - 1], mean);
+    println!("seed {seed}: interactions in memory, regions, heuristics fired over the run: {st:?}");
+    println!(
+        "seed {seed}: time per interaction over {} interactions: p50 {:.1} us, p99 {:.1} us, max {:.1} us, mean {:.1} us",
+        times.len(),
+        p(0.5),
+        p(0.99),
+        times[times.len() - 1],
+        mean
+    );
 }

@@ -664,19 +664,14 @@ impl Strategy {
             ) {
                 attempted = true;
                 // The low-variance part has (nearly) one rate c: every interaction of `last`
-                // in s is labelled by whether its rate is c (within 3 sqrt(var_zero)),
-                // the others of s follow their nearest labelled point.
-                let (low, high_second) = {
+                // in s is labelled by whether its rate is c (within 3 sqrt(var_zero)); the
+                // split then follows the cut that best reproduces the labels.
+                let low = {
                     let (a, b) = rates.split_at(k);
-                    let va = a.iter().map(|x| (x - a[0]).abs()).fold(0.0, f64::max);
-                    let vb = b.iter().map(|x| (x - b[0]).abs()).fold(0.0, f64::max);
-                    if va <= vb {
-                        (a.iter().sum::<f64>() / a.len() as f64, true)
-                    } else {
-                        (b.iter().sum::<f64>() / b.len() as f64, false)
-                    }
+                    let spread = |x: &[f64]| x.iter().map(|v| (v - x[0]).abs()).fold(0.0, f64::max);
+                    let part = if spread(a) <= spread(b) { a } else { b };
+                    part.iter().sum::<f64>() / part.len() as f64
                 };
-                let _ = high_second;
                 let tol = 3.0 * self.cfg.reward_var_zero.sqrt() + 1e-12;
                 let labeled: Vec<(InteractionId, bool)> = self
                     .regions

@@ -228,3 +228,39 @@ fn bad_input_is_reported_and_ignored() {
     w.run(&mut core, 50);
     assert!(core.strategy(DRIVE).unwrap().experience_len() > exp);
 }
+
+#[test]
+fn inspect_prints_regions_and_policy_and_plots() {
+    let cfg = StrategyConfig {
+        optimism_visits: 30,
+        theta_tv: 0.02,
+        ..config()
+    };
+    let mut core = StrategyCore::new(cfg.clone()).unwrap();
+    Corridor::new(1).run(&mut core, 2000);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.json");
+    save(&core, &path).unwrap();
+    let loaded = load(cfg, &path).unwrap();
+    let table = eslas_strategy::inspect::table(&loaded);
+    let st = loaded.strategy(DRIVE).unwrap();
+    assert!(table.contains("drive `deliver`"), "{table}");
+    assert!(table.contains("robot.x mean"), "{table}");
+    for r in st.regions().region_ids() {
+        let pi = st
+            .greedy(r, &loaded.available())
+            .map(|a| loaded.actions()[a as usize].skill_id.clone())
+            .unwrap();
+        assert!(
+            table
+                .lines()
+                .any(|l| l.split_whitespace().next() == Some(&r.to_string()) && l.contains(&pi)),
+            "region {r} {pi}\n{table}"
+        );
+    }
+    let png = dir.path().join("p.png");
+    eslas_strategy::inspect::plot(&loaded, DRIVE, 0, 1, png.to_str().unwrap()).unwrap();
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    assert!(eslas_strategy::inspect::plot(&loaded, DRIVE, 0, 9, png.to_str().unwrap()).is_err());
+}
