@@ -230,3 +230,43 @@ async fn lockstep_answers_every_tick_once_like_the_core() {
     node.shutdown().await;
     stop_node(child);
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_shutdown() {
+    if !ensure_isolated("free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_shutdown") {
+        return;
+    }
+    let domain = 74;
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("state.json");
+    let file_arg = format!("state_file:={}", file.display());
+    let child = start_node(domain, &["-p", "lockstep:=false", "-p", &file_arg]);
+    let args = RosArgs::parse(Vec::<String>::new()).unwrap();
+    let env = DdsEnv::from_vars(|k| (k == "ROS_DOMAIN_ID").then(|| domain.to_string())).unwrap();
+    let node = Node::with_env("strategy_test_peer2", &args, env).unwrap();
+    let pub_p = node.publisher::<Perception>("perception", Qos::Default).unwrap();
+    let pub_m = node.publisher::<Motivation>("motivation", Qos::Default).unwrap();
+    let sub_state = node.subscription::<StrategyState>("strategy_state", Qos::Default).unwrap();
+    let mut answers: Vec<StrategyState> = Vec::new();
+    let deadline = tokio::time::Instant::now() + Duration::from_secs(30);
+    let mut tick = 0u64;
+    while answers.len() < 20 && tokio::time::Instant::now() < deadline {
+        pub_m.publish(motivation(tick)).unwrap();
+        tokio::time::sleep(Duration::from_millis(10)).await;
+        pub_p.publish(perception(tick)).unwrap();
+        tick += 1;
+        while let Some(s) = next(&sub_state, Duration::from_millis(40)).await {
+            answers.push(s);
+        }
+    }
+    assert!(answers.len() >= 20, "only {} answers", answers.len());
+    for w in answers.windows(2) {
+        assert!(w[1].tick > w[0].tick, "in order");
+    }
+    assert!(answers.iter().all(|s| s.drive == "capture_flag" && s.command_id >= 1));
+    assert!(answers.last().unwrap().experience > 0, "it learns: {:?}", answers.last());
+    node.shutdown().await;
+    stop_node(child);
+    let core = eslas_strategy::load(StrategyConfig::default(), &file).unwrap();
+    assert!(core.strategy("capture_flag").unwrap().experience_len() > 0, "saved on shutdown");
+}
