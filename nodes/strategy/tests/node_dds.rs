@@ -233,7 +233,9 @@ async fn lockstep_answers_every_tick_once_like_the_core() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_shutdown() {
-    if !ensure_isolated("free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_shutdown") {
+    if !ensure_isolated(
+        "free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_shutdown",
+    ) {
         return;
     }
     let domain = 74;
@@ -244,9 +246,15 @@ async fn free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_sh
     let args = RosArgs::parse(Vec::<String>::new()).unwrap();
     let env = DdsEnv::from_vars(|k| (k == "ROS_DOMAIN_ID").then(|| domain.to_string())).unwrap();
     let node = Node::with_env("strategy_test_peer2", &args, env).unwrap();
-    let pub_p = node.publisher::<Perception>("perception", Qos::Default).unwrap();
-    let pub_m = node.publisher::<Motivation>("motivation", Qos::Default).unwrap();
-    let sub_state = node.subscription::<StrategyState>("strategy_state", Qos::Default).unwrap();
+    let pub_p = node
+        .publisher::<Perception>("perception", Qos::Default)
+        .unwrap();
+    let pub_m = node
+        .publisher::<Motivation>("motivation", Qos::Default)
+        .unwrap();
+    let sub_state = node
+        .subscription::<StrategyState>("strategy_state", Qos::Default)
+        .unwrap();
     let mut answers: Vec<StrategyState> = Vec::new();
     let deadline = tokio::time::Instant::now() + Duration::from_secs(30);
     let mut tick = 0u64;
@@ -263,10 +271,19 @@ async fn free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_sh
     for w in answers.windows(2) {
         assert!(w[1].tick > w[0].tick, "in order");
     }
-    assert!(answers.iter().all(|s| s.drive == "capture_flag" && s.command_id >= 1));
-    assert!(answers.last().unwrap().experience > 0, "it learns: {:?}", answers.last());
+    assert!(answers
+        .iter()
+        .all(|s| s.drive == "capture_flag" && s.command_id >= 1));
+    assert!(
+        answers.last().unwrap().experience > 0,
+        "it learns: {:?}",
+        answers.last()
+    );
     node.shutdown().await;
     stop_node(child);
     let core = eslas_strategy::load(StrategyConfig::default(), &file).unwrap();
-    assert!(core.strategy("capture_flag").unwrap().experience_len() > 0, "saved on shutdown");
+    assert!(
+        core.strategy("capture_flag").unwrap().experience_len() > 0,
+        "saved on shutdown"
+    );
 }
