@@ -19,6 +19,8 @@
 //! | [`persist`] | versioned, atomic save and restore |
 //! | [`inspect`] | text table (and PNG) of regions and policy of a saved state |
 
+#![warn(missing_docs)]
+
 pub mod config;
 pub mod core;
 pub mod exploration;
