@@ -413,6 +413,9 @@ impl Node {
             None
         };
         let logger = Logger::new(&logger_name, level, rosout, clock.clone());
+        for miss in crate::params::namespace_misses(&args.param_rules, &fqn) {
+            logger.warn(&miss);
+        }
         if env.range == DiscoveryRange::Off {
             logger.warn("ROS_AUTOMATIC_DISCOVERY_RANGE=OFF is not supported by RustDDS: discovery stays on this host (LOCALHOST)");
         }

@@ -494,6 +494,35 @@ fn glob(p: &[u8], s: &[u8]) -> bool {
     }
 }
 
+/// Sections of parameter files in `rules` that name this node's base name but do not apply
+/// to it because of its namespace (`eslas_sim:` is `/eslas_sim` only, as in rclcpp, so it
+/// does not apply to `/robot1/eslas_sim`). One message per section, suggesting the fix;
+/// nodes log them as warnings.
+pub fn namespace_misses(rules: &[ParamRule], node_fqn: &str) -> Vec<String> {
+    let base = node_fqn.rsplit('/').next().unwrap_or(node_fqn);
+    let mut misses = Vec::new();
+    for rule in rules {
+        let ParamRule::File(file) = rule else {
+            continue;
+        };
+        for section in &file.sections {
+            let last = section.pattern.rsplit('/').next().unwrap_or("");
+            if last == "**" || !glob(last.as_bytes(), base.as_bytes()) {
+                continue;
+            }
+            if node_pattern_matches(&section.pattern, node_fqn) {
+                return Vec::new(); // the node has a section of its own: the others are for other nodes
+            }
+            misses.push(format!(
+                "parameter file {}: section '{}' does not apply to node {node_fqn} (ROS 2 matches it against \
+                 the full node name); write '/**/{base}:' or '{node_fqn}:' to configure this node",
+                file.path, section.pattern
+            ));
+        }
+    }
+    misses
+}
+
 /// One source of parameters, in command-line order.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ParamRule {
@@ -1163,6 +1192,22 @@ robot2:
         assert!(ros.iter().any(|(n, v)| n == "world.size_m"
             && *v == ros2_client::ParameterValue::DoubleArray(vec![4.0, 3.5])));
         assert!(!ros.iter().any(|(n, _)| n == "drives"));
+    }
+
+    #[test]
+    fn namespace_misses_are_reported() {
+        let file = ParamFile::parse("ctf.yaml", FILE).unwrap();
+        let rules = vec![ParamRule::File(file)];
+        let misses = namespace_misses(&rules, "/robot3/eslas_sim");
+        assert_eq!(misses.len(), 3, "{misses:?}"); // eslas_sim, /robot1/eslas_sim, /robot2/eslas_sim
+        assert!(
+            misses[0].contains("'/eslas_sim'") && misses[0].contains("/**/eslas_sim"),
+            "{}",
+            misses[0]
+        );
+        assert!(namespace_misses(&rules, "/eslas_sim").is_empty()); // its own section applies
+        assert!(namespace_misses(&rules, "/robot1/eslas_sim").is_empty());
+        assert!(namespace_misses(&rules, "/x/eslas_amaf").is_empty()); // /**/eslas_amaf applies
     }
 
     #[test]
