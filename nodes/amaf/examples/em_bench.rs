@@ -90,8 +90,11 @@ fn main() {
     let decisions = after.decisions - before.decisions;
     let served = after.served_by_behavior - before.served_by_behavior;
     let n = times.len();
-    let (p50, p99, max) = (
+    let over = times.iter().filter(|t| **t > deadline_s + 0.0002).count();
+    let (p50, p90, p95, p99, max) = (
         pct(&mut times, 0.5),
+        pct(&mut times, 0.9),
+        pct(&mut times, 0.95),
         pct(&mut times, 0.99),
         pct(&mut times, 1.0),
     );
@@ -100,11 +103,19 @@ fn main() {
         deadline_s * 1e3
     );
     println!(
-        "decision time: p50 {:.3} ms, p99 {:.3} ms, max {:.3} ms",
+        "decision time: p50 {:.3} ms, p90 {:.3} ms, p95 {:.3} ms, p99 {:.3} ms, max {:.3} ms; {over} over deadline + 0.2 ms",
         p50 * 1e3,
+        p90 * 1e3,
+        p95 * 1e3,
         p99 * 1e3,
         max * 1e3
     );
+    if let Ok(l) = std::fs::read_to_string("/proc/loadavg") {
+        println!(
+            "load average (this machine has 2 cores, shared): {}",
+            l.trim()
+        );
+    }
     println!(
         "goal p99 <= deadline + 0.2 ms = {:.3} ms: {}",
         (deadline_s + 0.0002) * 1e3,
