@@ -160,7 +160,8 @@ pub fn step_with(world: &mut World, command: Option<&Command>) -> crate::world::
 /// - the **round trip**: from publishing `Perception k` to receiving `MotorEffort k`, i.e. the
 ///   whole chain sim -> motivation -> strategy -> amaf -> sim over DDS;
 /// - the **sim span**: from receiving `MotorEffort k` to publishing `Perception k+1` (the
-///   step and the other messages of the tick).
+///   step, the tick's `EpisodeEvent`s and `/clock`; what the node publishes after the
+///   perception, e.g. odometry, overlaps the chain and counts in the next round trip).
 ///
 /// The two spans tile the wall time, so the achieved real-time factor of the measured window
 /// is `ticks x dt_s / sum(round trip + sim span)`. The first `warmup_ticks` ticks (discovery,

@@ -8,6 +8,9 @@
 //! - `real_time_factor` (double >= 0, default 1): free-running speed; 0 = as fast as possible.
 //! - `command_timeout_s` (double, default 0.5): free-running watchdog, wall seconds: the
 //!   robot stops when neither `motor_effort` nor `cmd_vel` arrived for this long.
+//! - `aux_period_ticks` (integer >= 1, default 1): `odom`, `/tf` and the ground-truth poses
+//!   are published every this many ticks (1 = every tick). They are not part of the tick
+//!   protocol and are published after the perception, off the lockstep critical path.
 //! - `lockstep_stats_file` (string, default ""): lockstep only: at shutdown, write the
 //!   per-tick wall-time statistics ([`eslas_sim::ros_out::LockstepStats`]: round trip
 //!   Perception k published -> MotorEffort k received, p50/p90/p99/max, the sim's own span,
@@ -48,6 +51,7 @@ struct Settings {
     stats_file: String,
     stats_warmup_ticks: usize,
     stats_period_s: f64,
+    aux_period_ticks: u64,
 }
 
 fn settings(node: &Node) -> Result<Settings, String> {
@@ -100,7 +104,14 @@ fn settings(node: &Node) -> Result<Settings, String> {
             "parameter lockstep_stats_period_s = {stats_period_s} must be >= 0"
         ));
     }
+    let aux_period_ticks = p
+        .get_u64("aux_period_ticks", 1)
+        .map_err(|e| e.to_string())?;
+    if aux_period_ticks == 0 {
+        return Err("parameter aux_period_ticks = 0 must be >= 1".to_string());
+    }
     Ok(Settings {
+        aux_period_ticks,
         world,
         lockstep,
         real_time_factor,
@@ -138,32 +149,42 @@ impl Outputs {
         })
     }
 
-    /// Publishes the state of the current tick; the perception last, so that a lockstep
-    /// peer that reacts to it already has this tick's clock. Returns the wall time just
-    /// before the perception was published (the start of the tick's round trip).
-    fn publish(&self, node: &Node, world: &mut World, events: &[EpisodeEvent]) -> Instant {
+    /// Publishes the state of the current tick: events, `/clock`, then the perception, so
+    /// that a lockstep peer that reacts to it already has this tick's clock; then (every
+    /// `aux_period_ticks` ticks) odometry, `/tf` and ground truth, which no lockstep peer
+    /// waits for. Returns the wall time just before the perception was published (the
+    /// start of the tick's round trip).
+    fn publish(
+        &self,
+        node: &Node,
+        world: &mut World,
+        events: &[EpisodeEvent],
+        aux_period_ticks: u64,
+    ) -> Instant {
         let report = |r: Result<(), NodeError>| {
             if let Err(e) = r {
                 ros_warn!(node, "{e}");
             }
         };
-        // docs/interfaces.md, tick protocol: EpisodeEvent k+1, then /clock k+1, ..., Perception k+1.
+        // docs/interfaces.md, tick protocol: EpisodeEvent k+1, then /clock k+1, Perception k+1.
         for ev in events {
             report(self.events.publish(ev.clone()));
         }
         report(self.clock.publish(ros_out::clock(world)));
-        report(self.odom.publish(ros_out::odometry(world)));
-        report(self.tf.publish(ros_out::odom_tf(world)));
-        for (p, (_, msg)) in self
-            .ground_truth
-            .iter()
-            .zip(ros_out::ground_truth_poses(world))
-        {
-            report(p.publish(msg));
-        }
         let perception = world.perception();
         let at = Instant::now();
         report(self.perception.publish(perception));
+        if world.tick().is_multiple_of(aux_period_ticks) {
+            report(self.odom.publish(ros_out::odometry(world)));
+            report(self.tf.publish(ros_out::odom_tf(world)));
+            for (p, (_, msg)) in self
+                .ground_truth
+                .iter()
+                .zip(ros_out::ground_truth_poses(world))
+            {
+                report(p.publish(msg));
+            }
+        }
         at
     }
 }
@@ -298,7 +319,7 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
             format!("free-running at real-time factor {}", s.real_time_factor)
         }
     );
-    let mut perception_at = out.publish(node, &mut world, &[]);
+    let mut perception_at = out.publish(node, &mut world, &[], s.aux_period_ticks);
     let first_perception_at = perception_at;
     // Lockstep statistics: two u32 per tick, pre-sized for ~1 h at 300 ticks/s.
     let mut stats = LockstepStats::new(
@@ -406,7 +427,7 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
             events.push(world.reset());
         }
         log_events(node, &events);
-        let published_at = out.publish(node, &mut world, &events);
+        let published_at = out.publish(node, &mut world, &events, s.aux_period_ticks);
         if let Some(got) = effort_at.take() {
             stats.record(
                 micros(got.saturating_duration_since(perception_at)),
