@@ -33,7 +33,10 @@ pub fn load_layer_configs(path: &Path) -> Result<LayerConfigs, ConfigLoadError> 
         .map_err(|x| e("eslas_motivation", &x))?;
     let amaf = eslas_amaf::AmafConfig::from_yaml_str(&text, "eslas_amaf")
         .map_err(|x| e("eslas_amaf", &x))?;
-    let strategy = eslas_strategy::StrategyConfig::default();
+    let strat_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_strategy")
+        .map_err(|x| e("eslas_strategy", &x))?;
+    let strategy = eslas_strategy::params::config_from_parameters(&strat_params)
+        .map_err(|x| e("eslas_strategy", &x))?;
     Ok(LayerConfigs {
         world,
         motivation,

@@ -28,6 +28,7 @@ pub mod heuristics;
 pub mod inspect;
 pub mod interaction;
 pub mod model;
+pub mod params;
 pub mod persist;
 pub mod regions;
 pub mod state;

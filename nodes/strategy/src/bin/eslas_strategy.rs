@@ -54,24 +54,7 @@ async fn main() -> ExitCode {
 }
 
 fn config(node: &Node) -> Result<StrategyConfig, String> {
-    let p = node.params();
-    let d = StrategyConfig::default();
-    let e = |x: eslas_runtime::ParamError| x.to_string();
-    let dims: Vec<&str> = d.state_dims.iter().map(String::as_str).collect();
-    Ok(StrategyConfig {
-        state_dims: p.get_string_list("state_dims", &dims).map_err(e)?,
-        state_scales: p.get_f64_list("state_scales", &d.state_scales).map_err(e)?,
-        beta_per_s: p.get_f64("beta_per_s", d.beta_per_s).map_err(e)?,
-        theta_tv: p.get_f64("theta_tv", d.theta_tv).map_err(e)?,
-        theta_f: p.get_f64("theta_f", d.theta_f).map_err(e)?,
-        optimism_visits: u32::try_from(
-            p.get_u64("optimism_visits", u64::from(d.optimism_visits))
-                .map_err(e)?,
-        )
-        .map_err(|x| x.to_string())?,
-        seed: p.get_u64("seed", d.seed).map_err(e)?,
-        ..d
-    })
+    eslas_strategy::params::config_from_parameters(node.params())
 }
 
 enum Msg {
