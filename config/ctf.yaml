@@ -73,7 +73,9 @@ eslas_motivation:
 # --- eslas_strategy ----------------------------------------------------------
 eslas_strategy:
   ros__parameters:
-    lockstep: false            # lockstep not implemented in the node yet (it refuses to start)
+    lockstep: false            # true: answer each tick per the tick protocol (launch scripts set it)
+    # Every field of eslas_strategy::StrategyConfig can be set here by its name
+    # (nodes/strategy/README.md lists them with the paper values).
     state_file: ""             # "" = no persistence; else saved every save_period_s and on shutdown
     save_period_s: 60.0        # sim seconds
     seed: 0
