@@ -109,7 +109,7 @@ eslas_amaf:
     switch_penalty: 0.01
     default_deadline_s: 0.001
     max_action_ticks: 400
-    failure_window_ticks: 100
+    failure_window_ticks: 200
     persist_path: ""
     persist_interval_ticks: 3000
 

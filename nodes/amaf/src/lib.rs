@@ -14,6 +14,8 @@
 //! - [`action`], [`control`]: definitions, Eq. (24)-(26), controls f_c;
 //! - [`handcrafted`]: the "manual" skill set; [`persist`]: persistence; [`fig16`]: Fig. 16.
 
+#![warn(missing_docs)]
+
 pub mod action;
 pub mod behavior;
 pub mod config;

@@ -124,10 +124,11 @@ fn learns_ctf_basic_skills_from_scratch() {
     }
     eprintln!("decision stats {:?}", amaf.stats());
     for (skill, target, ok) in rates {
-        // The goal is >= 90 % for all four; measured (seed 11): decrease_angle
-        // 19/20 on both, decrease_distance 11-14/20. The floors below are what this
-        // implementation reaches, so a regression fails the test.
-        let floor = if skill == "decrease_angle" { 18 } else { 9 };
+        // The goal is >= 90 % for all four; measured (seed 11, deterministic):
+        // decrease_angle 20/20 on both, decrease_distance 16/20 (puck0) and 14/20 (goal).
+        // The floors below sit just under what this implementation reaches, so a
+        // regression fails the test.
+        let floor = if skill == "decrease_angle" { 18 } else { 12 };
         assert!(ok >= floor, "{skill} {target}: {ok}/20 < {floor}/20");
     }
 }
