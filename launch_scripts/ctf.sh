@@ -83,14 +83,16 @@ echo "ctf.sh: $condition, $pushes pushes, seed $seed, $([ "$lockstep" = true ] &
 
 pids=()
 stop_all() {
-  for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
+  # SIGTERM: background children of a script ignore SIGINT (POSIX), and every node
+  # shuts down cleanly on SIGTERM.
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
   for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
 }
 monitor=""
 on_signal() {
   echo "ctf.sh: stopping" >&2
   # The monitor writes what it has (results, a closed MCAP file) before it exits.
-  [ -z "$monitor" ] || { kill -INT "$monitor" 2>/dev/null || true; wait "$monitor" 2>/dev/null || true; }
+  [ -z "$monitor" ] || { kill -TERM "$monitor" 2>/dev/null || true; wait "$monitor" 2>/dev/null || true; }
   stop_all
   exit 130
 }
