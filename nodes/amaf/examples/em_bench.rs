@@ -10,7 +10,8 @@
 //! 150 ticks each from a world reset). Each `AmafCore::process` call that made an ERROR
 //! MINIMIZER decision is timed with `Instant` (ticks on which the learning modules ran
 //! inline are excluded: they are timed separately); prints p50 / p99 / max and the share of
-//! decisions served by the behaviour model without a search.
+//! decisions served by the behaviour model without a search. With `AMAF_SAVE=<path>` the
+//! knowledge after training is saved (input for `eslas_amaf_fig16 --state`).
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -56,6 +57,12 @@ fn main() {
         })
         .collect();
     println!("mature skills used: {skills:?}");
+    if let Ok(path) = std::env::var("AMAF_SAVE") {
+        match amaf.save(std::path::Path::new(&path)) {
+            Ok(()) => println!("knowledge saved to {path} (for eslas_amaf_fig16 --state)"),
+            Err(e) => println!("{e}"),
+        }
+    }
     if skills.is_empty() {
         println!("no mature skill: nothing to benchmark");
         return;
