@@ -125,8 +125,15 @@ inproc_line="(skipped)"
 if [ "$inproc" = 1 ]; then
   echo "bench_dds.sh: in-process run: $pushes push(es), seed $seed, 1 thread" >&2
   # In-process, no DDS; run isolated anyway so that nothing can reach the network.
-  /work/shared/bin/isolated "$bin/eslas_experiment" --condition learning --experiments 1 \
-    --pushes "$pushes" --seed "$seed" --jobs 1 --quiet --out "$tmp/inproc" >"$tmp/inproc.out"
+  # The CPU time (wait4 rusage) goes to $tmp/cpu/in_process.
+  /work/shared/bin/isolated python3 -c '
+import os, subprocess, sys
+child = subprocess.Popen(sys.argv[2:])
+_, status, usage = os.wait4(child.pid, 0)
+open(sys.argv[1], "w").write(f"{usage.ru_utime} {usage.ru_stime} {usage.ru_maxrss}\n")
+sys.exit(os.waitstatus_to_exitcode(status))' "$tmp/cpu/in_process" \
+    "$bin/eslas_experiment" --condition learning --experiments 1 --pushes "$pushes" --seed "$seed" \
+    --jobs 1 --quiet --out "$tmp/inproc" >"$tmp/inproc.out"
   inproc_line=$(sed -n 1p "$tmp/inproc.out")
 fi
 
@@ -173,5 +180,7 @@ m = re.search(r"sim (\d+) s in ([\d.]+) s wall", inproc)
 if m and float(m.group(2)) > 0:
     sim_s, wall_s = float(m.group(1)), float(m.group(2))
     us = 1e6 * wall_s / (sim_s / s["dt_s"])
-    print(f"    = {sim_s / wall_s:.0f}x, {us:.0f} us of compute per tick in one thread")
+    c = cpu("in_process")
+    print(f"    = {sim_s / wall_s:.0f}x, {us:.0f} us of wall time per tick in one thread; CPU "
+          f"{c:.2f} s = {1e6 * c / (sim_s / s['dt_s']):.0f} us/tick (includes writing its PNG figures)")
 EOF
