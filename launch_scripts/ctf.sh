@@ -99,7 +99,7 @@ on_signal() {
 trap on_signal INT TERM
 
 "$bin/eslas_monitor" "${common[@]}" -p "pushes:=$pushes" -p "out_dir:=$out" -p "record:=$record" \
-  -p "condition:=$condition" 2> >(tee "$out/logs/monitor.log" >&2) &
+  -p "condition:=$condition" -p "seed:=$seed" 2> >(tee "$out/logs/monitor.log" >&2) &
 monitor=$!
 "$bin/eslas_amaf" "${common[@]}" -p "seed:=$((seed * 7919 + 2))" -p "skills:=$skills" \
   -p "persist_path:=$out/state/amaf.json" 2>"$out/logs/amaf.log" &

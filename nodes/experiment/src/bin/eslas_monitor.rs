@@ -6,6 +6,7 @@
 //!
 //! Parameters: `pushes` (int, 30; 0 = run until stopped), `out_dir` (string, "results/ctf"),
 //! `record` (bool, true: write `out_dir/ctf.mcap`), `condition` (string, "learning"),
+//! `seed` (int, 0: the experiment seed, written into the results),
 //! `sample_period_s` (float, 50).
 
 use eslas_experiment::pipeline::PushBook;
@@ -166,7 +167,8 @@ async fn run(node: &Node) -> Result<(), String> {
     }
     drop(tx);
 
-    let mut book = PushBook::new(0, 0, pushes, sample_period_s);
+    let seed = p.get_u64("seed", 0).map_err(|e| e.to_string())?;
+    let mut book = PushBook::new(0, seed, pushes, sample_period_s);
     let mut stats = (0u32, 0u32);
     let mut last_mot_s: Option<f64> = None;
     let mut sim_s = 0.0f64;
