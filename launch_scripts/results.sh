@@ -4,22 +4,28 @@
 # DDS), then combines them with eslas_report into docs/RESULTS.md and docs/figures/.
 #
 #   launch_scripts/results.sh [--experiments N] [--pushes K] [--seed S] [--out DIR]
+#                             [--conditions "learning manual oracle smdp-q"] [--amaf-state FILE]
+#
+# Fig. 16 is drawn from an AMAF knowledge file (--amaf-state, default: the newest
+# results/ctf-*/state/amaf.json that launch_scripts/ctf.sh left).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
-experiments=200 pushes=30 seed=1 out=results/protocol
+experiments=200 pushes=30 seed=1 out=results/protocol amaf_state="" conditions="learning manual oracle smdp-q"
 while [ $# -gt 0 ]; do
   case "$1" in
     --experiments) experiments=$2; shift 2 ;;
     --pushes) pushes=$2; shift 2 ;;
     --seed) seed=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
+    --conditions) conditions=$2; shift 2 ;;
+    --amaf-state) amaf_state=$2; shift 2 ;;
     *) echo "results.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
 cargo build --release -q -p eslas_experiment -p eslas_amaf --bins
 runs=()
-for c in learning manual oracle smdp-q; do
+for c in $conditions; do
   echo "results.sh: $c, $experiments x $pushes" >&2
   ./target/release/eslas_experiment --condition "$c" --experiments "$experiments" --pushes "$pushes" \
     --seed "$seed" --out "$out/$c"
@@ -27,11 +33,18 @@ for c in learning manual oracle smdp-q; do
 done
 mkdir -p docs/figures
 extra=$(mktemp)
-if [ -x ./target/release/eslas_amaf_fig16 ]; then
-  ./target/release/eslas_amaf_fig16 --out docs/figures >&2 && cat >>"$extra" <<'MD'
-![Fig. 16: output chosen for "decrease the angle to the puck" (tangent, rotation)](figures/fig16_tangent.png)
-![Fig. 16 rotation](figures/fig16_rotation.png)
+[ -n "$amaf_state" ] || amaf_state=$(ls -t results/ctf-*/state/amaf.json 2>/dev/null | head -n 1 || true)
+if [ -n "$amaf_state" ] && [ -f "$amaf_state" ]; then
+  ./target/release/eslas_amaf_fig16 --state "$amaf_state" --config config/ctf.yaml --out-dir docs/figures >/dev/null
+  cat >>"$extra" <<MD
+Fig. 16 (from the AMAF knowledge in \`$amaf_state\`): the output the ERROR MINIMIZER chooses
+for "decrease the angle to the puck" on a 30 x 30 grid (angle -pi..pi to the right, distance
+0.3..6 m upward; red -100 %, white 0, blue +100 %). Tangent speed, then rotation speed:
+
+![Fig. 16 tangent speed](figures/fig16_tangent.png) ![Fig. 16 rotation speed](figures/fig16_rotation.png)
 MD
+else
+  echo "results.sh: no AMAF knowledge file (run launch_scripts/ctf.sh first): Fig. 16 skipped" >&2
 fi
 ./target/release/eslas_report --command "launch_scripts/results.sh --experiments $experiments --pushes $pushes --seed $seed" \
   --markdown docs/RESULTS.md --figures docs/figures --append "$extra" "${runs[@]}"
