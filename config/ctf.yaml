@@ -85,6 +85,9 @@ eslas_strategy:
     theta_tv: 0.2              # paper Sec. V
     theta_f: 0.01              # paper Sec. V
     optimism_visits: 10
+    skill_commitment: true     # a running skill is not preempted at theta_o/theta_r/theta_t (README: measured)
+    commit_max_s: 30.0         # ... for at most 30 s, then chosen again (a stuck skill is replaced or restarted)
+    train_offer: always        # the manual condition sets until_skill (eslas_experiment, ctf.sh --manual)
 
 # --- eslas_amaf --------------------------------------------------------------
 eslas_amaf:

@@ -75,7 +75,10 @@ done
 [ -n "$out" ] || out="results/ctf-$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$out/state" "$out/logs"
 condition=learning; skills=learned
-[ "$manual" = 1 ] && { condition=manual; skills=handcrafted; }
+# train_offer: with the complete handcrafted skill set the strategy chooses among the
+# skills only (eslas_strategy TrainOffer::UntilSkill; as eslas_experiment's manual condition)
+train_offer=always
+[ "$manual" = 1 ] && { condition=manual; skills=handcrafted; train_offer=until_skill; }
 if [ "$realtime" = 1 ]; then lockstep=false; rtf=1.0; else lockstep=true; rtf=0.0; fi
 
 common=(--ros-args --params-file "$root/config/ctf.yaml" -p "lockstep:=$lockstep" "${extra[@]}")
@@ -104,7 +107,7 @@ monitor=$!
 "$bin/eslas_amaf" "${common[@]}" -p "seed:=$((seed * 7919 + 2))" -p "skills:=$skills" \
   -p "persist_path:=$out/state/amaf.json" 2>"$out/logs/amaf.log" &
 pids+=($!)
-"$bin/eslas_strategy" "${common[@]}" -p "seed:=$((seed * 104729 + 1))" \
+"$bin/eslas_strategy" "${common[@]}" -p "seed:=$((seed * 104729 + 1))" -p "train_offer:=$train_offer" \
   -p "state_file:=$out/state/strategy.json" 2>"$out/logs/strategy.log" &
 pids+=($!)
 "$bin/eslas_motivation" "${common[@]}" 2>"$out/logs/motivation.log" &

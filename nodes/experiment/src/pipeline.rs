@@ -12,7 +12,7 @@ use eslas_msgs::{
 };
 use eslas_sim::oracle::Oracle;
 use eslas_sim::{World, WorldConfig};
-use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput, StrategyOutput};
+use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput, StrategyOutput, TrainOffer};
 use serde::{Deserialize, Serialize};
 
 /// An evaluation condition (paper Sec. V plus two references of ours).
@@ -353,6 +353,9 @@ pub fn run_experiment(
     match params.condition {
         Condition::Learning | Condition::Manual => {
             cfg.amaf.skills = if params.condition == Condition::Manual {
+                // The complete handcrafted skill set: the strategy chooses among the
+                // skills only (`train` is offered while no skill is mature).
+                cfg.strategy.train_offer = TrainOffer::UntilSkill;
                 SkillSource::Handcrafted
             } else {
                 SkillSource::Learned

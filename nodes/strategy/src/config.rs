@@ -47,6 +47,18 @@ pub enum ExplorationKind {
     OptimismEpsilon,
 }
 
+/// When the built-in `train` action is in the action set A (the paper: A starts as
+/// {train} and grows as skills mature; it does not say whether train stays).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrainOffer {
+    /// `train` stays in A next to every mature skill (explored and valued like any action).
+    Always,
+    /// `train` is in A only while the catalog offers no mature skill: with a complete
+    /// skill set (the paper's "manual" condition) the strategy chooses among the skills.
+    UntilSkill,
+}
+
 /// All parameters of the strategy layer. Field names follow the paper (theta_*).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -121,6 +133,19 @@ pub struct StrategyConfig {
     pub seed: u64,
     /// Targets sent with the built-in `train` action.
     pub train_targets: Vec<String>,
+    /// When `train` is in the action set (see [`TrainOffer`]).
+    pub train_offer: TrainOffer,
+    /// Skill commitment: a running skill of the catalog (not `train`) is not preempted
+    /// when an interaction ends by theta_o, theta_r or theta_t; the policy chooses again
+    /// when the skill reports success or failure, leaves the catalog, or the followed
+    /// drive changes. The interactions it spans are recorded as usual. False: the
+    /// policy chooses at every interaction end.
+    pub skill_commitment: bool,
+    /// Skill commitment lasts at most this long, seconds (sim time since the command):
+    /// then the policy chooses again at the next interaction end and issues its choice
+    /// as a new command, even when it is the same skill (a skill that neither succeeds
+    /// nor fails is restarted or replaced).
+    pub commit_max_s: f64,
     /// ERROR MINIMIZER deadline sent with every command, seconds (0 = AMAF default).
     pub deadline_s: f64,
     /// Drives beyond this number are ignored (bad-input guard).
@@ -170,6 +195,9 @@ impl Default for StrategyConfig {
             epsilon_min: 0.01,
             seed: 0,
             train_targets: Vec::new(),
+            train_offer: TrainOffer::Always,
+            skill_commitment: false,
+            commit_max_s: 60.0,
             deadline_s: 0.0,
             max_drives: 16,
             learn_all_drives: true,
@@ -231,6 +259,7 @@ impl StrategyConfig {
         pos("theta_o", self.theta_o)?;
         pos("theta_r", self.theta_r)?;
         pos("theta_t_s", self.theta_t_s)?;
+        pos("commit_max_s", self.commit_max_s)?;
         nonneg("theta_tv", self.theta_tv)?;
         if !(self.theta_f > 0.0 && self.theta_f < 0.5) {
             return Err(invalid(

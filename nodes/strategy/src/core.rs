@@ -19,7 +19,7 @@
 //! for a command or skill not running, malformed catalog entries) never panics: it is
 //! reported in [`StrategyOutput::warnings`] and ignored.
 
-use crate::config::{ConfigError, StrategyConfig};
+use crate::config::{ConfigError, StrategyConfig, TrainOffer};
 use crate::exploration::Explorer;
 use crate::interaction::{
     check_triggers, motivation_change, ActionIdx, Interaction, InteractionId, MotivationVector,
@@ -123,6 +123,9 @@ pub enum CoreError {
     Strategy(#[from] StrategyError),
 }
 
+/// Index of the built-in `train` action in the action set (always the first entry).
+pub const TRAIN_IDX: ActionIdx = 0;
+
 /// One entry of the action set A.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ActionDef {
@@ -162,6 +165,7 @@ pub struct StrategyCore {
     skill_ended: Option<Outcome>,
     pub(crate) command_id: u64,
     command_tick: u64,
+    command_time_s: f64,
 }
 
 impl std::fmt::Debug for StrategyCore {
@@ -211,6 +215,7 @@ impl StrategyCore {
             skill_ended: None,
             command_id: 0,
             command_tick: 0,
+            command_time_s: 0.0,
         })
     }
 
@@ -229,14 +234,26 @@ impl StrategyCore {
         &self.actions
     }
 
-    /// Indices of the available actions.
+    /// Indices of the available actions: every skill of the latest catalog, and `train`
+    /// as [`TrainOffer`] says (always, or only while the catalog offers no skill).
     pub fn available(&self) -> Vec<ActionIdx> {
-        self.actions
-            .iter()
-            .enumerate()
-            .filter(|(_, a)| a.available)
-            .map(|(i, _)| i as ActionIdx)
+        (0..self.actions.len() as ActionIdx)
+            .filter(|a| self.offered(*a))
             .collect()
+    }
+
+    /// Whether action `a` is in the action set now (see [`StrategyCore::available`]).
+    pub fn offered(&self, a: ActionIdx) -> bool {
+        let Some(def) = self.actions.get(a as usize) else {
+            return false;
+        };
+        if a != TRAIN_IDX {
+            return def.available;
+        }
+        match self.cfg.train_offer {
+            TrainOffer::Always => true,
+            TrainOffer::UntilSkill => !self.actions.iter().skip(1).any(|d| d.available),
+        }
     }
 
     /// The strategy of a drive.
@@ -450,10 +467,7 @@ impl StrategyCore {
                 .add(d.reward_lump, d.reward_rate, dt);
         }
         let elapsed = t - open.start_time_s;
-        let running_unavailable = self
-            .running
-            .and_then(|a| self.actions.get(a as usize))
-            .is_some_and(|a| !a.available);
+        let running_unavailable = self.running.is_some_and(|a| !self.offered(a));
         let trigger = if self.skill_ended.is_some() {
             Some(Trigger::SkillEnded)
         } else if new_followed != self.followed {
@@ -509,8 +523,27 @@ impl StrategyCore {
                 }
             }
         }
-        let action = self.decide(&avail);
+        // Skill commitment: a running catalog skill keeps control until it ends (success
+        // or failure), becomes unavailable, or the followed drive changes; the
+        // interactions it spans are still recorded one by one.
+        let committed = self.cfg.skill_commitment
+            && self.skill_ended.is_none()
+            && matches!(
+                trigger,
+                Some(Trigger::State | Trigger::Motivation | Trigger::Time)
+            )
+            && self
+                .running
+                .is_some_and(|a| a != TRAIN_IDX && self.offered(a));
+        // ... for at most `commit_max_s` (a skill that neither ends nor fails): then the
+        // policy chooses again and the choice is issued as a new command.
+        let lapsed = committed && t - self.command_time_s >= self.cfg.commit_max_s;
+        let action = match self.running {
+            Some(a) if committed && !lapsed => a,
+            _ => self.decide(&avail),
+        };
         let must_issue = self.skill_ended.is_some()
+            || lapsed
             || self.running != Some(action)
             || trigger == Some(Trigger::ActionUnavailable);
         self.skill_ended = None;
@@ -577,6 +610,7 @@ impl StrategyCore {
         };
         self.command_id += 1;
         self.command_tick = p.tick;
+        self.command_time_s = p.stamp.as_secs_f64();
         self.running = Some(action);
         out.command = Some(SkillCommand {
             stamp: p.stamp,

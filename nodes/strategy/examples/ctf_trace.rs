@@ -1,0 +1,164 @@
+//! Per-push trace of the strategy layer in the in-process CTF loop (the composition of
+//! `eslas_experiment`'s `EslasCores::tick`: perception k -> motivation k -> strategy k
+//! with status k-1 and any new catalog -> AMAF k -> world step), for diagnosing how the
+//! strategy chooses among the skills.
+//!
+//! `cargo run --release -p eslas_strategy --example ctf_trace -- [manual|learning] SEED PUSHES [config.yaml]`
+//!
+//! Prints, per push: its time, outcome, the sim seconds each action ran and how many
+//! commands issued it, regions, interactions, and the splits/merges by heuristic.
+
+use eslas_amaf::config::SkillSource;
+use eslas_amaf::AmafCore;
+use eslas_motivation::MotivationCore;
+use eslas_msgs::{EpisodeEvent, SkillCatalog, SkillStatus};
+use eslas_sim::World;
+use eslas_strategy::{StrategyCore, StrategyInput};
+use std::collections::BTreeMap;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let manual = args.get(1).is_none_or(|c| c == "manual");
+    let seed: u64 = args.get(2).map_or(Ok(1), |s| s.parse())?;
+    let pushes: usize = args.get(3).map_or(Ok(10), |s| s.parse())?;
+    let path = args.get(4).cloned().unwrap_or("config/ctf.yaml".into());
+    let text = std::fs::read_to_string(&path)?;
+    let mut world_cfg = eslas_sim::WorldConfig::from_ros_yaml(&text)?;
+    let mp = eslas_runtime::Parameters::from_yaml_str(&path, &text, "/eslas_motivation")?;
+    let mot_cfg = eslas_motivation::driver::config_from_parameters(&mp)?;
+    let mut amaf_cfg = eslas_amaf::AmafConfig::from_yaml_str(&text, "eslas_amaf")?;
+    let sp = eslas_runtime::Parameters::from_yaml_str(&path, &text, "/eslas_strategy")?;
+    let mut strat_cfg = eslas_strategy::params::config_from_parameters(&sp)?;
+    // the seeds of eslas_experiment's layer_seeds
+    world_cfg.seed = seed;
+    strat_cfg.seed = seed.wrapping_mul(104_729).wrapping_add(1);
+    amaf_cfg.seed = seed.wrapping_mul(7_919).wrapping_add(2);
+    amaf_cfg.skills = if manual {
+        SkillSource::Handcrafted
+    } else {
+        SkillSource::Learned
+    };
+    let dt_s = world_cfg.dt_s;
+    let mut world = World::new(world_cfg)?;
+    let mut motivation = MotivationCore::new(mot_cfg)?;
+    let mut strategy = StrategyCore::new(strat_cfg)?;
+    let mut amaf = AmafCore::new(amaf_cfg)?;
+    let cat = amaf.catalog();
+    let mut new_catalog: Option<SkillCatalog> = (!cat.skills.is_empty()).then_some(cat);
+    let mut last_status: Option<SkillStatus> = None;
+    let mut done = 0;
+    let mut time_by: BTreeMap<String, f64> = BTreeMap::new();
+    let mut cmds_by: BTreeMap<String, u32> = BTreeMap::new();
+    let mut ends: BTreeMap<String, (u32, u32)> = BTreeMap::new();
+    let mut adapt: BTreeMap<String, u32> = BTreeMap::new();
+    let mut times = Vec::new();
+    println!("push  time_s  outcome  regions  interactions  actions (sim s / commands / succ,fail)  adaptations");
+    while done < pushes {
+        let perception = world.perception();
+        let mot = motivation.process(&perception);
+        let input = StrategyInput {
+            perception,
+            motivation: mot,
+            status: last_status.take(),
+            catalog: new_catalog.take(),
+        };
+        let out = strategy.process(&input);
+        if let Some(c) = &out.command {
+            *cmds_by.entry(c.skill_id.clone()).or_default() += 1;
+        }
+        for (_, e) in &out.adaptations {
+            *adapt.entry(format!("{:?}", e.kind)).or_default() += 1;
+        }
+        *time_by.entry(out.state.action.clone()).or_default() += dt_s;
+        let a = amaf.process(&input.perception, out.command.as_ref());
+        if let Some(c) = &a.catalog {
+            new_catalog = Some(c.clone());
+        }
+        match a.status.status {
+            SkillStatus::SUCCESS => ends.entry(a.status.skill_id.clone()).or_default().0 += 1,
+            SkillStatus::FAILURE => ends.entry(a.status.skill_id.clone()).or_default().1 += 1,
+            _ => {}
+        }
+        last_status = Some(a.status.clone());
+        if std::env::var_os("CTF_TRACE_STUCK").is_some()
+            && input.perception.tick.is_multiple_of(300)
+        {
+            let g = world.ground_truth();
+            println!(
+                "      t {:.0} s: {} robot ({:.2}, {:.2}) pucks {:?} goal {:?}",
+                g.time_s, out.state.action, g.robot.x_m, g.robot.y_m, g.pucks, g.goal
+            );
+        }
+        for ev in world.step(&a.effort) {
+            if ev.outcome == EpisodeEvent::RESET {
+                continue;
+            }
+            done += 1;
+            times.push(ev.duration_s);
+            let acts: Vec<String> = time_by
+                .iter()
+                .map(|(k, v)| {
+                    let (s, f) = ends.get(k).copied().unwrap_or_default();
+                    format!(
+                        "{k}: {v:.1}/{}/{s},{f}",
+                        cmds_by.get(k).copied().unwrap_or(0)
+                    )
+                })
+                .collect();
+            println!(
+                "{done:4}  {:6.1}  {:7}  {:7}  {:12}  {}  {:?}",
+                ev.duration_s,
+                if ev.outcome == EpisodeEvent::DELIVERED {
+                    "deliv"
+                } else {
+                    "timeout"
+                },
+                out.state.regions,
+                out.state.experience,
+                acts.join("  "),
+                adapt
+            );
+            if std::env::var_os("CTF_TRACE_Q").is_some() {
+                print_q(&strategy);
+            }
+            time_by.clear();
+            cmds_by.clear();
+            ends.clear();
+            adapt.clear();
+        }
+    }
+    let later = &times[times.len().min(1)..];
+    println!(
+        "mean push time: all {:.1} s, pushes 2.. {:.1} s",
+        times.iter().sum::<f64>() / times.len().max(1) as f64,
+        later.iter().sum::<f64>() / later.len().max(1) as f64
+    );
+    Ok(())
+}
+
+/// Every region's V, and n, R-hat, Q of each available action (CTF_TRACE_Q set).
+fn print_q(core: &StrategyCore) {
+    let avail = core.available();
+    let beta = core.config().beta_per_s;
+    for st in core.strategies().values() {
+        let mut regions: Vec<_> = st.planner().values().keys().copied().collect();
+        regions.sort_unstable();
+        for s in regions {
+            let q = st.q_values(s, &avail);
+            let row: Vec<String> = q
+                .iter()
+                .map(|(a, v)| {
+                    let sa = st.model().sa(s, *a);
+                    format!(
+                        "{}: n {} R {:.2} Q {:.2}",
+                        core.actions()[*a as usize].skill_id,
+                        sa.map_or(0, |x| x.n),
+                        sa.map_or(0.0, |x| x.r_hat(beta)),
+                        v
+                    )
+                })
+                .collect();
+            println!("      region {s}: V {:.2}  {}", st.value(s), row.join("  "));
+        }
+    }
+}

@@ -1,0 +1,140 @@
+//! The action-set rule `train_offer` and skill commitment (`skill_commitment`,
+//! `commit_max_s`), driven through the public message API.
+
+mod common;
+
+use common::{catalog, config, motivation, perception};
+use eslas_msgs::{SkillCatalog, SkillStatus};
+use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput, TrainOffer};
+
+/// Tick k at t = 0.1 k s; the robot jumps 2 m per tick (every tick ends an interaction
+/// by theta_o), no reward.
+fn input(k: u64, catalog: Option<SkillCatalog>, status: Option<SkillStatus>) -> StrategyInput {
+    let t = 0.1 * k as f64;
+    let x = if k.is_multiple_of(2) { 2.0 } else { 4.0 };
+    StrategyInput {
+        perception: perception(k, t, x, 0.5),
+        motivation: motivation(k, t, 0.0, 0.0),
+        status,
+        catalog,
+    }
+}
+
+fn ids(core: &StrategyCore) -> Vec<String> {
+    core.available()
+        .into_iter()
+        .map(|a| core.actions()[a as usize].skill_id.clone())
+        .collect()
+}
+
+#[test]
+fn train_is_offered_until_a_skill_is_mature() {
+    let cfg = StrategyConfig {
+        train_offer: TrainOffer::UntilSkill,
+        ..config()
+    };
+    let mut core = StrategyCore::new(cfg).unwrap();
+    assert_eq!(ids(&core), ["train"]);
+    let out = core.process(&input(0, None, None));
+    assert_eq!(out.command.unwrap().skill_id, "train");
+    // the skills arrive: train leaves A, the running train is replaced at once
+    let out = core.process(&input(1, Some(catalog()), None));
+    assert_eq!(ids(&core), ["left", "right"]);
+    assert_ne!(out.command.unwrap().skill_id, "train");
+    // every skill withdrawn: train is back
+    let empty = SkillCatalog {
+        version: 2,
+        ..Default::default()
+    };
+    core.process(&input(2, Some(empty), None));
+    assert_eq!(ids(&core), ["train"]);
+    // the paper's reading (default): train stays next to the skills
+    let mut always = StrategyCore::new(config()).unwrap();
+    always.process(&input(0, Some(catalog()), None));
+    assert_eq!(ids(&always), ["train", "left", "right"]);
+}
+
+/// Runs `ticks` ticks with every skill in execution (no success or failure); returns the
+/// ticks at which a command was issued and the skill of each.
+fn commands(cfg: StrategyConfig, ticks: u64) -> Vec<(u64, String)> {
+    let mut core = StrategyCore::new(cfg).unwrap();
+    let mut out = Vec::new();
+    let mut status: Option<SkillStatus> = None;
+    for k in 0..ticks {
+        let o = core.process(&input(k, (k == 0).then(catalog), status.take()));
+        if let Some(c) = &o.command {
+            out.push((k, c.skill_id.clone()));
+        }
+        status = Some(SkillStatus {
+            tick: k,
+            command_id: o.state.command_id,
+            skill_id: o.state.action.clone(),
+            status: SkillStatus::EXECUTION,
+            ..Default::default()
+        });
+    }
+    out
+}
+
+#[test]
+fn a_committed_skill_runs_until_commit_max_s() {
+    let base = StrategyConfig {
+        train_offer: TrainOffer::UntilSkill,
+        ..config()
+    };
+    // without commitment optimism moves on to the untried skill after optimism_visits
+    // interactions of the first one
+    let free = commands(base.clone(), 40);
+    assert!(free.len() >= 2, "{free:?}");
+    assert_ne!(free[0].1, free[1].1, "{free:?}");
+    assert!(free[1].0 <= 12, "{free:?}");
+    // with commitment the first skill keeps control for commit_max_s = 3 s (30 ticks),
+    // then the policy chooses again and issues its choice
+    let committed = commands(
+        StrategyConfig {
+            skill_commitment: true,
+            commit_max_s: 3.0,
+            ..base
+        },
+        40,
+    );
+    assert_eq!(committed[0].0, 0, "{committed:?}");
+    assert!(committed.len() >= 2, "{committed:?}");
+    assert!(
+        (30..=31).contains(&committed[1].0),
+        "re-chosen after 3 s: {committed:?}"
+    );
+}
+
+#[test]
+fn a_committed_skill_is_released_by_its_success() {
+    let cfg = StrategyConfig {
+        train_offer: TrainOffer::UntilSkill,
+        skill_commitment: true,
+        commit_max_s: 100.0,
+        ..config()
+    };
+    let mut core = StrategyCore::new(cfg).unwrap();
+    let mut status: Option<SkillStatus> = None;
+    let mut issued = Vec::new();
+    for k in 0..30u64 {
+        let o = core.process(&input(k, (k == 0).then(catalog), status.take()));
+        if let Some(c) = &o.command {
+            issued.push(k);
+            assert!(c.skill_id != "train");
+        }
+        // the skill succeeds at tick 15
+        status = Some(SkillStatus {
+            tick: k,
+            command_id: o.state.command_id,
+            skill_id: o.state.action.clone(),
+            status: if k == 15 {
+                SkillStatus::SUCCESS
+            } else {
+                SkillStatus::EXECUTION
+            },
+            ..Default::default()
+        });
+    }
+    assert_eq!(issued, [0, 16], "a new command only after the success");
+}
