@@ -46,6 +46,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let cat = amaf.catalog();
     let mut new_catalog: Option<SkillCatalog> = (!cat.skills.is_empty()).then_some(cat);
     let mut last_status: Option<SkillStatus> = None;
+    let late_catalog = std::env::var_os("CTF_TRACE_LATE_CATALOG").is_some();
     let mut done = 0;
     let mut time_by: BTreeMap<String, f64> = BTreeMap::new();
     let mut cmds_by: BTreeMap<String, u32> = BTreeMap::new();
@@ -55,12 +56,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("push  time_s  outcome  regions  interactions  actions (sim s / commands / succ,fail)  adaptations");
     while done < pushes {
         let perception = world.perception();
+        let input_tick = perception.tick;
         let mot = motivation.process(&perception);
         let input = StrategyInput {
             perception,
             motivation: mot,
             status: last_status.take(),
-            catalog: new_catalog.take(),
+            // CTF_TRACE_LATE_CATALOG: the initial catalog reaches the strategy at tick 1
+            // (as over DDS when the latched catalog arrives after Perception 0)
+            catalog: if late_catalog && input_tick == 0 {
+                None
+            } else {
+                new_catalog.take()
+            },
         };
         let out = strategy.process(&input);
         if let Some(c) = &out.command {
