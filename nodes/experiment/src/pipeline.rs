@@ -89,6 +89,18 @@ impl Default for LayerConfigs {
 }
 
 impl LayerConfigs {
+    /// Sets what distinguishes `condition` (launch_scripts/ctf.sh passes the same as
+    /// parameters): `manual` = AMAF's handcrafted skill set, and the strategy offers `train`
+    /// only while no skill is mature; `learning` = learned skills, `train` always offered.
+    pub fn apply_condition(&mut self, condition: Condition) {
+        if condition == Condition::Manual {
+            self.amaf.skills = SkillSource::Handcrafted;
+            self.strategy.train_offer = TrainOffer::UntilSkill;
+        } else {
+            self.amaf.skills = SkillSource::Learned;
+        }
+    }
+
     /// The same configuration with every layer's seed derived from `seed` by
     /// [`layer_seeds`] (each layer its own stream; launch_scripts/ctf.sh derives the same).
     pub fn seeded(&self, seed: u64) -> Self {
@@ -140,17 +152,16 @@ pub struct EslasCores {
 impl EslasCores {
     /// Builds the cores (configs as given, seeds included).
     pub fn new(cfg: &LayerConfigs) -> Result<Self, PipelineError> {
-        let amaf = AmafCore::new(cfg.amaf.clone())?;
-        // A skill set known from the start (handcrafted) is announced before tick 0, as the
-        // latched SkillCatalog is over DDS.
-        let catalog = amaf.catalog();
+        // Every catalog, the handcrafted one included, reaches the strategy the way it does
+        // over DDS: AMAF announces it with its answer to tick 0, the strategy takes it with
+        // the status of tick 0, at tick 1.
         Ok(Self {
             world: World::new(cfg.world.clone())?,
             motivation: MotivationCore::new(cfg.motivation.clone())?,
             strategy: StrategyCore::new(cfg.strategy.clone())?,
-            amaf,
+            amaf: AmafCore::new(cfg.amaf.clone())?,
             last_status: None,
-            new_catalog: (!catalog.skills.is_empty()).then_some(catalog),
+            new_catalog: None,
         })
     }
 
@@ -352,14 +363,7 @@ pub fn run_experiment(
     let dt_s = cfg.world.dt_s;
     match params.condition {
         Condition::Learning | Condition::Manual => {
-            cfg.amaf.skills = if params.condition == Condition::Manual {
-                // The complete handcrafted skill set: the strategy chooses among the
-                // skills only (`train` is offered while no skill is mature).
-                cfg.strategy.train_offer = TrainOffer::UntilSkill;
-                SkillSource::Handcrafted
-            } else {
-                SkillSource::Learned
-            };
+            cfg.apply_condition(params.condition);
             let mut cores = EslasCores::new(&cfg)?;
             loop {
                 let out = cores.tick();

@@ -49,7 +49,16 @@ fn push_times_from_csv(path: &Path) -> Vec<f64> {
 }
 
 #[test]
-fn four_process_lockstep_run_equals_in_process_run() {
+fn four_process_lockstep_run_equals_in_process_run_learning() {
+    equivalence(Condition::Learning);
+}
+
+#[test]
+fn four_process_lockstep_run_equals_in_process_run_manual() {
+    equivalence(Condition::Manual);
+}
+
+fn equivalence(condition: Condition) {
     let bins = bin_dir();
     for b in [
         "eslas_sim",
@@ -64,11 +73,20 @@ fn four_process_lockstep_run_equals_in_process_run() {
             bins.join(b).display()
         );
     }
-    let out = std::env::temp_dir().join(format!("eslas_equivalence_{}", std::process::id()));
+    let out = std::env::temp_dir().join(format!(
+        "eslas_equivalence_{}_{}",
+        condition.name(),
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&out);
     let mut child = Command::new("bash")
         .arg(root().join("launch_scripts/ctf.sh"))
         .args(["--isolated", "--no-build", "--no-record"])
+        .args(if condition == Condition::Manual {
+            &["--manual"][..]
+        } else {
+            &[][..]
+        })
         .arg("--bin-dir")
         .arg(&bins)
         .args(["--pushes", &PUSHES.to_string(), "--seed", &SEED.to_string()])
@@ -95,7 +113,7 @@ fn four_process_lockstep_run_equals_in_process_run() {
     let mut cfg = load_layer_configs(&root().join("config/ctf.yaml")).expect("config/ctf.yaml");
     cfg.world.episode_timeout_s = TIMEOUT_S;
     let params = ExperimentParams {
-        condition: Condition::Learning,
+        condition,
         pushes: PUSHES,
         max_sim_s: 1e9,
         sample_period_s: 50.0,
@@ -122,7 +140,9 @@ fn four_process_lockstep_run_equals_in_process_run() {
         !dds_digest.gap,
         "the monitor missed an effort: {dds_digest:?}"
     );
-    let mut cores = EslasCores::new(&cfg.seeded(SEED)).expect("cores");
+    let mut seeded = cfg.seeded(SEED);
+    seeded.apply_condition(condition);
+    let mut cores = EslasCores::new(&seeded).expect("cores");
     let mut digest = EffortDigest::default();
     let mut pushes = 0;
     while pushes < PUSHES {
