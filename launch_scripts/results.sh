@@ -5,13 +5,16 @@
 #
 #   launch_scripts/results.sh [--experiments N] [--pushes K] [--seed S] [--out DIR]
 #                             [--conditions "learning manual oracle smdp-q"] [--amaf-state FILE]
+#                             [--learning-experiments N] [--learning-pushes K]
+#
+# --learning-*: a smaller protocol for the (slow) learning condition only; the page says so.
 #
 # Fig. 16 is drawn from an AMAF knowledge file (--amaf-state, default: the newest
 # results/ctf-*/state/amaf.json that launch_scripts/ctf.sh left).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
-experiments=200 pushes=30 seed=1 out=results/protocol amaf_state="" conditions="learning manual oracle smdp-q"
+experiments=200 pushes=30 seed=1 out=results/protocol amaf_state="" lexp="" lpush="" conditions="learning manual oracle smdp-q"
 while [ $# -gt 0 ]; do
   case "$1" in
     --experiments) experiments=$2; shift 2 ;;
@@ -20,14 +23,18 @@ while [ $# -gt 0 ]; do
     --out) out=$2; shift 2 ;;
     --conditions) conditions=$2; shift 2 ;;
     --amaf-state) amaf_state=$2; shift 2 ;;
+    --learning-experiments) lexp=$2; shift 2 ;;
+    --learning-pushes) lpush=$2; shift 2 ;;
     *) echo "results.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
 cargo build --release -q -p eslas_experiment -p eslas_amaf --bins
 runs=()
 for c in $conditions; do
-  echo "results.sh: $c, $experiments x $pushes" >&2
-  ./target/release/eslas_experiment --condition "$c" --experiments "$experiments" --pushes "$pushes" \
+  e=$experiments p=$pushes
+  [ "$c" != learning ] || { e=${lexp:-$experiments}; p=${lpush:-$pushes}; }
+  echo "results.sh: $c, $e x $p" >&2
+  ./target/release/eslas_experiment --condition "$c" --experiments "$e" --pushes "$p" \
     --seed "$seed" --out "$out/$c"
   runs+=("$out/$c")
 done
@@ -46,6 +53,9 @@ MD
 else
   echo "results.sh: no AMAF knowledge file (run launch_scripts/ctf.sh first): Fig. 16 skipped" >&2
 fi
-./target/release/eslas_report --command "launch_scripts/results.sh --experiments $experiments --pushes $pushes --seed $seed" \
+cmd="launch_scripts/results.sh --experiments $experiments --pushes $pushes --seed $seed"
+[ -z "$lexp" ] || cmd="$cmd --learning-experiments $lexp"
+[ -z "$lpush" ] || cmd="$cmd --learning-pushes $lpush"
+./target/release/eslas_report --command "$cmd" \
   --markdown docs/RESULTS.md --figures docs/figures --append "$extra" "${runs[@]}"
 rm -f "$extra"
