@@ -53,6 +53,7 @@ MD
 else
   echo "results.sh: no AMAF knowledge file (run launch_scripts/ctf.sh first): Fig. 16 skipped" >&2
 fi
+[ ! -f docs/benchmarks.md ] || { echo; sed 's/^# /## /' docs/benchmarks.md; } >>"$extra"
 cmd="launch_scripts/results.sh --experiments $experiments --pushes $pushes --seed $seed"
 [ -z "$lexp" ] || cmd="$cmd --learning-experiments $lexp"
 [ -z "$lpush" ] || cmd="$cmd --learning-pushes $lpush"

@@ -48,6 +48,23 @@ fn target(
     let _ = writeln!(out, "| {what} | {m:.3} | {b:.3} | {verdict} |");
 }
 
+/// [`target`], or a "void" line naming `reason` when the measurement cannot speak to it.
+fn target_unless(
+    out: &mut String,
+    reason: Option<&str>,
+    what: &str,
+    measured: Option<f64>,
+    bound: Option<f64>,
+    holds: impl Fn(f64, f64) -> bool,
+) {
+    match reason {
+        Some(r) => {
+            let _ = writeln!(out, "| {what} | - | - | void: {r} |");
+        }
+        None => target(out, what, measured, bound, holds),
+    }
+}
+
 /// The Markdown of docs/RESULTS.md for the runs of every condition.
 pub fn results_markdown(runs: &[Summary], command: &str, figures_dir: &str, extra: &str) -> String {
     let mut o = String::new();
@@ -111,8 +128,16 @@ pub fn results_markdown(runs: &[Summary], command: &str, figures_dir: &str, extr
         Some(1.5),
         |m, b| m <= b,
     );
-    target(
+    // Shape targets on push times say nothing when the pushes are mostly timeouts.
+    let shape_void = learning.filter(|s| s.success_rate < 0.99).map(|s| {
+        format!(
+            "learning delivered {:.1} % of its pushes (its times are timeouts)",
+            100.0 * s.success_rate
+        )
+    });
+    target_unless(
         &mut o,
+        shape_void.as_deref(),
         "learning first push / converged <= 3 (paper: ~5)",
         learning.and_then(|s| {
             s.push_time_mean_s
@@ -129,8 +154,9 @@ pub fn results_markdown(runs: &[Summary], command: &str, figures_dir: &str, extr
         Some(0.99),
         |m, b| m >= b,
     );
-    target(
+    target_unless(
         &mut o,
+        shape_void.as_deref(),
         "pushes until within 10 % of final: learning < smdp-q",
         learning
             .and_then(|s| pushes_to_converge(s, 0.10))
@@ -202,7 +228,7 @@ pub fn results_markdown(runs: &[Summary], command: &str, figures_dir: &str, extr
     }
     let _ = writeln!(
         o,
-        "\nConverged = mean over pushes {}-{}.",
+        "\nConverged = mean over pushes {}-{} (the last third for runs of fewer than 30 pushes).",
         converged_range(30).start + 1,
         converged_range(30).end
     );
@@ -258,5 +284,14 @@ mod tests {
             "{md}"
         );
         assert!(md.contains("not measured"));
+        let mut failing = summary("learning", vec![600.0; 30]);
+        failing.success_rate = 0.0;
+        let md = results_markdown(
+            &[failing, summary("smdp-q", vec![50.0; 30])],
+            "cmd",
+            "figures",
+            "",
+        );
+        assert!(md.contains("| learning first push / converged <= 3 (paper: ~5) | - | - | void: learning delivered 0.0 %"), "{md}");
     }
 }
