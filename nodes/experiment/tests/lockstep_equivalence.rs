@@ -93,6 +93,16 @@ fn equivalence(condition: Condition) {
         .arg("--out")
         .arg(&out)
         .args(["--set", &format!("episode_timeout_s:={TIMEOUT_S}")])
+        // Its own DDS domain: the tests of this file run in parallel, and under the test
+        // runner they share one network namespace.
+        .env(
+            "ROS_DOMAIN_ID",
+            if condition == Condition::Manual {
+                "12"
+            } else {
+                "11"
+            },
+        )
         .stdin(Stdio::null())
         .spawn()
         .expect("start ctf.sh");
