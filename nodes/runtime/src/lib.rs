@@ -55,8 +55,8 @@ pub use args::{ArgsError, LogLevel, RosArgs};
 pub use log::{init_tracing, Logger};
 pub use names::{NameError, NameResolver, Remap};
 pub use node::{
-    shutdown_signal, DdsEnv, DiscoveryRange, Node, NodeError, Publisher, RequestId, ServiceClient,
-    ServiceServer, Subscription,
+    run_node, shutdown_signal, DdsEnv, DiscoveryRange, Node, NodeError, Publisher, RequestId,
+    ServiceClient, ServiceServer, Subscription,
 };
 pub use params::{ParamError, ParamValue, Parameters};
 pub use qos::Qos;

@@ -732,6 +732,48 @@ pub async fn shutdown_signal() -> &'static str {
     }
 }
 
+/// The whole `main` of a node binary: parses the command line, creates the node (named
+/// `default_name` unless `-r __node:=` says otherwise), runs `run`, logs its error, and shuts
+/// the node down so that peers see it leave. Exit codes: 0 done, 1 failure, 2 bad command
+/// line.
+///
+/// ```no_run
+/// # async fn run(_node: &eslas_runtime::Node) -> Result<(), String> { Ok(()) }
+/// #[tokio::main]
+/// async fn main() -> std::process::ExitCode {
+///     eslas_runtime::run_node("my_node", run).await
+/// }
+/// ```
+pub async fn run_node<F>(default_name: &str, run: F) -> std::process::ExitCode
+where
+    F: AsyncFnOnce(&Node) -> Result<(), String>,
+{
+    use std::process::ExitCode;
+    let args = match RosArgs::from_env() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("{default_name}: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let node = match Node::new(default_name, &args) {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("{default_name}: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let code = match run(&node).await {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            node.error(&e);
+            ExitCode::FAILURE
+        }
+    };
+    node.shutdown().await;
+    code
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -22,35 +22,13 @@ use std::process::ExitCode;
 
 use eslas_amaf::{AmafConfig, AmafCore, ParamValue};
 use eslas_msgs::{MotorEffort, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
-use eslas_runtime::{ros_error, ros_info, ros_warn, shutdown_signal, Node, Qos, RosArgs, TickJoin};
+use eslas_runtime::{ros_error, ros_info, ros_warn, shutdown_signal, Node, Qos, TickJoin};
 
 const NODE_NAME: &str = "eslas_amaf";
 
 #[tokio::main]
 async fn main() -> ExitCode {
-    let args = match RosArgs::from_env() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("{NODE_NAME}: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let node = match Node::new(NODE_NAME, &args) {
-        Ok(n) => n,
-        Err(e) => {
-            eprintln!("{NODE_NAME}: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    let code = match run(&node).await {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            ros_error!(node, "{e}");
-            ExitCode::FAILURE
-        }
-    };
-    node.shutdown().await;
-    code
+    eslas_runtime::run_node(NODE_NAME, run).await
 }
 
 fn convert(v: &eslas_runtime::ParamValue) -> Option<ParamValue> {

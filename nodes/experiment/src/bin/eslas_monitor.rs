@@ -21,7 +21,7 @@ use eslas_msgs::{
     EpisodeEvent, Motivation, MotorEffort, Perception, RosMessage, SkillCatalog, SkillCommand,
     SkillStatus, StrategyState,
 };
-use eslas_runtime::{ros_error, ros_info, shutdown_signal, Node, Qos, RosArgs};
+use eslas_runtime::{ros_error, ros_info, shutdown_signal, Node, Qos};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -299,27 +299,5 @@ async fn run(node: &Node) -> Result<(), String> {
 
 #[tokio::main]
 async fn main() -> ExitCode {
-    let args = match RosArgs::from_env() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("eslas_monitor: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let node = match Node::new("eslas_monitor", &args) {
-        Ok(n) => n,
-        Err(e) => {
-            eprintln!("eslas_monitor: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    let code = match run(&node).await {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            ros_error!(node, "{e}");
-            ExitCode::FAILURE
-        }
-    };
-    node.shutdown().await;
-    code
+    eslas_runtime::run_node("eslas_monitor", run).await
 }

@@ -23,37 +23,13 @@ use eslas_motivation::{
     Handled, Mode, MotivationConfig, MotivationCore, MotivationDriver, MotivationWarning,
 };
 use eslas_msgs::{Motivation, Perception};
-use eslas_runtime::{
-    ros_debug, ros_error, ros_info, ros_warn, shutdown_signal, Node, Qos, RosArgs,
-};
+use eslas_runtime::{ros_debug, ros_error, ros_info, ros_warn, shutdown_signal, Node, Qos};
 
 const NODE_NAME: &str = "eslas_motivation";
 
 #[tokio::main]
 async fn main() -> ExitCode {
-    let args = match RosArgs::from_env() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("{NODE_NAME}: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let node = match Node::new(NODE_NAME, &args) {
-        Ok(n) => n,
-        Err(e) => {
-            eprintln!("{NODE_NAME}: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    let code = match run(&node).await {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            ros_error!(node, "{e}");
-            ExitCode::FAILURE
-        }
-    };
-    node.shutdown().await;
-    code
+    eslas_runtime::run_node(NODE_NAME, run).await
 }
 
 async fn run(node: &Node) -> Result<(), String> {

@@ -18,7 +18,7 @@
 
 use eslas_msgs::{Motivation, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
 use eslas_runtime::{
-    ros_debug, ros_error, ros_info, ros_warn, shutdown_signal, Insert, Node, Qos, RosArgs, TickJoin,
+    ros_debug, ros_error, ros_info, ros_warn, shutdown_signal, Insert, Node, Qos, TickJoin,
 };
 use eslas_strategy::{load_or_new, save, StrategyConfig, StrategyCore, StrategyInput};
 use std::path::PathBuf;
@@ -28,29 +28,7 @@ const NODE_NAME: &str = "eslas_strategy";
 
 #[tokio::main]
 async fn main() -> ExitCode {
-    let args = match RosArgs::from_env() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("{NODE_NAME}: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let node = match Node::new(NODE_NAME, &args) {
-        Ok(n) => n,
-        Err(e) => {
-            eprintln!("{NODE_NAME}: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    let code = match run(&node).await {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            ros_error!(node, "{e}");
-            ExitCode::FAILURE
-        }
-    };
-    node.shutdown().await;
-    code
+    eslas_runtime::run_node(NODE_NAME, run).await
 }
 
 fn config(node: &Node) -> Result<StrategyConfig, String> {
