@@ -6,7 +6,7 @@
 
 use eslas_msgs::std_srvs::{EmptyRequest, EmptyResponse};
 use eslas_msgs::EpisodeEvent;
-use eslas_runtime::{ros_error, Node, NodeError, Qos, RosArgs};
+use eslas_runtime::{Node, NodeError, Qos};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
@@ -58,33 +58,13 @@ async fn run(node: &Node) -> Result<EpisodeEvent, String> {
 
 #[tokio::main]
 async fn main() -> ExitCode {
-    let args = match RosArgs::from_env() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("eslas_sim_reset: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let node = match Node::new("eslas_sim_reset", &args) {
-        Ok(n) => n,
-        Err(e) => {
-            eprintln!("eslas_sim_reset: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    let code = match run(&node).await {
-        Ok(ev) => {
-            println!(
-                "reset: episode {} ended at tick {} after {:.1} s",
-                ev.episode, ev.tick, ev.duration_s
-            );
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            ros_error!(node, "{e}");
-            ExitCode::FAILURE
-        }
-    };
-    node.shutdown().await;
-    code
+    eslas_runtime::run_node("eslas_sim_reset", async |node: &Node| {
+        let ev = run(node).await?;
+        println!(
+            "reset: episode {} ended at tick {} after {:.1} s",
+            ev.episode, ev.tick, ev.duration_s
+        );
+        Ok(())
+    })
+    .await
 }

@@ -14,7 +14,7 @@
 use eslas_msgs::geometry_msgs::Twist;
 use eslas_msgs::{MotorEffort, Perception, PerceptionTuple};
 use eslas_runtime::{
-    ros_error, ros_info, ros_warn, shutdown_signal, Node, NodeError, Qos, RosArgs, TickJoin,
+    ros_error, ros_info, ros_warn, shutdown_signal, Node, NodeError, Qos, TickJoin,
 };
 use std::process::ExitCode;
 use std::time::Duration;
@@ -139,28 +139,8 @@ async fn run(node: &Node) -> Result<(), NodeError> {
 
 #[tokio::main]
 async fn main() -> ExitCode {
-    let args = match RosArgs::from_env() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("eslas_demo_node: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let node = match Node::new("eslas_demo_node", &args) {
-        Ok(n) => n,
-        Err(e) => {
-            eprintln!("eslas_demo_node: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    let result = run(&node).await;
-    if let Err(e) = &result {
-        ros_error!(node, "{e}");
-    }
-    node.shutdown().await;
-    if result.is_ok() {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    }
+    eslas_runtime::run_node("eslas_demo_node", async |node: &Node| {
+        run(node).await.map_err(|e| e.to_string())
+    })
+    .await
 }
