@@ -121,6 +121,7 @@ pub struct AmafCore {
     last_stamp: Time,
     handcrafted_status: u8,
     hc_start_tick: u64,
+    hc: handcrafted::Controller,
 }
 
 impl AmafCore {
@@ -151,6 +152,7 @@ impl AmafCore {
             last_stamp: Time::default(),
             handcrafted_status: SkillStatus::STARTING,
             hc_start_tick: 0,
+            hc: handcrafted::Controller::new(),
             cfg,
         })
     }
@@ -385,6 +387,7 @@ impl AmafCore {
         };
         self.handcrafted_status = SkillStatus::STARTING;
         self.hc_start_tick = tick;
+        self.hc.reset();
         self.explore = None;
         self.running = match RunningAction::start(
             &cmd.skill_id,
@@ -715,14 +718,10 @@ impl AmafCore {
                 .and_then(|o| values.get(&(o.clone(), p.to_string())).copied())
         };
         let mut u = vec![0.0; self.cfg.dof];
-        let (ok, err, vr_ok) = if skill_id == handcrafted::APPROACH_PUCK {
+        let out = if skill_id == handcrafted::APPROACH_PUCK {
             match (get(0, "angle"), get(0, "distance")) {
-                (Some(a), Some(d)) => {
-                    let (o, s) = handcrafted::approach(a, d, &self.cfg);
-                    u[..2.min(self.cfg.dof)].copy_from_slice(&o[..2.min(self.cfg.dof)]);
-                    (s, d, true)
-                }
-                _ => (false, 0.0, false),
+                (Some(a), Some(d)) => Some(self.hc.approach(a, d, &self.cfg)),
+                _ => None,
             }
         } else {
             match (
@@ -732,16 +731,22 @@ impl AmafCore {
                 get(1, "distance"),
             ) {
                 (Some(a), Some(d), Some(ga), Some(gd)) => {
-                    let (o, s, pg) = handcrafted::push(a, d, ga, gd, &self.cfg);
-                    u[..2.min(self.cfg.dof)].copy_from_slice(&o[..2.min(self.cfg.dof)]);
-                    (s, pg, true)
+                    Some(self.hc.push(a, d, ga, gd, &self.cfg))
                 }
-                _ => (false, 0.0, false),
+                _ => None,
             }
         };
+        if let Some(o) = &out {
+            let n = 2.min(self.cfg.dof);
+            u[..n].copy_from_slice(&o.effort[..n]);
+        }
+        let ok = out.is_some_and(|o| o.outcome == handcrafted::Outcome::Success);
+        let err = out.map_or(0.0, |o| o.error_m);
         let status = if tick == self.hc_start_tick {
             SkillStatus::STARTING
-        } else if !vr_ok {
+        } else if out.is_none_or(|o| o.outcome == handcrafted::Outcome::Failure)
+            || self.handcrafted_status == SkillStatus::FAILURE
+        {
             SkillStatus::FAILURE
         } else if ok || self.handcrafted_status == SkillStatus::SUCCESS {
             SkillStatus::SUCCESS
