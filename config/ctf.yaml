@@ -116,7 +116,7 @@ eslas_amaf:
     # handcrafted skill set (skills: handcrafted; nodes/amaf/README.md, AmafConfig handcrafted_*)
     handcrafted_reach_distance_m: 0.6   # approach_puck succeeds within this distance
     handcrafted_goal_distance_m: 0.5    # push_puck_to_goal succeeds at the goal's radius (or on the respawn jump)
-    handcrafted_push_speed_mps: 0.35
+    handcrafted_push_speed_mps: 0.5     # full speed (the oracle pushes at 0.35)
     handcrafted_stall_ticks: 150        # FAILURE after 15 s without 0.1 m of progress
     persist_path: ""
     persist_interval_ticks: 3000

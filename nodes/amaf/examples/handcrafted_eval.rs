@@ -4,7 +4,8 @@
 //! the world's puck spawns) and (b) pucks placed next to walls and in corners with the
 //! robot at random places. Prints delivery rate, time per delivery and failures.
 //!
-//! `cargo run --release -p eslas_amaf --example handcrafted_eval -- [SEEDS]`
+//! `cargo run --release -p eslas_amaf --example handcrafted_eval -- [SEEDS] [WALL_OFFSET_M]`
+//! (WALL_OFFSET_M: the placed puck's centre distance from the wall(s), default touching)
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -20,6 +21,11 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(50);
+    // centre distance of a placed puck from the wall(s), m
+    let offset_m: f64 = std::env::args()
+        .nth(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0.16);
     let max_ticks = 3000;
     for scenario in ["spawn", "wall", "corner"] {
         let mut times = Vec::new();
@@ -35,7 +41,7 @@ fn main() {
                 world.config().arena_width_m / 2.0,
                 world.config().arena_height_m / 2.0,
             );
-            let r = world.config().puck_radius_m + 0.01;
+            let r = offset_m.max(world.config().puck_radius_m + 0.01);
             let puck = match scenario {
                 "wall" => {
                     let t = rng.random_range(-hw + 0.5..hw - 0.5);

@@ -287,7 +287,7 @@ impl Default for AmafConfig {
             handcrafted_orbit_step_rad: std::f64::consts::FRAC_PI_4,
             handcrafted_arrive_tolerance_m: 0.08,
             handcrafted_align_tolerance_rad: 10f64.to_radians(),
-            handcrafted_push_speed_mps: 0.35,
+            handcrafted_push_speed_mps: 0.5,
             handcrafted_push_depth_m: 0.06,
             handcrafted_push_max_lateral_m: 0.15,
             handcrafted_push_max_bearing_rad: 30f64.to_radians(),

@@ -131,6 +131,8 @@ pub struct Controller {
     way_best_tick: u64,
     /// Whether the last Approach tick went straight to B (else round the puck).
     last_direct: Option<bool>,
+    /// Orbit radius override after being blocked on the way round, m.
+    orbit_radius_m: Option<f64>,
     /// Orbit direction override (+1 / -1) after being blocked on the way round.
     orbit_sign: Option<f64>,
     /// Distance to B at which Align was entered (blocked arrival), m.
@@ -161,6 +163,7 @@ impl Controller {
             way_best_m: f64::INFINITY,
             way_best_tick: 0,
             last_direct: None,
+            orbit_radius_m: None,
             orbit_sign: None,
             align_radius_m: 0.0,
             wall_push: false,
@@ -400,7 +403,9 @@ impl Controller {
                         2.0 * PI - dphi.abs()
                     };
                     let phi_w = phi + sign * to_go.min(cfg.handcrafted_orbit_step_rad);
-                    let rad = cfg.handcrafted_orbit_radius_m;
+                    let rad = self
+                        .orbit_radius_m
+                        .unwrap_or(cfg.handcrafted_orbit_radius_m);
                     (px + rad * phi_w.cos(), py + rad * phi_w.sin())
                 };
                 let way = tx.hypot(ty);
@@ -418,18 +423,24 @@ impl Controller {
                         Some(sg) if sg * dphi < 0.0 => 2.0 * PI - dphi.abs(),
                         _ => dphi.abs(),
                     };
-                    arc_rad * cfg.handcrafted_orbit_radius_m
+                    arc_rad
+                        * self
+                            .orbit_radius_m
+                            .unwrap_or(cfg.handcrafted_orbit_radius_m)
                 };
                 let e = ty.atan2(tx);
                 let driving = e.abs() <= PI / 3.0;
                 if self.blocked(progress_to, driving, cfg) {
-                    if dist_b < cfg.handcrafted_blocked_arrive_m {
+                    if direct || dist_b < cfg.handcrafted_blocked_arrive_m {
                         // B is behind a wall: as near as it gets
                         self.phase = PushPhase::Align;
                         self.align_radius_m = dist_b + 0.1;
                         self.wall_push = true;
+                    } else if self.orbit_radius_m.is_none() {
+                        // the way round is blocked (a wall near the puck): a tighter orbit
+                        self.orbit_radius_m = Some(cfg.handcrafted_clearance_m + 0.05);
                     } else {
-                        // the way round is blocked: go round the other way
+                        // still blocked: go round the other way
                         let cur = self.orbit_sign.unwrap_or_else(|| {
                             let phi = (-py).atan2(-px);
                             let phi_b = (-uy).atan2(-ux);
