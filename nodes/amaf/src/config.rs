@@ -771,6 +771,25 @@ mod tests {
     }
 
     #[test]
+    fn handcrafted_parameters_are_read_and_checked() {
+        let y = "eslas_amaf:\n  ros__parameters:\n    handcrafted_push_speed_mps: 0.4\n    handcrafted_stall_ticks: 50\n    handcrafted_goal_distance_m: 0.6\n";
+        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
+        assert_eq!(c.handcrafted_push_speed_mps, 0.4);
+        assert_eq!(c.handcrafted_stall_ticks, 50);
+        assert_eq!(c.handcrafted_goal_distance_m, 0.6);
+        for bad in [
+            "handcrafted_stall_ticks: 0",
+            "handcrafted_push_speed_mps: -1.0",
+            "handcrafted_contact_distance_m: 0.0",
+        ] {
+            let y = format!("eslas_amaf:\n  ros__parameters:\n    {bad}\n");
+            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
+            let name = bad.split(':').next().unwrap_or_default();
+            assert!(e.to_string().contains(name), "{e}");
+        }
+    }
+
+    #[test]
     fn bad_values_are_named() {
         let e = AmafConfig::from_yaml_str(
             "eslas_amaf:\n  ros__parameters:\n    dof: 0\n",
