@@ -108,6 +108,7 @@ eslas_amaf:
     explore_hold_ticks: 10
     learn_interval_ticks: 100
     horizon_ticks: 20
+    model_trim_mad: 3.0          # refit without contacts (residual > 3 robust sd)
     search_budget_evals: 2000
     switch_penalty: 0.01
     default_deadline_s: 0.001

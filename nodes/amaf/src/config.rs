@@ -143,6 +143,10 @@ pub struct AmafConfig {
     pub model_min_samples: usize,
     /// Share of the most recent samples held out to score models.
     pub holdout_fraction: f64,
+    /// Trimmed refit: samples with a residual over this many robust standard deviations
+    /// (1.4826 x median absolute residual) of the first fit are left out of a second fit;
+    /// 0 = a single fit.
+    pub model_trim_mad: f64,
     /// Radial basis: number of centres.
     pub rbf_centers: usize,
     /// Radial basis: kernel widths in standardised input units; one model variant per width
@@ -258,6 +262,7 @@ impl Default for AmafConfig {
             max_fit_samples: 2000,
             model_min_samples: 200,
             holdout_fraction: 0.2,
+            model_trim_mad: 0.0,
             rbf_centers: 64,
             rbf_widths: vec![1.0, 3.0],
             ridge: 1e-6,
@@ -504,6 +509,17 @@ impl AmafConfig {
                 self.model_min_samples = at_least(name, as_u64(name, v)?, 10)? as usize
             }
             "holdout_fraction" => self.holdout_fraction = unit(name, as_f64(name, v)?)?,
+            "model_trim_mad" => {
+                let x = as_f64(name, v)?;
+                if x < 0.0 {
+                    return Err(ConfigError::Range {
+                        name: name.to_string(),
+                        value: x.to_string(),
+                        range: ">= 0",
+                    });
+                }
+                self.model_trim_mad = x;
+            }
             "rbf_centers" => self.rbf_centers = at_least(name, as_u64(name, v)?, 1)? as usize,
             "rbf_widths" | "rbf_width" => {
                 let w: Vec<f64> = match v {

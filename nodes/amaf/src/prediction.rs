@@ -123,7 +123,32 @@ pub fn fit_and_score(
         ridge: cfg.ridge,
         poly_degree: cfg.poly_degree,
     };
-    let f = Regressor::fit(algorithm, &fx, &fy, &p).ok()?;
+    let mut f = Regressor::fit(algorithm, &fx, &fy, &p).ok()?;
+    if cfg.model_trim_mad > 0.0 {
+        // Trimmed refit: samples whose residual exceeds `model_trim_mad` robust standard
+        // deviations (1.4826 x the median absolute residual) are left out of a second fit.
+        // In CTF these are the contacts with a wall or the puck, which the perception does
+        // not show: the measured speed then differs from what the outputs command.
+        let res: Vec<f64> = fx
+            .iter()
+            .zip(&fy)
+            .map(|(x, y)| (f.predict(x) - y).abs())
+            .collect();
+        let mut sorted = res.clone();
+        sorted.sort_by(f64::total_cmp);
+        let mad = sorted[sorted.len() / 2] * 1.4826;
+        let cut = cfg.model_trim_mad * mad;
+        if cut > 0.0 && cut.is_finite() {
+            let keep: Vec<usize> = (0..res.len()).filter(|&i| res[i] <= cut).collect();
+            if keep.len() < res.len() && keep.len() >= fx.len() / 2 {
+                let tx: Vec<Vec<f64>> = keep.iter().map(|&i| fx[i].clone()).collect();
+                let ty: Vec<f64> = keep.iter().map(|&i| fy[i]).collect();
+                if let Ok(g) = Regressor::fit(algorithm, &tx, &ty, &p) {
+                    f = g;
+                }
+            }
+        }
+    }
     let hx = &xs[n_fit..];
     let hy = &ys[n_fit..];
     let rmse = crate::regress::rmse(&f, hx, hy);
@@ -271,6 +296,34 @@ mod tests {
     use crate::log::Transition;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    /// x' = x + 0.05 * m0 with 15 % of the samples replaced by "contacts" (no change): the
+    /// trimmed refit (`model_trim_mad`) recovers the free-motion function, a single fit
+    /// is biased toward zero change.
+    #[test]
+    fn trimmed_refit_ignores_contacts() {
+        let mut xs = Vec::new();
+        let mut ys = Vec::new();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..1500 {
+            let m0: f64 = rng.random_range(-1.0..1.0);
+            let contact = rng.random::<f64>() < 0.15;
+            xs.push(vec![m0]);
+            ys.push(if contact { 0.0 } else { 0.05 * m0 } + rng.random_range(-0.002..0.002));
+        }
+        let err = |trim: f64| {
+            let cfg = AmafConfig {
+                model_trim_mad: trim,
+                poly_degree: 1,
+                ..AmafConfig::default()
+            };
+            let (f, _, _) = fit_and_score(Algorithm::Polynomial, 1.0, &xs, &ys, &cfg).unwrap();
+            (f.predict(&[0.8]) - 0.04).abs()
+        };
+        let (single, trimmed) = (err(0.0), err(3.0));
+        assert!(trimmed < 0.001, "trimmed fit off by {trimmed}");
+        assert!(single > 0.004, "single fit off by only {single}");
+    }
 
     /// Data from a known function: x' = x + 0.05 * m0 + 0.1 * sin(3 y); y' = y.
     /// A sine in y is not a cubic: radial basis must win over the polynomial.

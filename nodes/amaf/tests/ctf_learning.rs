@@ -125,10 +125,10 @@ fn learns_ctf_basic_skills_from_scratch() {
     eprintln!("decision stats {:?}", amaf.stats());
     for (skill, target, ok) in rates {
         // The goal is >= 90 % for all four; measured (seed 11, deterministic):
-        // decrease_angle 20/20 on both, decrease_distance 16/20 (puck0) and 14/20 (goal).
-        // The floors below sit just under what this implementation reaches, so a
-        // regression fails the test.
-        let floor = if skill == "decrease_angle" { 18 } else { 12 };
+        // decrease_angle 19/20 (puck0) and 20/20 (goal), decrease_distance 18/20 (puck0)
+        // and 20/20 (goal); README "Measured" has seeds 5 and 23 too. The floor is the
+        // goal itself, 18/20, at or just under every measured figure.
+        let floor = 18;
         assert!(ok >= floor, "{skill} {target}: {ok}/20 < {floor}/20");
     }
 }

@@ -1,0 +1,199 @@
+//! Evaluation of the learned CTF basic skills for several seeds (release):
+//!
+//! ```text
+//! cargo run --release -p eslas_amaf --example skill_eval -- <seed> [bound_ticks] [trials]
+//! ```
+//! Trains like tests/ctf_learning.rs (until decrease_angle and decrease_distance are mature
+//! on puck0 and goal, at least 10,000 ticks, at most 30,000), then runs each of the four
+//! skills from `trials` random starts (world reset) with the time bound and prints the
+//! success counts. `AMAF_LOAD=<path>` skips training (knowledge from a file),
+//! `AMAF_SAVE=<path>` saves it after training, `AMAF_TRACE=1` prints a trace of failures.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::*;
+use eslas_amaf::AmafCore;
+use eslas_msgs::{SkillCommand, SkillStatus};
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let seed: u64 = args.first().and_then(|s| s.parse().ok()).unwrap_or(11);
+    let bound: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(300);
+    let trials: u32 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(20);
+    let trace = std::env::var("AMAF_TRACE").is_ok();
+    let mut cfg = ctf_config(seed);
+    // AMAF_SET="name=value,..." overrides numeric parameters (experiments)
+    if let Ok(set) = std::env::var("AMAF_SET") {
+        for kv in set.split(',').filter(|s| !s.is_empty()) {
+            let (k, v) = kv.split_once('=').expect("name=value");
+            let pv = if v.contains(';') {
+                eslas_amaf::ParamValue::FloatList(
+                    v.split(';').map(|x| x.parse().expect("number")).collect(),
+                )
+            } else {
+                match v.parse::<i64>() {
+                    Ok(i) => eslas_amaf::ParamValue::Int(i),
+                    Err(_) => eslas_amaf::ParamValue::Float(v.parse().expect("number")),
+                }
+            };
+            cfg.set(k, &pv).expect("parameter");
+        }
+        println!("overrides {set}");
+    }
+    let mut amaf = AmafCore::new(cfg).expect("config");
+    let mut world = ctf_world(seed);
+    if let Ok(path) = std::env::var("AMAF_LOAD") {
+        amaf.restore(std::path::Path::new(&path)).expect("restore");
+    } else {
+        let mut matured_at = None;
+        let mut contact = 0u64;
+        for _ in 0..30 {
+            let start = world.tick();
+            for i in 0..1000u64 {
+                let p = world.perception();
+                let cmd =
+                    (i == 0).then(|| command(1_000_000 + start, p.tick, SkillCommand::TRAIN, &[]));
+                let out = amaf.process(&p, cmd.as_ref());
+                world.step(&out.effort);
+                let g = world.ground_truth();
+                if (g.robot_speed_mps - g.commanded_speed_mps).abs() > 0.01
+                    || (g.robot_turn_rate_radps - g.commanded_turn_rate_radps).abs() > 0.02
+                {
+                    contact += 1;
+                }
+            }
+            let cat = amaf.catalog();
+            let done = ["decrease_angle", "decrease_distance"].iter().all(|id| {
+                cat.skills.iter().any(|s| {
+                    s.id == *id
+                        && ["puck0", "goal"]
+                            .iter()
+                            .all(|t| s.default_targets.iter().any(|d| d == t))
+                })
+            });
+            if done && matured_at.is_none() {
+                matured_at = Some(world.tick());
+            }
+            if done && world.tick() >= 10_000 {
+                break;
+            }
+        }
+        println!("ticks with measured != commanded speed: {contact}");
+        println!(
+            "seed {seed}: matured at {matured_at:?}, trained {} ticks",
+            world.tick()
+        );
+        if let Ok(path) = std::env::var("AMAF_SAVE") {
+            amaf.save(std::path::Path::new(&path)).expect("save");
+        }
+    }
+    for v in amaf.knowledge().prediction.ranking.values() {
+        let m = &amaf.knowledge().prediction.models[&v[0]];
+        println!(
+            "  best model {} score {:.3} holdout rmse {:.4}",
+            m.id, m.score, m.holdout_rmse
+        );
+    }
+    let angles = [-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0];
+    let distances = [1.0, 2.0, 3.0];
+    let map = amaf
+        .output_map(
+            "decrease_angle",
+            "puck0",
+            &angles,
+            &distances,
+            amaf.config().horizon_ticks,
+            4000,
+        )
+        .expect("map");
+    let mut shape_ok = true;
+    for (row, d) in map.iter().zip(distances) {
+        println!(
+            "  d {d}: rotation {:?}",
+            row.iter().map(|u| u[1].round()).collect::<Vec<_>>()
+        );
+        for (u, a) in row.iter().zip(angles) {
+            let toward = u[1] * f64::signum(a);
+            let ok = if a.abs() >= 2.0 {
+                toward > 50.0
+            } else if a.abs() >= 0.5 {
+                toward > 10.0
+            } else {
+                u[1].abs() < 30.0
+            };
+            shape_ok &= ok;
+        }
+    }
+    println!("fig16 shape ok: {shape_ok}");
+    let mut id = 1;
+    let mut summary = Vec::new();
+    for (skill, target) in [
+        ("decrease_angle", "puck0"),
+        ("decrease_angle", "goal"),
+        ("decrease_distance", "puck0"),
+        ("decrease_distance", "goal"),
+    ] {
+        let mut ok = 0;
+        let mut ticks = Vec::new();
+        for _ in 0..trials {
+            world.reset();
+            let mut lines = Vec::new();
+            let mut result = None;
+            for k in 0..bound {
+                let p = world.perception();
+                let cmd = (k == 0).then(|| command(id, p.tick, skill, &[target]));
+                let out = amaf.process(&p, cmd.as_ref());
+                if trace && k % 10 == 0 {
+                    let g = world.ground_truth();
+                    let get = |o: &str, q: &str| {
+                        p.tuples
+                            .iter()
+                            .find(|t| t.object_id == o && t.property_id == q)
+                            .map(|t| t.value)
+                            .unwrap_or(f64::NAN)
+                    };
+                    lines.push(format!(
+                        "    k {k:3} robot ({:5.2},{:5.2},{:5.2}) a {:5.2} d {:4.2} v {:5.2} w {:5.2} u ({:4.0},{:4.0})",
+                        g.robot.x_m,
+                        g.robot.y_m,
+                        g.robot.yaw_rad,
+                        get(target, "angle"),
+                        get(target, "distance"),
+                        get("robot", "speed"),
+                        get("robot", "turn_rate"),
+                        out.effort.effort[0],
+                        out.effort.effort[1]
+                    ));
+                }
+                world.step(&out.effort);
+                if out.status.command_id == id {
+                    if out.status.status == SkillStatus::SUCCESS {
+                        result = Some((true, k));
+                        break;
+                    }
+                    if out.status.status == SkillStatus::FAILURE {
+                        result = Some((false, k));
+                        break;
+                    }
+                }
+            }
+            let (success, k) = result.unwrap_or((false, bound));
+            if success {
+                ok += 1;
+                ticks.push(k);
+            } else if trace {
+                println!("  FAIL {skill} {target} trial {id} after {k} ticks");
+                for l in &lines {
+                    println!("{l}");
+                }
+            }
+            id += 1;
+        }
+        ticks.sort();
+        let median = ticks.get(ticks.len() / 2).copied().unwrap_or(0);
+        println!("{skill} {target}: {ok}/{trials} within {bound} ticks; median {median} ticks");
+        summary.push(ok);
+    }
+    println!("seed {seed} summary {summary:?} stats {:?}", amaf.stats());
+}
