@@ -7,7 +7,9 @@
 //! on puck0 and goal, at least 10,000 ticks, at most 30,000), then runs each of the four
 //! skills from `trials` random starts (world reset) with the time bound and prints the
 //! success counts. `AMAF_LOAD=<path>` skips training (knowledge from a file),
-//! `AMAF_SAVE=<path>` saves it after training, `AMAF_TRACE=1` prints a trace of failures.
+//! `AMAF_SAVE=<path>` saves it after training, `AMAF_TRACE=1` prints a trace of failures,
+//! `AMAF_SET="name=value,..."` overrides `eslas_amaf` parameters of config/ctf.yaml
+//! (numbers; `a;b;c` for a list).
 
 #[path = "../tests/common/mod.rs"]
 mod common;
