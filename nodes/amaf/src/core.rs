@@ -4,7 +4,9 @@
 //! Per tick: the performing modules act (ACTION INTERPRETER -> ERROR MINIMIZER, seeded or
 //! replaced by the BEHAVIOR EXECUTOR; or random exploration) and write to the CENTRAL LOG;
 //! every `learn_interval_ticks` the learning modules (PREDICTION MODEL MANAGER, BEHAVIOR
-//! MODEL MANAGER, ACTION MANAGER) run inline and read the log.
+//! MODEL MANAGER, ACTION MANAGER) read the log: inline in lockstep mode (deterministic), and
+//! with the model fitting on a worker thread in free-running mode
+//! ([`AmafCore::set_background_learning`]).
 
 use crate::action::ActionDef;
 use crate::behavior::BehaviorModelManager;
@@ -122,6 +124,26 @@ pub struct AmafCore {
     handcrafted_status: u8,
     hc_start_tick: u64,
     hc: handcrafted::Controller,
+    background_learning: bool,
+    /// When the current `process` call started (wall-time budget only).
+    tick_started: Option<std::time::Instant>,
+    learner: Option<BackgroundPass>,
+    passes_adopted: u64,
+    #[cfg(test)]
+    learner_gate: Option<std::sync::mpsc::Receiver<()>>,
+}
+
+/// What a background learning pass fits (the expensive part of IV-H's learning modules).
+struct LearnedModels {
+    prediction: PredictionModelManager,
+    behavior: BehaviorModelManager,
+    /// The log's transitions and decisions the pass read (moved to the worker, handed back).
+    log: CentralLog,
+}
+
+/// A learning pass running on a worker thread over a snapshot of the CENTRAL LOG.
+struct BackgroundPass {
+    handle: std::thread::JoinHandle<Option<LearnedModels>>,
 }
 
 impl AmafCore {
@@ -153,6 +175,12 @@ impl AmafCore {
             handcrafted_status: SkillStatus::STARTING,
             hc_start_tick: 0,
             hc: handcrafted::Controller::new(),
+            background_learning: !cfg.lockstep,
+            tick_started: None,
+            learner: None,
+            passes_adopted: 0,
+            #[cfg(test)]
+            learner_gate: None,
             cfg,
         })
     }
@@ -162,13 +190,19 @@ impl AmafCore {
         &self.cfg
     }
 
-    /// The learned knowledge.
+    /// The learned knowledge. While a background learning pass runs
+    /// ([`AmafCore::learning_in_flight`]), the log's transitions and decisions are on the
+    /// worker; [`AmafCore::wait_learning`] brings them back.
     pub fn knowledge(&self) -> &Knowledge {
         &self.k
     }
 
-    /// Replaces the knowledge (restore); the catalog is re-announced.
+    /// Replaces the knowledge (restore); the catalog is re-announced. A running background
+    /// learning pass is waited for and its models dropped.
     pub fn set_knowledge(&mut self, mut k: Knowledge) {
+        if let Some(pass) = self.learner.take() {
+            let _ = pass.handle.join();
+        }
         k.registry.rebuild();
         k.log.transition_window = self.cfg.transition_window;
         self.k = k;
@@ -179,6 +213,147 @@ impl AmafCore {
     /// lockstep mode, wall time otherwise).
     pub fn set_budget_mode(&mut self, m: BudgetMode) {
         self.budget_mode = m;
+    }
+
+    /// Chooses where the learning pass runs (default: on a worker thread in free-running
+    /// mode, inline in lockstep mode). Inline, the PREDICTION MODEL MANAGER and BEHAVIOR
+    /// MODEL MANAGER fit their models within the `process` call of every
+    /// `learn_interval_ticks`-th tick, so a seed reproduces a run exactly. On a worker
+    /// thread (IV-H; issue 6: "in free-running mode the learning modules may run on worker
+    /// threads"), that tick only snapshots the log's transitions and decisions and starts the
+    /// fit; `process` keeps answering with the current models and adopts the fitted ones at
+    /// the first tick after the worker is done. The ACTION MANAGER (trial statistics,
+    /// maturity: cheap) stays inline in both cases. A pass is not started while the
+    /// previous one is still running.
+    pub fn set_background_learning(&mut self, on: bool) {
+        if !on {
+            self.wait_learning();
+        }
+        self.background_learning = on;
+    }
+
+    /// Whether a background learning pass is running.
+    pub fn learning_in_flight(&self) -> bool {
+        self.learner.is_some()
+    }
+
+    /// Background learning passes whose models were adopted.
+    pub fn learning_passes_adopted(&self) -> u64 {
+        self.passes_adopted
+    }
+
+    /// Waits for a running background learning pass and adopts its models (e.g. before a
+    /// final save). Returns whether there was one.
+    pub fn wait_learning(&mut self) -> bool {
+        match self.learner.take() {
+            Some(pass) => {
+                self.adopt(pass);
+                true
+            }
+            None => false,
+        }
+    }
+
+    fn adopt(&mut self, pass: BackgroundPass) {
+        match pass.handle.join() {
+            Ok(None) => self.warn("learning pass: the worker got no log; models kept".into()),
+            Ok(Some(m)) => {
+                self.k.prediction = m.prediction;
+                self.k.behavior = m.behavior;
+                // the log again: what the pass read, then what was logged meanwhile
+                let mut log = m.log;
+                for t in self.k.log.transitions.drain(..) {
+                    log.push_transition(t);
+                }
+                for d in self.k.log.decisions.drain(..) {
+                    log.push_decision(d);
+                }
+                self.k.log.transitions = log.transitions;
+                self.k.log.decisions = log.decisions;
+                for (module, ranking) in log.rankings {
+                    self.k.log.rankings.insert(module, ranking);
+                }
+                self.passes_adopted += 1;
+            }
+            Err(_) => self.warn(
+                "learning pass: the worker thread panicked; models kept, older log entries lost"
+                    .into(),
+            ),
+        }
+    }
+
+    /// Adopts the models of a finished background pass (non-blocking).
+    fn poll_learning(&mut self) {
+        if self
+            .learner
+            .as_ref()
+            .is_some_and(|p| p.handle.is_finished())
+        {
+            if let Some(pass) = self.learner.take() {
+                self.adopt(pass);
+            }
+        }
+    }
+
+    /// Starts a background learning pass over a snapshot of the log (see
+    /// [`AmafCore::set_background_learning`]); the ACTION MANAGER runs inline.
+    fn learn_in_background(&mut self) {
+        self.k.actions.create_basic(&self.cfg, &self.k.registry);
+        if self.k.actions.learn(&mut self.k.log, &self.cfg) {
+            self.k.catalog_version = self.k.catalog_version.max(1) + 1;
+            self.catalog_due = true;
+        }
+        if self.learner.is_some() {
+            return;
+        }
+        // The worker takes the log's transitions and decisions (moved, not copied: the tick
+        // stays short); the performing modules never read them, and the ones logged during
+        // the pass are appended when it is adopted.
+        let mut log = CentralLog::new(self.k.log.transition_window, self.k.log.decision_window);
+        log.transitions = std::mem::take(&mut self.k.log.transitions);
+        log.decisions = std::mem::take(&mut self.k.log.decisions);
+        let work = LearnedModels {
+            prediction: self.k.prediction.clone(),
+            behavior: self.k.behavior.clone(),
+            log,
+        };
+        // handed over through a slot, so that a failed spawn gives the log back
+        let slot = std::sync::Arc::new(std::sync::Mutex::new(Some(work)));
+        let theirs = std::sync::Arc::clone(&slot);
+        let registry = self.k.registry.clone();
+        let cfg = self.cfg.clone();
+        #[cfg(test)]
+        let gate = self.learner_gate.take();
+        let spawned = std::thread::Builder::new()
+            .name("amaf-learning".into())
+            .spawn(move || {
+                #[cfg(test)]
+                if let Some(g) = gate {
+                    let _ = g.recv();
+                }
+                let taken = theirs.lock().ok().and_then(|mut w| w.take());
+                taken.map(|mut w| {
+                    w.prediction.learn(&mut w.log, &registry, &cfg, &|_| true);
+                    w.behavior.learn(&mut w.log, &cfg);
+                    w
+                })
+            });
+        match spawned {
+            Ok(handle) => self.learner = Some(BackgroundPass { handle }),
+            Err(e) => {
+                self.warn(format!(
+                    "learning pass: no worker thread ({e}); learning inline"
+                ));
+                if let Some(w) = slot.lock().ok().and_then(|mut w| w.take()) {
+                    self.k.log.transitions = w.log.transitions;
+                    self.k.log.decisions = w.log.decisions;
+                }
+                self.k
+                    .prediction
+                    .learn(&mut self.k.log, &self.k.registry, &self.cfg, &|_| true);
+                self.k.behavior.learn(&mut self.k.log, &self.cfg);
+            }
+        }
     }
 
     /// Decision counters.
@@ -220,6 +395,10 @@ impl AmafCore {
         perception: &Perception,
         command: Option<&SkillCommand>,
     ) -> AmafOutput {
+        // the wall-time deadline counts from the tick's arrival: setup before the search
+        // (sanitising, the objective) is inside it
+        self.tick_started =
+            (self.budget_mode == BudgetMode::WallTime).then(std::time::Instant::now);
         let tick = perception.tick;
         self.last_stamp = perception.stamp;
         // 1. sanitise the perception
@@ -271,12 +450,15 @@ impl AmafCore {
                 self.accept_command(cmd, &values, tick);
             }
         }
-        // 4. act
+        // 4. act (with the models of a background learning pass, once it is done)
+        if self.learner.is_some() {
+            self.poll_learning();
+        }
         let (effort, status) = match self.cfg.skills {
             SkillSource::Learned => self.act_learned(&values, tick),
             SkillSource::Handcrafted => self.act_handcrafted(&values, tick),
         };
-        // 5. learn (inline, fixed interval)
+        // 5. learn (fixed interval; inline, or on a worker thread in free-running mode)
         if self.cfg.skills == SkillSource::Learned {
             self.k.age_ticks += 1;
             if self
@@ -284,7 +466,11 @@ impl AmafCore {
                 .age_ticks
                 .is_multiple_of(self.cfg.learn_interval_ticks)
             {
-                self.learn();
+                if self.background_learning {
+                    self.learn_in_background();
+                } else {
+                    self.learn();
+                }
             }
         }
         self.prev = Some((tick, by_key, effort.clone()));
@@ -620,7 +806,8 @@ impl AmafCore {
                     .max(1.0) as u64,
             ),
             BudgetMode::WallTime => Budget::WallTime(
-                std::time::Instant::now() + std::time::Duration::from_secs_f64(deadline_s),
+                self.tick_started.unwrap_or_else(std::time::Instant::now)
+                    + std::time::Duration::from_secs_f64(deadline_s),
             ),
         };
         let proposal = self.k.behavior.propose(&bkey, &inputs);
@@ -868,7 +1055,9 @@ impl AmafCore {
         Ok(rows)
     }
 
-    /// Saves the knowledge to `path` (atomic: temporary file + rename).
+    /// Saves the knowledge to `path` (atomic: temporary file + rename). Call
+    /// [`AmafCore::wait_learning`] first if a background learning pass may be running, or
+    /// the log's transitions and decisions are missing from the file.
     pub fn save(&self, path: &Path) -> Result<(), AmafError> {
         crate::persist::save(path, &self.cfg, &self.k)?;
         Ok(())
@@ -894,5 +1083,108 @@ impl AmafCore {
                 .k
                 .age_ticks
                 .is_multiple_of(self.cfg.persist_interval_ticks)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use eslas_msgs::PerceptionTuple;
+
+    /// A one-object world: x' = x + 0.2 * m0 / 100 (bounded), the tick loop of the CTF tests
+    /// without the simulator.
+    fn step_world(x: f64, u: &[f64]) -> f64 {
+        (x + 0.2 * u[0] / 100.0).clamp(-3.0, 3.0)
+    }
+
+    fn perception(tick: u64, x: f64) -> Perception {
+        Perception {
+            tick,
+            tuples: vec![PerceptionTuple::new("o", "x", x)],
+            ..Default::default()
+        }
+    }
+
+    fn config(lockstep: bool) -> AmafConfig {
+        AmafConfig {
+            lockstep,
+            seed: 3,
+            explore_ticks: 10_000,
+            learn_interval_ticks: 250,
+            model_min_samples: 100,
+            rbf_centers: 16,
+            ..AmafConfig::default()
+        }
+    }
+
+    /// Runs `ticks` ticks from `start` (tick numbers and world state carried in `x`).
+    fn run(core: &mut AmafCore, x: &mut f64, start: u64, ticks: u64) -> Vec<Vec<f64>> {
+        let mut efforts = Vec::new();
+        for t in start..start + ticks {
+            let cmd = (t == 0).then(|| SkillCommand {
+                command_id: 1,
+                skill_id: SkillCommand::TRAIN.to_string(),
+                ..Default::default()
+            });
+            let out = core.process(&perception(t, *x), cmd.as_ref());
+            assert_eq!(out.effort.tick, t);
+            *x = step_world(*x, &out.effort.effort);
+            efforts.push(out.effort.effort);
+        }
+        efforts
+    }
+
+    #[test]
+    fn lockstep_learns_inline_free_running_on_a_worker() {
+        assert!(!AmafCore::new(config(true)).unwrap().background_learning);
+        assert!(AmafCore::new(config(false)).unwrap().background_learning);
+    }
+
+    /// The free-running core keeps answering ticks while its learning pass runs on the
+    /// worker (held there by a gate until the test opens it), then adopts exactly the models
+    /// an inline pass fits on the same log.
+    #[test]
+    fn background_learning_keeps_ticking_and_adopts_the_inline_result() {
+        let mut inline = AmafCore::new(config(false)).unwrap();
+        inline.set_background_learning(false);
+        let mut bg = AmafCore::new(config(false)).unwrap();
+        let (open, gate) = std::sync::mpsc::channel();
+        bg.learner_gate = Some(gate);
+        let (mut xa, mut xb) = (0.5, 0.5);
+        // exploration only (explore_ticks not reached): both cores see the same log
+        let ea = run(&mut inline, &mut xa, 0, 250);
+        let eb = run(&mut bg, &mut xb, 0, 250);
+        assert_eq!(ea, eb);
+        assert!(
+            !inline.knowledge().prediction.is_empty(),
+            "inline pass fitted"
+        );
+        assert!(bg.learning_in_flight(), "the pass runs on the worker");
+        assert!(bg.knowledge().prediction.is_empty(), "not adopted yet");
+        // 100 more ticks while the worker is held at the gate: every tick is answered
+        let more = run(&mut bg, &mut xb, 250, 100);
+        assert_eq!(more.len(), 100);
+        assert!(bg.learning_in_flight());
+        assert_eq!(bg.learning_passes_adopted(), 0);
+        open.send(()).unwrap();
+        assert!(bg.wait_learning());
+        assert_eq!(bg.learning_passes_adopted(), 1);
+        assert!(!bg.learning_in_flight());
+        assert_eq!(
+            bg.knowledge().prediction,
+            inline.knowledge().prediction,
+            "the worker fitted on the snapshot of tick 250"
+        );
+        assert_eq!(bg.knowledge().behavior, inline.knowledge().behavior);
+        assert_eq!(
+            bg.knowledge().log.rankings.get("prediction_models"),
+            inline.knowledge().log.rankings.get("prediction_models")
+        );
+        // the next pass starts at tick 500 (age 500); waiting for it keeps the test free of
+        // timing (a later tick would adopt it as soon as the worker is done)
+        run(&mut bg, &mut xb, 350, 150);
+        bg.wait_learning();
+        assert_eq!(bg.learning_passes_adopted(), 2);
+        assert!(bg.knowledge().prediction != inline.knowledge().prediction);
     }
 }

@@ -10,7 +10,9 @@
 //! still be decreased.
 //!
 //! Budget: in lockstep mode counted in model evaluations (deterministic); in
-//! free-running mode a wall-clock deadline.
+//! free-running mode a wall-clock deadline, checked before every candidate: a candidate is
+//! only started if the slowest one so far would still end by the deadline, so the search
+//! overshoots it by at most the misestimate of one candidate (tens of microseconds here).
 
 use crate::action::{StepDef, ValueSource};
 use crate::log::{KeyId, KeyRegistry};
@@ -30,10 +32,12 @@ pub enum Budget {
 }
 
 impl Budget {
-    fn exhausted(&self, evals: u64) -> bool {
+    /// Whether the search must stop: `evals` evaluations used, or (wall time) one more
+    /// candidate taking `candidate` would end past the deadline.
+    fn exhausted(&self, evals: u64, candidate: std::time::Duration) -> bool {
         match self {
             Budget::Evaluations(n) => evals >= *n,
-            Budget::WallTime(t) => std::time::Instant::now() >= *t,
+            Budget::WallTime(t) => std::time::Instant::now() + candidate >= *t,
         }
     }
 }
@@ -308,11 +312,38 @@ pub fn minimize(
         candidates: u32,
         best: Vec<f64>,
         best_e: f64,
+        /// Wall time of the slowest candidate so far (wall-time budget only).
+        slowest: std::time::Duration,
+        /// Candidates evaluated so far: (output, error, evaluations).
+        seen: Vec<(Vec<f64>, f64, u64)>,
+        wall: bool,
     }
     impl Search<'_, '_> {
         fn try_u(&mut self, mut u: Vec<f64>) -> f64 {
             clamp_output(&mut u);
-            let e = self.obj.evaluate(&u, &mut self.evals);
+            // A candidate evaluated before in this search (often: a clamped local candidate
+            // at a corner, or a seed on the grid) gets its recorded error and evaluation
+            // count, exactly what evaluating it again would give, without the rollout.
+            let e = match self
+                .seen
+                .iter()
+                .find(|(v, _, _)| v.iter().zip(&u).all(|(a, b)| a.to_bits() == b.to_bits()))
+            {
+                Some((_, e, n)) => {
+                    self.evals += n;
+                    *e
+                }
+                None => {
+                    let t0 = self.wall.then(std::time::Instant::now);
+                    let before = self.evals;
+                    let e = self.obj.evaluate(&u, &mut self.evals);
+                    if let Some(t0) = t0 {
+                        self.slowest = self.slowest.max(t0.elapsed());
+                    }
+                    self.seen.push((u.clone(), e, self.evals - before));
+                    e
+                }
+            };
             self.candidates += 1;
             if e < self.best_e {
                 self.best_e = e;
@@ -321,7 +352,7 @@ pub fn minimize(
             e
         }
         fn done(&self, budget: &Budget) -> bool {
-            self.candidates > 0 && budget.exhausted(self.evals)
+            self.candidates > 0 && budget.exhausted(self.evals, self.slowest)
         }
     }
     let dof = obj.dof;
@@ -331,6 +362,9 @@ pub fn minimize(
         candidates: 0,
         best: vec![0.0; dof],
         best_e: f64::INFINITY,
+        slowest: std::time::Duration::ZERO,
+        seen: Vec::new(),
+        wall: matches!(budget, Budget::WallTime(_)),
     };
     let mut seed_errors = Vec::new();
     for seed in seeds {

@@ -187,23 +187,24 @@ impl Regressor {
                 params: m,
             });
         }
-        let mut phi = DMatrix::<f64>::zeros(n, m);
-        let mut feat = vec![0.0; m];
-        for (i, r) in x.iter().enumerate() {
+        // The design matrix is built transposed (phi^T, m x n, column-major: each sample's
+        // features are contiguous) and phi is a strided view of the same data, so neither
+        // product needs a transposed copy. Same operands, same kernels: bit-identical to
+        // `phi.transpose() * &phi` and `phi.transpose() * y`.
+        let mut phi_t = DMatrix::<f64>::zeros(m, n);
+        for (r, col) in x.iter().zip(phi_t.as_mut_slice().chunks_exact_mut(m)) {
             model.xs.apply(r, &mut zbuf);
-            model.features(&zbuf, &mut feat);
-            for j in 0..m {
-                phi[(i, j)] = feat[j];
-            }
+            model.features(&zbuf, col);
         }
+        let phi = nalgebra::DMatrixView::from_slice_with_strides(phi_t.as_slice(), n, m, m, 1);
         let yv = DVector::from_iterator(n, y.iter().map(|v| (v - y_mean) / y_scale));
-        let mut a = phi.transpose() * &phi;
+        let mut a = &phi_t * phi;
         let tr = (0..m).map(|i| a[(i, i)]).sum::<f64>() / m as f64;
         let lambda = p.ridge * tr.max(1e-12);
         for i in 0..m {
             a[(i, i)] += lambda;
         }
-        let b = phi.transpose() * yv;
+        let b = &phi_t * yv;
         let w = match a.clone().cholesky() {
             Some(ch) => ch.solve(&b),
             None => a.lu().solve(&b).ok_or(RegressError::Singular)?,

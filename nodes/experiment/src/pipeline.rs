@@ -159,7 +159,13 @@ impl EslasCores {
             world: World::new(cfg.world.clone())?,
             motivation: MotivationCore::new(cfg.motivation.clone())?,
             strategy: StrategyCore::new(cfg.strategy.clone())?,
-            amaf: AmafCore::new(cfg.amaf.clone())?,
+            // This loop is the lockstep tick protocol: AMAF counts its search budget in
+            // model evaluations, as the four-process lockstep run does (ctf.sh sets
+            // `lockstep:=true`), whatever the parameter file says for free-running nodes.
+            amaf: AmafCore::new(eslas_amaf::AmafConfig {
+                lockstep: true,
+                ..cfg.amaf.clone()
+            })?,
             last_status: None,
             new_catalog: None,
         })

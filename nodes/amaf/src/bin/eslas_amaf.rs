@@ -8,7 +8,9 @@
 //! StrategyState k are there, plus SkillCommand k when `StrategyState.command_tick == k`
 //! (docs/interfaces.md); the ERROR MINIMIZER budget is counted in model evaluations, so a
 //! seed reproduces the in-process run. Free-running: every perception is answered with
-//! the latest command; the budget is wall time.
+//! the latest command; the budget is wall time from the perception's arrival, and the
+//! learning pass (model fitting) runs on a worker thread, so ticks go on being answered
+//! while it runs.
 //!
 //! Parameters: section `eslas_amaf` of `config/ctf.yaml` ([`eslas_amaf::AmafConfig`]).
 //! A bad parameter is logged and its default kept. Knowledge is restored from
@@ -215,6 +217,7 @@ async fn run(node: &Node) -> Result<(), String> {
             }
             if core.persist_due() {
                 if let Some(path) = &persist {
+                    core.wait_learning();
                     if let Err(e) = core.save(path) {
                         ros_error!(node, "{e}");
                     }
@@ -222,6 +225,8 @@ async fn run(node: &Node) -> Result<(), String> {
             }
         }
     }
+    // a learning pass still running on its worker (free-running mode) is finished first
+    core.wait_learning();
     if let Some(path) = &persist {
         match core.save(path) {
             Ok(()) => ros_info!(node, "knowledge saved to {}", path.display()),
