@@ -87,6 +87,7 @@ eslas_strategy:
     optimism_visits: 10
     skill_commitment: true     # a running skill is not preempted at theta_o/theta_r/theta_t (README: measured)
     commit_max_s: 30.0         # ... for at most 30 s, then chosen again (a stuck skill is replaced or restarted)
+    commit_train: true         # ... and `train` until its training trial ends (learning: complex actions need whole trials)
     train_offer: always        # the manual condition sets until_skill (eslas_experiment, ctf.sh --manual)
 
 # --- eslas_amaf --------------------------------------------------------------

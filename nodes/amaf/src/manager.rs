@@ -192,6 +192,7 @@ impl ActionManager {
         }
         if cfg.complex_actions {
             self.create_complex(cfg);
+            self.create_carry(cfg);
         }
         log.set_ranking(
             "actions",
@@ -289,6 +290,126 @@ impl ActionManager {
         }
     }
 
+    /// Multi-target complex actions (IV-E.2: "the complex action can control the value of
+    /// the properties of different objects at the same time"): for an object X on which a
+    /// set P of at least two basic actions is mature, and another object Y on which every
+    /// action of P has been tried (Y perceives P), `carry[P]` on targets (X, Y). Step 1
+    /// reaches X: reference and weighted actions are P on X (t_R = the sum of the
+    /// thresholds of P, s_R = the largest initial errors seen on X). Step 2 brings X along
+    /// to Y: reference P on Y, weighted actions P on Y and P on X at full weight (X is kept
+    /// where step 1 put it while Y's errors decrease). In CTF, with P = {decrease angle,
+    /// decrease distance}, on (puck0, goal) this is "reach the puck, then go to the goal
+    /// keeping the puck centred and close": a push (Fig. 8, 9). The ACTION MANAGER does not
+    /// know which pair is useful: every such (X, Y) is a target list to train, and
+    /// training decides maturity per target list as for every action.
+    fn create_carry(&mut self, cfg: &AmafConfig) {
+        // object -> (control, property, largest initial error, mature) of every basic tried on it
+        let mut per_object: BTreeMap<String, Vec<(Control, String, f64, bool)>> = BTreeMap::new();
+        for a in self.actions.values() {
+            let ActionDef::Basic { control, property } = &a.def else {
+                continue;
+            };
+            for (key, st) in &a.stats {
+                per_object.entry(key.clone()).or_default().push((
+                    *control,
+                    property.clone(),
+                    st.max_initial_error,
+                    st.mature,
+                ));
+            }
+        }
+        let objects: Vec<&String> = per_object.keys().collect();
+        for x in &objects {
+            for y in &objects {
+                if x == y {
+                    continue;
+                }
+                // P: the basic actions mature on X and tried on Y, in a fixed order
+                let px = &per_object[*x];
+                let py = &per_object[*y];
+                let common: Vec<(Control, String, f64, f64)> = px
+                    .iter()
+                    .filter(|(_, _, _, mature)| *mature)
+                    .filter_map(|(c, p, ex, _)| {
+                        py.iter()
+                            .find(|(cy, pp, _, _)| cy == c && pp == p)
+                            .map(|(_, _, ey, _)| (*c, p.clone(), *ex, *ey))
+                    })
+                    .collect();
+                if common.len() < 2 {
+                    continue; // one property: the basic action on Y already does it
+                }
+                let id = format!(
+                    "carry[{}]",
+                    common
+                        .iter()
+                        .map(|(c, p, _, _)| ActionDef::basic_id(c, p))
+                        .collect::<Vec<_>>()
+                        .join("+")
+                );
+                let key = target_key(&[(*x).clone(), (*y).clone()]);
+                if let Some(a) = self.actions.get_mut(&id) {
+                    a.stats.entry(key).or_default();
+                    continue;
+                }
+                let t_r: f64 = common
+                    .iter()
+                    .map(|(_, p, _, _)| cfg.success_threshold(p))
+                    .sum();
+                let s_x: f64 = common.iter().map(|(_, _, e, _)| *e).sum();
+                let s_y: f64 = common.iter().map(|(_, _, _, e)| *e).sum();
+                let refs = |t: usize| -> Vec<RefDef> {
+                    common
+                        .iter()
+                        .map(|(c, p, _, _)| RefDef {
+                            control: *c,
+                            property: p.clone(),
+                            target_index: t,
+                            weight: 1.0,
+                        })
+                        .collect()
+                };
+                let acts = |t: usize| -> Vec<WeightedDef> {
+                    common
+                        .iter()
+                        .map(|(c, p, _, _)| WeightedDef {
+                            control: *c,
+                            property: p.clone(),
+                            target_index: t,
+                            coefficient: CoefficientFn::constant(1.0),
+                        })
+                        .collect()
+                };
+                let steps = vec![
+                    StepDef {
+                        references: refs(0),
+                        success_threshold: t_r,
+                        precondition_threshold: s_x.max(2.0 * t_r),
+                        actions: acts(0),
+                    },
+                    StepDef {
+                        references: refs(1),
+                        success_threshold: t_r,
+                        precondition_threshold: s_y.max(2.0 * t_r),
+                        actions: acts(1).into_iter().chain(acts(0)).collect(),
+                    },
+                ];
+                let mut stats = BTreeMap::new();
+                stats.insert(key, TargetStats::default());
+                self.actions.insert(
+                    id.clone(),
+                    ManagedAction {
+                        id,
+                        def: ActionDef::Complex { targets: 2, steps },
+                        stats,
+                        mature: false,
+                        score: 0.0,
+                    },
+                );
+            }
+        }
+    }
+
     fn catalog_signature(&self) -> Vec<(String, Vec<Vec<String>>)> {
         self.actions
             .values()
@@ -303,8 +424,9 @@ impl ActionManager {
             .values()
             .filter(|a| a.mature)
             .map(|a| {
-                let mut defaults = a.mature_targets().into_iter().flatten().collect::<Vec<_>>();
-                defaults.dedup();
+                // every target list it is mature on, concatenated (the strategy splits
+                // them into `targets`-long lists, one action each)
+                let defaults = a.mature_targets().into_iter().flatten().collect::<Vec<_>>();
                 a.def.to_definition(&a.id, defaults, a.score)
             })
             .collect()
@@ -384,5 +506,86 @@ mod tests {
         }
         // nothing new: no catalog change
         assert!(!am.learn(&mut log, &cfg));
+    }
+
+    #[test]
+    fn carry_is_created_across_objects() {
+        let cfg = AmafConfig {
+            maturity_min_trials: 2,
+            maturity_window: 3,
+            maturity_success_rate: 0.5,
+            ..Default::default()
+        };
+        let mut reg = KeyRegistry::default();
+        for o in ["puck0", "goal"] {
+            reg.intern(o, "angle");
+            reg.intern(o, "distance");
+        }
+        let mut am = ActionManager::default();
+        am.create_basic(&cfg, &reg);
+        let mut log = CentralLog::new(10, 10);
+        let trial = |log: &mut CentralLog, id: &str, target: &str, ok: bool, e: f64| {
+            log.push_trial(TrialRecord {
+                start_tick: 0,
+                end_tick: 1,
+                action_id: id.into(),
+                targets: vec![target.into()],
+                success: ok,
+                initial_error: e,
+                training: true,
+            })
+        };
+        // both basics mature on puck0; on goal only tried (not mature)
+        for _ in 0..2 {
+            trial(&mut log, "decrease_angle", "puck0", true, 3.0);
+            trial(&mut log, "decrease_distance", "puck0", true, 5.0);
+        }
+        trial(&mut log, "decrease_angle", "goal", false, 2.0);
+        trial(&mut log, "decrease_distance", "goal", false, 4.0);
+        am.learn(&mut log, &cfg);
+        let id = "carry[decrease_angle+decrease_distance]";
+        let a = &am.actions[id];
+        assert_eq!(
+            a.stats.keys().collect::<Vec<_>>(),
+            ["puck0,goal"],
+            "only X = puck0, where P is mature"
+        );
+        assert_eq!(
+            am.applicable_targets(id, &reg),
+            vec![vec!["puck0".to_string(), "goal".to_string()]]
+        );
+        let ActionDef::Complex { targets, steps } = &a.def else {
+            panic!("not complex");
+        };
+        assert_eq!(*targets, 2);
+        assert!(a.def.check(id).is_ok());
+        let t = cfg.success_threshold("angle") + cfg.success_threshold("distance");
+        assert!((steps[0].success_threshold - t).abs() < 1e-12);
+        assert_eq!(steps[0].precondition_threshold, 8.0);
+        assert!(steps[0].references.iter().all(|r| r.target_index == 0));
+        // step 2: reference on Y, actions on Y and X
+        assert!(steps[1].references.iter().all(|r| r.target_index == 1));
+        assert_eq!(steps[1].precondition_threshold, 6.0);
+        assert_eq!(steps[1].actions.len(), 4);
+        // goal matures too: the reverse list is added to the same action
+        for _ in 0..3 {
+            trial(&mut log, "decrease_angle", "goal", true, 2.0);
+            trial(&mut log, "decrease_distance", "goal", true, 4.0);
+        }
+        am.learn(&mut log, &cfg);
+        assert_eq!(am.actions[id].stats.len(), 2);
+        // a carry matured on one list is announced with it as its default targets
+        am.actions
+            .get_mut(id)
+            .unwrap()
+            .stats
+            .get_mut("puck0,goal")
+            .unwrap()
+            .recent = [true, true, true].into_iter().collect();
+        am.learn(&mut log, &cfg);
+        let cat = am.catalog();
+        let d = cat.iter().find(|d| d.id == id).expect("in the catalog");
+        assert_eq!(d.targets, 2);
+        assert_eq!(d.default_targets, ["puck0", "goal"]);
     }
 }

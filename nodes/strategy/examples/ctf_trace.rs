@@ -27,6 +27,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mp = eslas_runtime::Parameters::from_yaml_str(&path, &text, "/eslas_motivation")?;
     let mot_cfg = eslas_motivation::driver::config_from_parameters(&mp)?;
     let mut amaf_cfg = eslas_amaf::AmafConfig::from_yaml_str(&text, "eslas_amaf")?;
+    // in-process = lockstep: the search budget counts model evaluations (deterministic)
+    amaf_cfg.lockstep = true;
     let sp = eslas_runtime::Parameters::from_yaml_str(&path, &text, "/eslas_strategy")?;
     let mut strat_cfg = eslas_strategy::params::config_from_parameters(&sp)?;
     // the seeds of eslas_experiment's layer_seeds
@@ -87,6 +89,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             SkillStatus::FAILURE => ends.entry(a.status.skill_id.clone()).or_default().1 += 1,
             _ => {}
         }
+        if let Some(id) = std::env::var_os("CTF_TRACE_SKILL") {
+            if a.status.skill_id.starts_with(id.to_str().unwrap_or("-"))
+                && (input.perception.tick.is_multiple_of(10)
+                    || a.status.status >= SkillStatus::SUCCESS)
+            {
+                let g = world.ground_truth();
+                let p = |o: &str, q: &str| input.perception.get(o, q).unwrap_or(f64::NAN);
+                println!(
+                    "      t {:.1} {} {:?} st {} pl {:.2} err {:.2} | q a {:.2} d {:.2} gd {:.2} | g a {:.2} d {:.2} | robot ({:.2},{:.2}) pucks {:?}",
+                    g.time_s, a.status.skill_id, a.status.targets, a.status.status, a.status.progress, a.status.error,
+                    p("puck0", "angle"), p("puck0", "distance"), p("puck0", "goal_distance"),
+                    p("goal", "angle"), p("goal", "distance"), g.robot.x_m, g.robot.y_m, g.pucks
+                );
+            }
+        }
         last_status = Some(a.status.clone());
         if std::env::var_os("CTF_TRACE_STUCK").is_some()
             && input.perception.tick.is_multiple_of(300)
@@ -128,6 +145,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
             if std::env::var_os("CTF_TRACE_Q").is_some() {
                 print_q(&strategy);
+            }
+            if std::env::var_os("CTF_TRACE_AMAF").is_some() {
+                for a in amaf.knowledge().actions.actions.values() {
+                    let st: Vec<String> = a
+                        .stats
+                        .iter()
+                        .map(|(t, s)| {
+                            format!("{t}: {}/{} mature {}", s.successes, s.trials, s.mature)
+                        })
+                        .collect();
+                    println!("      amaf {}: {}", a.id, st.join("; "));
+                }
             }
             time_by.clear();
             cmds_by.clear();

@@ -146,6 +146,12 @@ pub struct StrategyConfig {
     /// as a new command, even when it is the same skill (a skill that neither succeeds
     /// nor fails is restarted or replaced).
     pub commit_max_s: f64,
+    /// Commitment covers `train` too (with `skill_commitment`): a running `train` keeps
+    /// control until AMAF reports the end of its training trial (success or failure), or
+    /// `commit_max_s` passes. Without it a trial longer than an interaction (theta_o,
+    /// theta_r, theta_t end one every ~2 s in CTF) is cut before it ends and never counts
+    /// towards maturity: a multi-step complex action cannot mature. Default false.
+    pub commit_train: bool,
     /// ERROR MINIMIZER deadline sent with every command, seconds (0 = AMAF default).
     pub deadline_s: f64,
     /// Drives beyond this number are ignored (bad-input guard).
@@ -198,6 +204,7 @@ impl Default for StrategyConfig {
             train_offer: TrainOffer::Always,
             skill_commitment: false,
             commit_max_s: 60.0,
+            commit_train: false,
             deadline_s: 0.0,
             max_drives: 16,
             learn_all_drives: true,

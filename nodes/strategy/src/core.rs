@@ -148,6 +148,31 @@ struct Open {
     command_id: u64,
 }
 
+/// The target lists a catalog skill is offered with: one action of the set A per list.
+/// `default_targets` holds `targets` objects per list (AMAF lists every target list the
+/// skill is mature on, concatenated), so a one-target skill mature on `puck0` and `goal`
+/// becomes two actions, <skill, [puck0]> and <skill, [goal]>. A length that is not a
+/// multiple of `targets` is used as given (warned).
+fn target_lists(
+    sk: &eslas_msgs::SkillDefinition,
+    w: &mut Vec<StrategyWarning>,
+) -> Vec<Vec<String>> {
+    let n = sk.targets as usize;
+    let all = &sk.default_targets;
+    if n > 0 && !all.is_empty() && all.len().is_multiple_of(n) {
+        return all.chunks(n).map(<[String]>::to_vec).collect();
+    }
+    if all.len() != n {
+        w.push(StrategyWarning::Catalog(format!(
+            "skill `{}` takes {} targets but has {} default targets (used as given)",
+            sk.id,
+            n,
+            all.len()
+        )));
+    }
+    vec![all.clone()]
+}
+
 /// The strategy layer core.
 pub struct StrategyCore {
     pub(crate) cfg: StrategyConfig,
@@ -298,6 +323,7 @@ impl StrategyCore {
         }
         self.catalog_version = Some(cat.version);
         let mut seen: Vec<&str> = Vec::new();
+        let mut offered: Vec<(String, Vec<String>)> = Vec::new();
         for sk in &cat.skills {
             if sk.id.is_empty() || sk.id == SkillCommand::TRAIN {
                 w.push(StrategyWarning::Catalog(format!(
@@ -313,29 +339,27 @@ impl StrategyCore {
                 )));
                 continue;
             }
-            if sk.default_targets.len() != sk.targets as usize {
-                w.push(StrategyWarning::Catalog(format!(
-                    "skill `{}` takes {} targets but has {} default targets (used as given)",
-                    sk.id,
-                    sk.targets,
-                    sk.default_targets.len()
-                )));
-            }
             seen.push(&sk.id);
-            match self.actions.iter_mut().find(|a| a.skill_id == sk.id) {
-                Some(a) => {
-                    a.available = true;
-                    a.targets = sk.default_targets.clone();
+            for targets in target_lists(sk, w) {
+                match self
+                    .actions
+                    .iter_mut()
+                    .find(|a| a.skill_id == sk.id && a.targets == targets)
+                {
+                    Some(a) => a.available = true,
+                    None => self.actions.push(ActionDef {
+                        skill_id: sk.id.clone(),
+                        targets: targets.clone(),
+                        available: true,
+                    }),
                 }
-                None => self.actions.push(ActionDef {
-                    skill_id: sk.id.clone(),
-                    targets: sk.default_targets.clone(),
-                    available: true,
-                }),
+                offered.push((sk.id.clone(), targets));
             }
         }
         for a in self.actions.iter_mut().skip(1) {
-            a.available = seen.contains(&a.skill_id.as_str());
+            a.available = offered
+                .iter()
+                .any(|(id, t)| *id == a.skill_id && *t == a.targets);
         }
     }
 
@@ -534,7 +558,7 @@ impl StrategyCore {
             )
             && self
                 .running
-                .is_some_and(|a| a != TRAIN_IDX && self.offered(a));
+                .is_some_and(|a| (a != TRAIN_IDX || self.cfg.commit_train) && self.offered(a));
         // ... for at most `commit_max_s` (a skill that neither ends nor fails): then the
         // policy chooses again and the choice is issued as a new command.
         let lapsed = committed && t - self.command_time_s >= self.cfg.commit_max_s;

@@ -138,3 +138,116 @@ fn a_committed_skill_is_released_by_its_success() {
     }
     assert_eq!(issued, [0, 16], "a new command only after the success");
 }
+
+#[test]
+fn a_skill_mature_on_several_targets_is_one_action_per_target_list() {
+    let mut one = common::skill("decrease_angle");
+    one.targets = 1;
+    one.default_targets = vec!["goal".into(), "puck0".into()];
+    let mut two = common::skill("carry");
+    two.targets = 2;
+    two.default_targets = vec!["puck0".into(), "goal".into()];
+    let cat = SkillCatalog {
+        version: 1,
+        skills: vec![one, two],
+        ..Default::default()
+    };
+    let mut core = StrategyCore::new(config()).unwrap();
+    let out = core.process(&input(0, Some(cat), None));
+    assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+    let acts: Vec<(String, Vec<String>)> = core
+        .available()
+        .into_iter()
+        .map(|a| {
+            let d = &core.actions()[a as usize];
+            (d.skill_id.clone(), d.targets.clone())
+        })
+        .collect();
+    let s = |id: &str, t: &[&str]| (id.to_string(), t.iter().map(|x| x.to_string()).collect());
+    assert_eq!(
+        acts,
+        [
+            s("train", &[]),
+            s("decrease_angle", &["goal"]),
+            s("decrease_angle", &["puck0"]),
+            s("carry", &["puck0", "goal"]),
+        ]
+    );
+    // a later catalog without the goal list withdraws only that action
+    let mut one = common::skill("decrease_angle");
+    one.targets = 1;
+    one.default_targets = vec!["puck0".into()];
+    let cat = SkillCatalog {
+        version: 2,
+        skills: vec![one],
+        ..Default::default()
+    };
+    core.process(&input(1, Some(cat), None));
+    let avail: Vec<Vec<String>> = core
+        .available()
+        .into_iter()
+        .skip(1)
+        .map(|a| core.actions()[a as usize].targets.clone())
+        .collect();
+    assert_eq!(avail, [vec!["puck0".to_string()]]);
+}
+
+/// Runs 150 ticks with `train`, `left` and `right` offered; every command (AMAF's
+/// training trial for `train`) ends with success 25 ticks after it was issued. Returns the
+/// (tick, skill) of every command.
+fn ending_commands(commit_train: bool) -> Vec<(u64, String)> {
+    let cfg = StrategyConfig {
+        skill_commitment: true,
+        commit_max_s: 100.0,
+        commit_train,
+        ..config()
+    };
+    let mut core = StrategyCore::new(cfg).unwrap();
+    let mut status: Option<SkillStatus> = None;
+    let mut issued: Vec<(u64, String)> = Vec::new();
+    for k in 0..150u64 {
+        let o = core.process(&input(k, (k == 0).then(catalog), status.take()));
+        if let Some(c) = &o.command {
+            issued.push((k, c.skill_id.clone()));
+        }
+        let since = k - issued.last().map_or(0, |c| c.0);
+        status = Some(SkillStatus {
+            tick: k,
+            command_id: o.state.command_id,
+            // for train, AMAF names the trial it chose
+            skill_id: if o.state.action == "train" {
+                "decrease_angle".into()
+            } else {
+                o.state.action.clone()
+            },
+            status: if since == 25 {
+                SkillStatus::SUCCESS
+            } else {
+                SkillStatus::EXECUTION
+            },
+            ..Default::default()
+        });
+    }
+    issued
+}
+
+#[test]
+fn commit_train_keeps_train_until_its_trial_ends() {
+    let gaps = |c: &[(u64, String)]| -> Vec<(u64, String)> {
+        c.windows(2)
+            .map(|w| (w[1].0 - w[0].0, w[0].1.clone()))
+            .collect()
+    };
+    // with commit_train every command, train included, runs until its end
+    let with = ending_commands(true);
+    assert!(with.iter().any(|c| c.1 == "train"), "{with:?}");
+    assert!(gaps(&with).iter().all(|g| g.0 == 26), "{with:?}");
+    // without it train is preempted at an interaction end before its trial ends
+    let without = ending_commands(false);
+    let g = gaps(&without);
+    assert!(g.iter().any(|g| g.1 == "train" && g.0 < 26), "{without:?}");
+    assert!(
+        g.iter().filter(|g| g.1 != "train").all(|g| g.0 == 26),
+        "{without:?}"
+    );
+}
