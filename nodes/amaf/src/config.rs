@@ -31,7 +31,7 @@ pub enum ConfigError {
         /// The offending value, as text.
         value: String,
         /// The allowed range.
-        range: &'static str,
+        range: String,
     },
     /// An unknown control name.
     #[error("config: unknown control `{0}` (known: decrease, increase, change_by)")]
@@ -326,7 +326,7 @@ fn as_u64(name: &str, v: &ParamValue) -> Result<u64, ConfigError> {
         ParamValue::Int(i) => Err(ConfigError::Range {
             name: name.to_string(),
             value: i.to_string(),
-            range: ">= 0",
+            range: ">= 0".into(),
         }),
         _ => Err(ConfigError::Type {
             name: name.to_string(),
@@ -385,7 +385,19 @@ fn positive(name: &str, x: f64) -> Result<f64, ConfigError> {
         Err(ConfigError::Range {
             name: name.to_string(),
             value: x.to_string(),
-            range: "> 0",
+            range: "> 0".into(),
+        })
+    }
+}
+
+fn non_negative(name: &str, x: f64) -> Result<f64, ConfigError> {
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(ConfigError::Range {
+            name: name.to_string(),
+            value: x.to_string(),
+            range: ">= 0".into(),
         })
     }
 }
@@ -397,7 +409,7 @@ fn unit(name: &str, x: f64) -> Result<f64, ConfigError> {
         Err(ConfigError::Range {
             name: name.to_string(),
             value: x.to_string(),
-            range: "[0, 1]",
+            range: "[0, 1]".into(),
         })
     }
 }
@@ -409,7 +421,7 @@ fn at_least(name: &str, x: u64, min: u64) -> Result<u64, ConfigError> {
         Err(ConfigError::Range {
             name: name.to_string(),
             value: x.to_string(),
-            range: ">= 1",
+            range: format!(">= {min}"),
         })
     }
 }
@@ -426,7 +438,7 @@ impl AmafConfig {
                     return Err(ConfigError::Range {
                         name: name.to_string(),
                         value: d.to_string(),
-                        range: "1..=16",
+                        range: "1..=16".into(),
                     });
                 }
                 self.dof = d as usize;
@@ -440,7 +452,7 @@ impl AmafConfig {
                         return Err(ConfigError::Range {
                             name: name.to_string(),
                             value: other.to_string(),
-                            range: "learned | handcrafted",
+                            range: "learned | handcrafted".into(),
                         })
                     }
                 }
@@ -472,7 +484,7 @@ impl AmafConfig {
                     return Err(ConfigError::Range {
                         name: name.to_string(),
                         value: "[]".into(),
-                        range: "non-empty",
+                        range: "non-empty".into(),
                     });
                 }
                 self.algorithms = a;
@@ -509,17 +521,7 @@ impl AmafConfig {
                 self.model_min_samples = at_least(name, as_u64(name, v)?, 10)? as usize
             }
             "holdout_fraction" => self.holdout_fraction = unit(name, as_f64(name, v)?)?,
-            "model_trim_mad" => {
-                let x = as_f64(name, v)?;
-                if x < 0.0 {
-                    return Err(ConfigError::Range {
-                        name: name.to_string(),
-                        value: x.to_string(),
-                        range: ">= 0",
-                    });
-                }
-                self.model_trim_mad = x;
-            }
+            "model_trim_mad" => self.model_trim_mad = non_negative(name, as_f64(name, v)?)?,
             "rbf_centers" => self.rbf_centers = at_least(name, as_u64(name, v)?, 1)? as usize,
             "rbf_widths" | "rbf_width" => {
                 let w: Vec<f64> = match v {
@@ -530,7 +532,7 @@ impl AmafConfig {
                     return Err(ConfigError::Range {
                         name: name.to_string(),
                         value: "[]".into(),
-                        range: "non-empty",
+                        range: "non-empty".into(),
                     });
                 }
                 self.rbf_widths = w
@@ -545,23 +547,13 @@ impl AmafConfig {
                     return Err(ConfigError::Range {
                         name: name.to_string(),
                         value: d.to_string(),
-                        range: "1..=5",
+                        range: "1..=5".into(),
                     });
                 }
                 self.poly_degree = d as usize;
             }
             "horizon_ticks" => self.horizon_ticks = at_least(name, as_u64(name, v)?, 1)? as usize,
-            "switch_penalty" => {
-                let x = as_f64(name, v)?;
-                if x < 0.0 {
-                    return Err(ConfigError::Range {
-                        name: name.to_string(),
-                        value: x.to_string(),
-                        range: ">= 0",
-                    });
-                }
-                self.switch_penalty = x;
-            }
+            "switch_penalty" => self.switch_penalty = non_negative(name, as_f64(name, v)?)?,
             "search_budget_evals" => {
                 self.search_budget_evals = at_least(name, as_u64(name, v)?, 1)?
             }
@@ -671,7 +663,7 @@ impl AmafConfig {
             return Err(ConfigError::Range {
                 name: "controls".into(),
                 value: "[]".into(),
-                range: "non-empty",
+                range: "non-empty".into(),
             });
         }
         Ok(())
@@ -825,5 +817,23 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("shrink"), "{e}");
+    }
+
+    #[test]
+    fn range_errors_state_the_bound() {
+        let bad = |line: &str| {
+            AmafConfig::from_yaml_str(
+                &format!("eslas_amaf:\n  ros__parameters:\n    {line}\n"),
+                "eslas_amaf",
+            )
+            .unwrap_err()
+            .to_string()
+        };
+        let e = bad("max_fit_samples: 5");
+        assert!(e.contains("max_fit_samples") && e.contains(">= 10"), "{e}");
+        let e = bad("switch_penalty: -0.5");
+        assert!(e.contains("switch_penalty") && e.contains(">= 0"), "{e}");
+        let e = bad("model_trim_mad: .nan");
+        assert!(e.contains("model_trim_mad"), "{e}");
     }
 }
