@@ -156,7 +156,14 @@ async fn lockstep_answers_every_tick_once_like_the_core() {
     let sub_cmd = node
         .subscription::<SkillCommand>("skill_command", Qos::Lockstep)
         .unwrap();
-    let mut core = StrategyCore::new(StrategyConfig::default()).unwrap();
+    // the same configuration as the node: config/ctf.yaml's eslas_strategy section
+    let yaml = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml");
+    let text = std::fs::read_to_string(&yaml).unwrap();
+    let params =
+        eslas_runtime::Parameters::from_yaml_str("config/ctf.yaml", &text, "/eslas_strategy")
+            .unwrap();
+    let cfg = eslas_strategy::params::config_from_parameters(&params).unwrap();
+    let mut core = StrategyCore::new(cfg).unwrap();
     let mut status: Option<SkillStatus> = None;
     let mut catalog_for_core: Option<SkillCatalog> = None;
     let mut last_cmd: Option<SkillCommand> = None;
