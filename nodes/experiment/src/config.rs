@@ -31,13 +31,9 @@ pub fn load_layer_configs(path: &Path) -> Result<LayerConfigs, ConfigLoadError> 
         .map_err(|x| e("eslas_motivation", &x))?;
     let motivation = eslas_motivation::driver::config_from_parameters(&mot_params)
         .map_err(|x| e("eslas_motivation", &x))?;
-    let mut amaf = eslas_amaf::AmafConfig::from_yaml_str(&text, "eslas_amaf")
+    // `lockstep` as the file says: EslasCores::new runs AMAF in lockstep whatever it is.
+    let amaf = eslas_amaf::AmafConfig::from_yaml_str(&text, "eslas_amaf")
         .map_err(|x| e("eslas_amaf", &x))?;
-    // The in-process composition is lockstep by construction: AMAF's ERROR MINIMIZER
-    // counts its budget in model evaluations, not wall time (the file's `lockstep: false`
-    // is the free-running node's default), so a seed reproduces a run exactly whatever
-    // the machine's load.
-    amaf.lockstep = true;
     let strat_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_strategy")
         .map_err(|x| e("eslas_strategy", &x))?;
     let strategy = eslas_strategy::params::config_from_parameters(&strat_params)
