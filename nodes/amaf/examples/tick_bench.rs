@@ -58,6 +58,27 @@ fn cpu_s() -> f64 {
     (ut + st) / tck
 }
 
+/// This thread's CPU time in ns (first field of /proc/thread-self/schedstat), read with
+/// `pread` from a file kept open; NaN where unavailable.
+struct ThreadCpu(Option<std::fs::File>);
+
+impl ThreadCpu {
+    fn open() -> Self {
+        Self(std::fs::File::open("/proc/thread-self/schedstat").ok())
+    }
+    fn ns(&self) -> f64 {
+        use std::os::unix::fs::FileExt;
+        let mut buf = [0u8; 128];
+        let Some(f) = &self.0 else { return f64::NAN };
+        let n = f.read_at(&mut buf, 0).unwrap_or(0);
+        std::str::from_utf8(&buf[..n])
+            .ok()
+            .and_then(|s| s.split_whitespace().next())
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let ticks: u64 = args.first().and_then(|s| s.parse().ok()).unwrap_or(3000);
@@ -69,16 +90,22 @@ fn main() {
     let mut world = ctf_world(seed);
     let mut digest = Digest(0xcbf2_9ce4_8422_2325);
     let (mut t_learn, mut n_learn, mut t_plain, mut n_plain) = (0.0, 0u64, 0.0, 0u64);
+    let (mut c_learn, mut c_plain) = (0.0, 0.0);
+    let thread_cpu = ThreadCpu::open();
     let mut timed =
         |amaf: &mut AmafCore, p: &eslas_msgs::Perception, c: Option<&eslas_msgs::SkillCommand>| {
+            let c0 = thread_cpu.ns();
             let t = Instant::now();
             let out = amaf.process(p, c);
             let dt = t.elapsed().as_secs_f64();
+            let dc = (thread_cpu.ns() - c0) * 1e-9;
             if amaf.knowledge().age_ticks.is_multiple_of(interval) {
                 t_learn += dt;
+                c_learn += dc;
                 n_learn += 1;
             } else {
                 t_plain += dt;
+                c_plain += dc;
                 n_plain += 1;
             }
             out
@@ -134,10 +161,16 @@ fn main() {
     );
     println!("digest of every effort and status: {:016x}", digest.0);
     println!(
-        "AMAF time per tick: {:.1} us mean over all ticks; {:.1} us on the {n_plain} ticks without a learning pass; {:.1} ms per learning pass ({n_learn} passes)",
+        "AMAF wall time per tick: {:.1} us mean over all ticks; {:.1} us on the {n_plain} ticks without a learning pass; {:.1} ms per learning pass ({n_learn} passes)",
         1e6 * (t_learn + t_plain) / (n_learn + n_plain).max(1) as f64,
         1e6 * t_plain / n_plain.max(1) as f64,
         1e3 * t_learn / n_learn.max(1) as f64,
+    );
+    println!(
+        "AMAF CPU time per tick (thread, schedstat): {:.1} us mean over all ticks; {:.1} us without a learning pass; {:.1} ms per learning pass",
+        1e6 * (c_learn + c_plain) / (n_learn + n_plain).max(1) as f64,
+        1e6 * c_plain / n_plain.max(1) as f64,
+        1e3 * c_learn / n_learn.max(1) as f64,
     );
     println!(
         "decisions {}, model evaluations {} ({:.0} per decision), exploration ticks {}",

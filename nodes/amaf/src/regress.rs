@@ -9,6 +9,11 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+mod exp;
+mod kernel;
+
+use kernel::Centers;
+
 /// Largest input dimension a regressor accepts.
 pub const MAX_DIM: usize = 32;
 
@@ -44,17 +49,17 @@ pub struct Standardizer {
 }
 
 impl Standardizer {
-    fn fit(x: &[Vec<f64>], dim: usize) -> Self {
+    fn fit<R: AsRef<[f64]>>(x: &[R], dim: usize) -> Self {
         let n = x.len().max(1) as f64;
         let mut mean = vec![0.0; dim];
         for r in x {
-            for (m, v) in mean.iter_mut().zip(r) {
+            for (m, v) in mean.iter_mut().zip(r.as_ref()) {
                 *m += v / n;
             }
         }
         let mut var = vec![0.0; dim];
         for r in x {
-            for ((s, v), m) in var.iter_mut().zip(r).zip(&mean) {
+            for ((s, v), m) in var.iter_mut().zip(r.as_ref()).zip(&mean) {
                 *s += (v - m) * (v - m) / n;
             }
         }
@@ -74,6 +79,7 @@ impl Standardizer {
 
 /// A fitted function f: R^d -> R.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "RegressorRepr", into = "RegressorRepr")]
 pub struct Regressor {
     /// The algorithm.
     pub algorithm: Algorithm,
@@ -83,11 +89,80 @@ pub struct Regressor {
     y_scale: f64,
     /// Radial basis: centres (flattened, standardised); empty for polynomials.
     centers: Vec<f64>,
+    /// The same centres dimension-major (coordinate i of centre c at `i * k + c`, k
+    /// centres) for the kernel loops; derived from `centers`, not persisted.
+    centers_t: Vec<f64>,
     inv_two_w2: f64,
     /// Polynomial: exponent of each input per term (flattened, `dim` per term).
     exponents: Vec<u8>,
     degree: usize,
     weights: Vec<f64>,
+}
+
+/// The persisted form of a [`Regressor`] (its fields but the derived `centers_t`).
+#[derive(Serialize, Deserialize)]
+#[serde(rename = "Regressor")]
+struct RegressorRepr {
+    algorithm: Algorithm,
+    dim: usize,
+    xs: Standardizer,
+    y_mean: f64,
+    y_scale: f64,
+    centers: Vec<f64>,
+    inv_two_w2: f64,
+    exponents: Vec<u8>,
+    degree: usize,
+    weights: Vec<f64>,
+}
+
+/// The centres `rows` (row-major, `dim` per centre) dimension-major.
+fn transpose(rows: &[f64], dim: usize) -> Vec<f64> {
+    if dim == 0 {
+        return Vec::new();
+    }
+    let k = rows.len() / dim;
+    let mut t = vec![0.0; k * dim];
+    for (c, r) in rows.chunks_exact(dim).enumerate() {
+        for (i, v) in r.iter().enumerate() {
+            t[i * k + c] = *v;
+        }
+    }
+    t
+}
+
+impl From<RegressorRepr> for Regressor {
+    fn from(r: RegressorRepr) -> Self {
+        Self {
+            centers_t: transpose(&r.centers, r.dim),
+            algorithm: r.algorithm,
+            dim: r.dim,
+            xs: r.xs,
+            y_mean: r.y_mean,
+            y_scale: r.y_scale,
+            centers: r.centers,
+            inv_two_w2: r.inv_two_w2,
+            exponents: r.exponents,
+            degree: r.degree,
+            weights: r.weights,
+        }
+    }
+}
+
+impl From<Regressor> for RegressorRepr {
+    fn from(r: Regressor) -> Self {
+        Self {
+            algorithm: r.algorithm,
+            dim: r.dim,
+            xs: r.xs,
+            y_mean: r.y_mean,
+            y_scale: r.y_scale,
+            centers: r.centers,
+            inv_two_w2: r.inv_two_w2,
+            exponents: r.exponents,
+            degree: r.degree,
+            weights: r.weights,
+        }
+    }
 }
 
 /// Fitting parameters.
@@ -133,17 +208,47 @@ impl Regressor {
     }
 
     /// Fits `algorithm` to samples (x_i, y_i) by ridge least squares.
-    pub fn fit(
+    pub fn fit<R: AsRef<[f64]>>(
         algorithm: Algorithm,
-        x: &[Vec<f64>],
+        x: &[R],
         y: &[f64],
         p: &FitParams,
     ) -> Result<Self, RegressError> {
-        let dim = x.first().map(|r| r.len()).unwrap_or(0);
-        if dim == 0 || dim > MAX_DIM || x.iter().any(|r| r.len() != dim) || x.len() != y.len() {
+        Self::fit_inner(algorithm, x, y, p, false).map(|(f, _)| f)
+    }
+
+    /// [`Regressor::fit`], also returning f(x_i) for every sample: bit for bit what
+    /// [`Regressor::predict`] gives, taken from the design matrix for radial basis
+    /// models (the same features, summed in the same order) instead of recomputed.
+    pub fn fit_with_fitted<R: AsRef<[f64]>>(
+        algorithm: Algorithm,
+        x: &[R],
+        y: &[f64],
+        p: &FitParams,
+    ) -> Result<(Self, Vec<f64>), RegressError> {
+        Self::fit_inner(algorithm, x, y, p, true).map(|(f, v)| (f, v.unwrap_or_default()))
+    }
+
+    fn fit_inner<R: AsRef<[f64]>>(
+        algorithm: Algorithm,
+        x: &[R],
+        y: &[f64],
+        p: &FitParams,
+        want_fitted: bool,
+    ) -> Result<(Self, Option<Vec<f64>>), RegressError> {
+        let dim = x.first().map(|r| r.as_ref().len()).unwrap_or(0);
+        if dim == 0
+            || dim > MAX_DIM
+            || x.iter().any(|r| r.as_ref().len() != dim)
+            || x.len() != y.len()
+        {
             return Err(RegressError::Dimension(dim));
         }
-        if x.iter().flatten().chain(y).any(|v| !v.is_finite()) {
+        if x.iter()
+            .flat_map(|r| r.as_ref())
+            .chain(y)
+            .any(|v| !v.is_finite())
+        {
             return Err(RegressError::NonFinite);
         }
         let n = x.len();
@@ -159,6 +264,7 @@ impl Regressor {
             y_mean,
             y_scale,
             centers: Vec::new(),
+            centers_t: Vec::new(),
             inv_two_w2: 0.0,
             exponents: Vec::new(),
             degree: 0,
@@ -170,9 +276,10 @@ impl Regressor {
                 let k = p.rbf_centers.min(n.saturating_sub(1 + dim)).max(1);
                 for c in 0..k {
                     let idx = (c * n) / k + (n / k) / 2;
-                    model.xs.apply(&x[idx.min(n - 1)], &mut zbuf);
+                    model.xs.apply(x[idx.min(n - 1)].as_ref(), &mut zbuf);
                     model.centers.extend_from_slice(&zbuf);
                 }
+                model.centers_t = transpose(&model.centers, dim);
                 model.inv_two_w2 = 1.0 / (2.0 * p.rbf_width * p.rbf_width);
             }
             Algorithm::Polynomial => {
@@ -193,7 +300,7 @@ impl Regressor {
         // `phi.transpose() * &phi` and `phi.transpose() * y`.
         let mut phi_t = DMatrix::<f64>::zeros(m, n);
         for (r, col) in x.iter().zip(phi_t.as_mut_slice().chunks_exact_mut(m)) {
-            model.xs.apply(r, &mut zbuf);
+            model.xs.apply(r.as_ref(), &mut zbuf);
             model.features(&zbuf, col);
         }
         let phi = nalgebra::DMatrixView::from_slice_with_strides(phi_t.as_slice(), n, m, m, 1);
@@ -213,7 +320,30 @@ impl Regressor {
             return Err(RegressError::Singular);
         }
         model.weights = w.iter().copied().collect();
-        Ok(model)
+        let fitted = want_fitted.then(|| match model.algorithm {
+            // predict's sum: 0 + w_0 (feature 1), + w_i z_i, + w_c phi_c, in this order
+            Algorithm::RadialBasis => phi_t
+                .as_slice()
+                .chunks_exact(m)
+                .map(|col| {
+                    let mut acc = 0.0;
+                    for (w, f) in model.weights.iter().zip(col) {
+                        acc += w * f;
+                    }
+                    model.y_mean + acc * model.y_scale
+                })
+                .collect(),
+            Algorithm::Polynomial => x.iter().map(|r| model.predict(r.as_ref())).collect(),
+        });
+        Ok((model, fitted))
+    }
+
+    fn rbf_centers(&self) -> Centers<'_> {
+        Centers {
+            rows: &self.centers,
+            cols: &self.centers_t,
+            k: self.centers.len() / self.dim.max(1),
+        }
     }
 
     fn feature_count(&self) -> usize {
@@ -230,18 +360,12 @@ impl Regressor {
             Algorithm::RadialBasis => {
                 out[0] = 1.0;
                 out[1..=self.dim].copy_from_slice(&z[..self.dim]);
-                for (c, o) in self
-                    .centers
-                    .chunks_exact(self.dim)
-                    .zip(out[1 + self.dim..].iter_mut())
-                {
-                    let mut d2 = 0.0;
-                    for i in 0..self.dim {
-                        let d = z[i] - c[i];
-                        d2 += d * d;
-                    }
-                    *o = (-d2 * self.inv_two_w2).exp();
-                }
+                kernel::rbf_features(
+                    &z[..self.dim],
+                    self.rbf_centers(),
+                    self.inv_two_w2,
+                    &mut out[1 + self.dim..],
+                );
             }
             Algorithm::Polynomial => {
                 let mut pw = [[1.0f64; 6]; MAX_DIM];
@@ -276,18 +400,13 @@ impl Regressor {
                 for i in 0..self.dim {
                     acc += self.weights[1 + i] * z[i];
                 }
-                for (c, w) in self
-                    .centers
-                    .chunks_exact(self.dim)
-                    .zip(&self.weights[1 + self.dim..])
-                {
-                    let mut d2 = 0.0;
-                    for i in 0..self.dim {
-                        let d = z[i] - c[i];
-                        d2 += d * d;
-                    }
-                    acc += w * (-d2 * self.inv_two_w2).exp();
-                }
+                acc = kernel::rbf_sum(
+                    acc,
+                    &z[..self.dim],
+                    self.rbf_centers(),
+                    &self.weights[1 + self.dim..],
+                    self.inv_two_w2,
+                );
             }
             Algorithm::Polynomial => {
                 let mut pw = [[1.0f64; 6]; MAX_DIM];
@@ -310,14 +429,14 @@ impl Regressor {
 }
 
 /// Root mean square error of `f` on samples.
-pub fn rmse(f: &Regressor, x: &[Vec<f64>], y: &[f64]) -> f64 {
+pub fn rmse<R: AsRef<[f64]>>(f: &Regressor, x: &[R], y: &[f64]) -> f64 {
     if x.is_empty() {
         return f64::INFINITY;
     }
     let s: f64 = x
         .iter()
         .zip(y)
-        .map(|(r, v)| (f.predict(r) - v).powi(2))
+        .map(|(r, v)| (f.predict(r.as_ref()) - v).powi(2))
         .sum();
     (s / x.len() as f64).sqrt()
 }

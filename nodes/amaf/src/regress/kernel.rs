@@ -1,0 +1,241 @@
+//! The radial basis kernel loops: `sum_c w_c exp(-|z - c|^2 k)` (prediction) and the
+//! features `exp(-|z - c|^2 k)` of every centre (fitting).
+//!
+//! Every centre's value is computed with the same operations in the same order as the
+//! plain loop (`d = z_i - c_i; d2 += d * d` over the dimensions, then `exp(-d2 * k)`), and
+//! the weighted sum adds the centres one after another: the results are bit-identical
+//! to the plain loop with `f64::exp`. Where [`exp::available`] (x86-64 with FMA and AVX2,
+//! glibc) the loops run four centres per AVX2 lane group, reading the centres
+//! dimension-major (`ct[i * k + c]`: coordinate i of centre c, k centres) and evaluating
+//! exp with [`exp::exp_fma`]'s operations in each lane; elsewhere a scalar loop with
+//! `f64::exp` over the row-major centres.
+
+use super::exp;
+
+/// The centres of a radial basis model in both layouts.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Centers<'a> {
+    /// Row-major: centre c's coordinates at `[c * dim, (c + 1) * dim)`.
+    pub rows: &'a [f64],
+    /// Dimension-major: coordinate i of centre c at `i * k + c` (same data).
+    pub cols: &'a [f64],
+    /// Number of centres k.
+    pub k: usize,
+}
+
+/// `acc + sum_c w_c exp(-|z - c|^2 kk)`, adding centre by centre in order.
+#[inline]
+pub(super) fn rbf_sum(acc: f64, z: &[f64], c: Centers<'_>, weights: &[f64], kk: f64) -> f64 {
+    #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
+    if exp::available() && c.cols.len() == c.k * z.len() {
+        // SAFETY: `available()` checked that the CPU has FMA and AVX2.
+        return unsafe { avx2::rbf_sum(acc, z, c, weights, kk) };
+    }
+    scalar_sum(acc, z, c.rows, weights, kk, 0)
+}
+
+/// The features `exp(-|z - c|^2 kk)` of every centre, into `out` (one per centre).
+#[inline]
+pub(super) fn rbf_features(z: &[f64], c: Centers<'_>, kk: f64, out: &mut [f64]) {
+    #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
+    if exp::available() && c.cols.len() == c.k * z.len() {
+        // SAFETY: `available()` checked that the CPU has FMA and AVX2.
+        return unsafe { avx2::rbf_features(z, c, kk, out) };
+    }
+    scalar_features(z, c.rows, kk, out, 0)
+}
+
+/// The plain loop from centre `from` on (row-major centres, `f64::exp`).
+fn scalar_sum(mut acc: f64, z: &[f64], rows: &[f64], w: &[f64], kk: f64, from: usize) -> f64 {
+    let dim = z.len().max(1);
+    for (c, w) in rows.chunks_exact(dim).zip(w).skip(from) {
+        acc += w * (-dist2(z, c) * kk).exp();
+    }
+    acc
+}
+
+fn scalar_features(z: &[f64], rows: &[f64], kk: f64, out: &mut [f64], from: usize) {
+    let dim = z.len().max(1);
+    for (c, o) in rows.chunks_exact(dim).zip(out.iter_mut()).skip(from) {
+        *o = (-dist2(z, c) * kk).exp();
+    }
+}
+
+#[inline(always)]
+fn dist2(z: &[f64], c: &[f64]) -> f64 {
+    let mut d2 = 0.0;
+    for (a, b) in z.iter().zip(c) {
+        let d = a - b;
+        d2 += d * d;
+    }
+    d2
+}
+
+#[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
+mod avx2 {
+    use super::{dist2, exp, Centers};
+    use std::arch::x86_64::*;
+
+    /// exp of four lanes, lane by lane [`exp::exp_fma`]'s operations; lanes outside its
+    /// fast path make the group go through the scalar function (which defers them to
+    /// `f64::exp`).
+    #[target_feature(enable = "avx2,fma")]
+    fn exp4(x: __m256d) -> __m256d {
+        let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
+        let fast = _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_GE_OQ>(abs, _mm256_set1_pd(exp::FAST_MIN)),
+            _mm256_cmp_pd::<_CMP_LT_OQ>(abs, _mm256_set1_pd(exp::FAST_MAX)),
+        );
+        if _mm256_movemask_pd(fast) != 0b1111 {
+            let mut v = [0.0f64; 4];
+            // SAFETY: `v` holds four f64 (unaligned store).
+            unsafe { _mm256_storeu_pd(v.as_mut_ptr(), x) };
+            for e in v.iter_mut() {
+                *e = exp::exp_fma(*e);
+            }
+            return _mm256_set_pd(v[3], v[2], v[1], v[0]);
+        }
+        let shift = _mm256_set1_pd(exp::SHIFT);
+        let kd = _mm256_fmadd_pd(x, _mm256_set1_pd(exp::INV_LN2_N), shift);
+        let ki = _mm256_castpd_si256(kd);
+        let kd = _mm256_sub_pd(kd, shift);
+        let r = _mm256_fmadd_pd(kd, _mm256_set1_pd(exp::NEG_LN2_HI_N), x);
+        let r = _mm256_fmadd_pd(kd, _mm256_set1_pd(exp::NEG_LN2_LO_N), r);
+        // table index 2 (k mod N): at most 2 (N - 1) + 1 < TABLE.len()
+        let idx = _mm256_slli_epi64::<1>(_mm256_and_si256(ki, _mm256_set1_epi64x(exp::N_MASK)));
+        let base = exp::TABLE.as_ptr() as *const i64;
+        // SAFETY: every index is at most 2 (N - 1) and `base + 1 + index` at most
+        // 2N - 1: inside the table of 2N entries.
+        let (tail, hi) = unsafe {
+            (
+                _mm256_i64gather_epi64::<8>(base, idx),
+                _mm256_i64gather_epi64::<8>(base.add(1), idx),
+            )
+        };
+        let top = _mm256_slli_epi64::<{ 52 - exp::TABLE_BITS as i32 }>(ki);
+        let scale = _mm256_castsi256_pd(_mm256_add_epi64(hi, top));
+        let tail = _mm256_castsi256_pd(tail);
+        let r2 = _mm256_mul_pd(r, r);
+        let p23 = _mm256_fmadd_pd(r, _mm256_set1_pd(exp::C3), _mm256_set1_pd(exp::C2));
+        let p45 = _mm256_fmadd_pd(r, _mm256_set1_pd(exp::C5), _mm256_set1_pd(exp::C4));
+        let tmp = _mm256_fmadd_pd(p23, r2, _mm256_add_pd(tail, r));
+        let tmp = _mm256_fmadd_pd(_mm256_mul_pd(r2, r2), p45, tmp);
+        _mm256_fmadd_pd(scale, tmp, scale)
+    }
+
+    /// `exp(-|z - c|^2 kk)` of centres `c0 .. c0 + 4`.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn group(z: &[f64], cols: &[f64], k: usize, c0: usize, kk: f64) -> __m256d {
+        let mut d2 = _mm256_setzero_pd();
+        for (i, zi) in z.iter().enumerate() {
+            let s = &cols[i * k + c0..i * k + c0 + 4];
+            let c = _mm256_set_pd(s[3], s[2], s[1], s[0]);
+            let d = _mm256_sub_pd(_mm256_set1_pd(*zi), c);
+            d2 = _mm256_add_pd(d2, _mm256_mul_pd(d, d));
+        }
+        let neg = _mm256_xor_pd(d2, _mm256_set1_pd(-0.0));
+        exp4(_mm256_mul_pd(neg, _mm256_set1_pd(kk)))
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn rbf_sum(mut acc: f64, z: &[f64], c: Centers<'_>, w: &[f64], kk: f64) -> f64 {
+        let k = c.k.min(w.len());
+        let groups = k / 4;
+        for g in 0..groups {
+            let c0 = 4 * g;
+            let e = group(z, c.cols, c.k, c0, kk);
+            let ws = &w[c0..c0 + 4];
+            let p = _mm256_mul_pd(_mm256_set_pd(ws[3], ws[2], ws[1], ws[0]), e);
+            let mut v = [0.0f64; 4];
+            // SAFETY: `v` holds four f64 (unaligned store).
+            unsafe { _mm256_storeu_pd(v.as_mut_ptr(), p) };
+            for x in v {
+                acc += x;
+            }
+        }
+        let dim = z.len().max(1);
+        for (cr, w) in c.rows.chunks_exact(dim).zip(w).take(k).skip(4 * groups) {
+            acc += w * exp::exp_fma(-dist2(z, cr) * kk);
+        }
+        acc
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn rbf_features(z: &[f64], c: Centers<'_>, kk: f64, out: &mut [f64]) {
+        let k = c.k.min(out.len());
+        let groups = k / 4;
+        for g in 0..groups {
+            let c0 = 4 * g;
+            let e = group(z, c.cols, c.k, c0, kk);
+            let o = &mut out[c0..c0 + 4];
+            // SAFETY: `o` holds four f64 (unaligned store).
+            unsafe { _mm256_storeu_pd(o.as_mut_ptr(), e) };
+        }
+        let dim = z.len().max(1);
+        for (cr, o) in c
+            .rows
+            .chunks_exact(dim)
+            .zip(out.iter_mut())
+            .take(k)
+            .skip(4 * groups)
+        {
+            *o = exp::exp_fma(-dist2(z, cr) * kk);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The kernels give exactly the plain loop's values, for every remainder of k / 4,
+    /// with centres on the input (exp(-0)), far away (underflow) and in between.
+    #[test]
+    fn kernels_equal_the_plain_loop() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for k in [1usize, 3, 4, 5, 8, 63, 64] {
+            for dim in [1usize, 2, 6] {
+                let z: Vec<f64> = (0..dim).map(|_| rng.random_range(-2.0..2.0)).collect();
+                let mut rows: Vec<f64> = (0..k * dim)
+                    .map(|_| {
+                        rng.random_range(-3.0..3.0)
+                            * if rng.random::<f64>() < 0.05 {
+                                40.0
+                            } else {
+                                1.0
+                            }
+                    })
+                    .collect();
+                rows[..dim].copy_from_slice(&z); // centre 0 on the input
+                let mut cols = vec![0.0; k * dim];
+                for c in 0..k {
+                    for i in 0..dim {
+                        cols[i * k + c] = rows[c * dim + i];
+                    }
+                }
+                let w: Vec<f64> = (0..k).map(|_| rng.random_range(-1.0..1.0)).collect();
+                let c = Centers {
+                    rows: &rows,
+                    cols: &cols,
+                    k,
+                };
+                for kk in [0.5, 1.0 / 18.0] {
+                    let plain = scalar_sum(0.25, &z, &rows, &w, kk, 0);
+                    assert_eq!(rbf_sum(0.25, &z, c, &w, kk).to_bits(), plain.to_bits());
+                    let mut a = vec![0.0; k];
+                    let mut b = vec![0.0; k];
+                    rbf_features(&z, c, kk, &mut a);
+                    scalar_features(&z, &rows, kk, &mut b, 0);
+                    assert_eq!(
+                        a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                        b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                        "k {k} dim {dim}"
+                    );
+                }
+            }
+        }
+    }
+}
