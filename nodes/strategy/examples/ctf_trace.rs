@@ -35,7 +35,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     world_cfg.seed = seed;
     strat_cfg.seed = seed.wrapping_mul(104_729).wrapping_add(1);
     amaf_cfg.seed = seed.wrapping_mul(7_919).wrapping_add(2);
+    // the conditions of eslas_experiment's LayerConfigs::apply_condition
     amaf_cfg.skills = if manual {
+        strat_cfg.train_offer = eslas_strategy::config::TrainOffer::UntilSkill;
         SkillSource::Handcrafted
     } else {
         SkillSource::Learned

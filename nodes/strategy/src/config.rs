@@ -152,6 +152,16 @@ pub struct StrategyConfig {
     /// theta_r, theta_t end one every ~2 s in CTF) is cut before it ends and never counts
     /// towards maturity: a multi-step complex action cannot mature. Default false.
     pub commit_train: bool,
+    /// A skill of the catalog that reports success within this many seconds of its
+    /// command (sim time) is left out of the very next decision: an option whose goal
+    /// already holds terminates at once (its initiation set excludes the states where
+    /// it terminates, as in Sutton, Precup & Singh's options), and choosing it again
+    /// changes nothing. Without this the manual condition could loop on `approach_puck`
+    /// next to the puck for the whole 600 s timeout (seeds 12, 56, 190 of
+    /// docs/RESULTS.md, ~3,000 commands a push). The interactions are still recorded;
+    /// `train` is never left out; when every offered action would be left out, none is.
+    /// Default 0.25 s: a status one or two CTF ticks (0.1 s) after the command. 0 = off.
+    pub instant_success_s: f64,
     /// ERROR MINIMIZER deadline sent with every command, seconds (0 = AMAF default).
     pub deadline_s: f64,
     /// Drives beyond this number are ignored (bad-input guard).
@@ -205,6 +215,7 @@ impl Default for StrategyConfig {
             skill_commitment: false,
             commit_max_s: 60.0,
             commit_train: false,
+            instant_success_s: 0.25,
             deadline_s: 0.0,
             max_drives: 16,
             learn_all_drives: true,
@@ -267,6 +278,7 @@ impl StrategyConfig {
         pos("theta_r", self.theta_r)?;
         pos("theta_t_s", self.theta_t_s)?;
         pos("commit_max_s", self.commit_max_s)?;
+        nonneg("instant_success_s", self.instant_success_s)?;
         nonneg("theta_tv", self.theta_tv)?;
         if !(self.theta_f > 0.0 && self.theta_f < 0.5) {
             return Err(invalid(

@@ -191,6 +191,8 @@ pub struct StrategyCore {
     pub(crate) command_id: u64,
     command_tick: u64,
     command_time_s: f64,
+    /// Left out of the next decision (`StrategyConfig::instant_success_s`).
+    left_out: Option<ActionIdx>,
 }
 
 impl std::fmt::Debug for StrategyCore {
@@ -241,6 +243,7 @@ impl StrategyCore {
             command_id: 0,
             command_tick: 0,
             command_time_s: 0.0,
+            left_out: None,
         })
     }
 
@@ -562,6 +565,16 @@ impl StrategyCore {
         // ... for at most `commit_max_s` (a skill that neither ends nor fails): then the
         // policy chooses again and the choice is issued as a new command.
         let lapsed = committed && t - self.command_time_s >= self.cfg.commit_max_s;
+        // A skill that succeeded at once is left out of this decision
+        // (`instant_success_s`): choosing it again would change nothing.
+        self.left_out = match (self.skill_ended, self.running) {
+            (Some(Outcome::Success), Some(a))
+                if a != TRAIN_IDX && t - self.command_time_s <= self.cfg.instant_success_s =>
+            {
+                Some(a)
+            }
+            _ => None,
+        };
         let action = match self.running {
             Some(a) if committed && !lapsed => a,
             _ => self.decide(&avail),
@@ -620,6 +633,14 @@ impl StrategyCore {
     }
 
     fn decide(&mut self, avail: &[ActionIdx]) -> ActionIdx {
+        let kept: Vec<ActionIdx>;
+        let avail = match self.left_out.take() {
+            Some(x) if avail.iter().any(|a| *a != x) => {
+                kept = avail.iter().copied().filter(|a| *a != x).collect();
+                &kept[..]
+            }
+            _ => avail,
+        };
         let greedy = self
             .strategies
             .get(&self.followed)

@@ -94,10 +94,13 @@ fn one_skill() -> SkillCatalog {
     }
 }
 
-/// Only the skill, no optimism for train (so the scenario is about one action).
+/// Only the skill, no optimism for train (so the scenario is about one action). The
+/// scripted skill ends at every step, so the guard against instant options
+/// (`instant_success_s`) is off: it would hand every other decision to `train`.
 fn cfg() -> StrategyConfig {
     StrategyConfig {
         optimism_visits: 1,
+        instant_success_s: 0.0,
         ..config()
     }
 }

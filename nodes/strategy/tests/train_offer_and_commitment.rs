@@ -251,3 +251,56 @@ fn commit_train_keeps_train_until_its_trial_ends() {
         "{without:?}"
     );
 }
+
+/// Runs 200 ticks with `left` and `right` offered (no `train`); every command ends with
+/// success on the tick after it was issued (its goal already held). `left` earns a reward
+/// rate, so it is the greedy choice. Returns the skill of every command.
+fn instant_commands(instant_success_s: f64) -> Vec<String> {
+    let cfg = StrategyConfig {
+        train_offer: TrainOffer::UntilSkill,
+        skill_commitment: true,
+        instant_success_s,
+        ..config()
+    };
+    let mut core = StrategyCore::new(cfg).unwrap();
+    let mut status: Option<SkillStatus> = None;
+    let mut issued: Vec<String> = Vec::new();
+    for k in 0..200u64 {
+        let mut inp = input(k, (k == 0).then(catalog), status.take());
+        let rate = if issued.last().is_some_and(|c| c == "left") {
+            1.0
+        } else {
+            0.0
+        };
+        inp.motivation = common::motivation(k, 0.1 * k as f64, 0.0, rate);
+        let o = core.process(&inp);
+        if let Some(c) = &o.command {
+            issued.push(c.skill_id.clone());
+        }
+        status = Some(SkillStatus {
+            tick: k,
+            command_id: o.state.command_id,
+            skill_id: o.state.action.clone(),
+            status: if o.command.is_some() {
+                SkillStatus::EXECUTION
+            } else {
+                SkillStatus::SUCCESS
+            },
+            ..Default::default()
+        });
+    }
+    issued
+}
+
+#[test]
+fn a_skill_that_succeeds_at_once_is_left_out_of_the_next_decision() {
+    let repeats = |c: &[String]| c.windows(2).filter(|w| w[0] == w[1]).count();
+    // off: the greedy skill is chosen again and again, each time succeeding at once
+    let off = instant_commands(0.0);
+    assert!(off.len() > 50, "{off:?}");
+    assert!(repeats(&off) > off.len() / 2, "{off:?}");
+    // on: it is never chosen twice in a row
+    let on = instant_commands(0.25);
+    assert!(on.len() > 50, "{on:?}");
+    assert_eq!(repeats(&on), 0, "{on:?}");
+}
