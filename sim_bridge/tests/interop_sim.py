@@ -14,32 +14,18 @@ import os
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
 
 from cyclonedds.core import Policy, Qos
 from cyclonedds.domain import DomainParticipant
-from cyclonedds.idl import IdlStruct
-from cyclonedds.idl.types import array, float64, int32, sequence, uint32, uint64
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "nodes", "runtime", "tests", "python"))
 from ros_idl import (  # noqa: E402  (shared message types)
-    Time,
-    Clock,
-    PerceptionTuple,
-    Perception,
-    Header,
-    Point,
-    Quaternion,
-    Vector3,
-    Pose,
-    PoseWithCovariance,
-    Twist,
-    TwistWithCovariance,
-    Odometry,
-    fail,
+    Time, Clock, PerceptionTuple, Perception, Header, Point, Quaternion, Vector3, Pose,
+    PoseWithCovariance, Twist, TwistWithCovariance, Odometry, fail
 )
 
 

@@ -1,13 +1,15 @@
-"""ROS 2 message types for the Cyclone DDS interop peers of sim_bridge/tests, with the
-exact DDS type names ros2-client uses (final, not @appendable: XCDR1 must match), and the
-shared failure helper. Imported by interop_*.py (their own folder is on sys.path).
+"""ROS 2 message types for the Cyclone DDS interop peers (nodes/runtime/tests/python/
+cyclone_peer.py and sim_bridge/tests/interop_*.py), with the exact DDS type names
+ros2-client uses (final, not @appendable: XCDR1 must match), and the shared failure
+helper. cyclone_peer.py finds it in its own folder; the sim_bridge peers put this folder
+on sys.path (`sys.path.insert`, see their imports).
 """
 
 import sys
 from dataclasses import dataclass
 
 from cyclonedds.idl import IdlStruct
-from cyclonedds.idl.types import array, float64, int32, sequence, uint32, uint64
+from cyclonedds.idl.types import array, float64, int32, sequence, uint8, uint32, uint64
 
 
 @dataclass
@@ -106,6 +108,36 @@ class MotorEffort(IdlStruct, typename="eslas_msgs::msg::dds_::MotorEffort_"):
 class PoseStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PoseStamped_"):
     header: Header
     pose: Pose
+
+
+@dataclass
+class Gid(IdlStruct, typename="rmw_dds_common::msg::dds_::Gid_"):
+    data: array[uint8, 16]
+
+
+@dataclass
+class NodeEntitiesInfo(IdlStruct, typename="rmw_dds_common::msg::dds_::NodeEntitiesInfo_"):
+    node_namespace: str
+    node_name: str
+    reader_gid_seq: sequence[Gid]
+    writer_gid_seq: sequence[Gid]
+
+
+@dataclass
+class ParticipantEntitiesInfo(IdlStruct, typename="rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_"):
+    gid: Gid
+    node_entities_info_seq: sequence[NodeEntitiesInfo]
+
+
+@dataclass
+class Log(IdlStruct, typename="rcl_interfaces::msg::dds_::Log_"):
+    stamp: Time
+    level: uint8
+    name: str
+    msg: str
+    file: str
+    function: str
+    line: uint32
 
 
 def fail(msg):
