@@ -43,19 +43,9 @@ fn python() -> String {
         .clone()
 }
 
-fn in_private_netns() -> bool {
-    let out = Command::new("ip")
-        .args(["-o", "link", "show"])
-        .output()
-        .expect("ip link");
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .all(|l| l.split(": ").nth(1).is_some_and(|n| n.starts_with("lo")))
-}
-
 /// The command prefix that puts a process into a private network namespace.
 fn isolation() -> Vec<String> {
-    if in_private_netns() {
+    if eslas_runtime::isolation::in_private_netns() {
         return vec![];
     }
     // launch_scripts/test.sh's fallback where namespaces are not permitted: loopback-only
@@ -67,7 +57,7 @@ fn isolation() -> Vec<String> {
     let candidates = [
         std::env::var("ESLAS_ISOLATED").ok().map(PathBuf::from),
         Some(repo().join("../shared/bin/isolated")),
-        Some(PathBuf::from("/work/shared/bin/isolated")),
+        Some(PathBuf::from(eslas_runtime::isolation::ISOLATED)),
     ];
     for c in candidates.into_iter().flatten() {
         if c.exists() {

@@ -38,10 +38,12 @@
 //!   publishers/subscriptions of `eslas_msgs` types, services, sim time, `/rosout`.
 //! - [`shutdown_signal`]: SIGINT / SIGTERM.
 //! - [`TickJoin`]: the lockstep input join (pure, no DDS).
+//! - [`isolation`]: is DDS traffic confined to this machine (the DDS tests' guard).
 
 #![warn(missing_docs)]
 
 pub mod args;
+pub mod isolation;
 pub mod log;
 pub mod names;
 pub mod node;

@@ -497,6 +497,19 @@ impl Node {
         Ok(Subscription { inner, topic: fqn })
     }
 
+    /// The resolved service name `name`: its fully qualified form and its ros2-client
+    /// [`Name`].
+    fn service_name(&self, name: &str) -> Result<(String, Name), NodeError> {
+        let fqn = self.resolver.resolve(name)?;
+        let ros_name = Name::parse(&fqn).map_err(|e| {
+            NodeError::Name(NameError::Invalid {
+                name: fqn.clone(),
+                reason: e.to_string(),
+            })
+        })?;
+        Ok((fqn, ros_name))
+    }
+
     /// A server of the service `name` of type `package/srv/type_name` (e.g. `std_srvs`,
     /// `Empty`), with reliable keep-last-10 volatile QoS.
     pub fn service_server<Req, Resp>(
@@ -509,13 +522,7 @@ impl Node {
         Req: Serialize + DeserializeOwned + Clone + 'static,
         Resp: Serialize + DeserializeOwned + 'static,
     {
-        let fqn = self.resolver.resolve(name)?;
-        let ros_name = Name::parse(&fqn).map_err(|e| {
-            NodeError::Name(NameError::Invalid {
-                name: fqn.clone(),
-                reason: e.to_string(),
-            })
-        })?;
+        let (fqn, ros_name) = self.service_name(name)?;
         let q = Qos::Default.profile();
         let inner = self
             .with_ros(|n| {
@@ -545,13 +552,7 @@ impl Node {
         Req: Serialize + DeserializeOwned + Clone + 'static,
         Resp: Serialize + DeserializeOwned + 'static,
     {
-        let fqn = self.resolver.resolve(name)?;
-        let ros_name = Name::parse(&fqn).map_err(|e| {
-            NodeError::Name(NameError::Invalid {
-                name: fqn.clone(),
-                reason: e.to_string(),
-            })
-        })?;
+        let (fqn, ros_name) = self.service_name(name)?;
         let q = Qos::Default.profile();
         let inner = self
             .with_ros(|n| {

@@ -14,36 +14,13 @@ use eslas_msgs::{
     DriveState, Motivation, Perception, PerceptionTuple, SkillCatalog, SkillCommand,
     SkillDefinition, SkillStatus, StrategyState,
 };
-use eslas_runtime::{DdsEnv, Node, Qos, RosArgs, Subscription};
+use eslas_runtime::{isolation, DdsEnv, Node, Qos, RosArgs, Subscription};
 use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput};
 
-const ISOLATED: &str = "/work/shared/bin/isolated";
-
-fn in_private_netns() -> bool {
-    std::fs::read_to_string("/proc/net/dev").is_ok_and(|dev| {
-        dev.lines()
-            .skip(2)
-            .filter_map(|l| l.split(':').next())
-            .all(|name| name.trim() == "lo")
-    })
-}
-
+/// Runs the test `name` of this binary under `isolated` when not isolated yet. Returns true
+/// when the caller should go on (already isolated).
 fn ensure_isolated(name: &str) -> bool {
-    if in_private_netns() {
-        return true;
-    }
-    if !std::path::Path::new(ISOLATED).exists() {
-        eprintln!("SKIPPED {name}: not in a private network namespace and {ISOLATED} is absent");
-        return false;
-    }
-    let exe = std::env::current_exe().unwrap();
-    let status = Command::new(ISOLATED)
-        .arg(exe)
-        .args(["--exact", name, "--nocapture", "--test-threads=1"])
-        .status()
-        .unwrap();
-    assert!(status.success(), "{name} failed under {ISOLATED}");
-    false
+    isolation::ensure_isolated(name).unwrap() == isolation::Isolation::Here
 }
 
 fn start_node(domain: u16, extra: &[&str]) -> Child {

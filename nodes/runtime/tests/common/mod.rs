@@ -10,23 +10,12 @@ use std::time::{Duration, Instant};
 /// or discovery is restricted to loopback (`ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`, the
 /// fallback of `launch_scripts/test.sh` where namespaces are not permitted).
 pub fn require_isolation() {
-    // /proc/self/net/dev follows the network namespace (sysfs may not)
-    let ifaces: Vec<String> = std::fs::read_to_string("/proc/self/net/dev")
-        .map(|t| {
-            t.lines()
-                .skip(2)
-                .filter_map(|l| l.split(':').next())
-                .map(|n| n.trim().to_string())
-                .collect()
-        })
-        .unwrap_or_default();
-    let only_lo = !ifaces.is_empty() && ifaces.iter().all(|i| i == "lo");
-    let localhost = std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE")
-        .is_ok_and(|v| v.eq_ignore_ascii_case("LOCALHOST"));
+    use eslas_runtime::isolation::{in_private_netns, interfaces, localhost_discovery};
     assert!(
-        only_lo || localhost,
+        in_private_netns() || localhost_discovery(),
         "DDS tests must run in a private network namespace (launch_scripts/test.sh, or /work/shared/bin/isolated cargo test) \
-         or with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST; interfaces here: {ifaces:?}"
+         or with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST; interfaces here: {:?}",
+        interfaces()
     );
 }
 
