@@ -95,8 +95,59 @@ pub struct Regressor {
     inv_two_w2: f64,
     /// Polynomial: exponent of each input per term (flattened, `dim` per term).
     exponents: Vec<u8>,
+    /// The same terms as lists of their factors other than 1 (see [`PolyTerms`]); derived
+    /// from `exponents`, not persisted.
+    terms: PolyTerms,
     degree: usize,
     weights: Vec<f64>,
+}
+
+/// Polynomial terms as factor lists: term t is the product of `pw[idx[t * stride + j]]`
+/// for j < stride, where `pw[i * 6 + e]` = z_i^e (`pw[0]` = z_0^0 = 1 pads shorter terms).
+/// The plain product over all inputs, `1 * z_0^e0 * z_1^e1 * ...`, differs from it only
+/// by factors z_i^0 = 1, which leave a product bit-identical; of a degree-3 term in 6
+/// inputs 3 of 6 multiplications remain.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct PolyTerms {
+    idx: Vec<u16>,
+    stride: usize,
+}
+
+impl PolyTerms {
+    fn new(exponents: &[u8], dim: usize) -> Self {
+        if dim == 0 {
+            return Self::default();
+        }
+        let stride = exponents
+            .chunks_exact(dim)
+            .map(|t| t.iter().filter(|e| **e != 0).count())
+            .max()
+            .unwrap_or(0)
+            .max(1);
+        let mut idx = Vec::with_capacity(exponents.len() / dim * stride);
+        for t in exponents.chunks_exact(dim) {
+            let start = idx.len();
+            for (i, e) in t.iter().enumerate() {
+                if *e != 0 {
+                    idx.push((i * 6 + (*e as usize).min(5)) as u16);
+                }
+            }
+            idx.resize(start + stride, 0);
+        }
+        Self { idx, stride }
+    }
+}
+
+/// z_i^e for e <= min(degree, 5) at `i * 6 + e` (1 elsewhere), the factors of [`PolyTerms`].
+#[inline]
+fn powers(z: &[f64], degree: usize) -> [f64; MAX_DIM * 6] {
+    let mut pw = [1.0f64; MAX_DIM * 6];
+    for (i, zi) in z.iter().enumerate().take(MAX_DIM) {
+        for e in 1..=degree.min(5) {
+            pw[i * 6 + e] = pw[i * 6 + e - 1] * zi;
+        }
+    }
+    pw
 }
 
 /// The persisted form of a [`Regressor`] (its fields but the derived `centers_t`).
@@ -134,6 +185,7 @@ impl From<RegressorRepr> for Regressor {
     fn from(r: RegressorRepr) -> Self {
         Self {
             centers_t: transpose(&r.centers, r.dim),
+            terms: PolyTerms::new(&r.exponents, r.dim),
             algorithm: r.algorithm,
             dim: r.dim,
             xs: r.xs,
@@ -267,6 +319,7 @@ impl Regressor {
             centers_t: Vec::new(),
             inv_two_w2: 0.0,
             exponents: Vec::new(),
+            terms: PolyTerms::default(),
             degree: 0,
             weights: Vec::new(),
         };
@@ -284,6 +337,7 @@ impl Regressor {
             }
             Algorithm::Polynomial => {
                 model.exponents = monomials(dim, p.poly_degree);
+                model.terms = PolyTerms::new(&model.exponents, dim);
                 model.degree = p.poly_degree;
             }
         }
@@ -368,16 +422,12 @@ impl Regressor {
                 );
             }
             Algorithm::Polynomial => {
-                let mut pw = [[1.0f64; 6]; MAX_DIM];
-                for i in 0..self.dim {
-                    for e in 1..=self.degree.min(5) {
-                        pw[i][e] = pw[i][e - 1] * z[i];
-                    }
-                }
-                for (t, o) in self.exponents.chunks_exact(self.dim).zip(out.iter_mut()) {
+                let pw = powers(&z[..self.dim], self.degree);
+                let st = self.terms.stride.max(1);
+                for (t, o) in self.terms.idx.chunks_exact(st).zip(out.iter_mut()) {
                     let mut v = 1.0;
-                    for i in 0..self.dim {
-                        v *= pw[i][t[i] as usize];
+                    for j in t {
+                        v *= pw[*j as usize];
                     }
                     *o = v;
                 }
@@ -409,16 +459,12 @@ impl Regressor {
                 );
             }
             Algorithm::Polynomial => {
-                let mut pw = [[1.0f64; 6]; MAX_DIM];
-                for i in 0..self.dim {
-                    for e in 1..=self.degree.min(5) {
-                        pw[i][e] = pw[i][e - 1] * z[i];
-                    }
-                }
-                for (t, w) in self.exponents.chunks_exact(self.dim).zip(&self.weights) {
+                let pw = powers(&z[..self.dim], self.degree);
+                let st = self.terms.stride.max(1);
+                for (t, w) in self.terms.idx.chunks_exact(st).zip(&self.weights) {
                     let mut v = *w;
-                    for i in 0..self.dim {
-                        v *= pw[i][t[i] as usize];
+                    for j in t {
+                        v *= pw[*j as usize];
                     }
                     acc += v;
                 }
@@ -487,6 +533,36 @@ mod tests {
         let (xt, yt) = sample(200, f, 4);
         let e = rmse(&m, &xt, &yt);
         assert!(e < 0.03, "rmse {e}");
+    }
+
+    /// The factor lists give the plain product over all inputs bit for bit.
+    #[test]
+    fn poly_terms_equal_the_plain_product() {
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        for (dim, degree) in [(1, 3), (3, 2), (6, 3), (4, 5)] {
+            let ex = monomials(dim, degree);
+            let terms = PolyTerms::new(&ex, dim);
+            for _ in 0..50 {
+                let z: Vec<f64> = (0..dim).map(|_| rng.random_range(-3.0..3.0)).collect();
+                let pw = powers(&z, degree);
+                for (t, f) in ex
+                    .chunks_exact(dim)
+                    .zip(terms.idx.chunks_exact(terms.stride))
+                {
+                    let plain = t
+                        .iter()
+                        .zip(&z)
+                        .fold(1.0, |v, (e, zi)| v * zi.powi(*e as i32));
+                    let mut naive = 1.0;
+                    for (i, e) in t.iter().enumerate() {
+                        naive *= pw[i * 6 + *e as usize];
+                    }
+                    let fast = f.iter().fold(1.0, |v, j| v * pw[*j as usize]);
+                    assert_eq!(fast.to_bits(), naive.to_bits(), "{t:?}");
+                    assert!((fast - plain).abs() <= 1e-12 * plain.abs().max(1.0));
+                }
+            }
+        }
     }
 
     #[test]
