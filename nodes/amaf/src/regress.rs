@@ -115,7 +115,9 @@ struct PolyTerms {
 
 impl PolyTerms {
     fn new(exponents: &[u8], dim: usize) -> Self {
-        if dim == 0 {
+        // no terms (a radial basis model): the default, as built by `fit`, so that a
+        // restored model equals the saved one
+        if dim == 0 || exponents.len() < dim {
             return Self::default();
         }
         let stride = exponents
@@ -533,6 +535,19 @@ mod tests {
         let (xt, yt) = sample(200, f, 4);
         let e = rmse(&m, &xt, &yt);
         assert!(e < 0.03, "rmse {e}");
+    }
+
+    /// A model restored from its persisted form equals the fitted one (the derived
+    /// layouts included), for both algorithms.
+    #[test]
+    fn persisted_form_restores_the_same_model() {
+        let (x, y) = sample(300, |a, b| a * b + (a - b).sin(), 8);
+        for alg in [Algorithm::RadialBasis, Algorithm::Polynomial] {
+            let m = Regressor::fit(alg, &x, &y, &params()).unwrap();
+            let back: Regressor =
+                serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+            assert_eq!(back, m, "{alg:?}");
+        }
     }
 
     /// The factor lists give the plain product over all inputs bit for bit.
