@@ -123,33 +123,10 @@ pub fn fit_and_score(
         ridge: cfg.ridge,
         poly_degree: cfg.poly_degree,
     };
-    let trim = cfg.model_trim_mad > 0.0;
-    let (mut f, fitted) = if trim {
-        Regressor::fit_with_fitted(algorithm, &fx, &fy, &p).ok()?
-    } else {
-        (Regressor::fit(algorithm, &fx, &fy, &p).ok()?, Vec::new())
-    };
-    if trim {
-        // Trimmed refit: samples whose residual exceeds `model_trim_mad` robust standard
-        // deviations (1.4826 x the median absolute residual) are left out of a second fit.
-        // In CTF these are the contacts with a wall or the puck, which the perception does
-        // not show: the measured speed then differs from what the outputs command.
-        let res: Vec<f64> = fitted.iter().zip(&fy).map(|(v, y)| (v - y).abs()).collect();
-        let mut sorted = res.clone();
-        sorted.sort_by(f64::total_cmp);
-        let mad = sorted.get(sorted.len() / 2).copied().unwrap_or(f64::NAN) * 1.4826;
-        let cut = cfg.model_trim_mad * mad;
-        if cut > 0.0 && cut.is_finite() {
-            let keep: Vec<usize> = (0..res.len()).filter(|&i| res[i] <= cut).collect();
-            if keep.len() < res.len() && keep.len() >= fx.len() / 2 {
-                let tx: Vec<&[f64]> = keep.iter().map(|&i| fx[i]).collect();
-                let ty: Vec<f64> = keep.iter().map(|&i| fy[i]).collect();
-                if let Ok(g) = Regressor::fit(algorithm, &tx, &ty, &p) {
-                    f = g;
-                }
-            }
-        }
-    }
+    // Trimmed refit (`model_trim_mad` robust standard deviations): in CTF the samples left
+    // out are the contacts with a wall or the puck, which the perception does not show:
+    // the measured speed then differs from what the outputs command.
+    let f = Regressor::fit_trimmed(algorithm, &fx, &fy, &p, cfg.model_trim_mad).ok()?;
     let hx = &xs[n_fit..];
     let hy = &ys[n_fit..];
     let rmse = crate::regress::rmse(&f, hx, hy);

@@ -268,19 +268,25 @@ impl Regressor {
         y: &[f64],
         p: &FitParams,
     ) -> Result<Self, RegressError> {
-        Self::fit_inner(algorithm, x, y, p, false).map(|(f, _)| f)
+        Self::fit_inner(algorithm, x, y, p, 0.0)
     }
 
-    /// [`Regressor::fit`], also returning f(x_i) for every sample: bit for bit what
-    /// [`Regressor::predict`] gives, taken from the design matrix for radial basis
-    /// models (the same features, summed in the same order) instead of recomputed.
-    pub fn fit_with_fitted<R: AsRef<[f64]>>(
+    /// [`Regressor::fit`], then a trimmed refit (`trim_mad` > 0): samples whose residual
+    /// exceeds `trim_mad` robust standard deviations (1.4826 x the median absolute
+    /// residual) are left out and the weights solved again on the rest, with the same
+    /// standardisation and features (radial basis centres). The refit's normal equations
+    /// are the first fit's minus the left-out samples' terms (a downdate of m^2 per
+    /// sample left out instead of a new design and Gram matrix). Kept: the first fit
+    /// when no sample or more than half of them would be left out, fewer samples than
+    /// parameters remain, or the refit cannot be solved.
+    pub fn fit_trimmed<R: AsRef<[f64]>>(
         algorithm: Algorithm,
         x: &[R],
         y: &[f64],
         p: &FitParams,
-    ) -> Result<(Self, Vec<f64>), RegressError> {
-        Self::fit_inner(algorithm, x, y, p, true).map(|(f, v)| (f, v.unwrap_or_default()))
+        trim_mad: f64,
+    ) -> Result<Self, RegressError> {
+        Self::fit_inner(algorithm, x, y, p, trim_mad)
     }
 
     fn fit_inner<R: AsRef<[f64]>>(
@@ -288,8 +294,8 @@ impl Regressor {
         x: &[R],
         y: &[f64],
         p: &FitParams,
-        want_fitted: bool,
-    ) -> Result<(Self, Option<Vec<f64>>), RegressError> {
+        trim_mad: f64,
+    ) -> Result<Self, RegressError> {
         let dim = x.first().map(|r| r.as_ref().len()).unwrap_or(0);
         if dim == 0
             || dim > MAX_DIM
@@ -361,37 +367,54 @@ impl Regressor {
         }
         let phi = nalgebra::DMatrixView::from_slice_with_strides(phi_t.as_slice(), n, m, m, 1);
         let yv = DVector::from_iterator(n, y.iter().map(|v| (v - y_mean) / y_scale));
-        let mut a = &phi_t * phi;
-        let tr = (0..m).map(|i| a[(i, i)]).sum::<f64>() / m as f64;
-        let lambda = p.ridge * tr.max(1e-12);
-        for i in 0..m {
-            a[(i, i)] += lambda;
-        }
-        let b = &phi_t * yv;
-        let w = match a.clone().cholesky() {
-            Some(ch) => ch.solve(&b),
-            None => a.lu().solve(&b).ok_or(RegressError::Singular)?,
-        };
-        if w.iter().any(|v| !v.is_finite()) {
-            return Err(RegressError::Singular);
-        }
+        let a = &phi_t * phi;
+        let b = &phi_t * &yv;
+        let w = solve_ridge(&a, &b, p.ridge)?;
         model.weights = w.iter().copied().collect();
-        let fitted = want_fitted.then(|| match model.algorithm {
-            // predict's sum: 0 + w_0 (feature 1), + w_i z_i, + w_c phi_c, in this order
-            Algorithm::RadialBasis => phi_t
-                .as_slice()
-                .chunks_exact(m)
-                .map(|col| {
-                    let mut acc = 0.0;
-                    for (w, f) in model.weights.iter().zip(col) {
-                        acc += w * f;
-                    }
-                    model.y_mean + acc * model.y_scale
-                })
-                .collect(),
-            Algorithm::Polynomial => x.iter().map(|r| model.predict(r.as_ref())).collect(),
-        });
-        Ok((model, fitted))
+        if trim_mad.is_nan() || trim_mad <= 0.0 {
+            return Ok(model);
+        }
+        // residuals of the first fit, from its design matrix (predict's sum, in its order)
+        let res: Vec<f64> = phi_t
+            .as_slice()
+            .chunks_exact(m)
+            .zip(y)
+            .map(|(col, y)| {
+                let mut acc = 0.0;
+                for (w, f) in model.weights.iter().zip(col) {
+                    acc += w * f;
+                }
+                (model.y_mean + acc * model.y_scale - y).abs()
+            })
+            .collect();
+        let mut sorted = res.clone();
+        sorted.sort_by(f64::total_cmp);
+        let mad = sorted.get(n / 2).copied().unwrap_or(f64::NAN) * 1.4826;
+        let cut = trim_mad * mad;
+        if !(cut > 0.0 && cut.is_finite()) {
+            return Ok(model);
+        }
+        let dropped: Vec<usize> = (0..n)
+            .filter(|&i| res[i].is_nan() || res[i] > cut)
+            .collect();
+        let kept = n - dropped.len();
+        if dropped.is_empty() || kept < n / 2 || kept < m {
+            return Ok(model);
+        }
+        // normal equations of the kept samples: A - D D^T, b - D y_D
+        let mut d = DMatrix::<f64>::zeros(m, dropped.len());
+        let mut yd = DVector::<f64>::zeros(dropped.len());
+        for (j, &i) in dropped.iter().enumerate() {
+            d.column_mut(j)
+                .copy_from_slice(&phi_t.as_slice()[i * m..(i + 1) * m]);
+            yd[j] = yv[i];
+        }
+        let a2 = a - &d * d.transpose();
+        let b2 = b - &d * yd;
+        if let Ok(w2) = solve_ridge(&a2, &b2, p.ridge) {
+            model.weights = w2.iter().copied().collect();
+        }
+        Ok(model)
     }
 
     fn rbf_centers(&self) -> Centers<'_> {
@@ -474,6 +497,30 @@ impl Regressor {
         }
         self.y_mean + acc * self.y_scale
     }
+}
+
+/// Solves (A + lambda I) w = b by Cholesky (LU if that fails), with the ridge lambda =
+/// `ridge` x the mean diagonal of A.
+fn solve_ridge(
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    ridge: f64,
+) -> Result<DVector<f64>, RegressError> {
+    let m = a.nrows();
+    let mut a = a.clone();
+    let tr = (0..m).map(|i| a[(i, i)]).sum::<f64>() / m.max(1) as f64;
+    let lambda = ridge * tr.max(1e-12);
+    for i in 0..m {
+        a[(i, i)] += lambda;
+    }
+    let w = match a.clone().cholesky() {
+        Some(ch) => ch.solve(b),
+        None => a.lu().solve(b).ok_or(RegressError::Singular)?,
+    };
+    if w.iter().any(|v| !v.is_finite()) {
+        return Err(RegressError::Singular);
+    }
+    Ok(w)
 }
 
 /// Root mean square error of `f` on samples.
