@@ -116,6 +116,8 @@ eslas_amaf:
     default_deadline_s: 0.001
     max_action_ticks: 400
     failure_window_ticks: 200
+    ineffective_window_ticks: 10 # an output held 1 s without its predicted effect (wall) is avoided
+    complex_prerequisite_factor: 0.2  # complex actions wait (interest x 0.2) for their basic actions
     # handcrafted skill set (skills: handcrafted; nodes/amaf/README.md, AmafConfig handcrafted_*)
     handcrafted_reach_distance_m: 0.6   # approach_puck succeeds within this distance
     handcrafted_goal_distance_m: 0.5    # push_puck_to_goal succeeds at the goal's radius (or on the respawn jump)

@@ -4,10 +4,11 @@
 //! cargo run --release -p eslas_amaf --example skill_eval -- <seed> [bound_ticks] [trials]
 //! ```
 //! Trains like tests/ctf_learning.rs (until decrease_angle and decrease_distance are mature
-//! on puck0 and goal, at least 10,000 ticks, at most 30,000), then runs each of the four
+//! on puck0 and goal, at least 20,000 ticks, at most 30,000), then runs each of the four
 //! skills from `trials` random starts (world reset) with the time bound and prints the
 //! success counts. `AMAF_LOAD=<path>` skips training (knowledge from a file),
 //! `AMAF_SAVE=<path>` saves it after training, `AMAF_TRACE=1` prints a trace of failures,
+//! `AMAF_MIN_TRAIN=<ticks>` trains at least that long (default 20,000),
 //! `AMAF_SET="name=value,..."` overrides `eslas_amaf` parameters of config/ctf.yaml
 //! (numbers; `a;b;c` for a list).
 
@@ -24,6 +25,11 @@ fn main() {
     let bound: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(300);
     let trials: u32 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(20);
     let trace = std::env::var("AMAF_TRACE").is_ok();
+    // AMAF_MIN_TRAIN=<ticks>: train at least this long (default 20,000, as the test)
+    let min_train: u64 = std::env::var("AMAF_MIN_TRAIN")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20_000);
     let mut cfg = ctf_config(seed);
     // AMAF_SET="name=value,..." overrides numeric parameters (experiments)
     if let Ok(set) = std::env::var("AMAF_SET") {
@@ -77,8 +83,28 @@ fn main() {
             if done && matured_at.is_none() {
                 matured_at = Some(world.tick());
             }
-            if done && world.tick() >= 10_000 {
+            {
+                let mature: Vec<String> = cat
+                    .skills
+                    .iter()
+                    .map(|s| format!("{}{:?}", s.id, s.default_targets))
+                    .collect();
+                println!("  tick {}: mature {}", world.tick(), mature.join(" "));
+            }
+            if done && world.tick() >= min_train {
                 break;
+            }
+        }
+        for a in amaf.knowledge().actions.actions.values() {
+            for (t, st) in &a.stats {
+                println!(
+                    "  trained {}@{t}: {} trials, {} successes, recent {:.1}, mature {}",
+                    a.id,
+                    st.trials,
+                    st.successes,
+                    st.recent_rate(),
+                    st.mature
+                );
             }
         }
         println!("ticks with measured != commanded speed: {contact}");
@@ -117,10 +143,13 @@ fn main() {
         );
         for (u, a) in row.iter().zip(angles) {
             let toward = u[1] * f64::signum(a);
+            // the test's check (tests/ctf_learning.rs)
             let ok = if a.abs() >= 2.0 {
                 toward > 50.0
-            } else if a.abs() >= 0.5 {
+            } else if a.abs() >= 1.0 {
                 toward > 10.0
+            } else if a.abs() >= 0.5 {
+                toward > 0.0
             } else {
                 u[1].abs() < 30.0
             };

@@ -180,6 +180,15 @@ pub struct AmafConfig {
     pub maturity_success_rate: f64,
     /// Create complex actions from mature basic actions.
     pub complex_actions: bool,
+    /// Ticks an output must be held without its predicted effect before the ERROR
+    /// MINIMIZER treats it as ineffective for the running action (0 = never).
+    pub ineffective_window_ticks: u64,
+    /// Radius (in output units, of [-100, 100]) around an ineffective output in which
+    /// outputs are predicted to change nothing.
+    pub ineffective_radius: f64,
+    /// Training interest factor of a complex action while one of its component basic
+    /// actions is not mature on its target (1 = no curriculum; `ActionManager::interest`).
+    pub complex_prerequisite_factor: f64,
     /// Behaviour model trusted (search skipped) when its score reaches this.
     pub behavior_trust_score: f64,
     /// A trusted behaviour model is still validated by a full search every this many decisions.
@@ -278,6 +287,9 @@ impl Default for AmafConfig {
             maturity_min_trials: 6,
             maturity_success_rate: 0.8,
             complex_actions: true,
+            complex_prerequisite_factor: 0.2,
+            ineffective_window_ticks: 0,
+            ineffective_radius: 30.0,
             behavior_trust_score: 0.9,
             behavior_validate_every: 10,
             behavior_tolerance: 0.2,
@@ -573,6 +585,11 @@ impl AmafConfig {
             }
             "maturity_success_rate" => self.maturity_success_rate = unit(name, as_f64(name, v)?)?,
             "complex_actions" => self.complex_actions = as_bool(name, v)?,
+            "ineffective_window_ticks" => self.ineffective_window_ticks = as_u64(name, v)?,
+            "ineffective_radius" => self.ineffective_radius = non_negative(name, as_f64(name, v)?)?,
+            "complex_prerequisite_factor" => {
+                self.complex_prerequisite_factor = unit(name, as_f64(name, v)?)?
+            }
             "behavior_trust_score" => self.behavior_trust_score = unit(name, as_f64(name, v)?)?,
             "behavior_validate_every" => {
                 self.behavior_validate_every = at_least(name, as_u64(name, v)?, 1)?

@@ -105,6 +105,76 @@ enum Mode {
     },
 }
 
+/// Outputs of the running action that did not have their predicted effect (walls are
+/// not perceived: a pinned robot's models predict motion that does not happen). Each
+/// decision records (output, current error, predicted error); when the last
+/// `ineffective_window_ticks` outputs stayed within half the radius of their mean, the
+/// decisions predicted a decrease of the error of at least 5 % and less than a quarter of
+/// it (pro rata the horizon) happened, the mean output is blocked for the rest of the
+/// step ([`crate::minimizer::Objective::with_blocked`]; at most 8, oldest dropped).
+#[derive(Debug, Clone, Default)]
+struct IneffectiveOutputs {
+    /// (action, start tick, command, step) the record belongs to.
+    key: Option<(String, u64, u64, usize)>,
+    window: std::collections::VecDeque<(Vec<f64>, f64, f64)>,
+    blocked: Vec<Vec<f64>>,
+}
+
+impl IneffectiveOutputs {
+    fn follow(&mut self, r: &RunningAction) {
+        let key = (r.action_id.clone(), r.start_tick, r.command_id, r.step);
+        if self.key.as_ref() != Some(&key) {
+            *self = Self {
+                key: Some(key),
+                ..Default::default()
+            };
+        }
+    }
+
+    fn record(&mut self, u: &[f64], current: f64, predicted: f64, cfg: &AmafConfig) {
+        let w = cfg.ineffective_window_ticks as usize;
+        if w == 0 || !current.is_finite() || !predicted.is_finite() {
+            return;
+        }
+        self.window.push_back((u.to_vec(), current, predicted));
+        while self.window.len() > w + 1 {
+            self.window.pop_front();
+        }
+        if self.window.len() <= w {
+            return;
+        }
+        let n = self.window.len() as f64;
+        let mut mean = vec![0.0; u.len()];
+        for (v, _, _) in &self.window {
+            for (m, x) in mean.iter_mut().zip(v) {
+                *m += x / n;
+            }
+        }
+        let dist = |a: &[f64], b: &[f64]| -> f64 {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y) * (x - y))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let held = self
+            .window
+            .iter()
+            .all(|(v, _, _)| dist(v, &mean) <= 0.5 * cfg.ineffective_radius);
+        let (e0, p0) = (self.window[0].1, self.window[0].2);
+        let e1 = self.window[w].1;
+        let share = (w as f64 / cfg.horizon_ticks.max(1) as f64).min(1.0);
+        let predicted_decrease = (e0 - p0) * share;
+        if held && predicted_decrease > 0.05 * e0 && e0 - e1 < 0.25 * predicted_decrease {
+            self.blocked.push(mean);
+            if self.blocked.len() > 8 {
+                self.blocked.remove(0);
+            }
+            self.window.clear();
+        }
+    }
+}
+
 /// The AMAF core.
 pub struct AmafCore {
     cfg: AmafConfig,
@@ -116,6 +186,7 @@ pub struct AmafCore {
     explore: Option<(u64, Vec<f64>)>,
     prev: Option<(u64, Vec<Option<f64>>, Vec<f64>)>,
     last_output: Vec<f64>,
+    ineffective: IneffectiveOutputs,
     catalog_due: bool,
     budget_mode: BudgetMode,
     warnings: Vec<String>,
@@ -167,6 +238,7 @@ impl AmafCore {
             explore: None,
             prev: None,
             last_output: vec![0.0; cfg.dof],
+            ineffective: IneffectiveOutputs::default(),
             catalog_due: true,
             budget_mode,
             warnings: Vec::new(),
@@ -751,8 +823,8 @@ impl AmafCore {
                 if r.progress >= 1.0 || !r.initial_error.is_finite() {
                     continue;
                 }
-                let score =
-                    self.k.actions.interest(&id, &targets) + self.rng.random_range(0.0..0.05);
+                let score = self.k.actions.interest(&id, &targets, &self.cfg)
+                    + self.rng.random_range(0.0..0.05);
                 if best.as_ref().is_none_or(|(s, _)| score > *s) {
                     best = Some((score, r));
                 }
@@ -830,14 +902,18 @@ impl AmafCore {
             self.cfg.horizon_ticks,
             self.cfg.dof,
         )
-        .map(|o| o.with_switch_penalty(&self.last_output, self.cfg.switch_penalty)) else {
+        .map(|o| {
+            self.ineffective.follow(r);
+            o.with_switch_penalty(&self.last_output, self.cfg.switch_penalty)
+                .with_blocked(&self.ineffective.blocked, self.cfg.ineffective_radius)
+        }) else {
             // nothing predictable yet: keep exploring
             self.stats.exploration_ticks += 1;
             return self.exploring(tick);
         };
         self.stats.decisions += 1;
         let (u, err, full, berr) = match (serve, proposal) {
-            (true, Some(p)) => {
+            (true, Some(p)) if !obj.is_blocked(&p) => {
                 let mut ev = 0;
                 let e = obj.evaluate(&p, &mut ev);
                 self.stats.evaluations += ev;
@@ -858,6 +934,8 @@ impl AmafCore {
                 (res.output, res.error, true, berr)
             }
         };
+        self.ineffective
+            .record(&u, obj.current_error(), err, &self.cfg);
         if err.is_finite() && berr.is_none_or(f64::is_finite) {
             self.k.log.push_decision(Decision {
                 tick,

@@ -142,16 +142,51 @@ impl ActionManager {
     }
 
     /// How interesting it is to train `id` on `targets` (ranking score, IV-F): high for
-    /// untried and unreliable actions, low for mature ones.
-    pub fn interest(&self, id: &str, targets: &[String]) -> f64 {
+    /// untried and unreliable actions, low for mature ones. A complex action whose
+    /// component basic actions are not all mature on the targets it uses them on is scaled
+    /// by `complex_prerequisite_factor` (a curriculum: the basic actions get the training time
+    /// first, since a complex action cannot succeed before its parts do).
+    pub fn interest(&self, id: &str, targets: &[String], cfg: &AmafConfig) -> f64 {
         let Some(a) = self.actions.get(id) else {
             return 0.0;
         };
-        match a.stats.get(&target_key(targets)) {
+        let base = match a.stats.get(&target_key(targets)) {
             None => 2.0,
             Some(s) if s.mature => 0.1 + 0.3 * (1.0 - s.recent_rate()),
             Some(s) => 1.0 - 0.5 * s.recent_rate() + 1.0 / (1.0 + s.trials as f64),
+        };
+        if self.components_mature(&a.def, targets) {
+            base
+        } else {
+            base * cfg.complex_prerequisite_factor
         }
+    }
+
+    /// Whether every basic action a complex action's steps use (references and weighted
+    /// actions) is mature on the target it is applied to (always true for a basic action).
+    pub fn components_mature(&self, def: &ActionDef, targets: &[String]) -> bool {
+        let ActionDef::Complex { steps, .. } = def else {
+            return true;
+        };
+        steps.iter().all(|s| {
+            s.references
+                .iter()
+                .map(|r| (r.control, &r.property, r.target_index))
+                .chain(
+                    s.actions
+                        .iter()
+                        .map(|w| (w.control, &w.property, w.target_index)),
+                )
+                .all(|(c, p, t)| {
+                    let Some(target) = targets.get(t) else {
+                        return false;
+                    };
+                    self.actions
+                        .get(&ActionDef::basic_id(&c, p))
+                        .and_then(|b| b.stats.get(target))
+                        .is_some_and(|st| st.mature)
+                })
+        })
     }
 
     /// Reads the new trials from the log, updates statistics, maturity, complex actions
@@ -461,7 +496,7 @@ mod tests {
             am.applicable_targets("decrease_distance", &reg),
             vec![vec!["puck0".to_string()]]
         );
-        assert_eq!(am.interest("decrease_angle", &["puck0".into()]), 2.0);
+        assert_eq!(am.interest("decrease_angle", &["puck0".into()], &cfg), 2.0);
         let mut log = CentralLog::new(10, 10);
         let mut push = |id: &str, ok: bool| {
             log.push_trial(TrialRecord {
@@ -479,7 +514,7 @@ mod tests {
         }
         assert!(am.learn(&mut log, &cfg), "decrease_angle matured");
         assert!(am.actions["decrease_angle"].mature);
-        assert!(am.interest("decrease_angle", &["puck0".into()]) < 0.5);
+        assert!(am.interest("decrease_angle", &["puck0".into()], &cfg) < 0.5);
         for _ in 0..4 {
             log.push_trial(TrialRecord {
                 start_tick: 0,
@@ -506,6 +541,72 @@ mod tests {
         }
         // nothing new: no catalog change
         assert!(!am.learn(&mut log, &cfg));
+    }
+
+    #[test]
+    fn complex_actions_wait_for_their_components() {
+        let cfg = AmafConfig {
+            maturity_min_trials: 2,
+            maturity_window: 3,
+            maturity_success_rate: 0.5,
+            complex_prerequisite_factor: 0.2,
+            ..Default::default()
+        };
+        let mut reg = KeyRegistry::default();
+        for o in ["puck0", "goal"] {
+            reg.intern(o, "angle");
+            reg.intern(o, "distance");
+        }
+        let mut am = ActionManager::default();
+        am.create_basic(&cfg, &reg);
+        let mut log = CentralLog::new(10, 10);
+        let trial = |log: &mut CentralLog, id: &str, target: &str, ok: bool| {
+            log.push_trial(TrialRecord {
+                start_tick: 0,
+                end_tick: 1,
+                action_id: id.into(),
+                targets: vec![target.into()],
+                success: ok,
+                initial_error: 2.0,
+                training: true,
+            })
+        };
+        for _ in 0..2 {
+            trial(&mut log, "decrease_angle", "puck0", true);
+            trial(&mut log, "decrease_distance", "puck0", true);
+        }
+        trial(&mut log, "decrease_angle", "goal", false);
+        trial(&mut log, "decrease_distance", "goal", false);
+        am.learn(&mut log, &cfg);
+        let carry = "carry[decrease_angle+decrease_distance]";
+        let then = "decrease_angle_then_decrease_distance";
+        let (pg, gp) = (
+            ["puck0".to_string(), "goal".to_string()],
+            ["goal".to_string()],
+        );
+        // the carry uses P on goal, not mature yet: scaled, below the unreliable basics
+        let basic_goal = am.interest("decrease_angle", &gp, &cfg);
+        assert!(!am.components_mature(&am.actions[carry].def, &pg));
+        assert!((am.interest(carry, &pg, &cfg) - 2.0 * 0.2).abs() < 1e-12);
+        assert!(am.interest(carry, &pg, &cfg) < basic_goal);
+        // the one-target complex action on puck0 has mature parts, on goal not
+        assert!((am.interest(then, &["puck0".to_string()], &cfg) - 2.0).abs() < 1e-12);
+        assert!(am.interest(then, &gp, &cfg) < basic_goal);
+        // factor 1: no curriculum
+        let flat = AmafConfig {
+            complex_prerequisite_factor: 1.0,
+            ..cfg.clone()
+        };
+        assert_eq!(am.interest(carry, &pg, &flat), 2.0);
+        // goal matures: no scaling any more
+        for _ in 0..3 {
+            trial(&mut log, "decrease_angle", "goal", true);
+            trial(&mut log, "decrease_distance", "goal", true);
+        }
+        am.learn(&mut log, &cfg);
+        assert!(am.components_mature(&am.actions[carry].def, &pg));
+        assert!((am.interest(carry, &pg, &cfg) - 2.0).abs() < 1e-12);
+        assert!(am.components_mature(&am.actions["decrease_angle"].def, &gp));
     }
 
     #[test]

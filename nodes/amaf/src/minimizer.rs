@@ -62,6 +62,8 @@ pub struct Objective<'a> {
     horizon: usize,
     dof: usize,
     previous: Option<(Vec<f64>, f64)>,
+    blocked: Vec<Vec<f64>>,
+    blocked_radius: f64,
 }
 
 struct StateView<'o, 's> {
@@ -188,6 +190,8 @@ impl<'a> Objective<'a> {
             horizon: horizon.max(1),
             dof,
             previous: None,
+            blocked: Vec::new(),
+            blocked_radius: 0.0,
         })
     }
 
@@ -200,6 +204,30 @@ impl<'a> Objective<'a> {
             self.previous = Some((u_prev.to_vec(), penalty));
         }
         self
+    }
+
+    /// Outputs observed not to have their predicted effect in the running action (the
+    /// robot pinned at a wall, which is not perceived): an output within `radius` of one
+    /// of them is predicted to change nothing (its error is the current error), so the
+    /// search prefers any output predicted to improve.
+    pub fn with_blocked(mut self, blocked: &[Vec<f64>], radius: f64) -> Self {
+        if radius > 0.0 {
+            self.blocked = blocked
+                .iter()
+                .filter(|b| b.len() == self.dof)
+                .cloned()
+                .collect();
+            self.blocked_radius = radius;
+        }
+        self
+    }
+
+    /// Whether `u` is within the radius of a blocked output ([`Objective::with_blocked`]).
+    pub fn is_blocked(&self, u: &[f64]) -> bool {
+        let r2 = self.blocked_radius * self.blocked_radius;
+        self.blocked
+            .iter()
+            .any(|b| b.iter().zip(u).map(|(a, x)| (a - x) * (a - x)).sum::<f64>() <= r2)
     }
 
     /// Number of model evaluations one call of [`Objective::evaluate`] costs.
@@ -223,11 +251,26 @@ impl<'a> Objective<'a> {
             .unwrap_or(f64::INFINITY)
     }
 
+    /// The switch penalty's factor for `u` ([`Objective::with_switch_penalty`]).
+    fn switch_factor(&self, u: &[f64]) -> f64 {
+        match &self.previous {
+            Some((prev, k)) => {
+                let d2: f64 = u.iter().zip(prev).map(|(a, b)| (a - b) * (a - b)).sum();
+                1.0 + k * d2.sqrt() / (200.0 * (self.dof as f64).sqrt())
+            }
+            None => 1.0,
+        }
+    }
+
     /// Predicted error of holding output `u`: the step error (Eq. 26) at the end of the
     /// horizon.
     pub fn evaluate(&self, u: &[f64], evals: &mut u64) -> f64 {
         if u.len() != self.dof {
             return f64::INFINITY;
+        }
+        if !self.blocked.is_empty() && self.is_blocked(u) {
+            let e = self.current_error() * self.switch_factor(u);
+            return if e.is_finite() { e } else { f64::INFINITY };
         }
         let mut state = self.state0.clone();
         let mut next = state.clone();
@@ -258,11 +301,7 @@ impl<'a> Objective<'a> {
             .step
             .step_error(&self.coefficients, &v)
             .unwrap_or(f64::INFINITY);
-        let mut e = total;
-        if let Some((prev, k)) = &self.previous {
-            let d2: f64 = u.iter().zip(prev).map(|(a, b)| (a - b) * (a - b)).sum();
-            e *= 1.0 + k * d2.sqrt() / (200.0 * (self.dof as f64).sqrt());
-        }
+        let e = total * self.switch_factor(u);
         if e.is_finite() {
             e
         } else {
