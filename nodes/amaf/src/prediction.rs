@@ -58,6 +58,25 @@ impl PredictionModel {
     }
 }
 
+/// Training samples of one prediction model: rows (P values ++ M/100) stored flat, and
+/// the change of p of each.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Samples {
+    /// The rows, `dim` values each, one after another.
+    pub x: Vec<f64>,
+    /// Values per row: |P| + |M|.
+    pub dim: usize,
+    /// The change of p per row.
+    pub y: Vec<f64>,
+}
+
+impl Samples {
+    /// The rows as slices.
+    pub fn rows(&self) -> Vec<&[f64]> {
+        self.x.chunks_exact(self.dim.max(1)).collect()
+    }
+}
+
 /// Builds training samples for predicting `predicted` from `inputs`: (P values ++ M/100,
 /// change of p) from consecutive transitions of the log.
 pub fn samples(
@@ -66,9 +85,10 @@ pub fn samples(
     predicted: KeyId,
     angular: bool,
     dof: usize,
-) -> (Vec<Vec<f64>>, Vec<f64>) {
-    let mut xs = Vec::new();
-    let mut ys = Vec::new();
+) -> Samples {
+    let dim = inputs.len() + dof;
+    let mut x = Vec::with_capacity(log.transitions.len() * dim);
+    let mut y = Vec::with_capacity(log.transitions.len());
     'outer: for t in &log.transitions {
         if t.output.len() != dof {
             continue;
@@ -77,27 +97,29 @@ pub fn samples(
         else {
             continue;
         };
-        let mut x = Vec::with_capacity(inputs.len() + dof);
+        let start = x.len();
         for k in inputs {
             match t.before.get(*k) {
                 Some(Some(v)) => x.push(*v),
-                _ => continue 'outer,
+                _ => {
+                    x.truncate(start);
+                    continue 'outer;
+                }
             }
         }
         x.extend(t.output.iter().map(|m| m / 100.0));
         let d = if angular { wrap_angle(a - b) } else { a - b };
-        xs.push(x);
-        ys.push(d);
+        y.push(d);
     }
-    (xs, ys)
+    Samples { x, dim, y }
 }
 
 /// Fits `algorithm` on the older part of the samples and scores it on the newest
 /// `holdout` share: returns (regressor, score, holdout RMSE).
-pub fn fit_and_score(
+pub fn fit_and_score<R: AsRef<[f64]>>(
     algorithm: Algorithm,
     rbf_width: f64,
-    xs: &[Vec<f64>],
+    xs: &[R],
     ys: &[f64],
     cfg: &AmafConfig,
 ) -> Option<(Regressor, f64, f64)> {
@@ -113,7 +135,7 @@ pub fn fit_and_score(
     let mut fy = Vec::new();
     let mut i = 0.0;
     while (i as usize) < n_fit {
-        fx.push(&xs[i as usize]);
+        fx.push(xs[i as usize].as_ref());
         fy.push(ys[i as usize]);
         i += step;
     }
@@ -192,7 +214,8 @@ impl PredictionModelManager {
             }
             let mut ranked: Vec<(String, f64)> = Vec::new();
             for inputs in subsets {
-                let (xs, ys) = samples(log, &inputs, key, angular, cfg.dof);
+                let smp = samples(log, &inputs, key, angular, cfg.dof);
+                let (xs, ys) = (smp.rows(), &smp.y);
                 if xs.len() < cfg.model_min_samples {
                     continue;
                 }
@@ -221,7 +244,7 @@ impl PredictionModelManager {
                             .join(","),
                         vname
                     );
-                    match fit_and_score(alg, width, &xs, &ys, cfg) {
+                    match fit_and_score(alg, width, &xs, ys, cfg) {
                         Some((f, score, holdout_rmse)) => {
                             ranked.push((id.clone(), score));
                             self.models.insert(
