@@ -4,16 +4,18 @@
 //! - [`InputAbstractor`] (paper IV-B): `nav_msgs/Odometry` of any robot plus object poses
 //!   (`geometry_msgs/PoseStamped`, one topic per object) -> [`Perception`] tuples with the
 //!   same ids and properties as the simulator: `<object>.angle`, `<object>.distance`,
-//!   `<object>.goal_distance` (objects other than the goal, once the goal pose is known),
+//!   `<object>.goal_distance`, `<object>.behind_angle` and the approach point's
+//!   `<object>_approach.angle` / `.distance` (objects other than the goal, once the goal
+//!   pose is known; [`crate::geom::behind_angle`], [`crate::geom::approach_point`]),
 //!   `robot.speed`, `robot.turn_rate`. Object poses must be in the odometry's frame (no tf
 //!   lookups); stale object poses are left out.
 //! - [`effort_to_twist`]: `MotorEffort` `[tangent %, rotation %]` -> `cmd_vel` Twist with
 //!   configured maxima; a bad effort gives an error and a zero Twist (the robot stops).
 
-use crate::geom::Pose2D;
+use crate::geom::{approach_point, behind_angle, Pose2D};
 use crate::world::{
-    effort_to_speeds, WorldError, PROP_ANGLE, PROP_DISTANCE, PROP_GOAL_DISTANCE, PROP_SPEED,
-    PROP_TURN_RATE, ROBOT_ID,
+    approach_id, effort_to_speeds, WorldError, APPROACH_STANDOFF_M, PROP_ANGLE, PROP_BEHIND_ANGLE,
+    PROP_DISTANCE, PROP_GOAL_DISTANCE, PROP_SPEED, PROP_TURN_RATE, ROBOT_ID,
 };
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::geometry_msgs::{PoseStamped, Quaternion, Twist};
@@ -236,6 +238,24 @@ impl InputAbstractor {
                         PROP_GOAL_DISTANCE,
                         p.distance_to(g.x_m, g.y_m),
                     ));
+                    tuples.push(PerceptionTuple::new(
+                        id.clone(),
+                        PROP_BEHIND_ANGLE,
+                        behind_angle((robot.x_m, robot.y_m), (p.x_m, p.y_m), (g.x_m, g.y_m)),
+                    ));
+                    let (bx, by) =
+                        approach_point((p.x_m, p.y_m), (g.x_m, g.y_m), APPROACH_STANDOFF_M);
+                    let aid = approach_id(id);
+                    tuples.push(PerceptionTuple::new(
+                        aid.clone(),
+                        PROP_ANGLE,
+                        robot.bearing_to(bx, by),
+                    ));
+                    tuples.push(PerceptionTuple::new(
+                        aid,
+                        PROP_DISTANCE,
+                        robot.distance_to(bx, by),
+                    ));
                 }
             }
         }
@@ -340,6 +360,21 @@ mod tests {
         assert!(near(p.get("puck0", "distance"), 1.0));
         assert!(near(p.get("puck0", "goal_distance"), 5f64.sqrt()));
         assert!(p.get("goal", "goal_distance").is_none());
+        // the robot at (0, 0), the puck at (-1, 0), the goal at (1, 1)
+        assert!(near(
+            p.get("puck0", "behind_angle"),
+            crate::geom::wrap_angle(0.0 - libm::atan2(-1.0, -2.0))
+        ));
+        assert!(p.get("goal", "behind_angle").is_none());
+        // approach point 0.7 m behind the puck on the line from the goal (1, 1) through it
+        let n = 5f64.sqrt();
+        let (bx, by) = (-1.0 - 0.7 * 2.0 / n, 0.0 - 0.7 / n);
+        assert!(near(p.get("puck0_approach", "distance"), bx.hypot(by)));
+        assert!(near(
+            p.get("puck0_approach", "angle"),
+            crate::geom::wrap_angle(by.atan2(bx) - PI / 2.0)
+        ));
+        assert!(p.get("goal_approach", "angle").is_none());
         assert!(near(p.get("robot", "speed"), 0.3));
         assert!(near(p.get("robot", "turn_rate"), -0.1));
     }
@@ -373,8 +408,9 @@ mod tests {
             .unwrap();
         let p = ia.perception(0, Time::default()).unwrap();
         assert_eq!(p.get("puck0", "distance"), Some(1.0));
-        // Goal not seen: no goal_distance.
+        // Goal not seen: no goal_distance, no behind_angle.
         assert!(p.get("puck0", "goal_distance").is_none());
+        assert!(p.get("puck0", "behind_angle").is_none());
     }
 
     #[test]

@@ -36,7 +36,9 @@ pub mod world;
 
 pub use config::{ConfigError, WorldConfig};
 pub use geom::{wrap_angle, Pose2D};
-pub use world::{effort_to_speeds, puck_id, Goal, GroundTruth, StepReport, World, WorldError};
+pub use world::{
+    approach_id, effort_to_speeds, puck_id, Goal, GroundTruth, StepReport, World, WorldError,
+};
 
 /// FNV-1a hash over the bits of every robot and puck pose, perception value and episode
 /// event of `ticks` steps driven by `oracle` (for determinism checks across processes).

@@ -25,6 +25,8 @@
 //! | `puck<i>` | `angle` | bearing of the puck centre, robot frame, rad; noisy |
 //! | `puck<i>` | `distance` | robot centre to puck centre, m; noisy |
 //! | `puck<i>` | `goal_distance` | puck centre to goal centre, m; noisy |
+//! | `puck<i>` | `behind_angle` | angle at the puck centre from the direction away from the goal to the direction to the robot, rad in (-pi, pi], CCW positive: 0 with the robot behind the puck on the goal-puck line, +-pi between puck and goal ([`crate::geom::behind_angle`]); computed from the noisy goal and puck angles and distances above |
+//! | `puck<i>_approach` | `angle`, `distance` | bearing and distance of puck i's approach point, the point [`APPROACH_STANDOFF_M`] behind the puck centre on the goal-puck line ([`crate::geom::approach_point`]; a robot there facing the puck pushes it toward the goal); computed from the noisy goal and puck angles and distances |
 //! | `robot` | `speed` | measured tangent speed over the last tick, m/s |
 //! | `robot` | `turn_rate` | measured rotation speed over the last tick, rad/s |
 //! | `robot` | `deliveries` | pucks delivered since construction or the last reset |
@@ -43,7 +45,7 @@
 //! puts the robot back to its start pose. The tick and the sim time never go back.
 
 use crate::config::{ConfigError, WorldConfig};
-use crate::geom::{wrap_angle, Pose2D};
+use crate::geom::{approach_point, behind_angle, wrap_angle, Pose2D};
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{EpisodeEvent, MotorEffort, Perception, PerceptionTuple};
 use rand::{Rng, SeedableRng};
@@ -62,6 +64,9 @@ pub const PROP_ANGLE: &str = "angle";
 pub const PROP_DISTANCE: &str = "distance";
 /// Property id: a puck's centre distance to the goal centre, metres.
 pub const PROP_GOAL_DISTANCE: &str = "goal_distance";
+/// Property id: angle at a puck between the direction to the robot and the direction away
+/// from the goal, radians in (-pi, pi] ([`crate::geom::behind_angle`]).
+pub const PROP_BEHIND_ANGLE: &str = "behind_angle";
 /// Property id: measured tangent speed, m/s.
 pub const PROP_SPEED: &str = "speed";
 /// Property id: measured rotation speed, rad/s.
@@ -72,6 +77,15 @@ pub const PROP_DELIVERIES: &str = "deliveries";
 pub const PROP_TIME_SINCE_DELIVERY: &str = "time_since_delivery_s";
 /// Property id: sim seconds since the episode began.
 pub const PROP_EPISODE_TIME: &str = "episode_time_s";
+
+/// Distance of a puck's approach point behind the puck centre (`puck<i>_approach`), m: the
+/// robot's half length (0.22 m) plus the puck radius (0.15 m) plus a 0.33 m margin to turn in.
+pub const APPROACH_STANDOFF_M: f64 = 0.7;
+
+/// The object id of puck `i`'s approach point: `puck<i>_approach`.
+pub fn approach_id(puck: &str) -> String {
+    format!("{puck}_approach")
+}
 
 /// Number of efforts of the CTF robot: tangent speed and rotation speed.
 pub const EFFORT_DOF: usize = 2;
@@ -162,6 +176,14 @@ pub fn effort_to_speeds(
     let t = effort[0].clamp(-100.0, 100.0) / 100.0;
     let r = effort[1].clamp(-100.0, 100.0) / 100.0;
     Ok((t * max_speed_mps, r * max_turn_rate_radps))
+}
+
+/// The point at `distance_m` and bearing `angle_rad` in the robot frame (robot at the origin).
+fn polar(distance_m: f64, angle_rad: f64) -> (f64, f64) {
+    (
+        distance_m * libm::cos(angle_rad),
+        distance_m * libm::sin(angle_rad),
+    )
 }
 
 fn check_pose(what: &'static str, pose: Pose2D) -> Result<(), WorldError> {
@@ -430,9 +452,13 @@ impl World {
     pub fn perception(&mut self) -> Perception {
         let robot = self.robot_pose();
         let goal = self.goal();
-        let mut tuples = Vec::with_capacity(2 + 3 * self.pucks.len() + 5);
+        let mut tuples = Vec::with_capacity(2 + 6 * self.pucks.len() + 5);
         let ga = self.noisy_angle(robot.bearing_to(goal.x_m, goal.y_m));
         let gd = self.noisy_distance(robot.distance_to(goal.x_m, goal.y_m));
+        // the goal in the robot frame, as perceived (behind_angle draws no noise of its own,
+        // so the noise stream, and every other tuple, is as without it)
+        let goal_r = polar(gd, ga);
+        let mut approach = Vec::with_capacity(self.pucks.len());
         tuples.push(PerceptionTuple::new(GOAL_ID, PROP_ANGLE, ga));
         tuples.push(PerceptionTuple::new(GOAL_ID, PROP_DISTANCE, gd));
         for (i, p) in self.puck_poses().into_iter().enumerate() {
@@ -442,7 +468,26 @@ impl World {
             let g = self.noisy_distance(p.distance_to(goal.x_m, goal.y_m));
             tuples.push(PerceptionTuple::new(id.clone(), PROP_ANGLE, a));
             tuples.push(PerceptionTuple::new(id.clone(), PROP_DISTANCE, d));
-            tuples.push(PerceptionTuple::new(id, PROP_GOAL_DISTANCE, g));
+            tuples.push(PerceptionTuple::new(id.clone(), PROP_GOAL_DISTANCE, g));
+            let b = behind_angle((0.0, 0.0), polar(d, a), goal_r);
+            tuples.push(PerceptionTuple::new(id.clone(), PROP_BEHIND_ANGLE, b));
+            approach.push((
+                approach_id(&id),
+                approach_point(polar(d, a), goal_r, APPROACH_STANDOFF_M),
+            ));
+        }
+        for (id, (x, y)) in approach {
+            let robot_frame = Pose2D::default();
+            tuples.push(PerceptionTuple::new(
+                id.clone(),
+                PROP_ANGLE,
+                robot_frame.bearing_to(x, y),
+            ));
+            tuples.push(PerceptionTuple::new(
+                id,
+                PROP_DISTANCE,
+                robot_frame.distance_to(x, y),
+            ));
         }
         tuples.push(PerceptionTuple::new(ROBOT_ID, PROP_SPEED, self.meas_v_mps));
         tuples.push(PerceptionTuple::new(

@@ -120,6 +120,8 @@ def run(procs):
         ("puck0", "angle"): math.pi / 2,
         ("puck0", "distance"): 1.0,
         ("puck0", "goal_distance"): math.sqrt(5),
+        # robot (0, 0), puck (-1, 0), goal (1, 1): direction to the robot 0, away from the goal atan2(-1, -2)
+        ("puck0", "behind_angle"): -math.atan2(-1.0, -2.0),
         ("robot", "speed"): 0.3,
         ("robot", "turn_rate"): -0.1,
     }

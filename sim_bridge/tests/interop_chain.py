@@ -101,6 +101,10 @@ def run(procs):
             a = math.atan2(math.sin(a), math.cos(a))
             if abs(v[("goal", "angle")] - a) > 1e-6:
                 fail(f"bridge goal angle {v[('goal', 'angle')]} expected {a}")
+            ba = math.atan2(ry - py, rx - px) - math.atan2(py - gy, px - gx)
+            ba = math.atan2(math.sin(ba), math.cos(ba))
+            if abs(v[("puck0", "behind_angle")] - ba) > 1e-6:
+                fail(f"bridge puck0 behind_angle {v[('puck0', 'behind_angle')]} expected {ba}")
             print(f"chain ok: tick {b.tick}, goal {want[('goal', 'distance')]:.3f} m, puck {want[('puck0', 'distance')]:.3f} m", flush=True)
             print("INTEROP OK", flush=True)
             return

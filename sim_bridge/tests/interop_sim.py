@@ -80,7 +80,7 @@ def run(sim):
     print(f"clock ok: {c.sec}.{c.nanosec:09d}", flush=True)
     p = got["perception"]
     keys = {(t.object_id, t.property_id) for t in p.tuples}
-    for k in [("goal", "angle"), ("goal", "distance"), ("puck0", "angle"), ("puck0", "distance")]:
+    for k in [("goal", "angle"), ("goal", "distance"), ("puck0", "angle"), ("puck0", "distance"), ("puck0", "behind_angle")]:
         if k not in keys:
             fail(f"perception lacks {k}: {sorted(keys)}")
     print(f"perception ok: tick {p.tick}, {len(p.tuples)} tuples", flush=True)

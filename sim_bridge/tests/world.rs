@@ -343,6 +343,12 @@ fn perception_matches_ground_truth_without_noise() {
     assert!(near(p.get("puck0", "angle"), PI / 2.0));
     assert!(near(p.get("puck0", "distance"), 1.0));
     assert!(near(p.get("puck0", "goal_distance"), libm::hypot(2.5, 1.5)));
+    // The robot at (0, 0) is off the goal-puck line: the direction away from the goal
+    // at the puck is atan2(-1.5, -2.5), the direction to the robot 0 (+x).
+    assert!(near(
+        p.get("puck0", "behind_angle"),
+        wrap_angle(0.0 - libm::atan2(-1.5, -2.5))
+    ));
     for prop in [
         "speed",
         "turn_rate",
@@ -352,7 +358,7 @@ fn perception_matches_ground_truth_without_noise() {
     ] {
         assert!(p.get("robot", prop).is_some(), "{prop}");
     }
-    assert_eq!(p.tuples.len(), 2 + 3 + 5);
+    assert_eq!(p.tuples.len(), 2 + 4 + 2 + 5);
     w.step(&effort(0.0, 0.0));
     let p1 = w.perception();
     assert_eq!(p1.tick, 1);
@@ -361,6 +367,23 @@ fn perception_matches_ground_truth_without_noise() {
     w.set_puck_pose(0, Pose2D::new(0.0, -1.0, 0.0)).unwrap();
     let a = w.perception().get("puck0", "angle").unwrap();
     assert!(a > -PI && a <= PI && (a.abs() - PI).abs() < 1e-6, "{a}");
+    // Robot behind the puck on the goal-puck line: behind_angle 0; between them: pi.
+    w.set_robot_pose(Pose2D::new(-1.0, -1.0, 1.0)).unwrap();
+    w.set_puck_pose(0, Pose2D::new(0.0, 0.0, 0.0)).unwrap();
+    let per = w.perception();
+    let b = per.get("puck0", "behind_angle").unwrap();
+    assert!(b.abs() < 1e-6, "{b}");
+    // the approach point is 0.7 m behind the puck, on the line the robot looks along
+    // (robot yaw 1 rad, direction to the puck pi/4)
+    let (ad, aa) = (
+        per.get("puck0_approach", "distance").unwrap(),
+        per.get("puck0_approach", "angle").unwrap(),
+    );
+    assert!((ad - (2f64.sqrt() - 0.7)).abs() < 1e-6, "{ad}");
+    assert!((aa - (PI / 4.0 - 1.0)).abs() < 1e-6, "{aa}");
+    w.set_robot_pose(Pose2D::new(0.8, 0.8, -2.0)).unwrap();
+    let b = w.perception().get("puck0", "behind_angle").unwrap();
+    assert!((b - PI).abs() < 1e-6, "{b}");
 }
 
 #[test]
@@ -470,7 +493,7 @@ fn several_pucks_stay_in_the_arena() {
         delivered >= 5,
         "oracle delivered only {delivered} of 3 pucks in 300 s"
     );
-    assert_eq!(w.perception().tuples.len(), 2 + 3 * 3 + 5);
+    assert_eq!(w.perception().tuples.len(), 2 + 6 * 3 + 5);
 }
 
 #[test]

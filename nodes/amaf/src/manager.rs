@@ -228,6 +228,7 @@ impl ActionManager {
         if cfg.complex_actions {
             self.create_complex(cfg);
             self.create_carry(cfg);
+            self.create_approach_carry(cfg);
         }
         log.set_ranking(
             "actions",
@@ -442,6 +443,130 @@ impl ActionManager {
                     },
                 );
             }
+        }
+    }
+
+    /// Approach-and-carry actions (IV-E.2, three targets): the carry of
+    /// [`Self::create_carry`] on (X, Y) preceded by reaching a third object Z on which the
+    /// same set P is mature: `approach_carry[P]` on (Z, X, Y) has three steps, each with
+    /// reference P on one target and t_R = the sum of the thresholds of P: 1. actions P on Z
+    /// ("reach Z"); 2. actions P on X ("reach X"); 3. actions P on Y and P on X at weight 1
+    /// ("go to Y keeping X where step 2 put it"). In CTF, with Z = `puck0_approach` (the
+    /// perceived point behind the puck on the goal-puck line, sim_bridge), X = `puck0`,
+    /// Y = `goal` and P = {decrease angle, decrease distance}, this is "go behind the puck,
+    /// drive to it, push it to the goal". The plain carry cannot push from the goal side:
+    /// turning in place leaves |angle puck| + |angle goal| unchanged, so its step 2 has no
+    /// descent direction (nodes/experiment/README.md). The ACTION MANAGER does not know
+    /// which triple is useful: each is a target list, trained and matured on its own.
+    fn create_approach_carry(&mut self, cfg: &AmafConfig) {
+        // object -> (control, property, largest initial error, mature) of every basic tried on it
+        let mut per_object: BTreeMap<String, Vec<(Control, String, f64, bool)>> = BTreeMap::new();
+        for a in self.actions.values() {
+            let ActionDef::Basic { control, property } = &a.def else {
+                continue;
+            };
+            for (key, st) in &a.stats {
+                per_object.entry(key.clone()).or_default().push((
+                    *control,
+                    property.clone(),
+                    st.max_initial_error,
+                    st.mature,
+                ));
+            }
+        }
+        let err_on = |o: &str, c: &Control, p: &str, mature: bool| -> Option<f64> {
+            per_object
+                .get(o)?
+                .iter()
+                .find_map(|(cc, pp, e, m)| (cc == c && pp == p && (*m || !mature)).then_some(*e))
+        };
+        let objects: Vec<&String> = per_object.keys().collect();
+        let mut new_actions: Vec<(String, String, Vec<StepDef>)> = Vec::new();
+        for z in &objects {
+            for x in &objects {
+                for y in &objects {
+                    if z == x || z == y || x == y {
+                        continue;
+                    }
+                    // P: mature on X and Z, tried on Y (the carry's P on (X, Y), also mature on Z)
+                    let p_set: Vec<(Control, String, [f64; 3])> = per_object[*x]
+                        .iter()
+                        .filter(|b| b.3)
+                        .filter_map(|(c, p, ex, _)| {
+                            let ez = err_on(z, c, p, true)?;
+                            let ey = err_on(y, c, p, false)?;
+                            Some((*c, p.clone(), [ez, *ex, ey]))
+                        })
+                        .collect();
+                    if p_set.len() < 2 {
+                        continue;
+                    }
+                    let id = format!(
+                        "approach_carry[{}]",
+                        p_set
+                            .iter()
+                            .map(|(c, p, _)| ActionDef::basic_id(c, p))
+                            .collect::<Vec<_>>()
+                            .join("+")
+                    );
+                    let key = target_key(&[(*z).clone(), (*x).clone(), (*y).clone()]);
+                    let t_r: f64 = p_set.iter().map(|(_, p, _)| cfg.success_threshold(p)).sum();
+                    let refs = |t: usize| -> Vec<RefDef> {
+                        p_set
+                            .iter()
+                            .map(|(c, p, _)| RefDef {
+                                control: *c,
+                                property: p.clone(),
+                                target_index: t,
+                                weight: 1.0,
+                            })
+                            .collect()
+                    };
+                    let acts = |t: usize| -> Vec<WeightedDef> {
+                        p_set
+                            .iter()
+                            .map(|(c, p, _)| WeightedDef {
+                                control: *c,
+                                property: p.clone(),
+                                target_index: t,
+                                coefficient: CoefficientFn::constant(1.0),
+                            })
+                            .collect()
+                    };
+                    let s_r = |t: usize| -> f64 {
+                        p_set
+                            .iter()
+                            .map(|(_, _, e)| e[t])
+                            .sum::<f64>()
+                            .max(2.0 * t_r)
+                    };
+                    let step = |t: usize, actions: Vec<WeightedDef>| StepDef {
+                        references: refs(t),
+                        success_threshold: t_r,
+                        precondition_threshold: s_r(t),
+                        actions,
+                    };
+                    let steps = vec![
+                        step(0, acts(0)),
+                        step(1, acts(1)),
+                        step(2, acts(2).into_iter().chain(acts(1)).collect()),
+                    ];
+                    new_actions.push((id, key, steps));
+                }
+            }
+        }
+        for (id, key, steps) in new_actions {
+            let a = self
+                .actions
+                .entry(id.clone())
+                .or_insert_with(|| ManagedAction {
+                    id,
+                    def: ActionDef::Complex { targets: 3, steps },
+                    stats: BTreeMap::new(),
+                    mature: false,
+                    score: 0.0,
+                });
+            a.stats.entry(key).or_default();
         }
     }
 
@@ -688,5 +813,73 @@ mod tests {
         let d = cat.iter().find(|d| d.id == id).expect("in the catalog");
         assert_eq!(d.targets, 2);
         assert_eq!(d.default_targets, ["puck0", "goal"]);
+    }
+    #[test]
+    fn approach_carry_has_three_targets_and_steps() {
+        let cfg = AmafConfig {
+            maturity_min_trials: 2,
+            maturity_window: 3,
+            maturity_success_rate: 0.5,
+            ..Default::default()
+        };
+        let mut reg = KeyRegistry::default();
+        for o in ["puck0", "goal", "puck0_approach"] {
+            reg.intern(o, "angle");
+            reg.intern(o, "distance");
+        }
+        let mut am = ActionManager::default();
+        am.create_basic(&cfg, &reg);
+        let mut log = CentralLog::new(10, 10);
+        let trial = |log: &mut CentralLog, id: &str, target: &str, ok: bool, e: f64| {
+            log.push_trial(TrialRecord {
+                start_tick: 0,
+                end_tick: 1,
+                action_id: id.into(),
+                targets: vec![target.into()],
+                success: ok,
+                initial_error: e,
+                training: true,
+            })
+        };
+        // P mature on puck0 and on the approach point, only tried on the goal
+        for _ in 0..2 {
+            for o in ["puck0", "puck0_approach"] {
+                trial(&mut log, "decrease_angle", o, true, 3.0);
+                trial(&mut log, "decrease_distance", o, true, 5.0);
+            }
+        }
+        trial(&mut log, "decrease_angle", "goal", false, 2.0);
+        trial(&mut log, "decrease_distance", "goal", false, 4.0);
+        am.learn(&mut log, &cfg);
+        let id = "approach_carry[decrease_angle+decrease_distance]";
+        let a = &am.actions[id];
+        assert_eq!(
+            a.stats.keys().collect::<Vec<_>>(),
+            ["puck0,puck0_approach,goal", "puck0_approach,puck0,goal"],
+            "Z and X mature, Y tried"
+        );
+        assert!(a.def.check(id).is_ok());
+        let ActionDef::Complex { targets, steps } = &a.def else {
+            panic!("not complex");
+        };
+        assert_eq!((*targets, steps.len()), (3, 3));
+        let t = cfg.success_threshold("angle") + cfg.success_threshold("distance");
+        for (i, st) in steps.iter().enumerate() {
+            assert!(st.references.iter().all(|r| r.target_index == i));
+            assert!((st.success_threshold - t).abs() < 1e-12);
+        }
+        assert_eq!(steps[0].precondition_threshold, 8.0);
+        assert_eq!(steps[2].precondition_threshold, 6.0);
+        // step 3 keeps X (target 1) while going to Y (target 2)
+        let mut on: Vec<usize> = steps[2].actions.iter().map(|w| w.target_index).collect();
+        on.sort_unstable();
+        assert_eq!(on, [1, 1, 2, 2]);
+        assert!(steps[0].actions.iter().all(|w| w.target_index == 0));
+        assert!(steps[1].actions.iter().all(|w| w.target_index == 1));
+        assert_eq!(
+            am.applicable_targets(id, &reg).len(),
+            2,
+            "trained on the lists it was built for"
+        );
     }
 }

@@ -6,7 +6,8 @@
 //! - `objects` (string[], default `["goal", "puck0"]`): object ids.
 //! - `object_topics` (string[], same length, default `["goal_pose", "puck0_pose"]`): the
 //!   PoseStamped topic of each object (poses in `frame_id`).
-//! - `goal_object` (string, default `goal`, "" = none): `goal_distance` is measured to it.
+//! - `goal_object` (string, default `goal`, "" = none): `goal_distance` and `behind_angle`
+//!   are measured to it.
 //! - `odom_topic` (string, default `odom`), `frame_id` (string, default `odom`; "" = no
 //!   frame check, e.g. for `eslas_sim`'s `ground_truth/*` in `map`, which coincides with its
 //!   `odom`), `max_age_s` (double, default 1): staler poses are left out.

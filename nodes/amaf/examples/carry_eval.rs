@@ -1,0 +1,118 @@
+//! The learned push skills alone in the CTF simulator core (release):
+//!
+//! ```text
+//! cargo run --release -p eslas_amaf --example carry_eval -- <seed> [train_ticks] [trials] [bound_ticks]
+//! ```
+//! Trains from scratch in the training modality (no handcrafted controller) for
+//! `train_ticks` (default 20,000), prints every action's trial statistics, then runs each
+//! multi-target action on a target list ending in (puck0, goal) that exists (`carry[...]`,
+//! `approach_carry[...]`, mature or not) from `trials` random starts (world reset) for at most `bound_ticks`
+//! (default 600 = 60 s), re-issuing the command on SUCCESS or FAILURE, and counts the
+//! deliveries. `AMAF_TRACE=1` prints a line per second of every trial; `EVAL_SKILL=<id>`
+//! runs that one-target skill on puck0 instead (once per trial); `AMAF_SAVE` / `AMAF_LOAD`
+//! save the knowledge after training / restore it instead of training.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::*;
+use eslas_amaf::action::ActionDef;
+use eslas_amaf::AmafCore;
+use eslas_msgs::{EpisodeEvent, SkillStatus};
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let arg = |i: usize, d: u64| args.get(i).and_then(|s| s.parse().ok()).unwrap_or(d);
+    let seed = arg(0, 11);
+    let train_ticks = arg(1, 20_000);
+    let trials = arg(2, 20);
+    let bound = arg(3, 600);
+    let trace = std::env::var("AMAF_TRACE").is_ok();
+    let mut amaf = AmafCore::new(ctf_config(seed)).expect("config");
+    let mut world = ctf_world(seed);
+    let t0 = std::time::Instant::now();
+    if let Ok(path) = std::env::var("AMAF_LOAD") {
+        amaf.restore(std::path::Path::new(&path)).expect("restore");
+    } else {
+        train(&mut amaf, &mut world, train_ticks, |_| {});
+    }
+    if let Ok(path) = std::env::var("AMAF_SAVE") {
+        amaf.save(std::path::Path::new(&path)).expect("save");
+    }
+    println!(
+        "seed {seed}: trained {train_ticks} ticks in {:.1} s wall",
+        t0.elapsed().as_secs_f64()
+    );
+    let mut pushes = Vec::new();
+    for a in amaf.knowledge().actions.actions.values() {
+        let st: Vec<String> = a
+            .stats
+            .iter()
+            .map(|(t, s)| format!("{t}: {}/{} mature {}", s.successes, s.trials, s.mature))
+            .collect();
+        println!("  {}: {}", a.id, st.join("; "));
+        if matches!(a.def, ActionDef::Complex { targets: 2.., .. }) {
+            for key in a.stats.keys().filter(|k| k.ends_with("puck0,goal")) {
+                pushes.push((a.id.clone(), key.clone()));
+            }
+        }
+    }
+    // EVAL_SKILL=<id>: evaluate that one-target skill on puck0 instead
+    let single = std::env::var("EVAL_SKILL").ok();
+    if let Some(s) = &single {
+        pushes = vec![(s.clone(), "puck0".to_string())];
+    }
+    let mut id = 1;
+    for (skill, key) in pushes {
+        let targets: Vec<&str> = key.split(',').collect();
+        let mut delivered = 0;
+        let mut times = Vec::new();
+        for trial in 0..trials {
+            world.reset();
+            let mut issue = true;
+            for k in 0..bound {
+                let p = world.perception();
+                let cmd = issue.then(|| command(id, p.tick, &skill, &targets));
+                issue = false;
+                let out = amaf.process(&p, cmd.as_ref());
+                if trace && k % 10 == 0 {
+                    let g = world.ground_truth();
+                    let v = |o: &str, q: &str| p.get(o, q).unwrap_or(f64::NAN);
+                    println!(
+                        "    trial {trial} k {k:3} st {} pl {:.2} err {:.2} | q a {:5.2} d {:4.2} b {:5.2} gd {:4.2} | g a {:5.2} d {:4.2} | robot ({:5.2},{:5.2}) u ({:4.0},{:4.0})",
+                        out.status.status, out.status.progress, out.status.error,
+                        v("puck0", "angle"), v("puck0", "distance"), v("puck0", "behind_angle"),
+                        v("puck0", "goal_distance"), v("goal", "angle"), v("goal", "distance"),
+                        g.robot.x_m, g.robot.y_m, out.effort.effort[0], out.effort.effort[1]
+                    );
+                }
+                if out.status.command_id == id
+                    && (out.status.status == SkillStatus::SUCCESS
+                        || out.status.status == SkillStatus::FAILURE)
+                {
+                    if trace {
+                        println!(
+                            "    trial {trial} k {k:3} {skill} ends {}",
+                            out.status.status
+                        );
+                    }
+                    id += 1;
+                    issue = single.is_none();
+                }
+                let events = world.step(&out.effort);
+                if events.iter().any(|e| e.outcome == EpisodeEvent::DELIVERED) {
+                    delivered += 1;
+                    times.push(k as f64 / 10.0);
+                    break;
+                }
+            }
+            id += 1;
+        }
+        times.sort_by(f64::total_cmp);
+        let median = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
+        println!(
+            "{skill} ({key}): delivered {delivered}/{trials} within {:.0} s; median {median:.1} s",
+            bound as f64 / 10.0
+        );
+    }
+}
