@@ -10,7 +10,8 @@
 //! (default 600 = 60 s), re-issuing the command on SUCCESS or FAILURE, and counts the
 //! deliveries. `AMAF_TRACE=1` prints a line per second of every trial; `EVAL_SKILL=<id>`
 //! runs that one-target skill on puck0 instead (once per trial); `AMAF_SAVE` / `AMAF_LOAD`
-//! save the knowledge after training / restore it instead of training.
+//! save the knowledge after training / restore it instead of training; `AMAF_ALL_OBJECTS=1`
+//! lets AMAF use every perceived object (config/ctf.yaml limits it to goal, puck0, robot).
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -28,7 +29,11 @@ fn main() {
     let trials = arg(2, 20);
     let bound = arg(3, 600);
     let trace = std::env::var("AMAF_TRACE").is_ok();
-    let mut amaf = AmafCore::new(ctf_config(seed)).expect("config");
+    let mut cfg = ctf_config(seed);
+    if std::env::var_os("AMAF_ALL_OBJECTS").is_some() {
+        cfg.objects.clear(); // every perceived object, puck0_approach included
+    }
+    let mut amaf = AmafCore::new(cfg).expect("config");
     let mut world = ctf_world(seed);
     let t0 = std::time::Instant::now();
     if let Ok(path) = std::env::var("AMAF_LOAD") {
