@@ -598,6 +598,39 @@ mod tests {
     use super::*;
     use crate::log::TrialRecord;
 
+    /// A configuration that matures an action after 2 of its last 3 trials succeeded
+    /// (at least 2 trials), and an ACTION MANAGER with the basic actions of `angle` and
+    /// `distance` on each of `objects`.
+    fn two_of_three(objects: &[&str]) -> (AmafConfig, KeyRegistry, ActionManager) {
+        let cfg = AmafConfig {
+            maturity_min_trials: 2,
+            maturity_window: 3,
+            maturity_success_rate: 0.5,
+            ..Default::default()
+        };
+        let mut reg = KeyRegistry::default();
+        for o in objects {
+            reg.intern(o, "angle");
+            reg.intern(o, "distance");
+        }
+        let mut am = ActionManager::default();
+        am.create_basic(&cfg, &reg);
+        (cfg, reg, am)
+    }
+
+    /// Logs one training trial of `id` on `target` with initial error `e`.
+    fn trial(log: &mut CentralLog, id: &str, target: &str, ok: bool, e: f64) {
+        log.push_trial(TrialRecord {
+            start_tick: 0,
+            end_tick: 1,
+            action_id: id.into(),
+            targets: vec![target.into()],
+            success: ok,
+            initial_error: e,
+            training: true,
+        })
+    }
+
     #[test]
     fn maturity_and_complex_creation() {
         let cfg = AmafConfig {
@@ -670,31 +703,14 @@ mod tests {
 
     #[test]
     fn complex_actions_wait_for_their_components() {
+        let (cfg, _, mut am) = two_of_three(&["puck0", "goal"]);
         let cfg = AmafConfig {
-            maturity_min_trials: 2,
-            maturity_window: 3,
-            maturity_success_rate: 0.5,
             complex_prerequisite_factor: 0.2,
-            ..Default::default()
+            ..cfg
         };
-        let mut reg = KeyRegistry::default();
-        for o in ["puck0", "goal"] {
-            reg.intern(o, "angle");
-            reg.intern(o, "distance");
-        }
-        let mut am = ActionManager::default();
-        am.create_basic(&cfg, &reg);
         let mut log = CentralLog::new(10, 10);
         let trial = |log: &mut CentralLog, id: &str, target: &str, ok: bool| {
-            log.push_trial(TrialRecord {
-                start_tick: 0,
-                end_tick: 1,
-                action_id: id.into(),
-                targets: vec![target.into()],
-                success: ok,
-                initial_error: 2.0,
-                training: true,
-            })
+            trial(log, id, target, ok, 2.0)
         };
         for _ in 0..2 {
             trial(&mut log, "decrease_angle", "puck0", true);
@@ -736,31 +752,8 @@ mod tests {
 
     #[test]
     fn carry_is_created_across_objects() {
-        let cfg = AmafConfig {
-            maturity_min_trials: 2,
-            maturity_window: 3,
-            maturity_success_rate: 0.5,
-            ..Default::default()
-        };
-        let mut reg = KeyRegistry::default();
-        for o in ["puck0", "goal"] {
-            reg.intern(o, "angle");
-            reg.intern(o, "distance");
-        }
-        let mut am = ActionManager::default();
-        am.create_basic(&cfg, &reg);
+        let (cfg, reg, mut am) = two_of_three(&["puck0", "goal"]);
         let mut log = CentralLog::new(10, 10);
-        let trial = |log: &mut CentralLog, id: &str, target: &str, ok: bool, e: f64| {
-            log.push_trial(TrialRecord {
-                start_tick: 0,
-                end_tick: 1,
-                action_id: id.into(),
-                targets: vec![target.into()],
-                success: ok,
-                initial_error: e,
-                training: true,
-            })
-        };
         // both basics mature on puck0; on goal only tried (not mature)
         for _ in 0..2 {
             trial(&mut log, "decrease_angle", "puck0", true, 3.0);
@@ -814,33 +807,11 @@ mod tests {
         assert_eq!(d.targets, 2);
         assert_eq!(d.default_targets, ["puck0", "goal"]);
     }
+
     #[test]
     fn approach_carry_has_three_targets_and_steps() {
-        let cfg = AmafConfig {
-            maturity_min_trials: 2,
-            maturity_window: 3,
-            maturity_success_rate: 0.5,
-            ..Default::default()
-        };
-        let mut reg = KeyRegistry::default();
-        for o in ["puck0", "goal", "puck0_approach"] {
-            reg.intern(o, "angle");
-            reg.intern(o, "distance");
-        }
-        let mut am = ActionManager::default();
-        am.create_basic(&cfg, &reg);
+        let (cfg, reg, mut am) = two_of_three(&["puck0", "goal", "puck0_approach"]);
         let mut log = CentralLog::new(10, 10);
-        let trial = |log: &mut CentralLog, id: &str, target: &str, ok: bool, e: f64| {
-            log.push_trial(TrialRecord {
-                start_tick: 0,
-                end_tick: 1,
-                action_id: id.into(),
-                targets: vec![target.into()],
-                success: ok,
-                initial_error: e,
-                training: true,
-            })
-        };
         // P mature on puck0 and on the approach point, only tried on the goal
         for _ in 0..2 {
             for o in ["puck0", "puck0_approach"] {
