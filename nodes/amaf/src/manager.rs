@@ -326,20 +326,9 @@ impl ActionManager {
         }
     }
 
-    /// Multi-target complex actions (IV-E.2: "the complex action can control the value of
-    /// the properties of different objects at the same time"): for an object X on which a
-    /// set P of at least two basic actions is mature, and another object Y on which every
-    /// action of P has been tried (Y perceives P), `carry[P]` on targets (X, Y). Step 1
-    /// reaches X: reference and weighted actions are P on X (t_R = the sum of the
-    /// thresholds of P, s_R = the largest initial errors seen on X). Step 2 brings X along
-    /// to Y: reference P on Y, weighted actions P on Y and P on X at full weight (X is kept
-    /// where step 1 put it while Y's errors decrease). In CTF, with P = {decrease angle,
-    /// decrease distance}, on (puck0, goal) this is "reach the puck, then go to the goal
-    /// keeping the puck centred and close": a push (Fig. 8, 9). The ACTION MANAGER does not
-    /// know which pair is useful: every such (X, Y) is a target list to train, and
-    /// training decides maturity per target list as for every action.
-    fn create_carry(&mut self, cfg: &AmafConfig) {
-        // object -> (control, property, largest initial error, mature) of every basic tried on it
+    /// Object -> (control, property, largest initial error, mature) of every basic action
+    /// tried on it: what the multi-target complex actions are built from.
+    fn basics_per_object(&self) -> BTreeMap<String, Vec<(Control, String, f64, bool)>> {
         let mut per_object: BTreeMap<String, Vec<(Control, String, f64, bool)>> = BTreeMap::new();
         for a in self.actions.values() {
             let ActionDef::Basic { control, property } = &a.def else {
@@ -354,6 +343,23 @@ impl ActionManager {
                 ));
             }
         }
+        per_object
+    }
+
+    /// Multi-target complex actions (IV-E.2: "the complex action can control the value of
+    /// the properties of different objects at the same time"): for an object X on which a
+    /// set P of at least two basic actions is mature, and another object Y on which every
+    /// action of P has been tried (Y perceives P), `carry[P]` on targets (X, Y). Step 1
+    /// reaches X: reference and weighted actions are P on X (t_R = the sum of the
+    /// thresholds of P, s_R = the largest initial errors seen on X). Step 2 brings X along
+    /// to Y: reference P on Y, weighted actions P on Y and P on X at full weight (X is kept
+    /// where step 1 put it while Y's errors decrease). In CTF, with P = {decrease angle,
+    /// decrease distance}, on (puck0, goal) this is "reach the puck, then go to the goal
+    /// keeping the puck centred and close": a push (Fig. 8, 9). The ACTION MANAGER does not
+    /// know which pair is useful: every such (X, Y) is a target list to train, and
+    /// training decides maturity per target list as for every action.
+    fn create_carry(&mut self, cfg: &AmafConfig) {
+        let per_object = self.basics_per_object();
         let objects: Vec<&String> = per_object.keys().collect();
         for x in &objects {
             for y in &objects {
@@ -459,21 +465,7 @@ impl ActionManager {
     /// descent direction (nodes/experiment/README.md). The ACTION MANAGER does not know
     /// which triple is useful: each is a target list, trained and matured on its own.
     fn create_approach_carry(&mut self, cfg: &AmafConfig) {
-        // object -> (control, property, largest initial error, mature) of every basic tried on it
-        let mut per_object: BTreeMap<String, Vec<(Control, String, f64, bool)>> = BTreeMap::new();
-        for a in self.actions.values() {
-            let ActionDef::Basic { control, property } = &a.def else {
-                continue;
-            };
-            for (key, st) in &a.stats {
-                per_object.entry(key.clone()).or_default().push((
-                    *control,
-                    property.clone(),
-                    st.max_initial_error,
-                    st.mature,
-                ));
-            }
-        }
+        let per_object = self.basics_per_object();
         let err_on = |o: &str, c: &Control, p: &str, mature: bool| -> Option<f64> {
             per_object
                 .get(o)?
