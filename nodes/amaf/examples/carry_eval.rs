@@ -53,7 +53,12 @@ fn main() {
         let st: Vec<String> = a
             .stats
             .iter()
-            .map(|(t, s)| format!("{t}: {}/{} mature {}", s.successes, s.trials, s.mature))
+            .map(|(t, s)| {
+                format!(
+                    "{t}: {}/{} mature {} longest failure run {} (now {})",
+                    s.successes, s.trials, s.mature, s.longest_failure_run, s.failures_in_a_row
+                )
+            })
             .collect();
         println!("  {}: {}", a.id, st.join("; "));
         if matches!(a.def, ActionDef::Complex { targets: 2.., .. }) {

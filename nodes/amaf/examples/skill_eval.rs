@@ -98,12 +98,15 @@ fn main() {
         for a in amaf.knowledge().actions.actions.values() {
             for (t, st) in &a.stats {
                 println!(
-                    "  trained {}@{t}: {} trials, {} successes, recent {:.1}, mature {}",
+                    "  trained {}@{t}: {} trials, {} successes, recent {:.1}, mature {}, \
+                     longest failure run {} (now {})",
                     a.id,
                     st.trials,
                     st.successes,
                     st.recent_rate(),
-                    st.mature
+                    st.mature,
+                    st.longest_failure_run,
+                    st.failures_in_a_row
                 );
             }
         }

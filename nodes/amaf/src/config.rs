@@ -189,6 +189,13 @@ pub struct AmafConfig {
     /// Training interest factor of a complex action while one of its component basic
     /// actions is not mature on its target (1 = no curriculum; `ActionManager::interest`).
     pub complex_prerequisite_factor: f64,
+    /// Consecutive failed trials after which an (action, target list) is retired: its
+    /// training interest is scaled by `retire_interest_factor` once per this many failures
+    /// in a row, until it succeeds again (0 = never retire; `ActionManager::interest`).
+    /// For a complex action only failures with all its component basic actions mature count.
+    pub retire_after_failures: u64,
+    /// Training interest factor of a retired (action, target list) (1 = no retirement).
+    pub retire_interest_factor: f64,
     /// Behaviour model trusted (search skipped) when its score reaches this.
     pub behavior_trust_score: f64,
     /// A trusted behaviour model is still validated by a full search every this many decisions.
@@ -288,6 +295,8 @@ impl Default for AmafConfig {
             maturity_success_rate: 0.8,
             complex_actions: true,
             complex_prerequisite_factor: 0.2,
+            retire_after_failures: 4,
+            retire_interest_factor: 0.1,
             ineffective_window_ticks: 0,
             ineffective_radius: 30.0,
             behavior_trust_score: 0.9,
@@ -590,6 +599,8 @@ impl AmafConfig {
             "complex_prerequisite_factor" => {
                 self.complex_prerequisite_factor = unit(name, as_f64(name, v)?)?
             }
+            "retire_after_failures" => self.retire_after_failures = as_u64(name, v)?,
+            "retire_interest_factor" => self.retire_interest_factor = unit(name, as_f64(name, v)?)?,
             "behavior_trust_score" => self.behavior_trust_score = unit(name, as_f64(name, v)?)?,
             "behavior_validate_every" => {
                 self.behavior_validate_every = at_least(name, as_u64(name, v)?, 1)?

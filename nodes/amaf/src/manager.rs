@@ -23,6 +23,14 @@ pub struct TargetStats {
     pub max_initial_error: f64,
     /// Mature on this target list.
     pub mature: bool,
+    /// Failed trials since the last success (for a complex action: only those with
+    /// all its component basic actions mature); retirement, `ActionManager::interest`.
+    #[serde(default)]
+    pub failures_in_a_row: u64,
+    /// Longest run of `failures_in_a_row` so far (diagnostics: how long failure runs of
+    /// lists that still matured were, `examples/carry_eval`).
+    #[serde(default)]
+    pub longest_failure_run: u64,
 }
 
 impl TargetStats {
@@ -141,19 +149,44 @@ impl ActionManager {
             .collect()
     }
 
-    /// How interesting it is to train `id` on `targets` (ranking score, IV-F): high for
-    /// untried and unreliable actions, low for mature ones. A complex action whose
-    /// component basic actions are not all mature on the targets it uses them on is scaled
-    /// by `complex_prerequisite_factor` (a curriculum: the basic actions get the training time
-    /// first, since a complex action cannot succeed before its parts do).
+    /// How interesting it is to train `id` on `targets`: the ACTION MANAGER's score of a
+    /// knowledge unit, "how interesting it is to execute that action during the training
+    /// modality" (paper IV-F), ranked by the ACTION INTERPRETER for `train` (IV-H). High for
+    /// untried (2) and unreliable (~1-1.5) actions, low for mature ones (0.1-0.4).
+    ///
+    /// Two factors where the paper is silent: a complex action whose component basic
+    /// actions are not all mature on the targets it uses them on is scaled by
+    /// `complex_prerequisite_factor` (a curriculum: the basic actions get the training time
+    /// first, since a complex action cannot succeed before its parts do); and a list whose
+    /// last `retire_after_failures` (n) trials all failed (for a complex action: counted
+    /// while its parts were mature) is *retired*, scaled by `retire_interest_factor` (f)
+    /// once per n failures in a row (f^(run / n): a back-off), so that training goes to
+    /// lists that can still mature instead of one that fails again and again with
+    /// interest ~1 (the unreliable score even rises as a list keeps failing). A retired
+    /// list is still chosen when nothing more interesting is left (at f = 0.1 after n
+    /// failures it ranks with the mature lists, after 2n below them), and one success
+    /// restores it.
     pub fn interest(&self, id: &str, targets: &[String], cfg: &AmafConfig) -> f64 {
         let Some(a) = self.actions.get(id) else {
             return 0.0;
         };
-        let base = match a.stats.get(&target_key(targets)) {
+        let stats = a.stats.get(&target_key(targets));
+        let base = match stats {
             None => 2.0,
             Some(s) if s.mature => 0.1 + 0.3 * (1.0 - s.recent_rate()),
             Some(s) => 1.0 - 0.5 * s.recent_rate() + 1.0 / (1.0 + s.trials as f64),
+        };
+        // retirement as a back-off: x factor per `retire_after_failures` failures in a row
+        let retirements = match (stats, cfg.retire_after_failures) {
+            (Some(s), n) if n > 0 => s.failures_in_a_row / n,
+            _ => 0,
+        };
+        let base = if retirements > 0 {
+            base * cfg
+                .retire_interest_factor
+                .powi(i32::try_from(retirements).unwrap_or(i32::MAX))
+        } else {
+            base
         };
         if self.components_mature(&a.def, targets) {
             base
@@ -195,12 +228,23 @@ impl ActionManager {
     pub fn learn(&mut self, log: &mut CentralLog, cfg: &AmafConfig) -> bool {
         let before = self.catalog_signature();
         while let Some(t) = log.trials.pop_front() {
+            // a complex action's failure counts toward retirement only with mature parts
+            let counts_failure = self
+                .actions
+                .get(&t.action_id)
+                .is_some_and(|a| self.components_mature(&a.def, &t.targets));
             let Some(a) = self.actions.get_mut(&t.action_id) else {
                 continue;
             };
             let s = a.stats.entry(target_key(&t.targets)).or_default();
             s.trials += 1;
             s.successes += u64::from(t.success);
+            if t.success {
+                s.failures_in_a_row = 0;
+            } else if counts_failure {
+                s.failures_in_a_row += 1;
+                s.longest_failure_run = s.longest_failure_run.max(s.failures_in_a_row);
+            }
             s.recent.push_back(t.success);
             while s.recent.len() > cfg.maturity_window {
                 s.recent.pop_front();
@@ -740,6 +784,95 @@ mod tests {
         assert!(am.components_mature(&am.actions[carry].def, &pg));
         assert!((am.interest(carry, &pg, &cfg) - 2.0).abs() < 1e-12);
         assert!(am.components_mature(&am.actions["decrease_angle"].def, &gp));
+    }
+
+    #[test]
+    fn lists_that_keep_failing_are_retired() {
+        let (cfg, _, mut am) = two_of_three(&["puck0", "goal"]);
+        let cfg = AmafConfig {
+            retire_after_failures: 3,
+            retire_interest_factor: 0.1,
+            maturity_min_trials: 5,
+            maturity_window: 10,
+            maturity_success_rate: 0.8,
+            ..cfg
+        };
+        let mut log = CentralLog::new(10, 10);
+        let (p, g) = (["puck0".to_string()], ["goal".to_string()]);
+        let angle = "decrease_angle";
+        // two failures: unreliable, interest still ~1 (above a list that succeeds)
+        for _ in 0..2 {
+            trial(&mut log, angle, "goal", false, 2.0);
+            trial(&mut log, angle, "puck0", true, 2.0);
+        }
+        am.learn(&mut log, &cfg);
+        let two = am.interest(angle, &g, &cfg);
+        assert!((two - (1.0 + 1.0 / 3.0)).abs() < 1e-12, "{two}");
+        // the third failure in a row retires goal; puck0, succeeding, keeps its interest
+        trial(&mut log, angle, "goal", false, 2.0);
+        trial(&mut log, angle, "puck0", true, 2.0);
+        am.learn(&mut log, &cfg);
+        assert_eq!(am.actions[angle].stats["goal"].failures_in_a_row, 3);
+        let retired = am.interest(angle, &g, &cfg);
+        assert!(
+            (retired - 0.1 * (1.0 + 1.0 / 4.0)).abs() < 1e-12,
+            "{retired}"
+        );
+        let ok = am.interest(angle, &p, &cfg);
+        assert!((ok - (1.0 - 0.5 + 1.0 / 4.0)).abs() < 1e-12, "{ok}");
+        assert!(retired < ok);
+        // 0 = never retire: the old rule
+        let off = AmafConfig {
+            retire_after_failures: 0,
+            ..cfg.clone()
+        };
+        assert!((am.interest(angle, &g, &off) - (1.0 + 1.0 / 4.0)).abs() < 1e-12);
+        // back-off: three more failures scale it once more
+        for _ in 0..3 {
+            trial(&mut log, angle, "goal", false, 2.0);
+        }
+        am.learn(&mut log, &cfg);
+        let twice = am.interest(angle, &g, &cfg);
+        assert!((twice - 0.01 * (1.0 + 1.0 / 7.0)).abs() < 1e-12, "{twice}");
+        // one success restores the list
+        trial(&mut log, angle, "goal", true, 2.0);
+        am.learn(&mut log, &cfg);
+        let st = &am.actions[angle].stats["goal"];
+        assert_eq!((st.failures_in_a_row, st.longest_failure_run), (0, 6));
+        assert!(am.interest(angle, &g, &cfg) > 0.5);
+        // a complex action's failures count only once its parts are mature: the
+        // carry on (puck0, goal) uses P on goal, not mature
+        for _ in 0..5 {
+            trial(&mut log, "decrease_distance", "puck0", true, 2.0);
+        }
+        trial(&mut log, angle, "puck0", true, 2.0);
+        trial(&mut log, angle, "puck0", true, 2.0);
+        trial(&mut log, "decrease_distance", "goal", false, 2.0);
+        am.learn(&mut log, &cfg);
+        assert!(am.actions[angle].stats["puck0"].mature);
+        let carry = "carry[decrease_angle+decrease_distance]";
+        assert!(
+            am.actions.contains_key(carry),
+            "P mature on puck0, tried on goal"
+        );
+        let pg = ["puck0".to_string(), "goal".to_string()];
+        assert!(!am.components_mature(&am.actions[carry].def, &pg));
+        let carry_trial = |log: &mut CentralLog| {
+            log.push_trial(TrialRecord {
+                start_tick: 0,
+                end_tick: 1,
+                action_id: carry.into(),
+                targets: pg.to_vec(),
+                success: false,
+                initial_error: 2.0,
+                training: true,
+            })
+        };
+        for _ in 0..4 {
+            carry_trial(&mut log);
+        }
+        am.learn(&mut log, &cfg);
+        assert_eq!(am.actions[carry].stats["puck0,goal"].failures_in_a_row, 0);
     }
 
     #[test]
