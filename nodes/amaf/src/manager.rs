@@ -873,6 +873,21 @@ mod tests {
         }
         am.learn(&mut log, &cfg);
         assert_eq!(am.actions[carry].stats["puck0,goal"].failures_in_a_row, 0);
+        // P matures on goal: from now on the carry's failures count and retire it
+        for _ in 0..10 {
+            trial(&mut log, angle, "goal", true, 2.0);
+            trial(&mut log, "decrease_distance", "goal", true, 2.0);
+        }
+        am.learn(&mut log, &cfg);
+        assert!(am.components_mature(&am.actions[carry].def, &pg));
+        let fresh = am.interest(carry, &pg, &cfg);
+        for _ in 0..3 {
+            carry_trial(&mut log);
+        }
+        am.learn(&mut log, &cfg);
+        assert_eq!(am.actions[carry].stats["puck0,goal"].failures_in_a_row, 3);
+        let retired = am.interest(carry, &pg, &cfg);
+        assert!(retired < 0.2 * fresh, "{retired} vs {fresh}");
     }
 
     #[test]
