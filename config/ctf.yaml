@@ -102,9 +102,9 @@ eslas_amaf:
     control_delta: 0.5
     algorithms: [radial_basis, polynomial]
     properties: [angle, distance, speed, turn_rate]
-    # The perception also has puck0.behind_angle and the object puck0_approach (sim_bridge);
-    # AMAF leaves them out: measured, they did not help yet (nodes/experiment/README.md)
-    objects: [goal, puck0, robot]
+    # The perception also has puck0.behind_angle (left out: too noisy to model) and the
+    # approach way puck0_approach (sim_bridge README; nodes/experiment/README.md measures it)
+    objects: [goal, puck0, puck0_approach, robot]
     context_objects: [robot]     # the robot's own speed/turn rate feed every model
     angular_properties: [angle]
     success_threshold_properties: [angle, distance, speed, turn_rate]

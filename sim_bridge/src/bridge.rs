@@ -4,17 +4,17 @@
 //! - [`InputAbstractor`] (paper IV-B): `nav_msgs/Odometry` of any robot plus object poses
 //!   (`geometry_msgs/PoseStamped`, one topic per object) -> [`Perception`] tuples with the
 //!   same ids and properties as the simulator: `<object>.angle`, `<object>.distance`,
-//!   `<object>.goal_distance`, `<object>.behind_angle` and the approach point's
+//!   `<object>.goal_distance`, `<object>.behind_angle` and the approach way's
 //!   `<object>_approach.angle` / `.distance` (objects other than the goal, once the goal
-//!   pose is known; [`crate::geom::behind_angle`], [`crate::geom::approach_point`]),
+//!   pose is known; [`crate::geom::behind_angle`], [`crate::geom::approach_path`]),
 //!   `robot.speed`, `robot.turn_rate`. Object poses must be in the odometry's frame (no tf
 //!   lookups); stale object poses are left out.
 //! - [`effort_to_twist`]: `MotorEffort` `[tangent %, rotation %]` -> `cmd_vel` Twist with
 //!   configured maxima; a bad effort gives an error and a zero Twist (the robot stops).
 
-use crate::geom::{approach_point, behind_angle, Pose2D};
+use crate::geom::{behind_angle, Pose2D};
 use crate::world::{
-    approach_id, effort_to_speeds, WorldError, APPROACH_STANDOFF_M, PROP_ANGLE, PROP_BEHIND_ANGLE,
+    approach_id, approach_tuples, effort_to_speeds, WorldError, PROP_ANGLE, PROP_BEHIND_ANGLE,
     PROP_DISTANCE, PROP_GOAL_DISTANCE, PROP_SPEED, PROP_TURN_RATE, ROBOT_ID,
 };
 use eslas_msgs::builtin_interfaces::Time;
@@ -243,18 +243,11 @@ impl InputAbstractor {
                         PROP_BEHIND_ANGLE,
                         behind_angle((robot.x_m, robot.y_m), (p.x_m, p.y_m), (g.x_m, g.y_m)),
                     ));
-                    let (bx, by) =
-                        approach_point((p.x_m, p.y_m), (g.x_m, g.y_m), APPROACH_STANDOFF_M);
-                    let aid = approach_id(id);
-                    tuples.push(PerceptionTuple::new(
-                        aid.clone(),
-                        PROP_ANGLE,
-                        robot.bearing_to(bx, by),
-                    ));
-                    tuples.push(PerceptionTuple::new(
-                        aid,
-                        PROP_DISTANCE,
-                        robot.distance_to(bx, by),
+                    tuples.extend(approach_tuples(
+                        &robot,
+                        &approach_id(id),
+                        (p.x_m, p.y_m),
+                        (g.x_m, g.y_m),
                     ));
                 }
             }
@@ -319,6 +312,7 @@ pub fn effort_to_twist(effort: &MotorEffort, limits: &TwistLimits) -> Result<Twi
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::world::APPROACH_GEOMETRY;
     use eslas_msgs::geometry_msgs::Pose;
     use eslas_msgs::std_msgs::Header;
     use std::f64::consts::PI;
@@ -366,13 +360,17 @@ mod tests {
             crate::geom::wrap_angle(0.0 - libm::atan2(-1.0, -2.0))
         ));
         assert!(p.get("goal", "behind_angle").is_none());
-        // approach point 0.7 m behind the puck on the line from the goal (1, 1) through it
-        let n = 5f64.sqrt();
-        let (bx, by) = (-1.0 - 0.7 * 2.0 / n, 0.0 - 0.7 / n);
-        assert!(near(p.get("puck0_approach", "distance"), bx.hypot(by)));
+        // the approach way (geom::approach_path) in the world frame: the robot at (0, 0) is
+        // on the goal side of the puck, so the way goes round it (tangent, arc, then B to C)
+        let w = crate::geom::approach_path((0.0, 0.0), (-1.0, 0.0), (1.0, 1.0), &APPROACH_GEOMETRY);
+        let theta_t = (0.7f64 / 1.0).acos();
+        let phi = crate::geom::wrap_angle(0.0 - libm::atan2(-1.0, -2.0));
+        let want = (1.0f64 - 0.49).sqrt() + 0.7 * (phi - theta_t) + 0.4;
+        assert!((w.length_m - want).abs() < 1e-9);
+        assert!(near(p.get("puck0_approach", "distance"), w.length_m));
         assert!(near(
             p.get("puck0_approach", "angle"),
-            crate::geom::wrap_angle(by.atan2(bx) - PI / 2.0)
+            crate::geom::wrap_angle(w.aim.1.atan2(w.aim.0) - PI / 2.0)
         ));
         assert!(p.get("goal_approach", "angle").is_none());
         assert!(near(p.get("robot", "speed"), 0.3));

@@ -35,9 +35,10 @@ pub mod ros_out;
 pub mod world;
 
 pub use config::{ConfigError, WorldConfig};
-pub use geom::{wrap_angle, Pose2D};
+pub use geom::{approach_path, wrap_angle, ApproachGeometry, ApproachPath, Pose2D};
 pub use world::{
-    approach_id, effort_to_speeds, puck_id, Goal, GroundTruth, StepReport, World, WorldError,
+    approach_id, approach_tuples, effort_to_speeds, puck_id, Goal, GroundTruth, StepReport, World,
+    WorldError,
 };
 
 /// FNV-1a hash over the bits of every robot and puck pose, perception value and episode

@@ -26,7 +26,7 @@
 //! | `puck<i>` | `distance` | robot centre to puck centre, m; noisy |
 //! | `puck<i>` | `goal_distance` | puck centre to goal centre, m; noisy |
 //! | `puck<i>` | `behind_angle` | angle at the puck centre from the direction away from the goal to the direction to the robot, rad in (-pi, pi], CCW positive: 0 with the robot behind the puck on the goal-puck line, +-pi between puck and goal ([`crate::geom::behind_angle`]); computed from the noisy goal and puck angles and distances above |
-//! | `puck<i>_approach` | `angle`, `distance` | bearing and distance of puck i's approach point, the point [`APPROACH_STANDOFF_M`] behind the puck centre on the goal-puck line ([`crate::geom::approach_point`]; a robot there facing the puck pushes it toward the goal); computed from the noisy goal and puck angles and distances |
+//! | `puck<i>_approach` | `angle`, `distance` | the approach way to push puck i toward the goal ([`crate::geom::approach_path`] with [`APPROACH_GEOMETRY`]): `distance` is the way's length to the contact point 0.3 m behind the puck (round the circle of [`APPROACH_STANDOFF_M`] about the puck, never through it; straight from the funnel behind it), `angle` the bearing of the point to drive at now (on the circle ahead, the approach point, or on the push line ahead); a robot at distance ~0 faces the goal behind the puck. Computed from the noisy goal and puck angles and distances |
 //! | `robot` | `speed` | measured tangent speed over the last tick, m/s |
 //! | `robot` | `turn_rate` | measured rotation speed over the last tick, rad/s |
 //! | `robot` | `deliveries` | pucks delivered since construction or the last reset |
@@ -45,7 +45,7 @@
 //! puts the robot back to its start pose. The tick and the sim time never go back.
 
 use crate::config::{ConfigError, WorldConfig};
-use crate::geom::{approach_point, behind_angle, wrap_angle, Pose2D};
+use crate::geom::{behind_angle, wrap_angle, Pose2D};
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{EpisodeEvent, MotorEffort, Perception, PerceptionTuple};
 use rand::{Rng, SeedableRng};
@@ -81,6 +81,42 @@ pub const PROP_EPISODE_TIME: &str = "episode_time_s";
 /// Distance of a puck's approach point behind the puck centre (`puck<i>_approach`), m: the
 /// robot's half length (0.22 m) plus the puck radius (0.15 m) plus a 0.33 m margin to turn in.
 pub const APPROACH_STANDOFF_M: f64 = 0.7;
+
+/// The approach way's geometry ([`crate::geom::approach_path`]): the circle of
+/// [`APPROACH_STANDOFF_M`] round the puck, the contact point 0.3 m behind the puck centre
+/// (the robot's front at the puck's edge: 0.22 + 0.15 m, less a little so the way's end is
+/// reached only by touching), a 20 degree funnel at least 0.15 m either side of the push
+/// line (the puck's radius), a 30 degree lead, and in the funnel the aim 0.5 m ahead.
+pub const APPROACH_GEOMETRY: crate::geom::ApproachGeometry = crate::geom::ApproachGeometry {
+    standoff_m: APPROACH_STANDOFF_M,
+    contact_m: 0.3,
+    funnel_rad: 20.0 * std::f64::consts::PI / 180.0,
+    lead_rad: 30.0 * std::f64::consts::PI / 180.0,
+    funnel_half_width_m: 0.15,
+    aim_ahead_m: 0.5,
+};
+
+/// The perception tuples of the approach object `id` of a puck `q` for a goal `g`, seen
+/// from `robot` (all in one frame): the bearing of the approach way's aim point and the
+/// way's length as its `angle` and `distance` ([`crate::geom::approach_path`] with
+/// [`APPROACH_GEOMETRY`]). Shared by the simulator (robot frame) and the Input Abstractor
+/// (a world-frame pose).
+pub fn approach_tuples(
+    robot: &Pose2D,
+    id: &str,
+    q: (f64, f64),
+    g: (f64, f64),
+) -> [PerceptionTuple; 2] {
+    let p = crate::geom::approach_path((robot.x_m, robot.y_m), q, g, &APPROACH_GEOMETRY);
+    [
+        PerceptionTuple::new(
+            id.to_string(),
+            PROP_ANGLE,
+            robot.bearing_to(p.aim.0, p.aim.1),
+        ),
+        PerceptionTuple::new(id.to_string(), PROP_DISTANCE, p.length_m),
+    ]
+}
 
 /// The object id of puck `i`'s approach point: `puck<i>_approach`.
 pub fn approach_id(puck: &str) -> String {
@@ -471,23 +507,10 @@ impl World {
             tuples.push(PerceptionTuple::new(id.clone(), PROP_GOAL_DISTANCE, g));
             let b = behind_angle((0.0, 0.0), polar(d, a), goal_r);
             tuples.push(PerceptionTuple::new(id.clone(), PROP_BEHIND_ANGLE, b));
-            approach.push((
-                approach_id(&id),
-                approach_point(polar(d, a), goal_r, APPROACH_STANDOFF_M),
-            ));
+            approach.push((approach_id(&id), polar(d, a)));
         }
-        for (id, (x, y)) in approach {
-            let robot_frame = Pose2D::default();
-            tuples.push(PerceptionTuple::new(
-                id.clone(),
-                PROP_ANGLE,
-                robot_frame.bearing_to(x, y),
-            ));
-            tuples.push(PerceptionTuple::new(
-                id,
-                PROP_DISTANCE,
-                robot_frame.distance_to(x, y),
-            ));
+        for (id, q) in approach {
+            tuples.extend(approach_tuples(&Pose2D::default(), &id, q, goal_r));
         }
         tuples.push(PerceptionTuple::new(ROBOT_ID, PROP_SPEED, self.meas_v_mps));
         tuples.push(PerceptionTuple::new(

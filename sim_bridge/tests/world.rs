@@ -373,13 +373,14 @@ fn perception_matches_ground_truth_without_noise() {
     let per = w.perception();
     let b = per.get("puck0", "behind_angle").unwrap();
     assert!(b.abs() < 1e-6, "{b}");
-    // the approach point is 0.7 m behind the puck, on the line the robot looks along
+    // on the push line behind the puck: the approach way goes straight to the contact
+    // point 0.3 m behind the puck, aiming along the line the robot looks along
     // (robot yaw 1 rad, direction to the puck pi/4)
     let (ad, aa) = (
         per.get("puck0_approach", "distance").unwrap(),
         per.get("puck0_approach", "angle").unwrap(),
     );
-    assert!((ad - (2f64.sqrt() - 0.7)).abs() < 1e-6, "{ad}");
+    assert!((ad - (2f64.sqrt() - 0.3)).abs() < 1e-6, "{ad}");
     assert!((aa - (PI / 4.0 - 1.0)).abs() < 1e-6, "{aa}");
     w.set_robot_pose(Pose2D::new(0.8, 0.8, -2.0)).unwrap();
     let b = w.perception().get("puck0", "behind_angle").unwrap();

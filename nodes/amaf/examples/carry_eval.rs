@@ -9,7 +9,7 @@
 //! `approach_carry[...]`, mature or not) from `trials` random starts (world reset) for at most `bound_ticks`
 //! (default 600 = 60 s), re-issuing the command on SUCCESS or FAILURE, and counts the
 //! deliveries. `AMAF_TRACE=1` prints a line per second of every trial; `EVAL_SKILL=<id>`
-//! runs that one-target skill on puck0 instead (once per trial); `AMAF_SAVE` / `AMAF_LOAD`
+//! runs that one-target skill on puck0 (or on `EVAL_TARGET`) instead (once per trial); `AMAF_SAVE` / `AMAF_LOAD`
 //! save the knowledge after training / restore it instead of training; `AMAF_ALL_OBJECTS=1`
 //! lets AMAF use every perceived object (config/ctf.yaml limits it to goal, puck0, robot).
 
@@ -70,7 +70,12 @@ fn main() {
     // EVAL_SKILL=<id>: evaluate that one-target skill on puck0 instead
     let single = std::env::var("EVAL_SKILL").ok();
     if let Some(s) = &single {
-        pushes = vec![(s.clone(), "puck0".to_string())];
+        let target = std::env::var("EVAL_TARGET").unwrap_or_else(|_| "puck0".to_string());
+        pushes = vec![(s.clone(), target)];
+    }
+    // EVAL_PUSH=<id>: only that multi-target action
+    if let Ok(only) = std::env::var("EVAL_PUSH") {
+        pushes.retain(|(id, _)| *id == only);
     }
     let mut id = 1;
     for (skill, key) in pushes {
@@ -85,14 +90,21 @@ fn main() {
                 let cmd = issue.then(|| command(id, p.tick, &skill, &targets));
                 issue = false;
                 let out = amaf.process(&p, cmd.as_ref());
+                if trace && k == 0 {
+                    println!(
+                        "    trial {trial} running {} on {:?}",
+                        out.status.skill_id, out.status.targets
+                    );
+                }
                 if trace && k % 10 == 0 {
                     let g = world.ground_truth();
                     let v = |o: &str, q: &str| p.get(o, q).unwrap_or(f64::NAN);
                     println!(
-                        "    trial {trial} k {k:3} st {} pl {:.2} err {:.2} | q a {:5.2} d {:4.2} b {:5.2} gd {:4.2} | g a {:5.2} d {:4.2} | robot ({:5.2},{:5.2}) u ({:4.0},{:4.0})",
+                        "    trial {trial} k {k:3} st {} pl {:.2} err {:.2} | q a {:5.2} d {:4.2} b {:5.2} gd {:4.2} | g a {:5.2} d {:4.2} | w a {:5.2} d {:4.2} | robot ({:5.2},{:5.2}) u ({:4.0},{:4.0})",
                         out.status.status, out.status.progress, out.status.error,
                         v("puck0", "angle"), v("puck0", "distance"), v("puck0", "behind_angle"),
                         v("puck0", "goal_distance"), v("goal", "angle"), v("goal", "distance"),
+                        v("puck0_approach", "angle"), v("puck0_approach", "distance"),
                         g.robot.x_m, g.robot.y_m, out.effort.effort[0], out.effort.effort[1]
                     );
                 }
@@ -100,10 +112,14 @@ fn main() {
                     && (out.status.status == SkillStatus::SUCCESS
                         || out.status.status == SkillStatus::FAILURE)
                 {
-                    if trace {
+                    if trace || single.is_some() {
+                        let v = |o: &str, q: &str| p.get(o, q).unwrap_or(f64::NAN);
                         println!(
-                            "    trial {trial} k {k:3} {skill} ends {}",
-                            out.status.status
+                            "    trial {trial} k {k:3} {skill} ends {} | behind_angle {:5.2} puck distance {:4.2} goal angle {:5.2}",
+                            out.status.status,
+                            v("puck0", "behind_angle"),
+                            v("puck0", "distance"),
+                            v("goal", "angle")
                         );
                     }
                     id += 1;

@@ -11,7 +11,7 @@
 use eslas_amaf::config::SkillSource;
 use eslas_amaf::AmafCore;
 use eslas_motivation::MotivationCore;
-use eslas_msgs::{EpisodeEvent, SkillCatalog, SkillStatus};
+use eslas_msgs::{EpisodeEvent, SkillCatalog, SkillCommand, SkillStatus};
 use eslas_sim::World;
 use eslas_strategy::{StrategyCore, StrategyInput};
 use std::collections::BTreeMap;
@@ -76,19 +76,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         let out = strategy.process(&input);
         if let Some(c) = &out.command {
-            *cmds_by.entry(c.skill_id.clone()).or_default() += 1;
+            *cmds_by
+                .entry(format!("{}@{}", c.skill_id, c.targets.join(",")))
+                .or_default() += 1;
         }
         for (_, e) in &out.adaptations {
             *adapt.entry(format!("{:?}", e.kind)).or_default() += 1;
         }
-        *time_by.entry(out.state.action.clone()).or_default() += dt_s;
         let a = amaf.process(&input.perception, out.command.as_ref());
+        let running = if out.state.action == SkillCommand::TRAIN {
+            out.state.action.clone()
+        } else {
+            format!("{}@{}", a.status.skill_id, a.status.targets.join(","))
+        };
+        *time_by.entry(running.clone()).or_default() += dt_s;
         if let Some(c) = &a.catalog {
             new_catalog = Some(c.clone());
         }
         match a.status.status {
-            SkillStatus::SUCCESS => ends.entry(a.status.skill_id.clone()).or_default().0 += 1,
-            SkillStatus::FAILURE => ends.entry(a.status.skill_id.clone()).or_default().1 += 1,
+            SkillStatus::SUCCESS => ends.entry(running.clone()).or_default().0 += 1,
+            SkillStatus::FAILURE => ends.entry(running.clone()).or_default().1 += 1,
             _ => {}
         }
         if let Some(id) = std::env::var_os("CTF_TRACE_SKILL") {
