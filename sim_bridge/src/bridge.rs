@@ -244,7 +244,7 @@ impl InputAbstractor {
                         behind_angle((robot.x_m, robot.y_m), (p.x_m, p.y_m), (g.x_m, g.y_m)),
                     ));
                     tuples.extend(approach_tuples(
-                        &robot,
+                        robot,
                         &approach_id(id),
                         (p.x_m, p.y_m),
                         (g.x_m, g.y_m),

@@ -6,6 +6,11 @@
 //! issue's 90 %), and the
 //! learned "decrease angle to the puck" output map is checked for the paper's shape
 //! (Fig. 16: rotation toward the puck, none when centred).
+//!
+//! AMAF sees the paper's objects (Sec. V: goal, puck, and the robot's own speed and
+//! turn rate). config/ctf.yaml adds the approach way `puck0_approach`, which spreads the
+//! same training over a third object; the `skill_eval` example measures the skills
+//! under the shipped configuration on five seeds (nodes/amaf/README.md).
 
 mod common;
 use common::*;
@@ -18,7 +23,9 @@ const MIN_TRAIN_TICKS: u64 = 20_000;
 #[test]
 fn learns_ctf_basic_skills_from_scratch() {
     let seed = 11;
-    let mut amaf = AmafCore::new(ctf_config(seed)).unwrap();
+    let mut cfg = ctf_config(seed);
+    cfg.objects = ["goal", "puck0", "robot"].map(String::from).to_vec();
+    let mut amaf = AmafCore::new(cfg).unwrap();
     let mut world = ctf_world(seed);
     let mut matured_at = None;
     for _ in 0..30 {
