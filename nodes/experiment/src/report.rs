@@ -128,10 +128,10 @@ pub fn results_markdown(runs: &[Summary], command: &str, figures_dir: &str, extr
         Some(1.5),
         |m, b| m <= b,
     );
-    // Shape targets on push times say nothing when the pushes are mostly timeouts.
+    // Shape targets on push times say little while timeouts (600 s each) are among them.
     let shape_void = learning.filter(|s| s.success_rate < 0.99).map(|s| {
         format!(
-            "learning delivered {:.1} % of its pushes (its times are timeouts)",
+            "learning delivered {:.1} % of its pushes (< 99 %: its push times include 600 s timeouts)",
             100.0 * s.success_rate
         )
     });
