@@ -84,6 +84,54 @@ fn target_key(targets: &[String]) -> String {
     targets.join(",")
 }
 
+/// The set P of basic actions (control, property) a multi-target complex action applies
+/// to each of its targets (IV-E.2): its id, summed success threshold, references and
+/// weighted actions on one target. Shared by `carry[P]` and `approach_carry[P]`.
+struct BasicSet(Vec<(Control, String)>);
+
+impl BasicSet {
+    /// `name[<basic id>+<basic id>...]`.
+    fn id(&self, name: &str) -> String {
+        let ids: Vec<String> = self
+            .0
+            .iter()
+            .map(|(c, p)| ActionDef::basic_id(c, p))
+            .collect();
+        format!("{name}[{}]", ids.join("+"))
+    }
+
+    /// t_R: the sum of the success thresholds of P.
+    fn success_threshold(&self, cfg: &AmafConfig) -> f64 {
+        self.0.iter().map(|(_, p)| cfg.success_threshold(p)).sum()
+    }
+
+    /// References P on target `t`, weight 1.
+    fn references(&self, t: usize) -> Vec<RefDef> {
+        self.0
+            .iter()
+            .map(|(c, p)| RefDef {
+                control: *c,
+                property: p.clone(),
+                target_index: t,
+                weight: 1.0,
+            })
+            .collect()
+    }
+
+    /// Weighted actions P on target `t`, coefficient 1.
+    fn actions(&self, t: usize) -> Vec<WeightedDef> {
+        self.0
+            .iter()
+            .map(|(c, p)| WeightedDef {
+                control: *c,
+                property: p.clone(),
+                target_index: t,
+                coefficient: CoefficientFn::constant(1.0),
+            })
+            .collect()
+    }
+}
+
 impl ActionManager {
     /// Creates the basic action <c, p> for every configured control and every perceived
     /// property not yet covered (IV-G: "each control can produce a basic action for each
@@ -425,59 +473,28 @@ impl ActionManager {
                 if common.len() < 2 {
                     continue; // one property: the basic action on Y already does it
                 }
-                let id = format!(
-                    "carry[{}]",
-                    common
-                        .iter()
-                        .map(|(c, p, _, _)| ActionDef::basic_id(c, p))
-                        .collect::<Vec<_>>()
-                        .join("+")
-                );
+                let set = BasicSet(common.iter().map(|(c, p, _, _)| (*c, p.clone())).collect());
+                let id = set.id("carry");
                 let key = target_key(&[(*x).clone(), (*y).clone()]);
                 if let Some(a) = self.actions.get_mut(&id) {
                     a.stats.entry(key).or_default();
                     continue;
                 }
-                let t_r: f64 = common
-                    .iter()
-                    .map(|(_, p, _, _)| cfg.success_threshold(p))
-                    .sum();
+                let t_r = set.success_threshold(cfg);
                 let s_x: f64 = common.iter().map(|(_, _, e, _)| *e).sum();
                 let s_y: f64 = common.iter().map(|(_, _, _, e)| *e).sum();
-                let refs = |t: usize| -> Vec<RefDef> {
-                    common
-                        .iter()
-                        .map(|(c, p, _, _)| RefDef {
-                            control: *c,
-                            property: p.clone(),
-                            target_index: t,
-                            weight: 1.0,
-                        })
-                        .collect()
-                };
-                let acts = |t: usize| -> Vec<WeightedDef> {
-                    common
-                        .iter()
-                        .map(|(c, p, _, _)| WeightedDef {
-                            control: *c,
-                            property: p.clone(),
-                            target_index: t,
-                            coefficient: CoefficientFn::constant(1.0),
-                        })
-                        .collect()
-                };
                 let steps = vec![
                     StepDef {
-                        references: refs(0),
+                        references: set.references(0),
                         success_threshold: t_r,
                         precondition_threshold: s_x.max(2.0 * t_r),
-                        actions: acts(0),
+                        actions: set.actions(0),
                     },
                     StepDef {
-                        references: refs(1),
+                        references: set.references(1),
                         success_threshold: t_r,
                         precondition_threshold: s_y.max(2.0 * t_r),
-                        actions: acts(1).into_iter().chain(acts(0)).collect(),
+                        actions: set.actions(1).into_iter().chain(set.actions(0)).collect(),
                     },
                 ];
                 let mut stats = BTreeMap::new();
@@ -537,38 +554,10 @@ impl ActionManager {
                     if p_set.len() < 2 {
                         continue;
                     }
-                    let id = format!(
-                        "approach_carry[{}]",
-                        p_set
-                            .iter()
-                            .map(|(c, p, _)| ActionDef::basic_id(c, p))
-                            .collect::<Vec<_>>()
-                            .join("+")
-                    );
+                    let set = BasicSet(p_set.iter().map(|(c, p, _)| (*c, p.clone())).collect());
+                    let id = set.id("approach_carry");
                     let key = target_key(&[(*z).clone(), (*x).clone(), (*y).clone()]);
-                    let t_r: f64 = p_set.iter().map(|(_, p, _)| cfg.success_threshold(p)).sum();
-                    let refs = |t: usize| -> Vec<RefDef> {
-                        p_set
-                            .iter()
-                            .map(|(c, p, _)| RefDef {
-                                control: *c,
-                                property: p.clone(),
-                                target_index: t,
-                                weight: 1.0,
-                            })
-                            .collect()
-                    };
-                    let acts = |t: usize| -> Vec<WeightedDef> {
-                        p_set
-                            .iter()
-                            .map(|(c, p, _)| WeightedDef {
-                                control: *c,
-                                property: p.clone(),
-                                target_index: t,
-                                coefficient: CoefficientFn::constant(1.0),
-                            })
-                            .collect()
-                    };
+                    let t_r = set.success_threshold(cfg);
                     let s_r = |t: usize| -> f64 {
                         p_set
                             .iter()
@@ -577,15 +566,18 @@ impl ActionManager {
                             .max(2.0 * t_r)
                     };
                     let step = |t: usize, actions: Vec<WeightedDef>| StepDef {
-                        references: refs(t),
+                        references: set.references(t),
                         success_threshold: t_r,
                         precondition_threshold: s_r(t),
                         actions,
                     };
                     let steps = vec![
-                        step(0, acts(0)),
-                        step(1, acts(1)),
-                        step(2, acts(2).into_iter().chain(acts(1)).collect()),
+                        step(0, set.actions(0)),
+                        step(1, set.actions(1)),
+                        step(
+                            2,
+                            set.actions(2).into_iter().chain(set.actions(1)).collect(),
+                        ),
                     ];
                     new_actions.push((id, key, steps));
                 }
