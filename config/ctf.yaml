@@ -41,6 +41,7 @@ eslas_sim:
     goal_y_m: 1.5
     goal_radius_m: 0.5
     spawn_wall_margin_m: 0.9
+    puck_fence_inset_m: 0.75     # a kerb that stops pucks, not the robot: no puck rests against a wall (0 = none)
     spawn_goal_clearance_m: 1.5
     spawn_robot_clearance_m: 0.8
     spawn_puck_clearance_m: 0.6

@@ -18,6 +18,12 @@
 //!   them), at least 1.5 m from the goal centre, 0.8 m from the robot and 0.6 m from other
 //!   pucks. With these sizes the scripted push ([`crate::oracle`]) takes 20-60 s per push,
 //!   leaving room for a learner that starts slower (the paper: ~1000 s for the first push).
+//! - A puck fence 0.75 m inside the walls that stops pucks but not the robot: a puck
+//!   pressed against a wall cannot be pushed off it from behind (the robot cannot get
+//!   between puck and wall), which lost pushes for every condition (`eslas_experiment
+//!   --condition learning`: 17 of 21 timeouts traced on seeds 3, 5, 6, 7 ended with the puck
+//!   at a wall). Puck centres stay 0.9 m from the walls, the spawn margin, and the robot
+//!   always fits behind a puck. `puck_fence_inset_m: 0` gives the plain arena.
 //! - One tick = 0.1 s of sim time = 2 physics substeps of 0.05 s.
 //! - Episode timeout 600 s of sim time.
 //! - Perception noise: Gaussian, sigma 0.02 rad on angles and 0.02 m on distances.
@@ -121,6 +127,14 @@ pub struct WorldConfig {
     pub goal_radius_m: f64,
     /// Minimum distance of a spawned puck centre from the walls, metres.
     pub spawn_wall_margin_m: f64,
+    /// Puck fence: a low kerb this far inside each wall that stops pucks but not the robot
+    /// (it drives over it), metres; 0 = no fence. A puck pressed against a wall cannot be
+    /// pushed off it by a robot that pushes from behind (the robot cannot get between the
+    /// puck and the wall): the push is lost for every condition. With the fence a puck
+    /// centre stays `puck_fence_inset_m + puck_radius_m` from the walls, and the robot
+    /// (0.38 m wide) always fits behind it. Needs `spawn_wall_margin_m >= puck_fence_inset_m
+    /// + puck_radius_m` (pucks spawn inside the fence).
+    pub puck_fence_inset_m: f64,
     /// Minimum distance of a spawned puck centre from the goal centre, metres.
     pub spawn_goal_clearance_m: f64,
     /// Minimum distance of a spawned puck centre from the robot centre, metres.
@@ -167,6 +181,7 @@ impl Default for WorldConfig {
             goal_y_m: 1.5,
             goal_radius_m: 0.5,
             spawn_wall_margin_m: 0.9,
+            puck_fence_inset_m: 0.75,
             spawn_goal_clearance_m: 1.5,
             spawn_robot_clearance_m: 0.8,
             spawn_puck_clearance_m: 0.6,
@@ -229,6 +244,7 @@ impl WorldConfig {
         "goal_y_m",
         "goal_radius_m",
         "spawn_wall_margin_m",
+        "puck_fence_inset_m",
         "spawn_goal_clearance_m",
         "spawn_robot_clearance_m",
         "spawn_puck_clearance_m",
@@ -278,6 +294,7 @@ impl WorldConfig {
             "goal_y_m" => self.goal_y_m = value,
             "goal_radius_m" => self.goal_radius_m = value,
             "spawn_wall_margin_m" => self.spawn_wall_margin_m = value,
+            "puck_fence_inset_m" => self.puck_fence_inset_m = value,
             "spawn_goal_clearance_m" => self.spawn_goal_clearance_m = value,
             "spawn_robot_clearance_m" => self.spawn_robot_clearance_m = value,
             "spawn_puck_clearance_m" => self.spawn_puck_clearance_m = value,
@@ -394,6 +411,7 @@ impl WorldConfig {
             ("friction", self.friction),
             ("puck_restitution", self.puck_restitution),
             ("spawn_wall_margin_m", self.spawn_wall_margin_m),
+            ("puck_fence_inset_m", self.puck_fence_inset_m),
             ("spawn_goal_clearance_m", self.spawn_goal_clearance_m),
             ("spawn_robot_clearance_m", self.spawn_robot_clearance_m),
             ("spawn_puck_clearance_m", self.spawn_puck_clearance_m),
@@ -448,6 +466,28 @@ impl WorldConfig {
                 "leaves no spawn area in the arena",
             ));
         }
+        if self.puck_fence_inset_m > 0.0 {
+            let inside = self.puck_fence_inset_m + self.puck_radius_m;
+            if self.spawn_wall_margin_m < inside - 1e-9 {
+                return Err(invalid(
+                    "spawn_wall_margin_m",
+                    self.spawn_wall_margin_m,
+                    &format!(
+                        "pucks would spawn in or outside the puck fence: must be >= \
+                         puck_fence_inset_m + puck_radius_m = {inside} m"
+                    ),
+                ));
+            }
+            if self.goal_x_m.abs() + self.goal_radius_m > hw - self.puck_fence_inset_m
+                || self.goal_y_m.abs() + self.goal_radius_m > hh - self.puck_fence_inset_m
+            {
+                return Err(invalid(
+                    "puck_fence_inset_m",
+                    self.puck_fence_inset_m,
+                    "the goal base must lie inside the puck fence",
+                ));
+            }
+        }
         let robot_half_diag = 0.5 * libm::hypot(self.robot_length_m, self.robot_width_m);
         if !self.robot_start_random
             && (self.robot_start_x_m.abs() + robot_half_diag > hw
@@ -475,7 +515,7 @@ mod tests {
     #[test]
     fn defaults_validate() {
         WorldConfig::default().validate().unwrap();
-        assert_eq!(WorldConfig::KEYS.len(), 35);
+        assert_eq!(WorldConfig::KEYS.len(), 36);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Pictures of episodes: the arena, the goal base, the pucks' and the robot's paths, drawn
 //! to PNG with plotters (no text, so no font is needed).
 //!
-//! Colours: walls grey, goal base yellow, robot path blue (final footprint dark blue),
+//! Colours: walls grey, the puck fence light grey, goal base yellow, robot path blue (final footprint dark blue),
 //! puck paths red (a new segment after every respawn; final pucks filled red), deliveries
 //! green crosses.
 
@@ -111,6 +111,17 @@ pub fn render_png(
             .draw_series(std::iter::once(Rectangle::new(
                 [(x0, y0), (x1, y1)],
                 grey.filled(),
+            )))
+            .map_err(|e| err(e.to_string()))?;
+    }
+    let inset = c.puck_fence_inset_m;
+    if inset > 0.0 {
+        let (fw, fh) = (hw - inset, hh - inset);
+        let light = RGBColor(190, 190, 190);
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(-fw, -fh), (fw, -fh), (fw, fh), (-fw, fh), (-fw, -fh)],
+                light.stroke_width(2),
             )))
             .map_err(|e| err(e.to_string()))?;
     }

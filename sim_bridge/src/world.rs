@@ -6,7 +6,10 @@
 //! before every physics substep from the commanded (acceleration-limited) tangent and
 //! rotation speeds, so the robot drives like a differential drive but is stopped by walls
 //! (like Stage's stall) and pushes pucks. Pucks are dynamic discs with linear and angular
-//! damping: they slide when pushed and come to rest.
+//! damping: they slide when pushed and come to rest. A puck fence
+//! ([`WorldConfig::puck_fence_inset_m`], 0.75 m inside the walls by default) stops pucks but
+//! not the robot, so no puck can come to rest against a wall where no push from behind
+//! could free it (collision groups: walls hit everything, the fence only pucks).
 //!
 //! # Actuation
 //! A [`MotorEffort`] has two efforts in percent of the maxima: `[tangent, rotation]`,
@@ -308,6 +311,21 @@ impl std::fmt::Debug for World {
     }
 }
 
+/// Collision groups: walls collide with everything (rapier's default); the puck fence
+/// only with pucks; the robot with everything but the fence.
+const ROBOT_GROUP: Group = Group::GROUP_1;
+const FENCE_GROUP: Group = Group::GROUP_2;
+const PUCK_GROUP: Group = Group::GROUP_3;
+const ROBOT_GROUPS: InteractionGroups = InteractionGroups::new(
+    ROBOT_GROUP,
+    Group::ALL.difference(FENCE_GROUP),
+    InteractionTestMode::And,
+);
+const FENCE_GROUPS: InteractionGroups =
+    InteractionGroups::new(FENCE_GROUP, PUCK_GROUP, InteractionTestMode::And);
+const PUCK_GROUPS: InteractionGroups =
+    InteractionGroups::new(PUCK_GROUP, Group::ALL, InteractionTestMode::And);
+
 impl World {
     /// Builds the world of `config` (validated first), robot at its start pose and pucks at
     /// random free places drawn from `config.seed`.
@@ -333,6 +351,26 @@ impl World {
                 ColliderBuilder::cuboid(hx, hy).friction(friction),
             );
         }
+        // The puck fence (WorldConfig::puck_fence_inset_m): four thin bars whose inner faces
+        // lie the inset inside the walls, colliding with pucks only (the robot drives over).
+        let inset = config.puck_fence_inset_m as f32;
+        if inset > 0.0 {
+            let tf = 0.1_f32;
+            let (fw, fh) = (hw - inset, hh - inset);
+            for (x, y, hx, hy) in [
+                (0.0, fh + tf, fw + 2.0 * tf, tf),
+                (0.0, -fh - tf, fw + 2.0 * tf, tf),
+                (fw + tf, 0.0, tf, fh + 2.0 * tf),
+                (-fw - tf, 0.0, tf, fh + 2.0 * tf),
+            ] {
+                physics.insert(
+                    RigidBodyBuilder::fixed().translation(Vector::new(x, y)),
+                    ColliderBuilder::cuboid(hx, hy)
+                        .friction(friction)
+                        .collision_groups(FENCE_GROUPS),
+                );
+            }
+        }
         let (robot, _) = physics.insert(
             RigidBodyBuilder::dynamic().can_sleep(false),
             ColliderBuilder::cuboid(
@@ -341,7 +379,8 @@ impl World {
             )
             .mass(config.robot_mass_kg as f32)
             .friction(friction)
-            .restitution(0.0),
+            .restitution(0.0)
+            .collision_groups(ROBOT_GROUPS),
         );
         let mut pucks = Vec::with_capacity(config.puck_count as usize);
         for _ in 0..config.puck_count {
@@ -352,7 +391,8 @@ impl World {
                 ColliderBuilder::ball(config.puck_radius_m as f32)
                     .mass(config.puck_mass_kg as f32)
                     .friction(friction)
-                    .restitution(config.puck_restitution as f32),
+                    .restitution(config.puck_restitution as f32)
+                    .collision_groups(PUCK_GROUPS),
             );
             pucks.push(h);
         }

@@ -205,7 +205,11 @@ fn pushed_puck_moves_and_comes_to_rest() {
 
 #[test]
 fn walls_stop_robot_and_pucks() {
-    let mut w = World::new(WorldConfig::default()).unwrap();
+    let mut w = World::new(WorldConfig {
+        puck_fence_inset_m: 0.0,
+        ..WorldConfig::default()
+    })
+    .unwrap();
     let half = w.config().arena_width_m / 2.0;
     w.set_robot_pose(Pose2D::new(1.0, -2.0, 0.0)).unwrap();
     w.set_puck_pose(0, Pose2D::new(1.6, -2.0, 0.0)).unwrap();
@@ -224,6 +228,73 @@ fn walls_stop_robot_and_pucks() {
         "robot not stalled: {:?}",
         w.robot_velocity()
     );
+}
+
+/// The puck fence stops a pushed puck `puck_fence_inset_m` inside the wall; the robot
+/// drives on over it to the wall, and gets behind a puck resting at the fence.
+#[test]
+fn the_fence_stops_pucks_not_the_robot() {
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    let c = w.config().clone();
+    let half = c.arena_width_m / 2.0;
+    let fence = half - c.puck_fence_inset_m;
+    // push the puck right, into the fence
+    w.set_robot_pose(Pose2D::new(1.0, -1.0, 0.0)).unwrap();
+    w.set_puck_pose(0, Pose2D::new(1.5, -1.0, 0.0)).unwrap();
+    for _ in 0..100 {
+        w.step(&effort(100.0, 0.0));
+    }
+    let p = w.puck_poses()[0];
+    assert!(
+        (p.x_m + c.puck_radius_m - fence).abs() < 0.03,
+        "puck not at the fence ({fence} m): {p:?}"
+    );
+    // without a puck in the way the robot crosses the fence and is stopped by the wall
+    w.set_robot_pose(Pose2D::new(1.0, 0.5, 0.0)).unwrap();
+    for _ in 0..100 {
+        w.step(&effort(100.0, 0.0));
+    }
+    let r = w.robot_pose();
+    assert!(
+        r.x_m + c.robot_length_m / 2.0 > half - 0.03 && r.x_m < half,
+        "robot not at the wall ({half} m): {r:?}"
+    );
+    // from between fence and wall the robot pushes the resting puck back into the field
+    w.set_robot_pose(Pose2D::new(half - 0.25, p.y_m, PI))
+        .unwrap();
+    for _ in 0..30 {
+        w.step(&effort(100.0, 0.0));
+    }
+    let q = w.puck_poses()[0];
+    assert!(
+        q.x_m < p.x_m - 0.5,
+        "puck not pushed off the fence: {p:?} -> {q:?}"
+    );
+}
+
+#[test]
+fn a_puck_fence_must_leave_room() {
+    let bad = WorldConfig {
+        spawn_wall_margin_m: 0.5,
+        ..WorldConfig::default()
+    };
+    let err = World::new(bad).unwrap_err().to_string();
+    assert!(
+        err.contains("spawn_wall_margin_m") && err.contains("fence"),
+        "{err}"
+    );
+    let bad = WorldConfig {
+        puck_fence_inset_m: 1.2,
+        spawn_wall_margin_m: 1.35,
+        ..WorldConfig::default()
+    };
+    let err = World::new(bad).unwrap_err().to_string();
+    assert!(err.contains("puck_fence_inset_m"), "{err}");
+    let bad = WorldConfig {
+        puck_fence_inset_m: f64::NAN,
+        ..WorldConfig::default()
+    };
+    assert!(World::new(bad).is_err());
 }
 
 #[test]

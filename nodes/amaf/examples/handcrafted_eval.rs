@@ -34,7 +34,14 @@ fn main() {
             let mut cfg = ctf_config(seed);
             cfg.skills = SkillSource::Handcrafted;
             let mut amaf = AmafCore::new(cfg).expect("config");
-            let mut world = ctf_world(seed);
+            // the plain arena (no puck fence): the wall and corner scenarios need walls
+            let mut world = eslas_sim::World::new(eslas_sim::WorldConfig {
+                seed,
+                robot_start_random: true,
+                puck_fence_inset_m: 0.0,
+                ..eslas_sim::WorldConfig::default()
+            })
+            .expect("world");
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
             world.reset();
             let (hw, hh) = (

@@ -21,7 +21,12 @@ fn main() {
     }
     let ticks = a.get(5).map_or(1500, |t| *t as u64);
     let cfg = AmafConfig::default();
-    let mut world = World::new(WorldConfig::default()).expect("world");
+    // the plain arena (no puck fence): the wall and corner cases
+    let mut world = World::new(WorldConfig {
+        puck_fence_inset_m: 0.0,
+        ..WorldConfig::default()
+    })
+    .expect("world");
     world
         .set_puck_pose(
             0,

@@ -26,7 +26,16 @@ fn learns_ctf_basic_skills_from_scratch() {
     let mut cfg = ctf_config(seed);
     cfg.objects = ["goal", "puck0", "robot"].map(String::from).to_vec();
     let mut amaf = AmafCore::new(cfg).unwrap();
-    let mut world = ctf_world(seed);
+    // The plain arena (no puck fence), the world this regression figure was measured in;
+    // the shipped world (config/ctf.yaml: fence, approach way) is measured by the
+    // `skill_eval` example (nodes/amaf/README.md).
+    let mut world = eslas_sim::World::new(eslas_sim::WorldConfig {
+        seed,
+        robot_start_random: true,
+        puck_fence_inset_m: 0.0,
+        ..eslas_sim::WorldConfig::default()
+    })
+    .unwrap();
     let mut matured_at = None;
     for _ in 0..30 {
         train(&mut amaf, &mut world, 1000, |_| {});

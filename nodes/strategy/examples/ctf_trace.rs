@@ -5,7 +5,7 @@
 //!
 //! `cargo run --release -p eslas_strategy --example ctf_trace -- [manual|learning] SEED PUSHES [config.yaml]`
 //!
-//! Prints, per push: its time, outcome, the sim seconds each action ran and how many
+//! Prints, per push: its time, outcome (and where a timed-out push left robot and pucks), the sim seconds each action ran and how many
 //! commands issued it, regions, interactions, and the splits/merges by heuristic.
 
 use eslas_amaf::config::SkillSource;
@@ -123,9 +123,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 g.time_s, out.state.action, g.robot.x_m, g.robot.y_m, g.pucks, g.goal
             );
         }
+        let before = world.ground_truth();
         for ev in world.step(&a.effort) {
             if ev.outcome == EpisodeEvent::RESET {
                 continue;
+            }
+            if ev.outcome != EpisodeEvent::DELIVERED {
+                // where a timed-out push left the robot and the pucks (the last tick's pose)
+                let pucks: Vec<String> = before
+                    .pucks
+                    .iter()
+                    .map(|p| format!("({:.2}, {:.2})", p.x_m, p.y_m))
+                    .collect();
+                println!(
+                    "      timeout: robot ({:.2}, {:.2}) pucks {}",
+                    before.robot.x_m,
+                    before.robot.y_m,
+                    pucks.join(" ")
+                );
             }
             done += 1;
             times.push(ev.duration_s);
