@@ -106,9 +106,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let g = world.ground_truth();
                 let p = |o: &str, q: &str| input.perception.get(o, q).unwrap_or(f64::NAN);
                 println!(
-                    "      t {:.1} {} {:?} st {} pl {:.2} err {:.2} | q a {:.2} d {:.2} gd {:.2} | g a {:.2} d {:.2} | robot ({:.2},{:.2}) pucks {:?}",
+                    "      t {:.1} {} {:?} st {} pl {:.2} err {:.2} | q a {:.2} d {:.2} gd {:.2} behind {:.2} | way a {:.2} d {:.2} | g a {:.2} d {:.2} | robot ({:.2},{:.2}) pucks {:?}",
                     g.time_s, a.status.skill_id, a.status.targets, a.status.status, a.status.progress, a.status.error,
-                    p("puck0", "angle"), p("puck0", "distance"), p("puck0", "goal_distance"),
+                    p("puck0", "angle"), p("puck0", "distance"), p("puck0", "goal_distance"), p("puck0", "behind_angle"),
+                    p("puck0_approach", "angle"), p("puck0_approach", "distance"),
                     p("goal", "angle"), p("goal", "distance"), g.robot.x_m, g.robot.y_m, g.pucks
                 );
             }
