@@ -122,7 +122,7 @@ eslas_amaf:
     failure_window_ticks: 200
     ineffective_window_ticks: 10 # an output held 1 s without its predicted effect (wall) is avoided
     complex_prerequisite_factor: 0.2  # complex actions wait (interest x 0.2) for their basic actions
-    retire_after_failures: 0     # off: with the approach way the rule cost deliveries (nodes/experiment/README.md); 4 = retire after 4 failures in a row
+    retire_after_failures: 4     # retire a target list after 4 failures in a row (with the puck fence it helps: nodes/experiment/README.md); 0 = off
     # handcrafted skill set (skills: handcrafted; nodes/amaf/README.md, AmafConfig handcrafted_*)
     handcrafted_reach_distance_m: 0.6   # approach_puck succeeds within this distance
     handcrafted_goal_distance_m: 0.5    # push_puck_to_goal succeeds at the goal's radius (or on the respawn jump)
