@@ -326,6 +326,31 @@ const FENCE_GROUPS: InteractionGroups =
 const PUCK_GROUPS: InteractionGroups =
     InteractionGroups::new(PUCK_GROUP, Group::ALL, InteractionTestMode::And);
 
+/// Four fixed bars of half thickness `t` whose inner faces lie at x = +-`inner.0` and
+/// y = +-`inner.1`, overlapping at the corners (the walls, the puck fence).
+fn insert_bars(
+    physics: &mut PhysicsWorld,
+    inner: (f32, f32),
+    t: f32,
+    friction: f32,
+    groups: InteractionGroups,
+) {
+    let (hw, hh) = inner;
+    for (x, y, hx, hy) in [
+        (0.0, hh + t, hw + 2.0 * t, t),
+        (0.0, -hh - t, hw + 2.0 * t, t),
+        (hw + t, 0.0, t, hh + 2.0 * t),
+        (-hw - t, 0.0, t, hh + 2.0 * t),
+    ] {
+        physics.insert(
+            RigidBodyBuilder::fixed().translation(Vector::new(x, y)),
+            ColliderBuilder::cuboid(hx, hy)
+                .friction(friction)
+                .collision_groups(groups),
+        );
+    }
+}
+
 impl World {
     /// Builds the world of `config` (validated first), robot at its start pose and pucks at
     /// random free places drawn from `config.seed`.
@@ -340,36 +365,24 @@ impl World {
         let t = (config.wall_thickness_m / 2.0) as f32;
         let friction = config.friction as f32;
         // Four walls overlapping at the corners.
-        for (x, y, hx, hy) in [
-            (0.0, hh + t, hw + 2.0 * t, t),
-            (0.0, -hh - t, hw + 2.0 * t, t),
-            (hw + t, 0.0, t, hh + 2.0 * t),
-            (-hw - t, 0.0, t, hh + 2.0 * t),
-        ] {
-            physics.insert(
-                RigidBodyBuilder::fixed().translation(Vector::new(x, y)),
-                ColliderBuilder::cuboid(hx, hy).friction(friction),
-            );
-        }
+        insert_bars(
+            &mut physics,
+            (hw, hh),
+            t,
+            friction,
+            InteractionGroups::all(),
+        );
         // The puck fence (WorldConfig::puck_fence_inset_m): four thin bars whose inner faces
         // lie the inset inside the walls, colliding with pucks only (the robot drives over).
         let inset = config.puck_fence_inset_m as f32;
         if inset > 0.0 {
-            let tf = 0.1_f32;
-            let (fw, fh) = (hw - inset, hh - inset);
-            for (x, y, hx, hy) in [
-                (0.0, fh + tf, fw + 2.0 * tf, tf),
-                (0.0, -fh - tf, fw + 2.0 * tf, tf),
-                (fw + tf, 0.0, tf, fh + 2.0 * tf),
-                (-fw - tf, 0.0, tf, fh + 2.0 * tf),
-            ] {
-                physics.insert(
-                    RigidBodyBuilder::fixed().translation(Vector::new(x, y)),
-                    ColliderBuilder::cuboid(hx, hy)
-                        .friction(friction)
-                        .collision_groups(FENCE_GROUPS),
-                );
-            }
+            insert_bars(
+                &mut physics,
+                (hw - inset, hh - inset),
+                0.1,
+                friction,
+                FENCE_GROUPS,
+            );
         }
         let (robot, _) = physics.insert(
             RigidBodyBuilder::dynamic().can_sleep(false),

@@ -34,14 +34,8 @@ fn main() {
             let mut cfg = ctf_config(seed);
             cfg.skills = SkillSource::Handcrafted;
             let mut amaf = AmafCore::new(cfg).expect("config");
-            // the plain arena (no puck fence): the wall and corner scenarios need walls
-            let mut world = eslas_sim::World::new(eslas_sim::WorldConfig {
-                seed,
-                robot_start_random: true,
-                puck_fence_inset_m: 0.0,
-                ..eslas_sim::WorldConfig::default()
-            })
-            .expect("world");
+            // the plain arena: the wall and corner scenarios need walls
+            let mut world = plain_arena_world(seed);
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
             world.reset();
             let (hw, hh) = (

@@ -29,13 +29,7 @@ fn learns_ctf_basic_skills_from_scratch() {
     // The plain arena (no puck fence), the world this regression figure was measured in;
     // the shipped world (config/ctf.yaml: fence, approach way) is measured by the
     // `skill_eval` example (nodes/amaf/README.md).
-    let mut world = eslas_sim::World::new(eslas_sim::WorldConfig {
-        seed,
-        robot_start_random: true,
-        puck_fence_inset_m: 0.0,
-        ..eslas_sim::WorldConfig::default()
-    })
-    .unwrap();
+    let mut world = plain_arena_world(seed);
     let mut matured_at = None;
     for _ in 0..30 {
         train(&mut amaf, &mut world, 1000, |_| {});

@@ -30,15 +30,8 @@ fn pushes_from_spawn_are_delivered() {
 
 fn placed(seed: u64, puck: (f64, f64), robot: (f64, f64, f64)) -> eslas_sim::World {
     use eslas_sim::geom::Pose2D;
-    // the plain arena (no puck fence): these scenes are about walls, which a robot's own
-    // world may have without a fence
-    let mut world = eslas_sim::World::new(eslas_sim::WorldConfig {
-        seed,
-        robot_start_random: true,
-        puck_fence_inset_m: 0.0,
-        ..eslas_sim::WorldConfig::default()
-    })
-    .expect("world");
+    // the plain arena: these scenes are about walls, which a robot's own world may have
+    let mut world = plain_arena_world(seed);
     world.reset();
     world
         .set_puck_pose(
