@@ -1,9 +1,9 @@
 //! Pictures of episodes: the arena, the goal base, the pucks' and the robot's paths, drawn
 //! to PNG with plotters (no text, so no font is needed).
 //!
-//! Colours: walls grey, the puck fence light grey, goal base yellow, robot path blue (final footprint dark blue),
-//! puck paths red (a new segment after every respawn; final pucks filled red), deliveries
-//! green crosses.
+//! Colours: walls grey, the puck fence light grey, goal base yellow, robot path blue
+//! (final footprint dark blue), puck paths red (a new segment after every respawn; final
+//! pucks filled red), deliveries green crosses.
 
 use crate::geom::Pose2D;
 use crate::world::{puck_id, World};

@@ -5,8 +5,9 @@
 //!
 //! `cargo run --release -p eslas_strategy --example ctf_trace -- [manual|learning] SEED PUSHES [config.yaml]`
 //!
-//! Prints, per push: its time, outcome (and where a timed-out push left robot and pucks), the sim seconds each action ran and how many
-//! commands issued it, regions, interactions, and the splits/merges by heuristic.
+//! Prints, per push: its time, outcome (and where a timed-out push left robot and
+//! pucks), the sim seconds each action ran and how many commands issued it, regions,
+//! interactions, and the splits/merges by heuristic.
 
 use eslas_amaf::config::SkillSource;
 use eslas_amaf::AmafCore;

@@ -24,6 +24,7 @@ use eslas_msgs::{
 use eslas_runtime::{ros_error, ros_info, shutdown_signal, Node, Qos};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
+use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -180,19 +181,18 @@ async fn run(node: &Node) -> Result<(), String> {
     let mut digest_until: Option<u64> = None;
     let mut digest_wait: Option<Instant> = None;
     let mut last_event_tick = 0u64;
-    // Efforts of ticks at or after the last event seen: an effort can arrive before the
-    // event of its own tick (different topics), and the efforts after the final event
-    // are not part of the run; they wait here until an event tells which side they are on.
-    let mut pending: std::collections::VecDeque<(u64, Vec<f64>)> = Default::default();
-    let flush = |digest: &mut EffortDigest,
-                 pending: &mut std::collections::VecDeque<(u64, Vec<f64>)>,
-                 before: u64| {
-        while pending.front().is_some_and(|(t, _)| *t < before) {
-            if let Some((t, e)) = pending.pop_front() {
-                digest.push(t, &e);
+    // Efforts wait here until an event tells which side of the run's end they are on: an
+    // effort can arrive before the event of its own tick (different topics), and the
+    // efforts after the final event are not part of the run.
+    let mut pending: VecDeque<(u64, Vec<f64>)> = VecDeque::new();
+    let flush =
+        |digest: &mut EffortDigest, pending: &mut VecDeque<(u64, Vec<f64>)>, before: u64| {
+            while pending.front().is_some_and(|(t, _)| *t < before) {
+                if let Some((t, e)) = pending.pop_front() {
+                    digest.push(t, &e);
+                }
             }
-        }
-    };
+        };
     let mut stop = std::pin::pin!(shutdown_signal());
     ros_info!(node, "recording to {} ({} pushes)", out.display(), pushes);
     loop {
@@ -217,9 +217,7 @@ async fn run(node: &Node) -> Result<(), String> {
             }
             Tracked::Event(ev) => {
                 last_event_tick = last_event_tick.max(ev.tick);
-                if digest_until.is_none() {
-                    flush(&mut digest, &mut pending, last_event_tick);
-                }
+                flush(&mut digest, &mut pending, last_event_tick);
                 book.event(ev, ev.stamp.as_secs_f64(), stats);
                 let k = book.records().len();
                 let what = if ev.outcome == EpisodeEvent::DELIVERED {
@@ -236,7 +234,6 @@ async fn run(node: &Node) -> Result<(), String> {
             Tracked::Effort(e) => match digest_until {
                 Some(t) if e.tick < t => digest.push(e.tick, &e.effort),
                 Some(_) => {}
-                None if e.tick < last_event_tick => digest.push(e.tick, &e.effort),
                 None => pending.push_back((e.tick, e.effort.clone())),
             },
             Tracked::Other => {}
