@@ -89,6 +89,7 @@ eslas_strategy:
     skill_commitment: true     # a running skill is not preempted at theta_o/theta_r/theta_t (README: measured)
     commit_max_s: 30.0         # ... for at most 30 s, then chosen again (a stuck skill is replaced or restarted)
     commit_train: true         # ... and `train` until its training trial ends (learning: complex actions need whole trials)
+    commit_train_max_s: 45.0   # ... for at most 45 s: above AMAF's longest trial (max_action_ticks 400 = 40 s), so no trial is cut short
     instant_success_s: 0.25    # a skill that succeeds this soon after its command is left out of the next decision
     train_offer: always        # the manual condition sets until_skill (eslas_experiment, ctf.sh --manual)
 

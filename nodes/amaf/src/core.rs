@@ -637,6 +637,7 @@ impl AmafCore {
             ));
             return;
         }
+        self.interrupt_trial();
         self.mode = Mode::Execute {
             command_id: cmd.command_id,
             skill_id: cmd.skill_id.clone(),
@@ -679,6 +680,23 @@ impl AmafCore {
                 self.explore = Some((tick + self.cfg.explore_hold_ticks, u.clone()));
                 u
             }
+        }
+    }
+
+    /// A training trial cut short by a skill command counts as a failed trial: it did not
+    /// reach its goal in the time it had. Dropped unlogged, a trial that never ends
+    /// within the strategy's `train` commitment (a carry longer than `commit_max_s`)
+    /// would never count: its list would stay "untried" (interest 2, `interest`) and
+    /// take every training period while the lists it crowds out (seed 9: the approach
+    /// way's `decrease_distance` at 5 of the 6 trials maturity needs) never mature.
+    fn interrupt_trial(&mut self) {
+        if let Some(r) = self
+            .running
+            .as_mut()
+            .filter(|r| r.training && !r.finished())
+        {
+            r.status = SkillStatus::FAILURE;
+            self.log_trial();
         }
     }
 
@@ -1210,6 +1228,55 @@ mod tests {
             efforts.push(out.effort.effort);
         }
         efforts
+    }
+
+    /// A training trial cut short by a skill command is logged as a failed training trial
+    /// (it counts towards maturity and interest), and an ignored command cuts nothing.
+    #[test]
+    fn a_training_trial_cut_by_a_command_counts_as_a_failure() {
+        let mut core = AmafCore::new(AmafConfig {
+            explore_ticks: 300,
+            ..config(true)
+        })
+        .unwrap();
+        let mut x = 0.5;
+        let mut t = 0;
+        // train until a trial runs
+        while !core.running.as_ref().is_some_and(|r| r.training) {
+            run(&mut core, &mut x, t, 1);
+            t += 1;
+            assert!(t < 3000, "no training trial started");
+        }
+        let (id, targets) = core
+            .running
+            .as_ref()
+            .map(|r| (r.action_id.clone(), r.targets.clone()))
+            .unwrap();
+        let logged = core.k.log.trials.len();
+        let mut command = |core: &mut AmafCore, command_id: u64, skill: &str, t: u64| {
+            let cmd = SkillCommand {
+                command_id,
+                skill_id: skill.to_string(),
+                targets: targets.clone(),
+                ..Default::default()
+            };
+            let out = core.process(&perception(t, x), Some(&cmd));
+            x = step_world(x, &out.effort.effort);
+        };
+        // an unknown skill is ignored: the trial runs on
+        command(&mut core, 2, "no_such_skill", t);
+        assert!(core.running.as_ref().is_some_and(|r| r.training));
+        assert_eq!(core.k.log.trials.len(), logged);
+        // a (mature) skill of the catalog takes over: the trial is logged as failed
+        if let Some(a) = core.k.actions.actions.get_mut(&id) {
+            a.mature = true;
+        }
+        command(&mut core, 3, &id, t + 1);
+        let rec = core.k.log.trials.back().unwrap();
+        assert_eq!(core.k.log.trials.len(), logged + 1);
+        assert_eq!((&rec.action_id, &rec.targets), (&id, &targets));
+        assert!(rec.training && !rec.success, "{rec:?}");
+        assert!(core.running.as_ref().is_some_and(|r| !r.training));
     }
 
     #[test]

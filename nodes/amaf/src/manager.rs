@@ -200,7 +200,15 @@ impl ActionManager {
     /// How interesting it is to train `id` on `targets`: the ACTION MANAGER's score of a
     /// knowledge unit, "how interesting it is to execute that action during the training
     /// modality" (paper IV-F), ranked by the ACTION INTERPRETER for `train` (IV-H). High for
-    /// untried (2) and unreliable (~1-1.5) actions, low for mature ones (0.1-0.4).
+    /// untried (2) and unreliable (~1-2) actions, low for mature ones (0.1-0.4).
+    ///
+    /// Among the unreliable lists (not mature) the paper gives no order; here the one that
+    /// succeeds more ranks higher (1 + 0.5 x recent success rate + 1 / (1 + trials)): it
+    /// is the closest to maturity, so a trial of it is the most likely to add a skill.
+    /// The opposite order (failing lists first) let lists that fail again and again take
+    /// the training time from a list one success short of maturity (seed 9: the approach
+    /// way's `decrease_distance` at 5 of 6 trials, all successes, for 30 pushes;
+    /// nodes/experiment/README.md).
     ///
     /// Two factors where the paper is silent: a complex action whose component basic
     /// actions are not all mature on the targets it uses them on is scaled by
@@ -222,7 +230,7 @@ impl ActionManager {
         let base = match stats {
             None => 2.0,
             Some(s) if s.mature => 0.1 + 0.3 * (1.0 - s.recent_rate()),
-            Some(s) => 1.0 - 0.5 * s.recent_rate() + 1.0 / (1.0 + s.trials as f64),
+            Some(s) => 1.0 + 0.5 * s.recent_rate() + 1.0 / (1.0 + s.trials as f64),
         };
         // retirement as a back-off: x factor per `retire_after_failures` failures in a row
         let retirements = match (stats, cfg.retire_after_failures) {
@@ -792,7 +800,7 @@ mod tests {
         let mut log = CentralLog::new(10, 10);
         let (p, g) = (["puck0".to_string()], ["goal".to_string()]);
         let angle = "decrease_angle";
-        // two failures: unreliable, interest still ~1 (above a list that succeeds)
+        // two failures: unreliable, interest still above 1 (below a list that succeeds)
         for _ in 0..2 {
             trial(&mut log, angle, "goal", false, 2.0);
             trial(&mut log, angle, "puck0", true, 2.0);
@@ -811,7 +819,8 @@ mod tests {
             "{retired}"
         );
         let ok = am.interest(angle, &p, &cfg);
-        assert!((ok - (1.0 - 0.5 + 1.0 / 4.0)).abs() < 1e-12, "{ok}");
+        assert!((ok - (1.0 + 0.5 + 1.0 / 4.0)).abs() < 1e-12, "{ok}");
+        assert!(two < ok, "a list that succeeds ranks above one that fails");
         assert!(retired < ok);
         // 0 = never retire: the old rule
         let off = AmafConfig {

@@ -152,6 +152,11 @@ pub struct StrategyConfig {
     /// theta_r, theta_t end one every ~2 s in CTF) is cut before it ends and never counts
     /// towards maturity: a multi-step complex action cannot mature. Default false.
     pub commit_train: bool,
+    /// Commitment of `train` (with `commit_train`) lasts at most this long, seconds (sim
+    /// time since the command), instead of `commit_max_s`: set it above AMAF's longest
+    /// trial (`max_action_ticks`), so that a trial is not cut short (AMAF counts a cut
+    /// trial as a failure). Default 60 s.
+    pub commit_train_max_s: f64,
     /// A skill of the catalog that reports success within this many seconds of its
     /// command (sim time) is left out of the very next decision: an option whose goal
     /// already holds terminates at once (its initiation set excludes the states where
@@ -215,6 +220,7 @@ impl Default for StrategyConfig {
             skill_commitment: false,
             commit_max_s: 60.0,
             commit_train: false,
+            commit_train_max_s: 60.0,
             instant_success_s: 0.25,
             deadline_s: 0.0,
             max_drives: 16,
@@ -278,6 +284,7 @@ impl StrategyConfig {
         pos("theta_r", self.theta_r)?;
         pos("theta_t_s", self.theta_t_s)?;
         pos("commit_max_s", self.commit_max_s)?;
+        pos("commit_train_max_s", self.commit_train_max_s)?;
         nonneg("instant_success_s", self.instant_success_s)?;
         nonneg("theta_tv", self.theta_tv)?;
         if !(self.theta_f > 0.0 && self.theta_f < 0.5) {

@@ -564,7 +564,12 @@ impl StrategyCore {
                 .is_some_and(|a| (a != TRAIN_IDX || self.cfg.commit_train) && self.offered(a));
         // ... for at most `commit_max_s` (a skill that neither ends nor fails): then the
         // policy chooses again and the choice is issued as a new command.
-        let lapsed = committed && t - self.command_time_s >= self.cfg.commit_max_s;
+        let commit_s = if self.running == Some(TRAIN_IDX) {
+            self.cfg.commit_train_max_s
+        } else {
+            self.cfg.commit_max_s
+        };
+        let lapsed = committed && t - self.command_time_s >= commit_s;
         // A skill that succeeded at once is left out of this decision
         // (`instant_success_s`): choosing it again would change nothing.
         self.left_out = match (self.skill_ended, self.running) {

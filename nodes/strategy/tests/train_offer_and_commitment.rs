@@ -194,12 +194,18 @@ fn a_skill_mature_on_several_targets_is_one_action_per_target_list() {
 
 /// Runs 150 ticks with `train`, `left` and `right` offered; every command (AMAF's
 /// training trial for `train`) ends with success 25 ticks after it was issued. Returns the
-/// (tick, skill) of every command.
-fn ending_commands(commit_train: bool) -> Vec<(u64, String)> {
+/// (tick, skill) of every command. Commitment lasts `commit_max_s` (`train`:
+/// `commit_train_max_s`).
+fn ending_commands(
+    commit_train: bool,
+    commit_max_s: f64,
+    commit_train_max_s: f64,
+) -> Vec<(u64, String)> {
     let cfg = StrategyConfig {
         skill_commitment: true,
-        commit_max_s: 100.0,
+        commit_max_s,
         commit_train,
+        commit_train_max_s,
         ..config()
     };
     let mut core = StrategyCore::new(cfg).unwrap();
@@ -239,17 +245,40 @@ fn commit_train_keeps_train_until_its_trial_ends() {
             .collect()
     };
     // with commit_train every command, train included, runs until its end
-    let with = ending_commands(true);
+    let with = ending_commands(true, 100.0, 100.0);
     assert!(with.iter().any(|c| c.1 == "train"), "{with:?}");
     assert!(gaps(&with).iter().all(|g| g.0 == 26), "{with:?}");
     // without it train is preempted at an interaction end before its trial ends
-    let without = ending_commands(false);
+    let without = ending_commands(false, 100.0, 100.0);
     let g = gaps(&without);
     assert!(g.iter().any(|g| g.1 == "train" && g.0 < 26), "{without:?}");
     assert!(
         g.iter().filter(|g| g.1 != "train").all(|g| g.0 == 26),
         "{without:?}"
     );
+}
+
+/// `commit_train_max_s` bounds the commitment of `train` apart from the skills': with
+/// skills lapsing after 1 s, a 2.5 s training trial still runs to its end.
+#[test]
+fn train_commitment_has_its_own_bound() {
+    let c = ending_commands(true, 1.0, 100.0);
+    let gaps: Vec<(u64, &str)> = c
+        .windows(2)
+        .map(|w| (w[1].0 - w[0].0, w[0].1.as_str()))
+        .collect();
+    assert!(gaps.iter().any(|g| g.1 == "train"), "{c:?}");
+    assert!(
+        gaps.iter().filter(|g| g.1 == "train").all(|g| g.0 == 26),
+        "{c:?}"
+    );
+    assert!(
+        gaps.iter().filter(|g| g.1 != "train").all(|g| g.0 < 26),
+        "{c:?}"
+    );
+    // the same bound for both: train lapses like the skills
+    let c = ending_commands(true, 1.0, 1.0);
+    assert!(c.windows(2).all(|w| w[1].0 - w[0].0 < 26), "{c:?}");
 }
 
 /// Runs 200 ticks with `left` and `right` offered (no `train`); every command ends with
