@@ -103,22 +103,55 @@ impl Logger {
     }
 }
 
+/// Handle of the installed filter when it is ours (no `RUST_LOG`), so that
+/// [`quiet_dds_teardown`] can change it.
+static FILTER: std::sync::OnceLock<
+    tracing_subscriber::reload::Handle<tracing_subscriber::EnvFilter, tracing_subscriber::Registry>,
+> = std::sync::OnceLock::new();
+
+/// The node level of the filter we installed (for [`quiet_dds_teardown`]).
+static NODE_LEVEL: std::sync::OnceLock<&'static str> = std::sync::OnceLock::new();
+
 /// Installs the stderr `tracing` subscriber once per process: `RUST_LOG` when set, else
 /// `level` for the nodes, errors only for the DDS stack (`rustdds`, `ros2_client`).
 pub fn init_tracing(level: LogLevel) {
-    let filter = match std::env::var("RUST_LOG") {
-        Ok(f) if !f.trim().is_empty() => f,
-        _ => format!(
+    use tracing_subscriber::layer::SubscriberExt;
+    use tracing_subscriber::util::SubscriberInitExt;
+    let user = std::env::var("RUST_LOG")
+        .ok()
+        .filter(|f| !f.trim().is_empty());
+    let filter = user.clone().unwrap_or_else(|| {
+        format!(
             "{},rustdds=error,ros2_client=error,ros2_client::rosout=off",
             level.as_filter()
-        ),
-    };
+        )
+    });
     let env_filter = tracing_subscriber::EnvFilter::try_new(&filter)
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level.as_filter()));
-    let _ = tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_env_filter(env_filter)
-        .try_init();
+    let (layer, handle) = tracing_subscriber::reload::Layer::new(env_filter);
+    let installed = tracing_subscriber::registry()
+        .with(layer)
+        .with(tracing_subscriber::fmt::layer().with_writer(std::io::stderr))
+        .try_init()
+        .is_ok();
+    if installed && user.is_none() {
+        let _ = FILTER.set(handle);
+        let _ = NODE_LEVEL.set(level.as_filter());
+    }
+}
+
+/// Silences the DDS stack's own log from here on (unless `RUST_LOG` chose the filter):
+/// called when a node shuts down, where RustDDS and ros2-client log "Cannot remove
+/// Writer/Reader" and "Cannot notify spin task to stop" at error level for entities
+/// whose participant has already stopped (harmless: the process is exiting), which would
+/// otherwise end every clean run with error lines.
+pub fn quiet_dds_teardown() {
+    if let (Some(h), Some(level)) = (FILTER.get(), NODE_LEVEL.get()) {
+        let f = format!("{level},rustdds=off,ros2_client=off");
+        if let Ok(f) = tracing_subscriber::EnvFilter::try_new(f) {
+            let _ = h.reload(f);
+        }
+    }
 }
 
 /// Logs at info level: `ros_info!(node_or_logger, "format {}", args)`.

@@ -673,8 +673,10 @@ impl Node {
 
     /// Stops the spinner and the `/clock` task, withdraws the node from
     /// `ros_discovery_info` and drops the DDS participant, so that peers see the node leave.
-    /// (RustDDS may log a few harmless "Cannot remove Writer/Reader" errors here.)
+    /// The DDS stack's teardown errors (harmless "Cannot remove Writer/Reader") are
+    /// silenced first ([`crate::log::quiet_dds_teardown`]) unless `RUST_LOG` is set.
     pub async fn shutdown(mut self) {
+        crate::log::quiet_dds_teardown();
         let _ = self.with_ros(|n| n.stop_spinner());
         if let Some(s) = self.spinner.take() {
             let _ = tokio::time::timeout(Duration::from_secs(2), s).await;

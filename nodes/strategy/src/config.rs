@@ -123,6 +123,11 @@ pub struct StrategyConfig {
     pub optimistic_value: f64,
     /// Optimism: a pair is untried while n(s, a) < this.
     pub optimism_visits: u32,
+    /// Optimism: untried pairs are optimistic in the backups too (true: Moore & Atkeson,
+    /// optimism propagates to predecessors and draws the robot toward regions with untried
+    /// pairs), or only in the decision where they are available (false: a backup uses
+    /// the pairs' learned models, the untried pairs that have one included).
+    pub optimism_in_backups: bool,
     /// Epsilon-greedy: epsilon at the first decision.
     pub epsilon_start: f64,
     /// Epsilon-greedy: epsilon is multiplied by this at every decision.
@@ -211,6 +216,7 @@ impl Default for StrategyConfig {
             exploration: ExplorationKind::Optimism,
             optimistic_value: 100.0,
             optimism_visits: 10,
+            optimism_in_backups: true,
             epsilon_start: 0.3,
             epsilon_decay: 0.999,
             epsilon_min: 0.01,

@@ -13,7 +13,10 @@
 //! a pair (s, a) with n(s, a) < `optimism_visits` is valued max(`optimistic_value`,
 //! max_s |V(s)|) (c = that value, k = 0): an untried skill looks at least as good as the
 //! best region, so it is tried in each region, and optimism propagates to predecessors
-//! through the backups, as in Moore & Atkeson's prioritized sweeping.
+//! through the backups, as in Moore & Atkeson's prioritized sweeping. With
+//! `optimism_in_backups: false` the optimism stays local: a backup uses the learned models
+//! of the pairs tried at least once (V = 0 while none is), and the optimistic value only
+//! ranks the untried pairs of the region where the decision is made.
 
 use crate::config::ExplorationKind;
 use crate::interaction::ActionIdx;
@@ -33,6 +36,8 @@ pub struct PlanParams {
     pub optimistic_value: f64,
     /// A pair is untried while n(s, a) < this (optimism).
     pub optimism_visits: u32,
+    /// Untried pairs are optimistic in backups too (else only in decisions).
+    pub optimism_in_backups: bool,
     /// Priorities below this are not queued.
     pub sweep_epsilon: f64,
     /// Backups per event.
@@ -129,6 +134,7 @@ impl Planner {
         s: RegionId,
         avail: &[ActionIdx],
         p: &PlanParams,
+        optimism: bool,
     ) -> Vec<(ActionIdx, f64, f64)> {
         let mut out = Vec::with_capacity(avail.len());
         let optimistic = p.optimistic_value.max(self.v_max);
@@ -136,7 +142,7 @@ impl Planner {
             let sa = model.sa(s, a).filter(|x| x.n > 0);
             match (p.exploration, sa) {
                 (ExplorationKind::Optimism | ExplorationKind::OptimismEpsilon, sa)
-                    if sa.map_or(0, |x| x.n) < p.optimism_visits =>
+                    if optimism && sa.map_or(0, |x| x.n) < p.optimism_visits =>
                 {
                     out.push((a, optimistic, 0.0))
                 }
@@ -160,7 +166,7 @@ impl Planner {
         p: &PlanParams,
     ) -> Vec<(ActionIdx, f64)> {
         let vs = self.value(s);
-        self.parts(model, s, avail, p)
+        self.parts(model, s, avail, p, true)
             .into_iter()
             .map(|(a, c, k)| (a, c + k * vs))
             .collect()
@@ -194,7 +200,7 @@ impl Planner {
         p: &PlanParams,
     ) -> f64 {
         self.backups_total += 1;
-        let parts = self.parts(model, s, avail, p);
+        let parts = self.parts(model, s, avail, p, p.optimism_in_backups);
         let new = parts
             .iter()
             .map(|(_, c, k)| c / (1.0 - k))
@@ -305,6 +311,7 @@ mod tests {
         exploration: ExplorationKind::EpsilonGreedy,
         optimistic_value: 100.0,
         optimism_visits: 1,
+        optimism_in_backups: true,
         sweep_epsilon: 1e-9,
         max_backups: 100,
     };
@@ -443,5 +450,37 @@ mod tests {
         };
         // with 2 visits needed, action 0 (1 visit) is optimistic too; ties go to the earlier
         assert_eq!(pl.greedy(&m, 0, &[0, 1, 2], &p2), Some((0, 100.0)));
+    }
+
+    #[test]
+    fn local_optimism_stays_out_of_the_backups() {
+        let m = world();
+        let p = PlanParams {
+            exploration: ExplorationKind::Optimism,
+            optimism_visits: 1,
+            ..P
+        };
+        // action 2 untried in region 1: with optimism in the backups V(1) >= 100 and it
+        // propagates to region 0 (whose own actions are tried)
+        let mut pl = Planner::new();
+        pl.solve(&m, &[0, 1], &[0, 1, 2], &p, 1e-12, 1000);
+        assert!(pl.value(1) >= 100.0, "{}", pl.value(1));
+        assert!(pl.value(0) > 10.0, "{}", pl.value(0));
+        // local: both values are the learned models' (as without action 2), and the
+        // decision in region 1 still tries an untried action (1 and 2 are; ties go to the
+        // earlier) at the optimistic value
+        let local = PlanParams {
+            optimism_in_backups: false,
+            ..p
+        };
+        let mut pl_local = Planner::new();
+        pl_local.solve(&m, &[0, 1], &[0, 1, 2], &local, 1e-12, 1000);
+        let mut pl_models = Planner::new();
+        pl_models.solve(&m, &[0, 1], &[0, 1], &P, 1e-12, 1000);
+        for s in 0..2 {
+            assert!((pl_local.value(s) - pl_models.value(s)).abs() < 1e-9);
+        }
+        assert_eq!(pl_local.greedy(&m, 1, &[0, 1, 2], &local), Some((1, 100.0)));
+        assert_eq!(pl_local.greedy(&m, 1, &[0, 2], &local), Some((2, 100.0)));
     }
 }
