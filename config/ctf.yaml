@@ -85,7 +85,7 @@ eslas_strategy:
     beta_per_s: 0.1            # paper Sec. V
     theta_tv: 0.2              # paper Sec. V
     theta_f: 0.01              # paper Sec. V
-    optimism_visits: 10
+    optimism_visits: 20        # tries of each (region, skill) before its model is trusted (10 and 3 measured slower: nodes/experiment/README.md)
     skill_commitment: true     # a running skill is not preempted at theta_o/theta_r/theta_t (README: measured)
     commit_max_s: 30.0         # ... for at most 30 s, then chosen again (a stuck skill is replaced or restarted)
     commit_train: true         # ... and `train` until its training trial ends (learning: complex actions need whole trials)
@@ -122,6 +122,7 @@ eslas_amaf:
     max_action_ticks: 400
     failure_window_ticks: 200
     ineffective_window_ticks: 10 # an output held 1 s without its predicted effect (wall) is avoided
+    untried_complex_interest: 1.2     # untried complex lists wait behind basic ones close to maturity (nodes/amaf/README.md)
     complex_prerequisite_factor: 0.2  # complex actions wait (interest x 0.2) for their basic actions
     retire_after_failures: 4     # retire a target list after 4 failures in a row (with the puck fence it helps: nodes/experiment/README.md); 0 = off
     # handcrafted skill set (skills: handcrafted; nodes/amaf/README.md, AmafConfig handcrafted_*)

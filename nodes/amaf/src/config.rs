@@ -189,6 +189,9 @@ pub struct AmafConfig {
     /// Training interest factor of a complex action while one of its component basic
     /// actions is not mature on its target (1 = no curriculum; `ActionManager::interest`).
     pub complex_prerequisite_factor: f64,
+    /// Training interest of an untried (action, target list) of a complex action (an
+    /// untried basic one is 2; `ActionManager::interest`).
+    pub untried_complex_interest: f64,
     /// Consecutive failed trials after which an (action, target list) is retired: its
     /// training interest is scaled by `retire_interest_factor` once per this many failures
     /// in a row, until it succeeds again (0 = never retire; `ActionManager::interest`).
@@ -295,6 +298,7 @@ impl Default for AmafConfig {
             maturity_success_rate: 0.8,
             complex_actions: true,
             complex_prerequisite_factor: 0.2,
+            untried_complex_interest: 2.0,
             retire_after_failures: 4,
             retire_interest_factor: 0.1,
             ineffective_window_ticks: 0,
@@ -598,6 +602,9 @@ impl AmafConfig {
             "ineffective_radius" => self.ineffective_radius = non_negative(name, as_f64(name, v)?)?,
             "complex_prerequisite_factor" => {
                 self.complex_prerequisite_factor = unit(name, as_f64(name, v)?)?
+            }
+            "untried_complex_interest" => {
+                self.untried_complex_interest = positive(name, as_f64(name, v)?)?
             }
             "retire_after_failures" => self.retire_after_failures = as_u64(name, v)?,
             "retire_interest_factor" => self.retire_interest_factor = unit(name, as_f64(name, v)?)?,

@@ -227,7 +227,11 @@ impl ActionManager {
             return 0.0;
         };
         let stats = a.stats.get(&target_key(targets));
+        let untried = stats.is_none_or(|s| s.trials == 0);
         let base = match stats {
+            _ if untried && matches!(a.def, ActionDef::Complex { .. }) => {
+                cfg.untried_complex_interest
+            }
             None => 2.0,
             Some(s) if s.mature => 0.1 + 0.3 * (1.0 - s.recent_rate()),
             Some(s) => 1.0 + 0.5 * s.recent_rate() + 1.0 / (1.0 + s.trials as f64),
@@ -784,6 +788,13 @@ mod tests {
         assert!(am.components_mature(&am.actions[carry].def, &pg));
         assert!((am.interest(carry, &pg, &cfg) - 2.0).abs() < 1e-12);
         assert!(am.components_mature(&am.actions["decrease_angle"].def, &gp));
+        // an untried complex list can rank below the untried basic ones
+        let low = AmafConfig {
+            untried_complex_interest: 1.2,
+            ..cfg.clone()
+        };
+        assert!((am.interest(carry, &pg, &low) - 1.2).abs() < 1e-12);
+        assert_eq!(am.interest("decrease_angle", &["robot".into()], &low), 2.0);
     }
 
     #[test]
