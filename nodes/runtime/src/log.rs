@@ -103,14 +103,12 @@ impl Logger {
     }
 }
 
-/// Handle of the installed filter when it is ours (no `RUST_LOG`), so that
-/// [`quiet_dds_teardown`] can change it.
-static FILTER: std::sync::OnceLock<
+/// The installed filter's handle and its node level, when the filter is ours (no
+/// `RUST_LOG`), so that [`quiet_dds_teardown`] can change it.
+static OUR_FILTER: std::sync::OnceLock<(
     tracing_subscriber::reload::Handle<tracing_subscriber::EnvFilter, tracing_subscriber::Registry>,
-> = std::sync::OnceLock::new();
-
-/// The node level of the filter we installed (for [`quiet_dds_teardown`]).
-static NODE_LEVEL: std::sync::OnceLock<&'static str> = std::sync::OnceLock::new();
+    &'static str,
+)> = std::sync::OnceLock::new();
 
 /// Installs the stderr `tracing` subscriber once per process: `RUST_LOG` when set, else
 /// `level` for the nodes, errors only for the DDS stack (`rustdds`, `ros2_client`).
@@ -135,8 +133,7 @@ pub fn init_tracing(level: LogLevel) {
         .try_init()
         .is_ok();
     if installed && user.is_none() {
-        let _ = FILTER.set(handle);
-        let _ = NODE_LEVEL.set(level.as_filter());
+        let _ = OUR_FILTER.set((handle, level.as_filter()));
     }
 }
 
@@ -146,7 +143,7 @@ pub fn init_tracing(level: LogLevel) {
 /// whose participant has already stopped (harmless: the process is exiting), which would
 /// otherwise end every clean run with error lines.
 pub fn quiet_dds_teardown() {
-    if let (Some(h), Some(level)) = (FILTER.get(), NODE_LEVEL.get()) {
+    if let Some((h, level)) = OUR_FILTER.get() {
         let f = format!("{level},rustdds=off,ros2_client=off");
         if let Ok(f) = tracing_subscriber::EnvFilter::try_new(f) {
             let _ = h.reload(f);

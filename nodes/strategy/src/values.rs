@@ -316,6 +316,12 @@ mod tests {
         max_backups: 100,
     };
 
+    /// `P` with optimism (1 visit).
+    const OPTIMISM: PlanParams = PlanParams {
+        exploration: ExplorationKind::Optimism,
+        ..P
+    };
+
     fn add(
         m: &mut Model,
         from: RegionId,
@@ -436,11 +442,7 @@ mod tests {
     #[test]
     fn optimism_for_untried_pairs() {
         let m = world();
-        let p = PlanParams {
-            exploration: ExplorationKind::Optimism,
-            optimism_visits: 1,
-            ..P
-        };
+        let p = OPTIMISM;
         let pl = Planner::new();
         // action 2 is untried everywhere: it is greedy with the optimistic value
         assert_eq!(pl.greedy(&m, 0, &[0, 1, 2], &p), Some((2, 100.0)));
@@ -455,11 +457,7 @@ mod tests {
     #[test]
     fn local_optimism_stays_out_of_the_backups() {
         let m = world();
-        let p = PlanParams {
-            exploration: ExplorationKind::Optimism,
-            optimism_visits: 1,
-            ..P
-        };
+        let p = OPTIMISM;
         // action 2 untried in region 1: with optimism in the backups V(1) >= 100 and it
         // propagates to region 0 (whose own actions are tried)
         let mut pl = Planner::new();

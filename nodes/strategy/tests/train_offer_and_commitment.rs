@@ -237,13 +237,15 @@ fn ending_commands(
     issued
 }
 
+/// (ticks until the next command, skill) of every command but the last.
+fn gaps(c: &[(u64, String)]) -> Vec<(u64, String)> {
+    c.windows(2)
+        .map(|w| (w[1].0 - w[0].0, w[0].1.clone()))
+        .collect()
+}
+
 #[test]
 fn commit_train_keeps_train_until_its_trial_ends() {
-    let gaps = |c: &[(u64, String)]| -> Vec<(u64, String)> {
-        c.windows(2)
-            .map(|w| (w[1].0 - w[0].0, w[0].1.clone()))
-            .collect()
-    };
     // with commit_train every command, train included, runs until its end
     let with = ending_commands(true, 100.0, 100.0);
     assert!(with.iter().any(|c| c.1 == "train"), "{with:?}");
@@ -263,22 +265,19 @@ fn commit_train_keeps_train_until_its_trial_ends() {
 #[test]
 fn train_commitment_has_its_own_bound() {
     let c = ending_commands(true, 1.0, 100.0);
-    let gaps: Vec<(u64, &str)> = c
-        .windows(2)
-        .map(|w| (w[1].0 - w[0].0, w[0].1.as_str()))
-        .collect();
-    assert!(gaps.iter().any(|g| g.1 == "train"), "{c:?}");
+    let g = gaps(&c);
+    assert!(g.iter().any(|g| g.1 == "train"), "{c:?}");
     assert!(
-        gaps.iter().filter(|g| g.1 == "train").all(|g| g.0 == 26),
+        g.iter().filter(|g| g.1 == "train").all(|g| g.0 == 26),
         "{c:?}"
     );
     assert!(
-        gaps.iter().filter(|g| g.1 != "train").all(|g| g.0 < 26),
+        g.iter().filter(|g| g.1 != "train").all(|g| g.0 < 26),
         "{c:?}"
     );
     // the same bound for both: train lapses like the skills
     let c = ending_commands(true, 1.0, 1.0);
-    assert!(c.windows(2).all(|w| w[1].0 - w[0].0 < 26), "{c:?}");
+    assert!(gaps(&c).iter().all(|g| g.0 < 26), "{c:?}");
 }
 
 /// Runs 200 ticks with `left` and `right` offered (no `train`); every command ends with
