@@ -85,7 +85,8 @@ eslas_strategy:
     beta_per_s: 0.1            # paper Sec. V
     theta_tv: 0.2              # paper Sec. V
     theta_f: 0.01              # paper Sec. V
-    optimism_visits: 20        # tries of each (region, skill) before its model is trusted (10 and 3 measured slower: nodes/experiment/README.md)
+    optimism_visits: 40        # tries of each (region, skill) before its model is trusted (3, 10, 20, 60 measured slower: nodes/experiment/README.md)
+    train_optimism_visits: 80  # ... and of each (region, train): train first, as ties go to it (1, 3, 20, 40 measured slower)
     skill_commitment: true     # a running skill is not preempted at theta_o/theta_r/theta_t (README: measured)
     commit_max_s: 30.0         # ... for at most 30 s, then chosen again (a stuck skill is replaced or restarted)
     commit_train: true         # ... and `train` until its training trial ends (learning: complex actions need whole trials)

@@ -154,18 +154,27 @@ pub fn results_markdown(runs: &[Summary], command: &str, figures_dir: &str, extr
         Some(0.99),
         |m, b| m >= b,
     );
-    target_unless(
-        &mut o,
-        shape_void.as_deref(),
-        "pushes until within 10 % of final: learning < smdp-q",
-        learning
-            .and_then(|s| pushes_to_converge(s, 0.10))
-            .map(|k| k as f64),
-        smdpq
-            .and_then(|s| pushes_to_converge(s, 0.10))
-            .map(|k| k as f64),
-        |m, b| m < b,
-    );
+    // A run that never stays within 10 % needs more pushes than any run that does
+    // (infinitely many), so "never" is a measurement too, not a missing one.
+    let pushes_to_10 = |s: Option<&Summary>| {
+        s.map(|s| pushes_to_converge(s, 0.10).map_or(f64::INFINITY, |k| k as f64))
+    };
+    let (l10, q10) = (pushes_to_10(learning), pushes_to_10(smdpq));
+    let what = "pushes until within 10 % of final: learning < smdp-q";
+    match (shape_void.as_deref(), l10, q10) {
+        (None, Some(l), Some(q)) if !(l.is_finite() && q.is_finite()) => {
+            let shown = |v: f64| {
+                if v.is_finite() {
+                    format!("{v:.0}")
+                } else {
+                    "never".to_string()
+                }
+            };
+            let verdict = if l < q { "met" } else { "**missed**" };
+            let _ = writeln!(o, "| {what} | {} | {} | {verdict} |", shown(l), shown(q));
+        }
+        (reason, l, q) => target_unless(&mut o, reason, what, l, q, |m, b| m < b),
+    }
     let _ = writeln!(
         o,
         "\nPushes until the mean stays within 10 % of the converged time:"
@@ -284,6 +293,26 @@ mod tests {
             "{md}"
         );
         assert!(md.contains("not measured"));
+        // a learning run that never settles needs more pushes than smdp-q: missed
+        let mut noisy = vec![100.0; 30];
+        for (i, t) in noisy.iter_mut().enumerate().skip(20) {
+            *t = if i % 2 == 0 { 50.0 } else { 150.0 };
+        }
+        let md = results_markdown(
+            &[
+                summary("learning", noisy),
+                summary("smdp-q", vec![50.0; 30]),
+            ],
+            "cmd",
+            "figures",
+            "",
+        );
+        assert!(
+            md.contains(
+                "| pushes until within 10 % of final: learning < smdp-q | never | 1 | **missed** |"
+            ),
+            "{md}"
+        );
         let mut failing = summary("learning", vec![600.0; 30]);
         failing.success_rate = 0.0;
         let md = results_markdown(

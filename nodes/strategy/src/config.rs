@@ -45,6 +45,12 @@ pub enum ExplorationKind {
     EpsilonGreedy,
     /// Both: optimistic values for untried pairs and decaying epsilon-greedy choices.
     OptimismEpsilon,
+    /// Optimistic prior: the optimistic value is a prior worth `optimism_visits` visits,
+    /// Q(s, a) = (n Q_model + n0 V_opt) / (n + n0), so optimism fades with every visit
+    /// instead of ending at the n0-th, and a pair whose model is poor stops being tried
+    /// before n0 visits while a good one keeps its value (sample-average optimistic
+    /// initialisation, Sutton & Barto 2.6, on the SMDP model).
+    OptimisticPrior,
 }
 
 /// When the built-in `train` action is in the action set A (the paper: A starts as
@@ -123,6 +129,10 @@ pub struct StrategyConfig {
     pub optimistic_value: f64,
     /// Optimism: a pair is untried while n(s, a) < this.
     pub optimism_visits: u32,
+    /// Optimism for the built-in `train` action: (s, train) is untried while
+    /// n(s, train) < this (`train` is an exploration action itself: every trial is spent on
+    /// AMAF's most interesting list, so its value in a region is learned from fewer visits).
+    pub train_optimism_visits: u32,
     /// Optimism: untried pairs are optimistic in the backups too (true: Moore & Atkeson,
     /// optimism propagates to predecessors and draws the robot toward regions with untried
     /// pairs), or only in the decision where they are available (false: a backup uses
@@ -216,6 +226,7 @@ impl Default for StrategyConfig {
             exploration: ExplorationKind::Optimism,
             optimistic_value: 100.0,
             optimism_visits: 10,
+            train_optimism_visits: 10,
             optimism_in_backups: true,
             epsilon_start: 0.3,
             epsilon_decay: 0.999,

@@ -123,8 +123,7 @@ pub enum CoreError {
     Strategy(#[from] StrategyError),
 }
 
-/// Index of the built-in `train` action in the action set (always the first entry).
-pub const TRAIN_IDX: ActionIdx = 0;
+pub use crate::interaction::TRAIN_IDX;
 
 /// One entry of the action set A.
 #[derive(Debug, Clone, PartialEq)]

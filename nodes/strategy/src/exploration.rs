@@ -11,6 +11,8 @@
 //!   numbers come from a ChaCha8Rng seeded from the configuration.
 //! - [`ExplorationKind::OptimismEpsilon`]: both (optimistic values for untried pairs,
 //!   and epsilon-greedy choices on top).
+//! - [`ExplorationKind::OptimisticPrior`]: the optimistic value as a prior worth
+//!   `optimism_visits` visits, mixed with the learned model (in [`crate::values`]).
 
 use crate::config::ExplorationKind;
 use crate::interaction::ActionIdx;
@@ -72,7 +74,7 @@ impl Explorer {
     pub fn choose(&mut self, greedy: ActionIdx, avail: &[ActionIdx]) -> ActionIdx {
         self.decisions += 1;
         match self.kind {
-            ExplorationKind::Optimism => greedy,
+            ExplorationKind::Optimism | ExplorationKind::OptimisticPrior => greedy,
             ExplorationKind::EpsilonGreedy | ExplorationKind::OptimismEpsilon => {
                 let eps = self.epsilon;
                 self.epsilon = (self.epsilon * self.decay).max(self.min);

@@ -12,6 +12,8 @@ use std::collections::BTreeMap;
 
 /// Index of an action in the core's action list (`train` is 0).
 pub type ActionIdx = u32;
+/// Index of the built-in `train` action in the action set (always the first entry).
+pub const TRAIN_IDX: ActionIdx = 0;
 /// Interaction id: increases by one per interaction.
 pub type InteractionId = u64;
 

@@ -13,7 +13,7 @@
 //! | [`model`] | the SMDP model: n, gamma-hat (Eq. 12), lambda, sigma_r, sigma_rho, R-hat (Eq. 13), P |
 //! | [`values`] | V and pi by Eq. (9), (10), prioritized sweeping |
 //! | [`heuristics`] | transition (Eq. 15-18), failure (Eq. 19), reward (Eq. 20), simplification (Eq. 21-23) |
-//! | [`exploration`] | optimism (Moore & Atkeson) or decaying epsilon-greedy |
+//! | [`exploration`] | optimism (Moore & Atkeson), decaying epsilon-greedy, or an optimistic prior |
 //! | [`strategy`] | one drive's strategy: experience + regions + model + values, kept consistent |
 //! | [`core`] | [`StrategyCore`]: messages in, messages out |
 //! | [`persist`] | versioned, atomic save and restore |

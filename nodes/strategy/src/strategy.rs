@@ -135,6 +135,7 @@ impl Strategy {
             exploration: cfg.exploration,
             optimistic_value: cfg.optimistic_value,
             optimism_visits: cfg.optimism_visits,
+            train_optimism_visits: cfg.train_optimism_visits,
             optimism_in_backups: cfg.optimism_in_backups,
             sweep_epsilon: cfg.sweep_epsilon,
             max_backups: cfg.max_backups,

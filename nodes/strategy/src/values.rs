@@ -17,9 +17,13 @@
 //! `optimism_in_backups: false` the optimism stays local: a backup uses the learned models
 //! of the pairs tried at least once (V = 0 while none is), and the optimistic value only
 //! ranks the untried pairs of the region where the decision is made.
+//!
+//! With [`crate::config::ExplorationKind::OptimisticPrior`] the optimistic value is a
+//! prior worth n0 = `optimism_visits` visits: Q(s, a) = w V_opt + (1 - w) Q_model(s, a),
+//! w = n0 / (n0 + n(s, a)), split as c + k V(s) like every other term.
 
 use crate::config::ExplorationKind;
-use crate::interaction::ActionIdx;
+use crate::interaction::{ActionIdx, TRAIN_IDX};
 use crate::model::{Model, SaStats};
 use crate::regions::RegionId;
 use std::cmp::Ordering;
@@ -36,6 +40,8 @@ pub struct PlanParams {
     pub optimistic_value: f64,
     /// A pair is untried while n(s, a) < this (optimism).
     pub optimism_visits: u32,
+    /// (s, `train`) is untried while n(s, train) < this.
+    pub train_optimism_visits: u32,
     /// Untried pairs are optimistic in backups too (else only in decisions).
     pub optimism_in_backups: bool,
     /// Priorities below this are not queued.
@@ -140,11 +146,25 @@ impl Planner {
         let optimistic = p.optimistic_value.max(self.v_max);
         for &a in avail {
             let sa = model.sa(s, a).filter(|x| x.n > 0);
+            let visits = if a == TRAIN_IDX {
+                p.train_optimism_visits
+            } else {
+                p.optimism_visits
+            };
             match (p.exploration, sa) {
                 (ExplorationKind::Optimism | ExplorationKind::OptimismEpsilon, sa)
-                    if optimism && sa.map_or(0, |x| x.n) < p.optimism_visits =>
+                    if optimism && sa.map_or(0, |x| x.n) < visits =>
                 {
                     out.push((a, optimistic, 0.0))
+                }
+                (ExplorationKind::OptimisticPrior, None) if optimism && visits > 0 => {
+                    out.push((a, optimistic, 0.0))
+                }
+                (ExplorationKind::OptimisticPrior, Some(sa)) if optimism && visits > 0 => {
+                    // Q = w V_opt + (1 - w)(c + k V(s)), w = n0 / (n0 + n)
+                    let (c, k) = q_parts(sa, s, &self.v, p.beta_per_s);
+                    let w = f64::from(visits) / (f64::from(visits) + f64::from(sa.n));
+                    out.push((a, w * optimistic + (1.0 - w) * c, (1.0 - w) * k));
                 }
                 (_, Some(sa)) => {
                     let (c, k) = q_parts(sa, s, &self.v, p.beta_per_s);
@@ -311,6 +331,7 @@ mod tests {
         exploration: ExplorationKind::EpsilonGreedy,
         optimistic_value: 100.0,
         optimism_visits: 1,
+        train_optimism_visits: 1,
         optimism_in_backups: true,
         sweep_epsilon: 1e-9,
         max_backups: 100,
@@ -448,10 +469,48 @@ mod tests {
         assert_eq!(pl.greedy(&m, 0, &[0, 1, 2], &p), Some((2, 100.0)));
         let p2 = PlanParams {
             optimism_visits: 2,
+            train_optimism_visits: 2,
             ..p
         };
         // with 2 visits needed, action 0 (1 visit) is optimistic too; ties go to the earlier
         assert_eq!(pl.greedy(&m, 0, &[0, 1, 2], &p2), Some((0, 100.0)));
+        // action 0 is `train`: with its own bound of 1 visit it is trusted, and the greedy
+        // choice goes to another optimistic action
+        let p3 = PlanParams {
+            train_optimism_visits: 1,
+            ..p2
+        };
+        let (a, q) = pl.greedy(&m, 0, &[0, 1, 2], &p3).unwrap();
+        assert_ne!(a, TRAIN_IDX);
+        assert_eq!(q, 100.0);
+    }
+
+    #[test]
+    fn optimistic_prior_fades_with_visits() {
+        let m = world();
+        let pl = Planner::new();
+        let p = PlanParams {
+            exploration: ExplorationKind::OptimisticPrior,
+            optimism_visits: 3,
+            train_optimism_visits: 3,
+            ..P
+        };
+        let q = pl.q_values(&m, 0, &[0, 1, 2], &p);
+        let model = pl.q_values(&m, 0, &[0, 1], &P);
+        // untried action 2: the optimistic value; tried actions (1 visit each): a quarter
+        // of their model value and three quarters of the optimistic value
+        assert_eq!(q[2], (2, 100.0));
+        for i in 0..2 {
+            let want = 0.75 * 100.0 + 0.25 * model[i].1;
+            assert!((q[i].1 - want).abs() < 1e-9, "{:?} vs {want}", q[i]);
+        }
+        // no prior (0 visits): the model alone, untried pairs left out
+        let none = PlanParams {
+            optimism_visits: 0,
+            train_optimism_visits: 0,
+            ..p
+        };
+        assert_eq!(pl.q_values(&m, 0, &[0, 1, 2], &none), model);
     }
 
     #[test]

@@ -100,6 +100,7 @@ fn one_skill() -> SkillCatalog {
 fn cfg() -> StrategyConfig {
     StrategyConfig {
         optimism_visits: 1,
+        train_optimism_visits: 1,
         instant_success_s: 0.0,
         ..config()
     }

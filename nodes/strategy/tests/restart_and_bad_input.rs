@@ -20,6 +20,7 @@ fn policy_grid(core: &StrategyCore) -> Vec<Option<String>> {
 fn kill_and_restart_keeps_the_policy() {
     let cfg = StrategyConfig {
         optimism_visits: 30,
+        train_optimism_visits: 30,
         theta_tv: 0.02,
         ..config()
     };
@@ -233,6 +234,7 @@ fn bad_input_is_reported_and_ignored() {
 fn inspect_prints_regions_and_policy_and_plots() {
     let cfg = StrategyConfig {
         optimism_visits: 30,
+        train_optimism_visits: 30,
         theta_tv: 0.02,
         ..config()
     };

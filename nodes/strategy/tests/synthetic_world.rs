@@ -60,6 +60,7 @@ fn corridor_config() -> StrategyConfig {
     StrategyConfig {
         theta_tv: env("TV", 0.02),
         optimism_visits: env("OV", 30.0) as u32,
+        train_optimism_visits: env("OV", 30.0) as u32,
         exploration: if env("EPS", 0.0) > 0.0 {
             eslas_strategy::ExplorationKind::OptimismEpsilon
         } else {
@@ -156,6 +157,7 @@ fn two_zone_run(seed: u64, ticks: usize) -> (StrategyCore, u64) {
     use rand::{Rng, SeedableRng};
     let mut core = StrategyCore::new(StrategyConfig {
         optimism_visits: 10,
+        train_optimism_visits: 10,
         ..config()
     })
     .unwrap();
