@@ -11,9 +11,11 @@
 //! latest SkillStatus (each used once) and the latest SkillCatalog.
 //!
 //! Parameters (section `eslas_strategy` of `config/ctf.yaml`): `lockstep`,
-//! `state_file` (path; empty = no persistence), `save_period_s` (sim seconds),
-//! `seed`, `theta_tv`, `theta_f`, `beta_per_s`, `optimism_visits`, `state_dims`,
-//! `state_scales`; every other field of `StrategyConfig` keeps its default.
+//! `state_file` (path; empty = no persistence), `save_period_s` (sim seconds), and
+//! every field of `StrategyConfig` by its name (`seed`, `theta_tv`, `theta_f`,
+//! `beta_per_s`, `optimism_visits`, `train_optimism_visits`, `state_dims`, ...;
+//! `eslas_strategy::params::config_from_parameters`); a field not set keeps its default,
+//! and a parameter that is no field is reported as unused.
 //! A state file that exists but cannot be loaded stops the node (it is never overwritten).
 
 use eslas_msgs::{Motivation, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
