@@ -45,3 +45,79 @@ pub fn load_layer_configs(path: &Path) -> Result<LayerConfigs, ConfigLoadError> 
         amaf,
     })
 }
+
+/// Parameters of the motivation and strategy sections of `path` that neither the layer's
+/// configuration nor its node reads, as "section: parameter 'name' is not used" lines.
+/// The nodes log these at start-up (`Node::warn_unused_params`); the in-process tools
+/// print them, so a typo or a parameter the binary does not know yet (an old build) is
+/// not silently ignored.
+pub fn unused_parameters(path: &Path) -> Result<Vec<String>, ConfigLoadError> {
+    let p = path.display().to_string();
+    let e = |layer: &'static str, m: &dyn std::fmt::Display| ConfigLoadError {
+        path: p.clone(),
+        layer,
+        message: m.to_string(),
+    };
+    let text = std::fs::read_to_string(path).map_err(|x| e("file", &x))?;
+    let mut out = Vec::new();
+    // (section, the names its node reads itself besides the layer configuration)
+    let sections: [(&'static str, &[&str]); 2] = [
+        ("eslas_motivation", &["lockstep"]),
+        (
+            "eslas_strategy",
+            &["lockstep", "state_file", "save_period_s"],
+        ),
+    ];
+    for (section, node_level) in sections {
+        let params = eslas_runtime::Parameters::from_yaml_str(&p, &text, &format!("/{section}"))
+            .map_err(|x| e(section, &x))?;
+        let read = if section == "eslas_strategy" {
+            eslas_strategy::params::config_from_parameters(&params).map(|_| ())
+        } else {
+            eslas_motivation::driver::config_from_parameters(&params)
+                .map(|_| ())
+                .map_err(|x| x.to_string())
+        };
+        read.map_err(|x| e(section, &x))?;
+        out.extend(
+            params
+                .unused()
+                .into_iter()
+                .filter(|n| n != "use_sim_time" && !node_level.contains(&n.as_str()))
+                .map(|n| format!("{section}: parameter '{n}' is not used")),
+        );
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ctf_yaml() -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml")
+    }
+
+    #[test]
+    fn the_node_sets_file_has_no_unused_parameters() {
+        assert_eq!(
+            unused_parameters(&ctf_yaml()).unwrap(),
+            Vec::<String>::new()
+        );
+    }
+
+    #[test]
+    fn a_misspelt_parameter_is_named() {
+        let text = std::fs::read_to_string(ctf_yaml())
+            .unwrap()
+            .replace("    train_optimism_visits:", "    train_optimism_visit:");
+        let path = std::env::temp_dir().join(format!("eslas_unused_{}.yaml", std::process::id()));
+        std::fs::write(&path, text).unwrap();
+        let unused = unused_parameters(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(
+            unused,
+            vec!["eslas_strategy: parameter 'train_optimism_visit' is not used".to_string()]
+        );
+    }
+}
