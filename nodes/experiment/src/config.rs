@@ -16,16 +16,26 @@ pub struct ConfigLoadError {
     pub message: String,
 }
 
+fn load_error(path: &str, layer: &'static str, m: &dyn std::fmt::Display) -> ConfigLoadError {
+    ConfigLoadError {
+        path: path.to_string(),
+        layer,
+        message: m.to_string(),
+    }
+}
+
+/// The path as shown in errors, and the file's text.
+fn read(path: &Path) -> Result<(String, String), ConfigLoadError> {
+    let p = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|x| load_error(&p, "file", &x))?;
+    Ok((p, text))
+}
+
 /// Reads `path` (ROS 2 parameter YAML) into the four layer configurations; sections that
 /// are missing keep their defaults.
 pub fn load_layer_configs(path: &Path) -> Result<LayerConfigs, ConfigLoadError> {
-    let p = path.display().to_string();
-    let e = |layer: &'static str, m: &dyn std::fmt::Display| ConfigLoadError {
-        path: p.clone(),
-        layer,
-        message: m.to_string(),
-    };
-    let text = std::fs::read_to_string(path).map_err(|x| e("file", &x))?;
+    let (p, text) = read(path)?;
+    let e = |layer: &'static str, m: &dyn std::fmt::Display| load_error(&p, layer, m);
     let world = eslas_sim::WorldConfig::from_ros_yaml(&text).map_err(|x| e("eslas_sim", &x))?;
     let mot_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_motivation")
         .map_err(|x| e("eslas_motivation", &x))?;
@@ -52,13 +62,8 @@ pub fn load_layer_configs(path: &Path) -> Result<LayerConfigs, ConfigLoadError> 
 /// print them, so a typo or a parameter the binary does not know yet (an old build) is
 /// not silently ignored.
 pub fn unused_parameters(path: &Path) -> Result<Vec<String>, ConfigLoadError> {
-    let p = path.display().to_string();
-    let e = |layer: &'static str, m: &dyn std::fmt::Display| ConfigLoadError {
-        path: p.clone(),
-        layer,
-        message: m.to_string(),
-    };
-    let text = std::fs::read_to_string(path).map_err(|x| e("file", &x))?;
+    let (p, text) = read(path)?;
+    let e = |layer: &'static str, m: &dyn std::fmt::Display| load_error(&p, layer, m);
     let mut out = Vec::new();
     // (section, the names its node reads itself besides the layer configuration)
     let sections: [(&'static str, &[&str]); 2] = [
