@@ -16,26 +16,27 @@ pub struct ConfigLoadError {
     pub message: String,
 }
 
-fn load_error(path: &str, layer: &'static str, m: &dyn std::fmt::Display) -> ConfigLoadError {
-    ConfigLoadError {
-        path: path.to_string(),
-        layer,
-        message: m.to_string(),
-    }
-}
-
-/// The path as shown in errors, and the file's text.
-fn read(path: &Path) -> Result<(String, String), ConfigLoadError> {
-    let p = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|x| load_error(&p, "file", &x))?;
-    Ok((p, text))
-}
-
 /// Reads `path` (ROS 2 parameter YAML) into the four layer configurations; sections that
 /// are missing keep their defaults.
 pub fn load_layer_configs(path: &Path) -> Result<LayerConfigs, ConfigLoadError> {
-    let (p, text) = read(path)?;
-    let e = |layer: &'static str, m: &dyn std::fmt::Display| load_error(&p, layer, m);
+    load_layer_configs_checked(path).map(|(cfg, _)| cfg)
+}
+
+/// [`load_layer_configs`], and the parameters of the motivation and strategy sections that
+/// neither the layer's configuration nor its node reads, as "section: parameter 'name' is
+/// not used" lines. The nodes log these at start-up (`Node::warn_unused_params`); the
+/// in-process tools print them, so a typo or a parameter the binary does not know yet (an
+/// old build) is not silently ignored.
+pub fn load_layer_configs_checked(
+    path: &Path,
+) -> Result<(LayerConfigs, Vec<String>), ConfigLoadError> {
+    let p = path.display().to_string();
+    let e = |layer: &'static str, m: &dyn std::fmt::Display| ConfigLoadError {
+        path: p.clone(),
+        layer,
+        message: m.to_string(),
+    };
+    let text = std::fs::read_to_string(path).map_err(|x| e("file", &x))?;
     let world = eslas_sim::WorldConfig::from_ros_yaml(&text).map_err(|x| e("eslas_sim", &x))?;
     let mot_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_motivation")
         .map_err(|x| e("eslas_motivation", &x))?;
@@ -48,51 +49,34 @@ pub fn load_layer_configs(path: &Path) -> Result<LayerConfigs, ConfigLoadError> 
         .map_err(|x| e("eslas_strategy", &x))?;
     let strategy = eslas_strategy::params::config_from_parameters(&strat_params)
         .map_err(|x| e("eslas_strategy", &x))?;
-    Ok(LayerConfigs {
+    // the names each node reads itself, besides its layer's configuration
+    let mut unused = unused_lines("eslas_motivation", &mot_params, &["lockstep"]);
+    unused.extend(unused_lines(
+        "eslas_strategy",
+        &strat_params,
+        &["lockstep", "state_file", "save_period_s"],
+    ));
+    let cfg = LayerConfigs {
         world,
         motivation,
         strategy,
         amaf,
-    })
+    };
+    Ok((cfg, unused))
 }
 
-/// Parameters of the motivation and strategy sections of `path` that neither the layer's
-/// configuration nor its node reads, as "section: parameter 'name' is not used" lines.
-/// The nodes log these at start-up (`Node::warn_unused_params`); the in-process tools
-/// print them, so a typo or a parameter the binary does not know yet (an old build) is
-/// not silently ignored.
-pub fn unused_parameters(path: &Path) -> Result<Vec<String>, ConfigLoadError> {
-    let (p, text) = read(path)?;
-    let e = |layer: &'static str, m: &dyn std::fmt::Display| load_error(&p, layer, m);
-    let mut out = Vec::new();
-    // (section, the names its node reads itself besides the layer configuration)
-    let sections: [(&'static str, &[&str]); 2] = [
-        ("eslas_motivation", &["lockstep"]),
-        (
-            "eslas_strategy",
-            &["lockstep", "state_file", "save_period_s"],
-        ),
-    ];
-    for (section, node_level) in sections {
-        let params = eslas_runtime::Parameters::from_yaml_str(&p, &text, &format!("/{section}"))
-            .map_err(|x| e(section, &x))?;
-        let read = if section == "eslas_strategy" {
-            eslas_strategy::params::config_from_parameters(&params).map(|_| ())
-        } else {
-            eslas_motivation::driver::config_from_parameters(&params)
-                .map(|_| ())
-                .map_err(|x| x.to_string())
-        };
-        read.map_err(|x| e(section, &x))?;
-        out.extend(
-            params
-                .unused()
-                .into_iter()
-                .filter(|n| n != "use_sim_time" && !node_level.contains(&n.as_str()))
-                .map(|n| format!("{section}: parameter '{n}' is not used")),
-        );
-    }
-    Ok(out)
+/// The parameters of `params` never read, other than `use_sim_time` and `node_level`.
+fn unused_lines(
+    section: &str,
+    params: &eslas_runtime::Parameters,
+    node_level: &[&str],
+) -> Vec<String> {
+    params
+        .unused()
+        .into_iter()
+        .filter(|n| n != "use_sim_time" && !node_level.contains(&n.as_str()))
+        .map(|n| format!("{section}: parameter '{n}' is not used"))
+        .collect()
 }
 
 #[cfg(test)]
@@ -106,7 +90,7 @@ mod tests {
     #[test]
     fn the_node_sets_file_has_no_unused_parameters() {
         assert_eq!(
-            unused_parameters(&ctf_yaml()).unwrap(),
+            load_layer_configs_checked(&ctf_yaml()).unwrap().1,
             Vec::<String>::new()
         );
     }
@@ -118,7 +102,7 @@ mod tests {
             .replace("    train_optimism_visits:", "    train_optimism_visit:");
         let path = std::env::temp_dir().join(format!("eslas_unused_{}.yaml", std::process::id()));
         std::fs::write(&path, text).unwrap();
-        let unused = unused_parameters(&path).unwrap();
+        let unused = load_layer_configs_checked(&path).unwrap().1;
         let _ = std::fs::remove_file(&path);
         assert_eq!(
             unused,

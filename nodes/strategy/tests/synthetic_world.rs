@@ -57,10 +57,11 @@ fn corridor_config() -> StrategyConfig {
             .and_then(|v| v.parse().ok())
             .unwrap_or(d)
     };
+    let visits = env("OV", 30.0) as u32;
     StrategyConfig {
         theta_tv: env("TV", 0.02),
-        optimism_visits: env("OV", 30.0) as u32,
-        train_optimism_visits: env("OV", 30.0) as u32,
+        optimism_visits: visits,
+        train_optimism_visits: visits,
         exploration: if env("EPS", 0.0) > 0.0 {
             eslas_strategy::ExplorationKind::OptimismEpsilon
         } else {

@@ -5,7 +5,7 @@
 //! `OUT/pushes.csv` and the figures.
 
 use clap::Parser;
-use eslas_experiment::config::{load_layer_configs, unused_parameters};
+use eslas_experiment::config::load_layer_configs_checked;
 use eslas_experiment::pipeline::{run_experiment, Condition, ExperimentParams, LayerConfigs};
 use eslas_experiment::plots;
 use eslas_experiment::summary::{write_pushes_csv, write_summary, ExperimentResult, Summary};
@@ -56,8 +56,8 @@ struct Cli {
 
 fn run(cli: Cli) -> Result<Summary, String> {
     let cfg: LayerConfigs = if cli.config.exists() {
-        let cfg = load_layer_configs(&cli.config).map_err(|e| e.to_string())?;
-        for w in unused_parameters(&cli.config).map_err(|e| e.to_string())? {
+        let (cfg, unused) = load_layer_configs_checked(&cli.config).map_err(|e| e.to_string())?;
+        for w in unused {
             eprintln!("eslas_experiment: warning: {}: {w}", cli.config.display());
         }
         cfg
