@@ -86,13 +86,14 @@ eslas_strategy:
     theta_tv: 0.2              # paper Sec. V
     theta_f: 0.01              # paper Sec. V
     optimism_visits: 40        # tries of each (region, skill) before its model is trusted (3, 10, 20, 60 measured slower: nodes/experiment/README.md)
-    train_optimism_visits: 80  # ... and of each (region, train): train first, as ties go to it (1, 3, 20, 40 measured slower)
+    train_optimism_visits: 80  # ... and of each (region, train) (1, 3, 20, 40 measured slower)
     skill_commitment: true     # a running skill is not preempted at theta_o/theta_r/theta_t (README: measured)
     commit_max_s: 30.0         # ... for at most 30 s, then chosen again (a stuck skill is replaced or restarted)
     commit_train: true         # ... and `train` until its training trial ends (learning: complex actions need whole trials)
     commit_train_max_s: 45.0   # ... for at most 45 s: above AMAF's longest trial (max_action_ticks 400 = 40 s), so no trial is cut short
     instant_success_s: 0.25    # a skill that succeeds this soon after its command is left out of the next decision
     train_offer: always        # the manual condition sets until_skill (eslas_experiment, ctf.sh --manual)
+    tie_order: multi_target_first  # untried skills on several objects (carry the puck to the goal) before train (README: measured)
 
 # --- eslas_amaf --------------------------------------------------------------
 eslas_amaf:

@@ -65,6 +65,22 @@ pub enum TrainOffer {
     UntilSkill,
 }
 
+/// The order in which ties between equal Q values are broken (the paper leaves it open).
+/// It matters most under optimism: every untried pair of a region has the same
+/// optimistic value, so the tie order is the order in which a region's actions are tried.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TieOrder {
+    /// `train` first, then the skills in the order they entered the catalog (basic
+    /// skills mature first, so they come before the complex ones).
+    Index,
+    /// Skills on more target objects first (a skill that relates several objects, such
+    /// as carrying a puck to the goal, does more of the task per decision), then
+    /// `train`, then the one-target skills; catalog order within each group. Until a
+    /// multi-target skill matures this is the `index` order.
+    MultiTargetFirst,
+}
+
 /// All parameters of the strategy layer. Field names follow the paper (theta_*).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -150,6 +166,8 @@ pub struct StrategyConfig {
     pub train_targets: Vec<String>,
     /// When `train` is in the action set (see [`TrainOffer`]).
     pub train_offer: TrainOffer,
+    /// Tie order of equal Q values (the order untried pairs are tried in).
+    pub tie_order: TieOrder,
     /// Skill commitment: a running skill of the catalog (not `train`) is not preempted
     /// when an interaction ends by theta_o, theta_r or theta_t; the policy chooses again
     /// when the skill reports success or failure, leaves the catalog, or the followed
@@ -234,6 +252,7 @@ impl Default for StrategyConfig {
             seed: 0,
             train_targets: Vec::new(),
             train_offer: TrainOffer::Always,
+            tie_order: TieOrder::Index,
             skill_commitment: false,
             commit_max_s: 60.0,
             commit_train: false,

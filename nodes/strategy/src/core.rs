@@ -19,7 +19,7 @@
 //! for a command or skill not running, malformed catalog entries) never panics: it is
 //! reported in [`StrategyOutput::warnings`] and ignored.
 
-use crate::config::{ConfigError, StrategyConfig, TrainOffer};
+use crate::config::{ConfigError, StrategyConfig, TieOrder, TrainOffer};
 use crate::exploration::Explorer;
 use crate::interaction::{
     check_triggers, motivation_change, ActionIdx, Interaction, InteractionId, MotivationVector,
@@ -28,6 +28,7 @@ use crate::interaction::{
 use crate::state::{distance, StateError, StateSpec};
 use crate::strategy::{AdaptationEvent, Strategy, StrategyError};
 use eslas_msgs::{Motivation, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
+use std::cmp::Reverse;
 use std::collections::BTreeMap;
 use thiserror::Error;
 
@@ -262,11 +263,25 @@ impl StrategyCore {
     }
 
     /// Indices of the available actions: every skill of the latest catalog, and `train`
-    /// as [`TrainOffer`] says (always, or only while the catalog offers no skill).
+    /// as [`TrainOffer`] says (always, or only while the catalog offers no skill), in
+    /// the [`TieOrder`] (ties of equal Q go to the earlier one).
     pub fn available(&self) -> Vec<ActionIdx> {
-        (0..self.actions.len() as ActionIdx)
+        let mut avail: Vec<ActionIdx> = (0..self.actions.len() as ActionIdx)
             .filter(|a| self.offered(*a))
-            .collect()
+            .collect();
+        if self.cfg.tie_order == TieOrder::MultiTargetFirst {
+            // more targets first; train between the multi- and the one-target skills
+            let group = |a: &ActionIdx| {
+                let n = self.actions.get(*a as usize).map_or(0, |d| d.targets.len());
+                match n {
+                    _ if *a == TRAIN_IDX => (1, Reverse(0)),
+                    n if n >= 2 => (0, Reverse(n)),
+                    _ => (2, Reverse(0)),
+                }
+            };
+            avail.sort_by_key(group);
+        }
+        avail
     }
 
     /// Whether action `a` is in the action set now (see [`StrategyCore::available`]).

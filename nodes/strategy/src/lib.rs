@@ -35,7 +35,7 @@ pub mod state;
 pub mod strategy;
 pub mod values;
 
-pub use crate::config::{ConfigError, ExplorationKind, StrategyConfig, TrainOffer};
+pub use crate::config::{ConfigError, ExplorationKind, StrategyConfig, TieOrder, TrainOffer};
 pub use crate::core::{
     ActionDef, CoreError, StrategyCore, StrategyInput, StrategyOutput, StrategyWarning,
 };

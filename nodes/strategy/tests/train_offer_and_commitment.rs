@@ -4,8 +4,8 @@
 mod common;
 
 use common::{catalog, config, motivation, perception};
-use eslas_msgs::{SkillCatalog, SkillStatus};
-use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput, TrainOffer};
+use eslas_msgs::{SkillCatalog, SkillDefinition, SkillStatus};
+use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput, TieOrder, TrainOffer};
 
 /// Tick k at t = 0.1 k s; the robot jumps 2 m per tick (every tick ends an interaction
 /// by theta_o), no reward.
@@ -52,6 +52,53 @@ fn train_is_offered_until_a_skill_is_mature() {
     let mut always = StrategyCore::new(config()).unwrap();
     always.process(&input(0, Some(catalog()), None));
     assert_eq!(ids(&always), ["train", "left", "right"]);
+}
+
+/// A skill on the target objects `targets`.
+fn on(id: &str, targets: &[&str]) -> SkillDefinition {
+    SkillDefinition {
+        targets: targets.len() as u32,
+        default_targets: targets.iter().map(|t| t.to_string()).collect(),
+        ..common::skill(id)
+    }
+}
+
+#[test]
+fn multi_target_first_tries_multi_target_skills_before_train_and_the_rest() {
+    let cat = SkillCatalog {
+        version: 1,
+        skills: vec![
+            on("basic_a", &["puck"]),
+            on("carry", &["puck", "goal"]),
+            on("basic_b", &["goal"]),
+            on("approach_carry", &["way", "puck", "goal"]),
+        ],
+        ..Default::default()
+    };
+    // index order (default): train, then the catalog's order
+    let mut index = StrategyCore::new(config()).unwrap();
+    let out = index.process(&input(0, Some(cat.clone()), None));
+    assert_eq!(
+        ids(&index),
+        ["train", "basic_a", "carry", "basic_b", "approach_carry"]
+    );
+    assert_eq!(out.command.unwrap().skill_id, "train");
+    let cfg = StrategyConfig {
+        tie_order: TieOrder::MultiTargetFirst,
+        ..config()
+    };
+    let mut core = StrategyCore::new(cfg.clone()).unwrap();
+    let out = core.process(&input(0, Some(cat), None));
+    assert_eq!(
+        ids(&core),
+        ["approach_carry", "carry", "train", "basic_a", "basic_b"]
+    );
+    // every pair is untried (equally optimistic): the first in the tie order runs
+    assert_eq!(out.command.unwrap().skill_id, "approach_carry");
+    // with one-target skills only, the order is the index order
+    let mut one = StrategyCore::new(cfg).unwrap();
+    one.process(&input(0, Some(catalog()), None));
+    assert_eq!(ids(&one), ["train", "left", "right"]);
 }
 
 /// Runs `ticks` ticks with every skill in execution (no success or failure); returns the
