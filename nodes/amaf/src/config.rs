@@ -721,12 +721,25 @@ impl AmafConfig {
     /// Reads the `node_name: ros__parameters:` section (and the shared `/**` section) of a
     /// ROS 2 parameter file.
     pub fn from_yaml_str(text: &str, node_name: &str) -> Result<Self, ConfigError> {
+        Ok(Self::from_yaml_str_checked(text, node_name)?.0)
+    }
+
+    /// [`AmafConfig::from_yaml_str`], and the names of the parameters it does not know
+    /// (`use_sim_time` left out), in file order: a misspelt name would otherwise be
+    /// ignored in silence.
+    pub fn from_yaml_str_checked(
+        text: &str,
+        node_name: &str,
+    ) -> Result<(Self, Vec<String>), ConfigError> {
         let mut cfg = Self::default();
+        let mut unknown = Vec::new();
         for (k, v) in yaml_params(text, node_name)? {
-            cfg.set(&k, &v)?;
+            if !cfg.set(&k, &v)? && k != "use_sim_time" {
+                unknown.push(k);
+            }
         }
         cfg.validate()?;
-        Ok(cfg)
+        Ok((cfg, unknown))
     }
 }
 
@@ -811,6 +824,14 @@ mod tests {
             vec![Control::Decrease, Control::Increase, Control::ChangeBy(0.5)]
         );
         assert_eq!(c.success_threshold("distance"), 1.0);
+    }
+
+    #[test]
+    fn unknown_names_are_returned() {
+        let y = "/**:\n  ros__parameters:\n    use_sim_time: true\neslas_amaf:\n  ros__parameters:\n    dof: 3\n    explore_tick: 10\n    horizon_tick: 5\n";
+        let (c, unknown) = AmafConfig::from_yaml_str_checked(y, "eslas_amaf").unwrap();
+        assert_eq!(c.dof, 3);
+        assert_eq!(unknown, ["explore_tick", "horizon_tick"]);
     }
 
     #[test]

@@ -22,8 +22,8 @@ pub fn load_layer_configs(path: &Path) -> Result<LayerConfigs, ConfigLoadError> 
     load_layer_configs_checked(path).map(|(cfg, _)| cfg)
 }
 
-/// [`load_layer_configs`], and the parameters of the motivation and strategy sections that
-/// neither the layer's configuration nor its node reads, as "section: parameter 'name' is
+/// [`load_layer_configs`], and the parameters of the motivation, strategy and AMAF sections
+/// that neither the layer's configuration nor its node reads, as "section: parameter 'name' is
 /// not used" lines. The nodes log these at start-up (`Node::warn_unused_params`); the
 /// in-process tools print them, so a typo or a parameter the binary does not know yet (an
 /// old build) is not silently ignored.
@@ -43,7 +43,7 @@ pub fn load_layer_configs_checked(
     let motivation = eslas_motivation::driver::config_from_parameters(&mot_params)
         .map_err(|x| e("eslas_motivation", &x))?;
     // `lockstep` as the file says: EslasCores::new runs AMAF in lockstep whatever it is.
-    let amaf = eslas_amaf::AmafConfig::from_yaml_str(&text, "eslas_amaf")
+    let (amaf, amaf_unknown) = eslas_amaf::AmafConfig::from_yaml_str_checked(&text, "eslas_amaf")
         .map_err(|x| e("eslas_amaf", &x))?;
     let strat_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_strategy")
         .map_err(|x| e("eslas_strategy", &x))?;
@@ -56,6 +56,11 @@ pub fn load_layer_configs_checked(
         &strat_params,
         &["lockstep", "state_file", "save_period_s"],
     ));
+    unused.extend(
+        amaf_unknown
+            .into_iter()
+            .map(|n| format!("eslas_amaf: parameter '{n}' is not used")),
+    );
     let cfg = LayerConfigs {
         world,
         motivation,
@@ -107,6 +112,22 @@ mod tests {
         assert_eq!(
             unused,
             vec!["eslas_strategy: parameter 'train_optimism_visit' is not used".to_string()]
+        );
+    }
+
+    #[test]
+    fn a_misspelt_amaf_parameter_is_named() {
+        let text = std::fs::read_to_string(ctf_yaml())
+            .unwrap()
+            .replace("    explore_ticks:", "    explore_tick:");
+        let path =
+            std::env::temp_dir().join(format!("eslas_unused_amaf_{}.yaml", std::process::id()));
+        std::fs::write(&path, text).unwrap();
+        let unused = load_layer_configs_checked(&path).unwrap().1;
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(
+            unused,
+            vec!["eslas_amaf: parameter 'explore_tick' is not used".to_string()]
         );
     }
 }

@@ -27,11 +27,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut world_cfg = eslas_sim::WorldConfig::from_ros_yaml(&text)?;
     let mp = eslas_runtime::Parameters::from_yaml_str(&path, &text, "/eslas_motivation")?;
     let mot_cfg = eslas_motivation::driver::config_from_parameters(&mp)?;
-    let mut amaf_cfg = eslas_amaf::AmafConfig::from_yaml_str(&text, "eslas_amaf")?;
+    let (mut amaf_cfg, amaf_unknown) =
+        eslas_amaf::AmafConfig::from_yaml_str_checked(&text, "eslas_amaf")?;
     // in-process = lockstep: the search budget counts model evaluations (deterministic)
     amaf_cfg.lockstep = true;
     let sp = eslas_runtime::Parameters::from_yaml_str(&path, &text, "/eslas_strategy")?;
     let mut strat_cfg = eslas_strategy::params::config_from_parameters(&sp)?;
+    // a parameter this build does not know (a typo, or a stale build) is named, not ignored
+    let node_level = ["use_sim_time", "lockstep", "state_file", "save_period_s"];
+    let unused = [
+        ("eslas_motivation", mp.unused()),
+        ("eslas_strategy", sp.unused()),
+    ]
+    .into_iter()
+    .flat_map(|(sec, names)| names.into_iter().map(move |n| (sec, n)))
+    .chain(amaf_unknown.into_iter().map(|n| ("eslas_amaf", n)));
+    for (sec, n) in unused.filter(|(_, n)| !node_level.contains(&n.as_str())) {
+        eprintln!("ctf_trace: warning: {path}: {sec}: parameter '{n}' is not used");
+    }
     // the seeds of eslas_experiment's layer_seeds
     world_cfg.seed = seed;
     strat_cfg.seed = seed.wrapping_mul(104_729).wrapping_add(1);

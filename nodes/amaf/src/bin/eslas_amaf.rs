@@ -61,8 +61,16 @@ fn config(node: &Node) -> AmafConfig {
             );
             continue;
         };
-        if let Err(e) = cfg.set(&name, &v) {
-            ros_error!(node, "{e} ({}); default kept", p.source);
+        match cfg.set(&name, &v) {
+            Ok(true) => {}
+            // the words of Node::warn_unused_params, which the other nodes call
+            Ok(false) if name != "use_sim_time" => ros_warn!(
+                node,
+                "parameter '{name}' ({}) is not used by this node",
+                p.source
+            ),
+            Ok(false) => {}
+            Err(e) => ros_error!(node, "{e} ({}); default kept", p.source),
         }
     }
     if let Err(e) = cfg.validate() {
