@@ -13,7 +13,9 @@
 #                 and runs as fast as the nodes answer)
 #   --isolated    run all processes in a private network namespace (loopback only)
 #   --manual      the paper's "manual" condition: AMAF serves the handcrafted skill set
-#   --out DIR     results folder (default results/ctf-<date>)
+#   --out DIR     results folder (default results/ctf-<date>). A folder of an earlier
+#                 run holds its learned knowledge (state/): the nodes resume from it
+#   --fresh       learn from scratch in an existing --out: its state/ is deleted first
 #   --no-record   no MCAP recording
 #   --set K:=V    one more ROS 2 parameter for every node (repeatable), e.g.
 #                 --set episode_timeout_s:=120
@@ -25,7 +27,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
-pushes=30 seed=1 realtime=0 isolated=0 manual=0 record=true out="" build=1 bin=""
+pushes=30 seed=1 realtime=0 isolated=0 manual=0 record=true out="" build=1 bin="" fresh=0
 extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -36,10 +38,11 @@ while [ $# -gt 0 ]; do
     --manual) manual=1; shift ;;
     --out) out=${2:?--out needs a folder}; shift 2 ;;
     --no-record) record=false; shift ;;
+    --fresh) fresh=1; shift ;;
     --set) extra+=(-p "${2:?--set needs K:=V}"); shift 2 ;;
     --no-build) build=0; shift ;;
     --bin-dir) bin=${2:?--bin-dir needs a folder}; shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
     *) echo "ctf.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -62,7 +65,8 @@ if [ "$isolated" = 1 ] && ! only_lo; then
     ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
     exec "$@"' isolated "$0" --pushes "$pushes" --seed "$seed" \
       $([ "$realtime" = 1 ] && echo --realtime) $([ "$manual" = 1 ] && echo --manual) \
-      $([ "$record" = false ] && echo --no-record) ${out:+--out "$out"} --no-build \
+      $([ "$record" = false ] && echo --no-record) $([ "$fresh" = 1 ] && echo --fresh) \
+      ${out:+--out "$out"} --no-build \
       ${bin:+--bin-dir "$bin"} "${extra[@]/#-p/--set}"
 fi
 
@@ -73,6 +77,10 @@ for b in eslas_sim eslas_motivation eslas_strategy eslas_amaf eslas_monitor; do
   [ -x "$bin/$b" ] || { echo "ctf.sh: $bin/$b is missing (build it, or drop --no-build)" >&2; exit 1; }
 done
 [ -n "$out" ] || out="results/ctf-$(date +%Y%m%d-%H%M%S)"
+[ "$fresh" = 1 ] && rm -rf "$out/state"
+if [ -n "$(ls -A "$out/state" 2>/dev/null)" ]; then
+  echo "ctf.sh: resuming from the knowledge saved in $out/state (--fresh, or a new --out, learns from scratch)" >&2
+fi
 mkdir -p "$out/state" "$out/logs"
 condition=learning; skills=learned
 # train_offer: with the complete handcrafted skill set the strategy chooses among the
