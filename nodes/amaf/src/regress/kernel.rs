@@ -80,6 +80,7 @@ mod avx2 {
     /// fast path make the group go through the scalar function (which defers them to
     /// `f64::exp`).
     #[target_feature(enable = "avx2,fma")]
+    #[inline]
     fn exp4(x: __m256d) -> __m256d {
         let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
         let fast = _mm256_and_pd(
@@ -87,13 +88,7 @@ mod avx2 {
             _mm256_cmp_pd::<_CMP_LT_OQ>(abs, _mm256_set1_pd(exp::FAST_MAX)),
         );
         if _mm256_movemask_pd(fast) != 0b1111 {
-            let mut v = [0.0f64; 4];
-            // SAFETY: `v` holds four f64 (unaligned store).
-            unsafe { _mm256_storeu_pd(v.as_mut_ptr(), x) };
-            for e in v.iter_mut() {
-                *e = exp::exp_fma(*e);
-            }
-            return _mm256_set_pd(v[3], v[2], v[1], v[0]);
+            return exp4_lanes(x);
         }
         let shift = _mm256_set1_pd(exp::SHIFT);
         let kd = _mm256_fmadd_pd(x, _mm256_set1_pd(exp::INV_LN2_N), shift);
@@ -123,39 +118,86 @@ mod avx2 {
         _mm256_fmadd_pd(scale, tmp, scale)
     }
 
-    /// `exp(-|z - c|^2 kk)` of centres `c0 .. c0 + 4`.
+    /// exp of four lanes one by one with [`exp::exp_fma`]: [`exp4`]'s rare lanes outside the
+    /// fast path, out of line so that `exp4` stays small enough to be inlined.
+    #[target_feature(enable = "avx2,fma")]
+    #[cold]
+    #[inline(never)]
+    fn exp4_lanes(x: __m256d) -> __m256d {
+        let mut v = [0.0f64; 4];
+        // SAFETY: `v` holds four f64 (unaligned store).
+        unsafe { _mm256_storeu_pd(v.as_mut_ptr(), x) };
+        for e in v.iter_mut() {
+            *e = exp::exp_fma(*e);
+        }
+        _mm256_set_pd(v[3], v[2], v[1], v[0])
+    }
+
+    /// `|z - c|^2` of the `4 G` centres from `c0` on, one lane per centre (dimension by
+    /// dimension, as the plain loop); two groups at a time share the loads of z and the
+    /// loop overhead.
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    fn group(z: &[f64], cols: &[f64], k: usize, c0: usize, kk: f64) -> __m256d {
-        let mut d2 = _mm256_setzero_pd();
-        for (i, zi) in z.iter().enumerate() {
-            let s = &cols[i * k + c0..i * k + c0 + 4];
-            let c = _mm256_set_pd(s[3], s[2], s[1], s[0]);
-            let d = _mm256_sub_pd(_mm256_set1_pd(*zi), c);
-            d2 = _mm256_add_pd(d2, _mm256_mul_pd(d, d));
+    fn dist2_groups<const G: usize>(z: &[f64], cols: &[f64], k: usize, c0: usize) -> [__m256d; G] {
+        let mut d2 = [_mm256_setzero_pd(); G];
+        for (zi, row) in z.iter().zip(cols.chunks_exact(k.max(1))) {
+            let zv = _mm256_set1_pd(*zi);
+            let s = &row[c0..c0 + 4 * G];
+            for (acc, s) in d2.iter_mut().zip(s.chunks_exact(4)) {
+                let d = _mm256_sub_pd(zv, _mm256_set_pd(s[3], s[2], s[1], s[0]));
+                *acc = _mm256_add_pd(*acc, _mm256_mul_pd(d, d));
+            }
         }
-        let neg = _mm256_xor_pd(d2, _mm256_set1_pd(-0.0));
-        exp4(_mm256_mul_pd(neg, _mm256_set1_pd(kk)))
+        d2
+    }
+
+    /// Calls `sink(c0, e)` with `e` = `exp(-|z - c|^2 kk)` of centres `c0 .. c0 + 4`, for
+    /// every whole group of four of the first `k` centres, in order. One loop with the
+    /// sink inlined into it (a generic, not a call per group): the per-group call cost
+    /// more than the exp (its result went through the stack, the constants were
+    /// reloaded) and kept consecutive groups from overlapping.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn for_each_group(
+        z: &[f64],
+        c: Centers<'_>,
+        k: usize,
+        kk: f64,
+        mut sink: impl FnMut(usize, &[f64; 4]),
+    ) {
+        let kkv = _mm256_set1_pd(kk);
+        let sign = _mm256_set1_pd(-0.0);
+        let mut emit = |c0: usize, d2: __m256d| {
+            let e = exp4(_mm256_mul_pd(_mm256_xor_pd(d2, sign), kkv));
+            let mut v = [0.0f64; 4];
+            // SAFETY: `v` holds four f64 (unaligned store).
+            unsafe { _mm256_storeu_pd(v.as_mut_ptr(), e) };
+            sink(c0, &v);
+        };
+        let groups = k / 4;
+        for p in 0..groups / 2 {
+            let [a, b] = dist2_groups::<2>(z, c.cols, c.k, 8 * p);
+            emit(8 * p, a);
+            emit(8 * p + 4, b);
+        }
+        if groups % 2 == 1 {
+            let c0 = 4 * (groups - 1);
+            let [a] = dist2_groups::<1>(z, c.cols, c.k, c0);
+            emit(c0, a);
+        }
     }
 
     #[target_feature(enable = "avx2,fma")]
     pub(super) fn rbf_sum(mut acc: f64, z: &[f64], c: Centers<'_>, w: &[f64], kk: f64) -> f64 {
         let k = c.k.min(w.len());
-        let groups = k / 4;
-        for g in 0..groups {
-            let c0 = 4 * g;
-            let e = group(z, c.cols, c.k, c0, kk);
-            let ws = &w[c0..c0 + 4];
-            let p = _mm256_mul_pd(_mm256_set_pd(ws[3], ws[2], ws[1], ws[0]), e);
-            let mut v = [0.0f64; 4];
-            // SAFETY: `v` holds four f64 (unaligned store).
-            unsafe { _mm256_storeu_pd(v.as_mut_ptr(), p) };
-            for x in v {
-                acc += x;
+        // w_c e_c lane by lane (the products of one `_mm256_mul_pd`), added in order
+        for_each_group(z, c, k, kk, |c0, e| {
+            for (x, w) in e.iter().zip(&w[c0..c0 + 4]) {
+                acc += w * x;
             }
-        }
+        });
         let dim = z.len().max(1);
-        for (cr, w) in c.rows.chunks_exact(dim).zip(w).take(k).skip(4 * groups) {
+        for (cr, w) in c.rows.chunks_exact(dim).zip(w).take(k).skip(k / 4 * 4) {
             acc += w * exp::exp_fma(-dist2(z, cr) * kk);
         }
         acc
@@ -164,21 +206,14 @@ mod avx2 {
     #[target_feature(enable = "avx2,fma")]
     pub(super) fn rbf_features(z: &[f64], c: Centers<'_>, kk: f64, out: &mut [f64]) {
         let k = c.k.min(out.len());
-        let groups = k / 4;
-        for g in 0..groups {
-            let c0 = 4 * g;
-            let e = group(z, c.cols, c.k, c0, kk);
-            let o = &mut out[c0..c0 + 4];
-            // SAFETY: `o` holds four f64 (unaligned store).
-            unsafe { _mm256_storeu_pd(o.as_mut_ptr(), e) };
-        }
+        for_each_group(z, c, k, kk, |c0, e| out[c0..c0 + 4].copy_from_slice(e));
         let dim = z.len().max(1);
         for (cr, o) in c
             .rows
             .chunks_exact(dim)
             .zip(out.iter_mut())
             .take(k)
-            .skip(4 * groups)
+            .skip(k / 4 * 4)
         {
             *o = exp::exp_fma(-dist2(z, cr) * kk);
         }
