@@ -360,11 +360,16 @@ impl Regressor {
         // features are contiguous) and phi is a strided view of the same data, so neither
         // product needs a transposed copy. Same operands, same kernels: bit-identical to
         // `phi.transpose() * &phi` and `phi.transpose() * y`.
-        let mut phi_t = DMatrix::<f64>::zeros(m, n);
-        for (r, col) in x.iter().zip(phi_t.as_mut_slice().chunks_exact_mut(m)) {
+        // Filled sample by sample through a one-sample buffer: a zeroed matrix written
+        // over would cost a pass of its own.
+        let mut data = Vec::with_capacity(m * n);
+        let mut fbuf = vec![0.0; m];
+        for r in x {
             model.xs.apply(r.as_ref(), &mut zbuf);
-            model.features(&zbuf, col);
+            model.features(&zbuf, &mut fbuf);
+            data.extend_from_slice(&fbuf);
         }
+        let phi_t = DMatrix::<f64>::from_vec(m, n, data);
         let phi = nalgebra::DMatrixView::from_slice_with_strides(phi_t.as_slice(), n, m, m, 1);
         let yv = DVector::from_iterator(n, y.iter().map(|v| (v - y_mean) / y_scale));
         let a = &phi_t * phi;
@@ -374,22 +379,13 @@ impl Regressor {
         if trim_mad.is_nan() || trim_mad <= 0.0 {
             return Ok(model);
         }
-        // residuals of the first fit, from its design matrix (predict's sum, in its order)
-        let res: Vec<f64> = phi_t
-            .as_slice()
-            .chunks_exact(m)
-            .zip(y)
-            .map(|(col, y)| {
-                let mut acc = 0.0;
-                for (w, f) in model.weights.iter().zip(col) {
-                    acc += w * f;
-                }
-                (model.y_mean + acc * model.y_scale - y).abs()
-            })
-            .collect();
-        let mut sorted = res.clone();
-        sorted.sort_by(f64::total_cmp);
-        let mad = sorted.get(n / 2).copied().unwrap_or(f64::NAN) * 1.4826;
+        let res = residuals(&model, phi_t.as_slice(), y);
+        // the (n / 2)-th smallest residual (by total order: the value a sort puts there)
+        let mut order = res.clone();
+        let mad = match order.get(n / 2) {
+            Some(_) => *order.select_nth_unstable_by(n / 2, f64::total_cmp).1,
+            None => f64::NAN,
+        } * 1.4826;
         let cut = trim_mad * mad;
         if !(cut > 0.0 && cut.is_finite()) {
             return Ok(model);
@@ -499,6 +495,40 @@ impl Regressor {
     }
 }
 
+/// |f(x_i) - y_i| of every sample from the design matrix `phi_t` (the features of sample
+/// i at `[i m, (i + 1) m)`, m = `f.params()`), each with predict's sum in its order.
+/// Four samples at a time: each sum is a chain of dependent additions, and four
+/// independent chains keep the adder busy where one waits for the previous addition.
+fn residuals(f: &Regressor, phi_t: &[f64], y: &[f64]) -> Vec<f64> {
+    let m = f.weights.len().max(1);
+    let res = |acc: f64, y: f64| (f.y_mean + acc * f.y_scale - y).abs();
+    let mut out = Vec::with_capacity(y.len());
+    let mut cols = phi_t.chunks_exact(4 * m);
+    let mut ys = y.chunks_exact(4);
+    for (c, y4) in cols.by_ref().zip(ys.by_ref()) {
+        let (c0, rest) = c.split_at(m);
+        let (c1, rest) = rest.split_at(m);
+        let (c2, c3) = rest.split_at(m);
+        // four locals, not an array: an array indexed in the loop stayed in memory
+        let (mut a0, mut a1, mut a2, mut a3) = (0.0, 0.0, 0.0, 0.0);
+        for ((((w, v0), v1), v2), v3) in f.weights.iter().zip(c0).zip(c1).zip(c2).zip(c3) {
+            a0 += w * v0;
+            a1 += w * v1;
+            a2 += w * v2;
+            a3 += w * v3;
+        }
+        out.extend([a0, a1, a2, a3].iter().zip(y4).map(|(a, y)| res(*a, *y)));
+    }
+    for (col, y) in cols.remainder().chunks_exact(m).zip(ys.remainder()) {
+        let mut acc = 0.0;
+        for (w, v) in f.weights.iter().zip(col) {
+            acc += w * v;
+        }
+        out.push(res(acc, *y));
+    }
+    out
+}
+
 /// Solves (A + lambda I) w = b by Cholesky (LU if that fails), with the ridge lambda =
 /// `ridge` x the mean diagonal of A.
 fn solve_ridge(
@@ -507,15 +537,19 @@ fn solve_ridge(
     ridge: f64,
 ) -> Result<DVector<f64>, RegressError> {
     let m = a.nrows();
-    let mut a = a.clone();
     let tr = (0..m).map(|i| a[(i, i)]).sum::<f64>() / m.max(1) as f64;
     let lambda = ridge * tr.max(1e-12);
-    for i in 0..m {
-        a[(i, i)] += lambda;
-    }
-    let w = match a.clone().cholesky() {
+    let ridged = || {
+        let mut r = a.clone();
+        for i in 0..m {
+            r[(i, i)] += lambda;
+        }
+        r
+    };
+    // the Cholesky factorisation consumes its matrix: the LU fallback (rare) builds it again
+    let w = match ridged().cholesky() {
         Some(ch) => ch.solve(b),
-        None => a.lu().solve(b).ok_or(RegressError::Singular)?,
+        None => ridged().lu().solve(b).ok_or(RegressError::Singular)?,
     };
     if w.iter().any(|v| !v.is_finite()) {
         return Err(RegressError::Singular);
@@ -623,6 +657,29 @@ mod tests {
                     assert_eq!(fast.to_bits(), naive.to_bits(), "{t:?}");
                     assert!((fast - plain).abs() <= 1e-12 * plain.abs().max(1.0));
                 }
+            }
+        }
+    }
+
+    /// The four-at-a-time residuals equal one plain sum per sample bit for bit, for every
+    /// remainder of n / 4.
+    #[test]
+    fn residuals_equal_the_plain_sum() {
+        for n in [1usize, 4, 7, 30, 33] {
+            let (x, y) = sample(n.max(12), |a, b| a - b * b, 10 + n as u64);
+            let f = Regressor::fit(Algorithm::Polynomial, &x, &y, &params()).unwrap();
+            let m = f.params();
+            let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
+            let phi: Vec<f64> = (0..m * n).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let fast = residuals(&f, &phi, &y[..n]);
+            assert_eq!(fast.len(), n);
+            for (i, r) in fast.iter().enumerate() {
+                let mut acc = 0.0;
+                for (w, v) in f.weights.iter().zip(&phi[i * m..(i + 1) * m]) {
+                    acc += w * v;
+                }
+                let plain = (f.y_mean + acc * f.y_scale - y[i]).abs();
+                assert_eq!(r.to_bits(), plain.to_bits(), "n {n} sample {i}");
             }
         }
     }
