@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 mod exp;
+mod gram;
 mod kernel;
 
 use kernel::Centers;
@@ -357,9 +358,9 @@ impl Regressor {
             });
         }
         // The design matrix is built transposed (phi^T, m x n, column-major: each sample's
-        // features are contiguous) and phi is a strided view of the same data, so neither
-        // product needs a transposed copy. Same operands, same kernels: bit-identical to
-        // `phi.transpose() * &phi` and `phi.transpose() * y`.
+        // features are contiguous), so neither product needs a transposed copy: the Gram
+        // matrix by [`gram::gram`], bit-identical to `phi.transpose() * &phi`, and
+        // `phi_t * y`, the same as `phi.transpose() * y`.
         // Filled sample by sample through a one-sample buffer: a zeroed matrix written
         // over would cost a pass of its own.
         let mut data = Vec::with_capacity(m * n);
@@ -370,9 +371,8 @@ impl Regressor {
             data.extend_from_slice(&fbuf);
         }
         let phi_t = DMatrix::<f64>::from_vec(m, n, data);
-        let phi = nalgebra::DMatrixView::from_slice_with_strides(phi_t.as_slice(), n, m, m, 1);
         let yv = DVector::from_iterator(n, y.iter().map(|v| (v - y_mean) / y_scale));
-        let a = &phi_t * phi;
+        let a = gram::gram(&phi_t);
         let b = &phi_t * &yv;
         let w = solve_ridge(&a, &b, p.ridge)?;
         model.weights = w.iter().copied().collect();

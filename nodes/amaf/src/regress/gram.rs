@@ -1,0 +1,157 @@
+//! The Gram matrix Phi^T Phi of the normal equations from the transposed design matrix,
+//! bit-identical to nalgebra's product and computing only the half on and above the
+//! diagonal.
+//!
+//! nalgebra multiplies dynamic matrices larger than 5 x 5 with matrixmultiply 0.3, whose
+//! kernels give each element as blocks of `KC` = 256 samples: within a block one chain
+//! of fused multiply-adds from zero in sample order, the blocks' sums then added in order
+//! (C = AB of the first block, C + AB of each next). Where the CPU has FMA (its AVX2 and
+//! AVX-512 kernels) the same chains are computed here, tile by tile with AVX2: element
+//! (i, j) and (j, i) are the same chain (fma(a, b, c) = fma(b, a, c)), so the half below
+//! the diagonal is copied instead of computed, and the design matrix is read in place
+//! instead of being packed into panels first. Elsewhere (no FMA, or a matrix that
+//! nalgebra multiplies without matrixmultiply) nalgebra's product itself.
+
+use nalgebra::{DMatrix, DMatrixView};
+
+/// `phi_t * phi_t^T` for the transposed design matrix `phi_t` (m features x n samples,
+/// column-major: each sample's features contiguous), bit for bit nalgebra's
+/// `&phi_t * phi_t.transpose()`.
+pub(super) fn gram(phi_t: &DMatrix<f64>) -> DMatrix<f64> {
+    let (m, n) = phi_t.shape();
+    #[cfg(target_arch = "x86_64")]
+    // m >= 8: a row tile; n > 5 and m > 5: nalgebra's product goes to matrixmultiply
+    if m >= avx2::ROWS
+        && n > 5
+        && std::arch::is_x86_feature_detected!("fma")
+        && std::arch::is_x86_feature_detected!("avx2")
+    {
+        let mut g = vec![0.0; m * m];
+        // SAFETY: the CPU has FMA and AVX2 (checked above).
+        unsafe { avx2::gram_upper(phi_t.as_slice(), m, n, &mut g) };
+        for j in 0..m {
+            for i in j + 1..m {
+                g[j * m + i] = g[i * m + j];
+            }
+        }
+        return DMatrix::from_vec(m, m, g);
+    }
+    let phi = DMatrixView::from_slice_with_strides(phi_t.as_slice(), n, m, m, 1);
+    phi_t * phi
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use std::arch::x86_64::*;
+
+    /// Samples per block of matrixmultiply's dgemm (`D_KC`).
+    const KC: usize = 256;
+    /// Rows of a tile (two vectors of four).
+    pub(super) const ROWS: usize = 8;
+    /// Columns of a tile: 2 x 6 accumulators, two row vectors and a broadcast fill 15 of
+    /// the 16 registers.
+    const COLS: usize = 6;
+
+    /// The elements (i, j), j >= i, of `x x^T` into `g` (column-major m x m; `x` m x n
+    /// column-major, m >= [`ROWS`]); other elements of `g` are left unspecified.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn gram_upper(x: &[f64], m: usize, n: usize, g: &mut [f64]) {
+        // Row tiles of 8 from the top, the last one moved up to end at row m; column tiles
+        // of 6 from the tile's first row on, the last one moved left to end at column m.
+        // Moved tiles recompute elements of their neighbours (the same values): each
+        // block's sums go to `part` first and are added to `g` once.
+        let mut rows: Vec<usize> = (0..m / ROWS).map(|t| t * ROWS).collect();
+        if !m.is_multiple_of(ROWS) {
+            rows.push(m - ROWS);
+        }
+        let mut part = vec![0.0; m * m];
+        for (b, k0) in (0..n).step_by(KC).enumerate() {
+            let block = &x[k0 * m..(k0 + KC).min(n) * m];
+            for &i0 in &rows {
+                let mut j0 = i0;
+                loop {
+                    let js = j0.min(m - COLS);
+                    tile(block, m, i0, js, &mut part);
+                    if js + COLS >= m {
+                        break;
+                    }
+                    j0 += COLS;
+                }
+            }
+            // C = AB of the first block, C + AB of each next
+            if b == 0 {
+                g.copy_from_slice(&part);
+                continue;
+            }
+            for j in 0..m {
+                for i in 0..=j {
+                    g[j * m + i] += part[j * m + i];
+                }
+            }
+        }
+    }
+
+    /// Rows `i0 .. i0 + 8` x columns `j0 .. j0 + 6` of `block block^T` (one chain of fused
+    /// multiply-adds per element, sample by sample) into `out` (column-major m x m).
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn tile(block: &[f64], m: usize, i0: usize, j0: usize, out: &mut [f64]) {
+        let mut acc = [[_mm256_setzero_pd(); 2]; COLS];
+        for col in block.chunks_exact(m) {
+            let a = &col[i0..i0 + ROWS];
+            let a0 = _mm256_set_pd(a[3], a[2], a[1], a[0]);
+            let a1 = _mm256_set_pd(a[7], a[6], a[5], a[4]);
+            let b = &col[j0..j0 + COLS];
+            for (acc, bj) in acc.iter_mut().zip(b) {
+                let bv = _mm256_set1_pd(*bj);
+                acc[0] = _mm256_fmadd_pd(a0, bv, acc[0]);
+                acc[1] = _mm256_fmadd_pd(a1, bv, acc[1]);
+            }
+        }
+        for (t, acc) in acc.iter().enumerate() {
+            let o = &mut out[(j0 + t) * m + i0..(j0 + t) * m + i0 + ROWS];
+            // SAFETY: `o` holds eight f64 (unaligned stores).
+            unsafe {
+                _mm256_storeu_pd(o.as_mut_ptr(), acc[0]);
+                _mm256_storeu_pd(o.as_mut_ptr().add(4), acc[1]);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The Gram matrix equals nalgebra's product bit for bit: sizes with and without
+    /// remainders of the tiles and of the 256-sample blocks, small ones that nalgebra
+    /// multiplies itself, and features of very different magnitudes (as radial basis
+    /// features far from every centre).
+    #[test]
+    fn gram_equals_the_nalgebra_product() {
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        for (m, n) in [
+            (3, 40),
+            (8, 5),
+            (8, 6),
+            (9, 300),
+            (20, 256),
+            (35, 257),
+            (71, 1600),
+            (84, 1999),
+        ] {
+            let phi_t = DMatrix::from_fn(m, n, |_, _| {
+                rng.random_range(-2.0..2.0) * 10f64.powi(rng.random_range(-8..3))
+            });
+            let phi = DMatrixView::from_slice_with_strides(phi_t.as_slice(), n, m, m, 1);
+            let want = &phi_t * phi;
+            let got = gram(&phi_t);
+            assert_eq!(got.shape(), (m, m));
+            for (a, b) in got.iter().zip(want.iter()) {
+                assert_eq!(a.to_bits(), b.to_bits(), "m {m} n {n}");
+            }
+        }
+    }
+}
