@@ -357,23 +357,10 @@ impl Regressor {
                 params: m,
             });
         }
-        // The design matrix is built transposed (phi^T, m x n, column-major: each sample's
-        // features are contiguous), so neither product needs a transposed copy: the Gram
-        // matrix by [`gram::gram`], bit-identical to `phi.transpose() * &phi`, and
-        // `phi_t * y`, the same as `phi.transpose() * y`.
-        // Filled sample by sample through a one-sample buffer: a zeroed matrix written
-        // over would cost a pass of its own.
-        let mut data = Vec::with_capacity(m * n);
-        let mut fbuf = vec![0.0; m];
-        for r in x {
-            model.xs.apply(r.as_ref(), &mut zbuf);
-            model.features(&zbuf, &mut fbuf);
-            data.extend_from_slice(&fbuf);
-        }
-        let phi_t = DMatrix::<f64>::from_vec(m, n, data);
         let yv = DVector::from_iterator(n, y.iter().map(|v| (v - y_mean) / y_scale));
+        let (phi_t, b) = model.design(x, &yv);
+        // the Gram matrix by [`gram::gram`], bit-identical to `phi.transpose() * &phi`
         let a = gram::gram(&phi_t);
-        let b = &phi_t * &yv;
         let w = solve_ridge(&a, &b, p.ridge)?;
         model.weights = w.iter().copied().collect();
         if trim_mad.is_nan() || trim_mad <= 0.0 {
@@ -411,6 +398,37 @@ impl Regressor {
             model.weights = w2.iter().copied().collect();
         }
         Ok(model)
+    }
+
+    /// The design matrix transposed (phi^T, m x n, column-major: each sample's m
+    /// features contiguous, so that neither product of the normal equations needs a
+    /// transposed copy) and phi^T y, bit for bit nalgebra's `&phi_t * y`. That product
+    /// (a matrix-vector product: nalgebra's gemv, column by column: y_0 times the first
+    /// column, then each next column times its y added) is accumulated while each
+    /// sample's features are still in cache, instead of in a second pass over the matrix.
+    fn design<R: AsRef<[f64]>>(&self, x: &[R], y: &DVector<f64>) -> (DMatrix<f64>, DVector<f64>) {
+        let m = self.feature_count();
+        let mut zbuf = vec![0.0; self.dim];
+        let mut data = Vec::with_capacity(m * x.len());
+        // plain slices: nalgebra's strided iterators keep these loops from vectorising
+        let mut b = vec![0.0; m];
+        for (j, (r, yj)) in x.iter().zip(y.as_slice()).enumerate() {
+            self.xs.apply(r.as_ref(), &mut zbuf);
+            let start = data.len();
+            data.resize(start + m, 0.0);
+            let f = &mut data[start..];
+            self.features(&zbuf, f);
+            if j == 0 {
+                for (bi, fi) in b.iter_mut().zip(f.iter()) {
+                    *bi = fi * yj;
+                }
+            } else {
+                for (bi, fi) in b.iter_mut().zip(f.iter()) {
+                    *bi += fi * yj;
+                }
+            }
+        }
+        (DMatrix::from_vec(m, x.len(), data), DVector::from_vec(b))
     }
 
     fn rbf_centers(&self) -> Centers<'_> {
@@ -658,6 +676,28 @@ mod tests {
                     assert!((fast - plain).abs() <= 1e-12 * plain.abs().max(1.0));
                 }
             }
+        }
+    }
+
+    /// phi^T y accumulated while the design matrix is built equals nalgebra's product of
+    /// the finished matrix bit for bit, and the matrix holds every sample's features.
+    #[test]
+    fn design_product_equals_the_nalgebra_product() {
+        let (x, y) = sample(700, |a, b| (a * b).sin() + a, 11);
+        for alg in [Algorithm::RadialBasis, Algorithm::Polynomial] {
+            let f = Regressor::fit(alg, &x, &y, &params()).unwrap();
+            let yv = DVector::from_iterator(y.len(), y.iter().map(|v| v * 0.3 - 0.1));
+            let (phi_t, b) = f.design(&x, &yv);
+            let want = &phi_t * &yv;
+            assert_eq!(
+                b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                "{alg:?}"
+            );
+            let (mut z, mut feat) = (vec![0.0; 2], vec![0.0; f.params()]);
+            f.xs.apply(&x[5], &mut z);
+            f.features(&z, &mut feat);
+            assert_eq!(phi_t.column(5).as_slice(), &feat[..], "{alg:?}");
         }
     }
 
