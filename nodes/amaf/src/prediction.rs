@@ -77,19 +77,29 @@ impl Samples {
     }
 }
 
-/// Builds training samples for predicting `predicted` from `inputs`: (P values ++ M/100,
-/// change of p) from consecutive transitions of the log.
+/// Builds training samples for predicting `predicted` from each input set of `subsets`:
+/// (P values ++ M/100, change of p) from consecutive transitions of the log, one
+/// [`Samples`] per subset. One pass over the log for all subsets: a transition's
+/// predicted change and output are looked up once, not once per subset.
 pub fn samples(
     log: &CentralLog,
-    inputs: &[KeyId],
+    subsets: &[Vec<KeyId>],
     predicted: KeyId,
     angular: bool,
     dof: usize,
-) -> Samples {
-    let dim = inputs.len() + dof;
-    let mut x = Vec::with_capacity(log.transitions.len() * dim);
-    let mut y = Vec::with_capacity(log.transitions.len());
-    'outer: for t in &log.transitions {
+) -> Vec<Samples> {
+    let mut out: Vec<Samples> = subsets
+        .iter()
+        .map(|inputs| {
+            let dim = inputs.len() + dof;
+            Samples {
+                x: Vec::with_capacity(log.transitions.len() * dim),
+                dim,
+                y: Vec::with_capacity(log.transitions.len()),
+            }
+        })
+        .collect();
+    for t in &log.transitions {
         if t.output.len() != dof {
             continue;
         }
@@ -97,21 +107,23 @@ pub fn samples(
         else {
             continue;
         };
-        let start = x.len();
-        for k in inputs {
-            match t.before.get(*k) {
-                Some(Some(v)) => x.push(*v),
-                _ => {
-                    x.truncate(start);
-                    continue 'outer;
+        let d = if angular { wrap_angle(a - b) } else { a - b };
+        'subset: for (inputs, smp) in subsets.iter().zip(out.iter_mut()) {
+            let start = smp.x.len();
+            for k in inputs {
+                match t.before.get(*k) {
+                    Some(Some(v)) => smp.x.push(*v),
+                    _ => {
+                        smp.x.truncate(start);
+                        continue 'subset;
+                    }
                 }
             }
+            smp.x.extend(t.output.iter().map(|m| m / 100.0));
+            smp.y.push(d);
         }
-        x.extend(t.output.iter().map(|m| m / 100.0));
-        let d = if angular { wrap_angle(a - b) } else { a - b };
-        y.push(d);
     }
-    Samples { x, dim, y }
+    out
 }
 
 /// Fits `algorithm` on the older part of the samples and scores it on the newest
@@ -185,7 +197,10 @@ impl PredictionModelManager {
         cfg: &AmafConfig,
         usable: &dyn Fn(KeyId) -> bool,
     ) {
-        let mut ranking_out = Vec::new();
+        // The samples of every key first, then the fits: the log's transitions are read
+        // while they are still in cache (the fits in between would evict them, and the
+        // lookups of each transition's values are most of the sample building).
+        let mut plans = Vec::new();
         for key in 0..reg.len() {
             if !usable(key) {
                 continue;
@@ -212,9 +227,13 @@ impl PredictionModelManager {
                     subsets.push(with_ctx);
                 }
             }
+            let sets = samples(log, &subsets, key, angular, cfg.dof);
+            plans.push((key, angular, subsets, sets));
+        }
+        let mut ranking_out = Vec::new();
+        for (key, angular, subsets, sets) in plans {
             let mut ranked: Vec<(String, f64)> = Vec::new();
-            for inputs in subsets {
-                let smp = samples(log, &inputs, key, angular, cfg.dof);
+            for (inputs, smp) in subsets.into_iter().zip(&sets) {
                 let (xs, ys) = (smp.rows(), &smp.y);
                 if xs.len() < cfg.model_min_samples {
                     continue;
@@ -297,6 +316,32 @@ mod tests {
     use crate::log::Transition;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    /// One pass builds each subset's samples as a pass of its own would: a transition
+    /// missing an input is left out of the subsets with that input only.
+    #[test]
+    fn samples_of_several_subsets_in_one_pass() {
+        let mut log = CentralLog::new(100, 10);
+        for t in 0..20u64 {
+            let y = (t % 3 != 0).then_some(t as f64 * 0.5);
+            log.push_transition(Transition {
+                tick: t,
+                before: vec![Some(t as f64), y],
+                output: vec![10.0 * t as f64, -5.0],
+                after: vec![Some(t as f64 + 0.25), y],
+            });
+        }
+        let subsets = vec![vec![0], vec![0, 1], vec![1, 0]];
+        let sets = samples(&log, &subsets, 0, false, 2);
+        for (inputs, got) in subsets.iter().zip(&sets) {
+            let alone = samples(&log, std::slice::from_ref(inputs), 0, false, 2);
+            assert_eq!(got, &alone[0], "{inputs:?}");
+        }
+        assert_eq!(sets[0].y.len(), 20);
+        assert_eq!(sets[1].y.len(), 13); // t % 3 == 0 has no value of key 1
+        assert_eq!(sets[1].x[..4], [1.0, 0.5, 0.1, -0.05]);
+        assert_eq!(sets[2].x[..4], [0.5, 1.0, 0.1, -0.05]);
+    }
 
     /// x' = x + 0.05 * m0 with 15 % of the samples replaced by "contacts" (no change): the
     /// trimmed refit (`model_trim_mad`) recovers the free-motion function, a single fit
