@@ -6,7 +6,7 @@
 use crate::config::{Algorithm, AmafConfig};
 use crate::control::wrap_angle;
 use crate::log::{CentralLog, KeyId, KeyRegistry};
-use crate::regress::{FitParams, Regressor};
+use crate::regress::{FitParams, RegressError, Regressor};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -126,6 +126,9 @@ pub fn samples(
     out
 }
 
+/// A fitted regressor with its score and holdout RMSE ([`fit_and_score`]).
+pub type Scored = (Regressor, f64, f64);
+
 /// Fits `algorithm` on the older part of the samples and scores it on the newest
 /// `holdout` share: returns (regressor, score, holdout RMSE).
 pub fn fit_and_score<R: AsRef<[f64]>>(
@@ -134,13 +137,50 @@ pub fn fit_and_score<R: AsRef<[f64]>>(
     xs: &[R],
     ys: &[f64],
     cfg: &AmafConfig,
-) -> Option<(Regressor, f64, f64)> {
+) -> Option<Scored> {
+    let fit = |fx: &[&[f64]], fy: &[f64], p: &FitParams| {
+        let p = FitParams { rbf_width, ..*p };
+        vec![Regressor::fit_trimmed(
+            algorithm,
+            fx,
+            fy,
+            &p,
+            cfg.model_trim_mad,
+        )]
+    };
+    fit_and_score_with(xs, ys, cfg, 1, fit).pop().flatten()
+}
+
+/// [`fit_and_score`] of a radial basis model for each width of `widths`, in order, the
+/// widths fitted together ([`Regressor::fit_trimmed_widths`]: bit for bit the separate
+/// fits).
+pub fn fit_and_score_widths<R: AsRef<[f64]>>(
+    widths: &[f64],
+    xs: &[R],
+    ys: &[f64],
+    cfg: &AmafConfig,
+) -> Vec<Option<Scored>> {
+    let fit = |fx: &[&[f64]], fy: &[f64], p: &FitParams| {
+        Regressor::fit_trimmed_widths(fx, fy, p, widths, cfg.model_trim_mad)
+    };
+    fit_and_score_with(xs, ys, cfg, widths.len(), fit)
+}
+
+/// The split into fitted and holdout samples, `fit` on the former (`count` results), and
+/// the scores on the latter.
+fn fit_and_score_with<R: AsRef<[f64]>>(
+    xs: &[R],
+    ys: &[f64],
+    cfg: &AmafConfig,
+    count: usize,
+    fit: impl FnOnce(&[&[f64]], &[f64], &FitParams) -> Vec<Result<Regressor, RegressError>>,
+) -> Vec<Option<Scored>> {
     let n = xs.len();
     let n_hold =
         ((n as f64 * cfg.holdout_fraction).round() as usize).clamp(1, n.saturating_sub(1).max(1));
     let n_fit = n - n_hold;
     if n_fit < 2 {
-        return None;
+        return vec![None; count];
     }
     let step = (n_fit as f64 / cfg.max_fit_samples as f64).max(1.0);
     let mut fx: Vec<&[f64]> = Vec::new();
@@ -153,24 +193,26 @@ pub fn fit_and_score<R: AsRef<[f64]>>(
     }
     let p = FitParams {
         rbf_centers: cfg.rbf_centers,
-        rbf_width,
+        rbf_width: 1.0,
         ridge: cfg.ridge,
         poly_degree: cfg.poly_degree,
     };
     // Trimmed refit (`model_trim_mad` robust standard deviations): in CTF the samples left
     // out are the contacts with a wall or the puck, which the perception does not show:
     // the measured speed then differs from what the outputs command.
-    let f = Regressor::fit_trimmed(algorithm, &fx, &fy, &p, cfg.model_trim_mad).ok()?;
+    let fits = fit(&fx, &fy, &p);
     let hx = &xs[n_fit..];
     let hy = &ys[n_fit..];
-    let rmse = crate::regress::rmse(&f, hx, hy);
     let mean = ys.iter().sum::<f64>() / n as f64;
     let sd = (ys.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
-    let score = 1.0 / (1.0 + rmse / sd.max(1e-9));
-    if !score.is_finite() {
-        return None;
-    }
-    Some((f, score, rmse))
+    fits.into_iter()
+        .map(|f| {
+            let f = f.ok()?;
+            let rmse = crate::regress::rmse(&f, hx, hy);
+            let score = 1.0 / (1.0 + rmse / sd.max(1e-9));
+            score.is_finite().then_some((f, score, rmse))
+        })
+        .collect()
 }
 
 /// The PREDICTION MODEL MANAGER.
@@ -238,21 +280,23 @@ impl PredictionModelManager {
                 if xs.len() < cfg.model_min_samples {
                     continue;
                 }
-                let variants: Vec<(Algorithm, f64, String)> = cfg
-                    .algorithms
-                    .iter()
-                    .flat_map(|a| match a {
-                        Algorithm::RadialBasis => cfg
-                            .rbf_widths
-                            .iter()
-                            .map(|w| (*a, *w, format!("{}_w{w}", a.name())))
-                            .collect::<Vec<_>>(),
-                        Algorithm::Polynomial => {
-                            vec![(*a, 1.0, format!("{}_d{}", a.name(), cfg.poly_degree))]
+                // the radial basis widths fitted together (one pass over the samples)
+                let mut fitted: Vec<(String, Option<Scored>)> = Vec::new();
+                for a in &cfg.algorithms {
+                    match a {
+                        Algorithm::RadialBasis => {
+                            let fits = fit_and_score_widths(&cfg.rbf_widths, &xs, ys, cfg);
+                            for (w, fit) in cfg.rbf_widths.iter().zip(fits) {
+                                fitted.push((format!("{}_w{w}", a.name()), fit));
+                            }
                         }
-                    })
-                    .collect();
-                for (alg, width, vname) in variants {
+                        Algorithm::Polynomial => fitted.push((
+                            format!("{}_d{}", a.name(), cfg.poly_degree),
+                            fit_and_score(*a, 1.0, &xs, ys, cfg),
+                        )),
+                    }
+                }
+                for (vname, fit) in fitted {
                     let id = format!(
                         "pm/{}/P={}/{}",
                         key_name(reg, key),
@@ -263,7 +307,7 @@ impl PredictionModelManager {
                             .join(","),
                         vname
                     );
-                    match fit_and_score(alg, width, &xs, ys, cfg) {
+                    match fit {
                         Some((f, score, holdout_rmse)) => {
                             ranked.push((id.clone(), score));
                             self.models.insert(

@@ -290,6 +290,32 @@ impl Regressor {
         Self::fit_inner(algorithm, x, y, p, trim_mad)
     }
 
+    /// [`Regressor::fit_trimmed`] of a radial basis model for each kernel width of
+    /// `widths` (`p.rbf_width` is not read): result i is bit for bit `fit_trimmed` with
+    /// `rbf_width` = `widths[i]`. The widths share the standardisation, the centres and
+    /// one pass over the samples, in which each sample's distances to the centres are
+    /// computed once for all of them.
+    pub fn fit_trimmed_widths<R: AsRef<[f64]>>(
+        x: &[R],
+        y: &[f64],
+        p: &FitParams,
+        widths: &[f64],
+        trim_mad: f64,
+    ) -> Vec<Result<Self, RegressError>> {
+        let (base, yv) = match Self::prepare(Algorithm::RadialBasis, x, y, p) {
+            Ok(v) => v,
+            Err(e) => return vec![Err(e); widths.len()],
+        };
+        let models = widths
+            .iter()
+            .map(|w| Regressor {
+                inv_two_w2: 1.0 / (2.0 * w * w),
+                ..base.clone()
+            })
+            .collect();
+        Self::fit_prepared(models, x, y, &yv, p, trim_mad)
+    }
+
     fn fit_inner<R: AsRef<[f64]>>(
         algorithm: Algorithm,
         x: &[R],
@@ -297,6 +323,39 @@ impl Regressor {
         p: &FitParams,
         trim_mad: f64,
     ) -> Result<Self, RegressError> {
+        let (model, yv) = Self::prepare(algorithm, x, y, p)?;
+        // one model in, one result out
+        Self::fit_prepared(vec![model], x, y, &yv, p, trim_mad)
+            .pop()
+            .unwrap_or(Err(RegressError::Singular))
+    }
+
+    /// The fits of `models` (from [`Regressor::prepare`] on `x`, `y`; radial basis
+    /// models of different widths if more than one) on the samples.
+    fn fit_prepared<R: AsRef<[f64]>>(
+        models: Vec<Self>,
+        x: &[R],
+        y: &[f64],
+        yv: &DVector<f64>,
+        p: &FitParams,
+        trim_mad: f64,
+    ) -> Vec<Result<Self, RegressError>> {
+        let designs = Self::design(&models, x, yv);
+        models
+            .into_iter()
+            .zip(designs)
+            .map(|(model, (phi_t, b))| model.finish(phi_t, b, yv, y, p, trim_mad))
+            .collect()
+    }
+
+    /// The model before its weights (checked samples, standardisation, centres or terms)
+    /// and the standardised targets.
+    fn prepare<R: AsRef<[f64]>>(
+        algorithm: Algorithm,
+        x: &[R],
+        y: &[f64],
+        p: &FitParams,
+    ) -> Result<(Self, DVector<f64>), RegressError> {
         let dim = x.first().map(|r| r.as_ref().len()).unwrap_or(0);
         if dim == 0
             || dim > MAX_DIM
@@ -358,15 +417,29 @@ impl Regressor {
             });
         }
         let yv = DVector::from_iterator(n, y.iter().map(|v| (v - y_mean) / y_scale));
-        let (phi_t, b) = model.design(x, &yv);
+        Ok((model, yv))
+    }
+
+    /// Solves the normal equations of the design `phi_t`, `b` (= phi^T yv) for the
+    /// weights, then the trimmed refit ([`Regressor::fit_trimmed`]).
+    fn finish(
+        mut self,
+        phi_t: DMatrix<f64>,
+        b: DVector<f64>,
+        yv: &DVector<f64>,
+        y: &[f64],
+        p: &FitParams,
+        trim_mad: f64,
+    ) -> Result<Self, RegressError> {
+        let (m, n) = phi_t.shape();
         // the Gram matrix by [`gram::gram`], bit-identical to `phi.transpose() * &phi`
         let a = gram::gram(&phi_t);
         let w = solve_ridge(&a, &b, p.ridge)?;
-        model.weights = w.iter().copied().collect();
+        self.weights = w.iter().copied().collect();
         if trim_mad.is_nan() || trim_mad <= 0.0 {
-            return Ok(model);
+            return Ok(self);
         }
-        let res = residuals(&model, phi_t.as_slice(), y);
+        let res = residuals(&self, phi_t.as_slice(), y);
         // the (n / 2)-th smallest residual (by total order: the value a sort puts there)
         let mut order = res.clone();
         let mad = match order.get(n / 2) {
@@ -375,14 +448,14 @@ impl Regressor {
         } * 1.4826;
         let cut = trim_mad * mad;
         if !(cut > 0.0 && cut.is_finite()) {
-            return Ok(model);
+            return Ok(self);
         }
         let dropped: Vec<usize> = (0..n)
             .filter(|&i| res[i].is_nan() || res[i] > cut)
             .collect();
         let kept = n - dropped.len();
         if dropped.is_empty() || kept < n / 2 || kept < m {
-            return Ok(model);
+            return Ok(self);
         }
         // normal equations of the kept samples: A - D D^T, b - D y_D
         let mut d = DMatrix::<f64>::zeros(m, dropped.len());
@@ -395,40 +468,69 @@ impl Regressor {
         let a2 = a - &d * d.transpose();
         let b2 = b - &d * yd;
         if let Ok(w2) = solve_ridge(&a2, &b2, p.ridge) {
-            model.weights = w2.iter().copied().collect();
+            self.weights = w2.iter().copied().collect();
         }
-        Ok(model)
+        Ok(self)
     }
 
     /// The design matrix transposed (phi^T, m x n, column-major: each sample's m
     /// features contiguous, so that neither product of the normal equations needs a
-    /// transposed copy) and phi^T y, bit for bit nalgebra's `&phi_t * y`. That product
-    /// (a matrix-vector product: nalgebra's gemv, column by column: y_0 times the first
-    /// column, then each next column times its y added) is accumulated while each
-    /// sample's features are still in cache, instead of in a second pass over the matrix.
-    fn design<R: AsRef<[f64]>>(&self, x: &[R], y: &DVector<f64>) -> (DMatrix<f64>, DVector<f64>) {
-        let m = self.feature_count();
-        let mut zbuf = vec![0.0; self.dim];
-        let mut data = Vec::with_capacity(m * x.len());
+    /// transposed copy) and phi^T y, bit for bit nalgebra's `&phi_t * y`, of each model.
+    /// That product (a matrix-vector product: nalgebra's gemv, column by column: y_0
+    /// times the first column, then each next column times its y added) is accumulated
+    /// while each sample's features are still in cache, instead of in a second pass over
+    /// the matrix. More than one model: radial basis models that differ only in their
+    /// width ([`Regressor::fit_trimmed_widths`]), whose kernel features come from one
+    /// computation of the distances per sample.
+    fn design<R: AsRef<[f64]>>(
+        models: &[Self],
+        x: &[R],
+        y: &DVector<f64>,
+    ) -> Vec<(DMatrix<f64>, DVector<f64>)> {
+        let Some(first) = models.first() else {
+            return Vec::new();
+        };
+        let (m, dim, n) = (first.feature_count(), first.dim, x.len());
+        let kks: Vec<f64> = models.iter().map(|md| md.inv_two_w2).collect();
+        let mut z = vec![0.0; dim];
+        let mut data: Vec<Vec<f64>> = models.iter().map(|_| Vec::with_capacity(m * n)).collect();
         // plain slices: nalgebra's strided iterators keep these loops from vectorising
-        let mut b = vec![0.0; m];
+        let mut bs = vec![vec![0.0; m]; models.len()];
         for (j, (r, yj)) in x.iter().zip(y.as_slice()).enumerate() {
-            self.xs.apply(r.as_ref(), &mut zbuf);
-            let start = data.len();
-            data.resize(start + m, 0.0);
-            let f = &mut data[start..];
-            self.features(&zbuf, f);
-            if j == 0 {
-                for (bi, fi) in b.iter_mut().zip(f.iter()) {
-                    *bi = fi * yj;
-                }
+            first.xs.apply(r.as_ref(), &mut z);
+            let start = j * m;
+            for d in data.iter_mut() {
+                d.resize(start + m, 0.0);
+            }
+            if let [d] = &mut data[..] {
+                first.features(&z, &mut d[start..]);
             } else {
-                for (bi, fi) in b.iter_mut().zip(f.iter()) {
-                    *bi += fi * yj;
+                for d in data.iter_mut() {
+                    d[start] = 1.0;
+                    d[start + 1..start + 1 + dim].copy_from_slice(&z);
+                }
+                let base = start + 1 + dim;
+                kernel::rbf_features(&z, first.rbf_centers(), &kks, |w, c0, e| {
+                    data[w][base + c0..base + c0 + e.len()].copy_from_slice(e)
+                });
+            }
+            for (d, b) in data.iter().zip(bs.iter_mut()) {
+                let f = &d[start..];
+                if j == 0 {
+                    for (bi, fi) in b.iter_mut().zip(f) {
+                        *bi = fi * yj;
+                    }
+                } else {
+                    for (bi, fi) in b.iter_mut().zip(f) {
+                        *bi += fi * yj;
+                    }
                 }
             }
         }
-        (DMatrix::from_vec(m, x.len(), data), DVector::from_vec(b))
+        data.into_iter()
+            .zip(bs)
+            .map(|(d, b)| (DMatrix::from_vec(m, n, d), DVector::from_vec(b)))
+            .collect()
     }
 
     fn rbf_centers(&self) -> Centers<'_> {
@@ -453,11 +555,12 @@ impl Regressor {
             Algorithm::RadialBasis => {
                 out[0] = 1.0;
                 out[1..=self.dim].copy_from_slice(&z[..self.dim]);
+                let rbf = &mut out[1 + self.dim..];
                 kernel::rbf_features(
                     &z[..self.dim],
                     self.rbf_centers(),
-                    self.inv_two_w2,
-                    &mut out[1 + self.dim..],
+                    &[self.inv_two_w2],
+                    |_, c0, e| rbf[c0..c0 + e.len()].copy_from_slice(e),
                 );
             }
             Algorithm::Polynomial => {
@@ -679,6 +782,32 @@ mod tests {
         }
     }
 
+    /// The widths fitted together give each width's own fit bit for bit, the trimmed
+    /// refit included.
+    #[test]
+    fn widths_together_equal_separate_fits() {
+        let (x, mut y) = sample(900, |a, b| (1.5 * a).sin() * b, 13);
+        for v in y.iter_mut().step_by(9) {
+            *v = 0.0; // "contacts" for the trimmed refit to leave out
+        }
+        let widths = [1.0, 3.0, 0.5];
+        let together = Regressor::fit_trimmed_widths(&x, &y, &params(), &widths, 3.0);
+        assert_eq!(together.len(), 3);
+        for (w, got) in widths.iter().zip(together) {
+            let p = FitParams {
+                rbf_width: *w,
+                ..params()
+            };
+            let alone = Regressor::fit_trimmed(Algorithm::RadialBasis, &x, &y, &p, 3.0).unwrap();
+            let got = got.unwrap();
+            assert_eq!(got, alone, "width {w}");
+            let bits = |r: &Regressor| r.weights.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&alone), "width {w}");
+        }
+        let few = Regressor::fit_trimmed_widths(&x[..3], &y[..3], &params(), &widths, 3.0);
+        assert!(few.iter().all(|r| r.is_err()) && few.len() == 3);
+    }
+
     /// phi^T y accumulated while the design matrix is built equals nalgebra's product of
     /// the finished matrix bit for bit, and the matrix holds every sample's features.
     #[test]
@@ -687,7 +816,9 @@ mod tests {
         for alg in [Algorithm::RadialBasis, Algorithm::Polynomial] {
             let f = Regressor::fit(alg, &x, &y, &params()).unwrap();
             let yv = DVector::from_iterator(y.len(), y.iter().map(|v| v * 0.3 - 0.1));
-            let (phi_t, b) = f.design(&x, &yv);
+            let (phi_t, b) = Regressor::design(std::slice::from_ref(&f), &x, &yv)
+                .pop()
+                .unwrap();
             let want = &phi_t * &yv;
             assert_eq!(
                 b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),

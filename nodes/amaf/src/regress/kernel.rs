@@ -34,15 +34,22 @@ pub(super) fn rbf_sum(acc: f64, z: &[f64], c: Centers<'_>, weights: &[f64], kk: 
     scalar_sum(acc, z, c.rows, weights, kk, 0)
 }
 
-/// The features `exp(-|z - c|^2 kk)` of every centre, into `out` (one per centre).
+/// The features `exp(-|z - c|^2 kk)` of every centre for each factor `kk` of `kks`:
+/// `sink(i, c, e)` gets those of factor `kks[i]` for centres `c .. c + e.len()`, centre
+/// by centre in order; each distance is computed once for all factors.
 #[inline]
-pub(super) fn rbf_features(z: &[f64], c: Centers<'_>, kk: f64, out: &mut [f64]) {
+pub(super) fn rbf_features(
+    z: &[f64],
+    c: Centers<'_>,
+    kks: &[f64],
+    sink: impl FnMut(usize, usize, &[f64]),
+) {
     #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
     if exp::available() && c.cols.len() == c.k * z.len() {
         // SAFETY: `available()` checked that the CPU has FMA and AVX2.
-        return unsafe { avx2::rbf_features(z, c, kk, out) };
+        return unsafe { avx2::rbf_features(z, c, kks, sink) };
     }
-    scalar_features(z, c.rows, kk, out, 0)
+    scalar_features(z, c.rows, kks, sink, 0)
 }
 
 /// The plain loop from centre `from` on (row-major centres, `f64::exp`).
@@ -54,10 +61,19 @@ fn scalar_sum(mut acc: f64, z: &[f64], rows: &[f64], w: &[f64], kk: f64, from: u
     acc
 }
 
-fn scalar_features(z: &[f64], rows: &[f64], kk: f64, out: &mut [f64], from: usize) {
+fn scalar_features(
+    z: &[f64],
+    rows: &[f64],
+    kks: &[f64],
+    mut sink: impl FnMut(usize, usize, &[f64]),
+    from: usize,
+) {
     let dim = z.len().max(1);
-    for (c, o) in rows.chunks_exact(dim).zip(out.iter_mut()).skip(from) {
-        *o = (-dist2(z, c) * kk).exp();
+    for (ci, c) in rows.chunks_exact(dim).enumerate().skip(from) {
+        let d2 = dist2(z, c);
+        for (i, kk) in kks.iter().enumerate() {
+            sink(i, ci, &[(-d2 * kk).exp()]);
+        }
     }
 }
 
@@ -151,48 +167,45 @@ mod avx2 {
         d2
     }
 
-    /// Calls `sink(c0, e)` with `e` = `exp(-|z - c|^2 kk)` of centres `c0 .. c0 + 4`, for
-    /// every whole group of four of the first `k` centres, in order. One loop with the
-    /// sink inlined into it (a generic, not a call per group): the per-group call cost
-    /// more than the exp (its result went through the stack, the constants were
-    /// reloaded) and kept consecutive groups from overlapping.
+    /// Calls `sink(c0, d2)` with `d2` = `|z - c|^2` of centres `c0 .. c0 + 4`, for every
+    /// whole group of four of the first `k` centres, in order. One loop with the sink
+    /// inlined into it (a generic, not a call per group): the per-group call cost more
+    /// than the exp (its result went through the stack, the constants were reloaded) and
+    /// kept consecutive groups from overlapping.
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    fn for_each_group(
-        z: &[f64],
-        c: Centers<'_>,
-        k: usize,
-        kk: f64,
-        mut sink: impl FnMut(usize, &[f64; 4]),
-    ) {
-        let kkv = _mm256_set1_pd(kk);
-        let sign = _mm256_set1_pd(-0.0);
-        let mut emit = |c0: usize, d2: __m256d| {
-            let e = exp4(_mm256_mul_pd(_mm256_xor_pd(d2, sign), kkv));
-            let mut v = [0.0f64; 4];
-            // SAFETY: `v` holds four f64 (unaligned store).
-            unsafe { _mm256_storeu_pd(v.as_mut_ptr(), e) };
-            sink(c0, &v);
-        };
+    fn for_each_group(z: &[f64], c: Centers<'_>, k: usize, mut sink: impl FnMut(usize, __m256d)) {
         let groups = k / 4;
         for p in 0..groups / 2 {
             let [a, b] = dist2_groups::<2>(z, c.cols, c.k, 8 * p);
-            emit(8 * p, a);
-            emit(8 * p + 4, b);
+            sink(8 * p, a);
+            sink(8 * p + 4, b);
         }
         if groups % 2 == 1 {
             let c0 = 4 * (groups - 1);
             let [a] = dist2_groups::<1>(z, c.cols, c.k, c0);
-            emit(c0, a);
+            sink(c0, a);
         }
+    }
+
+    /// `exp(-d2 kk)` of four lanes.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn kernel4(d2: __m256d, kk: f64) -> [f64; 4] {
+        let neg = _mm256_xor_pd(d2, _mm256_set1_pd(-0.0));
+        let e = exp4(_mm256_mul_pd(neg, _mm256_set1_pd(kk)));
+        let mut v = [0.0f64; 4];
+        // SAFETY: `v` holds four f64 (unaligned store).
+        unsafe { _mm256_storeu_pd(v.as_mut_ptr(), e) };
+        v
     }
 
     #[target_feature(enable = "avx2,fma")]
     pub(super) fn rbf_sum(mut acc: f64, z: &[f64], c: Centers<'_>, w: &[f64], kk: f64) -> f64 {
         let k = c.k.min(w.len());
         // w_c e_c lane by lane (the products of one `_mm256_mul_pd`), added in order
-        for_each_group(z, c, k, kk, |c0, e| {
-            for (x, w) in e.iter().zip(&w[c0..c0 + 4]) {
+        for_each_group(z, c, k, |c0, d2| {
+            for (x, w) in kernel4(d2, kk).iter().zip(&w[c0..c0 + 4]) {
                 acc += w * x;
             }
         });
@@ -204,18 +217,23 @@ mod avx2 {
     }
 
     #[target_feature(enable = "avx2,fma")]
-    pub(super) fn rbf_features(z: &[f64], c: Centers<'_>, kk: f64, out: &mut [f64]) {
-        let k = c.k.min(out.len());
-        for_each_group(z, c, k, kk, |c0, e| out[c0..c0 + 4].copy_from_slice(e));
+    pub(super) fn rbf_features(
+        z: &[f64],
+        c: Centers<'_>,
+        kks: &[f64],
+        mut sink: impl FnMut(usize, usize, &[f64]),
+    ) {
+        for_each_group(z, c, c.k, |c0, d2| {
+            for (i, kk) in kks.iter().enumerate() {
+                sink(i, c0, &kernel4(d2, *kk));
+            }
+        });
         let dim = z.len().max(1);
-        for (cr, o) in c
-            .rows
-            .chunks_exact(dim)
-            .zip(out.iter_mut())
-            .take(k)
-            .skip(k / 4 * 4)
-        {
-            *o = exp::exp_fma(-dist2(z, cr) * kk);
+        for (ci, cr) in c.rows.chunks_exact(dim).enumerate().skip(c.k / 4 * 4) {
+            let d2 = dist2(z, cr);
+            for (i, kk) in kks.iter().enumerate() {
+                sink(i, ci, &[exp::exp_fma(-d2 * kk)]);
+            }
         }
     }
 }
@@ -257,19 +275,36 @@ mod tests {
                     cols: &cols,
                     k,
                 };
-                for kk in [0.5, 1.0 / 18.0] {
+                let kks = [0.5, 1.0 / 18.0];
+                for kk in kks {
                     let plain = scalar_sum(0.25, &z, &rows, &w, kk, 0);
                     assert_eq!(rbf_sum(0.25, &z, c, &w, kk).to_bits(), plain.to_bits());
-                    let mut a = vec![0.0; k];
-                    let mut b = vec![0.0; k];
-                    rbf_features(&z, c, kk, &mut a);
-                    scalar_features(&z, &rows, kk, &mut b, 0);
-                    assert_eq!(
-                        a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                        b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                        "k {k} dim {dim}"
-                    );
                 }
+                // both factors at once, and each alone, give the plain loop's features
+                let plain: Vec<Vec<u64>> = kks
+                    .iter()
+                    .map(|kk| {
+                        let d = rows.chunks_exact(dim).map(|cr| dist2(&z, cr));
+                        d.map(|d2| (-d2 * kk).exp().to_bits()).collect()
+                    })
+                    .collect();
+                let collect = |kks: &[f64], fast: bool| {
+                    let mut out = vec![vec![u64::MAX; k]; kks.len()];
+                    let sink = |i: usize, c0: usize, e: &[f64]| {
+                        for (o, v) in out[i][c0..c0 + e.len()].iter_mut().zip(e) {
+                            *o = v.to_bits();
+                        }
+                    };
+                    if fast {
+                        rbf_features(&z, c, kks, sink);
+                    } else {
+                        scalar_features(&z, &rows, kks, sink, 0);
+                    }
+                    out
+                };
+                assert_eq!(collect(&kks, true), plain, "k {k} dim {dim}");
+                assert_eq!(collect(&kks, false), plain, "k {k} dim {dim}");
+                assert_eq!(collect(&kks[1..], true)[0], plain[1], "k {k} dim {dim}");
             }
         }
     }
