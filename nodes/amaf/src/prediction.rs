@@ -6,7 +6,7 @@
 use crate::config::{Algorithm, AmafConfig};
 use crate::control::wrap_angle;
 use crate::log::{CentralLog, KeyId, KeyRegistry};
-use crate::regress::{FitParams, Regressor};
+use crate::regress::{FitParams, RegressError, Regressor};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -77,19 +77,29 @@ impl Samples {
     }
 }
 
-/// Builds training samples for predicting `predicted` from `inputs`: (P values ++ M/100,
-/// change of p) from consecutive transitions of the log.
+/// Builds training samples for predicting `predicted` from each input set of `subsets`:
+/// (P values ++ M/100, change of p) from consecutive transitions of the log, one
+/// [`Samples`] per subset. One pass over the log for all subsets: a transition's
+/// predicted change and output are looked up once, not once per subset.
 pub fn samples(
     log: &CentralLog,
-    inputs: &[KeyId],
+    subsets: &[Vec<KeyId>],
     predicted: KeyId,
     angular: bool,
     dof: usize,
-) -> Samples {
-    let dim = inputs.len() + dof;
-    let mut x = Vec::with_capacity(log.transitions.len() * dim);
-    let mut y = Vec::with_capacity(log.transitions.len());
-    'outer: for t in &log.transitions {
+) -> Vec<Samples> {
+    let mut out: Vec<Samples> = subsets
+        .iter()
+        .map(|inputs| {
+            let dim = inputs.len() + dof;
+            Samples {
+                x: Vec::with_capacity(log.transitions.len() * dim),
+                dim,
+                y: Vec::with_capacity(log.transitions.len()),
+            }
+        })
+        .collect();
+    for t in &log.transitions {
         if t.output.len() != dof {
             continue;
         }
@@ -97,22 +107,27 @@ pub fn samples(
         else {
             continue;
         };
-        let start = x.len();
-        for k in inputs {
-            match t.before.get(*k) {
-                Some(Some(v)) => x.push(*v),
-                _ => {
-                    x.truncate(start);
-                    continue 'outer;
+        let d = if angular { wrap_angle(a - b) } else { a - b };
+        'subset: for (inputs, smp) in subsets.iter().zip(out.iter_mut()) {
+            let start = smp.x.len();
+            for k in inputs {
+                match t.before.get(*k) {
+                    Some(Some(v)) => smp.x.push(*v),
+                    _ => {
+                        smp.x.truncate(start);
+                        continue 'subset;
+                    }
                 }
             }
+            smp.x.extend(t.output.iter().map(|m| m / 100.0));
+            smp.y.push(d);
         }
-        x.extend(t.output.iter().map(|m| m / 100.0));
-        let d = if angular { wrap_angle(a - b) } else { a - b };
-        y.push(d);
     }
-    Samples { x, dim, y }
+    out
 }
+
+/// A fitted regressor with its score and holdout RMSE ([`fit_and_score`]).
+pub type Scored = (Regressor, f64, f64);
 
 /// Fits `algorithm` on the older part of the samples and scores it on the newest
 /// `holdout` share: returns (regressor, score, holdout RMSE).
@@ -122,13 +137,50 @@ pub fn fit_and_score<R: AsRef<[f64]>>(
     xs: &[R],
     ys: &[f64],
     cfg: &AmafConfig,
-) -> Option<(Regressor, f64, f64)> {
+) -> Option<Scored> {
+    let fit = |fx: &[&[f64]], fy: &[f64], p: &FitParams| {
+        let p = FitParams { rbf_width, ..*p };
+        vec![Regressor::fit_trimmed(
+            algorithm,
+            fx,
+            fy,
+            &p,
+            cfg.model_trim_mad,
+        )]
+    };
+    fit_and_score_with(xs, ys, cfg, 1, fit).pop().flatten()
+}
+
+/// [`fit_and_score`] of a radial basis model for each width of `widths`, in order, the
+/// widths fitted together ([`Regressor::fit_trimmed_widths`]: bit for bit the separate
+/// fits).
+pub fn fit_and_score_widths<R: AsRef<[f64]>>(
+    widths: &[f64],
+    xs: &[R],
+    ys: &[f64],
+    cfg: &AmafConfig,
+) -> Vec<Option<Scored>> {
+    let fit = |fx: &[&[f64]], fy: &[f64], p: &FitParams| {
+        Regressor::fit_trimmed_widths(fx, fy, p, widths, cfg.model_trim_mad)
+    };
+    fit_and_score_with(xs, ys, cfg, widths.len(), fit)
+}
+
+/// The split into fitted and holdout samples, `fit` on the former (`count` results), and
+/// the scores on the latter.
+fn fit_and_score_with<R: AsRef<[f64]>>(
+    xs: &[R],
+    ys: &[f64],
+    cfg: &AmafConfig,
+    count: usize,
+    fit: impl FnOnce(&[&[f64]], &[f64], &FitParams) -> Vec<Result<Regressor, RegressError>>,
+) -> Vec<Option<Scored>> {
     let n = xs.len();
     let n_hold =
         ((n as f64 * cfg.holdout_fraction).round() as usize).clamp(1, n.saturating_sub(1).max(1));
     let n_fit = n - n_hold;
     if n_fit < 2 {
-        return None;
+        return vec![None; count];
     }
     let step = (n_fit as f64 / cfg.max_fit_samples as f64).max(1.0);
     let mut fx: Vec<&[f64]> = Vec::new();
@@ -141,24 +193,26 @@ pub fn fit_and_score<R: AsRef<[f64]>>(
     }
     let p = FitParams {
         rbf_centers: cfg.rbf_centers,
-        rbf_width,
+        rbf_width: 1.0,
         ridge: cfg.ridge,
         poly_degree: cfg.poly_degree,
     };
     // Trimmed refit (`model_trim_mad` robust standard deviations): in CTF the samples left
     // out are the contacts with a wall or the puck, which the perception does not show:
     // the measured speed then differs from what the outputs command.
-    let f = Regressor::fit_trimmed(algorithm, &fx, &fy, &p, cfg.model_trim_mad).ok()?;
+    let fits = fit(&fx, &fy, &p);
     let hx = &xs[n_fit..];
     let hy = &ys[n_fit..];
-    let rmse = crate::regress::rmse(&f, hx, hy);
     let mean = ys.iter().sum::<f64>() / n as f64;
     let sd = (ys.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
-    let score = 1.0 / (1.0 + rmse / sd.max(1e-9));
-    if !score.is_finite() {
-        return None;
-    }
-    Some((f, score, rmse))
+    fits.into_iter()
+        .map(|f| {
+            let f = f.ok()?;
+            let rmse = crate::regress::rmse(&f, hx, hy);
+            let score = 1.0 / (1.0 + rmse / sd.max(1e-9));
+            score.is_finite().then_some((f, score, rmse))
+        })
+        .collect()
 }
 
 /// The PREDICTION MODEL MANAGER.
@@ -185,7 +239,10 @@ impl PredictionModelManager {
         cfg: &AmafConfig,
         usable: &dyn Fn(KeyId) -> bool,
     ) {
-        let mut ranking_out = Vec::new();
+        // The samples of every key first, then the fits: the log's transitions are read
+        // while they are still in cache (the fits in between would evict them, and the
+        // lookups of each transition's values are most of the sample building).
+        let mut plans = Vec::new();
         for key in 0..reg.len() {
             if !usable(key) {
                 continue;
@@ -212,28 +269,34 @@ impl PredictionModelManager {
                     subsets.push(with_ctx);
                 }
             }
+            let sets = samples(log, &subsets, key, angular, cfg.dof);
+            plans.push((key, angular, subsets, sets));
+        }
+        let mut ranking_out = Vec::new();
+        for (key, angular, subsets, sets) in plans {
             let mut ranked: Vec<(String, f64)> = Vec::new();
-            for inputs in subsets {
-                let smp = samples(log, &inputs, key, angular, cfg.dof);
+            for (inputs, smp) in subsets.into_iter().zip(&sets) {
                 let (xs, ys) = (smp.rows(), &smp.y);
                 if xs.len() < cfg.model_min_samples {
                     continue;
                 }
-                let variants: Vec<(Algorithm, f64, String)> = cfg
-                    .algorithms
-                    .iter()
-                    .flat_map(|a| match a {
-                        Algorithm::RadialBasis => cfg
-                            .rbf_widths
-                            .iter()
-                            .map(|w| (*a, *w, format!("{}_w{w}", a.name())))
-                            .collect::<Vec<_>>(),
-                        Algorithm::Polynomial => {
-                            vec![(*a, 1.0, format!("{}_d{}", a.name(), cfg.poly_degree))]
+                // the radial basis widths fitted together (one pass over the samples)
+                let mut fitted: Vec<(String, Option<Scored>)> = Vec::new();
+                for a in &cfg.algorithms {
+                    match a {
+                        Algorithm::RadialBasis => {
+                            let fits = fit_and_score_widths(&cfg.rbf_widths, &xs, ys, cfg);
+                            for (w, fit) in cfg.rbf_widths.iter().zip(fits) {
+                                fitted.push((format!("{}_w{w}", a.name()), fit));
+                            }
                         }
-                    })
-                    .collect();
-                for (alg, width, vname) in variants {
+                        Algorithm::Polynomial => fitted.push((
+                            format!("{}_d{}", a.name(), cfg.poly_degree),
+                            fit_and_score(*a, 1.0, &xs, ys, cfg),
+                        )),
+                    }
+                }
+                for (vname, fit) in fitted {
                     let id = format!(
                         "pm/{}/P={}/{}",
                         key_name(reg, key),
@@ -244,7 +307,7 @@ impl PredictionModelManager {
                             .join(","),
                         vname
                     );
-                    match fit_and_score(alg, width, &xs, ys, cfg) {
+                    match fit {
                         Some((f, score, holdout_rmse)) => {
                             ranked.push((id.clone(), score));
                             self.models.insert(
@@ -297,6 +360,32 @@ mod tests {
     use crate::log::Transition;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    /// One pass builds each subset's samples as a pass of its own would: a transition
+    /// missing an input is left out of the subsets with that input only.
+    #[test]
+    fn samples_of_several_subsets_in_one_pass() {
+        let mut log = CentralLog::new(100, 10);
+        for t in 0..20u64 {
+            let y = (t % 3 != 0).then_some(t as f64 * 0.5);
+            log.push_transition(Transition {
+                tick: t,
+                before: vec![Some(t as f64), y],
+                output: vec![10.0 * t as f64, -5.0],
+                after: vec![Some(t as f64 + 0.25), y],
+            });
+        }
+        let subsets = vec![vec![0], vec![0, 1], vec![1, 0]];
+        let sets = samples(&log, &subsets, 0, false, 2);
+        for (inputs, got) in subsets.iter().zip(&sets) {
+            let alone = samples(&log, std::slice::from_ref(inputs), 0, false, 2);
+            assert_eq!(got, &alone[0], "{inputs:?}");
+        }
+        assert_eq!(sets[0].y.len(), 20);
+        assert_eq!(sets[1].y.len(), 13); // t % 3 == 0 has no value of key 1
+        assert_eq!(sets[1].x[..4], [1.0, 0.5, 0.1, -0.05]);
+        assert_eq!(sets[2].x[..4], [0.5, 1.0, 0.1, -0.05]);
+    }
 
     /// x' = x + 0.05 * m0 with 15 % of the samples replaced by "contacts" (no change): the
     /// trimmed refit (`model_trim_mad`) recovers the free-motion function, a single fit
