@@ -100,34 +100,31 @@ mod tests {
         );
     }
 
-    #[test]
-    fn a_misspelt_parameter_is_named() {
+    /// The unused-parameter lines of config/ctf.yaml with `from` replaced by `to`.
+    fn unused_with(from: &str, to: &str) -> Vec<String> {
         let text = std::fs::read_to_string(ctf_yaml())
             .unwrap()
-            .replace("    train_optimism_visits:", "    train_optimism_visit:");
-        let path = std::env::temp_dir().join(format!("eslas_unused_{}.yaml", std::process::id()));
+            .replace(from, to);
+        let path = std::env::temp_dir().join(format!(
+            "eslas_unused_{}_{}.yaml",
+            std::process::id(),
+            to.trim().trim_end_matches(':')
+        ));
         std::fs::write(&path, text).unwrap();
         let unused = load_layer_configs_checked(&path).unwrap().1;
         let _ = std::fs::remove_file(&path);
-        assert_eq!(
-            unused,
-            vec!["eslas_strategy: parameter 'train_optimism_visit' is not used".to_string()]
-        );
+        unused
     }
 
     #[test]
-    fn a_misspelt_amaf_parameter_is_named() {
-        let text = std::fs::read_to_string(ctf_yaml())
-            .unwrap()
-            .replace("    explore_ticks:", "    explore_tick:");
-        let path =
-            std::env::temp_dir().join(format!("eslas_unused_amaf_{}.yaml", std::process::id()));
-        std::fs::write(&path, text).unwrap();
-        let unused = load_layer_configs_checked(&path).unwrap().1;
-        let _ = std::fs::remove_file(&path);
+    fn a_misspelt_parameter_is_named() {
         assert_eq!(
-            unused,
-            vec!["eslas_amaf: parameter 'explore_tick' is not used".to_string()]
+            unused_with("    train_optimism_visits:", "    train_optimism_visit:"),
+            ["eslas_strategy: parameter 'train_optimism_visit' is not used"]
+        );
+        assert_eq!(
+            unused_with("    explore_ticks:", "    explore_tick:"),
+            ["eslas_amaf: parameter 'explore_tick' is not used"]
         );
     }
 }
