@@ -44,6 +44,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut ends: BTreeMap<String, (u32, u32)> = BTreeMap::new();
     let mut adapt: BTreeMap<String, u32> = BTreeMap::new();
     let mut times = Vec::new();
+    // sim s run by choices made while the chosen (region, action) was untried (n below its
+    // optimism bound) and by the others: [train untried, train tried, skill untried, skill tried]
+    let mut explore_s = [0.0f64; 4];
+    let mut current_kind = 3usize;
+    // CTF_TRACE_COMMANDS: one line per command, how it ended
+    let trace_commands = std::env::var_os("CTF_TRACE_COMMANDS").is_some();
+    let mut open_cmd: Option<(String, f64, usize)> = None;
+    let cmd_line = |c: &(String, f64, usize), now_s: f64, end: &str, push: usize| {
+        let kinds = ["train untried", "train tried", "untried", "tried"];
+        println!(
+            "      cmd push {} t {:.1} dur {:.1} {} ({}) end {end}",
+            push + 1,
+            c.1,
+            now_s - c.1,
+            c.0,
+            kinds[c.2]
+        );
+    };
     let trace_skill = std::env::var("CTF_TRACE_SKILL").ok();
     let trace_stuck = std::env::var_os("CTF_TRACE_STUCK").is_some();
     println!("push  time_s  outcome  regions  interactions  actions (sim s / commands / succ,fail)  adaptations");
@@ -52,6 +70,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let before = cores.world.ground_truth();
         let t = cores.tick();
         if let Some(c) = &t.strategy.command {
+            current_kind = choice_kind(&cores.strategy, &t.strategy.state, c);
+            if trace_commands {
+                if let Some(o) = open_cmd.take() {
+                    cmd_line(&o, before.time_s, "replaced", done);
+                }
+                let name = format!("{}@{}", c.skill_id, c.targets.join(","));
+                open_cmd = Some((name, before.time_s, current_kind));
+            }
             *cmds_by
                 .entry(format!("{}@{}", c.skill_id, c.targets.join(",")))
                 .or_default() += 1;
@@ -66,6 +92,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             format!("{}@{}", status.skill_id, status.targets.join(","))
         };
         *time_by.entry(running.clone()).or_default() += dt_s;
+        explore_s[current_kind] += dt_s;
+        if trace_commands && status.status >= SkillStatus::SUCCESS {
+            if let Some(o) = open_cmd.take() {
+                let end = if status.status == SkillStatus::SUCCESS {
+                    "success"
+                } else {
+                    "failure"
+                };
+                cmd_line(&o, before.time_s + dt_s, end, done);
+            }
+        }
         match status.status {
             SkillStatus::SUCCESS => ends.entry(running.clone()).or_default().0 += 1,
             SkillStatus::FAILURE => ends.entry(running.clone()).or_default().1 += 1,
@@ -99,6 +136,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for ev in &t.events {
             if ev.outcome == EpisodeEvent::RESET {
                 continue;
+            }
+            if trace_commands {
+                println!(
+                    "      cmd push {} delivered or timed out at t {:.1}",
+                    done + 1,
+                    before.time_s + dt_s
+                );
             }
             if ev.outcome != EpisodeEvent::DELIVERED {
                 // where a timed-out push left the robot and the pucks (the last tick's pose)
@@ -139,6 +183,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 acts.join("  "),
                 adapt
             );
+            println!(
+                "      choices: train untried {:.1} s, tried {:.1} s; skills untried {:.1} s, tried {:.1} s",
+                explore_s[0], explore_s[1], explore_s[2], explore_s[3]
+            );
+            explore_s = [0.0; 4];
             if std::env::var_os("CTF_TRACE_Q").is_some() {
                 print_q(&cores.strategy);
             }
@@ -167,6 +216,37 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         later.iter().sum::<f64>() / later.len().max(1) as f64
     );
     Ok(())
+}
+
+/// 0 / 1: `train` chosen while (region, train) was untried / tried; 2 / 3: the same for a
+/// skill. Untried = fewer visits than the optimism bound, so chosen for its optimistic value.
+fn choice_kind(
+    core: &StrategyCore,
+    state: &eslas_msgs::StrategyState,
+    c: &eslas_msgs::SkillCommand,
+) -> usize {
+    let train = c.skill_id == SkillCommand::TRAIN;
+    let Some(a) = core
+        .actions()
+        .iter()
+        .position(|d| d.skill_id == c.skill_id && (train || d.targets == c.targets))
+    else {
+        return 3;
+    };
+    let cfg = core.config();
+    let bound = if train {
+        cfg.train_optimism_visits
+    } else {
+        cfg.optimism_visits
+    };
+    let n = core
+        .strategy(&state.drive)
+        .and_then(|st| {
+            let s = u32::try_from(state.region).ok()?;
+            st.model().sa(s, a as u32).map(|x| x.n)
+        })
+        .unwrap_or(0);
+    usize::from(n >= bound) + if train { 0 } else { 2 }
 }
 
 /// Every region's V, and n, R-hat, Q of each available action (CTF_TRACE_Q set).

@@ -179,6 +179,13 @@ pub struct StrategyConfig {
     /// as a new command, even when it is the same skill (a skill that neither succeeds
     /// nor fails is restarted or replaced).
     pub commit_max_s: f64,
+    /// When commitment lapses (`commit_max_s`) and the policy chooses the skill that is
+    /// running, it is issued again as a new command (true: AMAF restarts it at its first
+    /// step) or left running (false: the choice is only a new decision point; AMAF still
+    /// ends a skill that takes longer than its `max_action_ticks`, and a replaced skill
+    /// is a new command either way). After the lapse the running skill is chosen again
+    /// at every interaction end until a new command is issued. Default true.
+    pub commit_lapse_restarts: bool,
     /// Commitment covers `train` too (with `skill_commitment`): a running `train` keeps
     /// control until AMAF reports the end of its training trial (success or failure), or
     /// `commit_max_s` passes. Without it a trial longer than an interaction (theta_o,
@@ -255,6 +262,7 @@ impl Default for StrategyConfig {
             tie_order: TieOrder::Index,
             skill_commitment: false,
             commit_max_s: 60.0,
+            commit_lapse_restarts: true,
             commit_train: false,
             commit_train_max_s: 60.0,
             instant_success_s: 0.25,

@@ -599,7 +599,7 @@ impl StrategyCore {
             _ => self.decide(&avail),
         };
         let must_issue = self.skill_ended.is_some()
-            || lapsed
+            || (lapsed && self.cfg.commit_lapse_restarts)
             || self.running != Some(action)
             || trigger == Some(Trigger::ActionUnavailable);
         self.skill_ended = None;

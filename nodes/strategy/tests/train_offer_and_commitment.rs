@@ -154,6 +154,35 @@ fn a_committed_skill_runs_until_commit_max_s() {
 }
 
 #[test]
+fn a_lapsed_commitment_restarts_or_continues_a_rechosen_skill() {
+    // optimism that never runs out: the first skill stays the policy's choice, so at the
+    // lapse of its commitment (3 s = 30 ticks) the policy chooses it again
+    let cfg = StrategyConfig {
+        train_offer: TrainOffer::UntilSkill,
+        skill_commitment: true,
+        commit_max_s: 3.0,
+        optimism_visits: 1000,
+        ..config()
+    };
+    let restarts = commands(cfg.clone(), 100);
+    assert!(restarts.len() >= 3, "{restarts:?}");
+    assert!(
+        restarts.iter().all(|(_, s)| *s == restarts[0].1),
+        "{restarts:?}"
+    );
+    assert!((30..=31).contains(&restarts[1].0), "{restarts:?}");
+    // commit_lapse_restarts false: the same choice is no new command
+    let continues = commands(
+        StrategyConfig {
+            commit_lapse_restarts: false,
+            ..cfg
+        },
+        100,
+    );
+    assert_eq!(continues, restarts[..1].to_vec());
+}
+
+#[test]
 fn a_committed_skill_is_released_by_its_success() {
     let cfg = StrategyConfig {
         train_offer: TrainOffer::UntilSkill,
