@@ -51,6 +51,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // CTF_TRACE_COMMANDS: one line per command, how it ended
     let trace_commands = std::env::var_os("CTF_TRACE_COMMANDS").is_some();
     let mut open_cmd: Option<(String, f64, usize)> = None;
+    let mut trial_start_s = 0.0f64;
     let cmd_line = |c: &(String, f64, usize), now_s: f64, end: &str, push: usize| {
         let kinds = ["train untried", "train tried", "untried", "tried"];
         println!(
@@ -75,6 +76,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 if let Some(o) = open_cmd.take() {
                     cmd_line(&o, before.time_s, "replaced", done);
                 }
+                trial_start_s = before.time_s;
                 let name = format!("{}@{}", c.skill_id, c.targets.join(","));
                 open_cmd = Some((name, before.time_s, current_kind));
             }
@@ -94,6 +96,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         *time_by.entry(running.clone()).or_default() += dt_s;
         explore_s[current_kind] += dt_s;
         if trace_commands && status.status >= SkillStatus::SUCCESS {
+            if t.strategy.state.action == SkillCommand::TRAIN {
+                // a `train` command runs training trials one after another: each one's list
+                let now_s = before.time_s + dt_s;
+                println!(
+                    "      trial push {} t {:.1} dur {:.1} {}@{} {}",
+                    done + 1,
+                    trial_start_s,
+                    now_s - trial_start_s,
+                    status.skill_id,
+                    status.targets.join(","),
+                    if status.status == SkillStatus::SUCCESS {
+                        "success"
+                    } else {
+                        "failure"
+                    }
+                );
+                trial_start_s = now_s;
+            }
             if let Some(o) = open_cmd.take() {
                 let end = if status.status == SkillStatus::SUCCESS {
                     "success"
