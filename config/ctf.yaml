@@ -88,7 +88,7 @@ eslas_strategy:
     optimism_visits: 40        # tries of each (region, skill) before its model is trusted (3, 10, 20, 60 measured slower: nodes/experiment/README.md)
     train_optimism_visits: 80  # ... and of each (region, train) (1, 3, 20, 40 measured slower)
     skill_commitment: true     # a running skill is not preempted at theta_o/theta_r/theta_t (README: measured)
-    commit_max_s: 30.0         # ... for at most 30 s, then chosen again (a stuck skill is replaced or restarted)
+    commit_max_s: 30.0         # ... for at most 30 s, then chosen again (a stuck skill is replaced)
     commit_lapse_restarts: false # ... and a skill chosen again at the lapse keeps running (a restarted approach_carry starts over: README)
     commit_train: true         # ... and `train` until its training trial ends (learning: complex actions need whole trials)
     commit_train_max_s: 45.0   # ... for at most 45 s: above AMAF's longest trial (max_action_ticks 400 = 40 s), so no trial is cut short
