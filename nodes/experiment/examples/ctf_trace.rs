@@ -65,6 +65,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let trace_skill = std::env::var("CTF_TRACE_SKILL").ok();
     let trace_stuck = std::env::var_os("CTF_TRACE_STUCK").is_some();
+    let trace_q = std::env::var_os("CTF_TRACE_Q").is_some();
+    let trace_amaf = std::env::var_os("CTF_TRACE_AMAF").is_some();
     println!("push  time_s  outcome  regions  interactions  actions (sim s / commands / succ,fail)  adaptations");
     while done < pushes {
         // the poses the tick's perception is taken at (the world steps at its end)
@@ -208,10 +210,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 explore_s[0], explore_s[1], explore_s[2], explore_s[3]
             );
             explore_s = [0.0; 4];
-            if std::env::var_os("CTF_TRACE_Q").is_some() {
+            if trace_q {
                 print_q(&cores.strategy);
             }
-            if std::env::var_os("CTF_TRACE_AMAF").is_some() {
+            if trace_amaf {
                 for a in cores.amaf.knowledge().actions.actions.values() {
                     let st: Vec<String> = a
                         .stats
