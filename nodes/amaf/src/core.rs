@@ -819,7 +819,11 @@ impl AmafCore {
     }
 
     /// ACTION INTERPRETER in the training modality: the most interesting (action, targets)
-    /// by the ACTION MANAGER's ranking, among those not already at success.
+    /// by the ACTION MANAGER's ranking, among those whose first step is not already at
+    /// success. A complex list whose first step holds (the robot already at the goal or at
+    /// the puck) is left out too, though its later steps do not hold: judging it by all its
+    /// steps was measured and is slower (nodes/experiment/README.md, "Where the late time
+    /// comes from").
     fn choose_trial(
         &mut self,
         values: &BTreeMap<(String, String), f64>,

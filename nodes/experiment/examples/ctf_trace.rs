@@ -9,7 +9,8 @@
 //!
 //! Prints, per push: its time, outcome (and where a timed-out push left robot and
 //! pucks), the sim seconds each action ran and how many commands issued it, regions,
-//! interactions, and the splits/merges by heuristic. Environment switches: `CTF_TRACE_Q`
+//! interactions, the splits/merges by heuristic, and the skills offered (the multi-target
+//! ones by name; at the end, the first push after which one was). Environment switches: `CTF_TRACE_Q`
 //! (every region's values), `CTF_TRACE_AMAF` (AMAF's target lists), `CTF_TRACE_SKILL=<id
 //! prefix>` (every second of a running skill), `CTF_TRACE_STUCK` (poses every 30 s).
 
@@ -44,6 +45,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut ends: BTreeMap<String, (u32, u32)> = BTreeMap::new();
     let mut adapt: BTreeMap<String, u32> = BTreeMap::new();
     let mut times = Vec::new();
+    // the first push at whose end a skill on two or more targets was offered
+    let mut first_multi: Option<usize> = None;
     // sim s run by choices made while the chosen (region, action) was untried (n below its
     // optimism bound) and by the others: [train untried, train tried, skill untried, skill tried]
     let mut explore_s = [0.0f64; 4];
@@ -210,6 +213,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 explore_s[0], explore_s[1], explore_s[2], explore_s[3]
             );
             explore_s = [0.0; 4];
+            // the skills the strategy can command now (the catalog's mature skills), and
+            // the multi-target ones: the late push times follow the push at which a
+            // multi-target skill that delivers is offered (nodes/experiment/README.md)
+            let offered: Vec<_> = cores
+                .strategy
+                .actions()
+                .iter()
+                .skip(1)
+                .filter(|d| d.available)
+                .collect();
+            let multi: Vec<String> = offered
+                .iter()
+                .filter(|d| d.targets.len() >= 2)
+                .map(|d| format!("{}@{}", d.skill_id, d.targets.join(",")))
+                .collect();
+            if !multi.is_empty() && first_multi.is_none() {
+                first_multi = Some(done);
+            }
+            println!(
+                "      skills offered {} (multi-target {}: {})",
+                offered.len(),
+                multi.len(),
+                multi.join(" ")
+            );
             if trace_q {
                 print_q(&cores.strategy);
             }
@@ -230,6 +257,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ends.clear();
             adapt.clear();
         }
+    }
+    match first_multi {
+        Some(k) => println!("first push ending with a multi-target skill offered: {k}"),
+        None => println!("no multi-target skill offered by push {done}"),
     }
     let later = &times[times.len().min(1)..];
     println!(
