@@ -10,13 +10,15 @@
 //! Prints, per push: its time, outcome (and where a timed-out push left robot and
 //! pucks), the sim seconds each action ran and how many commands issued it, regions,
 //! interactions, the splits/merges by heuristic, and the skills offered (the multi-target
-//! ones by name; at the end, the first push after which one was). Environment switches: `CTF_TRACE_Q`
-//! (every region's values), `CTF_TRACE_AMAF` (AMAF's target lists), `CTF_TRACE_SKILL=<id
-//! prefix>` (every second of a running skill), `CTF_TRACE_STUCK` (poses every 30 s).
+//! ones by name; at the end, the first push after which one was). Environment switches:
+//! `CTF_TRACE_Q` (every region's values), `CTF_TRACE_AMAF` (AMAF's target lists),
+//! `CTF_TRACE_SKILL=<id prefix>` (every second of a running skill), `CTF_TRACE_STUCK`
+//! (poses every 30 s).
 
 use eslas_experiment::config::load_layer_configs_checked;
 use eslas_experiment::pipeline::{Condition, EslasCores};
 use eslas_msgs::{EpisodeEvent, SkillCommand, SkillStatus};
+use eslas_strategy::interaction::TRAIN_IDX;
 use eslas_strategy::StrategyCore;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -220,8 +222,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .strategy
                 .actions()
                 .iter()
-                .skip(1)
-                .filter(|d| d.available)
+                .enumerate()
+                .filter(|(i, d)| *i != TRAIN_IDX as usize && d.available)
+                .map(|(_, d)| d)
                 .collect();
             let multi: Vec<String> = offered
                 .iter()
