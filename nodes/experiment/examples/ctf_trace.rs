@@ -215,16 +215,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 explore_s[0], explore_s[1], explore_s[2], explore_s[3]
             );
             explore_s = [0.0; 4];
-            // the skills the strategy can command now (the catalog's mature skills), and
-            // the multi-target ones: the late push times follow the push at which a
+            // the skills the strategy can command now (its action set without `train`),
+            // and the multi-target ones: the late push times follow whether a
             // multi-target skill that delivers is offered (nodes/experiment/README.md)
             let offered: Vec<_> = cores
                 .strategy
-                .actions()
-                .iter()
-                .enumerate()
-                .filter(|(i, d)| *i != TRAIN_IDX as usize && d.available)
-                .map(|(_, d)| d)
+                .available()
+                .into_iter()
+                .filter(|a| *a != TRAIN_IDX)
+                .filter_map(|a| cores.strategy.actions().get(a as usize))
                 .collect();
             let multi: Vec<String> = offered
                 .iter()
