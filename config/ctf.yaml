@@ -86,7 +86,7 @@ eslas_strategy:
     theta_tv: 0.2              # paper Sec. V
     theta_f: 0.01              # paper Sec. V
     optimism_visits: 40        # tries of each (region, skill) before its model is trusted (3, 10, 20, 60 measured slower: nodes/experiment/README.md)
-    train_optimism_visits: 80  # ... and of each (region, train) (1, 3, 20, 40 measured slower)
+    train_optimism_visits: 160 # ... and of each (region, train) (1, 3, 20, 40 slower on 8-16 seeds; 160 against 80: pushes 2-10 faster, fewer timeouts on 64 seeds, nodes/experiment/README.md)
     skill_commitment: true     # a running skill is not preempted at theta_o/theta_r/theta_t (README: measured)
     commit_max_s: 30.0         # ... for at most 30 s, then chosen again (a stuck skill is replaced)
     commit_lapse_restarts: false # ... and a skill chosen again at the lapse keeps running (a restarted approach_carry starts over: README)
@@ -127,6 +127,7 @@ eslas_amaf:
     ineffective_window_ticks: 10 # an output held 1 s without its predicted effect (wall) is avoided
     untried_complex_interest: 1.2     # untried complex lists wait behind basic ones close to maturity (nodes/amaf/README.md)
     complex_prerequisite_factor: 0.2  # complex actions wait (interest x 0.2) for their basic actions
+    complex_breadth_first: true       # a complex list that only failed waits behind the untried ones (64 seeds: nodes/experiment/README.md)
     retire_after_failures: 4     # retire a target list after 4 failures in a row (with the puck fence it helps: nodes/experiment/README.md); 0 = off
     # handcrafted skill set (skills: handcrafted; nodes/amaf/README.md, AmafConfig handcrafted_*)
     handcrafted_reach_distance_m: 0.6   # approach_puck succeeds within this distance

@@ -10,7 +10,7 @@
 //! `AMAF_SAVE=<path>` saves it after training, `AMAF_TRACE=1` prints a trace of failures,
 //! `AMAF_MIN_TRAIN=<ticks>` trains at least that long (default 20,000),
 //! `AMAF_SET="name=value,..."` overrides `eslas_amaf` parameters of config/ctf.yaml
-//! (numbers; `a;b;c` for a list).
+//! (numbers, `true`/`false`; `a;b;c` for a list).
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -35,7 +35,9 @@ fn main() {
     if let Ok(set) = std::env::var("AMAF_SET") {
         for kv in set.split(',').filter(|s| !s.is_empty()) {
             let (k, v) = kv.split_once('=').expect("name=value");
-            let pv = if v.contains(';') {
+            let pv = if let Ok(b) = v.parse::<bool>() {
+                eslas_amaf::ParamValue::Bool(b)
+            } else if v.contains(';') {
                 eslas_amaf::ParamValue::FloatList(
                     v.split(';').map(|x| x.parse().expect("number")).collect(),
                 )

@@ -192,6 +192,10 @@ pub struct AmafConfig {
     /// Training interest of an untried (action, target list) of a complex action (an
     /// untried basic one is 2; `ActionManager::interest`).
     pub untried_complex_interest: f64,
+    /// Breadth-first order of complex target lists: a complex (action, target list) tried
+    /// but never successful ranks at `untried_complex_interest / (1 + trials)`, below the
+    /// untried ones, instead of the unreliable score (`ActionManager::interest`).
+    pub complex_breadth_first: bool,
     /// Consecutive failed trials after which an (action, target list) is retired: its
     /// training interest is scaled by `retire_interest_factor` once per this many failures
     /// in a row, until it succeeds again (0 = never retire; `ActionManager::interest`).
@@ -299,6 +303,7 @@ impl Default for AmafConfig {
             complex_actions: true,
             complex_prerequisite_factor: 0.2,
             untried_complex_interest: 2.0,
+            complex_breadth_first: false,
             retire_after_failures: 4,
             retire_interest_factor: 0.1,
             ineffective_window_ticks: 0,
@@ -606,6 +611,7 @@ impl AmafConfig {
             "untried_complex_interest" => {
                 self.untried_complex_interest = positive(name, as_f64(name, v)?)?
             }
+            "complex_breadth_first" => self.complex_breadth_first = as_bool(name, v)?,
             "retire_after_failures" => self.retire_after_failures = as_u64(name, v)?,
             "retire_interest_factor" => self.retire_interest_factor = unit(name, as_f64(name, v)?)?,
             "behavior_trust_score" => self.behavior_trust_score = unit(name, as_f64(name, v)?)?,

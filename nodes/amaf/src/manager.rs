@@ -233,6 +233,13 @@ impl ActionManager {
                 cfg.untried_complex_interest
             }
             None => 2.0,
+            Some(s)
+                if cfg.complex_breadth_first
+                    && s.successes == 0
+                    && matches!(a.def, ActionDef::Complex { .. }) =>
+            {
+                cfg.untried_complex_interest / (1.0 + s.trials as f64)
+            }
             Some(s) if s.mature => 0.1 + 0.3 * (1.0 - s.recent_rate()),
             Some(s) => 1.0 + 0.5 * s.recent_rate() + 1.0 / (1.0 + s.trials as f64),
         };
@@ -795,6 +802,68 @@ mod tests {
         };
         assert!((am.interest(carry, &pg, &low) - 1.2).abs() < 1e-12);
         assert_eq!(am.interest("decrease_angle", &["robot".into()], &low), 2.0);
+    }
+
+    /// `complex_breadth_first`: a complex list that has only failed ranks below the
+    /// untried ones (untried / (1 + trials)); one success gives it the unreliable score.
+    #[test]
+    fn complex_lists_breadth_first() {
+        let (cfg, _, mut am) = two_of_three(&["puck0", "goal"]);
+        let depth = AmafConfig {
+            untried_complex_interest: 1.2,
+            retire_after_failures: 0,
+            ..cfg
+        };
+        let breadth = AmafConfig {
+            complex_breadth_first: true,
+            ..depth.clone()
+        };
+        let mut log = CentralLog::new(10, 10);
+        for t in ["puck0", "goal"] {
+            for _ in 0..2 {
+                trial(&mut log, "decrease_angle", t, true, 2.0);
+                trial(&mut log, "decrease_distance", t, true, 2.0);
+            }
+        }
+        am.learn(&mut log, &depth);
+        let carry = "carry[decrease_angle+decrease_distance]";
+        let pg = ["puck0".to_string(), "goal".to_string()];
+        assert!(am.components_mature(&am.actions[carry].def, &pg));
+        let carry_trial = |log: &mut CentralLog, ok: bool| {
+            log.push_trial(TrialRecord {
+                start_tick: 0,
+                end_tick: 1,
+                action_id: carry.into(),
+                targets: pg.to_vec(),
+                success: ok,
+                initial_error: 2.0,
+                training: true,
+            })
+        };
+        assert!((am.interest(carry, &pg, &breadth) - 1.2).abs() < 1e-12);
+        carry_trial(&mut log, false);
+        am.learn(&mut log, &depth);
+        // depth-first: a failed list (1 + 0 + 1/2) above an untried one (1.2)
+        assert!((am.interest(carry, &pg, &depth) - 1.5).abs() < 1e-12);
+        // breadth-first: below it, and lower with every failure
+        assert!((am.interest(carry, &pg, &breadth) - 0.6).abs() < 1e-12);
+        carry_trial(&mut log, false);
+        am.learn(&mut log, &depth);
+        assert!((am.interest(carry, &pg, &breadth) - 0.4).abs() < 1e-12);
+        // a success: the unreliable score of both orders
+        carry_trial(&mut log, true);
+        am.learn(&mut log, &depth);
+        let unreliable = am.interest(carry, &pg, &depth);
+        assert!(unreliable > 1.0, "{unreliable}");
+        assert_eq!(am.interest(carry, &pg, &breadth), unreliable);
+        // basic lists are not affected
+        trial(&mut log, "decrease_angle", "robot", false, 2.0);
+        am.learn(&mut log, &depth);
+        let r = ["robot".to_string()];
+        assert_eq!(
+            am.interest("decrease_angle", &r, &breadth),
+            am.interest("decrease_angle", &r, &depth)
+        );
     }
 
     #[test]

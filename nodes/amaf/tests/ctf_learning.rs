@@ -25,6 +25,13 @@ fn learns_ctf_basic_skills_from_scratch() {
     let seed = 11;
     let mut cfg = ctf_config(seed);
     cfg.objects = ["goal", "puck0", "robot"].map(String::from).to_vec();
+    // The regression figure below was measured with the depth-first order of complex
+    // lists. config/ctf.yaml's breadth-first order puts other complex trials between the
+    // basic ones, so the training data and this one seed's figure change (16/20 and 17/20
+    // for decrease_distance, 2026-12-18); the skills are not worse: `skill_eval` on the
+    // shipped world, seeds 11 and 5: 148 of 160 trials succeed with it, 144 without
+    // (nodes/amaf/README.md).
+    cfg.complex_breadth_first = false;
     let mut amaf = AmafCore::new(cfg).unwrap();
     // The plain arena (no puck fence), the world this regression figure was measured in;
     // the shipped world (config/ctf.yaml: fence, approach way) is measured by the
