@@ -222,6 +222,10 @@ impl ActionManager {
     /// list is still chosen when nothing more interesting is left (at f = 0.1 after n
     /// failures it ranks with the mature lists, after 2n below them), and one success
     /// restores it.
+    ///
+    /// With `complex_breadth_first` a complex list tried but never successful ranks at
+    /// `untried_complex_interest / (1 + trials)`, below the untried complex lists, instead
+    /// of the unreliable score (which puts a list that failed once, 1.5, above them).
     pub fn interest(&self, id: &str, targets: &[String], cfg: &AmafConfig) -> f64 {
         let Some(a) = self.actions.get(id) else {
             return 0.0;
@@ -857,9 +861,9 @@ mod tests {
         assert!(unreliable > 1.0, "{unreliable}");
         assert_eq!(am.interest(carry, &pg, &breadth), unreliable);
         // basic lists are not affected
-        trial(&mut log, "decrease_angle", "robot", false, 2.0);
+        trial(&mut log, "decrease_angle", "goal", false, 2.0);
         am.learn(&mut log, &depth);
-        let r = ["robot".to_string()];
+        let r = ["goal".to_string()];
         assert_eq!(
             am.interest("decrease_angle", &r, &breadth),
             am.interest("decrease_angle", &r, &depth)
