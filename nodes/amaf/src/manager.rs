@@ -671,11 +671,16 @@ mod tests {
 
     /// Logs one training trial of `id` on `target` with initial error `e`.
     fn trial(log: &mut CentralLog, id: &str, target: &str, ok: bool, e: f64) {
+        trial_on(log, id, &[target.to_string()], ok, e)
+    }
+
+    /// Logs one training trial of `id` on the target list `targets` with initial error `e`.
+    fn trial_on(log: &mut CentralLog, id: &str, targets: &[String], ok: bool, e: f64) {
         log.push_trial(TrialRecord {
             start_tick: 0,
             end_tick: 1,
             action_id: id.into(),
-            targets: vec![target.into()],
+            targets: targets.to_vec(),
             success: ok,
             initial_error: e,
             training: true,
@@ -707,33 +712,14 @@ mod tests {
         );
         assert_eq!(am.interest("decrease_angle", &["puck0".into()], &cfg), 2.0);
         let mut log = CentralLog::new(10, 10);
-        let mut push = |id: &str, ok: bool| {
-            log.push_trial(TrialRecord {
-                start_tick: 0,
-                end_tick: 1,
-                action_id: id.into(),
-                targets: vec!["puck0".into()],
-                success: ok,
-                initial_error: 1.0,
-                training: true,
-            })
-        };
         for ok in [true, false, true, true] {
-            push("decrease_angle", ok);
+            trial(&mut log, "decrease_angle", "puck0", ok, 1.0);
         }
         assert!(am.learn(&mut log, &cfg), "decrease_angle matured");
         assert!(am.actions["decrease_angle"].mature);
         assert!(am.interest("decrease_angle", &["puck0".into()], &cfg) < 0.5);
         for _ in 0..4 {
-            log.push_trial(TrialRecord {
-                start_tick: 0,
-                end_tick: 1,
-                action_id: "decrease_distance".into(),
-                targets: vec!["puck0".into()],
-                success: true,
-                initial_error: 3.0,
-                training: true,
-            });
+            trial(&mut log, "decrease_distance", "puck0", true, 3.0);
         }
         assert!(am.learn(&mut log, &cfg));
         let cat = am.catalog();
@@ -833,17 +819,7 @@ mod tests {
         let carry = "carry[decrease_angle+decrease_distance]";
         let pg = ["puck0".to_string(), "goal".to_string()];
         assert!(am.components_mature(&am.actions[carry].def, &pg));
-        let carry_trial = |log: &mut CentralLog, ok: bool| {
-            log.push_trial(TrialRecord {
-                start_tick: 0,
-                end_tick: 1,
-                action_id: carry.into(),
-                targets: pg.to_vec(),
-                success: ok,
-                initial_error: 2.0,
-                training: true,
-            })
-        };
+        let carry_trial = |log: &mut CentralLog, ok: bool| trial_on(log, carry, &pg, ok, 2.0);
         assert!((am.interest(carry, &pg, &breadth) - 1.2).abs() < 1e-12);
         carry_trial(&mut log, false);
         am.learn(&mut log, &depth);
@@ -942,17 +918,7 @@ mod tests {
         );
         let pg = ["puck0".to_string(), "goal".to_string()];
         assert!(!am.components_mature(&am.actions[carry].def, &pg));
-        let carry_trial = |log: &mut CentralLog| {
-            log.push_trial(TrialRecord {
-                start_tick: 0,
-                end_tick: 1,
-                action_id: carry.into(),
-                targets: pg.to_vec(),
-                success: false,
-                initial_error: 2.0,
-                training: true,
-            })
-        };
+        let carry_trial = |log: &mut CentralLog| trial_on(log, carry, &pg, false, 2.0);
         for _ in 0..4 {
             carry_trial(&mut log);
         }
