@@ -116,7 +116,9 @@ eslas_amaf:
     success_threshold_values: [0.1, 0.6, 0.05, 0.1]
     explore_ticks: 1200          # 120 s of random exploration before training
     explore_hold_ticks: 10
-    learn_interval_ticks: 100
+    learn_interval_ticks: 100            # ACTION MANAGER every 10 s; model fits on a schedule:
+    learn_interval_doubling_ticks: 4000  # ... every 100 ticks for the first 400 s, 200 to 800 s,
+    learn_interval_max_ticks: 400        # ... then 400 (1.7x less CPU per sim s, 64 seeds: nodes/experiment/README.md)
     horizon_ticks: 20
     model_trim_mad: 3.0          # refit without contacts (residual > 3 robust sd)
     search_budget_evals: 2000

@@ -133,8 +133,21 @@ pub struct AmafConfig {
     pub explore_hold_ticks: u64,
     /// Probability per trial decision of an exploration burst during training.
     pub explore_probability: f64,
-    /// The learning modules run every this many ticks (inline, deterministic).
+    /// The learning modules run every this many ticks (inline, deterministic): the ACTION
+    /// MANAGER always, the model fits on the schedule of [`AmafConfig::learn_interval_at`].
     pub learn_interval_ticks: u64,
+    /// The interval of the model fits (PREDICTION and BEHAVIOR MODEL MANAGERs) doubles
+    /// every this many ticks of age (0 = fixed interval): a compute schedule, since each
+    /// refit over the sliding window changes the models less as experience grows
+    /// (nodes/experiment/README.md measures it).
+    pub learn_interval_doubling_ticks: u64,
+    /// ... up to this many ticks (0 = no cap besides the doubling).
+    pub learn_interval_max_ticks: u64,
+    /// Every this many model fits is a full one (every input subset and algorithm
+    /// refitted, the rankings rebuilt); the fits in between refit only each property's
+    /// best-ranked model, the one the ERROR MINIMIZER uses (1 = every fit is full;
+    /// `PredictionModelManager::learn_with`).
+    pub learn_full_every: u64,
     /// Transitions kept in the CENTRAL LOG for model fitting.
     pub transition_window: usize,
     /// At most this many samples per model fit (evenly subsampled).
@@ -201,6 +214,11 @@ pub struct AmafConfig {
     /// in a row, until it succeeds again (0 = never retire; `ActionManager::interest`).
     /// For a complex action only failures with all its component basic actions mature count.
     pub retire_after_failures: u64,
+    /// A commanded complex action replaced by another command before it finished, and
+    /// commanded again (same id, same targets) within this many ticks, resumes at the
+    /// step it had reached instead of starting over at step 1 (0 = always start over;
+    /// `AmafCore`'s command handling). Training trials always start at step 1.
+    pub resume_window_ticks: u64,
     /// Training interest factor of a retired (action, target list) (1 = no retirement).
     pub retire_interest_factor: f64,
     /// Behaviour model trusted (search skipped) when its score reaches this.
@@ -281,6 +299,9 @@ impl Default for AmafConfig {
             explore_hold_ticks: 10,
             explore_probability: 0.1,
             learn_interval_ticks: 100,
+            learn_interval_doubling_ticks: 0,
+            learn_interval_max_ticks: 0,
+            learn_full_every: 1,
             transition_window: 4000,
             max_fit_samples: 2000,
             model_min_samples: 200,
@@ -305,6 +326,7 @@ impl Default for AmafConfig {
             untried_complex_interest: 2.0,
             complex_breadth_first: false,
             retire_after_failures: 4,
+            resume_window_ticks: 0,
             retire_interest_factor: 0.1,
             ineffective_window_ticks: 0,
             ineffective_radius: 30.0,
@@ -541,6 +563,11 @@ impl AmafConfig {
             "learn_interval_ticks" => {
                 self.learn_interval_ticks = at_least(name, as_u64(name, v)?, 1)?
             }
+            "learn_interval_doubling_ticks" => {
+                self.learn_interval_doubling_ticks = as_u64(name, v)?
+            }
+            "learn_interval_max_ticks" => self.learn_interval_max_ticks = as_u64(name, v)?,
+            "learn_full_every" => self.learn_full_every = at_least(name, as_u64(name, v)?, 1)?,
             "transition_window" => {
                 self.transition_window = at_least(name, as_u64(name, v)?, 10)? as usize
             }
@@ -613,6 +640,7 @@ impl AmafConfig {
             }
             "complex_breadth_first" => self.complex_breadth_first = as_bool(name, v)?,
             "retire_after_failures" => self.retire_after_failures = as_u64(name, v)?,
+            "resume_window_ticks" => self.resume_window_ticks = as_u64(name, v)?,
             "retire_interest_factor" => self.retire_interest_factor = unit(name, as_f64(name, v)?)?,
             "behavior_trust_score" => self.behavior_trust_score = unit(name, as_f64(name, v)?)?,
             "behavior_validate_every" => {
@@ -717,6 +745,24 @@ impl AmafConfig {
             .position(|p| p == property)
             .and_then(|i| self.success_threshold_values.get(i).copied())
             .unwrap_or(self.default_success_threshold)
+    }
+
+    /// The model-fit interval at `age_ticks`: `learn_interval_ticks` doubled once per
+    /// `learn_interval_doubling_ticks` of age (if that is not 0), capped at
+    /// `learn_interval_max_ticks` (if that is not 0) and never below `learn_interval_ticks`.
+    /// The models are fitted at every age that is a multiple of it.
+    pub fn learn_interval_at(&self, age_ticks: u64) -> u64 {
+        let base = self.learn_interval_ticks.max(1);
+        if self.learn_interval_doubling_ticks == 0 {
+            return base;
+        }
+        let doublings = (age_ticks / self.learn_interval_doubling_ticks).min(32) as u32;
+        let grown = base.saturating_mul(1u64 << doublings);
+        if self.learn_interval_max_ticks == 0 {
+            grown
+        } else {
+            grown.min(self.learn_interval_max_ticks.max(base))
+        }
     }
 
     /// Whether `property` is an angle (differences wrapped to (-pi, pi]).
@@ -897,5 +943,42 @@ mod tests {
         assert!(e.contains("switch_penalty") && e.contains(">= 0"), "{e}");
         let e = bad("model_trim_mad: .nan");
         assert!(e.contains("model_trim_mad"), "{e}");
+    }
+
+    #[test]
+    fn learn_interval_schedule_doubles_up_to_its_cap() {
+        let y = "eslas_amaf:\n  ros__parameters:\n    learn_interval_ticks: 100\n    learn_interval_doubling_ticks: 4000\n    learn_interval_max_ticks: 400\n";
+        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
+        let at = |age: u64| c.learn_interval_at(age);
+        assert_eq!((at(0), at(3999), at(4000), at(7999)), (100, 100, 200, 200));
+        assert_eq!((at(8000), at(12_000), at(u64::MAX)), (400, 400, 400));
+        let fixed = AmafConfig::default();
+        assert_eq!(
+            fixed.learn_interval_at(1_000_000),
+            fixed.learn_interval_ticks
+        );
+        let uncapped = AmafConfig {
+            learn_interval_max_ticks: 0,
+            ..c.clone()
+        };
+        assert_eq!(uncapped.learn_interval_at(12_000), 800);
+        let low_cap = AmafConfig {
+            learn_interval_max_ticks: 50,
+            ..c
+        };
+        assert_eq!(
+            low_cap.learn_interval_at(12_000),
+            100,
+            "never below the base"
+        );
+        let e = AmafConfig::from_yaml_str(
+            "eslas_amaf:\n  ros__parameters:\n    learn_interval_doubling_ticks: -1\n",
+            "eslas_amaf",
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("learn_interval_doubling_ticks"),
+            "{e}"
+        );
     }
 }

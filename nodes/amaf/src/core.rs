@@ -3,9 +3,9 @@
 //!
 //! Per tick: the performing modules act (ACTION INTERPRETER -> ERROR MINIMIZER, seeded or
 //! replaced by the BEHAVIOR EXECUTOR; or random exploration) and write to the CENTRAL LOG;
-//! every `learn_interval_ticks` the learning modules (PREDICTION MODEL MANAGER, BEHAVIOR
-//! MODEL MANAGER, ACTION MANAGER) read the log: inline in lockstep mode (deterministic), and
-//! with the model fitting on a worker thread in free-running mode
+//! every `learn_interval_ticks` (a schedule: [`AmafConfig::learn_interval_at`]) the learning
+//! modules (PREDICTION MODEL MANAGER, BEHAVIOR MODEL MANAGER, ACTION MANAGER) read the log:
+//! inline in lockstep mode (deterministic), and with the model fitting on a worker thread in free-running mode
 //! ([`AmafCore::set_background_learning`]).
 
 use crate::action::ActionDef;
@@ -182,6 +182,9 @@ pub struct AmafCore {
     k: Knowledge,
     mode: Mode,
     running: Option<RunningAction>,
+    /// A commanded complex action another command replaced before it finished:
+    /// (action id, targets, step reached, tick) (`resume_window_ticks`).
+    suspended: Option<(String, Vec<String>, usize, u64)>,
     last_command_id: u64,
     explore: Option<(u64, Vec<f64>)>,
     prev: Option<(u64, Vec<Option<f64>>, Vec<f64>)>,
@@ -234,6 +237,7 @@ impl AmafCore {
             },
             mode: Mode::Train { command_id: 0 },
             running: None,
+            suspended: None,
             last_command_id: 0,
             explore: None,
             prev: None,
@@ -368,14 +372,16 @@ impl AmafCore {
     }
 
     /// Starts a background learning pass over a snapshot of the log (see
-    /// [`AmafCore::set_background_learning`]); the ACTION MANAGER runs inline.
-    fn learn_in_background(&mut self) {
+    /// [`AmafCore::set_background_learning`]) if `fit` (every model if `full`, else the
+    /// best of each property: `PredictionModelManager::learn_with`); the ACTION MANAGER
+    /// runs inline.
+    fn learn_in_background(&mut self, fit: bool, full: bool) {
         self.k.actions.create_basic(&self.cfg, &self.k.registry);
         if self.k.actions.learn(&mut self.k.log, &self.cfg) {
             self.k.catalog_version = self.k.catalog_version.max(1) + 1;
             self.catalog_due = true;
         }
-        if self.learner.is_some() {
+        if !fit || self.learner.is_some() {
             return;
         }
         // The worker takes the log's transitions and decisions (moved, not copied: the tick
@@ -405,7 +411,8 @@ impl AmafCore {
                 }
                 let taken = theirs.lock().ok().and_then(|mut w| w.take());
                 taken.map(|mut w| {
-                    w.prediction.learn(&mut w.log, &registry, &cfg, &|_| true);
+                    w.prediction
+                        .learn_with(&mut w.log, &registry, &cfg, &|_| true, full);
                     w.behavior.learn(&mut w.log, &cfg);
                     w
                 })
@@ -420,9 +427,13 @@ impl AmafCore {
                     self.k.log.transitions = w.log.transitions;
                     self.k.log.decisions = w.log.decisions;
                 }
-                self.k
-                    .prediction
-                    .learn(&mut self.k.log, &self.k.registry, &self.cfg, &|_| true);
+                self.k.prediction.learn_with(
+                    &mut self.k.log,
+                    &self.k.registry,
+                    &self.cfg,
+                    &|_| true,
+                    full,
+                );
                 self.k.behavior.learn(&mut self.k.log, &self.cfg);
             }
         }
@@ -533,15 +544,17 @@ impl AmafCore {
         // 5. learn (fixed interval; inline, or on a worker thread in free-running mode)
         if self.cfg.skills == SkillSource::Learned {
             self.k.age_ticks += 1;
-            if self
-                .k
-                .age_ticks
-                .is_multiple_of(self.cfg.learn_interval_ticks)
-            {
+            // the ACTION MANAGER every `learn_interval_ticks`, the model fits on the
+            // schedule (`AmafConfig::learn_interval_at`, a multiple of it)
+            let age = self.k.age_ticks;
+            if age.is_multiple_of(self.cfg.learn_interval_ticks.max(1)) {
+                let interval = self.cfg.learn_interval_at(age);
+                let fit = age.is_multiple_of(interval);
+                let full = age.is_multiple_of(interval.saturating_mul(self.cfg.learn_full_every));
                 if self.background_learning {
-                    self.learn_in_background();
+                    self.learn_in_background(fit, full);
                 } else {
-                    self.learn();
+                    self.learn_pass(fit, full);
                 }
             }
         }
@@ -594,6 +607,7 @@ impl AmafCore {
             self.mode = Mode::Train {
                 command_id: cmd.command_id,
             };
+            self.suspend_running(tick);
             if self.running.as_ref().is_some_and(|r| !r.training) {
                 self.running = None;
             }
@@ -638,6 +652,7 @@ impl AmafCore {
             return;
         }
         self.interrupt_trial();
+        self.suspend_running(tick);
         self.mode = Mode::Execute {
             command_id: cmd.command_id,
             skill_id: cmd.skill_id.clone(),
@@ -658,12 +673,51 @@ impl AmafCore {
             false,
             cmd.command_id,
         ) {
-            Ok(r) => Some(r),
+            Ok(mut r) => {
+                if let Some(step) = self.resume_step(&cmd.skill_id, &cmd.targets, tick) {
+                    r.resume_at(step, values, &self.cfg, tick);
+                }
+                Some(r)
+            }
             Err(e) => {
                 self.warn(format!("command {}: {e}", cmd.command_id));
                 None
             }
         };
+    }
+
+    /// Remembers the running commanded action if a new command replaces it past its
+    /// first step, unfinished (`resume_window_ticks` > 0).
+    fn suspend_running(&mut self, tick: u64) {
+        if self.cfg.resume_window_ticks == 0 {
+            return;
+        }
+        if let Some(r) = self
+            .running
+            .as_ref()
+            .filter(|r| !r.training && !r.finished() && r.step > 0)
+        {
+            self.suspended = Some((r.action_id.clone(), r.targets.clone(), r.step, tick));
+        }
+    }
+
+    /// The step a new command of `id` on `targets` resumes at: that of the suspended
+    /// action if it is the same (id and targets) and was suspended at most
+    /// `resume_window_ticks` ago. A resumed or expired suspension is dropped; one that
+    /// the command does not match is kept for a later command (the strategy may issue
+    /// short skills in between).
+    fn resume_step(&mut self, id: &str, targets: &[String], tick: u64) -> Option<usize> {
+        let (sid, st, step, at) = self.suspended.as_ref()?;
+        if tick.saturating_sub(*at) > self.cfg.resume_window_ticks {
+            self.suspended = None;
+            return None;
+        }
+        if sid != id || st.as_slice() != targets {
+            return None;
+        }
+        let step = *step;
+        self.suspended = None;
+        Some(step)
     }
 
     fn random_output(&mut self) -> Vec<f64> {
@@ -1058,11 +1112,24 @@ impl AmafCore {
 
     /// Runs the learning modules once (normally every `learn_interval_ticks`).
     pub fn learn(&mut self) {
+        self.learn_pass(true, true);
+    }
+
+    /// A learning pass: the ACTION MANAGER, and before it the PREDICTION and BEHAVIOR
+    /// MODEL MANAGERs' fits if `fit` (every prediction model if `full`, else the best of
+    /// each property: `PredictionModelManager::learn_with`).
+    fn learn_pass(&mut self, fit: bool, full: bool) {
         self.k.actions.create_basic(&self.cfg, &self.k.registry);
-        self.k
-            .prediction
-            .learn(&mut self.k.log, &self.k.registry, &self.cfg, &|_| true);
-        self.k.behavior.learn(&mut self.k.log, &self.cfg);
+        if fit {
+            self.k.prediction.learn_with(
+                &mut self.k.log,
+                &self.k.registry,
+                &self.cfg,
+                &|_| true,
+                full,
+            );
+            self.k.behavior.learn(&mut self.k.log, &self.cfg);
+        }
         if self.k.actions.learn(&mut self.k.log, &self.cfg) {
             self.k.catalog_version = self.k.catalog_version.max(1) + 1;
             self.catalog_due = true;
@@ -1281,6 +1348,85 @@ mod tests {
         assert_eq!((&rec.action_id, &rec.targets), (&id, &targets));
         assert!(rec.training && !rec.success, "{rec:?}");
         assert!(core.running.as_ref().is_some_and(|r| !r.training));
+    }
+
+    /// A commanded two-step action ("x to 0, then y to 0") that another command replaced
+    /// in its second step resumes there when commanded again within
+    /// `resume_window_ticks`, though its first step no longer holds; later, or with the
+    /// window 0, it starts over at its first step.
+    #[test]
+    fn a_replaced_complex_action_resumes_at_its_step() {
+        use crate::action::{CoefficientFn, RefDef, StepDef, WeightedDef};
+        use crate::control::Control;
+        use crate::manager::ManagedAction;
+        let step = |p: &str| StepDef {
+            references: vec![RefDef {
+                control: Control::Decrease,
+                property: p.into(),
+                target_index: 0,
+                weight: 1.0,
+            }],
+            success_threshold: 0.1,
+            precondition_threshold: 3.0,
+            actions: vec![WeightedDef {
+                control: Control::Decrease,
+                property: p.into(),
+                target_index: 0,
+                coefficient: CoefficientFn::constant(1.0),
+            }],
+        };
+        let at = |tick: u64, x: f64, y: f64| Perception {
+            tick,
+            tuples: vec![
+                PerceptionTuple::new("o", "x", x),
+                PerceptionTuple::new("o", "y", y),
+            ],
+            ..Default::default()
+        };
+        let command = |command_id: u64, skill: &str| SkillCommand {
+            command_id,
+            skill_id: skill.to_string(),
+            targets: vec!["o".to_string()],
+            ..Default::default()
+        };
+        // the step index the "seq" command is at after: start with x at 0 (step 1 holds),
+        // one tick, another command, `gap` ticks, "seq" again with x far from 0
+        let resumed_step = |window: u64, gap: u64| -> usize {
+            let mut core = AmafCore::new(AmafConfig {
+                resume_window_ticks: window,
+                ..config(true)
+            })
+            .unwrap();
+            core.process(&at(0, 0.05, 2.0), None);
+            for (id, steps) in [
+                ("seq", vec![step("x"), step("y")]),
+                ("other", vec![step("x")]),
+            ] {
+                core.k.actions.actions.insert(
+                    id.to_string(),
+                    ManagedAction {
+                        id: id.to_string(),
+                        def: ActionDef::Complex { targets: 1, steps },
+                        stats: BTreeMap::new(),
+                        mature: true,
+                        score: 1.0,
+                    },
+                );
+            }
+            core.process(&at(1, 0.05, 2.0), Some(&command(1, "seq")));
+            core.process(&at(2, 0.05, 2.0), None);
+            assert_eq!(core.running.as_ref().map(|r| r.step), Some(1));
+            core.process(&at(3, 2.0, 2.0), Some(&command(2, "other")));
+            let t = 3 + gap;
+            core.process(&at(t, 2.0, 2.0), Some(&command(3, "seq")));
+            core.process(&at(t + 1, 2.0, 2.0), None);
+            let r = core.running.as_ref().unwrap();
+            assert_eq!((r.action_id.as_str(), r.finished()), ("seq", false));
+            r.step
+        };
+        assert_eq!(resumed_step(150, 10), 1, "resumed in its second step");
+        assert_eq!(resumed_step(150, 200), 0, "after the window: starts over");
+        assert_eq!(resumed_step(0, 10), 0, "window 0: starts over");
     }
 
     #[test]

@@ -179,6 +179,27 @@ impl RunningAction {
         Ok(ra)
     }
 
+    /// Continues at step `step` (0-based; clamped to the last step) as if the steps
+    /// before it had reached their success condition: the step's best reference error
+    /// and improvement tick restart at `tick`, progress and error are those of `values`.
+    /// Used to resume a commanded complex action that another command interrupted.
+    pub fn resume_at(
+        &mut self,
+        step: usize,
+        values: &BTreeMap<(String, String), f64>,
+        cfg: &AmafConfig,
+        tick: u64,
+    ) {
+        self.step = step.min(self.steps.len().saturating_sub(1));
+        self.best_error = f64::INFINITY;
+        self.last_improve_tick = tick;
+        if let Some((vr, vpl, e)) = self.evaluate(values, cfg) {
+            self.best_error = vr;
+            self.progress = vpl;
+            self.error = e;
+        }
+    }
+
     /// (V_r, V_pl, f_s) of the current step at `values`.
     pub fn evaluate(
         &self,

@@ -239,6 +239,24 @@ impl PredictionModelManager {
         cfg: &AmafConfig,
         usable: &dyn Fn(KeyId) -> bool,
     ) {
+        self.learn_with(log, reg, cfg, usable, true);
+    }
+
+    /// A learning step: with `full`, every model (each input subset P and algorithm) is
+    /// refitted and every ranking rebuilt, as [`Self::learn`]; otherwise only the
+    /// best-ranked model of each predicted key is refitted and rescored (the others keep
+    /// their fits and scores, and the ranking is re-sorted by the scores), and keys with
+    /// no model yet are fitted in full. The best model is the one the ERROR MINIMIZER
+    /// uses, so it stays as fresh as with full passes at a fraction of the fits
+    /// (`learn_full_every`).
+    pub fn learn_with(
+        &mut self,
+        log: &mut CentralLog,
+        reg: &KeyRegistry,
+        cfg: &AmafConfig,
+        usable: &dyn Fn(KeyId) -> bool,
+        full: bool,
+    ) {
         // The samples of every key first, then the fits: the log's transitions are read
         // while they are still in cache (the fits in between would evict them, and the
         // lookups of each transition's values are most of the sample building).
@@ -251,53 +269,54 @@ impl PredictionModelManager {
                 continue;
             };
             let angular = cfg.is_angular(property);
-            let mut subsets: Vec<Vec<KeyId>> = vec![vec![key]];
-            let all: Vec<KeyId> = reg
-                .keys_of(object)
-                .into_iter()
-                .filter(|k| usable(*k))
-                .collect();
-            if all.len() > 1 {
-                subsets.push(all.clone());
-            }
-            if !cfg.context_objects.iter().any(|c| c == object) {
-                let mut with_ctx = all;
-                for c in &cfg.context_objects {
-                    with_ctx.extend(reg.keys_of(c).into_iter().filter(|k| usable(*k)));
+            // the one model to refit (partial pass), if the key has one
+            let only: Option<&PredictionModel> = if full {
+                None
+            } else {
+                self.ranking
+                    .get(&key)
+                    .and_then(|r| r.first())
+                    .and_then(|id| self.models.get(id))
+            };
+            let subsets: Vec<Vec<KeyId>> = match only {
+                Some(m) => vec![m.inputs.clone()],
+                None => {
+                    let mut subsets: Vec<Vec<KeyId>> = vec![vec![key]];
+                    let all: Vec<KeyId> = reg
+                        .keys_of(object)
+                        .into_iter()
+                        .filter(|k| usable(*k))
+                        .collect();
+                    if all.len() > 1 {
+                        subsets.push(all.clone());
+                    }
+                    if !cfg.context_objects.iter().any(|c| c == object) {
+                        let mut with_ctx = all;
+                        for c in &cfg.context_objects {
+                            with_ctx.extend(reg.keys_of(c).into_iter().filter(|k| usable(*k)));
+                        }
+                        if with_ctx.len() > subsets.last().map_or(0, |s| s.len()) {
+                            subsets.push(with_ctx);
+                        }
+                    }
+                    subsets
                 }
-                if with_ctx.len() > subsets.last().map_or(0, |s| s.len()) {
-                    subsets.push(with_ctx);
-                }
-            }
+            };
+            let only_id = only.map(|m| m.id.clone());
             let sets = samples(log, &subsets, key, angular, cfg.dof);
-            plans.push((key, angular, subsets, sets));
+            plans.push((key, angular, subsets, sets, only_id));
         }
         let mut ranking_out = Vec::new();
-        for (key, angular, subsets, sets) in plans {
+        for (key, angular, subsets, sets, only_id) in plans {
             let mut ranked: Vec<(String, f64)> = Vec::new();
+            let wanted = |id: &str| only_id.as_deref().is_none_or(|o| o == id);
             for (inputs, smp) in subsets.into_iter().zip(&sets) {
                 let (xs, ys) = (smp.rows(), &smp.y);
                 if xs.len() < cfg.model_min_samples {
                     continue;
                 }
-                // the radial basis widths fitted together (one pass over the samples)
-                let mut fitted: Vec<(String, Option<Scored>)> = Vec::new();
-                for a in &cfg.algorithms {
-                    match a {
-                        Algorithm::RadialBasis => {
-                            let fits = fit_and_score_widths(&cfg.rbf_widths, &xs, ys, cfg);
-                            for (w, fit) in cfg.rbf_widths.iter().zip(fits) {
-                                fitted.push((format!("{}_w{w}", a.name()), fit));
-                            }
-                        }
-                        Algorithm::Polynomial => fitted.push((
-                            format!("{}_d{}", a.name(), cfg.poly_degree),
-                            fit_and_score(*a, 1.0, &xs, ys, cfg),
-                        )),
-                    }
-                }
-                for (vname, fit) in fitted {
-                    let id = format!(
+                let id_of = |vname: &str| {
+                    format!(
                         "pm/{}/P={}/{}",
                         key_name(reg, key),
                         inputs
@@ -306,7 +325,34 @@ impl PredictionModelManager {
                             .collect::<Vec<_>>()
                             .join(","),
                         vname
-                    );
+                    )
+                };
+                // the radial basis widths fitted together (one pass over the samples)
+                let mut fitted: Vec<(String, Option<Scored>)> = Vec::new();
+                for a in &cfg.algorithms {
+                    match a {
+                        Algorithm::RadialBasis => {
+                            let (ids, widths): (Vec<String>, Vec<f64>) = cfg
+                                .rbf_widths
+                                .iter()
+                                .map(|w| (id_of(&format!("{}_w{w}", a.name())), *w))
+                                .filter(|(id, _)| wanted(id))
+                                .unzip();
+                            if widths.is_empty() {
+                                continue;
+                            }
+                            let fits = fit_and_score_widths(&widths, &xs, ys, cfg);
+                            fitted.extend(ids.into_iter().zip(fits));
+                        }
+                        Algorithm::Polynomial => {
+                            let id = id_of(&format!("{}_d{}", a.name(), cfg.poly_degree));
+                            if wanted(&id) {
+                                fitted.push((id, fit_and_score(*a, 1.0, &xs, ys, cfg)));
+                            }
+                        }
+                    }
+                }
+                for (id, fit) in fitted {
                     match fit {
                         Some((f, score, holdout_rmse)) => {
                             ranked.push((id.clone(), score));
@@ -329,6 +375,16 @@ impl PredictionModelManager {
                         }
                     }
                 }
+            }
+            if only_id.is_some() {
+                // the other models of the key (and the best one, if it had too few samples
+                // to be refitted) keep their fits and scores; a failed refit is removed
+                let kept = self.ranking.get(&key).into_iter().flatten();
+                let others: Vec<(String, f64)> = kept
+                    .filter(|id| !ranked.iter().any(|(r, _)| r == *id))
+                    .filter_map(|id| self.models.get(id).map(|m| (id.clone(), m.score)))
+                    .collect();
+                ranked.extend(others);
             }
             ranked.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
             ranking_out.extend(ranked.iter().cloned());
@@ -413,6 +469,87 @@ mod tests {
         let (single, trimmed) = (err(0.0), err(3.0));
         assert!(trimmed < 0.001, "trimmed fit off by {trimmed}");
         assert!(single > 0.004, "single fit off by only {single}");
+    }
+
+    /// A partial pass (`learn_with(.., false)`) refits only the best-ranked model of each
+    /// key: after new data its fit changes, every other model stays as the full pass left
+    /// it, and the ranking keeps the same models; a key with no model yet (z) is fitted
+    /// in full.
+    #[test]
+    fn a_partial_pass_refits_only_the_best_model() {
+        let mut reg = KeyRegistry::default();
+        let kx = reg.intern("o", "x");
+        let _ky = reg.intern("o", "y");
+        let mut log = CentralLog::new(5000, 10);
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let mut push = |log: &mut CentralLog, t: u64, with_z: bool| {
+            let z = with_z.then(|| rng.random_range(-1.0..1.0));
+            let x: f64 = rng.random_range(-1.0..1.0);
+            let y: f64 = rng.random_range(-1.5..1.5);
+            let m0: f64 = rng.random_range(-100.0..100.0);
+            let dx = 0.05 * m0 / 100.0 + 0.1 * (3.0 * y).sin();
+            let mut before = vec![Some(x), Some(y)];
+            let mut after = vec![Some(x + dx), Some(y)];
+            if let Some(z) = z {
+                before.push(Some(z));
+                after.push(Some(z + 0.01 * m0 / 100.0));
+            }
+            log.push_transition(Transition {
+                tick: t,
+                before,
+                output: vec![m0, 0.0],
+                after,
+            });
+        };
+        for t in 0..800 {
+            push(&mut log, t, false);
+        }
+        let cfg = AmafConfig {
+            poly_degree: 2,
+            ..AmafConfig::default()
+        };
+        let mut pmm = PredictionModelManager::default();
+        pmm.learn(&mut log, &reg, &cfg, &|_| true);
+        let before = pmm.clone();
+        let best_id = before.ranking[&kx][0].clone();
+        assert!(before.ranking[&kx].len() > 2, "{:?}", before.ranking[&kx]);
+        // new data, and a new key z
+        let kz = reg.intern("o", "z");
+        for t in 800..1600 {
+            push(&mut log, t, true);
+        }
+        pmm.learn_with(&mut log, &reg, &cfg, &|_| true, false);
+        assert_ne!(
+            pmm.models[&best_id], before.models[&best_id],
+            "best refitted"
+        );
+        for id in before.models.keys().filter(|id| **id != best_id) {
+            if id.starts_with("pm/o.x/") {
+                assert_eq!(pmm.models[id], before.models[id], "{id} kept");
+            }
+        }
+        let mut a = pmm.ranking[&kx].clone();
+        let mut b = before.ranking[&kx].clone();
+        a.sort();
+        b.sort();
+        assert_eq!(a, b, "same models ranked");
+        assert!(
+            pmm.ranking[&kz].len() > 1,
+            "z fitted in full: {:?}",
+            pmm.ranking[&kz]
+        );
+        // a full pass on the same log fits every model again (P = {x} has the same ids)
+        let mut full = pmm.clone();
+        full.learn(&mut log, &reg, &cfg, &|_| true);
+        let single: Vec<&String> = before
+            .models
+            .keys()
+            .filter(|id| id.starts_with("pm/o.x/P=o.x/"))
+            .collect();
+        assert_eq!(single.len(), 3, "{single:?}");
+        assert!(single
+            .iter()
+            .all(|id| full.models[*id] != before.models[*id]));
     }
 
     /// Data from a known function: x' = x + 0.05 * m0 + 0.1 * sin(3 y); y' = y.

@@ -11,7 +11,7 @@
 //! pucks), the sim seconds each action ran and how many commands issued it, regions,
 //! interactions, the splits/merges by heuristic, and the skills offered (the multi-target
 //! ones by name; at the end, the first push after which one was). Environment switches:
-//! `CTF_TRACE_Q` (every region's values), `CTF_TRACE_AMAF` (AMAF's target lists),
+//! `CTF_TRACE_Q` (every region's values), `CTF_TRACE_AMAF` (AMAF's decision counts and target lists),
 //! `CTF_TRACE_SKILL=<id prefix>` (every second of a running skill), `CTF_TRACE_STUCK`
 //! (poses every 30 s).
 
@@ -243,6 +243,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 print_q(&cores.strategy);
             }
             if trace_amaf {
+                let d = cores.amaf.stats();
+                println!(
+                    "      amaf decisions {} (behaviour model served {}), evaluations {}, exploration ticks {}",
+                    d.decisions, d.served_by_behavior, d.evaluations, d.exploration_ticks
+                );
                 for a in cores.amaf.knowledge().actions.actions.values() {
                     let st: Vec<String> = a
                         .stats
