@@ -427,14 +427,7 @@ impl AmafCore {
                     self.k.log.transitions = w.log.transitions;
                     self.k.log.decisions = w.log.decisions;
                 }
-                self.k.prediction.learn_with(
-                    &mut self.k.log,
-                    &self.k.registry,
-                    &self.cfg,
-                    &|_| true,
-                    full,
-                );
-                self.k.behavior.learn(&mut self.k.log, &self.cfg);
+                self.fit_models(full);
             }
         }
     }
@@ -1115,20 +1108,26 @@ impl AmafCore {
         self.learn_pass(true, true);
     }
 
+    /// The PREDICTION and BEHAVIOR MODEL MANAGERs' fits, inline (every prediction model if
+    /// `full`, else the best of each property: `PredictionModelManager::learn_with`).
+    fn fit_models(&mut self, full: bool) {
+        self.k.prediction.learn_with(
+            &mut self.k.log,
+            &self.k.registry,
+            &self.cfg,
+            &|_| true,
+            full,
+        );
+        self.k.behavior.learn(&mut self.k.log, &self.cfg);
+    }
+
     /// A learning pass: the ACTION MANAGER, and before it the PREDICTION and BEHAVIOR
     /// MODEL MANAGERs' fits if `fit` (every prediction model if `full`, else the best of
     /// each property: `PredictionModelManager::learn_with`).
     fn learn_pass(&mut self, fit: bool, full: bool) {
         self.k.actions.create_basic(&self.cfg, &self.k.registry);
         if fit {
-            self.k.prediction.learn_with(
-                &mut self.k.log,
-                &self.k.registry,
-                &self.cfg,
-                &|_| true,
-                full,
-            );
-            self.k.behavior.learn(&mut self.k.log, &self.cfg);
+            self.fit_models(full);
         }
         if self.k.actions.learn(&mut self.k.log, &self.cfg) {
             self.k.catalog_version = self.k.catalog_version.max(1) + 1;
