@@ -392,6 +392,10 @@ impl PredictionModelManager {
                 .insert(key, ranked.into_iter().map(|(id, _)| id).collect());
         }
         log.set_ranking("prediction_models", ranking_out);
+        // Models no ranking lists (of an input subset that no longer exists since a key
+        // appeared) are never used again: dropped, so the knowledge does not grow with them.
+        let ranked: std::collections::BTreeSet<&String> = self.ranking.values().flatten().collect();
+        self.models.retain(|id, _| ranked.contains(id));
     }
 
     /// The best-scored model predicting `key` whose P is a subset of the available
@@ -547,6 +551,9 @@ mod tests {
             .filter(|id| id.starts_with("pm/o.x/P=o.x/"))
             .collect();
         assert_eq!(single.len(), 3, "{single:?}");
+        // the P = {x, y} models (z is an input of o's full subset now) are gone
+        assert!(full.models.keys().all(|id| !id.contains("P=o.x,o.y/")));
+        assert!(full.models.keys().any(|id| id.contains("P=o.x,o.y,o.z/")));
         assert!(single
             .iter()
             .all(|id| full.models[*id] != before.models[*id]));
