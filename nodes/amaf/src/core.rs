@@ -5,8 +5,8 @@
 //! replaced by the BEHAVIOR EXECUTOR; or random exploration) and write to the CENTRAL LOG;
 //! every `learn_interval_ticks` (a schedule: [`AmafConfig::learn_interval_at`]) the learning
 //! modules (PREDICTION MODEL MANAGER, BEHAVIOR MODEL MANAGER, ACTION MANAGER) read the log:
-//! inline in lockstep mode (deterministic), and with the model fitting on a worker thread in free-running mode
-//! ([`AmafCore::set_background_learning`]).
+//! inline in lockstep mode (deterministic), and with the model fitting on a worker thread
+//! in free-running mode ([`AmafCore::set_background_learning`]).
 
 use crate::action::ActionDef;
 use crate::behavior::BehaviorModelManager;
@@ -534,11 +534,11 @@ impl AmafCore {
             SkillSource::Learned => self.act_learned(&values, tick),
             SkillSource::Handcrafted => self.act_handcrafted(&values, tick),
         };
-        // 5. learn (fixed interval; inline, or on a worker thread in free-running mode)
+        // 5. learn: the ACTION MANAGER every `learn_interval_ticks`, the model fits on the
+        // schedule (`AmafConfig::learn_interval_at`, a multiple of it); inline, or the fits
+        // on a worker thread in free-running mode
         if self.cfg.skills == SkillSource::Learned {
             self.k.age_ticks += 1;
-            // the ACTION MANAGER every `learn_interval_ticks`, the model fits on the
-            // schedule (`AmafConfig::learn_interval_at`, a multiple of it)
             let age = self.k.age_ticks;
             if age.is_multiple_of(self.cfg.learn_interval_ticks.max(1)) {
                 let interval = self.cfg.learn_interval_at(age);

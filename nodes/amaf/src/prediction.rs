@@ -126,6 +126,37 @@ pub fn samples(
     out
 }
 
+/// The input subsets P of the models predicting `key` (a property of `object`): the
+/// property alone, every usable property of the object, and those plus the context
+/// objects' (each only if it adds inputs).
+fn input_subsets(
+    reg: &KeyRegistry,
+    cfg: &AmafConfig,
+    key: KeyId,
+    object: &str,
+    usable: &dyn Fn(KeyId) -> bool,
+) -> Vec<Vec<KeyId>> {
+    let mut subsets: Vec<Vec<KeyId>> = vec![vec![key]];
+    let all: Vec<KeyId> = reg
+        .keys_of(object)
+        .into_iter()
+        .filter(|k| usable(*k))
+        .collect();
+    if all.len() > 1 {
+        subsets.push(all.clone());
+    }
+    if !cfg.context_objects.iter().any(|c| c == object) {
+        let mut with_ctx = all;
+        for c in &cfg.context_objects {
+            with_ctx.extend(reg.keys_of(c).into_iter().filter(|k| usable(*k)));
+        }
+        if with_ctx.len() > subsets.last().map_or(0, |s| s.len()) {
+            subsets.push(with_ctx);
+        }
+    }
+    subsets
+}
+
 /// A fitted regressor with its score and holdout RMSE ([`fit_and_score`]).
 pub type Scored = (Regressor, f64, f64);
 
@@ -278,29 +309,9 @@ impl PredictionModelManager {
                     .and_then(|r| r.first())
                     .and_then(|id| self.models.get(id))
             };
-            let subsets: Vec<Vec<KeyId>> = match only {
+            let subsets = match only {
                 Some(m) => vec![m.inputs.clone()],
-                None => {
-                    let mut subsets: Vec<Vec<KeyId>> = vec![vec![key]];
-                    let all: Vec<KeyId> = reg
-                        .keys_of(object)
-                        .into_iter()
-                        .filter(|k| usable(*k))
-                        .collect();
-                    if all.len() > 1 {
-                        subsets.push(all.clone());
-                    }
-                    if !cfg.context_objects.iter().any(|c| c == object) {
-                        let mut with_ctx = all;
-                        for c in &cfg.context_objects {
-                            with_ctx.extend(reg.keys_of(c).into_iter().filter(|k| usable(*k)));
-                        }
-                        if with_ctx.len() > subsets.last().map_or(0, |s| s.len()) {
-                            subsets.push(with_ctx);
-                        }
-                    }
-                    subsets
-                }
+                None => input_subsets(reg, cfg, key, object, usable),
             };
             let only_id = only.map(|m| m.id.clone());
             let sets = samples(log, &subsets, key, angular, cfg.dof);
