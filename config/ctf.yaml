@@ -122,6 +122,7 @@ eslas_amaf:
     horizon_ticks: 20
     model_trim_mad: 3.0          # refit without contacts (residual > 3 robust sd)
     search_budget_evals: 2000
+    decision_hold_ticks: 3         # a search every 4th tick of a step, the output held between (as the rollouts assume): 1.6x less CPU per sim s, 64 seeds: nodes/experiment/README.md
     switch_penalty: 0.01
     default_deadline_s: 0.001
     max_action_ticks: 400

@@ -173,6 +173,12 @@ pub struct AmafConfig {
     pub horizon_ticks: usize,
     /// Relative penalty on switching the output away from the previous one (0 = none).
     pub switch_penalty: f64,
+    /// Ticks the ERROR MINIMIZER holds the output of a search before the next search, while
+    /// the running step stays the same and the output is not ineffective (0 = a search
+    /// every tick). Its rollouts assume the output held over the horizon.
+    pub decision_hold_ticks: u64,
+    /// AMAF's age (ticks) from which `decision_hold_ticks` applies (0 = from the start).
+    pub decision_hold_after_ticks: u64,
     /// Lockstep budget of the ERROR MINIMIZER per decision at the default deadline,
     /// counted in model evaluations.
     pub search_budget_evals: u64,
@@ -327,6 +333,8 @@ impl Default for AmafConfig {
             complex_breadth_first: false,
             retire_after_failures: 4,
             resume_window_ticks: 0,
+            decision_hold_ticks: 0,
+            decision_hold_after_ticks: 0,
             retire_interest_factor: 0.1,
             ineffective_window_ticks: 0,
             ineffective_radius: 30.0,
@@ -641,6 +649,8 @@ impl AmafConfig {
             "complex_breadth_first" => self.complex_breadth_first = as_bool(name, v)?,
             "retire_after_failures" => self.retire_after_failures = as_u64(name, v)?,
             "resume_window_ticks" => self.resume_window_ticks = as_u64(name, v)?,
+            "decision_hold_ticks" => self.decision_hold_ticks = as_u64(name, v)?,
+            "decision_hold_after_ticks" => self.decision_hold_after_ticks = as_u64(name, v)?,
             "retire_interest_factor" => self.retire_interest_factor = unit(name, as_f64(name, v)?)?,
             "behavior_trust_score" => self.behavior_trust_score = unit(name, as_f64(name, v)?)?,
             "behavior_validate_every" => {
@@ -943,6 +953,23 @@ mod tests {
         assert!(e.contains("switch_penalty") && e.contains(">= 0"), "{e}");
         let e = bad("model_trim_mad: .nan");
         assert!(e.contains("model_trim_mad"), "{e}");
+    }
+
+    #[test]
+    fn decision_hold_is_read_and_a_negative_one_named() {
+        let y = "eslas_amaf:\n  ros__parameters:\n    decision_hold_ticks: 3\n    decision_hold_after_ticks: 4000\n";
+        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
+        assert_eq!(
+            (c.decision_hold_ticks, c.decision_hold_after_ticks),
+            (3, 4000)
+        );
+        let d = AmafConfig::default();
+        assert_eq!((d.decision_hold_ticks, d.decision_hold_after_ticks), (0, 0));
+        for p in ["decision_hold_ticks", "decision_hold_after_ticks"] {
+            let y = format!("eslas_amaf:\n  ros__parameters:\n    {p}: -1\n");
+            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
+            assert!(e.to_string().contains(p), "{e}");
+        }
     }
 
     #[test]

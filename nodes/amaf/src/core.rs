@@ -60,6 +60,18 @@ pub enum BudgetMode {
     WallTime,
 }
 
+/// A searched output that later decisions of the same step may keep without a search
+/// (`AmafConfig::decision_hold_ticks`).
+#[derive(Debug, Clone, PartialEq)]
+struct Hold {
+    /// The running action's id, targets, start tick and step it was searched for.
+    action: (String, Vec<String>, u64, usize),
+    /// Tick of the search.
+    searched_tick: u64,
+    /// The output.
+    output: Vec<f64>,
+}
+
 /// Decision counters (for benchmarks and reports).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct DecisionStats {
@@ -67,6 +79,8 @@ pub struct DecisionStats {
     pub decisions: u64,
     /// Of which served by the behaviour model without a search.
     pub served_by_behavior: u64,
+    /// Of which kept the previous search's output (`decision_hold_ticks`).
+    pub held: u64,
     /// Model evaluations in total.
     pub evaluations: u64,
     /// Ticks with a random exploration output.
@@ -189,6 +203,8 @@ pub struct AmafCore {
     explore: Option<(u64, Vec<f64>)>,
     prev: Option<(u64, Vec<Option<f64>>, Vec<f64>)>,
     last_output: Vec<f64>,
+    /// The last search's output while it may be held (`decision_hold_ticks`).
+    hold: Option<Hold>,
     ineffective: IneffectiveOutputs,
     catalog_due: bool,
     budget_mode: BudgetMode,
@@ -242,6 +258,7 @@ impl AmafCore {
             explore: None,
             prev: None,
             last_output: vec![0.0; cfg.dof],
+            hold: None,
             ineffective: IneffectiveOutputs::default(),
             catalog_due: true,
             budget_mode,
@@ -981,6 +998,28 @@ impl AmafCore {
             return self.exploring(tick);
         };
         self.stats.decisions += 1;
+        // hold the last search's output for `decision_hold_ticks` ticks of the same step
+        // (unless it became ineffective); its predicted error at this perception (one
+        // candidate) feeds the ineffective-output check as a search's would
+        let action = (r.action_id.clone(), r.targets.clone(), r.start_tick, r.step);
+        if let Some(h) = self.hold.as_ref().filter(|h| {
+            h.action == action
+                && tick > h.searched_tick
+                && tick - h.searched_tick <= self.cfg.decision_hold_ticks
+                && !obj.is_blocked(&h.output)
+        }) {
+            let mut ev = 0;
+            let e = obj.evaluate(&h.output, &mut ev);
+            self.stats.evaluations += ev;
+            if e.is_finite() {
+                let u = h.output.clone();
+                self.stats.held += 1;
+                self.ineffective
+                    .record(&u, obj.current_error(), e, &self.cfg);
+                return u;
+            }
+        }
+        self.hold = None;
         let (u, err, full, berr) = match (serve, proposal) {
             (true, Some(p)) if !obj.is_blocked(&p) => {
                 let mut ev = 0;
@@ -1003,6 +1042,17 @@ impl AmafCore {
                 (res.output, res.error, true, berr)
             }
         };
+        if full
+            && self.cfg.decision_hold_ticks > 0
+            && self.k.age_ticks >= self.cfg.decision_hold_after_ticks
+            && err.is_finite()
+        {
+            self.hold = Some(Hold {
+                action,
+                searched_tick: tick,
+                output: u.clone(),
+            });
+        }
         self.ineffective
             .record(&u, obj.current_error(), err, &self.cfg);
         if err.is_finite() && berr.is_none_or(f64::is_finite) {
@@ -1426,6 +1476,81 @@ mod tests {
         assert_eq!(resumed_step(150, 10), 1, "resumed in its second step");
         assert_eq!(resumed_step(150, 200), 0, "after the window: starts over");
         assert_eq!(resumed_step(0, 10), 0, "window 0: starts over");
+    }
+
+    /// With `decision_hold_ticks` a search's output is held for that many ticks of the
+    /// same step; 0 holds nothing; a new command searches at once.
+    #[test]
+    fn a_searched_output_is_held_for_at_most_the_hold_ticks() {
+        use crate::control::Control;
+        use crate::manager::ManagedAction;
+        // (held decisions, searches, outputs) of a commanded "decrease x" from x = 2,
+        // after 600 ticks of exploration and training that fitted the model of x
+        let held = |hold: u64, after: u64, ticks: u64, recommand: Option<u64>| {
+            let mut core = AmafCore::new(AmafConfig {
+                explore_ticks: 300,
+                decision_hold_ticks: hold,
+                decision_hold_after_ticks: after,
+                ..config(true)
+            })
+            .unwrap();
+            let mut x = 0.5;
+            run(&mut core, &mut x, 0, 600);
+            assert!(!core.k.prediction.is_empty(), "no model of x");
+            core.k.actions.actions.insert(
+                "dec".to_string(),
+                ManagedAction {
+                    id: "dec".to_string(),
+                    def: ActionDef::Basic {
+                        control: Control::Decrease,
+                        property: "x".into(),
+                    },
+                    stats: BTreeMap::new(),
+                    mature: true,
+                    score: 1.0,
+                },
+            );
+            let before = core.stats;
+            let mut x = 2.0;
+            let mut outputs = Vec::new();
+            for t in 600..600 + ticks {
+                let cmd = (t == 600 || Some(t) == recommand).then(|| SkillCommand {
+                    command_id: t,
+                    skill_id: "dec".to_string(),
+                    targets: vec!["o".to_string()],
+                    ..Default::default()
+                });
+                let out = core.process(&perception(t, x), cmd.as_ref());
+                x = step_world(x, &out.effort.effort);
+                outputs.push(out.effort.effort);
+            }
+            let held = core.stats.held - before.held;
+            let decisions = core.stats.decisions - before.decisions;
+            (held, decisions - held, outputs)
+        };
+        let (h, searches, out) = held(0, 0, 12, None);
+        assert_eq!((h, searches), (0, 12));
+        assert!(
+            out.windows(2).any(|w| w[0] != w[1]),
+            "no hold: the output follows x"
+        );
+        let (h, searches, out) = held(3, 0, 12, None);
+        assert_eq!(
+            (h, searches),
+            (9, 3),
+            "three searches, each held three ticks"
+        );
+        for w in out.chunks(4) {
+            assert!(w.iter().all(|u| *u == w[0]), "a held output changed: {w:?}");
+        }
+        // a new command at tick 602 (the running action starts again): a search there
+        let (h, searches, _) = held(3, 0, 12, Some(602));
+        assert_eq!((h, searches), (8, 4));
+        // holds start at AMAF's age `decision_hold_after_ticks` (605 ticks processed at tick 605)
+        let (h, searches, _) = held(3, 605, 12, None);
+        assert_eq!((h, searches), (5, 7), "searches at 600-605 and 609");
+        let (h, _, _) = held(3, 10_000, 12, None);
+        assert_eq!(h, 0);
     }
 
     #[test]

@@ -18,6 +18,9 @@ use kernel::Centers;
 /// Largest input dimension a regressor accepts.
 pub const MAX_DIM: usize = 32;
 
+/// Powers of up to 8 inputs: the size of [`powers`]' array for a model of at most 8 inputs.
+const SMALL_POWERS: usize = 8 * 6;
+
 /// Errors of model fitting.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum RegressError {
@@ -141,11 +144,13 @@ impl PolyTerms {
     }
 }
 
-/// z_i^e for e <= min(degree, 5) at `i * 6 + e` (1 elsewhere), the factors of [`PolyTerms`].
+/// z_i^e for e <= min(degree, 5) at `i * 6 + e` (1 elsewhere), the factors of [`PolyTerms`];
+/// `N` >= 6 |z| (the inputs past N / 6 are left out). Prediction uses `N` = [`SMALL_POWERS`]
+/// when it suffices: filling the whole `6 MAX_DIM` array with ones was 8 % of a run.
 #[inline]
-fn powers(z: &[f64], degree: usize) -> [f64; MAX_DIM * 6] {
-    let mut pw = [1.0f64; MAX_DIM * 6];
-    for (i, zi) in z.iter().enumerate().take(MAX_DIM) {
+fn powers<const N: usize>(z: &[f64], degree: usize) -> [f64; N] {
+    let mut pw = [1.0f64; N];
+    for (i, zi) in z.iter().enumerate().take(N / 6) {
         for e in 1..=degree.min(5) {
             pw[i * 6 + e] = pw[i * 6 + e - 1] * zi;
         }
@@ -564,7 +569,7 @@ impl Regressor {
                 );
             }
             Algorithm::Polynomial => {
-                let pw = powers(&z[..self.dim], self.degree);
+                let pw = powers::<{ MAX_DIM * 6 }>(&z[..self.dim], self.degree);
                 let st = self.terms.stride.max(1);
                 for (t, o) in self.terms.idx.chunks_exact(st).zip(out.iter_mut()) {
                     let mut v = 1.0;
@@ -575,6 +580,49 @@ impl Regressor {
                 }
             }
         }
+    }
+
+    /// The polynomial's sum of terms at standardised inputs `z` (`N` >= 6 |z|): four
+    /// partial sums (term t into s[t mod 4]) of the first 4 (n / 4) terms, then
+    /// (s0 + s1) + (s2 + s3), then the remaining terms in order. Four independent chains
+    /// of additions instead of one (see `kernel::rbf_sum`).
+    #[inline]
+    fn poly_sum<const N: usize>(&self, z: &[f64]) -> f64 {
+        let pw = powers::<N>(z, self.degree);
+        let st = self.terms.stride.max(1);
+        let term = |t: &[u16], w: f64| {
+            let mut v = w;
+            for j in t {
+                v *= pw.get(*j as usize).copied().unwrap_or(1.0);
+            }
+            v
+        };
+        let n = (self.terms.idx.len() / st).min(self.weights.len());
+        let whole = n / 4 * 4;
+        let mut s = [0.0f64; 4];
+        for (t4, w4) in self
+            .terms
+            .idx
+            .chunks_exact(4 * st)
+            .zip(self.weights.chunks_exact(4))
+            .take(whole / 4)
+        {
+            for ((si, t), w) in s.iter_mut().zip(t4.chunks_exact(st)).zip(w4) {
+                *si += term(t, *w);
+            }
+        }
+        let mut acc = (s[0] + s[1]) + (s[2] + s[3]);
+        for (t, w) in self
+            .terms
+            .idx
+            .chunks_exact(st)
+            .zip(&self.weights)
+            .take(n)
+            .skip(whole)
+        {
+            acc += term(t, *w);
+        }
+        acc
     }
 
     #[allow(clippy::needless_range_loop)] // indexed loops over small fixed arrays: the hot path
@@ -601,15 +649,11 @@ impl Regressor {
                 );
             }
             Algorithm::Polynomial => {
-                let pw = powers(&z[..self.dim], self.degree);
-                let st = self.terms.stride.max(1);
-                for (t, w) in self.terms.idx.chunks_exact(st).zip(&self.weights) {
-                    let mut v = *w;
-                    for j in t {
-                        v *= pw[*j as usize];
-                    }
-                    acc += v;
-                }
+                acc = if self.dim * 6 <= SMALL_POWERS {
+                    self.poly_sum::<SMALL_POWERS>(&z[..self.dim])
+                } else {
+                    self.poly_sum::<{ MAX_DIM * 6 }>(&z[..self.dim])
+                };
             }
         }
         self.y_mean + acc * self.y_scale
@@ -617,7 +661,8 @@ impl Regressor {
 }
 
 /// |f(x_i) - y_i| of every sample from the design matrix `phi_t` (the features of sample
-/// i at `[i m, (i + 1) m)`, m = `f.params()`), each with predict's sum in its order.
+/// i at `[i m, (i + 1) m)`, m = `f.params()`), each summed in weight order (predict sums
+/// in partial sums, so the two may differ in the last bits).
 /// Four samples at a time: each sum is a chain of dependent additions, and four
 /// independent chains keep the adder busy where one waits for the previous addition.
 fn residuals(f: &Regressor, phi_t: &[f64], y: &[f64]) -> Vec<f64> {
@@ -761,7 +806,7 @@ mod tests {
             let terms = PolyTerms::new(&ex, dim);
             for _ in 0..50 {
                 let z: Vec<f64> = (0..dim).map(|_| rng.random_range(-3.0..3.0)).collect();
-                let pw = powers(&z, degree);
+                let pw = powers::<{ MAX_DIM * 6 }>(&z, degree);
                 for (t, f) in ex
                     .chunks_exact(dim)
                     .zip(terms.idx.chunks_exact(terms.stride))
@@ -778,6 +823,54 @@ mod tests {
                     assert_eq!(fast.to_bits(), naive.to_bits(), "{t:?}");
                     assert!((fast - plain).abs() <= 1e-12 * plain.abs().max(1.0));
                 }
+            }
+        }
+    }
+
+    /// A polynomial model's prediction is the documented order: four partial sums of the
+    /// terms (term t into s[t mod 4]), (s0 + s1) + (s2 + s3), then the remaining terms, for
+    /// every remainder of the term count modulo 4.
+    #[test]
+    fn polynomial_predict_sums_in_four_partial_sums() {
+        for (dim, degree) in [(1, 1), (1, 2), (2, 1), (4, 1), (2, 2), (3, 3)] {
+            let mut rng = ChaCha8Rng::seed_from_u64(40 + dim as u64);
+            let x: Vec<Vec<f64>> = (0..60)
+                .map(|_| (0..dim).map(|_| rng.random_range(-2.0..2.0)).collect())
+                .collect();
+            let y: Vec<f64> = x.iter().map(|r| r.iter().map(|v| v * v).sum()).collect();
+            let p = FitParams {
+                poly_degree: degree,
+                ..params()
+            };
+            let f = Regressor::fit(Algorithm::Polynomial, &x, &y, &p).unwrap();
+            let st = f.terms.stride.max(1);
+            let n = f.terms.idx.len() / st;
+            for r in &x[..10] {
+                let mut z = [0.0f64; MAX_DIM];
+                f.xs.apply(r, &mut z);
+                let pw = powers::<{ MAX_DIM * 6 }>(&z[..dim], degree);
+                let terms: Vec<f64> = f
+                    .terms
+                    .idx
+                    .chunks_exact(st)
+                    .zip(&f.weights)
+                    .map(|(t, w)| t.iter().fold(*w, |v, j| v * pw[*j as usize]))
+                    .collect();
+                let whole = n / 4 * 4;
+                let mut s4 = [0.0f64; 4];
+                for (t, v) in terms[..whole].iter().enumerate() {
+                    s4[t % 4] += v;
+                }
+                let mut acc = (s4[0] + s4[1]) + (s4[2] + s4[3]);
+                for v in &terms[whole..] {
+                    acc += v;
+                }
+                let want = f.y_mean + acc * f.y_scale;
+                assert_eq!(
+                    f.predict(r).to_bits(),
+                    want.to_bits(),
+                    "dim {dim} degree {degree}"
+                );
             }
         }
     }

@@ -245,8 +245,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if trace_amaf {
                 let d = cores.amaf.stats();
                 println!(
-                    "      amaf decisions {} (behaviour model served {}), evaluations {}, exploration ticks {}",
-                    d.decisions, d.served_by_behavior, d.evaluations, d.exploration_ticks
+                    "      amaf decisions {} (behaviour model served {}, held {}), evaluations {}, exploration ticks {}",
+                    d.decisions, d.served_by_behavior, d.held, d.evaluations, d.exploration_ticks
                 );
                 for a in cores.amaf.knowledge().actions.actions.values() {
                     let st: Vec<String> = a

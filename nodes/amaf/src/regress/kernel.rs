@@ -3,8 +3,8 @@
 //!
 //! Every centre's value is computed with the same operations in the same order as the
 //! plain loop (`d = z_i - c_i; d2 += d * d` over the dimensions, then `exp(-d2 * k)`), and
-//! the weighted sum adds the centres one after another: the results are bit-identical
-//! to the plain loop with `f64::exp`. Where [`exp::available`] (x86-64 with FMA and AVX2,
+//! the weighted sum has one fixed order ([`LANES`] partial sums, see [`rbf_sum`]) in both
+//! paths: the results are bit-identical to the plain loop with `f64::exp`. Where [`exp::available`] (x86-64 with FMA and AVX2,
 //! glibc) the loops run four centres per AVX2 lane group, reading the centres
 //! dimension-major (`ct[i * k + c]`: coordinate i of centre c, k centres) and evaluating
 //! exp with [`exp::exp_fma`]'s operations in each lane; elsewhere a scalar loop with
@@ -23,7 +23,16 @@ pub(super) struct Centers<'a> {
     pub k: usize,
 }
 
-/// `acc + sum_c w_c exp(-|z - c|^2 kk)`, adding centre by centre in order.
+/// Partial sums of [`rbf_sum`]: centre c of the first `LANES * (k / LANES)` adds into
+/// partial sum `c % LANES`.
+pub(super) const LANES: usize = 8;
+
+/// `acc + sum_c w_c exp(-|z - c|^2 kk)` in a fixed order: the first `8 (k / 8)` centres
+/// into eight partial sums s_j (centre c into s_{c mod 8}, in order), then
+/// `acc + (((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7)))`, then the remaining centres
+/// one after another. Eight independent chains of additions instead of one: a single
+/// chain of k dependent additions waited on the adder's latency (4 cycles each) and was
+/// the longest path of a model evaluation; every path computes this same order.
 #[inline]
 pub(super) fn rbf_sum(acc: f64, z: &[f64], c: Centers<'_>, weights: &[f64], kk: f64) -> f64 {
     #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
@@ -31,7 +40,7 @@ pub(super) fn rbf_sum(acc: f64, z: &[f64], c: Centers<'_>, weights: &[f64], kk: 
         // SAFETY: `available()` checked that the CPU has FMA and AVX2.
         return unsafe { avx2::rbf_sum(acc, z, c, weights, kk) };
     }
-    scalar_sum(acc, z, c.rows, weights, kk, 0)
+    scalar_sum(acc, z, c.rows, weights, kk)
 }
 
 /// The features `exp(-|z - c|^2 kk)` of every centre for each factor `kk` of `kks`:
@@ -52,13 +61,26 @@ pub(super) fn rbf_features(
     scalar_features(z, c.rows, kks, sink, 0)
 }
 
-/// The plain loop from centre `from` on (row-major centres, `f64::exp`).
-fn scalar_sum(mut acc: f64, z: &[f64], rows: &[f64], w: &[f64], kk: f64, from: usize) -> f64 {
+/// The plain loop (row-major centres, `f64::exp`) in [`rbf_sum`]'s order.
+fn scalar_sum(acc: f64, z: &[f64], rows: &[f64], w: &[f64], kk: f64) -> f64 {
     let dim = z.len().max(1);
-    for (c, w) in rows.chunks_exact(dim).zip(w).skip(from) {
-        acc += w * (-dist2(z, c) * kk).exp();
+    let k = (rows.len() / dim).min(w.len());
+    let whole = k / LANES * LANES;
+    let mut s = [0.0f64; LANES];
+    for (c, (cr, w)) in rows.chunks_exact(dim).zip(w).take(whole).enumerate() {
+        s[c % LANES] += w * (-dist2(z, cr) * kk).exp();
+    }
+    let mut acc = acc + combine(s);
+    for (cr, w) in rows.chunks_exact(dim).zip(w).take(k).skip(whole) {
+        acc += w * (-dist2(z, cr) * kk).exp();
     }
     acc
+}
+
+/// `((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))`.
+#[inline(always)]
+fn combine(s: [f64; LANES]) -> f64 {
+    ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
 }
 
 fn scalar_features(
@@ -89,7 +111,7 @@ fn dist2(z: &[f64], c: &[f64]) -> f64 {
 
 #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
 mod avx2 {
-    use super::{dist2, exp, Centers};
+    use super::{combine, dist2, exp, Centers, LANES};
     use std::arch::x86_64::*;
 
     /// exp of four lanes, lane by lane [`exp::exp_fma`]'s operations; lanes outside its
@@ -188,12 +210,19 @@ mod avx2 {
         }
     }
 
+    /// `exp(-d2 kk)` of four lanes, in a register.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn kernel4v(d2: __m256d, kk: f64) -> __m256d {
+        let neg = _mm256_xor_pd(d2, _mm256_set1_pd(-0.0));
+        exp4(_mm256_mul_pd(neg, _mm256_set1_pd(kk)))
+    }
+
     /// `exp(-d2 kk)` of four lanes.
     #[target_feature(enable = "avx2,fma")]
     #[inline]
     fn kernel4(d2: __m256d, kk: f64) -> [f64; 4] {
-        let neg = _mm256_xor_pd(d2, _mm256_set1_pd(-0.0));
-        let e = exp4(_mm256_mul_pd(neg, _mm256_set1_pd(kk)));
+        let e = kernel4v(d2, kk);
         let mut v = [0.0f64; 4];
         // SAFETY: `v` holds four f64 (unaligned store).
         unsafe { _mm256_storeu_pd(v.as_mut_ptr(), e) };
@@ -201,16 +230,32 @@ mod avx2 {
     }
 
     #[target_feature(enable = "avx2,fma")]
-    pub(super) fn rbf_sum(mut acc: f64, z: &[f64], c: Centers<'_>, w: &[f64], kk: f64) -> f64 {
+    pub(super) fn rbf_sum(acc: f64, z: &[f64], c: Centers<'_>, w: &[f64], kk: f64) -> f64 {
         let k = c.k.min(w.len());
-        // w_c e_c lane by lane (the products of one `_mm256_mul_pd`), added in order
-        for_each_group(z, c, k, |c0, d2| {
-            for (x, w) in kernel4(d2, kk).iter().zip(&w[c0..c0 + 4]) {
-                acc += w * x;
+        let whole = k / LANES * LANES;
+        // partial sums of centres 8p .. 8p + 4 (lo) and 8p + 4 .. 8p + 8 (hi): the lanes of
+        // `lo` are s0..s3, of `hi` s4..s7; each lane w_c e_c added in order
+        let (mut lo, mut hi) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        for_each_group(z, c, whole, |c0, d2| {
+            let e = kernel4v(d2, kk);
+            // SAFETY: c0 + 4 <= whole <= w.len() (unaligned load of four f64).
+            let wv = unsafe { _mm256_loadu_pd(w.as_ptr().add(c0)) };
+            let p = _mm256_mul_pd(wv, e);
+            if c0 % LANES == 0 {
+                lo = _mm256_add_pd(lo, p);
+            } else {
+                hi = _mm256_add_pd(hi, p);
             }
         });
+        let mut s = [0.0f64; LANES];
+        // SAFETY: `s` holds eight f64 (two unaligned stores of four).
+        unsafe {
+            _mm256_storeu_pd(s.as_mut_ptr(), lo);
+            _mm256_storeu_pd(s.as_mut_ptr().add(4), hi);
+        }
+        let mut acc = acc + combine(s);
         let dim = z.len().max(1);
-        for (cr, w) in c.rows.chunks_exact(dim).zip(w).take(k).skip(k / 4 * 4) {
+        for (cr, w) in c.rows.chunks_exact(dim).zip(w).take(k).skip(whole) {
             acc += w * exp::exp_fma(-dist2(z, cr) * kk);
         }
         acc
@@ -249,7 +294,7 @@ mod tests {
     #[test]
     fn kernels_equal_the_plain_loop() {
         let mut rng = ChaCha8Rng::seed_from_u64(9);
-        for k in [1usize, 3, 4, 5, 8, 63, 64] {
+        for k in [1usize, 3, 4, 5, 8, 12, 15, 63, 64] {
             for dim in [1usize, 2, 6] {
                 let z: Vec<f64> = (0..dim).map(|_| rng.random_range(-2.0..2.0)).collect();
                 let mut rows: Vec<f64> = (0..k * dim)
@@ -277,7 +322,24 @@ mod tests {
                 };
                 let kks = [0.5, 1.0 / 18.0];
                 for kk in kks {
-                    let plain = scalar_sum(0.25, &z, &rows, &w, kk, 0);
+                    // the documented order, written out
+                    let e: Vec<f64> = rows
+                        .chunks_exact(dim)
+                        .zip(&w)
+                        .map(|(cr, w)| w * (-dist2(&z, cr) * kk).exp())
+                        .collect();
+                    let whole = k / 8 * 8;
+                    let mut s = [0.0f64; 8];
+                    for (ci, v) in e[..whole].iter().enumerate() {
+                        s[ci % 8] += v;
+                    }
+                    let mut plain =
+                        0.25 + (((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7])));
+                    for v in &e[whole..] {
+                        plain += v;
+                    }
+                    let scalar = scalar_sum(0.25, &z, &rows, &w, kk);
+                    assert_eq!(scalar.to_bits(), plain.to_bits(), "k {k} dim {dim}");
                     assert_eq!(rbf_sum(0.25, &z, c, &w, kk).to_bits(), plain.to_bits());
                 }
                 // both factors at once, and each alone, give the plain loop's features
