@@ -64,12 +64,25 @@ pub enum BudgetMode {
 /// (`AmafConfig::decision_hold_ticks`).
 #[derive(Debug, Clone, PartialEq)]
 struct Hold {
-    /// The running action's id, targets, start tick and step it was searched for.
-    action: (String, Vec<String>, u64, usize),
+    /// The running action it was searched for: id, targets, start tick and step.
+    action_id: String,
+    targets: Vec<String>,
+    start_tick: u64,
+    step: usize,
     /// Tick of the search.
     searched_tick: u64,
     /// The output.
     output: Vec<f64>,
+}
+
+impl Hold {
+    /// Whether it was searched for the same step of the same run of `r`.
+    fn is_for(&self, r: &RunningAction) -> bool {
+        self.start_tick == r.start_tick
+            && self.step == r.step
+            && self.action_id == r.action_id
+            && self.targets == r.targets
+    }
 }
 
 /// Decision counters (for benchmarks and reports).
@@ -955,27 +968,6 @@ impl AmafCore {
             return vec![0.0; self.cfg.dof];
         };
         let coefficients = step.coefficients(r.progress);
-        let (sig, inputs) = self.behavior_inputs(&r.targets, &now);
-        let bkey = format!("{}#{}@{}|{}", r.action_id, r.step, r.targets.join(","), sig);
-        let budget = match self.budget_mode {
-            BudgetMode::Evaluations => Budget::Evaluations(
-                ((self.cfg.search_budget_evals as f64) * deadline_s / self.cfg.default_deadline_s)
-                    .round()
-                    .max(1.0) as u64,
-            ),
-            BudgetMode::WallTime => Budget::WallTime(
-                self.tick_started.unwrap_or_else(std::time::Instant::now)
-                    + std::time::Duration::from_secs_f64(deadline_s),
-            ),
-        };
-        let proposal = self.k.behavior.propose(&bkey, &inputs);
-        let trusted = self.k.behavior.trusted(&bkey, &self.cfg);
-        let serve = proposal.is_some()
-            && trusted
-            && !self
-                .stats
-                .decisions
-                .is_multiple_of(self.cfg.behavior_validate_every);
         let Some(obj) = Objective::new(
             step,
             coefficients,
@@ -997,13 +989,17 @@ impl AmafCore {
             self.stats.exploration_ticks += 1;
             return self.exploring(tick);
         };
+        // every 10th decision (counted before this one) validates a trusted behaviour model
+        let validate = self
+            .stats
+            .decisions
+            .is_multiple_of(self.cfg.behavior_validate_every);
         self.stats.decisions += 1;
         // hold the last search's output for `decision_hold_ticks` ticks of the same step
         // (unless it became ineffective); its predicted error at this perception (one
         // candidate) feeds the ineffective-output check as a search's would
-        let action = (r.action_id.clone(), r.targets.clone(), r.start_tick, r.step);
         if let Some(h) = self.hold.as_ref().filter(|h| {
-            h.action == action
+            h.is_for(r)
                 && tick > h.searched_tick
                 && tick - h.searched_tick <= self.cfg.decision_hold_ticks
                 && !obj.is_blocked(&h.output)
@@ -1020,6 +1016,22 @@ impl AmafCore {
             }
         }
         self.hold = None;
+        let (sig, inputs) = self.behavior_inputs(&r.targets, &now);
+        let bkey = format!("{}#{}@{}|{}", r.action_id, r.step, r.targets.join(","), sig);
+        let budget = match self.budget_mode {
+            BudgetMode::Evaluations => Budget::Evaluations(
+                ((self.cfg.search_budget_evals as f64) * deadline_s / self.cfg.default_deadline_s)
+                    .round()
+                    .max(1.0) as u64,
+            ),
+            BudgetMode::WallTime => Budget::WallTime(
+                self.tick_started.unwrap_or_else(std::time::Instant::now)
+                    + std::time::Duration::from_secs_f64(deadline_s),
+            ),
+        };
+        let proposal = self.k.behavior.propose(&bkey, &inputs);
+        let trusted = self.k.behavior.trusted(&bkey, &self.cfg);
+        let serve = proposal.is_some() && trusted && !validate;
         let (u, err, full, berr) = match (serve, proposal) {
             (true, Some(p)) if !obj.is_blocked(&p) => {
                 let mut ev = 0;
@@ -1048,7 +1060,10 @@ impl AmafCore {
             && err.is_finite()
         {
             self.hold = Some(Hold {
-                action,
+                action_id: r.action_id.clone(),
+                targets: r.targets.clone(),
+                start_tick: r.start_tick,
+                step: r.step,
                 searched_tick: tick,
                 output: u.clone(),
             });

@@ -4,11 +4,11 @@
 //! Every centre's value is computed with the same operations in the same order as the
 //! plain loop (`d = z_i - c_i; d2 += d * d` over the dimensions, then `exp(-d2 * k)`), and
 //! the weighted sum has one fixed order ([`LANES`] partial sums, see [`rbf_sum`]) in both
-//! paths: the results are bit-identical to the plain loop with `f64::exp`. Where [`exp::available`] (x86-64 with FMA and AVX2,
-//! glibc) the loops run four centres per AVX2 lane group, reading the centres
-//! dimension-major (`ct[i * k + c]`: coordinate i of centre c, k centres) and evaluating
-//! exp with [`exp::exp_fma`]'s operations in each lane; elsewhere a scalar loop with
-//! `f64::exp` over the row-major centres.
+//! paths: the results are bit-identical to the plain loop with `f64::exp`. Where
+//! [`exp::available`] (x86-64 with FMA and AVX2, glibc) the loops run four centres per AVX2
+//! lane group, reading the centres dimension-major (`ct[i * k + c]`: coordinate i of
+//! centre c, k centres) and evaluating exp with [`exp::exp_fma`]'s operations in each
+//! lane; elsewhere a scalar loop with `f64::exp` over the row-major centres.
 
 use super::exp;
 
