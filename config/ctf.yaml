@@ -119,6 +119,7 @@ eslas_amaf:
     learn_interval_ticks: 100            # ACTION MANAGER every 10 s; model fits on a schedule:
     learn_interval_doubling_ticks: 4000  # ... every 100 ticks for the first 400 s, 200 to 800 s,
     learn_interval_max_ticks: 400        # ... then 400 (1.7x less CPU per sim s, 64 seeds: nodes/experiment/README.md)
+    learn_full_every: 4                  # 3 of 4 fits refit only each property's best model (1.68x less CPU per sim s, 128 seeds: nodes/experiment/README.md)
     horizon_ticks: 20
     model_trim_mad: 3.0          # refit without contacts (residual > 3 robust sd)
     search_budget_evals: 2000

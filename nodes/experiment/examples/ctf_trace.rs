@@ -258,6 +258,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         .collect();
                     println!("      amaf {}: {}", a.id, st.join("; "));
                 }
+                // each predicted property's ranking: the best models and their scores
+                let pm = &cores.amaf.knowledge().prediction;
+                for ids in pm.ranking.values() {
+                    let top: Vec<String> = ids
+                        .iter()
+                        .take(4)
+                        .filter_map(|id| pm.models.get(id))
+                        .map(|m| format!("{} {:.3}", m.id, m.score))
+                        .collect();
+                    println!("      models ({}): {}", ids.len(), top.join(" | "));
+                }
             }
             time_by.clear();
             cmds_by.clear();

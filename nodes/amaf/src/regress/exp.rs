@@ -29,6 +29,19 @@ pub(crate) fn available() -> bool {
     }
 }
 
+/// Whether the CPU also has AVX-512F (the kernels' eight-lane paths; same results).
+#[inline]
+pub(crate) fn avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 pub(super) const INV_LN2_N: f64 = f64::from_bits(0x4067_1547_652b_82fe); // N / ln 2
 pub(super) const NEG_LN2_HI_N: f64 = f64::from_bits(0xbf76_2e42_fefa_0000); // -ln 2 / N, high part
 pub(super) const NEG_LN2_LO_N: f64 = f64::from_bits(0xbd0c_f79a_bc9e_3b3a); // -ln 2 / N, low part

@@ -9,8 +9,9 @@
 //! AVX-512 kernels) the same chains are computed here, tile by tile with AVX2: element
 //! (i, j) and (j, i) are the same chain (fma(a, b, c) = fma(b, a, c)), so the half below
 //! the diagonal is copied instead of computed, and the design matrix is read in place
-//! instead of being packed into panels first. Elsewhere (no FMA, or a matrix that
-//! nalgebra multiplies without matrixmultiply) nalgebra's product itself.
+//! instead of being packed into panels first; where the CPU has AVX-512F, with eight rows
+//! per vector (the same chains). Elsewhere (no FMA, or a matrix that nalgebra multiplies
+//! without matrixmultiply) nalgebra's product itself.
 
 use nalgebra::{DMatrix, DMatrixView};
 
@@ -19,6 +20,15 @@ use nalgebra::{DMatrix, DMatrixView};
 /// `&phi_t * phi_t.transpose()`.
 pub(super) fn gram(phi_t: &DMatrix<f64>) -> DMatrix<f64> {
     let (m, n) = phi_t.shape();
+    #[cfg(target_arch = "x86_64")]
+    // m >= 8: a column tile; n > 5 and m > 5: nalgebra's product goes to matrixmultiply
+    if m >= avx512::COLS && n > 5 && std::arch::is_x86_feature_detected!("avx512f") {
+        let mut g = vec![0.0; m * m];
+        // SAFETY: the CPU has AVX-512F (checked above).
+        unsafe { avx512::gram_upper(phi_t.as_slice(), m, n, &mut g) };
+        mirror(&mut g, m);
+        return DMatrix::from_vec(m, m, g);
+    }
     #[cfg(target_arch = "x86_64")]
     // m >= 8: a row tile; n > 5 and m > 5: nalgebra's product goes to matrixmultiply
     if m >= avx2::ROWS
@@ -29,15 +39,117 @@ pub(super) fn gram(phi_t: &DMatrix<f64>) -> DMatrix<f64> {
         let mut g = vec![0.0; m * m];
         // SAFETY: the CPU has FMA and AVX2 (checked above).
         unsafe { avx2::gram_upper(phi_t.as_slice(), m, n, &mut g) };
-        for j in 0..m {
-            for i in j + 1..m {
-                g[j * m + i] = g[i * m + j];
-            }
-        }
+        mirror(&mut g, m);
         return DMatrix::from_vec(m, m, g);
     }
     let phi = DMatrixView::from_slice_with_strides(phi_t.as_slice(), n, m, m, 1);
     phi_t * phi
+}
+
+/// Copies the half above the diagonal of the column-major m x m `g` below it.
+#[cfg(target_arch = "x86_64")]
+fn mirror(g: &mut [f64], m: usize) {
+    for j in 0..m {
+        for i in j + 1..m {
+            g[j * m + i] = g[i * m + j];
+        }
+    }
+}
+
+/// The AVX-512 path: the same chains as [`avx2`] (and matrixmultiply's AVX-512 kernel),
+/// eight rows per vector. A tile is 16 rows (two vectors; the last tile of rows is
+/// masked to the rows left instead of being moved up, so no element is computed twice
+/// along the rows) by 8 columns: 16 accumulators, two row vectors and a broadcast.
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use std::arch::x86_64::*;
+
+    /// Samples per block of matrixmultiply's dgemm (`D_KC`).
+    const KC: usize = 256;
+    /// Rows of a tile (two vectors of eight).
+    const ROWS: usize = 16;
+    /// Columns of a tile.
+    pub(super) const COLS: usize = 8;
+
+    /// The elements (i, j), j >= i, of `x x^T` into `g` (column-major m x m; `x` m x n
+    /// column-major, m >= [`COLS`]); other elements of `g` are left unspecified.
+    #[target_feature(enable = "avx512f")]
+    pub(super) fn gram_upper(x: &[f64], m: usize, n: usize, g: &mut [f64]) {
+        // Row tiles of 16 from the top, the last one masked; column tiles of 8 from the
+        // tile's first row on, the last one moved left to end at column m. A moved tile
+        // recomputes elements of its neighbour (the same values): each block's sums go
+        // to `part` first and are added to `g` once.
+        let mut part = vec![0.0; m * m];
+        for (b, k0) in (0..n).step_by(KC).enumerate() {
+            let block = &x[k0 * m..(k0 + KC).min(n) * m];
+            for i0 in (0..m).step_by(ROWS) {
+                let rows = (m - i0).min(ROWS);
+                let mut j0 = i0;
+                loop {
+                    let js = j0.min(m - COLS);
+                    if rows > 8 {
+                        tile::<2>(block, m, i0, rows, js, &mut part);
+                    } else {
+                        tile::<1>(block, m, i0, rows, js, &mut part);
+                    }
+                    if js + COLS >= m {
+                        break;
+                    }
+                    j0 += COLS;
+                }
+            }
+            // C = AB of the first block, C + AB of each next
+            if b == 0 {
+                g.copy_from_slice(&part);
+                continue;
+            }
+            for j in 0..m {
+                for i in 0..=j {
+                    g[j * m + i] += part[j * m + i];
+                }
+            }
+        }
+    }
+
+    /// Rows `i0 .. i0 + rows` (at most 8 H) x columns `j0 .. j0 + 8` of `block block^T`
+    /// (one chain of fused multiply-adds per element, sample by sample) into `out`
+    /// (column-major m x m).
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn tile<const H: usize>(
+        block: &[f64],
+        m: usize,
+        i0: usize,
+        rows: usize,
+        j0: usize,
+        out: &mut [f64],
+    ) {
+        // lanes of each row vector that hold rows of the tile
+        let masks: [__mmask8; H] =
+            std::array::from_fn(|h| (((1u32 << (rows - 8 * h).min(8)) - 1) & 0xff) as __mmask8);
+        let mut acc = [[_mm512_setzero_pd(); H]; COLS];
+        for col in block.chunks_exact(m) {
+            // SAFETY: lane l of vector h is read only if its mask bit is set, that is if
+            // i0 + 8 h + l < i0 + rows <= m: inside `col`.
+            let a: [__m512d; H] = std::array::from_fn(|h| unsafe {
+                _mm512_maskz_loadu_pd(masks[h], col.as_ptr().add(i0 + 8 * h))
+            });
+            let b = &col[j0..j0 + COLS];
+            for (acc, bj) in acc.iter_mut().zip(b) {
+                let bv = _mm512_set1_pd(*bj);
+                for (acc, a) in acc.iter_mut().zip(&a) {
+                    *acc = _mm512_fmadd_pd(*a, bv, *acc);
+                }
+            }
+        }
+        for (t, acc) in acc.iter().enumerate() {
+            let o = &mut out[(j0 + t) * m..(j0 + t + 1) * m];
+            for (h, acc) in acc.iter().enumerate() {
+                // SAFETY: as the loads: only the lanes of rows < i0 + rows <= m are stored.
+                unsafe { _mm512_mask_storeu_pd(o.as_mut_ptr().add(i0 + 8 * h), masks[h], *acc) };
+            }
+        }
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -137,6 +249,8 @@ mod tests {
             (8, 5),
             (8, 6),
             (9, 300),
+            (16, 300),
+            (17, 513),
             (20, 256),
             (35, 257),
             (71, 1600),
@@ -152,6 +266,77 @@ mod tests {
             for (a, b) in got.iter().zip(want.iter()) {
                 assert_eq!(a.to_bits(), b.to_bits(), "m {m} n {n}");
             }
+            // each vector path the machine has, not only the one `gram` picks
+            #[cfg(target_arch = "x86_64")]
+            for path in 0..2 {
+                let has = if path == 0 {
+                    m >= avx2::ROWS
+                        && std::arch::is_x86_feature_detected!("fma")
+                        && std::arch::is_x86_feature_detected!("avx2")
+                } else {
+                    m >= avx512::COLS && std::arch::is_x86_feature_detected!("avx512f")
+                };
+                if !has || n <= 5 {
+                    continue;
+                }
+                let mut g = vec![0.0; m * m];
+                // SAFETY: the CPU has the path's features (checked above).
+                unsafe {
+                    if path == 0 {
+                        avx2::gram_upper(phi_t.as_slice(), m, n, &mut g)
+                    } else {
+                        avx512::gram_upper(phi_t.as_slice(), m, n, &mut g)
+                    }
+                }
+                mirror(&mut g, m);
+                for (a, b) in g.iter().zip(want.iter()) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "path {path} m {m} n {n}");
+                }
+            }
         }
+    }
+}
+
+/// Timings of the vector paths (a benchmark, not run by default: `cargo test --release -p
+/// eslas_amaf --lib gram_paths_timed -- --ignored --nocapture`). Prints us per Gram matrix
+/// of a CTF-sized design (71 features x 2,000 samples); asserts only equal results.
+#[cfg(all(test, target_arch = "x86_64"))]
+mod timing {
+    use super::*;
+
+    #[test]
+    #[ignore = "benchmark: run with --ignored --nocapture (release)"]
+    fn gram_paths_timed() {
+        if !(std::arch::is_x86_feature_detected!("fma")
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("avx512f"))
+        {
+            return;
+        }
+        let (m, n) = (71, 2000);
+        let phi_t = DMatrix::from_fn(m, n, |i, j| ((i * 7 + j * 13) % 17) as f64 * 0.1 - 0.8);
+        let mut out = Vec::new();
+        for path in 0..2 {
+            let t = std::time::Instant::now();
+            let mut g = vec![0.0; m * m];
+            for _ in 0..200 {
+                // SAFETY: the CPU has FMA, AVX2 and AVX-512F (checked above).
+                unsafe {
+                    if path == 0 {
+                        avx2::gram_upper(phi_t.as_slice(), m, n, &mut g)
+                    } else {
+                        avx512::gram_upper(phi_t.as_slice(), m, n, &mut g)
+                    }
+                };
+            }
+            let us = t.elapsed().as_secs_f64() / 200.0 * 1e6;
+            println!(
+                "gram_upper 71 x 2000, {}: {us:.1} us",
+                ["AVX2", "AVX-512"][path]
+            );
+            mirror(&mut g, m);
+            out.push(g);
+        }
+        assert_eq!(out[0], out[1]);
     }
 }

@@ -6,9 +6,10 @@
 //! the weighted sum has one fixed order ([`LANES`] partial sums, see [`rbf_sum`]) in both
 //! paths: the results are bit-identical to the plain loop with `f64::exp`. Where
 //! [`exp::available`] (x86-64 with FMA and AVX2, glibc) the loops run four centres per AVX2
-//! lane group, reading the centres dimension-major (`ct[i * k + c]`: coordinate i of
-//! centre c, k centres) and evaluating exp with [`exp::exp_fma`]'s operations in each
-//! lane; elsewhere a scalar loop with `f64::exp` over the row-major centres.
+//! lane group (eight per AVX-512 vector where the CPU also has AVX-512F, [`exp::avx512`]),
+//! reading the centres dimension-major (`ct[i * k + c]`: coordinate i of centre c, k
+//! centres) and evaluating exp with [`exp::exp_fma`]'s operations in each lane; elsewhere
+//! a scalar loop with `f64::exp` over the row-major centres.
 
 use super::exp;
 
@@ -37,6 +38,10 @@ pub(super) const LANES: usize = 8;
 pub(super) fn rbf_sum(acc: f64, z: &[f64], c: Centers<'_>, weights: &[f64], kk: f64) -> f64 {
     #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
     if exp::available() && c.cols.len() == c.k * z.len() {
+        if exp::avx512() {
+            // SAFETY: `available()` and `avx512()` checked FMA, AVX2 and AVX-512F.
+            return unsafe { avx512::rbf_sum(acc, z, c, weights, kk) };
+        }
         // SAFETY: `available()` checked that the CPU has FMA and AVX2.
         return unsafe { avx2::rbf_sum(acc, z, c, weights, kk) };
     }
@@ -55,6 +60,10 @@ pub(super) fn rbf_features(
 ) {
     #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
     if exp::available() && c.cols.len() == c.k * z.len() {
+        if exp::avx512() {
+            // SAFETY: `available()` and `avx512()` checked FMA, AVX2 and AVX-512F.
+            return unsafe { avx512::rbf_features(z, c, kks, sink) };
+        }
         // SAFETY: `available()` checked that the CPU has FMA and AVX2.
         return unsafe { avx2::rbf_features(z, c, kks, sink) };
     }
@@ -283,6 +292,165 @@ mod avx2 {
     }
 }
 
+/// The AVX-512 paths: [`avx2`]'s operations on eight centres per vector. The partial
+/// sums of [`rbf_sum`] are the eight lanes of one vector (centre c into lane c mod 8),
+/// so the order is the same as the AVX2 path's two vectors of four.
+#[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
+mod avx512 {
+    use super::{combine, dist2, exp, Centers, LANES};
+    use std::arch::x86_64::*;
+
+    /// exp of eight lanes, lane by lane [`exp::exp_fma`]'s operations (as `avx2::exp4`);
+    /// lanes outside its fast path make the group go through the scalar function.
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    #[inline]
+    fn exp8(x: __m512d) -> __m512d {
+        let abs = _mm512_abs_pd(x);
+        let fast = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(abs, _mm512_set1_pd(exp::FAST_MIN))
+            & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(abs, _mm512_set1_pd(exp::FAST_MAX));
+        if fast != 0xff {
+            return exp8_lanes(x);
+        }
+        let shift = _mm512_set1_pd(exp::SHIFT);
+        let kd = _mm512_fmadd_pd(x, _mm512_set1_pd(exp::INV_LN2_N), shift);
+        let ki = _mm512_castpd_si512(kd);
+        let kd = _mm512_sub_pd(kd, shift);
+        let r = _mm512_fmadd_pd(kd, _mm512_set1_pd(exp::NEG_LN2_HI_N), x);
+        let r = _mm512_fmadd_pd(kd, _mm512_set1_pd(exp::NEG_LN2_LO_N), r);
+        // table index 2 (k mod N): at most 2 (N - 1) + 1 < TABLE.len()
+        let idx = _mm512_slli_epi64::<1>(_mm512_and_si512(ki, _mm512_set1_epi64(exp::N_MASK)));
+        let base = exp::TABLE.as_ptr() as *const i64;
+        // SAFETY: every index is at most 2 (N - 1) and `base + 1 + index` at most
+        // 2N - 1: inside the table of 2N entries.
+        let (tail, hi) = unsafe {
+            (
+                _mm512_i64gather_epi64::<8>(idx, base),
+                _mm512_i64gather_epi64::<8>(idx, base.add(1)),
+            )
+        };
+        let top = _mm512_slli_epi64::<{ 52 - exp::TABLE_BITS }>(ki);
+        let scale = _mm512_castsi512_pd(_mm512_add_epi64(hi, top));
+        let tail = _mm512_castsi512_pd(tail);
+        let r2 = _mm512_mul_pd(r, r);
+        let p23 = _mm512_fmadd_pd(r, _mm512_set1_pd(exp::C3), _mm512_set1_pd(exp::C2));
+        let p45 = _mm512_fmadd_pd(r, _mm512_set1_pd(exp::C5), _mm512_set1_pd(exp::C4));
+        let tmp = _mm512_fmadd_pd(p23, r2, _mm512_add_pd(tail, r));
+        let tmp = _mm512_fmadd_pd(_mm512_mul_pd(r2, r2), p45, tmp);
+        _mm512_fmadd_pd(scale, tmp, scale)
+    }
+
+    /// exp of eight lanes one by one with [`exp::exp_fma`]: [`exp8`]'s rare lanes outside
+    /// the fast path, out of line.
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    #[cold]
+    #[inline(never)]
+    fn exp8_lanes(x: __m512d) -> __m512d {
+        let mut v = [0.0f64; 8];
+        // SAFETY: `v` holds eight f64 (unaligned store).
+        unsafe { _mm512_storeu_pd(v.as_mut_ptr(), x) };
+        for e in v.iter_mut() {
+            *e = exp::exp_fma(*e);
+        }
+        // SAFETY: `v` holds eight f64 (unaligned load).
+        unsafe { _mm512_loadu_pd(v.as_ptr()) }
+    }
+
+    /// `|z - c|^2` of the `8 G` centres from `c0` on, one lane per centre (dimension by
+    /// dimension, as the plain loop: a product, then a sum, not fused).
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    #[inline]
+    fn dist2_groups<const G: usize>(z: &[f64], cols: &[f64], k: usize, c0: usize) -> [__m512d; G] {
+        let mut d2 = [_mm512_setzero_pd(); G];
+        for (zi, row) in z.iter().zip(cols.chunks_exact(k.max(1))) {
+            let zv = _mm512_set1_pd(*zi);
+            let s = &row[c0..c0 + 8 * G];
+            for (acc, s) in d2.iter_mut().zip(s.chunks_exact(8)) {
+                // SAFETY: `s` holds eight f64 (unaligned load).
+                let cv = unsafe { _mm512_loadu_pd(s.as_ptr()) };
+                let d = _mm512_sub_pd(zv, cv);
+                *acc = _mm512_add_pd(*acc, _mm512_mul_pd(d, d));
+            }
+        }
+        d2
+    }
+
+    /// Calls `sink(c0, d2)` with `d2` = `|z - c|^2` of centres `c0 .. c0 + 8`, for every
+    /// whole group of eight of the first `k` centres, in order (two groups at a time).
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    #[inline]
+    fn for_each_group(z: &[f64], c: Centers<'_>, k: usize, mut sink: impl FnMut(usize, __m512d)) {
+        let groups = k / 8;
+        for p in 0..groups / 2 {
+            let [a, b] = dist2_groups::<2>(z, c.cols, c.k, 16 * p);
+            sink(16 * p, a);
+            sink(16 * p + 8, b);
+        }
+        if groups % 2 == 1 {
+            let c0 = 8 * (groups - 1);
+            let [a] = dist2_groups::<1>(z, c.cols, c.k, c0);
+            sink(c0, a);
+        }
+    }
+
+    /// `exp(-d2 kk)` of eight lanes.
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    #[inline]
+    fn kernel8v(d2: __m512d, kk: f64) -> __m512d {
+        let neg = _mm512_castsi512_pd(_mm512_xor_si512(
+            _mm512_castpd_si512(d2),
+            _mm512_set1_epi64(i64::MIN),
+        ));
+        exp8(_mm512_mul_pd(neg, _mm512_set1_pd(kk)))
+    }
+
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    pub(super) fn rbf_sum(acc: f64, z: &[f64], c: Centers<'_>, w: &[f64], kk: f64) -> f64 {
+        let k = c.k.min(w.len());
+        let whole = k / LANES * LANES;
+        // lane j is partial sum s_j: each w_c e_c of centre c = 8p + j added in order
+        let mut s8 = _mm512_setzero_pd();
+        for_each_group(z, c, whole, |c0, d2| {
+            let e = kernel8v(d2, kk);
+            // SAFETY: c0 + 8 <= whole <= w.len() (unaligned load of eight f64).
+            let wv = unsafe { _mm512_loadu_pd(w.as_ptr().add(c0)) };
+            s8 = _mm512_add_pd(s8, _mm512_mul_pd(wv, e));
+        });
+        let mut s = [0.0f64; LANES];
+        // SAFETY: `s` holds eight f64 (unaligned store).
+        unsafe { _mm512_storeu_pd(s.as_mut_ptr(), s8) };
+        let mut acc = acc + combine(s);
+        let dim = z.len().max(1);
+        for (cr, w) in c.rows.chunks_exact(dim).zip(w).take(k).skip(whole) {
+            acc += w * exp::exp_fma(-dist2(z, cr) * kk);
+        }
+        acc
+    }
+
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    pub(super) fn rbf_features(
+        z: &[f64],
+        c: Centers<'_>,
+        kks: &[f64],
+        mut sink: impl FnMut(usize, usize, &[f64]),
+    ) {
+        for_each_group(z, c, c.k, |c0, d2| {
+            for (i, kk) in kks.iter().enumerate() {
+                let mut v = [0.0f64; 8];
+                // SAFETY: `v` holds eight f64 (unaligned store).
+                unsafe { _mm512_storeu_pd(v.as_mut_ptr(), kernel8v(d2, *kk)) };
+                sink(i, c0, &v);
+            }
+        });
+        let dim = z.len().max(1);
+        for (ci, cr) in c.rows.chunks_exact(dim).enumerate().skip(c.k / 8 * 8) {
+            let d2 = dist2(z, cr);
+            for (i, kk) in kks.iter().enumerate() {
+                sink(i, ci, &[exp::exp_fma(-d2 * kk)]);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -294,7 +462,7 @@ mod tests {
     #[test]
     fn kernels_equal_the_plain_loop() {
         let mut rng = ChaCha8Rng::seed_from_u64(9);
-        for k in [1usize, 3, 4, 5, 8, 12, 15, 63, 64] {
+        for k in [1usize, 3, 4, 5, 8, 12, 15, 16, 17, 24, 63, 64] {
             for dim in [1usize, 2, 6] {
                 let z: Vec<f64> = (0..dim).map(|_| rng.random_range(-2.0..2.0)).collect();
                 let mut rows: Vec<f64> = (0..k * dim)
@@ -341,6 +509,18 @@ mod tests {
                     let scalar = scalar_sum(0.25, &z, &rows, &w, kk);
                     assert_eq!(scalar.to_bits(), plain.to_bits(), "k {k} dim {dim}");
                     assert_eq!(rbf_sum(0.25, &z, c, &w, kk).to_bits(), plain.to_bits());
+                    // each vector path the machine has, not only the one `rbf_sum` picks
+                    #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
+                    if exp::available() {
+                        // SAFETY: the CPU has FMA and AVX2.
+                        let v = unsafe { avx2::rbf_sum(0.25, &z, c, &w, kk) };
+                        assert_eq!(v.to_bits(), plain.to_bits(), "avx2 k {k} dim {dim}");
+                        if exp::avx512() {
+                            // SAFETY: the CPU also has AVX-512F.
+                            let v = unsafe { avx512::rbf_sum(0.25, &z, c, &w, kk) };
+                            assert_eq!(v.to_bits(), plain.to_bits(), "avx512 k {k} dim {dim}");
+                        }
+                    }
                 }
                 // both factors at once, and each alone, give the plain loop's features
                 let plain: Vec<Vec<u64>> = kks
@@ -350,24 +530,127 @@ mod tests {
                         d.map(|d2| (-d2 * kk).exp().to_bits()).collect()
                     })
                     .collect();
-                let collect = |kks: &[f64], fast: bool| {
+                // path 0: `rbf_features`; 1: the scalar loop; 2: AVX2; 3: AVX-512
+                let collect = |kks: &[f64], path: u8| {
                     let mut out = vec![vec![u64::MAX; k]; kks.len()];
                     let sink = |i: usize, c0: usize, e: &[f64]| {
                         for (o, v) in out[i][c0..c0 + e.len()].iter_mut().zip(e) {
                             *o = v.to_bits();
                         }
                     };
-                    if fast {
-                        rbf_features(&z, c, kks, sink);
-                    } else {
-                        scalar_features(&z, &rows, kks, sink, 0);
+                    match path {
+                        0 => rbf_features(&z, c, kks, sink),
+                        #[cfg(all(
+                            target_arch = "x86_64",
+                            target_os = "linux",
+                            target_env = "gnu"
+                        ))]
+                        // SAFETY: called only where the CPU has FMA and AVX2 (below).
+                        2 => unsafe { avx2::rbf_features(&z, c, kks, sink) },
+                        #[cfg(all(
+                            target_arch = "x86_64",
+                            target_os = "linux",
+                            target_env = "gnu"
+                        ))]
+                        // SAFETY: called only where the CPU also has AVX-512F (below).
+                        3 => unsafe { avx512::rbf_features(&z, c, kks, sink) },
+                        _ => scalar_features(&z, &rows, kks, sink, 0),
                     }
                     out
                 };
-                assert_eq!(collect(&kks, true), plain, "k {k} dim {dim}");
-                assert_eq!(collect(&kks, false), plain, "k {k} dim {dim}");
-                assert_eq!(collect(&kks[1..], true)[0], plain[1], "k {k} dim {dim}");
+                let mut paths = vec![0, 1];
+                if exp::available() {
+                    paths.push(2);
+                    if exp::avx512() {
+                        paths.push(3);
+                    }
+                }
+                for path in paths {
+                    assert_eq!(collect(&kks, path), plain, "path {path} k {k} dim {dim}");
+                    assert_eq!(collect(&kks[1..], path)[0], plain[1], "path {path} k {k}");
+                }
             }
         }
+    }
+}
+/// Timings of the vector paths (a benchmark, not run by default: `cargo test --release -p
+/// eslas_amaf --lib kernel_paths_timed -- --ignored --nocapture`). Prints ns per call of
+/// each path; asserts only that both give the same sums.
+#[cfg(all(test, target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
+mod timing {
+    use super::*;
+
+    #[test]
+    #[ignore = "benchmark: run with --ignored --nocapture (release)"]
+    fn kernel_paths_timed() {
+        if !(exp::available() && exp::avx512()) {
+            return;
+        }
+        // a CTF-sized model: 64 centres, 4 inputs + 2 outputs
+        let (k, dim) = (64usize, 6usize);
+        let rows: Vec<f64> = (0..k * dim)
+            .map(|i| ((i * 37) % 19) as f64 * 0.2 - 1.8)
+            .collect();
+        let mut cols = vec![0.0; k * dim];
+        for c in 0..k {
+            for i in 0..dim {
+                cols[i * k + c] = rows[c * dim + i];
+            }
+        }
+        let w: Vec<f64> = (0..k).map(|i| (i as f64 * 0.1).sin()).collect();
+        let c = Centers {
+            rows: &rows,
+            cols: &cols,
+            k,
+        };
+        let z_of = |it: usize| [0.1 + (it % 7) as f64 * 0.01, -0.2, 0.3, 0.0, 0.5, -0.4];
+        let mut sums = Vec::new();
+        for path in 0..2 {
+            let t = std::time::Instant::now();
+            let mut s = 0.0;
+            for it in 0..1_000_000 {
+                // SAFETY: the CPU has FMA, AVX2 and AVX-512F (checked above).
+                s += unsafe {
+                    if path == 0 {
+                        avx2::rbf_sum(0.0, &z_of(it), c, &w, 0.5)
+                    } else {
+                        avx512::rbf_sum(0.0, &z_of(it), c, &w, 0.5)
+                    }
+                };
+            }
+            let ns = t.elapsed().as_secs_f64() * 1e3;
+            println!(
+                "rbf_sum, {}: {ns:.1} ns per call",
+                ["AVX2", "AVX-512"][path]
+            );
+            sums.push(s.to_bits());
+        }
+        for path in 0..2 {
+            let t = std::time::Instant::now();
+            let mut s = 0.0;
+            for it in 0..300_000 {
+                let mut out = [0.0; 128];
+                let sink = |i: usize, c0: usize, e: &[f64]| {
+                    out[i * 64 + c0..i * 64 + c0 + e.len()].copy_from_slice(e)
+                };
+                let kks = [0.5, 1.0 / 18.0];
+                // SAFETY: the CPU has FMA, AVX2 and AVX-512F (checked above).
+                unsafe {
+                    if path == 0 {
+                        avx2::rbf_features(&z_of(it), c, &kks, sink)
+                    } else {
+                        avx512::rbf_features(&z_of(it), c, &kks, sink)
+                    }
+                };
+                s += out[5] + out[70];
+            }
+            let ns = t.elapsed().as_secs_f64() / 3e5 * 1e9;
+            println!(
+                "rbf_features (2 widths), {}: {ns:.1} ns per call",
+                ["AVX2", "AVX-512"][path]
+            );
+            sums.push(s.to_bits());
+        }
+        assert_eq!((sums[0], sums[2]), (sums[1], sums[3]));
     }
 }
