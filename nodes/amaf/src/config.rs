@@ -225,6 +225,10 @@ pub struct AmafConfig {
     /// step it had reached instead of starting over at step 1 (0 = always start over;
     /// `AmafCore`'s command handling). Training trials always start at step 1.
     pub resume_window_ticks: u64,
+    /// Success threshold of an `approach_carry`'s first step (reach the approach point)
+    /// as a multiple of the sum of its properties' thresholds (1 = the same threshold as
+    /// its other steps; `ActionManager`'s approach carry). Read when the action is created.
+    pub approach_threshold_factor: f64,
     /// Training interest factor of a retired (action, target list) (1 = no retirement).
     pub retire_interest_factor: f64,
     /// Behaviour model trusted (search skipped) when its score reaches this.
@@ -333,6 +337,7 @@ impl Default for AmafConfig {
             complex_breadth_first: false,
             retire_after_failures: 4,
             resume_window_ticks: 0,
+            approach_threshold_factor: 1.0,
             decision_hold_ticks: 0,
             decision_hold_after_ticks: 0,
             retire_interest_factor: 0.1,
@@ -649,6 +654,9 @@ impl AmafConfig {
             "complex_breadth_first" => self.complex_breadth_first = as_bool(name, v)?,
             "retire_after_failures" => self.retire_after_failures = as_u64(name, v)?,
             "resume_window_ticks" => self.resume_window_ticks = as_u64(name, v)?,
+            "approach_threshold_factor" => {
+                self.approach_threshold_factor = positive(name, as_f64(name, v)?)?
+            }
             "decision_hold_ticks" => self.decision_hold_ticks = as_u64(name, v)?,
             "decision_hold_after_ticks" => self.decision_hold_after_ticks = as_u64(name, v)?,
             "retire_interest_factor" => self.retire_interest_factor = unit(name, as_f64(name, v)?)?,
@@ -953,6 +961,23 @@ mod tests {
         assert!(e.contains("switch_penalty") && e.contains(">= 0"), "{e}");
         let e = bad("model_trim_mad: .nan");
         assert!(e.contains("model_trim_mad"), "{e}");
+    }
+
+    #[test]
+    fn approach_threshold_factor_is_read_and_a_bad_one_named() {
+        let y = "eslas_amaf:\n  ros__parameters:\n    approach_threshold_factor: 1.5\n";
+        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
+        assert_eq!(c.approach_threshold_factor, 1.5);
+        assert_eq!(AmafConfig::default().approach_threshold_factor, 1.0);
+        for v in ["0", "-1", ".nan"] {
+            let y =
+                format!("eslas_amaf:\n  ros__parameters:\n    approach_threshold_factor: {v}\n");
+            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
+            assert!(
+                e.to_string().contains("approach_threshold_factor"),
+                "{v}: {e}"
+            );
+        }
     }
 
     #[test]

@@ -594,8 +594,16 @@ impl ActionManager {
                         precondition_threshold: s_r(t),
                         actions,
                     };
+                    // the approach point needs only to be reached, not faced exactly: its
+                    // step may end at a wider threshold (`approach_threshold_factor`)
+                    let t_z = t_r * cfg.approach_threshold_factor;
+                    let first = StepDef {
+                        success_threshold: t_z,
+                        precondition_threshold: s_r(0).max(t_z * (1.0 + 1e-9)),
+                        ..step(0, set.actions(0))
+                    };
                     let steps = vec![
-                        step(0, set.actions(0)),
+                        first,
                         step(1, set.actions(1)),
                         step(
                             2,
@@ -1002,17 +1010,20 @@ mod tests {
     #[test]
     fn approach_carry_has_three_targets_and_steps() {
         let (cfg, reg, mut am) = two_of_three(&["puck0", "goal", "puck0_approach"]);
-        let mut log = CentralLog::new(10, 10);
-        // P mature on puck0 and on the approach point, only tried on the goal
-        for _ in 0..2 {
-            for o in ["puck0", "puck0_approach"] {
-                trial(&mut log, "decrease_angle", o, true, 3.0);
-                trial(&mut log, "decrease_distance", o, true, 5.0);
+        let trials = || {
+            let mut log = CentralLog::new(10, 10);
+            // P mature on puck0 and on the approach point, only tried on the goal
+            for _ in 0..2 {
+                for o in ["puck0", "puck0_approach"] {
+                    trial(&mut log, "decrease_angle", o, true, 3.0);
+                    trial(&mut log, "decrease_distance", o, true, 5.0);
+                }
             }
-        }
-        trial(&mut log, "decrease_angle", "goal", false, 2.0);
-        trial(&mut log, "decrease_distance", "goal", false, 4.0);
-        am.learn(&mut log, &cfg);
+            trial(&mut log, "decrease_angle", "goal", false, 2.0);
+            trial(&mut log, "decrease_distance", "goal", false, 4.0);
+            log
+        };
+        am.learn(&mut trials(), &cfg);
         let id = "approach_carry[decrease_angle+decrease_distance]";
         let a = &am.actions[id];
         assert_eq!(
@@ -1043,5 +1054,19 @@ mod tests {
             2,
             "trained on the lists it was built for"
         );
+        // a wider first step (`approach_threshold_factor`), the other steps unchanged
+        let (_, _, mut wide) = two_of_three(&["puck0", "goal", "puck0_approach"]);
+        let cfg3 = AmafConfig {
+            approach_threshold_factor: 3.0,
+            ..cfg.clone()
+        };
+        wide.learn(&mut trials(), &cfg3);
+        let ActionDef::Complex { steps: s3, .. } = &wide.actions[id].def else {
+            panic!("not complex");
+        };
+        assert!((s3[0].success_threshold - 3.0 * t).abs() < 1e-12);
+        assert_eq!(s3[0].precondition_threshold, 8.0);
+        assert!((s3[1].success_threshold - t).abs() < 1e-12);
+        assert!((s3[2].success_threshold - t).abs() < 1e-12);
     }
 }
