@@ -127,6 +127,7 @@ eslas_amaf:
     switch_penalty: 0.01
     default_deadline_s: 0.001
     max_action_ticks: 400
+    carry_regress_factor: 2.0    # a carry that lost the puck (error on it > 2 x its threshold) goes back to reaching it (128 seeds: pushes 21-30 -3.4 s; nodes/experiment/README.md)
     failure_window_ticks: 200
     ineffective_window_ticks: 10 # an output held 1 s without its predicted effect (wall) is avoided
     untried_complex_interest: 1.2     # untried complex lists wait behind basic ones close to maturity (nodes/amaf/README.md)

@@ -229,6 +229,10 @@ pub struct AmafConfig {
     /// as a multiple of the sum of its properties' thresholds (1 = the same threshold as
     /// its other steps; `ActionManager`'s approach carry). Read when the action is created.
     pub approach_threshold_factor: f64,
+    /// A carry step ("carry X to Y" after "reach X") goes back to "reach X" when X's
+    /// reference error exceeds this multiple of that step's success threshold (the robot
+    /// lost the puck); 0 = never (`RunningAction::update`). 0 or >= 1.
+    pub carry_regress_factor: f64,
     /// Training interest factor of a retired (action, target list) (1 = no retirement).
     pub retire_interest_factor: f64,
     /// Behaviour model trusted (search skipped) when its score reaches this.
@@ -338,6 +342,7 @@ impl Default for AmafConfig {
             retire_after_failures: 4,
             resume_window_ticks: 0,
             approach_threshold_factor: 1.0,
+            carry_regress_factor: 0.0,
             decision_hold_ticks: 0,
             decision_hold_after_ticks: 0,
             retire_interest_factor: 0.1,
@@ -654,6 +659,17 @@ impl AmafConfig {
             "complex_breadth_first" => self.complex_breadth_first = as_bool(name, v)?,
             "retire_after_failures" => self.retire_after_failures = as_u64(name, v)?,
             "resume_window_ticks" => self.resume_window_ticks = as_u64(name, v)?,
+            "carry_regress_factor" => {
+                let f = non_negative(name, as_f64(name, v)?)?;
+                if f > 0.0 && f < 1.0 {
+                    return Err(ConfigError::Range {
+                        name: name.to_string(),
+                        value: f.to_string(),
+                        range: "0 (off) or >= 1".into(),
+                    });
+                }
+                self.carry_regress_factor = f
+            }
             "approach_threshold_factor" => {
                 self.approach_threshold_factor = positive(name, as_f64(name, v)?)?
             }
@@ -961,6 +977,19 @@ mod tests {
         assert!(e.contains("switch_penalty") && e.contains(">= 0"), "{e}");
         let e = bad("model_trim_mad: .nan");
         assert!(e.contains("model_trim_mad"), "{e}");
+    }
+
+    #[test]
+    fn carry_regress_factor_is_read_and_a_bad_one_named() {
+        let y = "eslas_amaf:\n  ros__parameters:\n    carry_regress_factor: 2.0\n";
+        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
+        assert_eq!(c.carry_regress_factor, 2.0);
+        assert_eq!(AmafConfig::default().carry_regress_factor, 0.0);
+        for v in ["0.5", "-1", ".nan"] {
+            let y = format!("eslas_amaf:\n  ros__parameters:\n    carry_regress_factor: {v}\n");
+            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
+            assert!(e.to_string().contains("carry_regress_factor"), "{v}: {e}");
+        }
     }
 
     #[test]

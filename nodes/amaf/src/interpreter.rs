@@ -200,6 +200,41 @@ impl RunningAction {
         }
     }
 
+    /// Whether a carry step has lost what it carries (`carry_regress_factor` > 0): the
+    /// current step acts on the target the previous step reached while referencing
+    /// another one (a carry's "carry X to Y" after "reach X"), and the previous step's
+    /// reference error is now above `carry_regress_factor` x its success threshold (the
+    /// robot lost the puck). The interpreter then goes back to the previous step.
+    fn carried_lost(&self, values: &BTreeMap<(String, String), f64>, cfg: &AmafConfig) -> bool {
+        if cfg.carry_regress_factor <= 0.0 || self.step == 0 {
+            return false;
+        }
+        let (Some(prev), Some(cur)) = (self.steps.get(self.step - 1), self.steps.get(self.step))
+        else {
+            return false;
+        };
+        let reached: Vec<usize> = prev.references.iter().map(|r| r.target_index).collect();
+        let carries = cur
+            .references
+            .iter()
+            .all(|r| !reached.contains(&r.target_index))
+            && cur
+                .actions
+                .iter()
+                .any(|a| reached.contains(&a.target_index));
+        if !carries {
+            return false;
+        }
+        let view = TargetView {
+            targets: &self.targets,
+            values,
+            initial: &self.initial,
+            angular: &cfg.angular_properties,
+        };
+        prev.reference_error(&view)
+            .is_some_and(|e| e > prev.success_threshold * cfg.carry_regress_factor)
+    }
+
     /// (V_r, V_pl, f_s) of the current step at `values`.
     pub fn evaluate(
         &self,
@@ -248,6 +283,14 @@ impl RunningAction {
             };
             self.progress = vpl;
             self.error = e;
+            if self.carried_lost(values, cfg) {
+                // back to the step that reaches the carried target (its failure clock
+                // restarts, as on any step change; `max_action_ticks` still bounds it)
+                self.step -= 1;
+                self.best_error = f64::INFINITY;
+                self.last_improve_tick = tick;
+                continue;
+            }
             if vpl >= 1.0 {
                 if self.step + 1 < self.steps.len() {
                     self.step += 1;
@@ -340,5 +383,60 @@ mod tests {
             ),
             Err(InterpretError::Missing { .. })
         ));
+    }
+
+    /// A two-target carry (reach X = puck0, then carry it to Y = goal): losing the puck in
+    /// the carry step goes back to "reach X" with `carry_regress_factor`, not without.
+    #[test]
+    fn a_lost_carry_goes_back_to_reaching_the_puck() {
+        use crate::action::{CoefficientFn, RefDef, WeightedDef};
+        let on = |t: usize| RefDef {
+            control: Control::Decrease,
+            property: "distance".into(),
+            target_index: t,
+            weight: 1.0,
+        };
+        let act = |t: usize| WeightedDef {
+            control: Control::Decrease,
+            property: "distance".into(),
+            target_index: t,
+            coefficient: CoefficientFn::constant(1.0),
+        };
+        let step = |t: usize, actions: Vec<WeightedDef>| StepDef {
+            references: vec![on(t)],
+            success_threshold: 0.5,
+            precondition_threshold: 5.0,
+            actions,
+        };
+        let def = ActionDef::Complex {
+            targets: 2,
+            steps: vec![step(0, vec![act(0)]), step(1, vec![act(1), act(0)])],
+        };
+        let v = |puck: f64, goal: f64| -> BTreeMap<(String, String), f64> {
+            [
+                (("puck0".to_string(), "distance".to_string()), puck),
+                (("goal".to_string(), "distance".to_string()), goal),
+            ]
+            .into_iter()
+            .collect()
+        };
+        let t = vec!["puck0".to_string(), "goal".to_string()];
+        for (factor, want) in [(0.0, 1), (2.0, 0)] {
+            let cfg = AmafConfig {
+                carry_regress_factor: factor,
+                failure_window_ticks: 50,
+                max_action_ticks: 100,
+                ..Default::default()
+            };
+            let mut ra =
+                RunningAction::start("carry", &def, &t, &v(2.0, 4.0), &cfg, 0, true, 0).unwrap();
+            ra.update(&v(0.3, 3.0), &cfg, 1);
+            assert_eq!(ra.step, 1, "the puck reached: carrying");
+            ra.update(&v(0.9, 2.5), &cfg, 2);
+            assert_eq!(ra.step, 1, "0.9 is within 2 x the threshold 0.5");
+            ra.update(&v(1.2, 2.5), &cfg, 3);
+            assert_eq!(ra.step, want, "factor {factor}: the puck lost at 1.2");
+            assert_eq!(ra.status, SkillStatus::EXECUTION);
+        }
     }
 }
