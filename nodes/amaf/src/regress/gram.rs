@@ -46,6 +46,53 @@ pub(super) fn gram(phi_t: &DMatrix<f64>) -> DMatrix<f64> {
     phi_t * phi
 }
 
+/// Samples per block of matrixmultiply's dgemm (`D_KC`).
+#[cfg(target_arch = "x86_64")]
+const KC: usize = 256;
+
+/// The block order both vector paths keep: for each block of [`KC`] samples,
+/// `block_sums(block, part)` writes the block's sum of every element on and above the
+/// diagonal into `part` (column-major m x m); `g` gets the first block's sums, then each
+/// next block's added (matrixmultiply's C = AB, then C + AB).
+#[cfg(target_arch = "x86_64")]
+fn by_blocks(
+    x: &[f64],
+    m: usize,
+    n: usize,
+    g: &mut [f64],
+    mut block_sums: impl FnMut(&[f64], &mut [f64]),
+) {
+    let mut part = vec![0.0; m * m];
+    for (b, k0) in (0..n).step_by(KC).enumerate() {
+        block_sums(&x[k0 * m..(k0 + KC).min(n) * m], &mut part);
+        if b == 0 {
+            g.copy_from_slice(&part);
+            continue;
+        }
+        for j in 0..m {
+            for i in 0..=j {
+                g[j * m + i] += part[j * m + i];
+            }
+        }
+    }
+}
+
+/// Calls `tile(j0)` for the column tiles of `cols` columns from column `i0` on, the last
+/// one moved left to end at column m (m >= `cols`): it recomputes elements of its
+/// neighbour, the same values.
+#[cfg(target_arch = "x86_64")]
+fn column_tiles(m: usize, i0: usize, cols: usize, mut tile: impl FnMut(usize)) {
+    let mut j0 = i0;
+    loop {
+        let js = j0.min(m - cols);
+        tile(js);
+        if js + cols >= m {
+            break;
+        }
+        j0 += cols;
+    }
+}
+
 /// Copies the half above the diagonal of the column-major m x m `g` below it.
 #[cfg(target_arch = "x86_64")]
 fn mirror(g: &mut [f64], m: usize) {
@@ -64,8 +111,6 @@ fn mirror(g: &mut [f64], m: usize) {
 mod avx512 {
     use std::arch::x86_64::*;
 
-    /// Samples per block of matrixmultiply's dgemm (`D_KC`).
-    const KC: usize = 256;
     /// Rows of a tile (two vectors of eight).
     const ROWS: usize = 16;
     /// Columns of a tile.
@@ -76,39 +121,20 @@ mod avx512 {
     #[target_feature(enable = "avx512f")]
     pub(super) fn gram_upper(x: &[f64], m: usize, n: usize, g: &mut [f64]) {
         // Row tiles of 16 from the top, the last one masked; column tiles of 8 from the
-        // tile's first row on, the last one moved left to end at column m. A moved tile
-        // recomputes elements of its neighbour (the same values): each block's sums go
-        // to `part` first and are added to `g` once.
-        let mut part = vec![0.0; m * m];
-        for (b, k0) in (0..n).step_by(KC).enumerate() {
-            let block = &x[k0 * m..(k0 + KC).min(n) * m];
+        // tile's first row on (`column_tiles`)
+        super::by_blocks(x, m, n, g, |block, part| {
             for i0 in (0..m).step_by(ROWS) {
                 let rows = (m - i0).min(ROWS);
-                let mut j0 = i0;
-                loop {
-                    let js = j0.min(m - COLS);
+                // (closures inherit the function's target features)
+                super::column_tiles(m, i0, COLS, |j0| {
                     if rows > 8 {
-                        tile::<2>(block, m, i0, rows, js, &mut part);
+                        tile::<2>(block, m, i0, rows, j0, part)
                     } else {
-                        tile::<1>(block, m, i0, rows, js, &mut part);
+                        tile::<1>(block, m, i0, rows, j0, part)
                     }
-                    if js + COLS >= m {
-                        break;
-                    }
-                    j0 += COLS;
-                }
+                });
             }
-            // C = AB of the first block, C + AB of each next
-            if b == 0 {
-                g.copy_from_slice(&part);
-                continue;
-            }
-            for j in 0..m {
-                for i in 0..=j {
-                    g[j * m + i] += part[j * m + i];
-                }
-            }
-        }
+        });
     }
 
     /// Rows `i0 .. i0 + rows` (at most 8 H) x columns `j0 .. j0 + 8` of `block block^T`
@@ -156,8 +182,6 @@ mod avx512 {
 mod avx2 {
     use std::arch::x86_64::*;
 
-    /// Samples per block of matrixmultiply's dgemm (`D_KC`).
-    const KC: usize = 256;
     /// Rows of a tile (two vectors of four).
     pub(super) const ROWS: usize = 8;
     /// Columns of a tile: 2 x 6 accumulators, two row vectors and a broadcast fill 15 of
@@ -169,38 +193,18 @@ mod avx2 {
     #[target_feature(enable = "avx2,fma")]
     pub(super) fn gram_upper(x: &[f64], m: usize, n: usize, g: &mut [f64]) {
         // Row tiles of 8 from the top, the last one moved up to end at row m; column tiles
-        // of 6 from the tile's first row on, the last one moved left to end at column m.
-        // Moved tiles recompute elements of their neighbours (the same values): each
-        // block's sums go to `part` first and are added to `g` once.
+        // of 6 from the tile's first row on (`column_tiles`). Moved tiles recompute
+        // elements of their neighbours (the same values): each block's sums go to the
+        // block's part first and are added to `g` once (`by_blocks`).
         let mut rows: Vec<usize> = (0..m / ROWS).map(|t| t * ROWS).collect();
         if !m.is_multiple_of(ROWS) {
             rows.push(m - ROWS);
         }
-        let mut part = vec![0.0; m * m];
-        for (b, k0) in (0..n).step_by(KC).enumerate() {
-            let block = &x[k0 * m..(k0 + KC).min(n) * m];
+        super::by_blocks(x, m, n, g, |block, part| {
             for &i0 in &rows {
-                let mut j0 = i0;
-                loop {
-                    let js = j0.min(m - COLS);
-                    tile(block, m, i0, js, &mut part);
-                    if js + COLS >= m {
-                        break;
-                    }
-                    j0 += COLS;
-                }
+                super::column_tiles(m, i0, COLS, |j0| tile(block, m, i0, j0, part));
             }
-            // C = AB of the first block, C + AB of each next
-            if b == 0 {
-                g.copy_from_slice(&part);
-                continue;
-            }
-            for j in 0..m {
-                for i in 0..=j {
-                    g[j * m + i] += part[j * m + i];
-                }
-            }
-        }
+        });
     }
 
     /// Rows `i0 .. i0 + 8` x columns `j0 .. j0 + 6` of `block block^T` (one chain of fused
