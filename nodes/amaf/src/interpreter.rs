@@ -213,26 +213,27 @@ impl RunningAction {
         else {
             return false;
         };
-        let reached: Vec<usize> = prev.references.iter().map(|r| r.target_index).collect();
-        let carries = cur
-            .references
-            .iter()
-            .all(|r| !reached.contains(&r.target_index))
-            && cur
-                .actions
-                .iter()
-                .any(|a| reached.contains(&a.target_index));
-        if !carries {
-            return false;
-        }
-        let view = TargetView {
+        let reached = |t: usize| prev.references.iter().any(|r| r.target_index == t);
+        let carries = cur.references.iter().all(|r| !reached(r.target_index))
+            && cur.actions.iter().any(|a| reached(a.target_index));
+        carries
+            && prev
+                .reference_error(&self.view(values, cfg))
+                .is_some_and(|e| e > prev.success_threshold * cfg.carry_regress_factor)
+    }
+
+    /// `values` through this action's targets and start values.
+    fn view<'a>(
+        &'a self,
+        values: &'a BTreeMap<(String, String), f64>,
+        cfg: &'a AmafConfig,
+    ) -> TargetView<'a> {
+        TargetView {
             targets: &self.targets,
             values,
             initial: &self.initial,
             angular: &cfg.angular_properties,
-        };
-        prev.reference_error(&view)
-            .is_some_and(|e| e > prev.success_threshold * cfg.carry_regress_factor)
+        }
     }
 
     /// (V_r, V_pl, f_s) of the current step at `values`.
@@ -242,12 +243,7 @@ impl RunningAction {
         cfg: &AmafConfig,
     ) -> Option<(f64, f64, f64)> {
         let step = self.steps.get(self.step)?;
-        let view = TargetView {
-            targets: &self.targets,
-            values,
-            initial: &self.initial,
-            angular: &cfg.angular_properties,
-        };
+        let view = self.view(values, cfg);
         let vr = step.reference_error(&view)?;
         let vpl = step.progress(&view)?;
         let e = step.step_error(&step.coefficients(vpl), &view)?;

@@ -67,7 +67,7 @@ pub(super) fn rbf_features(
         // SAFETY: `available()` checked that the CPU has FMA and AVX2.
         return unsafe { avx2::rbf_features(z, c, kks, sink) };
     }
-    scalar_features(z, c.rows, kks, sink, 0)
+    scalar_features(z, c.rows, kks, sink, 0, f64::exp)
 }
 
 /// The plain loop (row-major centres, `f64::exp`) in [`rbf_sum`]'s order.
@@ -79,9 +79,24 @@ fn scalar_sum(acc: f64, z: &[f64], rows: &[f64], w: &[f64], kk: f64) -> f64 {
     for (c, (cr, w)) in rows.chunks_exact(dim).zip(w).take(whole).enumerate() {
         s[c % LANES] += w * (-dist2(z, cr) * kk).exp();
     }
-    let mut acc = acc + combine(s);
-    for (cr, w) in rows.chunks_exact(dim).zip(w).take(k).skip(whole) {
-        acc += w * (-dist2(z, cr) * kk).exp();
+    tail_sum(acc + combine(s), z, rows, &w[..k], whole, kk, f64::exp)
+}
+
+/// `acc` plus `w_c exp(-|z - c|^2 kk)` of the centres `from ..` (as many as `w` has), one
+/// after another: the end of [`rbf_sum`]'s order in every path, with the path's exp.
+#[inline(always)]
+fn tail_sum(
+    mut acc: f64,
+    z: &[f64],
+    rows: &[f64],
+    w: &[f64],
+    from: usize,
+    kk: f64,
+    exp: impl Fn(f64) -> f64,
+) -> f64 {
+    let dim = z.len().max(1);
+    for (cr, w) in rows.chunks_exact(dim).zip(w).skip(from) {
+        acc += w * exp(-dist2(z, cr) * kk);
     }
     acc
 }
@@ -92,18 +107,22 @@ fn combine(s: [f64; LANES]) -> f64 {
     ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
 }
 
+/// The features of the centres `from ..`, centre by centre, with the path's exp: the
+/// plain loop, and the vector paths' last centres (fewer than a vector).
+#[inline(always)]
 fn scalar_features(
     z: &[f64],
     rows: &[f64],
     kks: &[f64],
     mut sink: impl FnMut(usize, usize, &[f64]),
     from: usize,
+    exp: impl Fn(f64) -> f64,
 ) {
     let dim = z.len().max(1);
     for (ci, c) in rows.chunks_exact(dim).enumerate().skip(from) {
         let d2 = dist2(z, c);
         for (i, kk) in kks.iter().enumerate() {
-            sink(i, ci, &[(-d2 * kk).exp()]);
+            sink(i, ci, &[exp(-d2 * kk)]);
         }
     }
 }
@@ -120,7 +139,7 @@ fn dist2(z: &[f64], c: &[f64]) -> f64 {
 
 #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
 mod avx2 {
-    use super::{combine, dist2, exp, Centers, LANES};
+    use super::{combine, exp, scalar_features, tail_sum, Centers, LANES};
     use std::arch::x86_64::*;
 
     /// exp of four lanes, lane by lane [`exp::exp_fma`]'s operations; lanes outside its
@@ -262,12 +281,15 @@ mod avx2 {
             _mm256_storeu_pd(s.as_mut_ptr(), lo);
             _mm256_storeu_pd(s.as_mut_ptr().add(4), hi);
         }
-        let mut acc = acc + combine(s);
-        let dim = z.len().max(1);
-        for (cr, w) in c.rows.chunks_exact(dim).zip(w).take(k).skip(whole) {
-            acc += w * exp::exp_fma(-dist2(z, cr) * kk);
-        }
-        acc
+        tail_sum(
+            acc + combine(s),
+            z,
+            c.rows,
+            &w[..k],
+            whole,
+            kk,
+            exp::exp_fma,
+        )
     }
 
     #[target_feature(enable = "avx2,fma")]
@@ -282,13 +304,7 @@ mod avx2 {
                 sink(i, c0, &kernel4(d2, *kk));
             }
         });
-        let dim = z.len().max(1);
-        for (ci, cr) in c.rows.chunks_exact(dim).enumerate().skip(c.k / 4 * 4) {
-            let d2 = dist2(z, cr);
-            for (i, kk) in kks.iter().enumerate() {
-                sink(i, ci, &[exp::exp_fma(-d2 * kk)]);
-            }
-        }
+        scalar_features(z, c.rows, kks, sink, c.k / 4 * 4, exp::exp_fma);
     }
 }
 
@@ -297,7 +313,7 @@ mod avx2 {
 /// so the order is the same as the AVX2 path's two vectors of four.
 #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
 mod avx512 {
-    use super::{combine, dist2, exp, Centers, LANES};
+    use super::{combine, exp, scalar_features, tail_sum, Centers, LANES};
     use std::arch::x86_64::*;
 
     /// exp of eight lanes, lane by lane [`exp::exp_fma`]'s operations (as `avx2::exp4`);
@@ -418,12 +434,15 @@ mod avx512 {
         let mut s = [0.0f64; LANES];
         // SAFETY: `s` holds eight f64 (unaligned store).
         unsafe { _mm512_storeu_pd(s.as_mut_ptr(), s8) };
-        let mut acc = acc + combine(s);
-        let dim = z.len().max(1);
-        for (cr, w) in c.rows.chunks_exact(dim).zip(w).take(k).skip(whole) {
-            acc += w * exp::exp_fma(-dist2(z, cr) * kk);
-        }
-        acc
+        tail_sum(
+            acc + combine(s),
+            z,
+            c.rows,
+            &w[..k],
+            whole,
+            kk,
+            exp::exp_fma,
+        )
     }
 
     #[target_feature(enable = "avx512f,avx2,fma")]
@@ -441,13 +460,7 @@ mod avx512 {
                 sink(i, c0, &v);
             }
         });
-        let dim = z.len().max(1);
-        for (ci, cr) in c.rows.chunks_exact(dim).enumerate().skip(c.k / 8 * 8) {
-            let d2 = dist2(z, cr);
-            for (i, kk) in kks.iter().enumerate() {
-                sink(i, ci, &[exp::exp_fma(-d2 * kk)]);
-            }
-        }
+        scalar_features(z, c.rows, kks, sink, c.k / 8 * 8, exp::exp_fma);
     }
 }
 
@@ -554,7 +567,7 @@ mod tests {
                         ))]
                         // SAFETY: called only where the CPU also has AVX-512F (below).
                         3 => unsafe { avx512::rbf_features(&z, c, kks, sink) },
-                        _ => scalar_features(&z, &rows, kks, sink, 0),
+                        _ => scalar_features(&z, &rows, kks, sink, 0, f64::exp),
                     }
                     out
                 };
