@@ -11,7 +11,8 @@
 //! deliveries. `AMAF_TRACE=1` prints a line per second of every trial; `EVAL_SKILL=<id>`
 //! runs that one-target skill on puck0 (or on `EVAL_TARGET`) instead (once per trial); `AMAF_SAVE` / `AMAF_LOAD`
 //! save the knowledge after training / restore it instead of training; `AMAF_ALL_OBJECTS=1`
-//! lets AMAF use every perceived object (config/ctf.yaml limits it to goal, puck0, robot).
+//! lets AMAF use every perceived object (config/ctf.yaml limits it to goal, puck0, robot);
+//! `EVAL_ALL_LISTS=1` runs every multi-target list, whatever its order.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -62,7 +63,12 @@ fn main() {
             .collect();
         println!("  {}: {}", a.id, st.join("; "));
         if matches!(a.def, ActionDef::Complex { targets: 2.., .. }) {
-            for key in a.stats.keys().filter(|k| k.ends_with("puck0,goal")) {
+            let every = std::env::var_os("EVAL_ALL_LISTS").is_some();
+            for key in a
+                .stats
+                .keys()
+                .filter(|k| every || k.ends_with("puck0,goal"))
+            {
                 pushes.push((a.id.clone(), key.clone()));
             }
         }

@@ -229,6 +229,18 @@ pub struct AmafConfig {
     /// as a multiple of the sum of its properties' thresholds (1 = the same threshold as
     /// its other steps; `ActionManager`'s approach carry). Read when the action is created.
     pub approach_threshold_factor: f64,
+    /// Success threshold of an `approach_carry`'s second step ("reach X", the step before
+    /// the carry) as a multiple of the sum of its properties' thresholds (1 = the same
+    /// threshold as its other steps). Read when the action is created. In CTF the triple
+    /// that matures is (goal, approach point, puck): its second step reaches the approach
+    /// point, where the angle to a point the robot nearly stands on swings with every
+    /// move and the summed error hovers above its threshold (nodes/experiment/README.md).
+    pub reach_threshold_factor: f64,
+    /// Weight of the angular references (`angular_properties`) in an `approach_carry`'s
+    /// second step ("reach X"; 1 = the weight of its other references). Below 1 the step
+    /// ends on the position more than on the heading: at a point the robot nearly stands
+    /// on, its angle to it is ill-conditioned. Read when the action is created. In [0, 1].
+    pub reach_angle_weight: f64,
     /// A carry step ("carry X to Y" after "reach X") goes back to "reach X" when X's
     /// reference error exceeds this multiple of that step's success threshold (the robot
     /// lost the puck); 0 = never (`RunningAction::update`). 0 or >= 1.
@@ -342,6 +354,8 @@ impl Default for AmafConfig {
             retire_after_failures: 4,
             resume_window_ticks: 0,
             approach_threshold_factor: 1.0,
+            reach_threshold_factor: 1.0,
+            reach_angle_weight: 1.0,
             carry_regress_factor: 0.0,
             decision_hold_ticks: 0,
             decision_hold_after_ticks: 0,
@@ -673,6 +687,10 @@ impl AmafConfig {
             "approach_threshold_factor" => {
                 self.approach_threshold_factor = positive(name, as_f64(name, v)?)?
             }
+            "reach_threshold_factor" => {
+                self.reach_threshold_factor = positive(name, as_f64(name, v)?)?
+            }
+            "reach_angle_weight" => self.reach_angle_weight = unit(name, as_f64(name, v)?)?,
             "decision_hold_ticks" => self.decision_hold_ticks = as_u64(name, v)?,
             "decision_hold_after_ticks" => self.decision_hold_after_ticks = as_u64(name, v)?,
             "retire_interest_factor" => self.retire_interest_factor = unit(name, as_f64(name, v)?)?,
@@ -989,6 +1007,32 @@ mod tests {
             let y = format!("eslas_amaf:\n  ros__parameters:\n    carry_regress_factor: {v}\n");
             let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
             assert!(e.to_string().contains("carry_regress_factor"), "{v}: {e}");
+        }
+    }
+
+    #[test]
+    fn reach_threshold_factor_is_read_and_a_bad_one_named() {
+        let y = "eslas_amaf:\n  ros__parameters:\n    reach_threshold_factor: 2\n";
+        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
+        assert_eq!(c.reach_threshold_factor, 2.0);
+        assert_eq!(AmafConfig::default().reach_threshold_factor, 1.0);
+        for v in ["0", "-1", ".nan", "x"] {
+            let y = format!("eslas_amaf:\n  ros__parameters:\n    reach_threshold_factor: {v}\n");
+            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
+            assert!(e.to_string().contains("reach_threshold_factor"), "{v}: {e}");
+        }
+    }
+
+    #[test]
+    fn reach_angle_weight_is_read_and_a_bad_one_named() {
+        let y = "eslas_amaf:\n  ros__parameters:\n    reach_angle_weight: 0.25\n";
+        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
+        assert_eq!(c.reach_angle_weight, 0.25);
+        assert_eq!(AmafConfig::default().reach_angle_weight, 1.0);
+        for v in ["-0.1", "1.5", ".nan"] {
+            let y = format!("eslas_amaf:\n  ros__parameters:\n    reach_angle_weight: {v}\n");
+            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
+            assert!(e.to_string().contains("reach_angle_weight"), "{v}: {e}");
         }
     }
 

@@ -462,6 +462,12 @@ impl AmafCore {
         }
     }
 
+    /// The running action's current step and step count, (0-based step, steps), or None
+    /// when no action runs (diagnostics: `examples/ctf_trace`).
+    pub fn running_step(&self) -> Option<(usize, usize)> {
+        self.running.as_ref().map(|r| (r.step, r.steps.len()))
+    }
+
     /// Decision counters.
     pub fn stats(&self) -> DecisionStats {
         self.stats

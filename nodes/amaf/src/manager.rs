@@ -602,9 +602,22 @@ impl ActionManager {
                         precondition_threshold: s_r(0).max(t_z * (1.0 + 1e-9)),
                         ..step(0, set.actions(0))
                     };
+                    // the step before the carry, at its own threshold (`reach_threshold_factor`)
+                    let t_x = t_r * cfg.reach_threshold_factor;
+                    // ... and its angular references at `reach_angle_weight`
+                    let mut second = StepDef {
+                        success_threshold: t_x,
+                        precondition_threshold: s_r(1).max(t_x * (1.0 + 1e-9)),
+                        ..step(1, set.actions(1))
+                    };
+                    for r in &mut second.references {
+                        if cfg.is_angular(&r.property) {
+                            r.weight = cfg.reach_angle_weight;
+                        }
+                    }
                     let steps = vec![
                         first,
-                        step(1, set.actions(1)),
+                        second,
                         step(
                             2,
                             set.actions(2).into_iter().chain(set.actions(1)).collect(),
@@ -1068,5 +1081,39 @@ mod tests {
         assert_eq!(s3[0].precondition_threshold, 8.0);
         assert!((s3[1].success_threshold - t).abs() < 1e-12);
         assert!((s3[2].success_threshold - t).abs() < 1e-12);
+        // a wider second step (`reach_threshold_factor`), the other steps unchanged
+        let (_, _, mut wide2) = two_of_three(&["puck0", "goal", "puck0_approach"]);
+        let cfg2 = AmafConfig {
+            reach_threshold_factor: 2.0,
+            ..cfg.clone()
+        };
+        wide2.learn(&mut trials(), &cfg2);
+        let ActionDef::Complex { steps: s2, .. } = &wide2.actions[id].def else {
+            panic!("not complex");
+        };
+        assert!((s2[0].success_threshold - t).abs() < 1e-12);
+        assert!((s2[1].success_threshold - 2.0 * t).abs() < 1e-12);
+        assert!(s2[1].precondition_threshold > s2[1].success_threshold);
+        assert!((s2[2].success_threshold - t).abs() < 1e-12);
+        // the second step's angle reference at `reach_angle_weight`, the others at 1
+        let (_, _, mut light) = two_of_three(&["puck0", "goal", "puck0_approach"]);
+        let cfg_w = AmafConfig {
+            reach_angle_weight: 0.25,
+            ..cfg.clone()
+        };
+        light.learn(&mut trials(), &cfg_w);
+        let ActionDef::Complex { steps: sw, .. } = &light.actions[id].def else {
+            panic!("not complex");
+        };
+        let w = |st: &StepDef, p: &str| {
+            st.references
+                .iter()
+                .find(|r| r.property == p)
+                .map(|r| r.weight)
+        };
+        assert_eq!(w(&sw[1], "angle"), Some(0.25));
+        assert_eq!(w(&sw[1], "distance"), Some(1.0));
+        assert_eq!(w(&sw[0], "angle"), Some(1.0));
+        assert_eq!(w(&sw[2], "angle"), Some(1.0));
     }
 }

@@ -13,7 +13,8 @@
 //! ones by name; at the end, the first push after which one was). Environment switches:
 //! `CTF_TRACE_Q` (every region's values), `CTF_TRACE_AMAF` (AMAF's decision counts and target lists),
 //! `CTF_TRACE_SKILL=<id prefix>` (every second of a running skill), `CTF_TRACE_STUCK`
-//! (poses every 30 s).
+//! (poses every 30 s). At the end: the sim seconds each step of a commanded multi-step skill
+//! ran, by tens of pushes.
 
 use eslas_experiment::config::load_layer_configs_checked;
 use eslas_experiment::pipeline::{Condition, EslasCores};
@@ -46,6 +47,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut cmds_by: BTreeMap<String, u32> = BTreeMap::new();
     let mut ends: BTreeMap<String, (u32, u32)> = BTreeMap::new();
     let mut adapt: BTreeMap<String, u32> = BTreeMap::new();
+    let mut step_s: BTreeMap<String, [f64; 3]> = BTreeMap::new();
     let mut times = Vec::new();
     // the first push at whose end a skill on two or more targets was offered
     let mut first_multi: Option<usize> = None;
@@ -101,6 +103,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             format!("{}@{}", status.skill_id, status.targets.join(","))
         };
         *time_by.entry(running.clone()).or_default() += dt_s;
+        // sim s in each step of a multi-step skill the strategy commanded, by tens of pushes
+        if t.strategy.state.action != SkillCommand::TRAIN {
+            if let Some((step, n)) = cores.amaf.running_step().filter(|(_, n)| *n > 1) {
+                // ... split by where the puck is: within 1 m of a wall or farther
+                let (hw, hh) = (
+                    cfg.world.arena_width_m / 2.0,
+                    cfg.world.arena_height_m / 2.0,
+                );
+                let near = before
+                    .pucks
+                    .first()
+                    .is_some_and(|q| (hw - q.x_m.abs()).min(hh - q.y_m.abs()) < 1.0);
+                let key = format!(
+                    "{} step {}/{n} puck {}",
+                    running,
+                    step + 1,
+                    if near { "near a wall" } else { "inside" }
+                );
+                step_s.entry(key).or_insert([0.0; 3])[(done / 10).min(2)] += dt_s;
+            }
+        }
         explore_s[current_kind] += dt_s;
         if trace_commands && status.status >= SkillStatus::SUCCESS {
             if t.strategy.state.action == SkillCommand::TRAIN {
@@ -141,8 +164,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             {
                 let p = |o: &str, q: &str| t.perception.get(o, q).unwrap_or(f64::NAN);
                 println!(
-                    "      t {:.1} {} {:?} st {} pl {:.2} err {:.2} | q a {:.2} d {:.2} gd {:.2} behind {:.2} | way a {:.2} d {:.2} | g a {:.2} d {:.2} | robot ({:.2},{:.2}) pucks {:?}",
-                    before.time_s, status.skill_id, status.targets, status.status, status.progress, status.error,
+                    "      t {:.1} {} {:?} st {} step {} pl {:.2} err {:.2} | q a {:.2} d {:.2} gd {:.2} behind {:.2} | way a {:.2} d {:.2} | g a {:.2} d {:.2} | robot ({:.2},{:.2}) pucks {:?}",
+                    before.time_s, status.skill_id, status.targets, status.status,
+                    cores.amaf.running_step().map_or("-".to_string(), |(s, n)| format!("{}/{n}", s + 1)),
+                    status.progress, status.error,
                     p("puck0", "angle"), p("puck0", "distance"), p("puck0", "goal_distance"), p("puck0", "behind_angle"),
                     p("puck0_approach", "angle"), p("puck0_approach", "distance"),
                     p("goal", "angle"), p("goal", "distance"), before.robot.x_m, before.robot.y_m, before.pucks
@@ -279,6 +304,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     match first_multi {
         Some(k) => println!("first push ending with a multi-target skill offered: {k}"),
         None => println!("no multi-target skill offered by push {done}"),
+    }
+    for (k, v) in &step_s {
+        println!(
+            "steps: {k}: pushes 1-10 {:.1} s, 11-20 {:.1} s, 21-30 {:.1} s",
+            v[0], v[1], v[2]
+        );
     }
     let later = &times[times.len().min(1)..];
     println!(
