@@ -997,60 +997,56 @@ mod tests {
         assert!(e.contains("model_trim_mad"), "{e}");
     }
 
-    #[test]
-    fn carry_regress_factor_is_read_and_a_bad_one_named() {
-        let y = "eslas_amaf:\n  ros__parameters:\n    carry_regress_factor: 2.0\n";
-        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
-        assert_eq!(c.carry_regress_factor, 2.0);
-        assert_eq!(AmafConfig::default().carry_regress_factor, 0.0);
-        for v in ["0.5", "-1", ".nan"] {
-            let y = format!("eslas_amaf:\n  ros__parameters:\n    carry_regress_factor: {v}\n");
-            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
-            assert!(e.to_string().contains("carry_regress_factor"), "{v}: {e}");
+    /// `name: good` reads as `expect`, the default is `default`, and each of `bad` is
+    /// rejected with an error that names the parameter.
+    fn read_and_reject(name: &str, good: &str, expect: f64, default: f64, bad: &[&str]) {
+        let get = |c: &AmafConfig| match name {
+            "carry_regress_factor" => c.carry_regress_factor,
+            "reach_threshold_factor" => c.reach_threshold_factor,
+            "reach_angle_weight" => c.reach_angle_weight,
+            "approach_threshold_factor" => c.approach_threshold_factor,
+            other => panic!("no getter for {other}"),
+        };
+        let yaml = |v: &str| format!("eslas_amaf:\n  ros__parameters:\n    {name}: {v}\n");
+        let c = AmafConfig::from_yaml_str(&yaml(good), "eslas_amaf").unwrap();
+        assert_eq!(get(&c), expect, "{name}");
+        assert_eq!(get(&AmafConfig::default()), default, "{name}");
+        for v in bad {
+            let e = AmafConfig::from_yaml_str(&yaml(v), "eslas_amaf").unwrap_err();
+            assert!(e.to_string().contains(name), "{name} {v}: {e}");
         }
     }
 
     #[test]
-    fn reach_threshold_factor_is_read_and_a_bad_one_named() {
-        let y = "eslas_amaf:\n  ros__parameters:\n    reach_threshold_factor: 2\n";
-        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
-        assert_eq!(c.reach_threshold_factor, 2.0);
-        assert_eq!(AmafConfig::default().reach_threshold_factor, 1.0);
-        for v in ["0", "-1", ".nan", "x"] {
-            let y = format!("eslas_amaf:\n  ros__parameters:\n    reach_threshold_factor: {v}\n");
-            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
-            assert!(e.to_string().contains("reach_threshold_factor"), "{v}: {e}");
-        }
-    }
-
-    #[test]
-    fn reach_angle_weight_is_read_and_a_bad_one_named() {
-        let y = "eslas_amaf:\n  ros__parameters:\n    reach_angle_weight: 0.25\n";
-        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
-        assert_eq!(c.reach_angle_weight, 0.25);
-        assert_eq!(AmafConfig::default().reach_angle_weight, 1.0);
-        for v in ["-0.1", "1.5", ".nan"] {
-            let y = format!("eslas_amaf:\n  ros__parameters:\n    reach_angle_weight: {v}\n");
-            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
-            assert!(e.to_string().contains("reach_angle_weight"), "{v}: {e}");
-        }
-    }
-
-    #[test]
-    fn approach_threshold_factor_is_read_and_a_bad_one_named() {
-        let y = "eslas_amaf:\n  ros__parameters:\n    approach_threshold_factor: 1.5\n";
-        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
-        assert_eq!(c.approach_threshold_factor, 1.5);
-        assert_eq!(AmafConfig::default().approach_threshold_factor, 1.0);
-        for v in ["0", "-1", ".nan"] {
-            let y =
-                format!("eslas_amaf:\n  ros__parameters:\n    approach_threshold_factor: {v}\n");
-            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
-            assert!(
-                e.to_string().contains("approach_threshold_factor"),
-                "{v}: {e}"
-            );
-        }
+    fn step_factors_are_read_and_a_bad_one_named() {
+        read_and_reject(
+            "carry_regress_factor",
+            "2.0",
+            2.0,
+            0.0,
+            &["0.5", "-1", ".nan"],
+        );
+        read_and_reject(
+            "reach_threshold_factor",
+            "2",
+            2.0,
+            1.0,
+            &["0", "-1", ".nan", "x"],
+        );
+        read_and_reject(
+            "reach_angle_weight",
+            "0.25",
+            0.25,
+            1.0,
+            &["-0.1", "1.5", ".nan"],
+        );
+        read_and_reject(
+            "approach_threshold_factor",
+            "1.5",
+            1.5,
+            1.0,
+            &["0", "-1", ".nan"],
+        );
     }
 
     #[test]

@@ -1067,44 +1067,38 @@ mod tests {
             2,
             "trained on the lists it was built for"
         );
+        // the steps of the same approach carry built with `c`
+        let steps_with = |c: &AmafConfig| {
+            let (_, _, mut m) = two_of_three(&["puck0", "goal", "puck0_approach"]);
+            m.learn(&mut trials(), c);
+            match &m.actions[id].def {
+                ActionDef::Complex { steps, .. } => steps.clone(),
+                _ => panic!("not complex"),
+            }
+        };
         // a wider first step (`approach_threshold_factor`), the other steps unchanged
-        let (_, _, mut wide) = two_of_three(&["puck0", "goal", "puck0_approach"]);
-        let cfg3 = AmafConfig {
+        let s3 = steps_with(&AmafConfig {
             approach_threshold_factor: 3.0,
             ..cfg.clone()
-        };
-        wide.learn(&mut trials(), &cfg3);
-        let ActionDef::Complex { steps: s3, .. } = &wide.actions[id].def else {
-            panic!("not complex");
-        };
+        });
         assert!((s3[0].success_threshold - 3.0 * t).abs() < 1e-12);
         assert_eq!(s3[0].precondition_threshold, 8.0);
         assert!((s3[1].success_threshold - t).abs() < 1e-12);
         assert!((s3[2].success_threshold - t).abs() < 1e-12);
         // a wider second step (`reach_threshold_factor`), the other steps unchanged
-        let (_, _, mut wide2) = two_of_three(&["puck0", "goal", "puck0_approach"]);
-        let cfg2 = AmafConfig {
+        let s2 = steps_with(&AmafConfig {
             reach_threshold_factor: 2.0,
             ..cfg.clone()
-        };
-        wide2.learn(&mut trials(), &cfg2);
-        let ActionDef::Complex { steps: s2, .. } = &wide2.actions[id].def else {
-            panic!("not complex");
-        };
+        });
         assert!((s2[0].success_threshold - t).abs() < 1e-12);
         assert!((s2[1].success_threshold - 2.0 * t).abs() < 1e-12);
         assert!(s2[1].precondition_threshold > s2[1].success_threshold);
         assert!((s2[2].success_threshold - t).abs() < 1e-12);
         // the second step's angle reference at `reach_angle_weight`, the others at 1
-        let (_, _, mut light) = two_of_three(&["puck0", "goal", "puck0_approach"]);
-        let cfg_w = AmafConfig {
+        let sw = steps_with(&AmafConfig {
             reach_angle_weight: 0.25,
             ..cfg.clone()
-        };
-        light.learn(&mut trials(), &cfg_w);
-        let ActionDef::Complex { steps: sw, .. } = &light.actions[id].def else {
-            panic!("not complex");
-        };
+        });
         let w = |st: &StepDef, p: &str| {
             st.references
                 .iter()
