@@ -50,6 +50,7 @@ fn main() {
         t0.elapsed().as_secs_f64()
     );
     let mut pushes = Vec::new();
+    let every = std::env::var_os("EVAL_ALL_LISTS").is_some();
     for a in amaf.knowledge().actions.actions.values() {
         let st: Vec<String> = a
             .stats
@@ -63,7 +64,6 @@ fn main() {
             .collect();
         println!("  {}: {}", a.id, st.join("; "));
         if matches!(a.def, ActionDef::Complex { targets: 2.., .. }) {
-            let every = std::env::var_os("EVAL_ALL_LISTS").is_some();
             for key in a
                 .stats
                 .keys()

@@ -997,16 +997,16 @@ mod tests {
         assert!(e.contains("model_trim_mad"), "{e}");
     }
 
-    /// `name: good` reads as `expect`, the default is `default`, and each of `bad` is
-    /// rejected with an error that names the parameter.
-    fn read_and_reject(name: &str, good: &str, expect: f64, default: f64, bad: &[&str]) {
-        let get = |c: &AmafConfig| match name {
-            "carry_regress_factor" => c.carry_regress_factor,
-            "reach_threshold_factor" => c.reach_threshold_factor,
-            "reach_angle_weight" => c.reach_angle_weight,
-            "approach_threshold_factor" => c.approach_threshold_factor,
-            other => panic!("no getter for {other}"),
-        };
+    /// `name: good` reads as `expect` (through `get`), the default is `default`, and each of
+    /// `bad` is rejected with an error that names the parameter.
+    fn read_and_reject(
+        name: &str,
+        get: fn(&AmafConfig) -> f64,
+        good: &str,
+        expect: f64,
+        default: f64,
+        bad: &[&str],
+    ) {
         let yaml = |v: &str| format!("eslas_amaf:\n  ros__parameters:\n    {name}: {v}\n");
         let c = AmafConfig::from_yaml_str(&yaml(good), "eslas_amaf").unwrap();
         assert_eq!(get(&c), expect, "{name}");
@@ -1021,6 +1021,7 @@ mod tests {
     fn step_factors_are_read_and_a_bad_one_named() {
         read_and_reject(
             "carry_regress_factor",
+            |c| c.carry_regress_factor,
             "2.0",
             2.0,
             0.0,
@@ -1028,6 +1029,7 @@ mod tests {
         );
         read_and_reject(
             "reach_threshold_factor",
+            |c| c.reach_threshold_factor,
             "2",
             2.0,
             1.0,
@@ -1035,6 +1037,7 @@ mod tests {
         );
         read_and_reject(
             "reach_angle_weight",
+            |c| c.reach_angle_weight,
             "0.25",
             0.25,
             1.0,
@@ -1042,6 +1045,7 @@ mod tests {
         );
         read_and_reject(
             "approach_threshold_factor",
+            |c| c.approach_threshold_factor,
             "1.5",
             1.5,
             1.0,

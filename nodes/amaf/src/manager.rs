@@ -594,22 +594,22 @@ impl ActionManager {
                         precondition_threshold: s_r(t),
                         actions,
                     };
+                    // "reach" step t (acting on target t alone) at `factor` x t_R; its
+                    // precondition stays above that threshold
+                    let reach = |t: usize, factor: f64| {
+                        let threshold = t_r * factor;
+                        StepDef {
+                            success_threshold: threshold,
+                            precondition_threshold: s_r(t).max(threshold * (1.0 + 1e-9)),
+                            ..step(t, set.actions(t))
+                        }
+                    };
                     // the approach point needs only to be reached, not faced exactly: its
                     // step may end at a wider threshold (`approach_threshold_factor`)
-                    let t_z = t_r * cfg.approach_threshold_factor;
-                    let first = StepDef {
-                        success_threshold: t_z,
-                        precondition_threshold: s_r(0).max(t_z * (1.0 + 1e-9)),
-                        ..step(0, set.actions(0))
-                    };
+                    let first = reach(0, cfg.approach_threshold_factor);
                     // the step before the carry, at its own threshold (`reach_threshold_factor`)
-                    let t_x = t_r * cfg.reach_threshold_factor;
-                    // ... and its angular references at `reach_angle_weight`
-                    let mut second = StepDef {
-                        success_threshold: t_x,
-                        precondition_threshold: s_r(1).max(t_x * (1.0 + 1e-9)),
-                        ..step(1, set.actions(1))
-                    };
+                    // and with its angular references at `reach_angle_weight`
+                    let mut second = reach(1, cfg.reach_threshold_factor);
                     for r in &mut second.references {
                         if cfg.is_angular(&r.property) {
                             r.weight = cfg.reach_angle_weight;

@@ -14,7 +14,7 @@
 //! `CTF_TRACE_Q` (every region's values), `CTF_TRACE_AMAF` (AMAF's decision counts and target lists),
 //! `CTF_TRACE_SKILL=<id prefix>` (every second of a running skill), `CTF_TRACE_STUCK`
 //! (poses every 30 s). At the end: the sim seconds each step of a commanded multi-step skill
-//! ran, by tens of pushes.
+//! ran, by tens of pushes and by whether the puck was within 1 m of a wall.
 
 use eslas_experiment::config::load_layer_configs_checked;
 use eslas_experiment::pipeline::{Condition, EslasCores};
@@ -48,6 +48,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut ends: BTreeMap<String, (u32, u32)> = BTreeMap::new();
     let mut adapt: BTreeMap<String, u32> = BTreeMap::new();
     let mut step_s: BTreeMap<String, [f64; 3]> = BTreeMap::new();
+    let (hw, hh) = (
+        cfg.world.arena_width_m / 2.0,
+        cfg.world.arena_height_m / 2.0,
+    );
     let mut times = Vec::new();
     // the first push at whose end a skill on two or more targets was offered
     let mut first_multi: Option<usize> = None;
@@ -107,10 +111,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if t.strategy.state.action != SkillCommand::TRAIN {
             if let Some((step, n)) = cores.amaf.running_step().filter(|(_, n)| *n > 1) {
                 // ... split by where the puck is: within 1 m of a wall or farther
-                let (hw, hh) = (
-                    cfg.world.arena_width_m / 2.0,
-                    cfg.world.arena_height_m / 2.0,
-                );
                 let near = before
                     .pucks
                     .first()
