@@ -88,14 +88,18 @@ pub const APPROACH_STANDOFF_M: f64 = 0.7;
 /// The approach way's geometry ([`crate::geom::approach_path`]): the circle of
 /// [`APPROACH_STANDOFF_M`] round the puck, the contact point 0.3 m behind the puck centre
 /// (the robot's front at the puck's edge: 0.22 + 0.15 m, less a little so the way's end is
-/// reached only by touching), a 20 degree funnel at least 0.15 m either side of the push
-/// line (the puck's radius), a 30 degree lead, and in the funnel the aim 0.5 m ahead.
+/// reached only by touching), a 20 degree funnel at least 0.25 m either side of the push
+/// line, a 30 degree lead, and in the funnel the aim 0.5 m ahead. The funnel's 0.25 m
+/// (0.15 m, the puck's radius, before 2026-12-21) lets a robot that arrives at the
+/// approach point at an angle turn onto the push line without leaving the funnel, where
+/// the way's length would jump by the circle round the puck: learning's pushes 21-30
+/// 6.5 s faster on 64 seeds (nodes/experiment/README.md, "The funnel's width").
 pub const APPROACH_GEOMETRY: crate::geom::ApproachGeometry = crate::geom::ApproachGeometry {
     standoff_m: APPROACH_STANDOFF_M,
     contact_m: 0.3,
     funnel_rad: 20.0 * std::f64::consts::PI / 180.0,
     lead_rad: 30.0 * std::f64::consts::PI / 180.0,
-    funnel_half_width_m: 0.15,
+    funnel_half_width_m: 0.25,
     aim_ahead_m: 0.5,
 };
 
