@@ -87,6 +87,7 @@ eslas_strategy:
     theta_f: 0.01              # paper Sec. V
     optimism_visits: 40        # tries of each (region, skill) before its model is trusted (3, 10, 20, 60 measured slower: nodes/experiment/README.md)
     train_optimism_visits: 320 # ... and of each (region, train) (1, 3, 20, 40 slower on 8-16 seeds; 160 against 80: pushes 2-10 faster, fewer timeouts on 64 seeds; 320 against 160: pushes 2-10 -7.5 s, all 30 -2.8 s on 128 seeds, pushes 21-30 the same: nodes/experiment/README.md)
+    multi_target_optimism_visits: 160 # ... and of each (region, skill on two or more objects): the carry stays the region's choice for longer (0 = optimism_visits; 40 gets slower after push 30, 160: pushes 31-60 -6.3 s on held-out seeds 17-48, pushes 21-30 the same on 128 seeds: nodes/experiment/README.md)
     skill_commitment: true     # a running skill is not preempted at theta_o/theta_r/theta_t (README: measured)
     commit_max_s: 30.0         # ... for at most 30 s, then chosen again (a stuck skill is replaced)
     commit_lapse_restarts: false # ... and a skill chosen again at the lapse keeps running (a restarted approach_carry starts over: README)

@@ -335,18 +335,13 @@ fn choice_kind(
     else {
         return 3;
     };
-    let cfg = core.config();
-    let bound = if train {
-        cfg.train_optimism_visits
-    } else {
-        cfg.optimism_visits
+    let Some(st) = core.strategy(&state.drive) else {
+        return if train { 0 } else { 2 };
     };
-    let n = core
-        .strategy(&state.drive)
-        .and_then(|st| {
-            let s = u32::try_from(state.region).ok()?;
-            st.model().sa(s, a as u32).map(|x| x.n)
-        })
+    let bound = st.planner().optimism_visits(a as u32, st.plan_params());
+    let n = u32::try_from(state.region)
+        .ok()
+        .and_then(|s| st.model().sa(s, a as u32).map(|x| x.n))
         .unwrap_or(0);
     usize::from(n >= bound) + if train { 0 } else { 2 }
 }

@@ -149,6 +149,10 @@ pub struct StrategyConfig {
     /// n(s, train) < this (`train` is an exploration action itself: every trial is spent on
     /// AMAF's most interesting list, so its value in a region is learned from fewer visits).
     pub train_optimism_visits: u32,
+    /// Optimism for skills on two or more target objects (a composed skill such as
+    /// carrying the puck to the goal): (s, a) is untried while n(s, a) < this.
+    /// 0 = `optimism_visits` (the default).
+    pub multi_target_optimism_visits: u32,
     /// Optimism: untried pairs are optimistic in the backups too (true: Moore & Atkeson,
     /// optimism propagates to predecessors and draws the robot toward regions with untried
     /// pairs), or only in the decision where they are available (false: a backup uses
@@ -252,6 +256,7 @@ impl Default for StrategyConfig {
             optimistic_value: 100.0,
             optimism_visits: 10,
             train_optimism_visits: 10,
+            multi_target_optimism_visits: 0,
             optimism_in_backups: true,
             epsilon_start: 0.3,
             epsilon_decay: 0.999,

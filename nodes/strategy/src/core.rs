@@ -479,6 +479,7 @@ impl StrategyCore {
                 self.strategies.insert(d.name.clone(), s);
             }
         }
+        self.sync_multi_target();
         let mu: MotivationVector = m.drives.iter().map(|d| (d.name.clone(), d.mu)).collect();
         if let Some(last) = self.last_time_s {
             if t < last {
@@ -722,6 +723,18 @@ impl StrategyCore {
 
     pub(crate) fn insert_restored(&mut self, name: String, st: Strategy) {
         self.strategies.insert(name, st);
+        self.sync_multi_target();
+    }
+
+    /// Tell every strategy's planner which actions are skills on two or more targets
+    /// (their optimism bound is `multi_target_optimism_visits`). The action list only
+    /// grows and an action's targets never change, so a length check finds the change.
+    fn sync_multi_target(&mut self) {
+        for s in self.strategies.values_mut() {
+            if s.planner().multi_target_len() != self.actions.len() {
+                s.set_multi_target(self.actions.iter().map(|d| d.targets.len() >= 2).collect());
+            }
+        }
     }
 
     pub(crate) fn set_restored_counters(

@@ -136,6 +136,10 @@ impl Strategy {
             optimistic_value: cfg.optimistic_value,
             optimism_visits: cfg.optimism_visits,
             train_optimism_visits: cfg.train_optimism_visits,
+            multi_target_optimism_visits: match cfg.multi_target_optimism_visits {
+                0 => cfg.optimism_visits,
+                n => n,
+            },
             optimism_in_backups: cfg.optimism_in_backups,
             sweep_epsilon: cfg.sweep_epsilon,
             max_backups: cfg.max_backups,
@@ -226,6 +230,12 @@ impl Strategy {
     /// The region of the interaction in progress.
     pub fn current_region(&self) -> Option<RegionId> {
         self.pending.and_then(|p| self.regions.region_of_point(p))
+    }
+
+    /// Which actions (by index) are skills on two or more target objects (their own
+    /// optimism bound, `multi_target_optimism_visits`).
+    pub fn set_multi_target(&mut self, flags: Vec<bool>) {
+        self.planner.set_multi_target(flags);
     }
 
     /// V(s).

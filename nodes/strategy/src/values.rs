@@ -42,6 +42,9 @@ pub struct PlanParams {
     pub optimism_visits: u32,
     /// (s, `train`) is untried while n(s, train) < this.
     pub train_optimism_visits: u32,
+    /// (s, a) of a skill on two or more target objects is untried while n(s, a) < this
+    /// (see [`Planner::set_multi_target`]).
+    pub multi_target_optimism_visits: u32,
     /// Untried pairs are optimistic in backups too (else only in decisions).
     pub optimism_in_backups: bool,
     /// Priorities below this are not queued.
@@ -95,6 +98,8 @@ pub struct Planner {
     heap: BinaryHeap<Entry>,
     prio: HashMap<RegionId, f64>,
     v_max: f64,
+    /// Per action index: a skill on two or more target objects.
+    multi_target: Vec<bool>,
     /// Backups done since creation.
     pub backups_total: u64,
 }
@@ -103,6 +108,29 @@ impl Planner {
     /// No values (every V = 0).
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Which actions (by index) are skills on two or more target objects: their pairs use
+    /// `multi_target_optimism_visits` as the optimism bound. Actions past the end of
+    /// `flags` use `optimism_visits`.
+    pub fn set_multi_target(&mut self, flags: Vec<bool>) {
+        self.multi_target = flags;
+    }
+
+    /// Number of actions [`Planner::set_multi_target`] described.
+    pub fn multi_target_len(&self) -> usize {
+        self.multi_target.len()
+    }
+
+    /// The optimism bound of action `a`: (s, a) is untried while n(s, a) is below it.
+    pub fn optimism_visits(&self, a: ActionIdx, p: &PlanParams) -> u32 {
+        if a == TRAIN_IDX {
+            p.train_optimism_visits
+        } else if self.multi_target.get(a as usize).copied().unwrap_or(false) {
+            p.multi_target_optimism_visits
+        } else {
+            p.optimism_visits
+        }
     }
 
     /// V(s) (0 for an unknown region).
@@ -146,11 +174,7 @@ impl Planner {
         let optimistic = p.optimistic_value.max(self.v_max);
         for &a in avail {
             let sa = model.sa(s, a).filter(|x| x.n > 0);
-            let visits = if a == TRAIN_IDX {
-                p.train_optimism_visits
-            } else {
-                p.optimism_visits
-            };
+            let visits = self.optimism_visits(a, p);
             match (p.exploration, sa) {
                 (ExplorationKind::Optimism | ExplorationKind::OptimismEpsilon, sa)
                     if optimism && sa.map_or(0, |x| x.n) < visits =>
@@ -332,6 +356,7 @@ mod tests {
         optimistic_value: 100.0,
         optimism_visits: 1,
         train_optimism_visits: 1,
+        multi_target_optimism_visits: 1,
         optimism_in_backups: true,
         sweep_epsilon: 1e-9,
         max_backups: 100,
@@ -483,6 +508,29 @@ mod tests {
         let (a, q) = pl.greedy(&m, 0, &[0, 1, 2], &p3).unwrap();
         assert_ne!(a, TRAIN_IDX);
         assert_eq!(q, 100.0);
+    }
+
+    #[test]
+    fn multi_target_skills_have_their_own_bound() {
+        let m = world();
+        let p = PlanParams {
+            optimism_visits: 1,
+            train_optimism_visits: 1,
+            multi_target_optimism_visits: 2,
+            ..OPTIMISM
+        };
+        let mut pl = Planner::new();
+        // no flags: action 1 (1 visit) is trusted, only the untried action 2 is optimistic
+        assert_eq!(pl.optimism_visits(1, &p), 1);
+        assert_eq!(pl.greedy(&m, 0, &[1, 2], &p), Some((2, 100.0)));
+        // action 1 on several targets: 2 visits needed, so it is optimistic too and, the
+        // earlier of the tie, greedy
+        pl.set_multi_target(vec![false, true, false]);
+        assert_eq!(pl.multi_target_len(), 3);
+        assert_eq!(pl.optimism_visits(1, &p), 2);
+        assert_eq!(pl.optimism_visits(0, &p), 1);
+        assert_eq!(pl.optimism_visits(7, &p), 1);
+        assert_eq!(pl.greedy(&m, 0, &[1, 2], &p), Some((1, 100.0)));
     }
 
     #[test]

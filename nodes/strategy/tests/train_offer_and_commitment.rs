@@ -408,3 +408,57 @@ fn a_skill_that_succeeds_at_once_is_left_out_of_the_next_decision() {
     assert!(on.len() > 50, "{on:?}");
     assert_eq!(repeats(&on), 0, "{on:?}");
 }
+
+/// Ticks (of the first `ticks`) in which each skill runs, choosing again at every
+/// interaction end (no commitment).
+fn running_ticks(cfg: StrategyConfig, cat: &SkillCatalog, ticks: u64) -> Vec<String> {
+    let mut core = StrategyCore::new(cfg).unwrap();
+    (0..ticks)
+        .map(|k| {
+            let c = (k == 0).then(|| cat.clone());
+            core.process(&input(k, c, None)).state.action
+        })
+        .collect()
+}
+
+#[test]
+fn multi_target_skills_have_their_own_optimism_bound() {
+    let cat = SkillCatalog {
+        version: 1,
+        skills: vec![on("basic_a", &["puck"]), on("carry", &["puck", "goal"])],
+        ..Default::default()
+    };
+    let base = StrategyConfig {
+        tie_order: TieOrder::MultiTargetFirst,
+        optimism_visits: 2,
+        train_optimism_visits: 2,
+        ..config()
+    };
+    let count = |v: &[String], id: &str| v.iter().filter(|a| *a == id).count();
+    // 0 (the default): the multi-target skill has the bound of the other skills
+    let same = running_ticks(base.clone(), &cat, 40);
+    let own = running_ticks(
+        StrategyConfig {
+            multi_target_optimism_visits: 8,
+            ..base.clone()
+        },
+        &cat,
+        40,
+    );
+    let explicit_same = running_ticks(
+        StrategyConfig {
+            multi_target_optimism_visits: 2,
+            ..base
+        },
+        &cat,
+        40,
+    );
+    assert_eq!(same, explicit_same);
+    // one region, every pair untried: the multi-target skill runs first (tie order) until
+    // it has its bound of visits, then `train` (2) and the one-target skill (2) follow
+    let leading = |v: &[String]| v.iter().take_while(|a| *a == "carry").count();
+    assert_eq!(leading(&same), 2, "{same:?}");
+    assert_eq!(leading(&own), 8, "{own:?}");
+    assert_eq!(own[8..12], ["train", "train", "basic_a", "basic_a"]);
+    assert_eq!(count(&own, "train"), count(&same, "train"));
+}
