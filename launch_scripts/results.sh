@@ -6,8 +6,12 @@
 #   launch_scripts/results.sh [--experiments N] [--pushes K] [--seed S] [--out DIR]
 #                             [--conditions "learning manual oracle smdp-q"] [--amaf-state FILE]
 #                             [--learning-experiments N] [--learning-pushes K]
+#                             [--long-experiments N] [--long-pushes K]
 #
 # --learning-*: a smaller protocol for the (slow) learning condition only; the page says so.
+# --long-*: a longer run of the learning condition (default 64 x 60, from the same seed),
+# reported per block of 10 pushes in a section of its own: does the learner stay
+# converged past the protocol's push 30? --long-experiments 0 leaves it out.
 #
 # Fig. 16 is drawn from an AMAF knowledge file (--amaf-state, default: the newest
 # results/ctf-*/state/amaf.json that launch_scripts/ctf.sh left).
@@ -15,6 +19,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 experiments=200 pushes=30 seed=1 out=results/protocol amaf_state="" lexp="" lpush="" conditions="learning manual oracle smdp-q"
+long_exp=64 long_push=60
 while [ $# -gt 0 ]; do
   case "$1" in
     --experiments) experiments=$2; shift 2 ;;
@@ -25,6 +30,8 @@ while [ $# -gt 0 ]; do
     --amaf-state) amaf_state=$2; shift 2 ;;
     --learning-experiments) lexp=$2; shift 2 ;;
     --learning-pushes) lpush=$2; shift 2 ;;
+    --long-experiments) long_exp=$2; shift 2 ;;
+    --long-pushes) long_push=$2; shift 2 ;;
     *) echo "results.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -38,6 +45,13 @@ for c in $conditions; do
     --seed "$seed" --out "$out/$c"
   runs+=("$out/$c")
 done
+longer=()
+if [ "$long_exp" -gt 0 ]; then
+  echo "results.sh: learning, longer run, $long_exp x $long_push" >&2
+  ./target/release/eslas_experiment --condition learning --experiments "$long_exp" \
+    --pushes "$long_push" --seed "$seed" --out "$out/learning-long"
+  longer=(--longer "$out/learning-long")
+fi
 mkdir -p docs/figures
 extra=$(mktemp)
 [ -n "$amaf_state" ] || amaf_state=$(ls -t results/ctf-*/state/amaf.json 2>/dev/null | head -n 1 || true)
@@ -57,6 +71,7 @@ fi
 cmd="launch_scripts/results.sh --experiments $experiments --pushes $pushes --seed $seed"
 [ -z "$lexp" ] || cmd="$cmd --learning-experiments $lexp"
 [ -z "$lpush" ] || cmd="$cmd --learning-pushes $lpush"
+[ "$long_exp" = 64 ] && [ "$long_push" = 60 ] || cmd="$cmd --long-experiments $long_exp --long-pushes $long_push"
 ./target/release/eslas_report --command "$cmd" \
-  --markdown docs/RESULTS.md --figures docs/figures --append "$extra" "${runs[@]}"
+  --markdown docs/RESULTS.md --figures docs/figures --append "$extra" "${longer[@]}" "${runs[@]}"
 rm -f "$extra"

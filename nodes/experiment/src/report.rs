@@ -67,6 +67,19 @@ fn target_unless(
 
 /// The Markdown of docs/RESULTS.md for the runs of every condition.
 pub fn results_markdown(runs: &[Summary], command: &str, figures_dir: &str, extra: &str) -> String {
+    results_markdown_with_longer(runs, None, command, figures_dir, extra)
+}
+
+/// [`results_markdown`] with a section on a longer run of one condition (more pushes than
+/// the protocol's, e.g. `learning` for 60): its mean push time per block of 10 pushes, to
+/// show whether the learner stays converged past push 30.
+pub fn results_markdown_with_longer(
+    runs: &[Summary],
+    longer: Option<&Summary>,
+    command: &str,
+    figures_dir: &str,
+    extra: &str,
+) -> String {
     let mut o = String::new();
     let _ = writeln!(o, "# ESLAS results: Capture-The-Flag (paper Sec. V)\n");
     let _ = writeln!(
@@ -218,6 +231,9 @@ pub fn results_markdown(runs: &[Summary], command: &str, figures_dir: &str, extr
             .zip(conv(manual))
             .map_or("-".into(), |(a, b)| format!("{:.2}", a / b))
     );
+    if let Some(l) = longer {
+        o.push_str(&longer_markdown(l));
+    }
     let _ = writeln!(o, "\n## Figures\n");
     for (f, what) in [
         (
@@ -240,6 +256,50 @@ pub fn results_markdown(runs: &[Summary], command: &str, figures_dir: &str, extr
         "\nConverged = mean over pushes {}-{} (the last third for runs of fewer than 30 pushes).",
         converged_range(30).start + 1,
         converged_range(30).end
+    );
+    o
+}
+
+/// Mean push time per block of 10 pushes (the last block may be shorter), index 0 =
+/// pushes 1-10: the mean of the per-push means over the experiments.
+pub fn block_means(s: &Summary) -> Vec<(usize, usize, f64)> {
+    s.push_time_mean_s
+        .chunks(10)
+        .enumerate()
+        .map(|(b, c)| {
+            (
+                10 * b + 1,
+                10 * b + c.len(),
+                c.iter().sum::<f64>() / c.len() as f64,
+            )
+        })
+        .collect()
+}
+
+/// The section on a longer run (see [`results_markdown_with_longer`]).
+fn longer_markdown(s: &Summary) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "\n## Beyond the protocol: a longer run\n");
+    let _ = writeln!(
+        o,
+        "`{}`, {} experiments x {} pushes from seed {} (`eslas_experiment --condition {} \
+         --experiments {} --pushes {} --seed {}`): the mean push time over each block of 10 \
+         pushes (the mean of the per-push means over the experiments), seconds of sim time. \
+         The protocol calls pushes 21-30 converged; a learner that has converged stays there.\n",
+        s.condition, s.experiments, s.pushes, s.seed, s.condition, s.experiments, s.pushes, s.seed
+    );
+    let blocks = block_means(s);
+    let head: Vec<String> = blocks.iter().map(|(a, b, _)| format!("{a}-{b}")).collect();
+    let _ = writeln!(o, "| pushes | {} |", head.join(" | "));
+    let _ = writeln!(o, "|---|{}", "---|".repeat(blocks.len()));
+    let cells: Vec<String> = blocks.iter().map(|(_, _, m)| format!("{m:.1}")).collect();
+    let _ = writeln!(o, "| mean push time, s | {} |", cells.join(" | "));
+    let _ = writeln!(
+        o,
+        "\n{:.2} % of its pushes delivered within the timeout; {:.1} s wall for {:.0} sim s.",
+        100.0 * s.success_rate,
+        s.wall_s,
+        s.sim_s
     );
     o
 }
@@ -269,6 +329,35 @@ mod tests {
             series_experience_mean: vec![],
             series_reward_per_s_mean: vec![],
         }
+    }
+
+    #[test]
+    fn a_longer_run_is_reported_in_blocks_of_ten_pushes() {
+        // 25 pushes: 1-10 at 50 s, 11-20 at 20 s, 21-25 at 10 s
+        let means: Vec<f64> = (0..25)
+            .map(|i| match i {
+                0..10 => 50.0,
+                10..20 => 20.0,
+                _ => 10.0,
+            })
+            .collect();
+        let long = summary("learning", means);
+        assert_eq!(
+            block_means(&long),
+            vec![(1, 10, 50.0), (11, 20, 20.0), (21, 25, 10.0)]
+        );
+        let runs = vec![summary("learning", vec![40.0; 30])];
+        let md = results_markdown_with_longer(&runs, Some(&long), "cmd", "figures", "");
+        assert!(md.contains("## Beyond the protocol: a longer run"), "{md}");
+        assert!(md.contains("| pushes | 1-10 | 11-20 | 21-25 |"), "{md}");
+        assert!(
+            md.contains("| mean push time, s | 50.0 | 20.0 | 10.0 |"),
+            "{md}"
+        );
+        assert!(md.contains("--experiments 2 --pushes 25 --seed 1"), "{md}");
+        // the section comes before the figures, and only when asked for
+        assert!(md.find("a longer run") < md.find("## Figures"));
+        assert!(!results_markdown(&runs, "cmd", "figures", "").contains("longer run"));
     }
 
     #[test]

@@ -8,7 +8,9 @@ use clap::Parser;
 use eslas_experiment::config::load_layer_configs_checked;
 use eslas_experiment::pipeline::{run_experiment, Condition, ExperimentParams, LayerConfigs};
 use eslas_experiment::plots;
-use eslas_experiment::summary::{write_pushes_csv, write_summary, ExperimentResult, Summary};
+use eslas_experiment::summary::{
+    converged_range, write_pushes_csv, write_summary, ExperimentResult, Summary,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -148,13 +150,16 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(s) => {
             let first = s.push_time_mean_s.first().copied().unwrap_or(f64::NAN);
+            let conv = converged_range(s.pushes);
             println!(
-                "{}: {} experiments x {} pushes: first push {:.1} s, converged (pushes 21-30) {:.1} s, \
+                "{}: {} experiments x {} pushes: first push {:.1} s, converged (pushes {}-{}) {:.1} s, \
                  delivered {:.1} %, regions {:.1}, experience {:.0}, sim {:.0} s in {:.1} s wall ({:.0}x)",
                 s.condition,
                 s.experiments,
                 s.pushes,
                 first,
+                conv.start + 1,
+                conv.end,
                 s.converged_push_time_s,
                 100.0 * s.success_rate,
                 s.regions_final_mean,

@@ -2,11 +2,11 @@
 //! docs/RESULTS.md and the combined Fig. 13-15.
 //!
 //! `eslas_report --command "<what produced the runs>" --markdown docs/RESULTS.md
-//!  --figures docs/figures RUN_DIR...`
+//!  --figures docs/figures [--longer LONG_RUN_DIR] RUN_DIR...`
 
 use clap::Parser;
 use eslas_experiment::plots;
-use eslas_experiment::report::results_markdown;
+use eslas_experiment::report::results_markdown_with_longer;
 use eslas_experiment::summary::read_summary;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -32,6 +32,10 @@ struct Cli {
     /// Markdown file whose text is appended (e.g. benchmark figures).
     #[arg(long)]
     append: Option<PathBuf>,
+    /// Run folder (summary.json) of a longer run of one condition, reported per block of
+    /// 10 pushes in a section of its own (not in the figures or the targets).
+    #[arg(long)]
+    longer: Option<PathBuf>,
 }
 
 fn run(cli: &Cli) -> Result<(), String> {
@@ -54,7 +58,11 @@ fn run(cli: &Cli) -> Result<(), String> {
         &cli.figures,
         cli.markdown.parent().unwrap_or(Path::new(".")),
     );
-    let md = results_markdown(&runs, &cli.command, &rel, &extra);
+    let longer = match &cli.longer {
+        Some(r) => Some(read_summary(&r.join("summary.json")).map_err(|e| e.to_string())?),
+        None => None,
+    };
+    let md = results_markdown_with_longer(&runs, longer.as_ref(), &cli.command, &rel, &extra);
     std::fs::write(&cli.markdown, md).map_err(|e| format!("{}: {e}", cli.markdown.display()))?;
     Ok(())
 }
