@@ -19,7 +19,8 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 experiments=200 pushes=30 seed=1 out=results/protocol amaf_state="" lexp="" lpush="" conditions="learning manual oracle smdp-q"
-long_exp=64 long_push=60
+long_exp_default=64 long_push_default=60
+long_exp=$long_exp_default long_push=$long_push_default
 while [ $# -gt 0 ]; do
   case "$1" in
     --experiments) experiments=$2; shift 2 ;;
@@ -71,7 +72,7 @@ fi
 cmd="launch_scripts/results.sh --experiments $experiments --pushes $pushes --seed $seed"
 [ -z "$lexp" ] || cmd="$cmd --learning-experiments $lexp"
 [ -z "$lpush" ] || cmd="$cmd --learning-pushes $lpush"
-[ "$long_exp" = 64 ] && [ "$long_push" = 60 ] || cmd="$cmd --long-experiments $long_exp --long-pushes $long_push"
+[ "$long_exp" = "$long_exp_default" ] && [ "$long_push" = "$long_push_default" ] || cmd="$cmd --long-experiments $long_exp --long-pushes $long_push"
 ./target/release/eslas_report --command "$cmd" \
   --markdown docs/RESULTS.md --figures docs/figures --append "$extra" "${longer[@]}" "${runs[@]}"
 rm -f "$extra"

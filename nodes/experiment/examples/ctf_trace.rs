@@ -252,7 +252,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .collect();
             let multi: Vec<String> = offered
                 .iter()
-                .filter(|d| d.targets.len() >= 2)
+                .filter(|d| d.is_multi_target())
                 .map(|d| format!("{}@{}", d.skill_id, d.targets.join(",")))
                 .collect();
             if !multi.is_empty() && first_multi.is_none() {

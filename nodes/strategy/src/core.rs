@@ -137,6 +137,14 @@ pub struct ActionDef {
     pub available: bool,
 }
 
+impl ActionDef {
+    /// A skill on two or more target objects (a multi-target skill: first in
+    /// `tie_order: multi_target_first`, optimism bound `multi_target_optimism_visits`).
+    pub fn is_multi_target(&self) -> bool {
+        self.targets.len() >= 2
+    }
+}
+
 #[derive(Debug, Clone)]
 struct Open {
     id: InteractionId,
@@ -271,13 +279,10 @@ impl StrategyCore {
             .collect();
         if self.cfg.tie_order == TieOrder::MultiTargetFirst {
             // more targets first; train between the multi- and the one-target skills
-            let group = |a: &ActionIdx| {
-                let n = self.actions.get(*a as usize).map_or(0, |d| d.targets.len());
-                match n {
-                    _ if *a == TRAIN_IDX => (1, Reverse(0)),
-                    n if n >= 2 => (0, Reverse(n)),
-                    _ => (2, Reverse(0)),
-                }
+            let group = |a: &ActionIdx| match self.actions.get(*a as usize) {
+                _ if *a == TRAIN_IDX => (1, Reverse(0)),
+                Some(d) if d.is_multi_target() => (0, Reverse(d.targets.len())),
+                _ => (2, Reverse(0)),
             };
             avail.sort_by_key(group);
         }
@@ -732,7 +737,12 @@ impl StrategyCore {
     fn sync_multi_target(&mut self) {
         for s in self.strategies.values_mut() {
             if s.planner().multi_target_len() != self.actions.len() {
-                s.set_multi_target(self.actions.iter().map(|d| d.targets.len() >= 2).collect());
+                s.set_multi_target(
+                    self.actions
+                        .iter()
+                        .map(ActionDef::is_multi_target)
+                        .collect(),
+                );
             }
         }
     }
