@@ -7,7 +7,7 @@
 //! use eslas_runtime::{ros_info, ros_warn, shutdown_signal, Node, Qos, RosArgs};
 //! use eslas_msgs::geometry_msgs::Twist;
 //!
-//! #[tokio::main]
+//! #[tokio::main(flavor = "current_thread")] // why: `run_node`'s doc
 //! async fn main() -> std::process::ExitCode {
 //!     let args = match RosArgs::from_env() {
 //!         Ok(a) => a,

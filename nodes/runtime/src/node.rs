@@ -301,7 +301,7 @@ where
 /// use eslas_runtime::{ros_info, shutdown_signal, Node, Qos, RosArgs};
 /// use eslas_msgs::{Motivation, Perception};
 ///
-/// #[tokio::main]
+/// #[tokio::main(flavor = "current_thread")]
 /// async fn main() -> Result<(), Box<dyn std::error::Error>> {
 ///     let args = RosArgs::from_env()?;
 ///     let node = Node::new("eslas_motivation", &args)?;
@@ -740,9 +740,17 @@ pub async fn shutdown_signal() -> &'static str {
 /// the node down so that peers see it leave. Exit codes: 0 done, 1 failure, 2 bad command
 /// line.
 ///
+/// The node binaries run it on tokio's `current_thread` runtime: RustDDS moves every
+/// sample through its own event-loop thread anyway, and a second tokio worker only adds
+/// thread wake-ups per message. Measured in `launch_scripts/bench_dds.sh --pushes 3`,
+/// three interleaved pairs: 79.3 / 87.3 / 86.4x against 69.2 / 75.9 / 81.0x real time with
+/// the multi-thread runtime, 12 % less CPU per tick (docs/benchmarks.md). A node whose
+/// work blocks for long (AMAF's inline learning pass in lockstep) only delays the
+/// spinner's parameter services meanwhile; DDS traffic runs on RustDDS's threads.
+///
 /// ```no_run
 /// # async fn run(_node: &eslas_runtime::Node) -> Result<(), String> { Ok(()) }
-/// #[tokio::main]
+/// #[tokio::main(flavor = "current_thread")]
 /// async fn main() -> std::process::ExitCode {
 ///     eslas_runtime::run_node("my_node", run).await
 /// }

@@ -145,7 +145,7 @@ async fn run(node: &Node) -> Result<(), String> {
     result
 }
 
-#[tokio::main]
+#[tokio::main(flavor = "current_thread")]
 async fn main() -> ExitCode {
     let args = match RosArgs::from_env() {
         Ok(a) => a,

@@ -463,7 +463,7 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
     }
 }
 
-#[tokio::main]
+#[tokio::main(flavor = "current_thread")]
 async fn main() -> ExitCode {
     let args = match RosArgs::from_env() {
         Ok(a) => a,

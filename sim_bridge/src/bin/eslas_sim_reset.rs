@@ -56,7 +56,7 @@ async fn run(node: &Node) -> Result<EpisodeEvent, String> {
     }
 }
 
-#[tokio::main]
+#[tokio::main(flavor = "current_thread")]
 async fn main() -> ExitCode {
     eslas_runtime::run_node("eslas_sim_reset", async |node: &Node| {
         let ev = run(node).await?;

@@ -28,7 +28,7 @@ use eslas_runtime::{ros_error, ros_info, ros_warn, shutdown_signal, Node, Qos, T
 
 const NODE_NAME: &str = "eslas_amaf";
 
-#[tokio::main]
+#[tokio::main(flavor = "current_thread")]
 async fn main() -> ExitCode {
     eslas_runtime::run_node(NODE_NAME, run).await
 }

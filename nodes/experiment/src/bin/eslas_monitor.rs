@@ -313,7 +313,7 @@ async fn run(node: &Node) -> Result<(), String> {
     Ok(())
 }
 
-#[tokio::main]
+#[tokio::main(flavor = "current_thread")]
 async fn main() -> ExitCode {
     eslas_runtime::run_node("eslas_monitor", run).await
 }

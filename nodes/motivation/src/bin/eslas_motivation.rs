@@ -27,7 +27,7 @@ use eslas_runtime::{ros_debug, ros_error, ros_info, ros_warn, shutdown_signal, N
 
 const NODE_NAME: &str = "eslas_motivation";
 
-#[tokio::main]
+#[tokio::main(flavor = "current_thread")]
 async fn main() -> ExitCode {
     eslas_runtime::run_node(NODE_NAME, run).await
 }

@@ -137,7 +137,7 @@ async fn run(node: &Node) -> Result<(), NodeError> {
     }
 }
 
-#[tokio::main]
+#[tokio::main(flavor = "current_thread")]
 async fn main() -> ExitCode {
     eslas_runtime::run_node("eslas_demo_node", async |node: &Node| {
         run(node).await.map_err(|e| e.to_string())

@@ -28,7 +28,7 @@ use std::process::ExitCode;
 
 const NODE_NAME: &str = "eslas_strategy";
 
-#[tokio::main]
+#[tokio::main(flavor = "current_thread")]
 async fn main() -> ExitCode {
     eslas_runtime::run_node(NODE_NAME, run).await
 }
