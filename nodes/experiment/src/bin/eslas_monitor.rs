@@ -5,7 +5,9 @@
 //! `summary.json` and the figures into `out_dir` and exits.
 //!
 //! Parameters: `pushes` (int, 30; 0 = run until stopped), `out_dir` (string, "results/ctf"),
-//! `record` (bool, true: write `out_dir/ctf.mcap`), `condition` (string, "learning"),
+//! `record` (bool, true: write `out_dir/ctf.mcap`; false: subscribe only to the topics the
+//! bookkeeping reads, so the node set's DDS traffic and this node's CPU are smaller),
+//! `condition` (string, "learning"),
 //! `seed` (int, 0: the experiment seed, written into the results),
 //! `sample_period_s` (float, 50).
 
@@ -41,7 +43,7 @@ enum Tracked {
     Other,
 }
 
-/// One received message, encoded for the recording.
+/// One received message, encoded for the recording (`data` empty when not recording).
 struct Received {
     topic: Arc<String>,
     type_name: Arc<String>,
@@ -56,6 +58,7 @@ fn subscribe<T>(
     qos: Qos,
     tx: mpsc::UnboundedSender<Received>,
     track: fn(&T) -> Tracked,
+    record: bool,
 ) -> Result<(), String>
 where
     T: RosMessage + Serialize + DeserializeOwned + Send + Sync + 'static,
@@ -69,12 +72,16 @@ where
     tokio::spawn(async move {
         loop {
             let msg = sub.recv().await;
-            let data = match cdr_bytes(&msg) {
-                Ok(d) => d,
-                Err(e) => {
-                    tracing::warn!(target: "eslas", "{e}");
-                    continue;
+            let data = if record {
+                match cdr_bytes(&msg) {
+                    Ok(d) => d,
+                    Err(e) => {
+                        tracing::warn!(target: "eslas", "{e}");
+                        continue;
+                    }
                 }
+            } else {
+                Vec::new()
             };
             let r = Received {
                 topic: name.clone(),
@@ -138,33 +145,63 @@ async fn run(node: &Node) -> Result<(), String> {
     };
 
     let (tx, mut rx) = mpsc::unbounded_channel();
-    subscribe::<Perception>(node, "perception", Qos::Lockstep, tx.clone(), other)?;
-    subscribe::<Motivation>(node, "motivation", Qos::Lockstep, tx.clone(), |m| {
-        Tracked::Motivation(m.clone())
-    })?;
-    subscribe::<StrategyState>(node, "strategy_state", Qos::Lockstep, tx.clone(), |m| {
-        Tracked::Strategy(m.clone())
-    })?;
-    subscribe::<SkillCommand>(node, "skill_command", Qos::Lockstep, tx.clone(), other)?;
-    subscribe::<SkillStatus>(node, "skill_status", Qos::Lockstep, tx.clone(), other)?;
-    subscribe::<SkillCatalog>(node, "skill_catalog", Qos::Latched, tx.clone(), other)?;
-    subscribe::<MotorEffort>(node, "motor_effort", Qos::Lockstep, tx.clone(), |m| {
-        Tracked::Effort(m.clone())
-    })?;
-    subscribe::<EpisodeEvent>(node, "episode_event", Qos::Lockstep, tx.clone(), |m| {
-        Tracked::Event(m.clone())
-    })?;
-    subscribe::<Clock>(node, "/clock", Qos::Clock, tx.clone(), |m| {
-        Tracked::Clock(*m)
-    })?;
-    subscribe::<Odometry>(node, "odom", Qos::Default, tx.clone(), other)?;
-    subscribe::<TFMessage>(node, "/tf", Qos::Default, tx.clone(), other)?;
-    for gt in [
-        "ground_truth/robot",
-        "ground_truth/goal",
-        "ground_truth/puck0",
-    ] {
-        subscribe::<PoseStamped>(node, gt, Qos::Default, tx.clone(), other)?;
+    // what the bookkeeping reads
+    let rec = record;
+    subscribe::<Motivation>(
+        node,
+        "motivation",
+        Qos::Lockstep,
+        tx.clone(),
+        |m| Tracked::Motivation(m.clone()),
+        rec,
+    )?;
+    subscribe::<StrategyState>(
+        node,
+        "strategy_state",
+        Qos::Lockstep,
+        tx.clone(),
+        |m| Tracked::Strategy(m.clone()),
+        rec,
+    )?;
+    subscribe::<MotorEffort>(
+        node,
+        "motor_effort",
+        Qos::Lockstep,
+        tx.clone(),
+        |m| Tracked::Effort(m.clone()),
+        rec,
+    )?;
+    subscribe::<EpisodeEvent>(
+        node,
+        "episode_event",
+        Qos::Lockstep,
+        tx.clone(),
+        |m| Tracked::Event(m.clone()),
+        rec,
+    )?;
+    subscribe::<Clock>(
+        node,
+        "/clock",
+        Qos::Clock,
+        tx.clone(),
+        |m| Tracked::Clock(*m),
+        rec,
+    )?;
+    // ... and the rest of the node set's topics, for the recording only
+    if record {
+        subscribe::<Perception>(node, "perception", Qos::Lockstep, tx.clone(), other, rec)?;
+        subscribe::<SkillCommand>(node, "skill_command", Qos::Lockstep, tx.clone(), other, rec)?;
+        subscribe::<SkillStatus>(node, "skill_status", Qos::Lockstep, tx.clone(), other, rec)?;
+        subscribe::<SkillCatalog>(node, "skill_catalog", Qos::Latched, tx.clone(), other, rec)?;
+        subscribe::<Odometry>(node, "odom", Qos::Default, tx.clone(), other, rec)?;
+        subscribe::<TFMessage>(node, "/tf", Qos::Default, tx.clone(), other, rec)?;
+        for gt in [
+            "ground_truth/robot",
+            "ground_truth/goal",
+            "ground_truth/puck0",
+        ] {
+            subscribe::<PoseStamped>(node, gt, Qos::Default, tx.clone(), other, rec)?;
+        }
     }
     drop(tx);
 
