@@ -245,6 +245,20 @@ pub struct AmafConfig {
     /// reference error exceeds this multiple of that step's success threshold (the robot
     /// lost the puck); 0 = never (`RunningAction::update`). 0 or >= 1.
     pub carry_regress_factor: f64,
+    /// A carry step that is an action's last step ends in SUCCESS when the carried target
+    /// (the one the step before reached) jumps: its `carry_consumed_property` changes by
+    /// more than this between two updates, faster than the robot can move. The world took
+    /// the carried object away at the end of the carry (in CTF a delivered puck respawns),
+    /// so the carry did what it could; without the rule a carry that delivers can never
+    /// succeed, since the delivery moves what it keeps (`RunningAction::update`). In the
+    /// units of that property (metres for `distance`); 0 = off.
+    pub carry_consumed_jump: f64,
+    /// The property `carry_consumed_jump` watches on the carried target.
+    pub carry_consumed_property: String,
+    /// With `carry_regress_factor`: a carry that lost what it carries restarts the action
+    /// from its first step (an approach carry goes back to its approach, as the
+    /// handcrafted push goes back to approaching the puck) instead of the step before.
+    pub carry_regress_restart: bool,
     /// Training interest factor of a retired (action, target list) (1 = no retirement).
     pub retire_interest_factor: f64,
     /// Behaviour model trusted (search skipped) when its score reaches this.
@@ -357,6 +371,9 @@ impl Default for AmafConfig {
             reach_threshold_factor: 1.0,
             reach_angle_weight: 1.0,
             carry_regress_factor: 0.0,
+            carry_consumed_jump: 0.0,
+            carry_consumed_property: "distance".to_string(),
+            carry_regress_restart: false,
             decision_hold_ticks: 0,
             decision_hold_after_ticks: 0,
             retire_interest_factor: 0.1,
@@ -684,6 +701,11 @@ impl AmafConfig {
                 }
                 self.carry_regress_factor = f
             }
+            "carry_consumed_jump" => {
+                self.carry_consumed_jump = non_negative(name, as_f64(name, v)?)?
+            }
+            "carry_consumed_property" => self.carry_consumed_property = as_str(name, v)?,
+            "carry_regress_restart" => self.carry_regress_restart = as_bool(name, v)?,
             "approach_threshold_factor" => {
                 self.approach_threshold_factor = positive(name, as_f64(name, v)?)?
             }
@@ -1026,6 +1048,14 @@ mod tests {
             2.0,
             0.0,
             &["0.5", "-1", ".nan"],
+        );
+        read_and_reject(
+            "carry_consumed_jump",
+            |c| c.carry_consumed_jump,
+            "0.3",
+            0.3,
+            0.0,
+            &["-0.1", ".nan", "x"],
         );
         read_and_reject(
             "reach_threshold_factor",

@@ -90,6 +90,9 @@ pub struct RunningAction {
     pub progress: f64,
     /// Current step error f_s (Eq. 26).
     pub error: f64,
+    /// `carry_consumed_property` of the carried target at the last update of a last
+    /// carry step (None elsewhere, and before its first update).
+    pub carried_last: Option<f64>,
     /// Whether the trial outcome was logged.
     pub logged: bool,
 }
@@ -167,6 +170,7 @@ impl RunningAction {
             initial_error: f64::INFINITY,
             progress: 0.0,
             error: 0.0,
+            carried_last: None,
             logged: false,
         };
         let (vr, vpl, e) = ra
@@ -191,6 +195,8 @@ impl RunningAction {
         tick: u64,
     ) {
         self.step = step.min(self.steps.len().saturating_sub(1));
+        // the carried target moved while another command ran: no jump to compare with
+        self.carried_last = None;
         self.best_error = f64::INFINITY;
         self.last_improve_tick = tick;
         if let Some((vr, vpl, e)) = self.evaluate(values, cfg) {
@@ -206,20 +212,57 @@ impl RunningAction {
     /// reference error is now above `carry_regress_factor` x its success threshold (the
     /// robot lost the puck). The interpreter then goes back to the previous step.
     fn carried_lost(&self, values: &BTreeMap<(String, String), f64>, cfg: &AmafConfig) -> bool {
-        if cfg.carry_regress_factor <= 0.0 || self.step == 0 {
+        if cfg.carry_regress_factor <= 0.0 || self.carried_target().is_none() {
             return false;
         }
-        let (Some(prev), Some(cur)) = (self.steps.get(self.step - 1), self.steps.get(self.step))
-        else {
+        let Some(prev) = self.step.checked_sub(1).and_then(|i| self.steps.get(i)) else {
             return false;
         };
+        prev.reference_error(&self.view(values, cfg))
+            .is_some_and(|e| e > prev.success_threshold * cfg.carry_regress_factor)
+    }
+
+    /// The carried target of the current step (index into `targets`): the step acts on a
+    /// target the previous step reached while referencing others ("carry X to Y" after
+    /// "reach X"). None for a first step or a step that carries nothing.
+    fn carried_target(&self) -> Option<usize> {
+        let (prev, cur) = (
+            self.steps.get(self.step.checked_sub(1)?)?,
+            self.steps.get(self.step)?,
+        );
         let reached = |t: usize| prev.references.iter().any(|r| r.target_index == t);
-        let carries = cur.references.iter().all(|r| !reached(r.target_index))
-            && cur.actions.iter().any(|a| reached(a.target_index));
-        carries
-            && prev
-                .reference_error(&self.view(values, cfg))
-                .is_some_and(|e| e > prev.success_threshold * cfg.carry_regress_factor)
+        if cur.references.iter().any(|r| reached(r.target_index)) {
+            return None;
+        }
+        cur.actions
+            .iter()
+            .map(|a| a.target_index)
+            .find(|t| reached(*t))
+    }
+
+    /// Whether the world took the carried target away (`carry_consumed_jump` > 0): in the
+    /// last step, a carry step, the carried target's `carry_consumed_property` moved by
+    /// more than `carry_consumed_jump` since the last update. Remembers the value.
+    fn carried_consumed(
+        &mut self,
+        values: &BTreeMap<(String, String), f64>,
+        cfg: &AmafConfig,
+    ) -> bool {
+        if cfg.carry_consumed_jump <= 0.0 || self.step + 1 != self.steps.len() {
+            self.carried_last = None;
+            return false;
+        }
+        let Some(t) = self.carried_target() else {
+            return false;
+        };
+        let now = self
+            .targets
+            .get(t)
+            .and_then(|o| values.get(&(o.clone(), cfg.carry_consumed_property.clone())))
+            .copied()
+            .filter(|v| v.is_finite());
+        let last = std::mem::replace(&mut self.carried_last, now);
+        matches!((last, now), (Some(a), Some(b)) if (b - a).abs() > cfg.carry_consumed_jump)
     }
 
     /// `values` through this action's targets and start values.
@@ -272,6 +315,14 @@ impl RunningAction {
             }
             return self.status;
         }
+        if self.carried_consumed(values, cfg) {
+            if let Some((_, vpl, e)) = self.evaluate(values, cfg) {
+                self.progress = vpl;
+                self.error = e;
+            }
+            self.status = SkillStatus::SUCCESS;
+            return self.status;
+        }
         loop {
             let Some((vr, vpl, e)) = self.evaluate(values, cfg) else {
                 self.status = SkillStatus::FAILURE;
@@ -282,7 +333,11 @@ impl RunningAction {
             if self.carried_lost(values, cfg) {
                 // back to the step that reaches the carried target (its failure clock
                 // restarts, as on any step change; `max_action_ticks` still bounds it)
-                self.step -= 1;
+                self.step = if cfg.carry_regress_restart {
+                    0
+                } else {
+                    self.step - 1
+                };
                 self.best_error = f64::INFINITY;
                 self.last_improve_tick = tick;
                 continue;
@@ -434,5 +489,146 @@ mod tests {
             assert_eq!(ra.step, want, "factor {factor}: the puck lost at 1.2");
             assert_eq!(ra.status, SkillStatus::EXECUTION);
         }
+    }
+
+    /// An approach carry (reach Z = way, reach X = puck0, carry X to Y = goal): losing the
+    /// puck goes back to reaching it, or with `carry_regress_restart` to the approach.
+    #[test]
+    fn a_lost_approach_carry_restarts_from_its_approach() {
+        use crate::action::{CoefficientFn, RefDef, WeightedDef};
+        let on = |t: usize| RefDef {
+            control: Control::Decrease,
+            property: "distance".into(),
+            target_index: t,
+            weight: 1.0,
+        };
+        let act = |t: usize| WeightedDef {
+            control: Control::Decrease,
+            property: "distance".into(),
+            target_index: t,
+            coefficient: CoefficientFn::constant(1.0),
+        };
+        let step = |t: usize, actions: Vec<WeightedDef>| StepDef {
+            references: vec![on(t)],
+            success_threshold: 0.5,
+            precondition_threshold: 5.0,
+            actions,
+        };
+        let def = ActionDef::Complex {
+            targets: 3,
+            steps: vec![
+                step(0, vec![act(0)]),
+                step(1, vec![act(1)]),
+                step(2, vec![act(2), act(1)]),
+            ],
+        };
+        let v = |way: f64, puck: f64, goal: f64| -> BTreeMap<(String, String), f64> {
+            [
+                (("way".to_string(), "distance".to_string()), way),
+                (("puck0".to_string(), "distance".to_string()), puck),
+                (("goal".to_string(), "distance".to_string()), goal),
+            ]
+            .into_iter()
+            .collect()
+        };
+        let t = vec!["way".to_string(), "puck0".to_string(), "goal".to_string()];
+        for (restart, want) in [(false, 1), (true, 0)] {
+            let cfg = AmafConfig {
+                carry_regress_factor: 2.0,
+                carry_regress_restart: restart,
+                failure_window_ticks: 50,
+                max_action_ticks: 100,
+                ..Default::default()
+            };
+            let mut ra =
+                RunningAction::start("ac", &def, &t, &v(2.0, 3.0, 4.0), &cfg, 0, true, 0).unwrap();
+            ra.update(&v(0.3, 0.6, 4.0), &cfg, 1);
+            assert_eq!(ra.step, 1, "the way reached");
+            ra.update(&v(0.5, 0.3, 3.5), &cfg, 2);
+            assert_eq!(ra.step, 2, "the puck reached: carrying");
+            ra.update(&v(1.5, 1.2, 3.0), &cfg, 3);
+            assert_eq!(ra.step, want, "restart {restart}: the puck lost at 1.2");
+            assert_eq!(ra.status, SkillStatus::EXECUTION);
+        }
+    }
+
+    /// The same carry: with `carry_consumed_jump` a jump of the carried puck in the last
+    /// step (a delivered puck respawns) is SUCCESS, before the regress to "reach X"; a
+    /// jump in the first step, a small move, or the rule off are not.
+    #[test]
+    fn a_carried_target_taken_away_in_the_last_step_is_success() {
+        use crate::action::{CoefficientFn, RefDef, WeightedDef};
+        let on = |t: usize| RefDef {
+            control: Control::Decrease,
+            property: "distance".into(),
+            target_index: t,
+            weight: 1.0,
+        };
+        let act = |t: usize| WeightedDef {
+            control: Control::Decrease,
+            property: "distance".into(),
+            target_index: t,
+            coefficient: CoefficientFn::constant(1.0),
+        };
+        let step = |t: usize, actions: Vec<WeightedDef>| StepDef {
+            references: vec![on(t)],
+            success_threshold: 0.5,
+            precondition_threshold: 5.0,
+            actions,
+        };
+        let def = ActionDef::Complex {
+            targets: 2,
+            steps: vec![step(0, vec![act(0)]), step(1, vec![act(1), act(0)])],
+        };
+        let v = |puck: f64, goal: f64| -> BTreeMap<(String, String), f64> {
+            [
+                (("puck0".to_string(), "distance".to_string()), puck),
+                (("goal".to_string(), "distance".to_string()), goal),
+            ]
+            .into_iter()
+            .collect()
+        };
+        let t = vec!["puck0".to_string(), "goal".to_string()];
+        let run = |jump: f64, puck_after: f64| {
+            let cfg = AmafConfig {
+                carry_regress_factor: 2.0,
+                carry_consumed_jump: jump,
+                failure_window_ticks: 50,
+                max_action_ticks: 100,
+                ..Default::default()
+            };
+            let mut ra =
+                RunningAction::start("carry", &def, &t, &v(2.0, 4.0), &cfg, 0, true, 0).unwrap();
+            ra.update(&v(0.3, 3.0), &cfg, 1);
+            assert_eq!(ra.step, 1, "the puck reached: carrying");
+            ra.update(&v(0.35, 1.0), &cfg, 2);
+            assert_eq!(ra.status, SkillStatus::EXECUTION);
+            (ra.update(&v(puck_after, 1.0), &cfg, 3), ra.step)
+        };
+        assert_eq!(
+            run(0.3, 2.0),
+            (SkillStatus::SUCCESS, 1),
+            "puck jumped 1.65 m"
+        );
+        assert_eq!(
+            run(0.0, 2.0),
+            (SkillStatus::EXECUTION, 0),
+            "rule off: lost, back to reach X"
+        );
+        assert_eq!(
+            run(0.3, 0.5),
+            (SkillStatus::EXECUTION, 1),
+            "moved 0.15 m only"
+        );
+        // a jump while reaching X (the first step) is no success
+        let cfg = AmafConfig {
+            carry_consumed_jump: 0.3,
+            ..Default::default()
+        };
+        let mut ra =
+            RunningAction::start("carry", &def, &t, &v(2.0, 4.0), &cfg, 0, true, 0).unwrap();
+        ra.update(&v(1.8, 4.0), &cfg, 1);
+        assert_eq!(ra.update(&v(3.5, 4.0), &cfg, 2), SkillStatus::EXECUTION);
+        assert_eq!(ra.step, 0);
     }
 }
