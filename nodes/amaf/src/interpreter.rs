@@ -382,6 +382,47 @@ mod tests {
             .collect()
     }
 
+    /// "decrease distance" on target t, as the weighted action of a step.
+    fn act(t: usize) -> crate::action::WeightedDef {
+        crate::action::WeightedDef {
+            control: Control::Decrease,
+            property: "distance".into(),
+            target_index: t,
+            coefficient: crate::action::CoefficientFn::constant(1.0),
+        }
+    }
+
+    /// Perceived distances of the named objects.
+    fn distances(d: &[(&str, f64)]) -> BTreeMap<(String, String), f64> {
+        d.iter()
+            .map(|(o, v)| ((o.to_string(), "distance".to_string()), *v))
+            .collect()
+    }
+
+    /// A two-target carry on distances: reach X (target 0), then reach Y (target 1) acting
+    /// on both.
+    fn two_step_carry() -> ActionDef {
+        ActionDef::Complex {
+            targets: 2,
+            steps: vec![step(0, vec![act(0)]), step(1, vec![act(1), act(0)])],
+        }
+    }
+
+    /// A step referencing the distance to target t (threshold 0.5) with `actions`.
+    fn step(t: usize, actions: Vec<crate::action::WeightedDef>) -> StepDef {
+        StepDef {
+            references: vec![crate::action::RefDef {
+                control: Control::Decrease,
+                property: "distance".into(),
+                target_index: t,
+                weight: 1.0,
+            }],
+            success_threshold: 0.5,
+            precondition_threshold: 5.0,
+            actions,
+        }
+    }
+
     #[test]
     fn status_flow() {
         let cfg = AmafConfig {
@@ -440,37 +481,8 @@ mod tests {
     /// the carry step goes back to "reach X" with `carry_regress_factor`, not without.
     #[test]
     fn a_lost_carry_goes_back_to_reaching_the_puck() {
-        use crate::action::{CoefficientFn, RefDef, WeightedDef};
-        let on = |t: usize| RefDef {
-            control: Control::Decrease,
-            property: "distance".into(),
-            target_index: t,
-            weight: 1.0,
-        };
-        let act = |t: usize| WeightedDef {
-            control: Control::Decrease,
-            property: "distance".into(),
-            target_index: t,
-            coefficient: CoefficientFn::constant(1.0),
-        };
-        let step = |t: usize, actions: Vec<WeightedDef>| StepDef {
-            references: vec![on(t)],
-            success_threshold: 0.5,
-            precondition_threshold: 5.0,
-            actions,
-        };
-        let def = ActionDef::Complex {
-            targets: 2,
-            steps: vec![step(0, vec![act(0)]), step(1, vec![act(1), act(0)])],
-        };
-        let v = |puck: f64, goal: f64| -> BTreeMap<(String, String), f64> {
-            [
-                (("puck0".to_string(), "distance".to_string()), puck),
-                (("goal".to_string(), "distance".to_string()), goal),
-            ]
-            .into_iter()
-            .collect()
-        };
+        let def = two_step_carry();
+        let v = |puck: f64, goal: f64| distances(&[("puck0", puck), ("goal", goal)]);
         let t = vec!["puck0".to_string(), "goal".to_string()];
         for (factor, want) in [(0.0, 1), (2.0, 0)] {
             let cfg = AmafConfig {
@@ -495,25 +507,6 @@ mod tests {
     /// puck goes back to reaching it, or with `carry_regress_restart` to the approach.
     #[test]
     fn a_lost_approach_carry_restarts_from_its_approach() {
-        use crate::action::{CoefficientFn, RefDef, WeightedDef};
-        let on = |t: usize| RefDef {
-            control: Control::Decrease,
-            property: "distance".into(),
-            target_index: t,
-            weight: 1.0,
-        };
-        let act = |t: usize| WeightedDef {
-            control: Control::Decrease,
-            property: "distance".into(),
-            target_index: t,
-            coefficient: CoefficientFn::constant(1.0),
-        };
-        let step = |t: usize, actions: Vec<WeightedDef>| StepDef {
-            references: vec![on(t)],
-            success_threshold: 0.5,
-            precondition_threshold: 5.0,
-            actions,
-        };
         let def = ActionDef::Complex {
             targets: 3,
             steps: vec![
@@ -522,14 +515,8 @@ mod tests {
                 step(2, vec![act(2), act(1)]),
             ],
         };
-        let v = |way: f64, puck: f64, goal: f64| -> BTreeMap<(String, String), f64> {
-            [
-                (("way".to_string(), "distance".to_string()), way),
-                (("puck0".to_string(), "distance".to_string()), puck),
-                (("goal".to_string(), "distance".to_string()), goal),
-            ]
-            .into_iter()
-            .collect()
+        let v = |way: f64, puck: f64, goal: f64| {
+            distances(&[("way", way), ("puck0", puck), ("goal", goal)])
         };
         let t = vec!["way".to_string(), "puck0".to_string(), "goal".to_string()];
         for (restart, want) in [(false, 1), (true, 0)] {
@@ -557,37 +544,8 @@ mod tests {
     /// jump in the first step, a small move, or the rule off are not.
     #[test]
     fn a_carried_target_taken_away_in_the_last_step_is_success() {
-        use crate::action::{CoefficientFn, RefDef, WeightedDef};
-        let on = |t: usize| RefDef {
-            control: Control::Decrease,
-            property: "distance".into(),
-            target_index: t,
-            weight: 1.0,
-        };
-        let act = |t: usize| WeightedDef {
-            control: Control::Decrease,
-            property: "distance".into(),
-            target_index: t,
-            coefficient: CoefficientFn::constant(1.0),
-        };
-        let step = |t: usize, actions: Vec<WeightedDef>| StepDef {
-            references: vec![on(t)],
-            success_threshold: 0.5,
-            precondition_threshold: 5.0,
-            actions,
-        };
-        let def = ActionDef::Complex {
-            targets: 2,
-            steps: vec![step(0, vec![act(0)]), step(1, vec![act(1), act(0)])],
-        };
-        let v = |puck: f64, goal: f64| -> BTreeMap<(String, String), f64> {
-            [
-                (("puck0".to_string(), "distance".to_string()), puck),
-                (("goal".to_string(), "distance".to_string()), goal),
-            ]
-            .into_iter()
-            .collect()
-        };
+        let def = two_step_carry();
+        let v = |puck: f64, goal: f64| distances(&[("puck0", puck), ("goal", goal)]);
         let t = vec!["puck0".to_string(), "goal".to_string()];
         let run = |jump: f64, puck_after: f64| {
             let cfg = AmafConfig {
