@@ -256,10 +256,8 @@ impl RunningAction {
             return false;
         };
         let now = self
-            .targets
-            .get(t)
-            .and_then(|o| values.get(&(o.clone(), cfg.carry_consumed_property.clone())))
-            .copied()
+            .view(values, cfg)
+            .value(t, &cfg.carry_consumed_property)
             .filter(|v| v.is_finite());
         let last = std::mem::replace(&mut self.carried_last, now);
         matches!((last, now), (Some(a), Some(b)) if (b - a).abs() > cfg.carry_consumed_jump)
@@ -308,19 +306,14 @@ impl RunningAction {
         cfg: &AmafConfig,
         tick: u64,
     ) -> u8 {
+        if !self.finished() && self.carried_consumed(values, cfg) {
+            self.status = SkillStatus::SUCCESS;
+        }
         if self.finished() {
             if let Some((_, vpl, e)) = self.evaluate(values, cfg) {
                 self.progress = vpl;
                 self.error = e;
             }
-            return self.status;
-        }
-        if self.carried_consumed(values, cfg) {
-            if let Some((_, vpl, e)) = self.evaluate(values, cfg) {
-                self.progress = vpl;
-                self.error = e;
-            }
-            self.status = SkillStatus::SUCCESS;
             return self.status;
         }
         loop {
@@ -408,6 +401,27 @@ mod tests {
         }
     }
 
+    /// `two_step_carry` on (puck0, goal) started at puck 2 m, goal 4 m, after the update
+    /// that reaches the puck (now carrying: step 1).
+    fn carrying(cfg: &AmafConfig) -> RunningAction {
+        let t = ["puck0".to_string(), "goal".to_string()];
+        let v = |puck: f64, goal: f64| distances(&[("puck0", puck), ("goal", goal)]);
+        let mut ra = RunningAction::start(
+            "carry",
+            &two_step_carry(),
+            &t,
+            &v(2.0, 4.0),
+            cfg,
+            0,
+            true,
+            0,
+        )
+        .unwrap();
+        ra.update(&v(0.3, 3.0), cfg, 1);
+        assert_eq!(ra.step, 1, "the puck reached: carrying");
+        ra
+    }
+
     /// A step referencing the distance to target t (threshold 0.5) with `actions`.
     fn step(t: usize, actions: Vec<crate::action::WeightedDef>) -> StepDef {
         StepDef {
@@ -481,9 +495,7 @@ mod tests {
     /// the carry step goes back to "reach X" with `carry_regress_factor`, not without.
     #[test]
     fn a_lost_carry_goes_back_to_reaching_the_puck() {
-        let def = two_step_carry();
         let v = |puck: f64, goal: f64| distances(&[("puck0", puck), ("goal", goal)]);
-        let t = vec!["puck0".to_string(), "goal".to_string()];
         for (factor, want) in [(0.0, 1), (2.0, 0)] {
             let cfg = AmafConfig {
                 carry_regress_factor: factor,
@@ -491,10 +503,7 @@ mod tests {
                 max_action_ticks: 100,
                 ..Default::default()
             };
-            let mut ra =
-                RunningAction::start("carry", &def, &t, &v(2.0, 4.0), &cfg, 0, true, 0).unwrap();
-            ra.update(&v(0.3, 3.0), &cfg, 1);
-            assert_eq!(ra.step, 1, "the puck reached: carrying");
+            let mut ra = carrying(&cfg);
             ra.update(&v(0.9, 2.5), &cfg, 2);
             assert_eq!(ra.step, 1, "0.9 is within 2 x the threshold 0.5");
             ra.update(&v(1.2, 2.5), &cfg, 3);
@@ -555,10 +564,7 @@ mod tests {
                 max_action_ticks: 100,
                 ..Default::default()
             };
-            let mut ra =
-                RunningAction::start("carry", &def, &t, &v(2.0, 4.0), &cfg, 0, true, 0).unwrap();
-            ra.update(&v(0.3, 3.0), &cfg, 1);
-            assert_eq!(ra.step, 1, "the puck reached: carrying");
+            let mut ra = carrying(&cfg);
             ra.update(&v(0.35, 1.0), &cfg, 2);
             assert_eq!(ra.status, SkillStatus::EXECUTION);
             (ra.update(&v(puck_after, 1.0), &cfg, 3), ra.step)

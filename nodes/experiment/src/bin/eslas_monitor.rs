@@ -146,14 +146,13 @@ async fn run(node: &Node) -> Result<(), String> {
 
     let (tx, mut rx) = mpsc::unbounded_channel();
     // what the bookkeeping reads
-    let rec = record;
     subscribe::<Motivation>(
         node,
         "motivation",
         Qos::Lockstep,
         tx.clone(),
         |m| Tracked::Motivation(m.clone()),
-        rec,
+        record,
     )?;
     subscribe::<StrategyState>(
         node,
@@ -161,7 +160,7 @@ async fn run(node: &Node) -> Result<(), String> {
         Qos::Lockstep,
         tx.clone(),
         |m| Tracked::Strategy(m.clone()),
-        rec,
+        record,
     )?;
     subscribe::<MotorEffort>(
         node,
@@ -169,7 +168,7 @@ async fn run(node: &Node) -> Result<(), String> {
         Qos::Lockstep,
         tx.clone(),
         |m| Tracked::Effort(m.clone()),
-        rec,
+        record,
     )?;
     subscribe::<EpisodeEvent>(
         node,
@@ -177,7 +176,7 @@ async fn run(node: &Node) -> Result<(), String> {
         Qos::Lockstep,
         tx.clone(),
         |m| Tracked::Event(m.clone()),
-        rec,
+        record,
     )?;
     subscribe::<Clock>(
         node,
@@ -185,22 +184,43 @@ async fn run(node: &Node) -> Result<(), String> {
         Qos::Clock,
         tx.clone(),
         |m| Tracked::Clock(*m),
-        rec,
+        record,
     )?;
     // ... and the rest of the node set's topics, for the recording only
     if record {
-        subscribe::<Perception>(node, "perception", Qos::Lockstep, tx.clone(), other, rec)?;
-        subscribe::<SkillCommand>(node, "skill_command", Qos::Lockstep, tx.clone(), other, rec)?;
-        subscribe::<SkillStatus>(node, "skill_status", Qos::Lockstep, tx.clone(), other, rec)?;
-        subscribe::<SkillCatalog>(node, "skill_catalog", Qos::Latched, tx.clone(), other, rec)?;
-        subscribe::<Odometry>(node, "odom", Qos::Default, tx.clone(), other, rec)?;
-        subscribe::<TFMessage>(node, "/tf", Qos::Default, tx.clone(), other, rec)?;
+        subscribe::<Perception>(node, "perception", Qos::Lockstep, tx.clone(), other, record)?;
+        subscribe::<SkillCommand>(
+            node,
+            "skill_command",
+            Qos::Lockstep,
+            tx.clone(),
+            other,
+            record,
+        )?;
+        subscribe::<SkillStatus>(
+            node,
+            "skill_status",
+            Qos::Lockstep,
+            tx.clone(),
+            other,
+            record,
+        )?;
+        subscribe::<SkillCatalog>(
+            node,
+            "skill_catalog",
+            Qos::Latched,
+            tx.clone(),
+            other,
+            record,
+        )?;
+        subscribe::<Odometry>(node, "odom", Qos::Default, tx.clone(), other, record)?;
+        subscribe::<TFMessage>(node, "/tf", Qos::Default, tx.clone(), other, record)?;
         for gt in [
             "ground_truth/robot",
             "ground_truth/goal",
             "ground_truth/puck0",
         ] {
-            subscribe::<PoseStamped>(node, gt, Qos::Default, tx.clone(), other, rec)?;
+            subscribe::<PoseStamped>(node, gt, Qos::Default, tx.clone(), other, record)?;
         }
     }
     drop(tx);
