@@ -5,8 +5,8 @@
 #      `ip`, util-linux for `unshare`, python3-venv), through apt-get, when missing;
 #   2. makes the Python venv of the interop peers (launch_scripts/setup_venv.sh: pinned
 #      cyclonedds and rosbags) and exports its python as ESLAS_PYTHON;
-#   3. checks formatting (cargo fmt --check) and lints (cargo clippy --all-targets -D warnings)
-#      unless ESLAS_SKIP_LINT=1;
+#   3. checks formatting (cargo fmt --check) and lints (clippy, -D warnings, on every target
+#      of the workspace crates, run by the test build of step 4) unless ESLAS_SKIP_LINT=1;
 #   4. builds the tests (network allowed, for crates), then runs `cargo test` (default
 #      `--workspace`, or the given arguments, e.g. `-p eslas_runtime`) inside a private
 #      network namespace made here (`unshare --net`, plus `--map-root-user` when not root)
@@ -46,8 +46,22 @@ log "python peers: $ESLAS_PYTHON"
 if [ "${ESLAS_SKIP_LINT:-0}" != 1 ]; then
   log "cargo fmt --check"
   cargo fmt --all -- --check
-  log "cargo clippy --workspace --all-targets -- -D warnings"
-  cargo clippy --workspace --all-targets -- -D warnings
+  # The lints ride on the test build: clippy-driver (what `cargo clippy` runs) wraps rustc
+  # for the workspace's own crates while they are compiled for the tests, with -D warnings
+  # as `cargo clippy --all-targets -- -D warnings` passes it. `cargo test --no-run` builds
+  # the same targets (libs and bins with and without cfg(test), tests, examples), so the
+  # lints are the same, and the separate `cargo check` build of every dependency that
+  # `cargo clippy` needs is saved (~150 s of CPU, cargo --timings). ESLAS_SEPARATE_CLIPPY=1,
+  # or a toolchain without clippy-driver, runs `cargo clippy` as its own pass instead.
+  driver="$(rustc --print sysroot)/bin/clippy-driver"
+  if [ "${ESLAS_SEPARATE_CLIPPY:-0}" != 1 ] && [ -x "$driver" ]; then
+    log "clippy -D warnings on the workspace crates during the test build ($driver)"
+    export RUSTC_WORKSPACE_WRAPPER="$driver"
+    export CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
+  else
+    log "cargo clippy --workspace --all-targets -- -D warnings"
+    cargo clippy --workspace --all-targets -- -D warnings
+  fi
 fi
 
 # ---- 4. tests ----------------------------------------------------------------------------
