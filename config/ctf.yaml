@@ -130,6 +130,7 @@ eslas_amaf:
     max_action_ticks: 400
     carry_regress_factor: 2.0    # a carry that lost the puck (error on it > 2 x its threshold) goes back to reaching it (128 seeds: pushes 21-30 -3.4 s; nodes/experiment/README.md)
     carry_regress_restart: true  # ... and restarts the action from its first step: an approach carry goes back to the approach (with the next line, 128 seeds: pushes 2-10 -10 s, all 30 -3.8 s; nodes/experiment/README.md)
+    carry_lost_fails: true       # ... rather: a carry that lost the puck fails at once (overrides the line above), so training moves on and the strategy re-decides (128 seeds: pushes 2-10 -11.7 s, all 30 -4.4 s, 21-30 the same; nodes/experiment/README.md)
     carry_consumed_jump: 0.3     # a last carry step succeeds when the carried target's distance jumps > 0.3 m in a tick (a delivered puck respawns), so carries that end at the goal can mature
     failure_window_ticks: 200
     ineffective_window_ticks: 10 # an output held 1 s without its predicted effect (wall) is avoided

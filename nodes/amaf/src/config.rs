@@ -259,6 +259,11 @@ pub struct AmafConfig {
     /// from its first step (an approach carry goes back to its approach, as the
     /// handcrafted push goes back to approaching the puck) instead of the step before.
     pub carry_regress_restart: bool,
+    /// With `carry_regress_factor`: a carry that lost what it carries ends in FAILURE at
+    /// once instead of going back (takes precedence over `carry_regress_restart`), so a
+    /// training trial gives its time to the next list and a command hands the choice back
+    /// to the strategy layer.
+    pub carry_lost_fails: bool,
     /// Training interest factor of a retired (action, target list) (1 = no retirement).
     pub retire_interest_factor: f64,
     /// Behaviour model trusted (search skipped) when its score reaches this.
@@ -374,6 +379,7 @@ impl Default for AmafConfig {
             carry_consumed_jump: 0.0,
             carry_consumed_property: "distance".to_string(),
             carry_regress_restart: false,
+            carry_lost_fails: false,
             decision_hold_ticks: 0,
             decision_hold_after_ticks: 0,
             retire_interest_factor: 0.1,
@@ -706,6 +712,7 @@ impl AmafConfig {
             }
             "carry_consumed_property" => self.carry_consumed_property = as_str(name, v)?,
             "carry_regress_restart" => self.carry_regress_restart = as_bool(name, v)?,
+            "carry_lost_fails" => self.carry_lost_fails = as_bool(name, v)?,
             "approach_threshold_factor" => {
                 self.approach_threshold_factor = positive(name, as_f64(name, v)?)?
             }

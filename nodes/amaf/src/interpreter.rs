@@ -324,6 +324,10 @@ impl RunningAction {
             self.progress = vpl;
             self.error = e;
             if self.carried_lost(values, cfg) {
+                if cfg.carry_lost_fails {
+                    self.status = SkillStatus::FAILURE;
+                    return self.status;
+                }
                 // back to the step that reaches the carried target (its failure clock
                 // restarts, as on any step change; `max_action_ticks` still bounds it)
                 self.step = if cfg.carry_regress_restart {
@@ -545,6 +549,51 @@ mod tests {
             ra.update(&v(1.5, 1.2, 3.0), &cfg, 3);
             assert_eq!(ra.step, want, "restart {restart}: the puck lost at 1.2");
             assert_eq!(ra.status, SkillStatus::EXECUTION);
+        }
+    }
+
+    /// The same approach carry with `carry_lost_fails`: losing the puck ends it in FAILURE
+    /// (whatever `carry_regress_restart` says), and the final status is kept.
+    #[test]
+    fn a_lost_carry_fails_with_carry_lost_fails() {
+        let def = ActionDef::Complex {
+            targets: 3,
+            steps: vec![
+                step(0, vec![act(0)]),
+                step(1, vec![act(1)]),
+                step(2, vec![act(2), act(1)]),
+            ],
+        };
+        let v = |way: f64, puck: f64, goal: f64| {
+            distances(&[("way", way), ("puck0", puck), ("goal", goal)])
+        };
+        let t = vec!["way".to_string(), "puck0".to_string(), "goal".to_string()];
+        for restart in [false, true] {
+            let cfg = AmafConfig {
+                carry_regress_factor: 2.0,
+                carry_regress_restart: restart,
+                carry_lost_fails: true,
+                failure_window_ticks: 50,
+                max_action_ticks: 100,
+                ..Default::default()
+            };
+            let mut ra =
+                RunningAction::start("ac", &def, &t, &v(2.0, 3.0, 4.0), &cfg, 0, true, 0).unwrap();
+            ra.update(&v(0.3, 0.6, 4.0), &cfg, 1);
+            ra.update(&v(0.5, 0.3, 3.5), &cfg, 2);
+            assert_eq!(ra.step, 2, "the puck reached: carrying");
+            assert_eq!(ra.status, SkillStatus::EXECUTION);
+            ra.update(&v(0.5, 0.9, 3.4), &cfg, 3);
+            assert_eq!(ra.status, SkillStatus::EXECUTION, "0.9 is within 2 x 0.5");
+            ra.update(&v(1.5, 1.2, 3.0), &cfg, 4);
+            assert_eq!(
+                ra.status,
+                SkillStatus::FAILURE,
+                "restart {restart}: lost at 1.2"
+            );
+            assert_eq!(ra.step, 2, "no step back");
+            ra.update(&v(0.3, 0.3, 3.0), &cfg, 5);
+            assert_eq!(ra.status, SkillStatus::FAILURE, "a final status is kept");
         }
     }
 
