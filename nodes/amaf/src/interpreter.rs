@@ -516,10 +516,14 @@ mod tests {
         }
     }
 
-    /// An approach carry (reach Z = way, reach X = puck0, carry X to Y = goal): losing the
-    /// puck goes back to reaching it, or with `carry_regress_restart` to the approach.
-    #[test]
-    fn a_lost_approach_carry_restarts_from_its_approach() {
+    /// The distances of an approach carry's three targets (way, puck0, goal).
+    fn way_puck_goal(way: f64, puck: f64, goal: f64) -> BTreeMap<(String, String), f64> {
+        distances(&[("way", way), ("puck0", puck), ("goal", goal)])
+    }
+
+    /// An approach carry (reach Z = way, reach X = puck0, carry X to Y = goal), started and
+    /// driven to its carry step.
+    fn approach_carry_carrying(cfg: &AmafConfig) -> RunningAction {
         let def = ActionDef::Complex {
             targets: 3,
             steps: vec![
@@ -528,71 +532,60 @@ mod tests {
                 step(2, vec![act(2), act(1)]),
             ],
         };
-        let v = |way: f64, puck: f64, goal: f64| {
-            distances(&[("way", way), ("puck0", puck), ("goal", goal)])
-        };
         let t = vec!["way".to_string(), "puck0".to_string(), "goal".to_string()];
+        let v = way_puck_goal;
+        let mut ra =
+            RunningAction::start("ac", &def, &t, &v(2.0, 3.0, 4.0), cfg, 0, true, 0).unwrap();
+        ra.update(&v(0.3, 0.6, 4.0), cfg, 1);
+        assert_eq!(ra.step, 1, "the way reached");
+        ra.update(&v(0.5, 0.3, 3.5), cfg, 2);
+        assert_eq!(ra.step, 2, "the puck reached: carrying");
+        assert_eq!(ra.status, SkillStatus::EXECUTION);
+        ra
+    }
+
+    /// `carry_regress_factor` 2 with the given restart and fail rules.
+    fn lost_carry_config(restart: bool, fails: bool) -> AmafConfig {
+        AmafConfig {
+            carry_regress_factor: 2.0,
+            carry_regress_restart: restart,
+            carry_lost_fails: fails,
+            failure_window_ticks: 50,
+            max_action_ticks: 100,
+            ..Default::default()
+        }
+    }
+
+    /// The approach carry: losing the puck goes back to reaching it, or with
+    /// `carry_regress_restart` to the approach.
+    #[test]
+    fn a_lost_approach_carry_restarts_from_its_approach() {
         for (restart, want) in [(false, 1), (true, 0)] {
-            let cfg = AmafConfig {
-                carry_regress_factor: 2.0,
-                carry_regress_restart: restart,
-                failure_window_ticks: 50,
-                max_action_ticks: 100,
-                ..Default::default()
-            };
-            let mut ra =
-                RunningAction::start("ac", &def, &t, &v(2.0, 3.0, 4.0), &cfg, 0, true, 0).unwrap();
-            ra.update(&v(0.3, 0.6, 4.0), &cfg, 1);
-            assert_eq!(ra.step, 1, "the way reached");
-            ra.update(&v(0.5, 0.3, 3.5), &cfg, 2);
-            assert_eq!(ra.step, 2, "the puck reached: carrying");
-            ra.update(&v(1.5, 1.2, 3.0), &cfg, 3);
+            let cfg = lost_carry_config(restart, false);
+            let mut ra = approach_carry_carrying(&cfg);
+            ra.update(&way_puck_goal(1.5, 1.2, 3.0), &cfg, 3);
             assert_eq!(ra.step, want, "restart {restart}: the puck lost at 1.2");
             assert_eq!(ra.status, SkillStatus::EXECUTION);
         }
     }
 
-    /// The same approach carry with `carry_lost_fails`: losing the puck ends it in FAILURE
+    /// The approach carry with `carry_lost_fails`: losing the puck ends it in FAILURE
     /// (whatever `carry_regress_restart` says), and the final status is kept.
     #[test]
     fn a_lost_carry_fails_with_carry_lost_fails() {
-        let def = ActionDef::Complex {
-            targets: 3,
-            steps: vec![
-                step(0, vec![act(0)]),
-                step(1, vec![act(1)]),
-                step(2, vec![act(2), act(1)]),
-            ],
-        };
-        let v = |way: f64, puck: f64, goal: f64| {
-            distances(&[("way", way), ("puck0", puck), ("goal", goal)])
-        };
-        let t = vec!["way".to_string(), "puck0".to_string(), "goal".to_string()];
         for restart in [false, true] {
-            let cfg = AmafConfig {
-                carry_regress_factor: 2.0,
-                carry_regress_restart: restart,
-                carry_lost_fails: true,
-                failure_window_ticks: 50,
-                max_action_ticks: 100,
-                ..Default::default()
-            };
-            let mut ra =
-                RunningAction::start("ac", &def, &t, &v(2.0, 3.0, 4.0), &cfg, 0, true, 0).unwrap();
-            ra.update(&v(0.3, 0.6, 4.0), &cfg, 1);
-            ra.update(&v(0.5, 0.3, 3.5), &cfg, 2);
-            assert_eq!(ra.step, 2, "the puck reached: carrying");
-            assert_eq!(ra.status, SkillStatus::EXECUTION);
-            ra.update(&v(0.5, 0.9, 3.4), &cfg, 3);
+            let cfg = lost_carry_config(restart, true);
+            let mut ra = approach_carry_carrying(&cfg);
+            ra.update(&way_puck_goal(0.5, 0.9, 3.4), &cfg, 3);
             assert_eq!(ra.status, SkillStatus::EXECUTION, "0.9 is within 2 x 0.5");
-            ra.update(&v(1.5, 1.2, 3.0), &cfg, 4);
+            ra.update(&way_puck_goal(1.5, 1.2, 3.0), &cfg, 4);
             assert_eq!(
                 ra.status,
                 SkillStatus::FAILURE,
                 "restart {restart}: lost at 1.2"
             );
             assert_eq!(ra.step, 2, "no step back");
-            ra.update(&v(0.3, 0.3, 3.0), &cfg, 5);
+            ra.update(&way_puck_goal(0.3, 0.3, 3.0), &cfg, 5);
             assert_eq!(ra.status, SkillStatus::FAILURE, "a final status is kept");
         }
     }
