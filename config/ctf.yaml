@@ -138,7 +138,6 @@ eslas_amaf:
     complex_prerequisite_factor: 0.2  # complex actions wait (interest x 0.2) for their basic actions
     complex_breadth_first: true       # a complex list that only failed waits behind the untried ones (64 seeds: nodes/experiment/README.md)
     retire_after_failures: 4     # retire a target list after 4 failures in a row (with the puck fence it helps: nodes/experiment/README.md); 0 = off
-    maturity_min_trials: 5       # a list can be mature after 5 trials (default 6) at maturity_success_rate over them (128 seeds: pushes 2-10 -6.4 s, all 30 -3.5 s, 21-30 the same; nodes/experiment/README.md)
     # handcrafted skill set (skills: handcrafted; nodes/amaf/README.md, AmafConfig handcrafted_*)
     handcrafted_reach_distance_m: 0.6   # approach_puck succeeds within this distance
     handcrafted_goal_distance_m: 0.5    # push_puck_to_goal succeeds at the goal's radius (or on the respawn jump)
