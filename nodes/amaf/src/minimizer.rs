@@ -3,8 +3,8 @@
 //! best output found when its budget ends.
 //!
 //! Prediction: the best prediction model of every property involved is rolled forward
-//! `horizon_ticks` ticks with M held; the objective is the step error (Eq. 26) at the end
-//! of the horizon, with the coefficients c_a fixed at the current progress level (Eq. 25).
+//! `horizon_ticks` ticks with M held; the objective is the step error (Eq. (26)) at the end
+//! of the horizon, with the coefficients c_a fixed at the current progress level (Eq. (25)).
 //! A horizon of 1 tick is the paper's "error associated to the next received input"; a
 //! longer one lets one-step-blind errors (distance with the target beside the robot)
 //! still be decreased.
@@ -262,7 +262,7 @@ impl<'a> Objective<'a> {
         }
     }
 
-    /// Predicted error of holding output `u`: the step error (Eq. 26) at the end of the
+    /// Predicted error of holding output `u`: the step error (Eq. (26)) at the end of the
     /// horizon.
     pub fn evaluate(&self, u: &[f64], evals: &mut u64) -> f64 {
         if u.len() != self.dof {

@@ -78,7 +78,7 @@ struct PropertyMemory {
     seen_last_tick: bool,
 }
 
-/// The motivation layer: drives mu_i (Eq. 1), their excitation (Fig. 3), the reward split
+/// The motivation layer: drives mu_i (Eq. (1)), their excitation (Fig. 3), the reward split
 /// of Eq. (4), the drive selection max(0, mu_i - mu_theta_i) and the well-being (Fig. 2).
 ///
 /// Each call to [`MotivationCore::process`] is one tick; `dt_s` is the difference of the
@@ -136,7 +136,7 @@ impl MotivationCore {
         &self.config
     }
 
-    /// The current mu of every drive, in configuration order (Eq. 1).
+    /// The current mu of every drive, in configuration order (Eq. (1)).
     pub fn mu(&self) -> Vec<f64> {
         self.drives.iter().map(|d| d.mu).collect()
     }

@@ -33,7 +33,7 @@ pub fn select_drive(mu_and_threshold: impl IntoIterator<Item = (f64, f64)>) -> O
     best.map(|(i, _)| i)
 }
 
-/// The well-being (Fig. 2): the Euclidean norm of the motivation vector mu (Eq. 1), its
+/// The well-being (Fig. 2): the Euclidean norm of the motivation vector mu (Eq. (1)), its
 /// distance to the origin; 0 means every drive fully accomplished.
 pub fn wellbeing(mu: impl IntoIterator<Item = f64>) -> f64 {
     mu.into_iter().map(|m| m * m).sum::<f64>().sqrt()

@@ -8,8 +8,8 @@
 //!
 //! Per tick: the catalog (if newer) updates the action set; the status (if it answers
 //! the running command) may end the running skill; the perception gives the state and
-//! the sim time (message stamps only); the motivation gives each drive's reward (Eq. 4)
-//! and the drive to follow (`selected_name`). When an interaction ends (Eq. 14
+//! the sim time (message stamps only); the motivation gives each drive's reward (Eq. (4))
+//! and the drive to follow (`selected_name`). When an interaction ends (Eq. (14)
 //! heuristics, skill success/failure, drive switch) every drive's strategy records it
 //! with its own reward, the followed drive's policy chooses the next action, and a
 //! SkillCommand is issued when that choice differs from the running one or the running
@@ -33,6 +33,10 @@ use std::collections::BTreeMap;
 use thiserror::Error;
 
 /// Input of one tick (owned messages; the node moves them in, tests build them).
+///
+/// One element of the experience stream of Eq. (2): the raw state o (the perception), the
+/// motivation mu, and with the status the action a that ran and its failure signal f; the
+/// duration d is the difference of the stamps.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct StrategyInput {
     /// Perception k.
@@ -323,7 +327,7 @@ impl StrategyCore {
         self.command_id
     }
 
-    /// The policy of a drive at a raw (unscaled) state: the action pi(s) would choose.
+    /// The policy of a drive at a raw (unscaled) state: the action pi(s) of Eq. (3) would choose.
     pub fn policy_at(&self, drive: &str, raw: &[f64]) -> Option<&str> {
         let st = self.strategies.get(drive)?;
         if raw.len() != self.spec.len() {

@@ -1,12 +1,12 @@
 //! The state-space heuristics of Sec. III-B.3 as pure tests on the model statistics
 //! (the strategy applies the splits and merges they call for, see [`crate::strategy`]):
 //!
-//! - transition heuristic: [`qvar`] (Eq. 15-18) against theta_TV, and [`two_means_split`]
+//! - transition heuristic: [`qvar`] (Eq. (15)-(18)) against theta_TV, and [`two_means_split`]
 //!   to cluster the greedy traces by their Q values (two clusters per split);
-//! - failure heuristic: [`failure_inhomogeneous`] (Eq. 19);
-//! - reward heuristic: [`reward_switch`] (Eq. 20);
-//! - simplification heuristic: [`succ_det`] (Eq. 21), [`chain_merge`] (Eq. 22),
-//!   [`sibling_merge`] (Eq. 23);
+//! - failure heuristic: [`failure_inhomogeneous`] (Eq. (19));
+//! - reward heuristic: [`reward_switch`] (Eq. (20));
+//! - simplification heuristic: [`succ_det`] (Eq. (21)), [`chain_merge`] (Eq. (22)),
+//!   [`sibling_merge`] (Eq. (23));
 //! - every split follows the axis-aligned cut ([`best_stump`]) that best reproduces the
 //!   heuristic's two clusters, so that the new regions are spatially coherent under the
 //!   nearest-neighbour abstraction (labelling the clustered points directly leaves the
@@ -14,7 +14,7 @@
 //!
 //! Readings (documented choices):
 //! - Eq. (18): the mean of the Q values is the P-weighted mean (it equals Q(s, a) of
-//!   Eq. 10); V_max is max |V| (the paper assumes a positive V_max).
+//!   Eq. (10)); V_max is max |V| (the paper assumes a positive V_max).
 //! - Eq. (21): with `ignore_self_loops`, P is taken over the transitions that leave s
 //!   (a region is usually left after several self-transitions, so P(s'|s, a) > 0.8 would
 //!   otherwise hold only for the region itself). s, s' and s'' must be distinct.
@@ -24,7 +24,8 @@ use crate::model::SaStats;
 use crate::regions::RegionId;
 
 /// QVar of Eq. (18): sum_{s' in succ_a(s)} P(s'|s,a) / (V_max^2 |succ_a(s)|) (Qbar - Q(s,a,s'))^2,
-/// with Q(s, a, s') of Eq. (15, 16). 0 when V_max is 0 or there is no successor.
+/// with Q(s, a, s') of Eq. (15), (16). 0 when V_max is 0 or there is no successor. The
+/// transition heuristic splits when it exceeds theta_TV: the Var of Eq. (17).
 pub fn qvar(sa: &SaStats, v: impl Fn(RegionId) -> f64, v_max: f64, beta_per_s: f64) -> f64 {
     if sa.n == 0 || sa.succ.is_empty() || v_max.abs() < 1e-12 {
         return 0.0;
@@ -142,6 +143,9 @@ pub fn sibling_merge(
 /// Optimal two-cluster split of 1-D values (exact 2-means by a sorted scan): the
 /// threshold t such that values <= t form one cluster, each cluster at least
 /// `min_size` long. None with fewer distinct values or too few points.
+///
+/// The transition heuristic's clustering of the greedy traces by their Q values (Eq. (17)
+/// text: "for each cluster, one region is created"), always into two clusters.
 pub fn two_means_split(values: &[f64], min_size: usize) -> Option<f64> {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     let min_size = min_size.max(1);

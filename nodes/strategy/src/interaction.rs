@@ -1,4 +1,4 @@
-//! Interactions I = (o_t1, a_t1, d_t1, r_t1, f_t1, o_t2) (Eq. 14) and the heuristics that
+//! Interactions I = (o_t1, a_t1, d_t1, r_t1, f_t1, o_t2) (Eq. (14)) and the heuristics that
 //! end one (Sec. III-B.2): state distance > theta_o, motivation change > theta_r, elapsed
 //! time > theta_t, and every success or failure of the running skill.
 //!
@@ -17,7 +17,7 @@ pub const TRAIN_IDX: ActionIdx = 0;
 /// Interaction id: increases by one per interaction.
 pub type InteractionId = u64;
 
-/// The failure signal f of an interaction (Eq. 14).
+/// The failure signal f of an interaction (Eq. (14)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Outcome {
     /// No signal.
@@ -29,7 +29,7 @@ pub enum Outcome {
     Failure,
 }
 
-/// One interaction (Eq. 14), with its start and end states scaled.
+/// One interaction (Eq. (14)), with its start and end states scaled.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Interaction {
     /// Id.
@@ -53,12 +53,12 @@ pub struct Interaction {
     /// f_t1: the signal that ended this interaction (if a status ended it).
     pub signal: Outcome,
     /// The outcome of the whole command this interaction belongs to, once known (used by
-    /// the failure heuristic, Eq. 19).
+    /// the failure heuristic, Eq. (19)).
     pub outcome: Outcome,
 }
 
 impl Interaction {
-    /// e^{-beta d}: one sample of gamma (Eq. 5, 12).
+    /// e^{-beta d}: one sample of gamma (Eq. (5), (12)).
     pub fn discount(&self, beta_per_s: f64) -> f64 {
         (-beta_per_s * self.duration_s).exp()
     }

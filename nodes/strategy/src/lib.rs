@@ -8,11 +8,11 @@
 //! |---|---|
 //! | [`config`] | every threshold of III-B as a parameter (defaults: Sec. V) |
 //! | [`state`] | the state o: configured (object, property) pairs, scaled |
-//! | [`interaction`] | interactions (Eq. 14) and the heuristics that end them |
+//! | [`interaction`] | interactions (Eq. (14)) and the heuristics that end them |
 //! | [`regions`] | regions by nearest neighbour over stored states (k-d tree) |
-//! | [`model`] | the SMDP model: n, gamma-hat (Eq. 12), lambda, sigma_r, sigma_rho, R-hat (Eq. 13), P |
+//! | [`model`] | the SMDP model: n, gamma-hat (Eq. (12)), lambda, sigma_r, sigma_rho, R-hat (Eq. (13)), P |
 //! | [`values`] | V and pi by Eq. (9), (10), prioritized sweeping |
-//! | [`heuristics`] | transition (Eq. 15-18), failure (Eq. 19), reward (Eq. 20), simplification (Eq. 21-23) |
+//! | [`heuristics`] | transition (Eq. (15)-(18)), failure (Eq. (19)), reward (Eq. (20)), simplification (Eq. (21)-(23)) |
 //! | [`exploration`] | optimism (Moore & Atkeson), decaying epsilon-greedy, or an optimistic prior |
 //! | [`strategy`] | one drive's strategy: experience + regions + model + values, kept consistent |
 //! | [`core`] | [`StrategyCore`]: messages in, messages out |

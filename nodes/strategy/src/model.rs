@@ -2,10 +2,10 @@
 //! (Kochenderfer): per (s, a, s') the count n, gamma-hat by Eq. (12), the accumulated
 //! lump-sum reward sigma_r and the sum of reward rates sigma_rho; per (s, a) the count
 //! n(s, a), P(s'|s, a) = n(s, a, s') / n(s, a), R-hat by Eq. (13), and the failure and
-//! success counts of the failure heuristic (Eq. 19).
+//! success counts of the failure heuristic (Eq. (19)).
 //!
 //! Every statistic is updated incrementally when one interaction is added or removed
-//! (removal is the algebraic inverse of Eq. 12), so the experience heuristic and region
+//! (removal is the algebraic inverse of Eq. (12)), so the experience heuristic and region
 //! splits touch only the interactions concerned.
 
 use crate::interaction::{ActionIdx, Outcome};
@@ -18,7 +18,7 @@ use std::collections::{BTreeMap, HashMap};
 pub struct TransStats {
     /// n(s, a, s').
     pub n: u32,
-    /// gamma-hat(s, a, s') of Eq. (12).
+    /// gamma-hat(s, a, s') of Eq. (12): the estimate of gamma(s, a, s') of Eq. (5).
     pub gamma_hat: f64,
     /// sigma_r: accumulated lump-sum reward.
     pub sigma_r: f64,
@@ -27,7 +27,7 @@ pub struct TransStats {
 }
 
 impl TransStats {
-    /// Add one transition with discount sample e^{-beta t} (Eq. 12), lump r and rate rho.
+    /// Add one transition with discount sample e^{-beta t} (Eq. (12)), lump r and rate rho.
     pub fn add(&mut self, discount: f64, lump: f64, rate: f64) {
         self.n += 1;
         // Eq. (12): gamma <- gamma + (e^{-beta t} - gamma) / n
@@ -36,7 +36,7 @@ impl TransStats {
         self.sigma_rho += rate;
     }
 
-    /// Remove one transition added before (inverse of Eq. 12).
+    /// Remove one transition added before (inverse of Eq. (12)).
     pub fn remove(&mut self, discount: f64, lump: f64, rate: f64) {
         if self.n <= 1 {
             *self = Self::default();
@@ -49,7 +49,7 @@ impl TransStats {
         self.sigma_rho -= rate;
     }
 
-    /// lambda = (1 - gamma) / beta (Sec. III-B.1, from Eq. 6).
+    /// lambda = (1 - gamma) / beta (Sec. III-B.1, from Eq. (6)).
     pub fn lambda(&self, beta_per_s: f64) -> f64 {
         (1.0 - self.gamma_hat) / beta_per_s
     }
@@ -103,6 +103,8 @@ impl SaStats {
     }
 
     /// R-hat(s, a) by Eq. (13): (1/n(s,a)) sum_s' (gamma (sigma_r - sigma_rho/beta) + sigma_rho/beta).
+    /// Equal to Eq. (11), sum_s' P(s'|s, a) (gamma r + lambda rho) with the mean r and rho of
+    /// each (s, a, s') and lambda = (1 - gamma) / beta.
     pub fn r_hat(&self, beta_per_s: f64) -> f64 {
         if self.n == 0 {
             return 0.0;
@@ -114,7 +116,7 @@ impl SaStats {
             / f64::from(self.n)
     }
 
-    /// Q(s, a, s') by Eq. (15, 16): gamma (r + V(s')) + lambda rho, with the mean r and rho of (s, a, s').
+    /// Q(s, a, s') by Eq. (15), (16): gamma (r + V(s')) + lambda rho, with the mean r and rho of (s, a, s').
     pub fn q_to(&self, s2: RegionId, v_s2: f64, beta_per_s: f64) -> f64 {
         match self.succ.get(&s2) {
             Some(t) => t.gamma_hat * (t.mean_lump() + v_s2) + t.lambda(beta_per_s) * t.mean_rate(),

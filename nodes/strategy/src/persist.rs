@@ -2,7 +2,7 @@
 //! label) and the values of every drive's strategy, the action set and the counters, in
 //! a versioned JSON file written atomically (temporary file in the same directory,
 //! fsync, rename). The SMDP model is rebuilt from the interactions on load (it is a
-//! function of them, Eq. 12, 13), and the saved values are restored as they were, so a
+//! function of them, Eq. (12), (13)), and the saved values are restored as they were, so a
 //! restarted node continues with the same policy.
 //!
 //! A file that cannot be parsed, or was written by another format version or for

@@ -1,4 +1,4 @@
-//! The strategy's raw state o (Eq. 2, 14): a configured list of (object, property) pairs
+//! The strategy's raw state o (Eq. (2), (14)): a configured list of (object, property) pairs
 //! read from a Perception, each divided by its scale (the reading guide: "normalise each
 //! dimension by a configured scale"). CTF default: (alpha_g, d_g, alpha_q, d_q) (Sec. V).
 

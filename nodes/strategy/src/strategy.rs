@@ -5,7 +5,7 @@
 //!   state of the interaction in progress ("pending") is stored too, so that the
 //!   successor region s' of an interaction is exactly the label of the next interaction's
 //!   start point (the end state o_t2 of one interaction is the start o_t1 of the next);
-//! - recording an interaction adds one contribution to the model (incremental Eq. 12,
+//! - recording an interaction adds one contribution to the model (incremental Eq. (12),
 //!   13), the experience heuristic removes the oldest (theta_M), then the heuristics run on
 //!   the region concerned, and prioritized sweeping keeps V current;
 //! - a split or merge relabels points; the model contributions of exactly the
@@ -51,15 +51,15 @@ pub enum StrategyError {
 /// Which heuristic changed the regions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Adaptation {
-    /// Transition heuristic split (Eq. 15-18).
+    /// Transition heuristic split (Eq. (15), (16), (17), (18)).
     TransitionSplit,
-    /// Failure heuristic split (Eq. 19).
+    /// Failure heuristic split (Eq. (19)).
     FailureSplit,
-    /// Reward heuristic split (Eq. 20).
+    /// Reward heuristic split (Eq. (20)).
     RewardSplit,
-    /// Chain merge (Eq. 22).
+    /// Chain merge (Eq. (22)).
     ChainMerge,
-    /// Sibling merge (Eq. 23).
+    /// Sibling merge (Eq. (23)).
     SiblingMerge,
 }
 
@@ -355,7 +355,7 @@ impl Strategy {
         Ok(())
     }
 
-    /// Set the command's outcome on its earlier interactions (failure heuristic, Eq. 19).
+    /// Set the command's outcome on its earlier interactions (failure heuristic, Eq. (19)).
     fn propagate_outcome(&mut self, last: InteractionId, command: u64, outcome: Outcome) {
         let ids: Vec<InteractionId> = self
             .experience
@@ -555,7 +555,7 @@ impl Strategy {
     }
 
     /// Q of every greedy point of s: the discounted return of its trace (the run of
-    /// interactions with action a inside s, Eq. 15-16 applied along the trace) plus the
+    /// interactions with action a inside s, Eq. (15), (16) applied along the trace) plus the
     /// discounted V of the region the trace leaves to.
     fn trace_values(&self, s: RegionId, a: ActionIdx) -> Vec<(InteractionId, f64)> {
         let beta = self.cfg.beta_per_s;
@@ -602,6 +602,9 @@ impl Strategy {
         self.try_merges(s, avail)
     }
 
+    /// The split heuristics on s, the first that splits wins: transition (Eq. (17), with
+    /// QVar of Eq. (18) as its variance, the greedy traces clustered by 2-means), failure
+    /// (Eq. (19)), reward (Eq. (20), the last n rates of the action `last` in s).
     fn try_splits(
         &mut self,
         s: RegionId,

@@ -92,6 +92,9 @@ impl Ord for Entry {
 }
 
 /// V per region and the prioritized sweeping queue.
+///
+/// V(s) estimates the value V_pi(s) of Eq. (7), (8) (the expected discounted lump sums and
+/// reward rates from s under pi) as the fixed point of the Eq. (9) backups.
 #[derive(Debug, Clone, Default)]
 pub struct Planner {
     v: HashMap<RegionId, f64>,
@@ -155,7 +158,7 @@ impl Planner {
         &self.v
     }
 
-    /// max_s |V(s)| (V_max of Eq. 18; the absolute value keeps it meaningful when every
+    /// max_s |V(s)| (V_max of Eq. (18); the absolute value keeps it meaningful when every
     /// value is negative).
     pub fn v_max_abs(&self) -> f64 {
         self.v.values().fold(0.0, |m, v| m.max(v.abs()))
@@ -200,7 +203,7 @@ impl Planner {
         out
     }
 
-    /// Q(s, a) of every available action (Eq. 10 terms, with the current V and exploration
+    /// Q(s, a) of every available action (Eq. (10) terms, with the current V and exploration
     /// values), in the order of `avail`.
     pub fn q_values(
         &self,
@@ -216,8 +219,8 @@ impl Planner {
             .collect()
     }
 
-    /// pi(s) by Eq. (10) and its Q; ties go to the earlier action. With no tried action
-    /// (epsilon-greedy) the first available action.
+    /// The policy pi(s) of Eq. (3), by Eq. (10), and its Q; ties go to the earlier action.
+    /// With no tried action (epsilon-greedy) the first available action.
     pub fn greedy(
         &self,
         model: &Model,
