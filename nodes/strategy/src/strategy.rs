@@ -243,7 +243,7 @@ impl Strategy {
         self.planner.value(s)
     }
 
-    /// pi(s) by Eq. (10) over the available actions.
+    /// The policy pi(s) of Eq. (3), by Eq. (10), over the available actions.
     pub fn greedy(&self, s: RegionId, avail: &[ActionIdx]) -> Option<ActionIdx> {
         self.planner
             .greedy(&self.model, s, avail, &self.plan)
@@ -724,6 +724,8 @@ impl Strategy {
             <= self.cfg.merge_value_tolerance * vmax
     }
 
+    /// The simplification heuristic on s: a chain merge (Eq. (22)) or a sibling merge
+    /// (Eq. (23)), with succ of Eq. (21), guarded by `values_close`.
     fn try_merges(&mut self, s: RegionId, avail: &[ActionIdx]) -> Vec<RegionId> {
         let pi = |r: RegionId| -> Option<ActionIdx> {
             if self.regions.contains_region(r) {
