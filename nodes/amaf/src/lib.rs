@@ -12,6 +12,7 @@
 //! - [`behavior`]: BEHAVIOR MODEL MANAGER and BEHAVIOR EXECUTOR;
 //! - [`log`]: CENTRAL LOG SYSTEM;
 //! - [`action`], [`control`]: definitions, Eq. (24)-(26), controls f_c;
+//! - [`template`]: complex-action templates, the ACTION MANAGER's declarations;
 //! - [`handcrafted`]: the "manual" skill set; [`persist`]: persistence; [`fig16`]: Fig. 16.
 
 #![warn(missing_docs)]
@@ -30,6 +31,7 @@ pub mod minimizer;
 pub mod persist;
 pub mod prediction;
 pub mod regress;
+pub mod template;
 
 pub use crate::config::{AmafConfig, ConfigError, ParamValue, SkillSource};
 pub use crate::core::{AmafCore, AmafError, AmafOutput, BudgetMode, DecisionStats, Knowledge};

@@ -1,11 +1,13 @@
 //! ACTION MANAGER (paper IV-F): creates basic actions (one per control and property) and
-//! complex actions (from pairs of mature basic actions), scores how interesting each is
-//! to train, and decides maturity from the trial outcomes in the CENTRAL LOG.
+//! complex actions (its [`TemplateSet`] of declared
+//! [`ComplexTemplate`](crate::template::ComplexTemplate)s, instantiated over the basic
+//! actions learned so far), scores how interesting each is to train, and decides maturity
+//! from the trial outcomes in the CENTRAL LOG.
 
-use crate::action::{ActionDef, CoefficientFn, RefDef, Shape, StepDef, WeightedDef};
+use crate::action::ActionDef;
 use crate::config::AmafConfig;
-use crate::control::Control;
 use crate::log::{CentralLog, KeyRegistry};
+use crate::template::TemplateSet;
 use eslas_msgs::SkillDefinition;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, VecDeque};
@@ -75,64 +77,29 @@ impl ManagedAction {
 pub struct ActionManager {
     /// Actions by id.
     pub actions: BTreeMap<String, ManagedAction>,
+    /// The complex-action templates it instantiates ([`TemplateSet::standard`] by
+    /// default). A declaration, not knowledge: not persisted (a restored manager has the
+    /// standard set; [`ActionManager::set_templates`] replaces it).
+    #[serde(skip)]
+    templates: TemplateSet,
 }
-
-/// (id, control, property, mature target lists, largest initial error) of a mature basic action.
-type MatureBasic = (String, Control, String, Vec<Vec<String>>, f64);
 
 fn target_key(targets: &[String]) -> String {
     targets.join(",")
 }
 
-/// The set P of basic actions (control, property) a multi-target complex action applies
-/// to each of its targets (IV-E.2): its id, summed success threshold, references and
-/// weighted actions on one target. Shared by `carry[P]` and `approach_carry[P]`.
-struct BasicSet(Vec<(Control, String)>);
-
-impl BasicSet {
-    /// `name[<basic id>+<basic id>...]`.
-    fn id(&self, name: &str) -> String {
-        let ids: Vec<String> = self
-            .0
-            .iter()
-            .map(|(c, p)| ActionDef::basic_id(c, p))
-            .collect();
-        format!("{name}[{}]", ids.join("+"))
-    }
-
-    /// t_R: the sum of the success thresholds of P.
-    fn success_threshold(&self, cfg: &AmafConfig) -> f64 {
-        self.0.iter().map(|(_, p)| cfg.success_threshold(p)).sum()
-    }
-
-    /// References P on target `t`, weight 1.
-    fn references(&self, t: usize) -> Vec<RefDef> {
-        self.0
-            .iter()
-            .map(|(c, p)| RefDef {
-                control: *c,
-                property: p.clone(),
-                target_index: t,
-                weight: 1.0,
-            })
-            .collect()
-    }
-
-    /// Weighted actions P on target `t`, coefficient 1.
-    fn actions(&self, t: usize) -> Vec<WeightedDef> {
-        self.0
-            .iter()
-            .map(|(c, p)| WeightedDef {
-                control: *c,
-                property: p.clone(),
-                target_index: t,
-                coefficient: CoefficientFn::constant(1.0),
-            })
-            .collect()
-    }
-}
-
 impl ActionManager {
+    /// The complex-action templates, in the order they are instantiated.
+    pub fn templates(&self) -> &TemplateSet {
+        &self.templates
+    }
+
+    /// Replaces the complex-action templates. The complex actions created so far stay;
+    /// from the next learning step on only `templates` create new ones.
+    pub fn set_templates(&mut self, templates: TemplateSet) {
+        self.templates = templates;
+    }
+
     /// Creates the basic action <c, p> for every configured control and every perceived
     /// property not yet covered (IV-G: "each control can produce a basic action for each
     /// perceived property").
@@ -342,8 +309,6 @@ impl ActionManager {
         }
         if cfg.complex_actions {
             self.create_complex(cfg);
-            self.create_carry(cfg);
-            self.create_approach_carry(cfg);
         }
         log.set_ranking(
             "actions",
@@ -355,290 +320,27 @@ impl ActionManager {
         before != self.catalog_signature()
     }
 
-    /// Complex actions from ordered pairs (A, B) of mature basic actions on different
-    /// properties sharing a mature target: step 1 controls A and fades B in as A
-    /// progresses; step 2 controls B and keeps A at half weight (Fig. 8, 9).
+    /// Creates the complex actions of every template (in order) that applies to the
+    /// basic actions known so far: an action id not known yet is created from
+    /// [`ComplexTemplate::instantiate`](crate::template::ComplexTemplate::instantiate); a multi-target one gets every target list it
+    /// applies to (an empty [`TargetStats`], trained and matured on its own), with the
+    /// definition of the first list it was created for.
     fn create_complex(&mut self, cfg: &AmafConfig) {
-        let basics: Vec<MatureBasic> = self
-            .actions
-            .values()
-            .filter(|a| a.mature)
-            .filter_map(|a| match &a.def {
-                ActionDef::Basic { control, property } => Some((
-                    a.id.clone(),
-                    *control,
-                    property.clone(),
-                    a.mature_targets(),
-                    a.stats
-                        .values()
-                        .map(|s| s.max_initial_error)
-                        .fold(0.0, f64::max),
-                )),
-                _ => None,
-            })
-            .collect();
-        for (ia, ca, pa, ta, ea) in &basics {
-            for (ib, cb, pb, tb, eb) in &basics {
-                if ia == ib || pa == pb || !ta.iter().any(|t| tb.contains(t)) {
-                    continue;
-                }
-                let id = format!("{ia}_then_{ib}");
-                if self.actions.contains_key(&id) {
-                    continue;
-                }
-                let (t_a, t_b) = (cfg.success_threshold(pa), cfg.success_threshold(pb));
-                let wd = |c: &Control, p: &str, cf: CoefficientFn| WeightedDef {
-                    control: *c,
-                    property: p.to_string(),
-                    target_index: 0,
-                    coefficient: cf,
-                };
-                let rd = |c: &Control, p: &str| RefDef {
-                    control: *c,
-                    property: p.to_string(),
-                    target_index: 0,
-                    weight: 1.0,
-                };
-                let steps = vec![
-                    StepDef {
-                        references: vec![rd(ca, pa)],
-                        success_threshold: t_a,
-                        precondition_threshold: ea.max(2.0 * t_a),
-                        actions: vec![
-                            wd(ca, pa, CoefficientFn::constant(1.0)),
-                            wd(
-                                cb,
-                                pb,
-                                CoefficientFn {
-                                    shape: Shape::Linear,
-                                    scale: 1.0,
-                                    start: 0.0,
-                                },
-                            ),
-                        ],
-                    },
-                    StepDef {
-                        references: vec![rd(cb, pb)],
-                        success_threshold: t_b,
-                        precondition_threshold: eb.max(2.0 * t_b),
-                        actions: vec![
-                            wd(cb, pb, CoefficientFn::constant(1.0)),
-                            wd(ca, pa, CoefficientFn::constant(0.5)),
-                        ],
-                    },
-                ];
-                self.actions.insert(
-                    id.clone(),
-                    ManagedAction {
-                        id,
-                        def: ActionDef::Complex { targets: 1, steps },
-                        stats: BTreeMap::new(),
-                        mature: false,
-                        score: 0.0,
-                    },
-                );
-            }
-        }
-    }
-
-    /// Object -> (control, property, largest initial error, mature) of every basic action
-    /// tried on it: what the multi-target complex actions are built from.
-    fn basics_per_object(&self) -> BTreeMap<String, Vec<(Control, String, f64, bool)>> {
-        let mut per_object: BTreeMap<String, Vec<(Control, String, f64, bool)>> = BTreeMap::new();
-        for a in self.actions.values() {
-            let ActionDef::Basic { control, property } = &a.def else {
-                continue;
-            };
-            for (key, st) in &a.stats {
-                per_object.entry(key.clone()).or_default().push((
-                    *control,
-                    property.clone(),
-                    st.max_initial_error,
-                    st.mature,
-                ));
-            }
-        }
-        per_object
-    }
-
-    /// Multi-target complex actions (IV-E.2: "the complex action can control the value of
-    /// the properties of different objects at the same time"): for an object X on which a
-    /// set P of at least two basic actions is mature, and another object Y on which every
-    /// action of P has been tried (Y perceives P), `carry[P]` on targets (X, Y). Step 1
-    /// reaches X: reference and weighted actions are P on X (t_R = the sum of the
-    /// thresholds of P, s_R = the largest initial errors seen on X). Step 2 brings X along
-    /// to Y: reference P on Y, weighted actions P on Y and P on X at full weight (X is kept
-    /// where step 1 put it while Y's errors decrease). In CTF, with P = {decrease angle,
-    /// decrease distance}, on (puck0, goal) this is "reach the puck, then go to the goal
-    /// keeping the puck centred and close": a push (Fig. 8, 9). The ACTION MANAGER does not
-    /// know which pair is useful: every such (X, Y) is a target list to train, and
-    /// training decides maturity per target list as for every action.
-    fn create_carry(&mut self, cfg: &AmafConfig) {
-        let per_object = self.basics_per_object();
-        let objects: Vec<&String> = per_object.keys().collect();
-        for x in &objects {
-            for y in &objects {
-                if x == y {
-                    continue;
-                }
-                // P: the basic actions mature on X and tried on Y, in a fixed order
-                let px = &per_object[*x];
-                let py = &per_object[*y];
-                let common: Vec<(Control, String, f64, f64)> = px
-                    .iter()
-                    .filter(|(_, _, _, mature)| *mature)
-                    .filter_map(|(c, p, ex, _)| {
-                        py.iter()
-                            .find(|(cy, pp, _, _)| cy == c && pp == p)
-                            .map(|(_, _, ey, _)| (*c, p.clone(), *ex, *ey))
-                    })
-                    .collect();
-                if common.len() < 2 {
-                    continue; // one property: the basic action on Y already does it
-                }
-                let set = BasicSet(common.iter().map(|(c, p, _, _)| (*c, p.clone())).collect());
-                let id = set.id("carry");
-                let key = target_key(&[(*x).clone(), (*y).clone()]);
-                if let Some(a) = self.actions.get_mut(&id) {
-                    a.stats.entry(key).or_default();
-                    continue;
-                }
-                let t_r = set.success_threshold(cfg);
-                let s_x: f64 = common.iter().map(|(_, _, e, _)| *e).sum();
-                let s_y: f64 = common.iter().map(|(_, _, _, e)| *e).sum();
-                let steps = vec![
-                    StepDef {
-                        references: set.references(0),
-                        success_threshold: t_r,
-                        precondition_threshold: s_x.max(2.0 * t_r),
-                        actions: set.actions(0),
-                    },
-                    StepDef {
-                        references: set.references(1),
-                        success_threshold: t_r,
-                        precondition_threshold: s_y.max(2.0 * t_r),
-                        actions: set.actions(1).into_iter().chain(set.actions(0)).collect(),
-                    },
-                ];
-                let mut stats = BTreeMap::new();
-                stats.insert(key, TargetStats::default());
-                self.actions.insert(
-                    id.clone(),
-                    ManagedAction {
-                        id,
-                        def: ActionDef::Complex { targets: 2, steps },
-                        stats,
-                        mature: false,
-                        score: 0.0,
-                    },
-                );
-            }
-        }
-    }
-
-    /// Approach-and-carry actions (IV-E.2, three targets): the carry of
-    /// [`Self::create_carry`] on (X, Y) preceded by reaching a third object Z on which the
-    /// same set P is mature: `approach_carry[P]` on (Z, X, Y) has three steps, each with
-    /// reference P on one target and t_R = the sum of the thresholds of P: 1. actions P on Z
-    /// ("reach Z"); 2. actions P on X ("reach X"); 3. actions P on Y and P on X at weight 1
-    /// ("go to Y keeping X where step 2 put it"). In CTF, with Z = `puck0_approach` (the
-    /// perceived point behind the puck on the goal-puck line, sim_bridge), X = `puck0`,
-    /// Y = `goal` and P = {decrease angle, decrease distance}, this is "go behind the puck,
-    /// drive to it, push it to the goal". The plain carry cannot push from the goal side:
-    /// turning in place leaves |angle puck| + |angle goal| unchanged, so its step 2 has no
-    /// descent direction (nodes/experiment/README.md). The ACTION MANAGER does not know
-    /// which triple is useful: each is a target list, trained and matured on its own.
-    fn create_approach_carry(&mut self, cfg: &AmafConfig) {
-        let per_object = self.basics_per_object();
-        let err_on = |o: &str, c: &Control, p: &str, mature: bool| -> Option<f64> {
-            per_object
-                .get(o)?
-                .iter()
-                .find_map(|(cc, pp, e, m)| (cc == c && pp == p && (*m || !mature)).then_some(*e))
-        };
-        let objects: Vec<&String> = per_object.keys().collect();
-        let mut new_actions: Vec<(String, String, Vec<StepDef>)> = Vec::new();
-        for z in &objects {
-            for x in &objects {
-                for y in &objects {
-                    if z == x || z == y || x == y {
-                        continue;
-                    }
-                    // P: mature on X and Z, tried on Y (the carry's P on (X, Y), also mature on Z)
-                    let p_set: Vec<(Control, String, [f64; 3])> = per_object[*x]
-                        .iter()
-                        .filter(|b| b.3)
-                        .filter_map(|(c, p, ex, _)| {
-                            let ez = err_on(z, c, p, true)?;
-                            let ey = err_on(y, c, p, false)?;
-                            Some((*c, p.clone(), [ez, *ex, ey]))
-                        })
-                        .collect();
-                    if p_set.len() < 2 {
-                        continue;
-                    }
-                    let set = BasicSet(p_set.iter().map(|(c, p, _)| (*c, p.clone())).collect());
-                    let id = set.id("approach_carry");
-                    let key = target_key(&[(*z).clone(), (*x).clone(), (*y).clone()]);
-                    let t_r = set.success_threshold(cfg);
-                    let s_r = |t: usize| -> f64 {
-                        p_set
-                            .iter()
-                            .map(|(_, _, e)| e[t])
-                            .sum::<f64>()
-                            .max(2.0 * t_r)
-                    };
-                    let step = |t: usize, actions: Vec<WeightedDef>| StepDef {
-                        references: set.references(t),
-                        success_threshold: t_r,
-                        precondition_threshold: s_r(t),
-                        actions,
-                    };
-                    // "reach" step t (acting on target t alone) at `factor` x t_R; its
-                    // precondition stays above that threshold
-                    let reach = |t: usize, factor: f64| {
-                        let threshold = t_r * factor;
-                        StepDef {
-                            success_threshold: threshold,
-                            precondition_threshold: s_r(t).max(threshold * (1.0 + 1e-9)),
-                            ..step(t, set.actions(t))
-                        }
-                    };
-                    // the approach point needs only to be reached, not faced exactly: its
-                    // step may end at a wider threshold (`approach_threshold_factor`)
-                    let first = reach(0, cfg.approach_threshold_factor);
-                    // the step before the carry, at its own threshold (`reach_threshold_factor`)
-                    // and with its angular references at `reach_angle_weight`
-                    let mut second = reach(1, cfg.reach_threshold_factor);
-                    for r in &mut second.references {
-                        if cfg.is_angular(&r.property) {
-                            r.weight = cfg.reach_angle_weight;
-                        }
-                    }
-                    let steps = vec![
-                        first,
-                        second,
-                        step(
-                            2,
-                            set.actions(2).into_iter().chain(set.actions(1)).collect(),
-                        ),
-                    ];
-                    new_actions.push((id, key, steps));
-                }
-            }
-        }
-        for (id, key, steps) in new_actions {
-            let a = self
-                .actions
-                .entry(id.clone())
-                .or_insert_with(|| ManagedAction {
+        let Self { actions, templates } = self;
+        for template in templates.templates() {
+            for inst in template.bind(actions) {
+                let id = template.action_id(&inst);
+                let a = actions.entry(id.clone()).or_insert_with(|| ManagedAction {
                     id,
-                    def: ActionDef::Complex { targets: 3, steps },
+                    def: template.instantiate(&inst, cfg),
                     stats: BTreeMap::new(),
                     mature: false,
                     score: 0.0,
                 });
-            a.stats.entry(key).or_default();
+                if let Some(targets) = &inst.targets {
+                    a.stats.entry(target_key(targets)).or_default();
+                }
+            }
         }
     }
 
@@ -668,6 +370,7 @@ impl ActionManager {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::action::StepDef;
     use crate::log::TrialRecord;
 
     /// A configuration that matures an action after 2 of its last 3 trials succeeded
@@ -960,6 +663,131 @@ mod tests {
         assert_eq!(am.actions[carry].stats["puck0,goal"].failures_in_a_row, 3);
         let retired = am.interest(carry, &pg, &cfg);
         assert!(retired < 0.2 * fresh, "{retired} vs {fresh}");
+    }
+
+    /// The templates are the manager's value: without them no complex action is created,
+    /// and a fourth, declared as data, is instantiated as the standard three are.
+    #[test]
+    fn a_declared_template_is_instantiated() {
+        use crate::action::{CoefficientFn, RefDef, Shape, WeightedDef};
+        use crate::control::Control;
+        use crate::template::{
+            Binding, ComplexTemplate, IdPattern, ReferenceTemplate, Scalar, SlotRequirement,
+            StepTemplate, WeightedTemplate,
+        };
+        let trials = || {
+            let mut log = CentralLog::new(10, 10);
+            for o in ["a", "b"] {
+                for _ in 0..2 {
+                    trial(&mut log, "decrease_angle", o, true, 3.0);
+                    trial(&mut log, "decrease_distance", o, true, 5.0);
+                }
+            }
+            log
+        };
+        let (cfg, _, mut none) = two_of_three(&["a", "b"]);
+        none.set_templates(TemplateSet::new(vec![]).expect("empty set"));
+        none.learn(&mut trials(), &cfg);
+        assert!(none
+            .actions
+            .values()
+            .all(|a| matches!(a.def, ActionDef::Basic { .. })));
+        // "visit": reach X, then reach Y fading X out, P mature on both
+        let fade_out = CoefficientFn {
+            shape: Shape::Smoothstep,
+            scale: -1.0,
+            start: 1.0,
+        };
+        let visit = ComplexTemplate {
+            name: "visit".into(),
+            binding: Binding::SharedSet {
+                slots: vec![SlotRequirement::Mature, SlotRequirement::Mature],
+                min_basics: 2,
+            },
+            id: IdPattern {
+                prefix: "visit<".into(),
+                separator: "&".into(),
+                suffix: ">".into(),
+            },
+            steps: (0..2)
+                .map(|slot| StepTemplate {
+                    references: vec![ReferenceTemplate {
+                        component: 0,
+                        slot,
+                        weight: Scalar::Value(0.5),
+                        angular_weight: None,
+                    }],
+                    threshold_factor: None,
+                    actions: [(slot, CoefficientFn::constant(1.0)), (0, fade_out)][..=slot]
+                        .iter()
+                        .map(|&(slot, coefficient)| WeightedTemplate {
+                            component: 0,
+                            slot,
+                            coefficient,
+                        })
+                        .collect(),
+                })
+                .collect(),
+        };
+        let (_, _, mut am) = two_of_three(&["a", "b"]);
+        let mut set = am.templates().clone();
+        set.push(visit).expect("a valid declaration");
+        am.set_templates(set);
+        am.learn(&mut trials(), &cfg);
+        let id = "visit<decrease_angle&decrease_distance>";
+        let a = &am.actions[id];
+        assert_eq!(a.stats.keys().collect::<Vec<_>>(), ["a,b", "b,a"]);
+        let d = Control::Decrease;
+        let refs = |t: usize| {
+            ["angle", "distance"]
+                .map(|p| RefDef {
+                    control: d,
+                    property: p.into(),
+                    target_index: t,
+                    weight: 0.5,
+                })
+                .to_vec()
+        };
+        let acts = |t: usize, cf: CoefficientFn| {
+            ["angle", "distance"].map(|p| WeightedDef {
+                control: d,
+                property: p.into(),
+                target_index: t,
+                coefficient: cf,
+            })
+        };
+        let t_r = cfg.success_threshold("angle") + cfg.success_threshold("distance");
+        let expected = ActionDef::Complex {
+            targets: 2,
+            steps: vec![
+                StepDef {
+                    references: refs(0),
+                    success_threshold: t_r,
+                    precondition_threshold: 8.0,
+                    actions: acts(0, CoefficientFn::constant(1.0)).to_vec(),
+                },
+                StepDef {
+                    references: refs(1),
+                    success_threshold: t_r,
+                    precondition_threshold: 8.0,
+                    actions: [acts(1, CoefficientFn::constant(1.0)), acts(0, fade_out)].concat(),
+                },
+            ],
+        };
+        assert_eq!(a.def, expected);
+        assert!(a.def.check(id).is_ok());
+        // the standard three are still created next to it
+        for standard in [
+            "carry[decrease_angle+decrease_distance]",
+            "approach_carry[decrease_angle+decrease_distance]",
+            "decrease_angle_then_decrease_distance",
+        ] {
+            assert_eq!(
+                am.actions.contains_key(standard),
+                standard != "approach_carry[decrease_angle+decrease_distance]",
+                "{standard}: two objects, no approach carry"
+            );
+        }
     }
 
     #[test]

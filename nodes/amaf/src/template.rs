@@ -1,0 +1,1072 @@
+//! Complex-action templates (paper IV-E.2, IV-F): declarations, as plain data, of the
+//! complex actions the ACTION MANAGER creates from the basic actions it has learned.
+//!
+//! The paper's ACTION MANAGER "creates new actions"; how a complex action (ordered steps
+//! <l_R, t_R, s_R, l_A>, Fig. 9) is put together from basic ones it leaves open. A
+//! [`ComplexTemplate`] says it as data:
+//! - its [`Binding`]: which basic actions it combines (its *components*) and, for a
+//!   multi-target action, on which objects (its *target slots*), with the conditions
+//!   (maturity, trials) under which it applies;
+//! - its [`IdPattern`]: the id of the resulting action, from the ids of its basic actions;
+//! - its steps ([`StepTemplate`]): references and weighted actions, each a component on a
+//!   target slot; the thresholds t_R and s_R follow from them.
+//!
+//! [`ComplexTemplate::bind`] finds every way a template applies to the actions known so
+//! far and [`ComplexTemplate::instantiate`] builds the [`ActionDef`] of one of them: one
+//! routine for every template. [`TemplateSet::standard`] holds the three templates of
+//! this implementation ([`ComplexTemplate::then`], [`ComplexTemplate::carry`],
+//! [`ComplexTemplate::approach_carry`]); a user declares another one as a value and adds
+//! it with [`TemplateSet::push`], without writing a constructor.
+
+use crate::action::{ActionDef, CoefficientFn, RefDef, Shape, StepDef, WeightedDef};
+use crate::config::AmafConfig;
+use crate::control::Control;
+use crate::manager::ManagedAction;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+use thiserror::Error;
+
+/// The precondition threshold s_R of a step is at least this multiple of the sum T of its
+/// references' success thresholds, so that its progress level (Eq. 24) has a ramp even
+/// when the recorded initial errors are small.
+pub const PRECONDITION_MIN_FACTOR: f64 = 2.0;
+
+/// Relative margin by which a step with a [`StepTemplate::threshold_factor`] keeps its
+/// precondition threshold s_R above its success threshold t_R (Eq. 24 needs s_R > t_R
+/// for a ramp).
+pub const PRECONDITION_MARGIN: f64 = 1e-9;
+
+/// Errors of template declarations.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum TemplateError {
+    /// A declaration that cannot be instantiated.
+    #[error("template `{name}`: {why}")]
+    Invalid {
+        /// Template name.
+        name: String,
+        /// Reason.
+        why: String,
+    },
+    /// Two templates of a set with the same name.
+    #[error("template `{0}` declared twice")]
+    Duplicate(String),
+}
+
+/// An AMAF setting a template can read when it is instantiated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TemplateParameter {
+    /// `AmafConfig::approach_threshold_factor`.
+    ApproachThresholdFactor,
+    /// `AmafConfig::reach_threshold_factor`.
+    ReachThresholdFactor,
+    /// `AmafConfig::reach_angle_weight`.
+    ReachAngleWeight,
+}
+
+impl TemplateParameter {
+    /// The setting's value in `cfg`.
+    pub fn value(self, cfg: &AmafConfig) -> f64 {
+        match self {
+            TemplateParameter::ApproachThresholdFactor => cfg.approach_threshold_factor,
+            TemplateParameter::ReachThresholdFactor => cfg.reach_threshold_factor,
+            TemplateParameter::ReachAngleWeight => cfg.reach_angle_weight,
+        }
+    }
+}
+
+/// A number of a template: a constant, or an AMAF setting read at instantiation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Scalar {
+    /// A constant.
+    Value(f64),
+    /// An AMAF setting.
+    Parameter(TemplateParameter),
+}
+
+impl Scalar {
+    /// The number, with the settings of `cfg`.
+    pub fn value(self, cfg: &AmafConfig) -> f64 {
+        match self {
+            Scalar::Value(v) => v,
+            Scalar::Parameter(p) => p.value(cfg),
+        }
+    }
+}
+
+/// What a multi-target template needs of its basic actions on the object of a target slot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SlotRequirement {
+    /// Mature on the object.
+    Mature,
+    /// Tried on the object (at least one trial: the object perceives the property).
+    Tried,
+}
+
+/// Which basic actions a template combines, and on which objects.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Binding {
+    /// A one-target action from an ordered tuple of `length` distinct mature basic actions
+    /// (component i = the i-th of them) that are mature on a common object, on pairwise
+    /// different properties if `distinct_properties`. Its single target slot 0 is not bound
+    /// at creation: the action is trained on every object perceiving its properties. The
+    /// error a component has recorded (for s_R) is the largest initial error of its basic
+    /// action on any target.
+    Sequence {
+        /// Number of basic actions (components), at least 1.
+        length: usize,
+        /// The basic actions control pairwise different properties.
+        distinct_properties: bool,
+    },
+    /// A multi-target action on an ordered list of distinct objects, one per slot: its
+    /// single component 0 is the set P of every basic action (in id order) that meets the
+    /// requirement of every slot on that slot's object, if P has at least `min_basics`
+    /// actions. Every such object list is a target list of the action, trained and matured
+    /// on its own. The error a basic action has recorded on a slot (for s_R) is its largest
+    /// initial error on that slot's object.
+    SharedSet {
+        /// Requirements per target slot (the action has one target per slot).
+        slots: Vec<SlotRequirement>,
+        /// Smallest size of P.
+        min_basics: usize,
+    },
+}
+
+impl Binding {
+    /// Number of components a step can refer to.
+    pub fn components(&self) -> usize {
+        match self {
+            Binding::Sequence { length, .. } => *length,
+            Binding::SharedSet { .. } => 1,
+        }
+    }
+
+    /// Number of targets of the resulting action.
+    pub fn targets(&self) -> usize {
+        match self {
+            Binding::Sequence { .. } => 1,
+            Binding::SharedSet { slots, .. } => slots.len(),
+        }
+    }
+}
+
+/// The id of a template's action: `prefix`, the ids of its basic actions (components in
+/// order, a set's actions in id order) joined by `separator`, then `suffix`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct IdPattern {
+    /// Text before the basic ids.
+    pub prefix: String,
+    /// Text between two basic ids.
+    pub separator: String,
+    /// Text after the basic ids.
+    pub suffix: String,
+}
+
+impl IdPattern {
+    /// The id of the action made of the basic actions `ids`.
+    pub fn id<'a>(&self, ids: impl IntoIterator<Item = &'a str>) -> String {
+        let ids: Vec<&str> = ids.into_iter().collect();
+        format!(
+            "{}{}{}",
+            self.prefix,
+            ids.join(&self.separator),
+            self.suffix
+        )
+    }
+}
+
+/// References of a step: every basic action of component `component`, on target slot
+/// `slot`, at weight `weight` (`angular_weight` for an angular property, if given).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReferenceTemplate {
+    /// Component index (see [`Binding`]).
+    pub component: usize,
+    /// Target slot (the reference's target index).
+    pub slot: usize,
+    /// Weight w.
+    pub weight: Scalar,
+    /// Weight of the references on angular properties (`AmafConfig::is_angular`);
+    /// `None`: `weight`.
+    pub angular_weight: Option<Scalar>,
+}
+
+/// Weighted actions of a step: every basic action of component `component` on target
+/// slot `slot`, with coefficient function `coefficient` (Eq. 25).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WeightedTemplate {
+    /// Component index (see [`Binding`]).
+    pub component: usize,
+    /// Target slot (the action's target index).
+    pub slot: usize,
+    /// Coefficient function cf_a.
+    pub coefficient: CoefficientFn,
+}
+
+/// A step of a template. With T the sum of the success thresholds of its references'
+/// properties and E the sum of the errors their basic actions recorded on the references'
+/// targets (see [`Binding`]): t_R = T (x `threshold_factor` if given) and
+/// s_R = max(E, [`PRECONDITION_MIN_FACTOR`] T) (with a `threshold_factor`, also at least
+/// t_R (1 + [`PRECONDITION_MARGIN`])).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepTemplate {
+    /// l_R.
+    pub references: Vec<ReferenceTemplate>,
+    /// t_R as a multiple of T; `None`: t_R = T.
+    pub threshold_factor: Option<Scalar>,
+    /// l_A.
+    pub actions: Vec<WeightedTemplate>,
+}
+
+/// A declared complex action (see the module documentation).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ComplexTemplate {
+    /// Name of the template (unique in a [`TemplateSet`]).
+    pub name: String,
+    /// Which basic actions it combines, on which objects.
+    pub binding: Binding,
+    /// Id of the resulting action.
+    pub id: IdPattern,
+    /// Steps, executed in order (IV-E.2).
+    pub steps: Vec<StepTemplate>,
+}
+
+/// A basic action bound to a component of a template.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoundBasic {
+    /// Id of the basic action.
+    pub id: String,
+    /// Its control.
+    pub control: Control,
+    /// Its property.
+    pub property: String,
+    /// The error it recorded per target slot (see [`Binding`]), for s_R.
+    pub errors: Vec<f64>,
+}
+
+/// One way a template applies: the basic actions of each component and, for a
+/// multi-target template, the target list.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Instance {
+    /// Basic actions per component.
+    pub components: Vec<Vec<BoundBasic>>,
+    /// The objects of the target slots; `None` for a one-target [`Binding::Sequence`].
+    pub targets: Option<Vec<String>>,
+}
+
+/// Every ordered tuple of `k` indices below `n` that `ok` (the tuple so far, the next
+/// index) accepts element by element, the first element varying slowest.
+fn ordered_tuples(n: usize, k: usize, ok: &dyn Fn(&[usize], usize) -> bool) -> Vec<Vec<usize>> {
+    fn extend(
+        n: usize,
+        k: usize,
+        ok: &dyn Fn(&[usize], usize) -> bool,
+        cur: &mut Vec<usize>,
+        out: &mut Vec<Vec<usize>>,
+    ) {
+        if cur.len() == k {
+            out.push(cur.clone());
+            return;
+        }
+        for i in 0..n {
+            if ok(cur, i) {
+                cur.push(i);
+                extend(n, k, ok, cur, out);
+                cur.pop();
+            }
+        }
+    }
+    let mut out = Vec::new();
+    extend(n, k, ok, &mut Vec::with_capacity(k), &mut out);
+    out
+}
+
+impl ComplexTemplate {
+    /// "A then B" (one target, two steps, Fig. 8, 9): for ordered pairs (A, B) of mature
+    /// basic actions on different properties that are mature on a common object,
+    /// `A_then_B`: step 1 references A, controls A and fades B in as A progresses
+    /// (linear coefficient); step 2 references B, controls B and keeps A at half weight.
+    pub fn then() -> Self {
+        let (a, b) = (0, 1);
+        Self {
+            name: "then".into(),
+            binding: Binding::Sequence {
+                length: 2,
+                distinct_properties: true,
+            },
+            id: IdPattern {
+                prefix: String::new(),
+                separator: "_then_".into(),
+                suffix: String::new(),
+            },
+            steps: vec![
+                StepTemplate {
+                    references: vec![reference(a, 0)],
+                    threshold_factor: None,
+                    actions: vec![
+                        weighted(a, 0, CoefficientFn::constant(1.0)),
+                        weighted(
+                            b,
+                            0,
+                            CoefficientFn {
+                                shape: Shape::Linear,
+                                scale: 1.0,
+                                start: 0.0,
+                            },
+                        ),
+                    ],
+                },
+                StepTemplate {
+                    references: vec![reference(b, 0)],
+                    threshold_factor: None,
+                    actions: vec![
+                        weighted(b, 0, CoefficientFn::constant(1.0)),
+                        weighted(a, 0, CoefficientFn::constant(0.5)),
+                    ],
+                },
+            ],
+        }
+    }
+
+    /// "Carry" (IV-E.2: "the complex action can control the value of the properties of
+    /// different objects at the same time"): for an object X on which a set P of at least
+    /// two basic actions is mature and another object Y on which every action of P was
+    /// tried, `carry[P]` on (X, Y): step 1 reaches X (references and actions P on X);
+    /// step 2 brings X along to Y (references P on Y, actions P on Y and P on X at full
+    /// weight: X is kept where step 1 put it while Y's errors decrease). The ACTION MANAGER
+    /// does not know which pair is useful: every (X, Y) is a target list to train.
+    pub fn carry() -> Self {
+        let p = 0;
+        Self {
+            name: "carry".into(),
+            binding: Binding::SharedSet {
+                slots: vec![SlotRequirement::Mature, SlotRequirement::Tried],
+                min_basics: 2,
+            },
+            id: bracketed("carry"),
+            steps: vec![
+                StepTemplate {
+                    references: vec![reference(p, 0)],
+                    threshold_factor: None,
+                    actions: vec![weighted(p, 0, CoefficientFn::constant(1.0))],
+                },
+                StepTemplate {
+                    references: vec![reference(p, 1)],
+                    threshold_factor: None,
+                    actions: vec![
+                        weighted(p, 1, CoefficientFn::constant(1.0)),
+                        weighted(p, 0, CoefficientFn::constant(1.0)),
+                    ],
+                },
+            ],
+        }
+    }
+
+    /// "Approach and carry" (IV-E.2, three targets): the carry of X to Y preceded by
+    /// reaching a third object Z on which P is mature too: `approach_carry[P]` on
+    /// (Z, X, Y): 1. references and actions P on Z ("reach Z"; t_R x
+    /// `approach_threshold_factor`: an approach point needs only to be reached, not faced
+    /// exactly); 2. references and actions P on X ("reach X"; t_R x
+    /// `reach_threshold_factor`, angular references at `reach_angle_weight`); 3. references
+    /// P on Y, actions P on Y and P on X ("go to Y keeping X where step 2 put it"). A
+    /// carry alone cannot get to the far side of X first; Z is the perceived point to
+    /// approach it from. Each (Z, X, Y) is a target list to train.
+    pub fn approach_carry() -> Self {
+        let p = 0;
+        Self {
+            name: "approach_carry".into(),
+            binding: Binding::SharedSet {
+                slots: vec![
+                    SlotRequirement::Mature,
+                    SlotRequirement::Mature,
+                    SlotRequirement::Tried,
+                ],
+                min_basics: 2,
+            },
+            id: bracketed("approach_carry"),
+            steps: vec![
+                StepTemplate {
+                    references: vec![reference(p, 0)],
+                    threshold_factor: Some(Scalar::Parameter(
+                        TemplateParameter::ApproachThresholdFactor,
+                    )),
+                    actions: vec![weighted(p, 0, CoefficientFn::constant(1.0))],
+                },
+                StepTemplate {
+                    references: vec![ReferenceTemplate {
+                        angular_weight: Some(Scalar::Parameter(
+                            TemplateParameter::ReachAngleWeight,
+                        )),
+                        ..reference(p, 1)
+                    }],
+                    threshold_factor: Some(Scalar::Parameter(
+                        TemplateParameter::ReachThresholdFactor,
+                    )),
+                    actions: vec![weighted(p, 1, CoefficientFn::constant(1.0))],
+                },
+                StepTemplate {
+                    references: vec![reference(p, 2)],
+                    threshold_factor: None,
+                    actions: vec![
+                        weighted(p, 2, CoefficientFn::constant(1.0)),
+                        weighted(p, 1, CoefficientFn::constant(1.0)),
+                    ],
+                },
+            ],
+        }
+    }
+
+    /// Checks that the template can be instantiated: at least one step, each with a
+    /// reference and a weighted action, components and slots in range, finite
+    /// non-negative constants.
+    pub fn check(&self) -> Result<(), TemplateError> {
+        let bad = |why: String| {
+            Err(TemplateError::Invalid {
+                name: self.name.clone(),
+                why,
+            })
+        };
+        if self.name.is_empty() {
+            return bad("empty name".into());
+        }
+        match &self.binding {
+            Binding::Sequence { length: 0, .. } => return bad("a sequence of length 0".into()),
+            Binding::SharedSet { slots, .. } if slots.is_empty() => {
+                return bad("no target slots".into())
+            }
+            Binding::SharedSet { min_basics: 0, .. } => return bad("min_basics 0".into()),
+            _ => {}
+        }
+        if self.steps.is_empty() {
+            return bad("no steps".into());
+        }
+        let (components, slots) = (self.binding.components(), self.binding.targets());
+        let constant_ok = |s: &Scalar| match s {
+            Scalar::Value(v) => v.is_finite() && *v >= 0.0,
+            Scalar::Parameter(_) => true,
+        };
+        for (i, s) in self.steps.iter().enumerate() {
+            if s.references.is_empty() || s.actions.is_empty() {
+                return bad(format!("step {i} needs a reference and a weighted action"));
+            }
+            let terms = s
+                .references
+                .iter()
+                .map(|r| (r.component, r.slot))
+                .chain(s.actions.iter().map(|a| (a.component, a.slot)));
+            for (c, t) in terms {
+                if c >= components {
+                    return bad(format!("step {i} uses component {c} of {components}"));
+                }
+                if t >= slots {
+                    return bad(format!("step {i} uses target slot {t} of {slots}"));
+                }
+            }
+            let mut scalars = s
+                .references
+                .iter()
+                .flat_map(|r| std::iter::once(&r.weight).chain(r.angular_weight.as_ref()))
+                .chain(s.threshold_factor.as_ref());
+            if !scalars.all(constant_ok) {
+                return bad(format!("step {i} has a negative or non-finite constant"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Every way the template applies to `actions` (the ACTION MANAGER's knowledge units;
+    /// only the basic ones are read), in a fixed order: the tuples of basic actions or of
+    /// objects in id order, the first element varying slowest.
+    pub fn bind(&self, actions: &BTreeMap<String, ManagedAction>) -> Vec<Instance> {
+        let basics: Vec<(&ManagedAction, Control, &String)> = actions
+            .values()
+            .filter_map(|a| match &a.def {
+                ActionDef::Basic { control, property } => Some((a, *control, property)),
+                ActionDef::Complex { .. } => None,
+            })
+            .collect();
+        match &self.binding {
+            Binding::Sequence {
+                length,
+                distinct_properties,
+            } => {
+                let mature: Vec<_> = basics
+                    .iter()
+                    .filter(|(a, _, _)| a.mature)
+                    .map(|(a, c, p)| {
+                        let error = a
+                            .stats
+                            .values()
+                            .map(|s| s.max_initial_error)
+                            .fold(0.0, f64::max);
+                        let bound = BoundBasic {
+                            id: a.id.clone(),
+                            control: *c,
+                            property: (*p).clone(),
+                            errors: vec![error],
+                        };
+                        (bound, a.mature_targets())
+                    })
+                    .collect();
+                let ok = |cur: &[usize], i: usize| {
+                    cur.iter().all(|&j| {
+                        let (a, b) = (&mature[j].0, &mature[i].0);
+                        a.id != b.id && !(*distinct_properties && a.property == b.property)
+                    })
+                };
+                ordered_tuples(mature.len(), *length, &ok)
+                    .into_iter()
+                    // a common mature object
+                    .filter(|tuple| match tuple.split_first() {
+                        Some((&first, rest)) => mature[first]
+                            .1
+                            .iter()
+                            .any(|t| rest.iter().all(|&j| mature[j].1.contains(t))),
+                        None => false,
+                    })
+                    .map(|tuple| Instance {
+                        components: tuple.iter().map(|&j| vec![mature[j].0.clone()]).collect(),
+                        targets: None,
+                    })
+                    .collect()
+            }
+            Binding::SharedSet { slots, min_basics } => {
+                let objects: Vec<&String> = basics
+                    .iter()
+                    .flat_map(|(a, _, _)| a.stats.keys())
+                    .collect::<BTreeSet<_>>()
+                    .into_iter()
+                    .collect();
+                let distinct = |cur: &[usize], i: usize| !cur.contains(&i);
+                let mut out = Vec::new();
+                for tuple in ordered_tuples(objects.len(), slots.len(), &distinct) {
+                    let set: Vec<BoundBasic> = basics
+                        .iter()
+                        .filter_map(|(a, c, p)| {
+                            let errors = tuple
+                                .iter()
+                                .zip(slots)
+                                .map(|(&o, need)| {
+                                    let st = a.stats.get(objects[o])?;
+                                    (*need == SlotRequirement::Tried || st.mature)
+                                        .then_some(st.max_initial_error)
+                                })
+                                .collect::<Option<Vec<f64>>>()?;
+                            Some(BoundBasic {
+                                id: a.id.clone(),
+                                control: *c,
+                                property: (*p).clone(),
+                                errors,
+                            })
+                        })
+                        .collect();
+                    if set.len() >= *min_basics {
+                        out.push(Instance {
+                            components: vec![set],
+                            targets: Some(tuple.iter().map(|&o| objects[o].clone()).collect()),
+                        });
+                    }
+                }
+                out
+            }
+        }
+    }
+
+    /// The id of the action of `inst`.
+    pub fn action_id(&self, inst: &Instance) -> String {
+        self.id
+            .id(inst.components.iter().flatten().map(|b| b.id.as_str()))
+    }
+
+    /// The definition of the action of `inst` (from [`Self::bind`]), with the settings
+    /// of `cfg`: thresholds as in [`StepTemplate`], coefficient functions Eq. (25).
+    pub fn instantiate(&self, inst: &Instance, cfg: &AmafConfig) -> ActionDef {
+        let basics = |c: usize| inst.components.get(c).into_iter().flatten();
+        let steps = self
+            .steps
+            .iter()
+            .map(|s| {
+                // (reference, its basic action's recorded error on its target)
+                let refs: Vec<(RefDef, f64)> = s
+                    .references
+                    .iter()
+                    .flat_map(|r| {
+                        basics(r.component).map(move |b| {
+                            let weight = match r.angular_weight {
+                                Some(w) if cfg.is_angular(&b.property) => w,
+                                _ => r.weight,
+                            };
+                            let def = RefDef {
+                                control: b.control,
+                                property: b.property.clone(),
+                                target_index: r.slot,
+                                weight: weight.value(cfg),
+                            };
+                            (def, b.errors.get(r.slot).copied().unwrap_or(0.0))
+                        })
+                    })
+                    .collect();
+                let t_sum: f64 = refs
+                    .iter()
+                    .map(|(r, _)| cfg.success_threshold(&r.property))
+                    .sum();
+                let e_sum: f64 = refs.iter().map(|(_, e)| *e).sum();
+                let s_r = e_sum.max(PRECONDITION_MIN_FACTOR * t_sum);
+                let (success_threshold, precondition_threshold) = match s.threshold_factor {
+                    None => (t_sum, s_r),
+                    Some(f) => {
+                        let t_r = t_sum * f.value(cfg);
+                        (t_r, s_r.max(t_r * (1.0 + PRECONDITION_MARGIN)))
+                    }
+                };
+                let actions = s
+                    .actions
+                    .iter()
+                    .flat_map(|w| {
+                        basics(w.component).map(move |b| WeightedDef {
+                            control: b.control,
+                            property: b.property.clone(),
+                            target_index: w.slot,
+                            coefficient: w.coefficient,
+                        })
+                    })
+                    .collect();
+                StepDef {
+                    references: refs.into_iter().map(|(r, _)| r).collect(),
+                    success_threshold,
+                    precondition_threshold,
+                    actions,
+                }
+            })
+            .collect();
+        ActionDef::Complex {
+            targets: self.binding.targets(),
+            steps,
+        }
+    }
+}
+
+/// A reference on every basic action of `component` on `slot`, weight 1.
+fn reference(component: usize, slot: usize) -> ReferenceTemplate {
+    ReferenceTemplate {
+        component,
+        slot,
+        weight: Scalar::Value(1.0),
+        angular_weight: None,
+    }
+}
+
+/// Weighted actions of every basic action of `component` on `slot`.
+fn weighted(component: usize, slot: usize, coefficient: CoefficientFn) -> WeightedTemplate {
+    WeightedTemplate {
+        component,
+        slot,
+        coefficient,
+    }
+}
+
+/// `name[<basic id>+<basic id>...]`.
+fn bracketed(name: &str) -> IdPattern {
+    IdPattern {
+        prefix: format!("{name}["),
+        separator: "+".into(),
+        suffix: "]".into(),
+    }
+}
+
+/// The templates the ACTION MANAGER instantiates, in order; names are unique and every
+/// template passes [`ComplexTemplate::check`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct TemplateSet {
+    templates: Vec<ComplexTemplate>,
+}
+
+impl TemplateSet {
+    /// The set `templates`, checked.
+    pub fn new(templates: Vec<ComplexTemplate>) -> Result<Self, TemplateError> {
+        let mut set = Self {
+            templates: Vec::new(),
+        };
+        for t in templates {
+            set.push(t)?;
+        }
+        Ok(set)
+    }
+
+    /// This implementation's templates: [`ComplexTemplate::then`],
+    /// [`ComplexTemplate::carry`], [`ComplexTemplate::approach_carry`].
+    pub fn standard() -> Self {
+        Self {
+            templates: vec![
+                ComplexTemplate::then(),
+                ComplexTemplate::carry(),
+                ComplexTemplate::approach_carry(),
+            ],
+        }
+    }
+
+    /// Adds `template` after the others, if it passes [`ComplexTemplate::check`] and its
+    /// name is new.
+    pub fn push(&mut self, template: ComplexTemplate) -> Result<(), TemplateError> {
+        template.check()?;
+        if self.templates.iter().any(|t| t.name == template.name) {
+            return Err(TemplateError::Duplicate(template.name));
+        }
+        self.templates.push(template);
+        Ok(())
+    }
+
+    /// The templates, in order.
+    pub fn templates(&self) -> &[ComplexTemplate] {
+        &self.templates
+    }
+}
+
+impl Default for TemplateSet {
+    /// [`TemplateSet::standard`].
+    fn default() -> Self {
+        Self::standard()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manager::TargetStats;
+
+    /// Success thresholds 0.25 (angle) and 0.5 (distance), exact in binary; `angle`
+    /// angular.
+    fn cfg() -> AmafConfig {
+        AmafConfig {
+            success_threshold_properties: vec!["angle".into(), "distance".into()],
+            success_threshold_values: vec![0.25, 0.5],
+            angular_properties: vec!["angle".into()],
+            ..Default::default()
+        }
+    }
+
+    /// The basic action <control, property> with (object, largest initial error, mature)
+    /// per target; mature if it is mature on one.
+    fn basic(
+        control: Control,
+        property: &str,
+        on: &[(&str, f64, bool)],
+    ) -> (String, ManagedAction) {
+        let id = ActionDef::basic_id(&control, property);
+        let stats: BTreeMap<String, TargetStats> = on
+            .iter()
+            .map(|(o, e, m)| {
+                let st = TargetStats {
+                    trials: 1,
+                    max_initial_error: *e,
+                    mature: *m,
+                    ..Default::default()
+                };
+                (o.to_string(), st)
+            })
+            .collect();
+        let a = ManagedAction {
+            id: id.clone(),
+            def: ActionDef::Basic {
+                control,
+                property: property.into(),
+            },
+            mature: stats.values().any(|s| s.mature),
+            stats,
+            score: 0.0,
+        };
+        (id, a)
+    }
+
+    fn r(c: Control, p: &str, t: usize, w: f64) -> RefDef {
+        RefDef {
+            control: c,
+            property: p.into(),
+            target_index: t,
+            weight: w,
+        }
+    }
+
+    fn w(c: Control, p: &str, t: usize, cf: CoefficientFn) -> WeightedDef {
+        WeightedDef {
+            control: c,
+            property: p.into(),
+            target_index: t,
+            coefficient: cf,
+        }
+    }
+
+    fn one() -> CoefficientFn {
+        CoefficientFn::constant(1.0)
+    }
+
+    const D: Control = Control::Decrease;
+
+    /// (A, B) on objects "a", "b", "c": A and B different properties mature on "a"; an
+    /// `increase_angle` mature on "a" (same property as `decrease_angle`); a basic mature
+    /// only on "c" (no common mature object).
+    fn sequence_catalog() -> BTreeMap<String, ManagedAction> {
+        [
+            basic(D, "angle", &[("a", 3.0, true), ("b", 5.0, false)]),
+            basic(D, "distance", &[("a", 0.25, true)]),
+            basic(D, "speed", &[("c", 1.0, true)]),
+            basic(Control::Increase, "angle", &[("a", 2.0, true)]),
+            basic(D, "height", &[("a", 9.0, false)]),
+        ]
+        .into_iter()
+        .collect()
+    }
+
+    #[test]
+    fn then_binds_pairs_with_a_common_mature_object() {
+        let t = ComplexTemplate::then();
+        let ids: Vec<String> = t
+            .bind(&sequence_catalog())
+            .iter()
+            .map(|i| t.action_id(i))
+            .collect();
+        assert_eq!(
+            ids,
+            [
+                "decrease_angle_then_decrease_distance",
+                "decrease_distance_then_decrease_angle",
+                "decrease_distance_then_increase_angle",
+                "increase_angle_then_decrease_distance",
+            ]
+        );
+    }
+
+    #[test]
+    fn then_instantiates_the_expected_definition() {
+        let (t, cfg) = (ComplexTemplate::then(), cfg());
+        let inst = t.bind(&sequence_catalog()).remove(0);
+        assert_eq!(inst.targets, None, "one target, not bound");
+        let linear = CoefficientFn {
+            shape: Shape::Linear,
+            scale: 1.0,
+            start: 0.0,
+        };
+        let expected = ActionDef::Complex {
+            targets: 1,
+            steps: vec![
+                StepDef {
+                    references: vec![r(D, "angle", 0, 1.0)],
+                    success_threshold: 0.25,
+                    // the largest initial error of A on any object (5 on b)
+                    precondition_threshold: 5.0,
+                    actions: vec![w(D, "angle", 0, one()), w(D, "distance", 0, linear)],
+                },
+                StepDef {
+                    references: vec![r(D, "distance", 0, 1.0)],
+                    success_threshold: 0.5,
+                    // B's error 0.25 is below 2 t_R
+                    precondition_threshold: 1.0,
+                    actions: vec![
+                        w(D, "distance", 0, one()),
+                        w(D, "angle", 0, CoefficientFn::constant(0.5)),
+                    ],
+                },
+            ],
+        };
+        assert_eq!(t.instantiate(&inst, &cfg), expected);
+    }
+
+    /// Objects x, y, z: angle and distance mature on x and z, tried on y; `speed` mature
+    /// on x only.
+    fn set_catalog() -> BTreeMap<String, ManagedAction> {
+        [
+            basic(
+                D,
+                "angle",
+                &[("x", 0.5, true), ("y", 1.0, false), ("z", 2.0, true)],
+            ),
+            basic(
+                D,
+                "distance",
+                &[("x", 0.5, true), ("y", 0.5, false), ("z", 4.0, true)],
+            ),
+            basic(D, "speed", &[("x", 7.0, true)]),
+        ]
+        .into_iter()
+        .collect()
+    }
+
+    fn targets(t: &ComplexTemplate, actions: &BTreeMap<String, ManagedAction>) -> Vec<String> {
+        t.bind(actions)
+            .iter()
+            .map(|i| i.targets.clone().unwrap_or_default().join(","))
+            .collect()
+    }
+
+    #[test]
+    fn carry_binds_and_instantiates_the_expected_definition() {
+        let (t, cfg) = (ComplexTemplate::carry(), cfg());
+        let actions = set_catalog();
+        // P = {angle, distance}: mature on the first object, tried on the second
+        assert_eq!(targets(&t, &actions), ["x,y", "x,z", "z,x", "z,y"]);
+        let inst = t.bind(&actions).remove(0);
+        assert_eq!(
+            t.action_id(&inst),
+            "carry[decrease_angle+decrease_distance]"
+        );
+        let p = |slot: usize| vec![r(D, "angle", slot, 1.0), r(D, "distance", slot, 1.0)];
+        let a = |slot: usize| vec![w(D, "angle", slot, one()), w(D, "distance", slot, one())];
+        let expected = ActionDef::Complex {
+            targets: 2,
+            steps: vec![
+                StepDef {
+                    references: p(0),
+                    success_threshold: 0.75,
+                    // errors on x: 0.5 + 0.5 < 2 t_R
+                    precondition_threshold: 1.5,
+                    actions: a(0),
+                },
+                StepDef {
+                    references: p(1),
+                    success_threshold: 0.75,
+                    // errors on y: 1 + 0.5
+                    precondition_threshold: 1.5,
+                    actions: [a(1), a(0)].concat(),
+                },
+            ],
+        };
+        assert_eq!(t.instantiate(&inst, &cfg), expected);
+        let on_z = t.bind(&actions).remove(1);
+        let ActionDef::Complex { steps, .. } = t.instantiate(&on_z, &cfg) else {
+            panic!("not complex");
+        };
+        assert_eq!(steps[1].precondition_threshold, 6.0, "errors on z: 2 + 4");
+    }
+
+    #[test]
+    fn approach_carry_reads_its_settings() {
+        let t = ComplexTemplate::approach_carry();
+        let actions = set_catalog();
+        assert_eq!(targets(&t, &actions), ["x,z,y", "z,x,y"]);
+        let cfg = AmafConfig {
+            approach_threshold_factor: 3.0,
+            reach_threshold_factor: 2.0,
+            reach_angle_weight: 0.25,
+            ..cfg()
+        };
+        let inst = t.bind(&actions).remove(0);
+        assert_eq!(
+            t.action_id(&inst),
+            "approach_carry[decrease_angle+decrease_distance]"
+        );
+        let a = |slot: usize| vec![w(D, "angle", slot, one()), w(D, "distance", slot, one())];
+        let expected = ActionDef::Complex {
+            targets: 3,
+            steps: vec![
+                StepDef {
+                    references: vec![r(D, "angle", 0, 1.0), r(D, "distance", 0, 1.0)],
+                    success_threshold: 2.25,
+                    // above the errors on x (1) and 2 T (1.5): kept above t_R
+                    precondition_threshold: 2.25 * (1.0 + PRECONDITION_MARGIN),
+                    actions: a(0),
+                },
+                StepDef {
+                    references: vec![r(D, "angle", 1, 0.25), r(D, "distance", 1, 1.0)],
+                    success_threshold: 1.5,
+                    // errors on z: 2 + 4
+                    precondition_threshold: 6.0,
+                    actions: a(1),
+                },
+                StepDef {
+                    references: vec![r(D, "angle", 2, 1.0), r(D, "distance", 2, 1.0)],
+                    success_threshold: 0.75,
+                    precondition_threshold: 1.5,
+                    actions: [a(2), a(1)].concat(),
+                },
+            ],
+        };
+        let def = t.instantiate(&inst, &cfg);
+        assert_eq!(def, expected);
+        assert!(def.check("approach_carry").is_ok());
+    }
+
+    /// A longer sequence, declared as data: three basic actions on pairwise different
+    /// properties, mature on a common object.
+    #[test]
+    fn a_declared_sequence_of_three() {
+        let t = ComplexTemplate {
+            name: "three".into(),
+            binding: Binding::Sequence {
+                length: 3,
+                distinct_properties: true,
+            },
+            id: IdPattern {
+                prefix: "seq(".into(),
+                separator: ",".into(),
+                suffix: ")".into(),
+            },
+            steps: (0..3)
+                .map(|c| StepTemplate {
+                    references: vec![reference(c, 0)],
+                    threshold_factor: None,
+                    actions: vec![weighted(c, 0, one())],
+                })
+                .collect(),
+        };
+        assert!(t.check().is_ok());
+        let mut actions = sequence_catalog();
+        let (id, speed) = basic(D, "speed", &[("a", 1.0, true)]);
+        actions.insert(id, speed);
+        let ids: Vec<String> = t.bind(&actions).iter().map(|i| t.action_id(i)).collect();
+        // {angle (decrease or increase), distance, speed} in every order: 2 x 3! lists
+        assert_eq!(ids.len(), 12);
+        assert_eq!(
+            ids[0],
+            "seq(decrease_angle,decrease_distance,decrease_speed)"
+        );
+        assert!(!ids.iter().any(|i| i.contains("height")), "not mature");
+        let ActionDef::Complex { targets, steps } = t.instantiate(&t.bind(&actions)[0], &cfg())
+        else {
+            panic!("not complex");
+        };
+        assert_eq!((targets, steps.len()), (1, 3));
+        assert_eq!(steps[2].references, [r(D, "speed", 0, 1.0)]);
+    }
+
+    #[test]
+    fn declarations_are_checked() {
+        for t in TemplateSet::standard().templates() {
+            assert_eq!(t.check(), Ok(()), "{}", t.name);
+        }
+        let bad_component = ComplexTemplate {
+            name: "bad".into(),
+            steps: vec![StepTemplate {
+                references: vec![reference(1, 0)],
+                threshold_factor: None,
+                actions: vec![weighted(0, 0, one())],
+            }],
+            ..ComplexTemplate::carry()
+        };
+        assert!(bad_component.check().is_err(), "a set has one component");
+        let mut bad_slot = ComplexTemplate::carry();
+        bad_slot.steps[1].actions[0].slot = 2;
+        assert!(bad_slot.check().is_err());
+        let mut negative = ComplexTemplate::then();
+        negative.steps[0].threshold_factor = Some(Scalar::Value(-1.0));
+        assert!(negative.check().is_err());
+        let mut no_steps = ComplexTemplate::then();
+        no_steps.steps.clear();
+        assert!(no_steps.check().is_err());
+        let mut set = TemplateSet::standard();
+        assert_eq!(
+            set.push(ComplexTemplate::carry()),
+            Err(TemplateError::Duplicate("carry".into()))
+        );
+        assert!(set.push(bad_slot).is_err());
+        assert_eq!(set.templates().len(), 3);
+        assert!(TemplateSet::new(vec![]).is_ok_and(|s| s.templates().is_empty()));
+    }
+
+    /// Templates are plain data: they survive a JSON round trip.
+    #[test]
+    fn templates_are_data() {
+        for t in TemplateSet::standard().templates() {
+            let json = serde_json::to_string(t).expect("serialises");
+            let back: ComplexTemplate = serde_json::from_str(&json).expect("parses");
+            assert_eq!(&back, t);
+        }
+    }
+}
