@@ -334,7 +334,6 @@ impl ComplexTemplate {
     /// weight: X is kept where step 1 put it while Y's errors decrease). The ACTION MANAGER
     /// does not know which pair is useful: every (X, Y) is a target list to train.
     pub fn carry() -> Self {
-        let p = 0;
         Self {
             name: "carry".into(),
             binding: Binding::SharedSet {
@@ -342,21 +341,7 @@ impl ComplexTemplate {
                 min_basics: 2,
             },
             id: bracketed("carry"),
-            steps: vec![
-                StepTemplate {
-                    references: vec![reference(p, 0)],
-                    threshold_factor: None,
-                    actions: vec![weighted(p, 0, CoefficientFn::constant(1.0))],
-                },
-                StepTemplate {
-                    references: vec![reference(p, 1)],
-                    threshold_factor: None,
-                    actions: vec![
-                        weighted(p, 1, CoefficientFn::constant(1.0)),
-                        weighted(p, 0, CoefficientFn::constant(1.0)),
-                    ],
-                },
-            ],
+            steps: vec![reach_set(0), carry_set(0, 1)],
         }
     }
 
@@ -370,7 +355,18 @@ impl ComplexTemplate {
     /// carry alone cannot get to the far side of X first; Z is the perceived point to
     /// approach it from. Each (Z, X, Y) is a target list to train.
     pub fn approach_carry() -> Self {
-        let p = 0;
+        let parameter = |p| Some(Scalar::Parameter(p));
+        let approach = StepTemplate {
+            threshold_factor: parameter(TemplateParameter::ApproachThresholdFactor),
+            ..reach_set(0)
+        };
+        let mut reach = StepTemplate {
+            threshold_factor: parameter(TemplateParameter::ReachThresholdFactor),
+            ..reach_set(1)
+        };
+        for r in &mut reach.references {
+            r.angular_weight = parameter(TemplateParameter::ReachAngleWeight);
+        }
         Self {
             name: "approach_carry".into(),
             binding: Binding::SharedSet {
@@ -382,35 +378,7 @@ impl ComplexTemplate {
                 min_basics: 2,
             },
             id: bracketed("approach_carry"),
-            steps: vec![
-                StepTemplate {
-                    references: vec![reference(p, 0)],
-                    threshold_factor: Some(Scalar::Parameter(
-                        TemplateParameter::ApproachThresholdFactor,
-                    )),
-                    actions: vec![weighted(p, 0, CoefficientFn::constant(1.0))],
-                },
-                StepTemplate {
-                    references: vec![ReferenceTemplate {
-                        angular_weight: Some(Scalar::Parameter(
-                            TemplateParameter::ReachAngleWeight,
-                        )),
-                        ..reference(p, 1)
-                    }],
-                    threshold_factor: Some(Scalar::Parameter(
-                        TemplateParameter::ReachThresholdFactor,
-                    )),
-                    actions: vec![weighted(p, 1, CoefficientFn::constant(1.0))],
-                },
-                StepTemplate {
-                    references: vec![reference(p, 2)],
-                    threshold_factor: None,
-                    actions: vec![
-                        weighted(p, 2, CoefficientFn::constant(1.0)),
-                        weighted(p, 1, CoefficientFn::constant(1.0)),
-                    ],
-                },
-            ],
+            steps: vec![approach, reach, carry_set(1, 2)],
         }
     }
 
@@ -660,6 +628,28 @@ fn weighted(component: usize, slot: usize, coefficient: CoefficientFn) -> Weight
         component,
         slot,
         coefficient,
+    }
+}
+
+/// "Reach the object of `slot`": references and actions the set (component 0) on it.
+fn reach_set(slot: usize) -> StepTemplate {
+    StepTemplate {
+        references: vec![reference(0, slot)],
+        threshold_factor: None,
+        actions: vec![weighted(0, slot, CoefficientFn::constant(1.0))],
+    }
+}
+
+/// "Carry the object of `from` to the object of `to`": references the set (component 0)
+/// on `to`, actions the set on `to` and on `from`, at full weight.
+fn carry_set(from: usize, to: usize) -> StepTemplate {
+    StepTemplate {
+        references: vec![reference(0, to)],
+        threshold_factor: None,
+        actions: vec![
+            weighted(0, to, CoefficientFn::constant(1.0)),
+            weighted(0, from, CoefficientFn::constant(1.0)),
+        ],
     }
 }
 
