@@ -11,11 +11,76 @@ use crate::regress::Regressor;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// What a behaviour model maps for (IV-F): one step of an action on given targets, from
+/// the perceived properties P of those targets. Saved (in the knowledge file and the
+/// CENTRAL LOG) as the text `action#step@target,target|property,property`.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(into = "String", try_from = "String")]
+pub struct BehaviorKey {
+    /// The action's id.
+    pub action_id: String,
+    /// The step of the action (0-based).
+    pub step: usize,
+    /// The action's target objects.
+    pub targets: Vec<String>,
+    /// The input properties P, in input order (the targets' perceived properties).
+    pub inputs: Vec<String>,
+}
+
+impl std::fmt::Display for BehaviorKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}#{}@{}|{}",
+            self.action_id,
+            self.step,
+            self.targets.join(","),
+            self.inputs.join(",")
+        )
+    }
+}
+
+impl From<BehaviorKey> for String {
+    fn from(k: BehaviorKey) -> String {
+        k.to_string()
+    }
+}
+
+/// A saved behaviour key that is not `action#step@targets|properties`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("behaviour key `{0}` is not `action#step@targets|properties`")]
+pub struct BehaviorKeyError(String);
+
+impl TryFrom<String> for BehaviorKey {
+    type Error = BehaviorKeyError;
+
+    fn try_from(s: String) -> Result<Self, Self::Error> {
+        let list = |l: &str| -> Vec<String> {
+            if l.is_empty() {
+                Vec::new()
+            } else {
+                l.split(',').map(str::to_string).collect()
+            }
+        };
+        let parsed = s.rsplit_once('|').and_then(|(head, inputs)| {
+            let (head, targets) = head.rsplit_once('@')?;
+            let (action_id, step) = head.rsplit_once('#')?;
+            Some(BehaviorKey {
+                action_id: action_id.to_string(),
+                step: step.parse().ok()?,
+                targets: list(targets),
+                inputs: list(inputs),
+            })
+        });
+        parsed.ok_or(BehaviorKeyError(s))
+    }
+}
+
 /// A behaviour model <P, M, f> of one action step on given targets (IV-F).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BehaviorModel {
-    /// Key: action, step and targets (and the input property list).
-    pub key: String,
+    /// What it maps for.
+    pub key: BehaviorKey,
     /// |P|.
     pub inputs: usize,
     /// f, one regressor per output.
@@ -51,16 +116,16 @@ impl BehaviorModel {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct BehaviorModelManager {
     /// Models by key.
-    pub models: BTreeMap<String, BehaviorModel>,
+    pub models: BTreeMap<BehaviorKey, BehaviorModel>,
 }
 
 impl BehaviorModelManager {
     /// Refits the behaviour models from the logged full-search decisions and rescores
     /// them from the logged validations (a learning step).
     pub fn learn(&mut self, log: &mut CentralLog, cfg: &AmafConfig) {
-        let mut groups: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
+        let mut groups: BTreeMap<&BehaviorKey, Vec<usize>> = BTreeMap::new();
         for (i, d) in log.decisions.iter().enumerate() {
-            groups.entry(d.behavior_key.as_str()).or_default().push(i);
+            groups.entry(&d.behavior_key).or_default().push(i);
         }
         let mut ranking = Vec::new();
         for (key, idx) in groups {
@@ -130,9 +195,9 @@ impl BehaviorModelManager {
             }
             ranking.push((key.to_string(), score));
             self.models.insert(
-                key.to_string(),
+                key.clone(),
                 BehaviorModel {
-                    key: key.to_string(),
+                    key: key.clone(),
                     inputs: dim,
                     f: fs,
                     score,
@@ -144,12 +209,12 @@ impl BehaviorModelManager {
     }
 
     /// BEHAVIOR EXECUTOR: the proposal of the model for `key`, if any.
-    pub fn propose(&self, key: &str, inputs: &[f64]) -> Option<Vec<f64>> {
+    pub fn propose(&self, key: &BehaviorKey, inputs: &[f64]) -> Option<Vec<f64>> {
         self.models.get(key)?.propose(inputs)
     }
 
     /// Whether the model for `key` is trusted to replace the search.
-    pub fn trusted(&self, key: &str, cfg: &AmafConfig) -> bool {
+    pub fn trusted(&self, key: &BehaviorKey, cfg: &AmafConfig) -> bool {
         self.models
             .get(key)
             .is_some_and(|m| m.validations >= 20 && m.score >= cfg.behavior_trust_score)
@@ -161,6 +226,33 @@ mod tests {
     use super::*;
     use crate::log::Decision;
 
+    fn key(action_id: &str) -> BehaviorKey {
+        BehaviorKey {
+            action_id: action_id.into(),
+            step: 1,
+            targets: vec!["a".into(), "b".into()],
+            inputs: vec!["angle".into(), "distance".into()],
+        }
+    }
+
+    /// The key is saved as the text earlier versions saved, and read back from it.
+    #[test]
+    fn a_key_is_saved_as_its_text() {
+        let k = key("carry");
+        let json = serde_json::to_string(&k).unwrap();
+        assert_eq!(json, r#""carry#1@a,b|angle,distance""#);
+        assert_eq!(serde_json::from_str::<BehaviorKey>(&json).unwrap(), k);
+        let none = BehaviorKey {
+            targets: vec![],
+            inputs: vec![],
+            ..key("x")
+        };
+        assert_eq!(none.to_string(), "x#1@|");
+        assert_eq!(BehaviorKey::try_from(none.to_string()), Ok(none));
+        assert!(BehaviorKey::try_from("carry@a|angle".to_string()).is_err());
+        assert!(BehaviorKey::try_from("carry#one@a|angle".to_string()).is_err());
+    }
+
     #[test]
     fn learns_a_mapping_and_scores_it() {
         let cfg = AmafConfig::default();
@@ -170,7 +262,7 @@ mod tests {
             let d = 1.0 + (i % 7) as f64;
             log.push_decision(Decision {
                 tick: i,
-                behavior_key: "k".into(),
+                behavior_key: key("k"),
                 inputs: vec![a, d],
                 output: vec![0.0, (100.0 * a).clamp(-100.0, 100.0)],
                 full_search: true,
@@ -181,13 +273,13 @@ mod tests {
         }
         let mut bmm = BehaviorModelManager::default();
         bmm.learn(&mut log, &cfg);
-        let u = bmm.propose("k", &[0.5, 3.0]).unwrap();
+        let u = bmm.propose(&key("k"), &[0.5, 3.0]).unwrap();
         assert!((u[1] - 50.0).abs() < 5.0, "{u:?}");
         assert!(u[0].abs() < 5.0);
-        let m = &bmm.models["k"];
+        let m = &bmm.models[&key("k")];
         assert!((m.score - 0.9).abs() < 0.05, "score {}", m.score);
-        assert!(bmm.trusted("k", &cfg));
-        assert!(bmm.propose("k", &[0.5]).is_none());
-        assert!(bmm.propose("other", &[0.5, 3.0]).is_none());
+        assert!(bmm.trusted(&key("k"), &cfg));
+        assert!(bmm.propose(&key("k"), &[0.5]).is_none());
+        assert!(bmm.propose(&key("other"), &[0.5, 3.0]).is_none());
     }
 }

@@ -9,7 +9,7 @@
 //! in free-running mode ([`AmafCore::set_background_learning`]).
 
 use crate::action::ActionDef;
-use crate::behavior::BehaviorModelManager;
+use crate::behavior::{BehaviorKey, BehaviorModelManager};
 use crate::config::{AmafConfig, ConfigError, SkillSource};
 use crate::handcrafted;
 use crate::interpreter::RunningAction;
@@ -940,12 +940,12 @@ impl AmafCore {
 
     fn behavior_inputs(
         &self,
-        targets: &[String],
+        r: &RunningAction,
         now: &BTreeMap<KeyId, f64>,
-    ) -> (String, Vec<f64>) {
+    ) -> (BehaviorKey, Vec<f64>) {
         let mut sig = Vec::new();
         let mut inputs = Vec::new();
-        for t in targets {
+        for t in &r.targets {
             for k in self.k.registry.keys_of(t) {
                 if let Some(v) = now.get(&k) {
                     inputs.push(*v);
@@ -955,7 +955,13 @@ impl AmafCore {
                 }
             }
         }
-        (sig.join(","), inputs)
+        let key = BehaviorKey {
+            action_id: r.action_id.clone(),
+            step: r.step,
+            targets: r.targets.clone(),
+            inputs: sig,
+        };
+        (key, inputs)
     }
 
     /// ERROR MINIMIZER (with the BEHAVIOR EXECUTOR) for the running action's current step.
@@ -1022,8 +1028,7 @@ impl AmafCore {
             }
         }
         self.hold = None;
-        let (sig, inputs) = self.behavior_inputs(&r.targets, &now);
-        let bkey = format!("{}#{}@{}|{}", r.action_id, r.step, r.targets.join(","), sig);
+        let (bkey, inputs) = self.behavior_inputs(r, &now);
         let budget = match self.budget_mode {
             BudgetMode::Evaluations => Budget::Evaluations(
                 ((self.cfg.search_budget_evals as f64) * deadline_s / self.cfg.default_deadline_s)

@@ -110,8 +110,8 @@ pub struct Transition {
 pub struct Decision {
     /// Tick.
     pub tick: u64,
-    /// Behaviour model key (action, step, targets).
-    pub behavior_key: String,
+    /// The behaviour model it trains (action, step, targets, input properties).
+    pub behavior_key: crate::behavior::BehaviorKey,
     /// The behaviour model's inputs (values of the targets' properties).
     pub inputs: Vec<f64>,
     /// The output chosen.
