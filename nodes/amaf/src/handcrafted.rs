@@ -29,9 +29,12 @@
 //! perceived, so the strategy layer chooses again.
 
 use crate::action::{ActionDef, CoefficientFn, RefDef, Shape, StepDef, WeightedDef};
+use crate::command::{training_status, Assignment};
 use crate::config::AmafConfig;
 use crate::control::{wrap_angle, Control};
-use eslas_msgs::SkillDefinition;
+use crate::core::Knowledge;
+use crate::skills::{SkillContext, SkillSet};
+use eslas_msgs::{SkillDefinition, SkillStatus};
 use std::f64::consts::PI;
 
 /// Id of the approach skill.
@@ -80,6 +83,114 @@ pub fn definitions(cfg: &AmafConfig) -> Vec<SkillDefinition> {
         approach.to_definition(APPROACH_PUCK, vec!["puck0".into()], 1.0),
         push.to_definition(PUSH_PUCK_TO_GOAL, vec!["puck0".into(), "goal".into()], 1.0),
     ]
+}
+
+/// The handcrafted skill set (a [`SkillSet`] on eslas_amaf's public API only): the two
+/// skills of [`definitions`], each executed by the [`Controller`]; under `train` it
+/// explores (it learns nothing).
+#[derive(Debug, Clone)]
+pub struct HandcraftedSkills {
+    controller: Controller,
+    /// The status reported at the previous tick (a final status is kept).
+    status: u8,
+    /// Tick the running execution was commanded.
+    start_tick: u64,
+}
+
+impl Default for HandcraftedSkills {
+    fn default() -> Self {
+        Self {
+            controller: Controller::new(),
+            status: SkillStatus::STARTING,
+            start_tick: 0,
+        }
+    }
+}
+
+impl SkillSet for HandcraftedSkills {
+    fn learns(&self) -> bool {
+        false
+    }
+
+    fn definitions(&self, _knowledge: &Knowledge, cfg: &AmafConfig) -> Vec<SkillDefinition> {
+        definitions(cfg)
+    }
+
+    fn commandable(
+        &self,
+        skill_id: &str,
+        _knowledge: &Knowledge,
+        cfg: &AmafConfig,
+    ) -> Option<ActionDef> {
+        definitions(cfg)
+            .iter()
+            .find(|d| d.id == skill_id)
+            .and_then(|d| ActionDef::from_definition(d, 1.0).ok())
+    }
+
+    fn start(&mut self, _skill_id: &str, tick: u64) {
+        self.status = SkillStatus::STARTING;
+        self.start_tick = tick;
+        self.controller.reset();
+    }
+
+    fn act(&mut self, ctx: &mut SkillContext<'_>) -> (Vec<f64>, SkillStatus) {
+        let cmd = match ctx.assignment() {
+            Assignment::Execute(cmd) => cmd.clone(),
+            Assignment::Train { command_id } => {
+                let status = training_status(*command_id);
+                return (ctx.explore(), status);
+            }
+        };
+        let cfg = ctx.config();
+        let get = |i: usize, p: &str| cmd.targets.get(i).and_then(|o| ctx.value(o, p));
+        let mut u = vec![0.0; cfg.dof];
+        let out = if cmd.skill_id == APPROACH_PUCK {
+            match (get(0, "angle"), get(0, "distance")) {
+                (Some(a), Some(d)) => Some(self.controller.approach(a, d, cfg)),
+                _ => None,
+            }
+        } else {
+            match (
+                get(0, "angle"),
+                get(0, "distance"),
+                get(1, "angle"),
+                get(1, "distance"),
+            ) {
+                (Some(a), Some(d), Some(ga), Some(gd)) => {
+                    Some(self.controller.push(a, d, ga, gd, cfg))
+                }
+                _ => None,
+            }
+        };
+        if let Some(o) = &out {
+            let n = 2.min(cfg.dof);
+            u[..n].copy_from_slice(&o.effort[..n]);
+        }
+        let ok = out.is_some_and(|o| o.outcome == Outcome::Success);
+        let status = if ctx.tick() == self.start_tick {
+            SkillStatus::STARTING
+        } else if out.is_none_or(|o| o.outcome == Outcome::Failure)
+            || self.status == SkillStatus::FAILURE
+        {
+            SkillStatus::FAILURE
+        } else if ok || self.status == SkillStatus::SUCCESS {
+            SkillStatus::SUCCESS
+        } else {
+            SkillStatus::EXECUTION
+        };
+        self.status = status;
+        let status = SkillStatus {
+            command_id: cmd.command_id,
+            skill_id: cmd.skill_id,
+            targets: cmd.targets,
+            status,
+            progress: if ok { 1.0 } else { 0.0 },
+            error: out.map_or(0.0, |o| o.error_m),
+            ..Default::default()
+        };
+        (u, status)
+    }
 }
 
 /// Where a handcrafted skill stands after a tick.

@@ -291,6 +291,29 @@ impl RunningAction {
         Some((vr, vpl, e))
     }
 
+    /// The record of the trial once it has finished, the first time it is asked for
+    /// (marks it logged).
+    ///
+    /// Its `end_tick` is the start tick: before the core was split, the end tick was read
+    /// from the previous tick's transition, which the tick had always taken by the time a
+    /// trial was logged. Nothing reads it; a true end tick is a change of the saved
+    /// knowledge of its own.
+    pub fn trial_record(&mut self) -> Option<crate::log::TrialRecord> {
+        if !self.finished() || self.logged {
+            return None;
+        }
+        self.logged = true;
+        Some(crate::log::TrialRecord {
+            start_tick: self.start_tick,
+            end_tick: self.start_tick,
+            action_id: self.action_id.clone(),
+            targets: self.targets.clone(),
+            success: self.status == SkillStatus::SUCCESS,
+            initial_error: self.initial_error,
+            training: self.training,
+        })
+    }
+
     /// Whether the status is final (success or failure).
     pub fn finished(&self) -> bool {
         self.status == SkillStatus::SUCCESS || self.status == SkillStatus::FAILURE

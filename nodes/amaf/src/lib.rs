@@ -5,7 +5,13 @@
 //! The node binary `eslas_amaf` moves its messages over DDS.
 //!
 //! Modules, by the paper's names (IV-F):
+//! - [`core`]: one tick through the modules, phase by phase;
+//! - [`command`]: command tracking (the assignment, suspended actions) and status;
 //! - [`interpreter`]: ACTION INTERPRETER (abstract action -> error function, status);
+//! - [`policy`]: the decision policy (ERROR MINIMIZER decisions held, ineffective
+//!   outputs blocked, exploration);
+//! - [`learner`]: the learning modules' pass (inline, or on a worker thread);
+//! - [`skills`]: the [`SkillSet`] trait and the learned skills;
 //! - [`manager`]: ACTION MANAGER (creates and scores actions, decides maturity);
 //! - [`prediction`]: PREDICTION MODEL MANAGER (models <P, M, p, f>, [`regress`] algorithms);
 //! - [`minimizer`]: ERROR MINIMIZER (anytime search);
@@ -18,18 +24,23 @@
 
 pub mod action;
 pub mod behavior;
+pub mod command;
 pub mod config;
 pub mod control;
 pub mod core;
 pub mod fig16;
 pub mod handcrafted;
 pub mod interpreter;
+pub mod learner;
 pub mod log;
 pub mod manager;
 pub mod minimizer;
 pub mod persist;
+pub mod policy;
 pub mod prediction;
 pub mod regress;
+pub mod skills;
 
 pub use crate::config::{AmafConfig, ConfigError, ParamValue, SkillSource};
 pub use crate::core::{AmafCore, AmafError, AmafOutput, BudgetMode, DecisionStats, Knowledge};
+pub use crate::skills::{SkillContext, SkillSet};

@@ -1,0 +1,602 @@
+//! The decision policy of the performing modules (paper IV-F, IV-H): what output the
+//! running action's step gets at a tick. The ERROR MINIMIZER searches it (seeded or
+//! replaced by the BEHAVIOR EXECUTOR's proposal); a searched output may be held for a few
+//! ticks of the same step ([`Hold`]); outputs that did not have their predicted effect are
+//! blocked for the rest of the step ([`IneffectiveOutputs`]); without a predictable
+//! objective AMAF explores with random outputs ([`Exploration`]).
+
+use crate::behavior::BehaviorKey;
+use crate::config::AmafConfig;
+use crate::core::{BudgetMode, Knowledge};
+use crate::interpreter::RunningAction;
+use crate::log::{Decision, KeyId};
+use crate::minimizer::{minimize, Budget, Objective};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::{BTreeMap, VecDeque};
+
+/// The bound of every output value, % (M in [-100, 100]).
+pub const OUTPUT_LIMIT: f64 = 100.0;
+/// Outputs of the ineffective-output window count as one held output when each lies
+/// within this share of `ineffective_radius` of their mean.
+pub const INEFFECTIVE_HELD_SHARE_OF_RADIUS: f64 = 0.5;
+/// The window's decisions must have predicted a decrease of the error of at least this
+/// share of the error at the window's start.
+pub const INEFFECTIVE_MIN_PREDICTED_DECREASE: f64 = 0.05;
+/// An output is ineffective when less than this share of its predicted decrease (pro rata
+/// the horizon) happened.
+pub const INEFFECTIVE_MAX_ACHIEVED_SHARE: f64 = 0.25;
+/// At most this many outputs are blocked in a step (the oldest is dropped).
+pub const MAX_BLOCKED_OUTPUTS: usize = 8;
+
+/// Decision counters (for benchmarks and reports).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DecisionStats {
+    /// ERROR MINIMIZER decisions.
+    pub decisions: u64,
+    /// Of which served by the behaviour model without a search.
+    pub served_by_behavior: u64,
+    /// Of which kept the previous search's output (`decision_hold_ticks`).
+    pub held: u64,
+    /// Model evaluations in total.
+    pub evaluations: u64,
+    /// Ticks with a random exploration output.
+    pub exploration_ticks: u64,
+}
+
+/// The step of a running action a decision belongs to: one step of one run of an action
+/// on its targets (a run starts at `start_tick`, for command `command_id`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StepRun {
+    /// The action's id.
+    pub action_id: String,
+    /// Its targets.
+    pub targets: Vec<String>,
+    /// Tick the run started.
+    pub start_tick: u64,
+    /// The command it answers (0 = training without a command).
+    pub command_id: u64,
+    /// The step (0-based).
+    pub step: usize,
+}
+
+impl StepRun {
+    /// The current step of `r`.
+    pub fn of(r: &RunningAction) -> Self {
+        Self {
+            action_id: r.action_id.clone(),
+            targets: r.targets.clone(),
+            start_tick: r.start_tick,
+            command_id: r.command_id,
+            step: r.step,
+        }
+    }
+
+    /// Whether `r` is still at this step of this run.
+    pub fn is(&self, r: &RunningAction) -> bool {
+        self.start_tick == r.start_tick
+            && self.step == r.step
+            && self.command_id == r.command_id
+            && self.action_id == r.action_id
+            && self.targets == r.targets
+    }
+}
+
+/// A searched output that later decisions of the same step may keep without a search
+/// (`AmafConfig::decision_hold_ticks`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hold {
+    /// The step it was searched for.
+    pub step: StepRun,
+    /// Tick of the search.
+    pub searched_tick: u64,
+    /// The output.
+    pub output: Vec<f64>,
+}
+
+impl Hold {
+    /// Whether it may serve `r` at `tick`: the same step of the same run, searched before
+    /// `tick` and at most `decision_hold_ticks` ago.
+    fn serves(&self, r: &RunningAction, tick: u64, cfg: &AmafConfig) -> bool {
+        self.step.is(r)
+            && tick > self.searched_tick
+            && tick - self.searched_tick <= cfg.decision_hold_ticks
+    }
+}
+
+/// One decision as the ineffective-output detector sees it.
+#[derive(Debug, Clone, PartialEq)]
+struct JudgedOutput {
+    /// The output.
+    output: Vec<f64>,
+    /// The step error at the decision's perception.
+    current_error: f64,
+    /// The error the models predicted for the output.
+    predicted_error: f64,
+}
+
+/// Outputs of the running action that did not have their predicted effect (walls are
+/// not perceived: a pinned robot's models predict motion that does not happen). Each
+/// decision records its [`JudgedOutput`]; when the last `ineffective_window_ticks`
+/// outputs stayed within [`INEFFECTIVE_HELD_SHARE_OF_RADIUS`] of the radius of their mean,
+/// the decisions predicted a decrease of the error of at least
+/// [`INEFFECTIVE_MIN_PREDICTED_DECREASE`] and less than [`INEFFECTIVE_MAX_ACHIEVED_SHARE`]
+/// of it (pro rata the horizon) happened, the mean output is blocked for the rest of the
+/// step ([`crate::minimizer::Objective::with_blocked`]; at most [`MAX_BLOCKED_OUTPUTS`]).
+#[derive(Debug, Clone, Default)]
+pub struct IneffectiveOutputs {
+    /// The step the record belongs to.
+    step: Option<StepRun>,
+    window: VecDeque<JudgedOutput>,
+    blocked: Vec<Vec<f64>>,
+}
+
+impl IneffectiveOutputs {
+    /// Starts a new record when `r` is at another step (or run) than the record.
+    pub fn follow(&mut self, r: &RunningAction) {
+        if !self.step.as_ref().is_some_and(|s| s.is(r)) {
+            *self = Self {
+                step: Some(StepRun::of(r)),
+                ..Default::default()
+            };
+        }
+    }
+
+    /// The outputs blocked in the current step.
+    pub fn blocked(&self) -> &[Vec<f64>] {
+        &self.blocked
+    }
+
+    /// Records a decision's output `u`, the current error and the predicted error.
+    pub fn record(&mut self, u: &[f64], current: f64, predicted: f64, cfg: &AmafConfig) {
+        let w = cfg.ineffective_window_ticks as usize;
+        if w == 0 || !current.is_finite() || !predicted.is_finite() {
+            return;
+        }
+        self.window.push_back(JudgedOutput {
+            output: u.to_vec(),
+            current_error: current,
+            predicted_error: predicted,
+        });
+        while self.window.len() > w + 1 {
+            self.window.pop_front();
+        }
+        if self.window.len() <= w {
+            return;
+        }
+        let n = self.window.len() as f64;
+        let mut mean = vec![0.0; u.len()];
+        for j in &self.window {
+            for (m, x) in mean.iter_mut().zip(&j.output) {
+                *m += x / n;
+            }
+        }
+        let dist = |a: &[f64], b: &[f64]| -> f64 {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y) * (x - y))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let held = self.window.iter().all(|j| {
+            dist(&j.output, &mean) <= INEFFECTIVE_HELD_SHARE_OF_RADIUS * cfg.ineffective_radius
+        });
+        let (e0, p0) = (self.window[0].current_error, self.window[0].predicted_error);
+        let e1 = self.window[w].current_error;
+        let share = (w as f64 / cfg.horizon_ticks.max(1) as f64).min(1.0);
+        let predicted_decrease = (e0 - p0) * share;
+        if held
+            && predicted_decrease > INEFFECTIVE_MIN_PREDICTED_DECREASE * e0
+            && e0 - e1 < INEFFECTIVE_MAX_ACHIEVED_SHARE * predicted_decrease
+        {
+            self.blocked.push(mean);
+            if self.blocked.len() > MAX_BLOCKED_OUTPUTS {
+                self.blocked.remove(0);
+            }
+            self.window.clear();
+        }
+    }
+}
+
+/// A random exploration output, kept until a tick (`explore_hold_ticks`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Exploration {
+    /// The first tick it no longer holds.
+    pub until_tick: u64,
+    /// The output.
+    pub output: Vec<f64>,
+}
+
+/// The decision policy's state (see the module documentation). It owns the core's random
+/// generator: exploration, the search and the choice of training trials draw from it in
+/// the order of a tick's phases.
+pub(crate) struct DecisionPolicy {
+    pub(crate) rng: ChaCha8Rng,
+    exploration: Option<Exploration>,
+    hold: Option<Hold>,
+    ineffective: IneffectiveOutputs,
+    /// The output of the previous tick (seeds the search; the switch penalty's reference).
+    last_output: Vec<f64>,
+    pub(crate) stats: DecisionStats,
+    pub(crate) budget_mode: BudgetMode,
+    /// When the current tick started (wall-time budget only).
+    tick_started: Option<std::time::Instant>,
+}
+
+impl DecisionPolicy {
+    /// The policy before the first tick.
+    pub fn new(cfg: &AmafConfig, budget_mode: BudgetMode) -> Self {
+        Self {
+            rng: ChaCha8Rng::seed_from_u64(cfg.seed),
+            exploration: None,
+            hold: None,
+            ineffective: IneffectiveOutputs::default(),
+            last_output: vec![0.0; cfg.dof],
+            stats: DecisionStats::default(),
+            budget_mode,
+            tick_started: None,
+        }
+    }
+
+    /// A tick starts: the wall-time deadline counts from its arrival, so setup before the
+    /// search (sanitising, the objective) is inside it.
+    pub fn start_tick(&mut self) {
+        self.tick_started =
+            (self.budget_mode == BudgetMode::WallTime).then(std::time::Instant::now);
+    }
+
+    /// A tick ends with output `u`.
+    pub fn end_tick(&mut self, u: &[f64]) {
+        self.last_output.clear();
+        self.last_output.extend_from_slice(u);
+    }
+
+    fn random_output(&mut self, cfg: &AmafConfig) -> Vec<f64> {
+        (0..cfg.dof)
+            .map(|_| self.rng.random_range(-OUTPUT_LIMIT..=OUTPUT_LIMIT))
+            .collect()
+    }
+
+    /// Whether an exploration output holds at `tick`.
+    pub fn exploring(&self, tick: u64) -> bool {
+        self.exploration
+            .as_ref()
+            .is_some_and(|e| tick < e.until_tick)
+    }
+
+    /// An exploration tick: the held random output, or a new one held for
+    /// `explore_hold_ticks`.
+    pub fn explore(&mut self, tick: u64, cfg: &AmafConfig) -> Vec<f64> {
+        self.stats.exploration_ticks += 1;
+        match &self.exploration {
+            Some(e) if tick < e.until_tick => e.output.clone(),
+            _ => {
+                let u = self.random_output(cfg);
+                self.exploration = Some(Exploration {
+                    until_tick: tick + cfg.explore_hold_ticks,
+                    output: u.clone(),
+                });
+                u
+            }
+        }
+    }
+
+    /// After a training trial: with probability `explore_probability`, explore for
+    /// `explore_hold_ticks` before the next trial.
+    pub fn maybe_explore_after_trial(&mut self, tick: u64, cfg: &AmafConfig) {
+        if self.rng.random::<f64>() < cfg.explore_probability {
+            let output = self.random_output(cfg);
+            self.exploration = Some(Exploration {
+                until_tick: tick + cfg.explore_hold_ticks,
+                output,
+            });
+        }
+    }
+
+    /// A command ends any exploration.
+    pub fn stop_exploring(&mut self) {
+        self.exploration = None;
+    }
+
+    /// The ERROR MINIMIZER's budget for a decision with `deadline_s` (evaluations pro rata
+    /// the default deadline, or the wall time since the tick's start).
+    fn budget(&self, deadline_s: f64, cfg: &AmafConfig) -> Budget {
+        match self.budget_mode {
+            BudgetMode::Evaluations => Budget::Evaluations(
+                ((cfg.search_budget_evals as f64) * deadline_s / cfg.default_deadline_s)
+                    .round()
+                    .max(1.0) as u64,
+            ),
+            BudgetMode::WallTime => Budget::WallTime(
+                self.tick_started.unwrap_or_else(std::time::Instant::now)
+                    + std::time::Duration::from_secs_f64(deadline_s),
+            ),
+        }
+    }
+
+    /// The output for the running action's current step (ERROR MINIMIZER with the
+    /// BEHAVIOR EXECUTOR, Eq. (26)'s objective): exploration while nothing is predictable;
+    /// else a held output, the trusted behaviour model's proposal, or a search; the
+    /// decision is logged for the BEHAVIOR MODEL MANAGER.
+    pub fn decide(
+        &mut self,
+        r: &RunningAction,
+        values: &BTreeMap<(String, String), f64>,
+        tick: u64,
+        deadline_s: f64,
+        k: &mut Knowledge,
+        cfg: &AmafConfig,
+    ) -> Vec<f64> {
+        let now: BTreeMap<KeyId, f64> = values
+            .iter()
+            .filter_map(|((o, p), v)| k.registry.get(o, p).map(|id| (id, *v)))
+            .collect();
+        let Some(step) = r.steps.get(r.step) else {
+            return vec![0.0; cfg.dof];
+        };
+        let coefficients = step.coefficients(r.progress);
+        let Some(obj) = Objective::new(
+            step,
+            coefficients,
+            &r.targets,
+            &k.registry,
+            &k.prediction,
+            &now,
+            r.initial.clone(),
+            cfg.angular_properties.clone(),
+            cfg.horizon_ticks,
+            cfg.dof,
+        )
+        .map(|o| {
+            self.ineffective.follow(r);
+            o.with_switch_penalty(&self.last_output, cfg.switch_penalty)
+                .with_blocked(self.ineffective.blocked(), cfg.ineffective_radius)
+        }) else {
+            // nothing predictable yet: keep exploring
+            return self.explore(tick, cfg);
+        };
+        // every `behavior_validate_every`-th decision (counted before this one) validates
+        // a trusted behaviour model
+        let validate = self
+            .stats
+            .decisions
+            .is_multiple_of(cfg.behavior_validate_every);
+        self.stats.decisions += 1;
+        if let Some(u) = self.held_output(r, &obj, tick, cfg) {
+            return u;
+        }
+        let (key, inputs) = behavior_inputs(r, &now, k);
+        let chosen = self.choose(&obj, &key, &inputs, validate, deadline_s, k, cfg);
+        if chosen.full_search
+            && cfg.decision_hold_ticks > 0
+            && k.age_ticks >= cfg.decision_hold_after_ticks
+            && chosen.error.is_finite()
+        {
+            self.hold = Some(Hold {
+                step: StepRun::of(r),
+                searched_tick: tick,
+                output: chosen.output.clone(),
+            });
+        }
+        self.ineffective
+            .record(&chosen.output, obj.current_error(), chosen.error, cfg);
+        if chosen.error.is_finite() && chosen.behavior_error.is_none_or(f64::is_finite) {
+            k.log.push_decision(Decision {
+                tick,
+                behavior_key: key,
+                inputs,
+                output: chosen.output.clone(),
+                full_search: chosen.full_search,
+                behavior_error: chosen.behavior_error,
+                best_error: chosen.error,
+                current_error: obj.current_error(),
+            });
+        }
+        chosen.output
+    }
+
+    /// Holds the last search's output for `decision_hold_ticks` ticks of the same step
+    /// (unless it became ineffective); its predicted error at this perception (one
+    /// candidate) feeds the ineffective-output check as a search's would. Drops a hold
+    /// that no longer serves.
+    fn held_output(
+        &mut self,
+        r: &RunningAction,
+        obj: &Objective,
+        tick: u64,
+        cfg: &AmafConfig,
+    ) -> Option<Vec<f64>> {
+        if let Some(h) = self
+            .hold
+            .as_ref()
+            .filter(|h| h.serves(r, tick, cfg) && !obj.is_blocked(&h.output))
+        {
+            let mut ev = 0;
+            let e = obj.evaluate(&h.output, &mut ev);
+            self.stats.evaluations += ev;
+            if e.is_finite() {
+                let u = h.output.clone();
+                self.stats.held += 1;
+                self.ineffective.record(&u, obj.current_error(), e, cfg);
+                return Some(u);
+            }
+        }
+        self.hold = None;
+        None
+    }
+
+    /// The trusted behaviour model's proposal (unless this decision validates it, or it is
+    /// blocked), else a search seeded with the proposal and the last output.
+    #[allow(clippy::too_many_arguments)]
+    fn choose(
+        &mut self,
+        obj: &Objective,
+        key: &BehaviorKey,
+        inputs: &[f64],
+        validate: bool,
+        deadline_s: f64,
+        k: &Knowledge,
+        cfg: &AmafConfig,
+    ) -> Chosen {
+        let budget = self.budget(deadline_s, cfg);
+        let proposal = k.behavior.propose(key, inputs);
+        let trusted = k.behavior.trusted(key, cfg);
+        let serve = proposal.is_some() && trusted && !validate;
+        match (serve, proposal) {
+            (true, Some(p)) if !obj.is_blocked(&p) => {
+                let mut ev = 0;
+                let e = obj.evaluate(&p, &mut ev);
+                self.stats.evaluations += ev;
+                self.stats.served_by_behavior += 1;
+                Chosen {
+                    output: p,
+                    error: e,
+                    full_search: false,
+                    behavior_error: Some(e),
+                }
+            }
+            (_, proposal) => {
+                let mut seeds = Vec::new();
+                if let Some(p) = &proposal {
+                    seeds.push(p.clone());
+                }
+                seeds.push(self.last_output.clone());
+                let res = minimize(obj, &seeds, budget, &mut self.rng);
+                self.stats.evaluations += res.evaluations;
+                let behavior_error = proposal
+                    .as_ref()
+                    .and_then(|_| res.seed_errors.first().copied());
+                Chosen {
+                    output: res.output,
+                    error: res.error,
+                    full_search: true,
+                    behavior_error,
+                }
+            }
+        }
+    }
+}
+
+/// A decision's output and how it was found.
+struct Chosen {
+    output: Vec<f64>,
+    /// Its predicted error.
+    error: f64,
+    /// Whether a search found it (false: the behaviour model's proposal).
+    full_search: bool,
+    /// The predicted error of the behaviour model's proposal, when one was evaluated.
+    behavior_error: Option<f64>,
+}
+
+/// The behaviour model's key and inputs for `r`'s current step: the targets' perceived
+/// properties, in the registry's order.
+fn behavior_inputs(
+    r: &RunningAction,
+    now: &BTreeMap<KeyId, f64>,
+    k: &Knowledge,
+) -> (BehaviorKey, Vec<f64>) {
+    let mut properties = Vec::new();
+    let mut inputs = Vec::new();
+    for t in &r.targets {
+        for id in k.registry.keys_of(t) {
+            if let Some(v) = now.get(&id) {
+                inputs.push(*v);
+                if let Some((_, p)) = k.registry.key(id) {
+                    properties.push(p.to_string());
+                }
+            }
+        }
+    }
+    let key = BehaviorKey {
+        action_id: r.action_id.clone(),
+        step: r.step,
+        targets: r.targets.clone(),
+        inputs: properties,
+    };
+    (key, inputs)
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::AmafConfig;
+    use crate::core::testing::{config, perception, run, step_world};
+    use crate::core::AmafCore;
+    use eslas_msgs::SkillCommand;
+    use std::collections::BTreeMap;
+
+    /// With `decision_hold_ticks` a search's output is held for that many ticks of the
+    /// same step; 0 holds nothing; a new command searches at once.
+    #[test]
+    fn a_searched_output_is_held_for_at_most_the_hold_ticks() {
+        use crate::action::ActionDef;
+        use crate::control::Control;
+        use crate::manager::ManagedAction;
+        // (held decisions, searches, outputs) of a commanded "decrease x" from x = 2,
+        // after 600 ticks of exploration and training that fitted the model of x
+        let held = |hold: u64, after: u64, ticks: u64, recommand: Option<u64>| {
+            let mut core = AmafCore::new(AmafConfig {
+                explore_ticks: 300,
+                decision_hold_ticks: hold,
+                decision_hold_after_ticks: after,
+                ..config(true)
+            })
+            .unwrap();
+            let mut x = 0.5;
+            run(&mut core, &mut x, 0, 600);
+            assert!(!core.knowledge().prediction.is_empty(), "no model of x");
+            core.knowledge_mut().actions.actions.insert(
+                "dec".to_string(),
+                ManagedAction {
+                    id: "dec".to_string(),
+                    def: ActionDef::Basic {
+                        control: Control::Decrease,
+                        property: "x".into(),
+                    },
+                    stats: BTreeMap::new(),
+                    mature: true,
+                    score: 1.0,
+                },
+            );
+            let before = core.stats();
+            let mut x = 2.0;
+            let mut outputs = Vec::new();
+            for t in 600..600 + ticks {
+                let cmd = (t == 600 || Some(t) == recommand).then(|| SkillCommand {
+                    command_id: t,
+                    skill_id: "dec".to_string(),
+                    targets: vec!["o".to_string()],
+                    ..Default::default()
+                });
+                let out = core.process(&perception(t, x), cmd.as_ref());
+                x = step_world(x, &out.effort.effort);
+                outputs.push(out.effort.effort);
+            }
+            let held = core.stats().held - before.held;
+            let decisions = core.stats().decisions - before.decisions;
+            (held, decisions - held, outputs)
+        };
+        let (h, searches, out) = held(0, 0, 12, None);
+        assert_eq!((h, searches), (0, 12));
+        assert!(
+            out.windows(2).any(|w| w[0] != w[1]),
+            "no hold: the output follows x"
+        );
+        let (h, searches, out) = held(3, 0, 12, None);
+        assert_eq!(
+            (h, searches),
+            (9, 3),
+            "three searches, each held three ticks"
+        );
+        for w in out.chunks(4) {
+            assert!(w.iter().all(|u| *u == w[0]), "a held output changed: {w:?}");
+        }
+        // a new command at tick 602 (the running action starts again): a search there
+        let (h, searches, _) = held(3, 0, 12, Some(602));
+        assert_eq!((h, searches), (8, 4));
+        // holds start at AMAF's age `decision_hold_after_ticks` (605 ticks processed at tick 605)
+        let (h, searches, _) = held(3, 605, 12, None);
+        assert_eq!((h, searches), (5, 7), "searches at 600-605 and 609");
+        let (h, _, _) = held(3, 10_000, 12, None);
+        assert_eq!(h, 0);
+    }
+}
