@@ -59,6 +59,17 @@ impl ValueSource for TargetView<'_> {
     }
 }
 
+/// The current step of a running action at a perception.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepEvaluation {
+    /// The reference error V_r.
+    pub reference_error: f64,
+    /// The progress level V_pl (Eq. 24).
+    pub progress: f64,
+    /// The step error f_s (Eq. 26).
+    pub step_error: f64,
+}
+
 /// An action being executed (the ACTION INTERPRETER's state).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunningAction {
@@ -173,13 +184,15 @@ impl RunningAction {
             carried_last: None,
             logged: false,
         };
-        let (vr, vpl, e) = ra
-            .evaluate(values, cfg)
-            .unwrap_or((f64::INFINITY, 0.0, f64::INFINITY));
-        ra.initial_error = vr;
-        ra.best_error = vr;
-        ra.progress = vpl;
-        ra.error = e;
+        let at = ra.evaluate(values, cfg).unwrap_or(StepEvaluation {
+            reference_error: f64::INFINITY,
+            progress: 0.0,
+            step_error: f64::INFINITY,
+        });
+        ra.initial_error = at.reference_error;
+        ra.best_error = at.reference_error;
+        ra.progress = at.progress;
+        ra.error = at.step_error;
         Ok(ra)
     }
 
@@ -199,10 +212,10 @@ impl RunningAction {
         self.carried_last = None;
         self.best_error = f64::INFINITY;
         self.last_improve_tick = tick;
-        if let Some((vr, vpl, e)) = self.evaluate(values, cfg) {
-            self.best_error = vr;
-            self.progress = vpl;
-            self.error = e;
+        if let Some(at) = self.evaluate(values, cfg) {
+            self.best_error = at.reference_error;
+            self.progress = at.progress;
+            self.error = at.step_error;
         }
     }
 
@@ -277,18 +290,22 @@ impl RunningAction {
         }
     }
 
-    /// (V_r, V_pl, f_s) of the current step at `values`.
+    /// The current step at `values` (Eq. (24), (26)).
     pub fn evaluate(
         &self,
         values: &BTreeMap<(String, String), f64>,
         cfg: &AmafConfig,
-    ) -> Option<(f64, f64, f64)> {
+    ) -> Option<StepEvaluation> {
         let step = self.steps.get(self.step)?;
         let view = self.view(values, cfg);
-        let vr = step.reference_error(&view)?;
-        let vpl = step.progress(&view)?;
-        let e = step.step_error(&step.coefficients(vpl), &view)?;
-        Some((vr, vpl, e))
+        let reference_error = step.reference_error(&view)?;
+        let progress = step.progress(&view)?;
+        let step_error = step.step_error(&step.coefficients(progress), &view)?;
+        Some(StepEvaluation {
+            reference_error,
+            progress,
+            step_error,
+        })
     }
 
     /// The record of the trial once it has finished, the first time it is asked for
@@ -333,19 +350,24 @@ impl RunningAction {
             self.status = SkillStatus::SUCCESS;
         }
         if self.finished() {
-            if let Some((_, vpl, e)) = self.evaluate(values, cfg) {
-                self.progress = vpl;
-                self.error = e;
+            if let Some(at) = self.evaluate(values, cfg) {
+                self.progress = at.progress;
+                self.error = at.step_error;
             }
             return self.status;
         }
         loop {
-            let Some((vr, vpl, e)) = self.evaluate(values, cfg) else {
+            let Some(StepEvaluation {
+                reference_error: vr,
+                progress: vpl,
+                step_error,
+            }) = self.evaluate(values, cfg)
+            else {
                 self.status = SkillStatus::FAILURE;
                 return self.status;
             };
             self.progress = vpl;
-            self.error = e;
+            self.error = step_error;
             if self.carried_lost(values, cfg) {
                 if cfg.carry_lost_fails {
                     self.status = SkillStatus::FAILURE;
