@@ -18,7 +18,9 @@ use std::collections::BTreeMap;
 pub const TRIAL_TIE_BREAK: f64 = 0.05;
 
 /// A source of skills the core announces in its SkillCatalog, accepts commands for and
-/// executes. Object safe: the core holds a `Box<dyn SkillSet>`.
+/// executes. Object safe: the core holds a `Box<dyn SkillSet>`; `Send`, so that the core
+/// can move to another thread. A task crate implements it on this crate's public API and
+/// builds the core with [`crate::AmafCore::with_skill_set`].
 pub trait SkillSet: Send {
     /// Whether the core learns with these skills: logs the transitions its outputs cause,
     /// runs the learning passes and advances AMAF's age (the knowledge's `age_ticks`).
