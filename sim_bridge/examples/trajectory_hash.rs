@@ -1,7 +1,7 @@
 //! Prints a hash of a deterministic trajectory (robot and puck poses, bit for bit, and the
-//! perception values) for a seed: `cargo run -p eslas_sim --example trajectory_hash [-- SEED TICKS]`.
+//! perception values) for a seed, driven by `chase_effort`: `cargo run -p eslas_sim --example trajectory_hash [-- SEED TICKS]`.
 //! The determinism test runs it twice in separate processes and compares the output.
-use eslas_sim::{oracle::Oracle, World, WorldConfig};
+use eslas_sim::{chase_effort, World, WorldConfig};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -19,6 +19,6 @@ fn main() {
     };
     println!(
         "seed {seed} ticks {ticks} hash {:016x}",
-        eslas_sim::trajectory_hash(&mut world, &mut Oracle::new(&WorldConfig::default()), ticks)
+        eslas_sim::trajectory_hash(&mut world, chase_effort, ticks)
     );
 }

@@ -16,7 +16,7 @@
 //!   about 0.25 m) and angular damping 2 /s.
 //! - Pucks spawn uniformly at least 0.9 m from the walls (room for the robot to get behind
 //!   them), at least 1.5 m from the goal centre, 0.8 m from the robot and 0.6 m from other
-//!   pucks. With these sizes the scripted push ([`crate::oracle`]) takes 20-60 s per push,
+//!   pucks. With these sizes the scripted push (`eslas_ctf::oracle`) takes 20-60 s per push,
 //!   leaving room for a learner that starts slower (the paper: ~1000 s for the first push).
 //! - A puck fence 0.75 m inside the walls that stops pucks but not the robot: a puck
 //!   pressed against a wall cannot be pushed off it from behind (the robot cannot get

@@ -123,7 +123,7 @@ pub struct ApproachGeometry {
 /// Driving at `aim` shortens `length_m` at the robot's speed, as for a fixed point, so
 /// skills learned on points (decrease angle, decrease distance) carry over, and
 /// `length_m` below a reach threshold means "behind the puck, facing the goal". Hand
-/// written: it is the perception side of the oracle's approach (sim_bridge `oracle.rs`),
+/// written: it is the perception side of the oracle's approach (eslas_ctf `push.rs`),
 /// a few lines of plane geometry no crate provides. A puck at the goal centre gives the
 /// puck itself as aim.
 pub fn approach_path(

@@ -5,20 +5,18 @@
 //! seed:
 //!
 //! ```
-//! use eslas_sim::{World, WorldConfig, oracle::Oracle};
+//! use eslas_sim::{chase_effort, World, WorldConfig};
 //! let mut world = World::new(WorldConfig::default()).unwrap();
-//! let mut oracle = Oracle::new(world.config());
 //! for _ in 0..100 {
 //!     let perception = world.perception();            // tick k, Input Abstractor tuples
 //!     assert!(perception.get("puck0", "distance").is_some());
-//!     let effort = oracle.effort(&world.ground_truth()); // scripted push on ground truth
-//!     let _events = world.step(&effort);               // -> tick k + 1
+//!     let effort = chase_effort(&world.ground_truth()); // any driver; the CTF oracle is eslas_ctf's
+//!     let _events = world.step(&effort);              // -> tick k + 1
 //! }
 //! ```
 //!
 //! - [`config`]: [`WorldConfig`], every world parameter (defaults = the CTF world).
 //! - [`world`]: [`World`] (step, perception, episodes, ground truth), [`WorldError`].
-//! - [`oracle`]: the scripted push controller on ground truth.
 //! - [`render`]: PNG pictures of episodes.
 //! - [`ros_out`]: the node's ROS 2 messages (clock, odom, tf, ground truth) and command watchdog.
 //! - [`bridge`]: Odometry + object poses -> Perception, MotorEffort -> Twist, for other robots.
@@ -29,10 +27,12 @@
 pub mod bridge;
 pub mod config;
 pub mod geom;
-pub mod oracle;
 pub mod render;
 pub mod ros_out;
 pub mod world;
+
+use eslas_msgs::builtin_interfaces::Time;
+use eslas_msgs::MotorEffort;
 
 pub use config::{ConfigError, WorldConfig};
 pub use geom::{approach_path, wrap_angle, ApproachGeometry, ApproachPath, Pose2D};
@@ -41,9 +41,36 @@ pub use world::{
     WorldError,
 };
 
+/// A minimal deterministic driver for the world's own tests, examples and benchmarks: it
+/// turns toward the first puck and drives into it (so that the puck is pushed and
+/// contacts are solved), wherever that sends the puck. No puck: it stands still. The
+/// Capture-The-Flag push controller (the oracle) is `eslas_ctf::oracle`.
+pub fn chase_effort(gt: &GroundTruth) -> MotorEffort {
+    let effort = match gt.pucks.first() {
+        Some(p) => {
+            let e = gt.robot.bearing_to(p.x_m, p.y_m);
+            vec![
+                60.0 * libm::cos(e).max(0.0),
+                (150.0 * e).clamp(-100.0, 100.0),
+            ]
+        }
+        None => vec![0.0, 0.0],
+    };
+    MotorEffort {
+        stamp: Time::from_secs_f64(gt.time_s),
+        tick: gt.tick,
+        effort,
+    }
+}
+
 /// FNV-1a hash over the bits of every robot and puck pose, perception value and episode
-/// event of `ticks` steps driven by `oracle` (for determinism checks across processes).
-pub fn trajectory_hash(world: &mut World, oracle: &mut oracle::Oracle, ticks: u64) -> u64 {
+/// event of `ticks` steps driven by `drive` (an effort per tick from ground truth, e.g.
+/// [`chase_effort`]), for determinism checks across processes.
+pub fn trajectory_hash(
+    world: &mut World,
+    mut drive: impl FnMut(&GroundTruth) -> MotorEffort,
+    ticks: u64,
+) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let mut eat = |x: u64| {
         for b in x.to_le_bytes() {
@@ -61,7 +88,7 @@ pub fn trajectory_hash(world: &mut World, oracle: &mut oracle::Oracle, ticks: u6
             eat(p.y_m.to_bits());
             eat(p.yaw_rad.to_bits());
         }
-        let effort = oracle.effort(&gt);
+        let effort = drive(&gt);
         for ev in world.step(&effort) {
             eat(ev.tick);
             eat(ev.outcome as u64);

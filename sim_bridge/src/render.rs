@@ -201,15 +201,14 @@ mod tests {
     #[test]
     fn renders_a_png() {
         let mut world = World::new(WorldConfig::default()).unwrap();
-        let mut oracle = crate::oracle::Oracle::new(world.config());
         let mut trace = EpisodeTrace::default();
         trace.record(&world, &[]);
         for _ in 0..400 {
-            let e = oracle.effort(&world.ground_truth());
+            let e = crate::chase_effort(&world.ground_truth());
             let events = world.step(&e);
             trace.record(&world, &events);
         }
-        assert!(!trace.deliveries.is_empty());
+        assert!(trace.robot.len() > 400);
         let dir = std::env::temp_dir().join(format!("eslas_render_test_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("episode.png");

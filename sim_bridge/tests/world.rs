@@ -1,9 +1,11 @@
 //! Integration tests of the CTF world core: kinematic limits, pushing, episodes,
-//! perception, bad input, determinism (also across processes) and the oracle.
+//! perception, bad input, determinism (also across processes; driven by `chase_effort`).
+//! The oracle's tests are eslas_ctf's (nodes/ctf/tests/oracle.rs).
 
 use eslas_msgs::{EpisodeEvent, MotorEffort};
-use eslas_sim::oracle::{self, Oracle};
-use eslas_sim::{trajectory_hash, wrap_angle, Pose2D, World, WorldConfig, WorldError};
+use eslas_sim::{
+    chase_effort, trajectory_hash, wrap_angle, Pose2D, World, WorldConfig, WorldError,
+};
 use std::f64::consts::PI;
 
 fn effort(t: f64, r: f64) -> MotorEffort {
@@ -506,15 +508,13 @@ fn perception_noise_has_the_configured_spread() {
         ..WorldConfig::default()
     })
     .unwrap();
-    let mut oa = Oracle::new(a.config());
-    let mut ob = Oracle::new(b.config());
     for i in 0..1500 {
         if i % 3 == 0 {
             a.perception();
         }
-        let ea = oa.effort(&a.ground_truth());
+        let ea = chase_effort(&a.ground_truth());
         a.step(&ea);
-        let eb = ob.effort(&b.ground_truth());
+        let eb = chase_effort(&b.ground_truth());
         b.step(&eb);
     }
     assert_eq!(a.ground_truth(), b.ground_truth());
@@ -537,38 +537,6 @@ fn invalid_config_is_rejected() {
 }
 
 #[test]
-fn several_pucks_stay_in_the_arena() {
-    let config = WorldConfig {
-        puck_count: 3,
-        seed: 9,
-        ..WorldConfig::default()
-    };
-    let mut w = World::new(config.clone()).unwrap();
-    assert_eq!(w.puck_ids(), vec!["puck0", "puck1", "puck2"]);
-    let mut o = Oracle::new(&config);
-    let mut delivered = 0;
-    let lim = config.arena_width_m / 2.0;
-    for _ in 0..3000 {
-        let e = o.effort(&w.ground_truth());
-        delivered += w
-            .step(&e)
-            .iter()
-            .filter(|e| e.outcome == EpisodeEvent::DELIVERED)
-            .count();
-        for p in w.puck_poses() {
-            assert!(p.x_m.abs() < lim && p.y_m.abs() < lim, "{p:?}");
-        }
-        let r = w.robot_pose();
-        assert!(r.x_m.abs() < lim && r.y_m.abs() < lim, "{r:?}");
-    }
-    assert!(
-        delivered >= 5,
-        "oracle delivered only {delivered} of 3 pucks in 300 s"
-    );
-    assert_eq!(w.perception().tuples.len(), 2 + 6 * 3 + 5);
-}
-
-#[test]
 fn same_seed_same_trajectory_in_process() {
     let run = |seed| {
         let mut w = World::new(WorldConfig {
@@ -576,8 +544,7 @@ fn same_seed_same_trajectory_in_process() {
             ..WorldConfig::default()
         })
         .unwrap();
-        let mut o = Oracle::new(w.config());
-        trajectory_hash(&mut w, &mut o, 2000)
+        trajectory_hash(&mut w, chase_effort, 2000)
     };
     assert_eq!(run(4), run(4));
     assert_ne!(run(4), run(5));
@@ -596,8 +563,7 @@ fn child_print_hash() {
         ..WorldConfig::default()
     })
     .unwrap();
-    let mut o = Oracle::new(w.config());
-    println!("HASH={:016x}", trajectory_hash(&mut w, &mut o, 3000));
+    println!("HASH={:016x}", trajectory_hash(&mut w, chase_effort, 3000));
 }
 
 #[test]
@@ -628,27 +594,8 @@ fn same_seed_same_trajectory_across_processes() {
         ..WorldConfig::default()
     })
     .unwrap();
-    let mut o = Oracle::new(w.config());
-    assert_eq!(a, format!("{:016x}", trajectory_hash(&mut w, &mut o, 3000)));
-}
-
-#[test]
-fn oracle_delivers_at_least_99_percent_over_50_seeds() {
-    let config = WorldConfig::default();
-    let report = oracle::evaluate(&config, 0..50, 4).unwrap();
-    println!(
-        "oracle over 50 seeds x 4 pushes: {}/{} delivered = {:.1} % within the {} s timeout; mean push {:.1} s, max {:.1} s",
-        report.delivered,
-        report.pushes,
-        100.0 * report.delivery_rate(),
-        config.episode_timeout_s,
-        report.mean_delivery_time_s(),
-        report.max_delivery_time_s()
-    );
-    assert_eq!(report.pushes, 200);
-    assert!(
-        report.delivery_rate() >= 0.99,
-        "failed seeds {:?}",
-        report.failed_seeds
+    assert_eq!(
+        a,
+        format!("{:016x}", trajectory_hash(&mut w, chase_effort, 3000))
     );
 }

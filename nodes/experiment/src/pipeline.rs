@@ -6,11 +6,11 @@ use crate::smdp_q::{SmdpQ, SmdpQConfig, SmdpQError};
 use crate::summary::{ExperimentResult, PushRecord, SeriesPoint};
 use eslas_amaf::config::SkillSource;
 use eslas_amaf::{AmafConfig, AmafCore, AmafOutput};
+use eslas_ctf::oracle::Oracle;
 use eslas_motivation::{MotivationConfig, MotivationCore};
 use eslas_msgs::{
     EpisodeEvent, Motivation, MotorEffort, Perception, SkillCatalog, SkillCommand, SkillStatus,
 };
-use eslas_sim::oracle::Oracle;
 use eslas_sim::{World, WorldConfig};
 use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput, StrategyOutput, TrainOffer};
 use serde::{Deserialize, Serialize};

@@ -2,9 +2,10 @@
 //! scripted oracle: every delivery the world reports gives exactly one +100 lump sum, at
 //! the tick of the delivery; pushing earns a positive reward rate on average.
 
+use eslas_ctf::oracle::Oracle;
+use eslas_ctf::push::PushPhase;
 use eslas_motivation::{MotivationConfig, MotivationCore};
 use eslas_msgs::EpisodeEvent;
-use eslas_sim::oracle::{Oracle, OraclePhase};
 use eslas_sim::{World, WorldConfig};
 
 #[test]
@@ -36,7 +37,7 @@ fn oracle_pushes_earn_the_ctf_rewards() {
         }
         let gt = world.ground_truth();
         let effort = oracle.effort(&gt);
-        if oracle.phase() == OraclePhase::Push {
+        if oracle.phase() == PushPhase::Push {
             push_rate_sum += d.reward_rate;
             push_ticks += 1;
         }

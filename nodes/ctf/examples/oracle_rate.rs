@@ -1,7 +1,8 @@
-//! Oracle delivery rate over seeds: `cargo run --release -p eslas_sim --example oracle_rate
+//! Oracle delivery rate over seeds: `cargo run --release -p eslas_ctf --example oracle_rate
 //! [-- SEEDS [PUSHES_PER_SEED [PUCKS [RANDOM_START]]]]` (defaults 50, 1, 1, 0). Prints the rate
 //! and push times of the default CTF world (with PUCKS pucks, random robot start if 1).
-use eslas_sim::{oracle, WorldConfig};
+use eslas_ctf::oracle;
+use eslas_sim::WorldConfig;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

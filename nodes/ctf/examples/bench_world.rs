@@ -1,4 +1,4 @@
-//! Benchmark of the in-process world core: `cargo run --release -p eslas_sim --example
+//! Benchmark of the in-process world core: `cargo run --release -p eslas_ctf --example
 //! bench_world [-- TICKS]`. Prints simulated seconds per wall second at the configured step.
 //!
 //! Method: the default CTF world (seed 0), driven by the oracle (so the puck is pushed and
@@ -6,8 +6,9 @@
 //! `World::step` + one `World::perception` (what the experiment runner does per tick).
 //! A second figure steps with a constant effort only (the bare physics step). The wall time
 //! is measured with `std::time::Instant` around the whole loop, after a 1,000-tick warm-up.
+use eslas_ctf::oracle::Oracle;
 use eslas_msgs::MotorEffort;
-use eslas_sim::{oracle::Oracle, World, WorldConfig};
+use eslas_sim::{World, WorldConfig};
 use std::time::Instant;
 
 fn main() {

@@ -1,8 +1,9 @@
 //! `eslas_render_episode [--seed N] [--seconds S] [--params-file config/ctf.yaml] [--out episode.png] [--size PX]`:
 //! runs the oracle in the CTF world for S sim seconds and draws the arena, the goal base,
-//! the pucks' and the robot's paths to a PNG (see `eslas_sim::render`).
+//! the pucks' and the robot's paths to a PNG (see `eslas_sim::render`; the oracle is `eslas_ctf::oracle`).
+use eslas_ctf::oracle::Oracle;
 use eslas_sim::render::{render_png, EpisodeTrace};
-use eslas_sim::{oracle::Oracle, World, WorldConfig};
+use eslas_sim::{World, WorldConfig};
 use std::path::PathBuf;
 
 fn run() -> Result<(), String> {
