@@ -10,7 +10,8 @@
 //! another puck restarts the controller.
 
 use crate::push::{
-    ArenaBounds, BlockedDetection, Polar, PushController, PushParams, PushPhase, RobotLimits, Walls,
+    ArenaBounds, BlockedDetection, Polar, PushController, PushParams, PushPhase, PushTuning,
+    RobotLimits, Walls,
 };
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::MotorEffort;
@@ -20,28 +21,10 @@ use eslas_sim::{GroundTruth, Pose2D, World, WorldConfig, WorldError};
 /// `Default` is tuned for the default CTF world.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OracleParams {
-    /// Gap between the robot front and the puck at the behind point B, m.
-    pub behind_gap_m: f64,
-    /// Radius of the orbit around the puck when going around it, m.
-    pub orbit_radius_m: f64,
+    /// The push scheme's tuning.
+    pub tuning: PushTuning,
     /// Extra clearance beyond puck radius + half robot width for the straight way to B, m.
     pub path_clearance_m: f64,
-    /// Angular step of the orbit waypoints, rad.
-    pub orbit_step_rad: f64,
-    /// Distance to B at which the robot counts as arrived, m.
-    pub arrive_tolerance_m: f64,
-    /// Heading error to u at which pushing starts, rad.
-    pub align_tolerance_rad: f64,
-    /// Tangent speed while pushing, m/s.
-    pub push_speed_mps: f64,
-    /// How far inside the puck the pushing target lies, m.
-    pub push_depth_m: f64,
-    /// Lateral offset from the puck-goal line at which pushing stops, m.
-    pub push_max_lateral_m: f64,
-    /// Bearing of the puck at which pushing stops, rad.
-    pub push_max_bearing_rad: f64,
-    /// Proportional gain of the rotation controller, 1/s.
-    pub turn_gain: f64,
     /// Blocked-waypoint detection on top of the clamped waypoints; `None`: off.
     pub blocked: Option<BlockedDetection>,
     /// Another puck becomes the target when its robot -> puck -> goal way is shorter than
@@ -54,17 +37,19 @@ pub struct OracleParams {
 impl Default for OracleParams {
     fn default() -> Self {
         Self {
-            behind_gap_m: 0.2,
-            orbit_radius_m: 0.7,
+            tuning: PushTuning {
+                behind_gap_m: 0.2,
+                orbit_radius_m: 0.7,
+                orbit_step_rad: 45f64.to_radians(),
+                arrive_tolerance_m: 0.08,
+                align_tolerance_rad: 10f64.to_radians(),
+                push_speed_mps: 0.35,
+                push_depth_m: 0.06,
+                push_max_lateral_m: 0.15,
+                push_max_bearing_rad: 30f64.to_radians(),
+                turn_gain: 2.5,
+            },
             path_clearance_m: 0.1,
-            orbit_step_rad: 45f64.to_radians(),
-            arrive_tolerance_m: 0.08,
-            align_tolerance_rad: 10f64.to_radians(),
-            push_speed_mps: 0.35,
-            push_depth_m: 0.06,
-            push_max_lateral_m: 0.15,
-            push_max_bearing_rad: 30f64.to_radians(),
-            turn_gain: 2.5,
             blocked: None,
             retarget_margin_m: 1.0,
             wall_margin_m: 0.05,
@@ -83,17 +68,8 @@ impl OracleParams {
             reach_distance_m: contact,
             goal_distance_m: config.goal_radius_m,
             contact_distance_m: contact,
-            behind_gap_m: self.behind_gap_m,
             clearance_m: config.puck_radius_m + config.robot_width_m / 2.0 + self.path_clearance_m,
-            orbit_radius_m: self.orbit_radius_m,
-            orbit_step_rad: self.orbit_step_rad,
-            arrive_tolerance_m: self.arrive_tolerance_m,
-            align_tolerance_rad: self.align_tolerance_rad,
-            push_speed_mps: self.push_speed_mps,
-            push_depth_m: self.push_depth_m,
-            push_max_lateral_m: self.push_max_lateral_m,
-            push_max_bearing_rad: self.push_max_bearing_rad,
-            turn_gain: self.turn_gain,
+            tuning: self.tuning,
             limits: RobotLimits {
                 max_speed_mps: config.max_speed_mps,
                 max_turn_rate_radps: config.max_turn_rate_radps,

@@ -37,7 +37,10 @@
 //! handcrafted controller the AMAF crate had (std's `f64` functions, in the same order), so
 //! the manual condition is reproduced bit for bit (tests/handcrafted_equivalence.rs).
 
-use eslas_sim::Pose2D;
+// eslas_sim::wrap_angle (libm::remainder) equals the handcrafted `%`-based wrap to the bit
+// on the arguments used here (differences of two atan2 values, in [-2 pi, 2 pi]): both
+// reduce exactly, and the one-turn correction is exact there (Sterbenz).
+use eslas_sim::{wrap_angle, Pose2D};
 use std::f64::consts::PI;
 
 /// The robot's motion limits the controller respects (the designer's knowledge of the
@@ -73,19 +76,12 @@ pub struct BlockedDetection {
     pub ticks: u64,
 }
 
-/// Tuning of the push controller (geometry, gains, limits, optional detections).
+/// The tuning of the push scheme itself (the behind point, the orbit, alignment, pushing,
+/// the turn gain), shared by every user; [`PushParams`] adds the sizes and detections.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PushParams {
-    /// `approach` succeeds when the puck is nearer than this, m.
-    pub reach_distance_m: f64,
-    /// `push` succeeds when the puck is nearer the goal than this, m.
-    pub goal_distance_m: f64,
-    /// Robot centre to puck centre at contact (puck radius + half robot length), m.
-    pub contact_distance_m: f64,
+pub struct PushTuning {
     /// Gap between the robot front and the puck at the behind point B, m.
     pub behind_gap_m: f64,
-    /// Distance from the puck centre the straight way to B must keep, m.
-    pub clearance_m: f64,
     /// Radius of the orbit round the puck, m.
     pub orbit_radius_m: f64,
     /// Angular step of the orbit waypoints, rad.
@@ -104,6 +100,22 @@ pub struct PushParams {
     pub push_max_bearing_rad: f64,
     /// Proportional gain of the rotation controller, 1/s.
     pub turn_gain: f64,
+}
+
+/// Everything the push controller is configured with: success distances, sizes, the
+/// scheme's tuning, the robot's limits and the optional detections.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PushParams {
+    /// `approach` succeeds when the puck is nearer than this, m.
+    pub reach_distance_m: f64,
+    /// `push` succeeds when the puck is nearer the goal than this, m.
+    pub goal_distance_m: f64,
+    /// Robot centre to puck centre at contact (puck radius + half robot length), m.
+    pub contact_distance_m: f64,
+    /// Distance from the puck centre the straight way to B must keep, m.
+    pub clearance_m: f64,
+    /// The push scheme's tuning.
+    pub tuning: PushTuning,
     /// The robot's motion limits.
     pub limits: RobotLimits,
     /// Blocked-waypoint detection; `None`: never blocked.
@@ -386,7 +398,7 @@ impl PushController {
         let s = -(px * ux + py * uy);
         let l = -(px * nx + py * ny);
         let contact = cfg.contact_distance_m;
-        let behind = contact + cfg.behind_gap_m;
+        let behind = contact + cfg.tuning.behind_gap_m;
         let (bx, by) = clamp(px - ux * behind, py - uy * behind);
         let dist_b = bx.hypot(by);
         let heading_u = uy.atan2(ux);
@@ -433,11 +445,11 @@ impl PushController {
 
         if self.state.phase == PushPhase::Push {
             let aligned = if self.state.wall_push {
-                s < 0.0 && puck_angle_rad.abs() < 1.5 * cfg.push_max_bearing_rad
+                s < 0.0 && puck_angle_rad.abs() < 1.5 * cfg.tuning.push_max_bearing_rad
             } else {
-                l.abs() < cfg.push_max_lateral_m
+                l.abs() < cfg.tuning.push_max_lateral_m
                     && s < -(contact - 0.1)
-                    && puck_angle_rad.abs() < cfg.push_max_bearing_rad
+                    && puck_angle_rad.abs() < cfg.tuning.push_max_bearing_rad
             };
             if !aligned {
                 self.state.phase = PushPhase::Approach;
@@ -445,36 +457,36 @@ impl PushController {
             }
         }
         if self.state.phase == PushPhase::Approach
-            && l.abs() < cfg.push_max_lateral_m
+            && l.abs() < cfg.tuning.push_max_lateral_m
             && s < -(contact - 0.1)
-            && s > -behind - cfg.arrive_tolerance_m
-            && puck_angle_rad.abs() < cfg.push_max_bearing_rad
-            && heading_u.abs() < cfg.align_tolerance_rad
+            && s > -behind - cfg.tuning.arrive_tolerance_m
+            && puck_angle_rad.abs() < cfg.tuning.push_max_bearing_rad
+            && heading_u.abs() < cfg.tuning.align_tolerance_rad
         {
             // already in the pushing pose (a new command while pushing)
             self.state.phase = PushPhase::Push;
             self.state.wall_push = false;
         }
-        if self.state.phase == PushPhase::Approach && dist_b < cfg.arrive_tolerance_m {
+        if self.state.phase == PushPhase::Approach && dist_b < cfg.tuning.arrive_tolerance_m {
             self.state.phase = PushPhase::Align;
-            self.state.align_radius_m = 2.5 * cfg.arrive_tolerance_m;
+            self.state.align_radius_m = 2.5 * cfg.tuning.arrive_tolerance_m;
             self.state.wall_push = false;
         }
         if self.state.phase == PushPhase::Align {
             if dist_b > self.state.align_radius_m {
                 self.state.phase = PushPhase::Approach;
                 self.clear_way();
-            } else if heading_u.abs() < cfg.align_tolerance_rad {
+            } else if heading_u.abs() < cfg.tuning.align_tolerance_rad {
                 self.state.phase = PushPhase::Push;
             }
         }
 
         let effort = match self.state.phase {
             PushPhase::Push => {
-                let d = contact - cfg.push_depth_m;
+                let d = contact - cfg.tuning.push_depth_m;
                 let (tx, ty) = (px - ux * d, py - uy * d);
                 let e = ty.atan2(tx);
-                let v = cfg.push_speed_mps.min(cfg.limits.max_speed_mps) * e.cos().max(0.0);
+                let v = cfg.tuning.push_speed_mps.min(cfg.limits.max_speed_mps) * e.cos().max(0.0);
                 self.effort(v, self.turn(e))
             }
             PushPhase::Align => self.effort(0.0, self.turn(heading_u)),
@@ -497,8 +509,11 @@ impl PushController {
                     } else {
                         2.0 * PI - dphi.abs()
                     };
-                    let phi_w = phi + sign * to_go.min(cfg.orbit_step_rad);
-                    let rad = self.state.orbit_radius_m.unwrap_or(cfg.orbit_radius_m);
+                    let phi_w = phi + sign * to_go.min(cfg.tuning.orbit_step_rad);
+                    let rad = self
+                        .state
+                        .orbit_radius_m
+                        .unwrap_or(cfg.tuning.orbit_radius_m);
                     clamp(px + rad * phi_w.cos(), py + rad * phi_w.sin())
                 };
                 let way = tx.hypot(ty);
@@ -516,7 +531,11 @@ impl PushController {
                         Some(sg) if sg * dphi < 0.0 => 2.0 * PI - dphi.abs(),
                         _ => dphi.abs(),
                     };
-                    arc_rad * self.state.orbit_radius_m.unwrap_or(cfg.orbit_radius_m)
+                    arc_rad
+                        * self
+                            .state
+                            .orbit_radius_m
+                            .unwrap_or(cfg.tuning.orbit_radius_m)
                 };
                 let e = ty.atan2(tx);
                 let driving = e.abs() <= PI / 3.0;
@@ -568,7 +587,7 @@ impl PushController {
     fn turn(&self, e_rad: f64) -> f64 {
         let lim = &self.params.limits;
         let brake = (2.0 * lim.max_turn_accel_radps2 * e_rad.abs()).sqrt() * 0.9;
-        let w = (self.params.turn_gain * e_rad.abs())
+        let w = (self.params.tuning.turn_gain * e_rad.abs())
             .min(brake)
             .min(lim.max_turn_rate_radps);
         w.copysign(e_rad)
@@ -586,22 +605,6 @@ impl PushController {
         let c = e_rad.cos();
         self.effort(lim.max_speed_mps.min(brake) * c * c, w)
     }
-}
-
-/// Wraps an angle to (-pi, pi] (`%`, then one turn; the handcrafted controller's wrap,
-/// kept for bit-identical results).
-fn wrap_angle(a: f64) -> f64 {
-    use std::f64::consts::TAU;
-    if !a.is_finite() {
-        return a;
-    }
-    let mut x = a % TAU;
-    if x > PI {
-        x -= TAU;
-    } else if x <= -PI {
-        x += TAU;
-    }
-    x
 }
 
 /// Distance from point (px, py) to the segment (ax, ay)-(bx, by).
@@ -626,17 +629,19 @@ mod tests {
             reach_distance_m: 0.6,
             goal_distance_m: 0.5,
             contact_distance_m: 0.37,
-            behind_gap_m: 0.2,
             clearance_m: 0.44,
-            orbit_radius_m: 0.7,
-            orbit_step_rad: std::f64::consts::FRAC_PI_4,
-            arrive_tolerance_m: 0.08,
-            align_tolerance_rad: 10f64.to_radians(),
-            push_speed_mps: 0.5,
-            push_depth_m: 0.06,
-            push_max_lateral_m: 0.15,
-            push_max_bearing_rad: 30f64.to_radians(),
-            turn_gain: 2.5,
+            tuning: PushTuning {
+                behind_gap_m: 0.2,
+                orbit_radius_m: 0.7,
+                orbit_step_rad: std::f64::consts::FRAC_PI_4,
+                arrive_tolerance_m: 0.08,
+                align_tolerance_rad: 10f64.to_radians(),
+                push_speed_mps: 0.5,
+                push_depth_m: 0.06,
+                push_max_lateral_m: 0.15,
+                push_max_bearing_rad: 30f64.to_radians(),
+                turn_gain: 2.5,
+            },
             limits: RobotLimits {
                 max_speed_mps: 0.5,
                 max_turn_rate_radps: std::f64::consts::FRAC_PI_2,

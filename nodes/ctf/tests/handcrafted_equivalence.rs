@@ -8,7 +8,7 @@ use eslas_amaf::handcrafted::{self, Controller};
 use eslas_amaf::AmafConfig;
 use eslas_ctf::push::{
     BlockedDetection, ControlOutput, Outcome, Polar, PushController, PushParams, PushPhase,
-    RobotLimits, StallDetection,
+    PushTuning, RobotLimits, StallDetection,
 };
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{MotorEffort, Perception};
@@ -20,17 +20,19 @@ fn params(cfg: &AmafConfig) -> PushParams {
         reach_distance_m: cfg.handcrafted_reach_distance_m,
         goal_distance_m: cfg.handcrafted_goal_distance_m,
         contact_distance_m: cfg.handcrafted_contact_distance_m,
-        behind_gap_m: cfg.handcrafted_behind_gap_m,
         clearance_m: cfg.handcrafted_clearance_m,
-        orbit_radius_m: cfg.handcrafted_orbit_radius_m,
-        orbit_step_rad: cfg.handcrafted_orbit_step_rad,
-        arrive_tolerance_m: cfg.handcrafted_arrive_tolerance_m,
-        align_tolerance_rad: cfg.handcrafted_align_tolerance_rad,
-        push_speed_mps: cfg.handcrafted_push_speed_mps,
-        push_depth_m: cfg.handcrafted_push_depth_m,
-        push_max_lateral_m: cfg.handcrafted_push_max_lateral_m,
-        push_max_bearing_rad: cfg.handcrafted_push_max_bearing_rad,
-        turn_gain: cfg.handcrafted_turn_gain,
+        tuning: PushTuning {
+            behind_gap_m: cfg.handcrafted_behind_gap_m,
+            orbit_radius_m: cfg.handcrafted_orbit_radius_m,
+            orbit_step_rad: cfg.handcrafted_orbit_step_rad,
+            arrive_tolerance_m: cfg.handcrafted_arrive_tolerance_m,
+            align_tolerance_rad: cfg.handcrafted_align_tolerance_rad,
+            push_speed_mps: cfg.handcrafted_push_speed_mps,
+            push_depth_m: cfg.handcrafted_push_depth_m,
+            push_max_lateral_m: cfg.handcrafted_push_max_lateral_m,
+            push_max_bearing_rad: cfg.handcrafted_push_max_bearing_rad,
+            turn_gain: cfg.handcrafted_turn_gain,
+        },
         limits: RobotLimits {
             max_speed_mps: cfg.handcrafted_max_speed_mps,
             max_turn_rate_radps: cfg.handcrafted_max_turn_rate_radps,
