@@ -33,6 +33,7 @@
 //! Pieces:
 //! - [`RosArgs`]: the ROS 2 command line (`--ros-args -r/-p/--params-file/--log-level`).
 //! - [`Parameters`]: typed getters with defaults; errors name the parameter, file and line.
+//! - [`config`]: a layer's typed, nested configuration struct from its parameters ([`config::load`]).
 //! - [`Node`]: participant from `ROS_DOMAIN_ID` / `ROS_AUTOMATIC_DISCOVERY_RANGE` /
 //!   `ROS_LOCALHOST_ONLY`, name resolution with remaps, [`Qos`] profiles on both ends,
 //!   publishers/subscriptions of `eslas_msgs` types, services, sim time, `/rosout`.
@@ -43,6 +44,7 @@
 #![warn(missing_docs)]
 
 pub mod args;
+pub mod config;
 pub mod isolation;
 pub mod log;
 pub mod names;
@@ -54,6 +56,7 @@ pub mod time;
 pub mod yaml;
 
 pub use args::{ArgsError, LogLevel, RosArgs};
+pub use config::{ConfigError, Violation};
 pub use log::{init_tracing, Logger};
 pub use names::{NameError, NameResolver, Remap};
 pub use node::{

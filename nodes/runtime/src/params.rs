@@ -657,6 +657,35 @@ impl Parameters {
         }
     }
 
+    /// The full name of `name` (relative to this view; `""` is the view's own prefix).
+    pub fn full_name(&self, name: &str) -> String {
+        if name.is_empty() {
+            self.prefix.clone()
+        } else {
+            self.full(name)
+        }
+    }
+
+    /// Where `name` (relative to this view) was set, without marking it used; for a prefix
+    /// (`commitment` of `commitment.max_s`), the source of its first parameter.
+    pub fn source_of(&self, name: &str) -> Option<ParamSource> {
+        let full = self.full_name(name);
+        if let Some(p) = self.store.values.get(&full) {
+            return Some(p.source.clone());
+        }
+        let dotted = if full.is_empty() {
+            String::new()
+        } else {
+            format!("{full}.")
+        };
+        self.store
+            .order
+            .iter()
+            .find(|n| n.starts_with(&dotted))
+            .and_then(|n| self.store.values.get(n))
+            .map(|p| p.source.clone())
+    }
+
     /// The raw parameter `name` (relative to this view), marking it used.
     pub fn get(&self, name: &str) -> Option<&Param> {
         let full = self.full(name);
