@@ -56,46 +56,49 @@ eslas_sim:
 # --- eslas_motivation --------------------------------------------------------
 eslas_motivation:
   ros__parameters:
-    lockstep: false
-    # Drives (paper III-A; reading in nodes/motivation/README.md). Expressions are evalexpr
-    # over `object.property` (+ `.delta`, `.rate`, `.seen`) of the properties listed here
-    # and internal state (dt_s, time_s, time_since_success_s, mu, threshold, pi, deg).
+    lockstep: false            # true: answer each tick per the tick protocol (launch scripts set it)
+    # Drives (paper III-A; nodes/motivation/README.md). Expressions are evalexpr over
+    # `object.property` (+ `.delta`, `.rate`, `.seen`) of the properties listed here and
+    # internal state (dt_s, time_s, time_since_success_s, mu, threshold, pi, deg).
     properties: ["goal.angle", "goal.distance", "puck0.angle", "puck0.distance", "puck0.goal_distance", "robot.deliveries"]
-    rho_theta: 5.0            # Eq. (4): |d(mu)/dt| > rho_theta is a lump sum, else a rate (1/s)
-    drives: ["capture_flag"]  # order breaks ties in the selection
+    rho_theta: 5.0             # Eq. (4): |d(mu)/dt| above this is a lump sum, else a rate, 1/s
+    drives: ["capture_flag"]   # the drives; their order breaks ties in the selection
     drive:
-      capture_flag:           # the paper's CTF drive (Sec. V)
-        mode: "rate"          # expression = d(mu)/dt; mu = max(0, mu + e * dt_s)
-        on_missing: "hold"    # object out of sight: use its last value (delta, rate 0)
-        threshold: 0.0
-        initial: 0.0
+      capture_flag:            # the paper's CTF drive (Sec. V)
+        mode: "rate"           # the expression is d(mu)/dt; mu = max(0, mu + e * dt_s)
+        on_missing: "hold"     # an object out of sight: its last value (delta, rate 0)
+        threshold: 0.0         # mu_theta: satisfied below it
+        initial: 0.0           # mu at start
+        # 1/s: -100 on a delivery (a lump sum of +100); while the puck is within 20 deg
+        # ahead, the rate of its distance to the goal (m/s, teleports of > 3 m/s count 0);
+        # else 0.01 (a reward rate of -0.01/s)
         excitation: "if(robot.deliveries.delta > 0, -100, if(math::abs(puck0.angle) < 20 * deg, if(math::abs(puck0.goal_distance.rate) < 3, puck0.goal_distance.rate, 0), 0.01))"
 
 # --- eslas_strategy ----------------------------------------------------------
 eslas_strategy:
   ros__parameters:
     lockstep: false            # true: answer each tick per the tick protocol (launch scripts set it)
-    # Every field of eslas_strategy::StrategyConfig can be set here by its name
-    # (nodes/strategy/README.md lists them with the paper values).
+    # Every field of eslas_strategy::StrategyConfig can be set here by its name, nested
+    # fields with dots (nodes/strategy/README.md lists them with the paper values).
     state_file: ""             # "" = no persistence; else saved every save_period_s and on shutdown
-    save_period_s: 60.0        # sim seconds
+    save_period_s: 60.0        # sim seconds between saves
     seed: 0
-    state_dims: ["goal.angle", "goal.distance", "puck0.angle", "puck0.distance"]  # (alpha_g, d_g, alpha_q, d_q)
-    state_scales: [3.141592653589793, 10.0, 3.141592653589793, 10.0]
-    beta_per_s: 0.1            # paper Sec. V
-    theta_tv: 0.2              # paper Sec. V
-    theta_f: 0.01              # paper Sec. V
-    optimism_visits: 40        # tries of each (region, skill) before its model is trusted (3, 10, 20, 60 measured slower: nodes/experiment/README.md)
-    train_optimism_visits: 320 # ... and of each (region, train) (1, 3, 20, 40 slower on 8-16 seeds; 160 against 80: pushes 2-10 faster, fewer timeouts on 64 seeds; 320 against 160: pushes 2-10 -7.5 s, all 30 -2.8 s on 128 seeds, pushes 21-30 the same: nodes/experiment/README.md)
-    multi_target_optimism_visits: 160 # ... and of each (region, skill on two or more objects): the carry stays the region's choice for longer (0 = optimism_visits; 40 gets slower after push 30, 160: pushes 31-60 -6.3 s on held-out seeds 17-48, pushes 21-30 the same on 128 seeds: nodes/experiment/README.md)
-    skill_commitment: true     # a running skill is not preempted at theta_o/theta_r/theta_t (README: measured)
-    commit_max_s: 30.0         # ... for at most 30 s, then chosen again (a stuck skill is replaced)
-    commit_lapse_restarts: false # ... and a skill chosen again at the lapse keeps running (a restarted approach_carry starts over: README)
-    commit_train: true         # ... and `train` until its training trial ends (learning: complex actions need whole trials)
-    commit_train_max_s: 45.0   # ... for at most 45 s: above AMAF's longest trial (max_action_ticks 400 = 40 s), so no trial is cut short
-    instant_success_s: 0.25    # a skill that succeeds this soon after its command is left out of the next decision
-    train_offer: always        # the manual condition sets until_skill (eslas_experiment, ctf.sh --manual)
-    tie_order: multi_target_first  # untried skills on several objects (carry the puck to the goal) before train (README: measured)
+    state_dims: ["goal.angle", "goal.distance", "puck0.angle", "puck0.distance"]  # the state o: (alpha_g, d_g, alpha_q, d_q)
+    state_scales: [3.141592653589793, 10.0, 3.141592653589793, 10.0]         # each dimension is divided by its scale (rad, m)
+    beta_per_s: 0.1            # continuous discount beta, 1/s (paper Sec. V)
+    theta_tv: 0.2              # QVar threshold of the transition heuristic (paper Sec. V)
+    theta_f: 0.01              # failure heuristic threshold (paper Sec. V)
+    optimism_visits: 40        # tries of each (region, skill) before its model is trusted
+    train_optimism_visits: 320 # ... and of each (region, train)
+    multi_target_optimism_visits: 160 # ... and of each (region, skill on two or more objects)
+    commitment:                # a running skill is not preempted at theta_o/theta_r/theta_t ("off": it is)
+      max_s: 30.0              # ... for at most this long, s; then the policy chooses again
+      lapse_restarts: false    # ... and a skill chosen again then keeps running (true: a new command restarts it)
+      train:                   # `train` is committed too, until its training trial ends ("off": it is not)
+        max_s: 45.0            # ... for at most this long, s; must exceed AMAF's longest trial (max_action_ticks x dt_s = 40 s)
+    instant_success_s: 0.25    # a skill that succeeds this soon after its command (s) is left out of the next decision
+    train_offer: always        # always | until_skill: `train` only while no skill is mature (the manual condition sets it)
+    tie_order: multi_target_first  # index | multi_target_first: untried skills on several objects before train
 
 # --- eslas_amaf --------------------------------------------------------------
 eslas_amaf:

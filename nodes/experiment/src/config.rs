@@ -4,7 +4,8 @@
 use crate::pipeline::LayerConfigs;
 use std::path::Path;
 
-/// Error loading the layer configurations.
+/// Error loading the layer configurations (the message names the parameter, its file and
+/// line, and what is allowed).
 #[derive(Debug, thiserror::Error)]
 #[error("{path}: {layer}: {message}")]
 pub struct ConfigLoadError {
@@ -61,6 +62,8 @@ pub fn load_layer_configs_checked(
             .into_iter()
             .map(|n| format!("eslas_amaf: parameter '{n}' is not used")),
     );
+    check_training_commitment(&text, &p, &strat_params, &strategy, &amaf, &world)
+        .map_err(|x| e("eslas_strategy", &x))?;
     let cfg = LayerConfigs {
         world,
         motivation,
@@ -68,6 +71,56 @@ pub fn load_layer_configs_checked(
         amaf,
     };
     Ok((cfg, unused))
+}
+
+/// The check across layers: a committed `train` (the strategy's
+/// `commitment.train.max_s`) must outlast AMAF's longest training trial (`max_action_ticks`
+/// ticks of the simulator's `dt_s`), or every trial that long is cut short and counted as a
+/// failure. The error names the three parameters with their files and lines.
+pub fn check_training_commitment(
+    text: &str,
+    path: &str,
+    strat_params: &eslas_runtime::Parameters,
+    strategy: &eslas_strategy::StrategyConfig,
+    amaf: &eslas_amaf::AmafConfig,
+    world: &eslas_sim::WorldConfig,
+) -> Result<(), eslas_runtime::ConfigError> {
+    let Some(train_s) = strategy.train_commitment_s() else {
+        return Ok(());
+    };
+    let longest_s = amaf.max_action_ticks as f64 * world.dt_s;
+    if train_s > longest_s {
+        return Ok(());
+    }
+    // AMAF and the simulator read the file with loaders of their own: their parameters'
+    // lines come from the same file's sections.
+    let source = |node: &str, name: &str| {
+        eslas_runtime::Parameters::from_yaml_str(path, text, node)
+            .ok()
+            .map(|p| eslas_runtime::config::source_of(&p, name))
+            .unwrap_or(eslas_runtime::params::ParamSource {
+                origin: "default".into(),
+                line: 0,
+            })
+    };
+    Err(eslas_runtime::ConfigError::Conflict {
+        params: vec![
+            (
+                "eslas_strategy: commitment.train.max_s".into(),
+                eslas_runtime::config::source_of(strat_params, "commitment.train.max_s"),
+            ),
+            (
+                "eslas_amaf: max_action_ticks".into(),
+                source("/eslas_amaf", "max_action_ticks"),
+            ),
+            ("eslas_sim: dt_s".into(), source("/eslas_sim", "dt_s")),
+        ],
+        reason: format!(
+            "the training commitment {train_s} s must exceed AMAF's longest trial, \
+             max_action_ticks x dt_s = {} x {} s = {longest_s} s",
+            amaf.max_action_ticks, world.dt_s
+        ),
+    })
 }
 
 /// The parameters of `params` never read, other than `use_sim_time` and `node_level`.
@@ -114,6 +167,66 @@ mod tests {
         let unused = load_layer_configs_checked(&path).unwrap().1;
         let _ = std::fs::remove_file(&path);
         unused
+    }
+
+    /// The load error of config/ctf.yaml with `from` replaced by `to`.
+    fn error_with(from: &str, to: &str) -> String {
+        let text = std::fs::read_to_string(ctf_yaml()).unwrap();
+        assert!(text.contains(from), "{from}");
+        let path = std::env::temp_dir().join(format!(
+            "eslas_error_{}_{}.yaml",
+            std::process::id(),
+            to.len()
+        ));
+        std::fs::write(&path, text.replace(from, to)).unwrap();
+        let e = load_layer_configs(&path).unwrap_err().to_string();
+        let _ = std::fs::remove_file(&path);
+        e
+    }
+
+    #[test]
+    fn the_training_commitment_must_exceed_amafs_longest_trial() {
+        let e = error_with("        max_s: 45.0 ", "        max_s: 40.0 ");
+        assert!(
+            e.contains("'eslas_strategy: commitment.train.max_s' (")
+                && e.contains("'eslas_amaf: max_action_ticks' (")
+                && e.contains("'eslas_sim: dt_s' (")
+                && e.contains("400 x 0.1 s = 40 s"),
+            "{e}"
+        );
+        let line = |needle: &str| {
+            std::fs::read_to_string(ctf_yaml())
+                .unwrap()
+                .lines()
+                .position(|l| l.trim_start().starts_with(needle))
+                .unwrap()
+                + 1
+        };
+        assert!(
+            e.contains(&format!(".yaml:{})", line("max_action_ticks:"))),
+            "{e}"
+        );
+        assert!(e.contains(&format!(".yaml:{})", line("dt_s:"))), "{e}");
+        // a longer AMAF trial or a longer tick makes the file's 45 s too short as well
+        assert!(
+            error_with("    max_action_ticks: 400", "    max_action_ticks: 450").contains("45 s")
+        );
+        // without a training commitment there is nothing to check
+        load_layer_configs_checked(&std::path::PathBuf::from(ctf_yaml())).unwrap();
+    }
+
+    #[test]
+    fn a_bad_strategy_or_motivation_parameter_stops_the_load() {
+        let e = error_with("    theta_tv: 0.2 ", "    theta_tv: high ");
+        assert!(
+            e.contains("eslas_strategy") && e.contains("'theta_tv'") && e.contains("a double"),
+            "{e}"
+        );
+        let e = error_with("        threshold: 0.0 ", "        threshold: -1.0 ");
+        assert!(
+            e.contains("eslas_motivation") && e.contains("'drive.capture_flag.threshold'"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -64,7 +64,8 @@ pub enum PipelineError {
     NoSkills,
 }
 
-/// Configuration of every layer for one experiment.
+/// Configuration of every layer for one experiment (the default: Capture-The-Flag's, from
+/// eslas_ctf and the layers' defaults).
 #[derive(Debug, Clone)]
 pub struct LayerConfigs {
     /// Simulator.
@@ -81,8 +82,8 @@ impl Default for LayerConfigs {
     fn default() -> Self {
         Self {
             world: WorldConfig::default(),
-            motivation: MotivationConfig::ctf_default(),
-            strategy: StrategyConfig::default(),
+            motivation: eslas_ctf::motivation::config(),
+            strategy: eslas_ctf::strategy::config(),
             amaf: AmafConfig::default(),
         }
     }

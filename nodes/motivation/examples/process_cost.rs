@@ -8,7 +8,7 @@
 
 use std::time::Instant;
 
-use eslas_motivation::{MotivationConfig, MotivationCore};
+use eslas_motivation::MotivationCore;
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{Perception, PerceptionTuple};
 
@@ -35,7 +35,7 @@ fn perception(tick: u64) -> Perception {
 }
 
 fn main() {
-    let mut core = match MotivationCore::new(MotivationConfig::ctf_default()) {
+    let mut core = match MotivationCore::new(eslas_ctf::motivation::config()) {
         Ok(c) => c,
         Err(e) => {
             eprintln!("{e}");

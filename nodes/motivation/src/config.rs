@@ -1,58 +1,43 @@
 //! Drive configuration (paper III-A, Fig. 3): what the designer writes to "program" ESLAS.
 //!
-//! The node reads it from its ROS 2 parameters (section `eslas_motivation` of
-//! `config/ctf.yaml`), flattened to dotted names as ROS 2 does:
+//! The node reads it from its ROS 2 parameters with the project's one loader
+//! ([`eslas_runtime::config`]), nested names flattened with dots as ROS 2 does:
 //!
 //! | parameter | type | meaning |
 //! |---|---|---|
 //! | `properties` | string[] | the perceived `object.property` pairs expressions may use |
-//! | `rho_theta` | double | default rho_theta of Eq. (4) for every drive (optional, [`DEFAULT_RHO_THETA`]) |
+//! | `rho_theta` | double | default rho_theta of Eq. (4) for every drive, 1/s ([`DEFAULT_RHO_THETA`]) |
 //! | `drives` | string[] | drive names, in priority order for ties |
-//! | `drive.<name>.excitation` | string | the excitation expression ([`crate::expression`]) |
-//! | `drive.<name>.threshold` | double | mu_theta (>= 0) |
-//! | `drive.<name>.initial` | double | mu at start (>= 0) |
+//! | `drive.<name>.excitation` | string | the excitation expression ([`crate::expression`]), required |
+//! | `drive.<name>.threshold` | double | mu_theta (>= 0), required |
+//! | `drive.<name>.initial` | double | mu at start (>= 0), required |
 //! | `drive.<name>.mode` | string | `rate` (default) or `level`, see [`DriveMode`] |
 //! | `drive.<name>.on_missing` | string | `hold` (default) or `freeze`, see [`MissingPolicy`] |
-//! | `drive.<name>.rho_theta` | double | this drive's rho_theta (optional) |
+//! | `drive.<name>.rho_theta` | double | this drive's rho_theta, 1/s (default: `rho_theta`) |
+//!
+//! Every drive named in `drives` needs its `drive.<name>.*` parameters, and every
+//! `drive.<name>` must be named in `drives`.
 
 use std::collections::BTreeMap;
 
+use eslas_runtime::config::{self as loader, Violation};
+use eslas_runtime::Parameters;
+use serde::Deserialize;
 use thiserror::Error;
 
 use crate::expression::{is_valid_id, Expression, ExpressionError};
 
-/// Default reward-rate threshold rho_theta of Eq. (4), 1/s: above every rate the CTF drive
-/// can give (puck speeds below 3 m/s, idling 0.01/s) and below its lump sum 100.
+/// Default reward-rate threshold rho_theta of Eq. (4), 1/s: a change of mu faster than 5 per
+/// second is a lump sum, a slower one a rate.
 pub const DEFAULT_RHO_THETA: f64 = 5.0;
 
-/// One ROS 2 parameter value (the node converts the runtime's parameters to these).
-#[derive(Debug, Clone, PartialEq)]
-pub enum ParamValue {
-    /// `bool`.
-    Bool(bool),
-    /// `integer`.
-    Integer(i64),
-    /// `double`.
-    Double(f64),
-    /// `string`.
-    String(String),
-    /// `bool[]`.
-    BoolArray(Vec<bool>),
-    /// `integer[]`.
-    IntegerArray(Vec<i64>),
-    /// `double[]`.
-    DoubleArray(Vec<f64>),
-    /// `string[]`.
-    StringArray(Vec<String>),
-    /// A value no ROS 2 parameter type fits (a list of mappings, a mixed list...), described.
-    Unsupported(String),
-}
-
 /// How a drive's expression moves mu.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum DriveMode {
-    /// The expression is the excitation e = d(mu)/dt (Fig. 3's force, the paper's CTF
-    /// formula): `mu_k = max(0, mu_{k-1} + e_k * dt_s)` and the published d(mu)/dt is e_k.
+    /// The expression is the excitation e = d(mu)/dt (Fig. 3's force):
+    /// `mu_k = max(0, mu_{k-1} + e_k * dt_s)` and the published d(mu)/dt is e_k.
+    #[default]
     Rate,
     /// The expression gives mu itself (the paper's mu_i : S -> R): `mu_k = max(0, e_k)` and
     /// d(mu)/dt = (mu_k - mu_{k-1}) / dt_s.
@@ -61,10 +46,12 @@ pub enum DriveMode {
 
 /// What a drive does when a property its expression needs is not in this tick's perception
 /// (the object is out of sight).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum MissingPolicy {
     /// Evaluate with the property's last perceived value (its `.delta` and `.rate` are 0
     /// while unseen). A property never perceived yet freezes the drive as [`MissingPolicy::Freeze`].
+    #[default]
     Hold,
     /// Do not evaluate: the excitation is 0, mu keeps its value, d(mu)/dt and the rewards are 0.
     Freeze,
@@ -89,8 +76,10 @@ pub struct DriveConfig {
     pub rho_theta: f64,
 }
 
-/// The whole motivation layer's configuration.
-#[derive(Debug, Clone, PartialEq)]
+/// The whole motivation layer's configuration. The default has no drive (a task's
+/// configuration names its drives; [`MotivationCore::new`](crate::MotivationCore::new)
+/// refuses a configuration without one).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct MotivationConfig {
     /// The `object.property` pairs expressions may read.
     pub properties: Vec<String>,
@@ -98,34 +87,28 @@ pub struct MotivationConfig {
     pub drives: Vec<DriveConfig>,
 }
 
-/// A configuration error, naming the drive and, for expression errors, the expression.
+/// A configuration error, naming the parameter (and, for expression errors, the drive and
+/// the expression). [`ConfigError::violation`] turns it into the loader's
+/// [`Violation`], which [`eslas_runtime::config::locate`] completes with file and line.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ConfigError {
-    /// A required parameter is absent.
+    /// A drive named in `drives` has no `drive.<name>.*` parameters.
     #[error("drive `{drive}`: missing parameter `{parameter}`")]
     MissingField {
-        /// The drive (or `*` for a top-level parameter).
+        /// The drive.
         drive: String,
         /// The full parameter name.
         parameter: String,
     },
-    /// A parameter has the wrong type.
-    #[error("parameter `{parameter}`: expected {expected}, got {got:?}")]
-    WrongType {
-        /// The full parameter name.
-        parameter: String,
-        /// What was expected.
-        expected: &'static str,
-        /// What was found.
-        got: ParamValue,
-    },
     /// A parameter has an invalid value.
-    #[error("parameter `{parameter}`: {message}")]
+    #[error("parameter `{parameter}`: found {found}; allowed: {allowed}")]
     InvalidValue {
         /// The full parameter name.
         parameter: String,
-        /// Why.
-        message: String,
+        /// The value found.
+        found: String,
+        /// What is allowed.
+        allowed: String,
     },
     /// No drive is configured.
     #[error("no drives configured (parameter `drives` is empty)")]
@@ -143,6 +126,41 @@ pub enum ConfigError {
         /// What is wrong with it.
         source: ExpressionError,
     },
+}
+
+impl ConfigError {
+    /// The parameter this error is about, what was found and what is allowed.
+    pub fn violation(&self) -> Violation {
+        match self {
+            ConfigError::MissingField { parameter, .. } => Violation::new(
+                parameter.clone(),
+                "nothing",
+                "a value (this parameter is required for every drive in `drives`)",
+            ),
+            ConfigError::InvalidValue {
+                parameter,
+                found,
+                allowed,
+            } => Violation::new(parameter.clone(), found, allowed.clone()),
+            ConfigError::NoDrives => {
+                Violation::new("drives", "an empty list", "at least one drive name")
+            }
+            ConfigError::DuplicateDrive(name) => Violation::new(
+                "drives",
+                format!("`{name}` twice"),
+                "distinct drive names",
+            ),
+            ConfigError::Expression {
+                drive,
+                expression,
+                source,
+            } => Violation::new(
+                format!("drive.{drive}.excitation"),
+                format!("`{expression}` ({source})"),
+                "a numeric expression over the `properties` and the internal state (crate::expression)",
+            ),
+        }
+    }
 }
 
 impl DriveConfig {
@@ -178,145 +196,87 @@ impl DriveConfig {
     }
 }
 
-/// The per-drive parameter fields, `drive.<name>.<field>`.
-pub const DRIVE_FIELDS: [&str; 6] = [
-    "excitation",
-    "threshold",
-    "initial",
-    "mode",
-    "on_missing",
-    "rho_theta",
-];
+/// The parameters as the module docs list them (what [`eslas_runtime::config::load`] reads).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(default)]
+struct Params {
+    properties: Vec<String>,
+    rho_theta: f64,
+    drives: Vec<String>,
+    drive: BTreeMap<String, DriveParams>,
+}
 
-/// The default CTF drive's excitation (Sec. V, our reading: see the crate README), as
-/// d(mu)/dt in 1/s:
-/// * -100 on a delivery (the `robot.deliveries` counter went up): a lump sum of +100;
-/// * else, while the puck is in front of the robot (|alpha_q| < 20 deg), the rate of change
-///   of the puck's distance to the goal, m/s (pushing it toward the goal is a positive reward
-///   rate); a change faster than 3 m/s is a respawn (teleport), not a push, and counts 0;
-/// * else +0.01: a reward rate of -0.01 per second.
-pub const CTF_EXCITATION: &str = "if(robot.deliveries.delta > 0, -100, \
-if(math::abs(puck0.angle) < 20 * deg, \
-if(math::abs(puck0.goal_distance.rate) < 3, puck0.goal_distance.rate, 0), \
-0.01))";
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            properties: Vec::new(),
+            rho_theta: DEFAULT_RHO_THETA,
+            drives: Vec::new(),
+            drive: BTreeMap::new(),
+        }
+    }
+}
+
+/// `drive.<name>.*`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+struct DriveParams {
+    excitation: String,
+    threshold: f64,
+    initial: f64,
+    #[serde(default)]
+    mode: DriveMode,
+    #[serde(default)]
+    on_missing: MissingPolicy,
+    /// `None`: the layer's `rho_theta`.
+    #[serde(default)]
+    rho_theta: Option<f64>,
+}
 
 impl MotivationConfig {
-    /// The paper's CTF configuration (Sec. V): one drive, `capture_flag`, see [`CTF_EXCITATION`].
-    pub fn ctf_default() -> Self {
-        Self {
-            properties: [
-                "goal.angle",
-                "goal.distance",
-                "puck0.angle",
-                "puck0.distance",
-                "puck0.goal_distance",
-                "robot.deliveries",
-            ]
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
-            drives: vec![DriveConfig::rate("capture_flag", CTF_EXCITATION, 0.0, 0.0)],
-        }
-    }
-
-    /// Reads the configuration from flattened ROS 2 parameters (names relative to the
-    /// node's `ros__parameters`; other parameters, e.g. `lockstep`, are ignored).
-    pub fn from_params(params: &BTreeMap<String, ParamValue>) -> Result<Self, ConfigError> {
-        Self::from_lookup(|name| params.get(name).cloned())
-    }
-
-    /// Like [`MotivationConfig::from_params`], reading each parameter by name through
-    /// `lookup` (only the parameters of the table in the module docs are asked for).
-    pub fn from_lookup(lookup: impl Fn(&str) -> Option<ParamValue>) -> Result<Self, ConfigError> {
-        let mut params = BTreeMap::new();
-        let mut fetch = |name: String| {
-            if let Some(v) = lookup(&name) {
-                params.insert(name, v);
-            }
-        };
-        fetch("properties".into());
-        fetch("rho_theta".into());
-        fetch("drives".into());
-        let names = match lookup("drives") {
-            Some(ParamValue::StringArray(names)) => names,
-            _ => Vec::new(),
-        };
-        for name in &names {
-            for field in DRIVE_FIELDS {
-                fetch(format!("drive.{name}.{field}"));
-            }
-        }
-        Self::parse(&params)
-    }
-
-    fn parse(params: &BTreeMap<String, ParamValue>) -> Result<Self, ConfigError> {
-        let properties = string_list(params, "properties", "*")?;
-        let default_rho = optional_f64(params, "rho_theta")?.unwrap_or(DEFAULT_RHO_THETA);
-        let names = string_list(params, "drives", "*")?;
-        let mut drives = Vec::with_capacity(names.len());
-        for name in names {
-            let key = |field: &str| format!("drive.{name}.{field}");
-            let excitation = match params.get(&key("excitation")) {
-                Some(ParamValue::String(s)) => s.clone(),
-                Some(other) => {
-                    return Err(ConfigError::WrongType {
-                        parameter: key("excitation"),
-                        expected: "string",
-                        got: other.clone(),
-                    })
-                }
-                None => {
-                    return Err(ConfigError::MissingField {
-                        drive: name.clone(),
-                        parameter: key("excitation"),
-                    })
-                }
-            };
-            let threshold = optional_f64(params, &key("threshold"))?.ok_or_else(|| {
-                ConfigError::MissingField {
+    /// Reads and checks the configuration from the node's ROS 2 parameters (names relative
+    /// to its `ros__parameters`; names it does not declare, e.g. `lockstep`, stay unread
+    /// for [`Parameters::unused`]). Errors name the parameter, its file and line and what is
+    /// allowed.
+    pub fn from_parameters(params: &Parameters) -> Result<Self, loader::ConfigError> {
+        let p: Params = loader::load(params)?;
+        let locate = |e: ConfigError| loader::locate(params, e.violation());
+        let mut drives = Vec::with_capacity(p.drives.len());
+        for name in &p.drives {
+            let d = p.drive.get(name).ok_or_else(|| {
+                locate(ConfigError::MissingField {
                     drive: name.clone(),
-                    parameter: key("threshold"),
-                }
+                    parameter: format!("drive.{name}.excitation"),
+                })
             })?;
-            let initial = optional_f64(params, &key("initial"))?.ok_or_else(|| {
-                ConfigError::MissingField {
-                    drive: name.clone(),
-                    parameter: key("initial"),
-                }
-            })?;
-            let mode = match optional_str(params, &key("mode"))?.as_deref() {
-                None | Some("rate") => DriveMode::Rate,
-                Some("level") => DriveMode::Level,
-                Some(other) => {
-                    return Err(ConfigError::InvalidValue {
-                        parameter: key("mode"),
-                        message: format!("`{other}` is not `rate` or `level`"),
-                    })
-                }
-            };
-            let on_missing = match optional_str(params, &key("on_missing"))?.as_deref() {
-                None | Some("hold") => MissingPolicy::Hold,
-                Some("freeze") => MissingPolicy::Freeze,
-                Some(other) => {
-                    return Err(ConfigError::InvalidValue {
-                        parameter: key("on_missing"),
-                        message: format!("`{other}` is not `hold` or `freeze`"),
-                    })
-                }
-            };
-            let rho_theta = optional_f64(params, &key("rho_theta"))?.unwrap_or(default_rho);
             drives.push(DriveConfig {
-                name,
-                excitation,
-                threshold,
-                initial,
-                mode,
-                on_missing,
-                rho_theta,
+                name: name.clone(),
+                excitation: d.excitation.clone(),
+                threshold: d.threshold,
+                initial: d.initial,
+                mode: d.mode,
+                on_missing: d.on_missing,
+                rho_theta: d.rho_theta.unwrap_or(p.rho_theta),
             });
         }
-        let config = Self { properties, drives };
-        config.validate()?;
+        if !(p.rho_theta.is_finite() && p.rho_theta > 0.0) {
+            return Err(locate(ConfigError::InvalidValue {
+                parameter: "rho_theta".into(),
+                found: p.rho_theta.to_string(),
+                allowed: "a finite double > 0".into(),
+            }));
+        }
+        let config = Self {
+            properties: p.properties,
+            drives,
+        };
+        config.validate().map_err(locate)?;
+        if let Some(extra) = p.drive.keys().find(|k| !p.drives.contains(k)) {
+            return Err(locate(ConfigError::InvalidValue {
+                parameter: format!("drive.{extra}"),
+                found: format!("a drive `{extra}` not named in `drives`"),
+                allowed: "the drives named in `drives`".into(),
+            }));
+        }
         Ok(config)
     }
 
@@ -330,13 +290,15 @@ impl MotivationConfig {
             if !valid {
                 return Err(ConfigError::InvalidValue {
                     parameter: "properties".into(),
-                    message: format!("`{p}` is not `object.property` (ids: letters, digits, `_`)"),
+                    found: format!("`{p}`"),
+                    allowed: "`object.property` names (ids: letters, digits, `_`)".into(),
                 });
             }
             if self.properties[..i].contains(p) {
                 return Err(ConfigError::InvalidValue {
                     parameter: "properties".into(),
-                    message: format!("`{p}` is listed twice"),
+                    found: format!("`{p}` twice"),
+                    allowed: "distinct names".into(),
                 });
             }
         }
@@ -348,7 +310,8 @@ impl MotivationConfig {
             if d.name.is_empty() {
                 return Err(ConfigError::InvalidValue {
                     parameter: "drives".into(),
-                    message: "empty drive name".into(),
+                    found: "an empty drive name".into(),
+                    allowed: "non-empty names".into(),
                 });
             }
             if self.drives[..i].iter().any(|o| o.name == d.name) {
@@ -361,8 +324,9 @@ impl MotivationConfig {
                 } else {
                     Err(ConfigError::InvalidValue {
                         parameter: format!("drive.{}.{field}", d.name),
-                        message: format!(
-                            "{v} must be finite and {}",
+                        found: v.to_string(),
+                        allowed: format!(
+                            "a finite double {}",
                             if positive { "> 0" } else { ">= 0" }
                         ),
                     })
@@ -385,308 +349,188 @@ impl MotivationConfig {
     }
 }
 
-fn string_list(
-    params: &BTreeMap<String, ParamValue>,
-    name: &str,
-    drive: &str,
-) -> Result<Vec<String>, ConfigError> {
-    match params.get(name) {
-        Some(ParamValue::StringArray(v)) => Ok(v.clone()),
-        // A YAML `[]` carries no element type.
-        Some(ParamValue::BoolArray(v)) if v.is_empty() => Ok(Vec::new()),
-        Some(ParamValue::IntegerArray(v)) if v.is_empty() => Ok(Vec::new()),
-        Some(ParamValue::DoubleArray(v)) if v.is_empty() => Ok(Vec::new()),
-        Some(other) => Err(ConfigError::WrongType {
-            parameter: name.into(),
-            expected: "string[]",
-            got: other.clone(),
-        }),
-        None => Err(ConfigError::MissingField {
-            drive: drive.into(),
-            parameter: name.into(),
-        }),
-    }
-}
-
-fn optional_f64(
-    params: &BTreeMap<String, ParamValue>,
-    name: &str,
-) -> Result<Option<f64>, ConfigError> {
-    match params.get(name) {
-        None => Ok(None),
-        Some(ParamValue::Double(v)) => Ok(Some(*v)),
-        Some(ParamValue::Integer(v)) => Ok(Some(*v as f64)),
-        Some(other) => Err(ConfigError::WrongType {
-            parameter: name.into(),
-            expected: "double",
-            got: other.clone(),
-        }),
-    }
-}
-
-fn optional_str(
-    params: &BTreeMap<String, ParamValue>,
-    name: &str,
-) -> Result<Option<String>, ConfigError> {
-    match params.get(name) {
-        None => Ok(None),
-        Some(ParamValue::String(v)) => Ok(Some(v.clone())),
-        Some(other) => Err(ConfigError::WrongType {
-            parameter: name.into(),
-            expected: "string",
-            got: other.clone(),
-        }),
-    }
-}
-
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn ctf_params() -> BTreeMap<String, ParamValue> {
-        let mut p = BTreeMap::new();
-        p.insert(
-            "properties".into(),
-            ParamValue::StringArray(MotivationConfig::ctf_default().properties.clone()),
-        );
-        p.insert(
-            "drives".into(),
-            ParamValue::StringArray(vec!["capture_flag".into()]),
-        );
-        p.insert(
-            "drive.capture_flag.excitation".into(),
-            ParamValue::String(CTF_EXCITATION.into()),
-        );
-        p.insert(
-            "drive.capture_flag.threshold".into(),
-            ParamValue::Integer(0),
-        );
-        p.insert("drive.capture_flag.initial".into(), ParamValue::Double(0.0));
-        p.insert("lockstep".into(), ParamValue::Bool(true));
-        p
+    /// The CTF drive's excitation (the task crate eslas_ctf holds it for non-test code).
+    pub(crate) const CTF_EXCITATION: &str = "if(robot.deliveries.delta > 0, -100, \
+if(math::abs(puck0.angle) < 20 * deg, \
+if(math::abs(puck0.goal_distance.rate) < 3, puck0.goal_distance.rate, 0), \
+0.01))";
+
+    /// A CTF-like configuration for the unit tests.
+    pub(crate) fn ctf_test_config() -> MotivationConfig {
+        MotivationConfig {
+            properties: [
+                "goal.angle",
+                "goal.distance",
+                "puck0.angle",
+                "puck0.distance",
+                "puck0.goal_distance",
+                "robot.deliveries",
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+            drives: vec![DriveConfig::rate("capture_flag", CTF_EXCITATION, 0.0, 0.0)],
+        }
+    }
+
+    const FILE: &str = r#"eslas_motivation:
+  ros__parameters:
+    lockstep: true
+    properties: ["goal.angle", "goal.distance", "puck0.angle", "puck0.distance", "puck0.goal_distance", "robot.deliveries"]
+    drives: ["capture_flag"]
+    drive:
+      capture_flag:
+        threshold: 0
+        initial: 0.0
+        excitation: "EXCITATION"
+"#;
+
+    fn file() -> String {
+        FILE.replace("EXCITATION", CTF_EXCITATION)
+    }
+
+    fn load(text: &str) -> Result<MotivationConfig, loader::ConfigError> {
+        let p = Parameters::from_yaml_str("m.yaml", text, "/eslas_motivation").unwrap();
+        MotivationConfig::from_parameters(&p)
+    }
+
+    /// The error text of `file()` with `from` replaced by `to`.
+    fn error_with(from: &str, to: &str) -> String {
+        let text = file().replace(from, to);
+        assert_ne!(text, file(), "{from}");
+        load(&text).unwrap_err().to_string()
     }
 
     #[test]
-    fn default_config_is_valid_and_round_trips_through_params() {
-        MotivationConfig::ctf_default().validate().unwrap();
+    fn parameters_give_the_configuration_and_leave_node_names_unread() {
+        let p = Parameters::from_yaml_str("m.yaml", &file(), "/eslas_motivation").unwrap();
         assert_eq!(
-            MotivationConfig::from_params(&ctf_params()).unwrap(),
-            MotivationConfig::ctf_default()
+            MotivationConfig::from_parameters(&p).unwrap(),
+            ctf_test_config()
         );
+        assert_eq!(p.unused(), vec!["lockstep"]);
+        assert!(MotivationConfig::default().validate().is_err());
     }
 
     #[test]
     fn optional_fields() {
-        let mut p = ctf_params();
-        p.insert("rho_theta".into(), ParamValue::Double(7.0));
-        p.insert(
-            "drive.capture_flag.mode".into(),
-            ParamValue::String("level".into()),
+        let text = file().replace(
+            "        threshold: 0\n",
+            "        threshold: 0\n        mode: level\n        on_missing: freeze\n",
         );
-        p.insert(
-            "drive.capture_flag.on_missing".into(),
-            ParamValue::String("freeze".into()),
-        );
-        let c = MotivationConfig::from_params(&p).unwrap();
+        let text = text.replace("    lockstep: true\n", "    rho_theta: 7.0\n");
+        let c = load(&text).unwrap();
         assert_eq!(c.drives[0].rho_theta, 7.0);
         assert_eq!(c.drives[0].mode, DriveMode::Level);
         assert_eq!(c.drives[0].on_missing, MissingPolicy::Freeze);
-        p.insert(
-            "drive.capture_flag.rho_theta".into(),
-            ParamValue::Double(3.0),
+        let text = text.replace(
+            "        initial: 0.0\n",
+            "        initial: 0.0\n        rho_theta: 3\n",
         );
-        assert_eq!(
-            MotivationConfig::from_params(&p).unwrap().drives[0].rho_theta,
-            3.0
-        );
+        assert_eq!(load(&text).unwrap().drives[0].rho_theta, 3.0);
     }
 
     #[test]
-    fn missing_field_names_drive_and_parameter() {
+    fn missing_fields_name_the_parameter() {
         for field in ["excitation", "threshold", "initial"] {
-            let mut p = ctf_params();
-            p.remove(&format!("drive.capture_flag.{field}"));
-            let err = MotivationConfig::from_params(&p).unwrap_err();
-            assert_eq!(
-                err,
-                ConfigError::MissingField {
-                    drive: "capture_flag".into(),
-                    parameter: format!("drive.capture_flag.{field}")
-                }
+            let text: String = file()
+                .lines()
+                .filter(|l| !l.trim_start().starts_with(&format!("{field}:")))
+                .map(|l| format!("{l}\n"))
+                .collect();
+            let e = load(&text).unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("'drive.capture_flag.{field}' (not set)")),
+                "{e}"
             );
-            assert!(err.to_string().contains("capture_flag"));
         }
-        let mut p = ctf_params();
-        p.remove("drives");
-        assert!(matches!(
-            MotivationConfig::from_params(&p),
-            Err(ConfigError::MissingField { .. })
-        ));
-        let mut p = ctf_params();
-        p.remove("properties");
-        assert!(matches!(
-            MotivationConfig::from_params(&p),
-            Err(ConfigError::MissingField { .. })
-        ));
-    }
-
-    #[test]
-    fn syntax_error_names_drive_and_expression() {
-        let mut p = ctf_params();
-        p.insert(
-            "drive.capture_flag.excitation".into(),
-            ParamValue::String("puck0.angle * (2 +".into()),
+        let e = error_with(
+            r#"drives: ["capture_flag"]"#,
+            r#"drives: ["capture_flag", "b"]"#,
         );
-        let err = MotivationConfig::from_params(&p).unwrap_err();
-        match &err {
-            ConfigError::Expression {
-                drive,
-                expression,
-                source: ExpressionError::Syntax(_),
-            } => {
-                assert_eq!(drive, "capture_flag");
-                assert_eq!(expression, "puck0.angle * (2 +");
-            }
-            other => panic!("unexpected {other:?}"),
-        }
-        let text = err.to_string();
         assert!(
-            text.contains("capture_flag") && text.contains("puck0.angle * (2 +"),
-            "{text}"
+            e.contains("'drive.b.excitation'") && e.contains("required"),
+            "{e}"
         );
-    }
-
-    #[test]
-    fn unknown_property_names_drive_expression_and_variable() {
-        let mut p = ctf_params();
-        p.insert(
-            "drive.capture_flag.excitation".into(),
-            ParamValue::String("puck7.angle + 1".into()),
-        );
-        let err = MotivationConfig::from_params(&p).unwrap_err();
-        assert_eq!(
-            err,
-            ConfigError::Expression {
-                drive: "capture_flag".into(),
-                expression: "puck7.angle + 1".into(),
-                source: ExpressionError::UnknownVariable("puck7.angle".into()),
-            }
-        );
-        let text = err.to_string();
+        let e = error_with(r#"drives: ["capture_flag"]"#, "drives: []");
         assert!(
-            text.contains("capture_flag")
-                && text.contains("puck7.angle + 1")
-                && text.contains("`puck7.angle`"),
-            "{text}"
+            e.contains("'drives' (m.yaml:5)") && e.contains("at least one drive"),
+            "{e}"
         );
+        let e = error_with("      capture_flag:", "      other:");
+        assert!(e.contains("'drive.capture_flag.excitation'"), "{e}");
     }
 
     #[test]
-    fn wrong_types_and_values() {
-        let mut p = ctf_params();
-        p.insert(
-            "drive.capture_flag.threshold".into(),
-            ParamValue::String("high".into()),
+    fn expression_errors_name_drive_parameter_and_expression() {
+        let e = error_with(CTF_EXCITATION, "puck0.angle * (2 +");
+        assert!(
+            e.contains("'drive.capture_flag.excitation' (m.yaml:10)")
+                && e.contains("puck0.angle * (2 +"),
+            "{e}"
         );
-        assert!(matches!(
-            MotivationConfig::from_params(&p),
-            Err(ConfigError::WrongType { .. })
-        ));
-        let mut p = ctf_params();
-        p.insert(
-            "drive.capture_flag.threshold".into(),
-            ParamValue::Double(-1.0),
-        );
-        assert!(matches!(
-            MotivationConfig::from_params(&p),
-            Err(ConfigError::InvalidValue { .. })
-        ));
-        let mut p = ctf_params();
-        p.insert(
-            "drive.capture_flag.initial".into(),
-            ParamValue::Double(f64::NAN),
-        );
-        assert!(matches!(
-            MotivationConfig::from_params(&p),
-            Err(ConfigError::InvalidValue { .. })
-        ));
-        let mut p = ctf_params();
-        p.insert("rho_theta".into(), ParamValue::Double(0.0));
-        assert!(matches!(
-            MotivationConfig::from_params(&p),
-            Err(ConfigError::InvalidValue { .. })
-        ));
-        let mut p = ctf_params();
-        p.insert(
-            "drive.capture_flag.mode".into(),
-            ParamValue::String("integral".into()),
-        );
-        assert!(matches!(
-            MotivationConfig::from_params(&p),
-            Err(ConfigError::InvalidValue { .. })
-        ));
-        let mut p = ctf_params();
-        p.insert(
-            "drive.capture_flag.on_missing".into(),
-            ParamValue::String("guess".into()),
-        );
-        assert!(matches!(
-            MotivationConfig::from_params(&p),
-            Err(ConfigError::InvalidValue { .. })
-        ));
-        let mut p = ctf_params();
-        p.insert("drives".into(), ParamValue::StringArray(vec![]));
-        assert_eq!(
-            MotivationConfig::from_params(&p),
-            Err(ConfigError::NoDrives)
-        );
-        let mut p = ctf_params();
-        p.insert(
-            "drives".into(),
-            ParamValue::StringArray(vec!["capture_flag".into(), "capture_flag".into()]),
-        );
-        assert_eq!(
-            MotivationConfig::from_params(&p),
-            Err(ConfigError::DuplicateDrive("capture_flag".into()))
-        );
-        let mut p = ctf_params();
-        p.insert(
-            "properties".into(),
-            ParamValue::StringArray(vec!["puck-0.angle".into()]),
-        );
-        assert!(matches!(
-            MotivationConfig::from_params(&p),
-            Err(ConfigError::InvalidValue { .. })
-        ));
-        let mut p = ctf_params();
-        p.insert(
-            "properties".into(),
-            ParamValue::StringArray(vec!["angle".into()]),
-        );
-        assert!(matches!(
-            MotivationConfig::from_params(&p),
-            Err(ConfigError::InvalidValue { .. })
-        ));
-    }
-
-    #[test]
-    fn non_numeric_or_bad_function_is_an_error() {
+        let e = error_with(CTF_EXCITATION, "puck7.angle + 1");
+        assert!(e.contains("`puck7.angle`"), "{e}");
         for bad in [
             "puck0.angle > 1",
             "nosuch(puck0.angle)",
             "mu = 1",
             "if(puck0.angle, 1, 2)",
         ] {
-            let mut p = ctf_params();
-            p.insert(
-                "drive.capture_flag.excitation".into(),
-                ParamValue::String(bad.into()),
-            );
-            let err = MotivationConfig::from_params(&p).unwrap_err();
+            let e = error_with(CTF_EXCITATION, bad);
             assert!(
-                matches!(&err, ConfigError::Expression { drive, expression, .. } if drive == "capture_flag" && expression == bad),
-                "{err}"
+                e.contains("'drive.capture_flag.excitation'") && e.contains(bad),
+                "{e}"
             );
         }
+    }
+
+    #[test]
+    fn wrong_types_and_values_name_parameter_line_and_what_is_allowed() {
+        let e = error_with("threshold: 0", "threshold: high");
+        assert_eq!(
+            e,
+            "parameter 'drive.capture_flag.threshold' (m.yaml:8): found string \"high\"; allowed: a double"
+        );
+        let e = error_with("threshold: 0", "threshold: -1.0");
+        assert!(
+            e.contains("'drive.capture_flag.threshold' (m.yaml:8)") && e.contains(">= 0"),
+            "{e}"
+        );
+        let e = error_with("initial: 0.0", "initial: .nan");
+        assert!(e.contains("'drive.capture_flag.initial' (m.yaml:9)"), "{e}");
+        let e = error_with("    lockstep: true\n", "    rho_theta: 0\n");
+        assert!(
+            e.contains("'rho_theta' (m.yaml:3)") && e.contains("> 0"),
+            "{e}"
+        );
+        let e = error_with("threshold: 0\n", "threshold: 0\n        mode: integral\n");
+        assert!(
+            e.contains("'drive.capture_flag.mode' (m.yaml:9)") && e.contains("'rate', 'level'"),
+            "{e}"
+        );
+        let e = error_with(
+            "threshold: 0\n",
+            "threshold: 0\n        on_missing: guess\n",
+        );
+        assert!(e.contains("'hold', 'freeze'"), "{e}");
+        let e = error_with(
+            r#"drives: ["capture_flag"]"#,
+            r#"drives: ["capture_flag", "capture_flag"]"#,
+        );
+        assert!(
+            e.contains("'drives' (m.yaml:5)") && e.contains("twice"),
+            "{e}"
+        );
+        let e = error_with(r#"["goal.angle","#, r#"["puck-0.angle", "goal.angle","#);
+        assert!(e.contains("'properties' (m.yaml:4)"), "{e}");
+        let e = error_with(r#"["goal.angle","#, r#"["angle", "goal.angle","#);
+        assert!(e.contains("object.property"), "{e}");
+        let e = error_with(r#"drives: ["capture_flag"]"#, "drives: capture_flag");
+        assert!(e.contains("'drives'") && e.contains("a list"), "{e}");
     }
 }

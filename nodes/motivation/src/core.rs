@@ -729,7 +729,7 @@ mod tests {
     #[test]
     fn deterministic() {
         let run = || {
-            let mut core = MotivationCore::new(MotivationConfig::ctf_default()).unwrap();
+            let mut core = MotivationCore::new(crate::config::tests::ctf_test_config()).unwrap();
             (0..50u64)
                 .map(|k| {
                     let t = k as f64 * 0.05;

@@ -2,37 +2,18 @@
 //! lockstep and free-running mode (docs/interfaces.md, tick protocol).
 
 use eslas_msgs::{Motivation, Perception};
+use eslas_runtime::config::ConfigError;
 use eslas_runtime::tick::{Insert, TickJoin};
-use eslas_runtime::yaml::MarkedYaml;
 use eslas_runtime::Parameters;
 
-use crate::config::{ConfigError, MotivationConfig, ParamValue};
+use crate::config::MotivationConfig;
 use crate::core::MotivationCore;
 
-/// The drive configuration from the node's ROS 2 parameters (see [`crate::config`]); only
-/// the parameters it names are read (and so marked used).
+/// The drive configuration from the node's ROS 2 parameters
+/// ([`MotivationConfig::from_parameters`]); only the parameters it declares are read (and
+/// so marked used).
 pub fn config_from_parameters(params: &Parameters) -> Result<MotivationConfig, ConfigError> {
-    MotivationConfig::from_lookup(|name| params.get(name).map(|p| param_from_runtime(&p.value)))
-}
-
-/// The runtime's parameter value as the config reader's; an empty YAML list (untyped) is
-/// an empty `string[]`.
-pub fn param_from_runtime(v: &eslas_runtime::ParamValue) -> ParamValue {
-    use eslas_runtime::ParamValue as R;
-    match v {
-        R::Bool(b) => ParamValue::Bool(*b),
-        R::Integer(i) => ParamValue::Integer(*i),
-        R::Double(d) => ParamValue::Double(*d),
-        R::String(s) => ParamValue::String(s.clone()),
-        R::BoolArray(a) => ParamValue::BoolArray(a.clone()),
-        R::IntegerArray(a) => ParamValue::IntegerArray(a.clone()),
-        R::DoubleArray(a) => ParamValue::DoubleArray(a.clone()),
-        R::StringArray(a) => ParamValue::StringArray(a.clone()),
-        R::Other(MarkedYaml::Seq { items, .. }) if items.is_empty() => {
-            ParamValue::StringArray(Vec::new())
-        }
-        other => ParamValue::Unsupported(other.type_name().to_string()),
-    }
+    MotivationConfig::from_parameters(params)
 }
 
 /// How the node paces itself.
@@ -124,7 +105,7 @@ mod tests {
 
     fn driver(mode: Mode) -> MotivationDriver {
         MotivationDriver::new(
-            MotivationCore::new(MotivationConfig::ctf_default()).unwrap(),
+            MotivationCore::new(crate::config::tests::ctf_test_config()).unwrap(),
             mode,
         )
     }
@@ -153,7 +134,7 @@ mod tests {
     fn lockstep_equals_in_process() {
         // Same calls in the same order: the lockstep driver reproduces the bare core.
         let mut d = driver(Mode::Lockstep);
-        let mut core = MotivationCore::new(MotivationConfig::ctf_default()).unwrap();
+        let mut core = MotivationCore::new(crate::config::tests::ctf_test_config()).unwrap();
         for tick in 0..20 {
             let expected = core.process(&p(tick));
             assert_eq!(d.on_perception(p(tick)), Handled::Answered(expected));

@@ -5,7 +5,7 @@
 //!
 //! | variable | meaning |
 //! |---|---|
-//! | `<object>.<property>` | the perceived value of that tuple, e.g. `puck0.distance` (SI units) |
+//! | `<object>.<property>` | the perceived value of that tuple, e.g. `box.distance` (SI units) |
 //! | `<object>.<property>.delta` | its change since the previous tick (0 on first sighting or while unseen) |
 //! | `<object>.<property>.rate` | `delta / dt_s`, per second (0 when `dt_s` is 0) |
 //! | `<object>.<property>.seen` | boolean: the tuple was in this tick's perception |

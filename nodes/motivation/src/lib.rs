@@ -1,7 +1,7 @@
 //! ESLAS motivation layer (paper III-A): drives, well-being and reward.
 //!
 //! The designer "programs" ESLAS through drives (Fig. 2, 3). Each drive mu_i >= 0 (Eq. 1)
-//! measures how far one sub-goal is from accomplished and is moved by an excitation
+//! measures how far one of the designer's objectives is from accomplished and is moved by an excitation
 //! expression over perceived properties and internal state ([`expression`]). Every tick
 //! [`MotivationCore::process`] turns a [`eslas_msgs::Perception`] into a
 //! [`eslas_msgs::Motivation`]: each drive's mu, threshold mu_theta, d(mu)/dt and the reward
@@ -9,8 +9,8 @@
 //! selected drive (largest max(0, mu_i - mu_theta_i), [`select_drive`]) and the well-being
 //! (the norm of mu, Fig. 2, [`wellbeing`]).
 //!
-//! The default configuration is the paper's Capture-The-Flag drive (Sec. V),
-//! [`MotivationConfig::ctf_default`]; its reading is documented in the crate README.
+//! The layer knows no task: a task's drives come from its parameters
+//! ([`MotivationConfig::from_parameters`]) or from a task crate.
 //! The library has no DDS, no wall clock and no threads; the node binary
 //! `eslas_motivation` wraps it.
 
@@ -23,8 +23,7 @@ pub mod expression;
 pub mod reward;
 
 pub use crate::config::{
-    ConfigError, DriveConfig, DriveMode, MissingPolicy, MotivationConfig, ParamValue,
-    CTF_EXCITATION, DEFAULT_RHO_THETA,
+    ConfigError, DriveConfig, DriveMode, MissingPolicy, MotivationConfig, DEFAULT_RHO_THETA,
 };
 pub use crate::core::{MotivationCore, MotivationWarning};
 pub use crate::driver::{Handled, Mode, MotivationDriver};

@@ -1,23 +1,101 @@
-//! The `eslas_motivation` section of config/ctf.yaml is the paper's CTF drive, read the
-//! way the node reads it (eslas_runtime parameters).
+//! The `eslas_motivation` section of config/ctf.yaml is the paper's CTF drive (as eslas_ctf
+//! holds it), read the way the node reads it; a bad file is an error naming the parameter,
+//! its file and line and what is allowed, and an unknown name is a warning.
 
 use eslas_motivation::driver::config_from_parameters;
-use eslas_motivation::{ConfigError, ExpressionError, MotivationConfig, MotivationCore};
+use eslas_motivation::MotivationCore;
 use eslas_runtime::Parameters;
 
 const CTF_YAML: &str = include_str!("../../../config/ctf.yaml");
 
-#[test]
-fn ctf_yaml_section_is_the_default_ctf_drive() {
-    let params =
-        Parameters::from_yaml_str("config/ctf.yaml", CTF_YAML, "/eslas_motivation").unwrap();
-    let config = config_from_parameters(&params).unwrap();
-    assert_eq!(config, MotivationConfig::ctf_default());
-    MotivationCore::new(config).unwrap();
+fn params(text: &str) -> Parameters {
+    Parameters::from_yaml_str("config/ctf.yaml", text, "/eslas_motivation").unwrap()
+}
+
+/// The 1-based line of config/ctf.yaml that starts (after indentation) with `prefix`.
+fn line_of(prefix: &str) -> usize {
+    CTF_YAML
+        .lines()
+        .position(|l| l.trim_start().starts_with(prefix))
+        .unwrap()
+        + 1
 }
 
 #[test]
-fn errors_from_a_parameter_file_name_the_drive_and_expression() {
+fn ctf_yaml_section_is_the_ctf_drive() {
+    let p = params(CTF_YAML);
+    let config = config_from_parameters(&p).unwrap();
+    assert_eq!(config, eslas_ctf::motivation::config());
+    MotivationCore::new(config).unwrap();
+    // the node reads `lockstep` itself; everything else is the layer's
+    assert_eq!(p.unused(), ["use_sim_time", "lockstep"]);
+}
+
+#[test]
+fn a_wrong_type_names_parameter_file_line_and_type() {
+    let e = config_from_parameters(&params(
+        &CTF_YAML.replace("        threshold: 0.0 ", "        threshold: \"low\" "),
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains(&format!(
+            "parameter 'drive.capture_flag.threshold' (config/ctf.yaml:{})",
+            line_of("threshold:")
+        )) && e.contains("found string \"low\"; allowed: a double"),
+        "{e}"
+    );
+    let e = config_from_parameters(&params(
+        &CTF_YAML.replace("        mode: \"rate\"", "        mode: \"integral\""),
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("'drive.capture_flag.mode'") && e.contains("one of 'rate', 'level'"),
+        "{e}"
+    );
+}
+
+#[test]
+fn out_of_range_names_parameter_file_line_and_range() {
+    let e = config_from_parameters(&params(
+        &CTF_YAML.replace("    rho_theta: 5.0 ", "    rho_theta: -5.0 "),
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains(&format!(
+            "parameter 'rho_theta' (config/ctf.yaml:{})",
+            line_of("rho_theta:")
+        )) && e.contains("> 0"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_unknown_name_is_a_warning_not_an_error() {
+    let p = params(&CTF_YAML.replace("    rho_theta: 5.0 ", "    rho_thetta: 5.0 "));
+    config_from_parameters(&p).unwrap();
+    assert!(
+        p.unused().contains(&"rho_thetta".to_string()),
+        "{:?}",
+        p.unused()
+    );
+    let p = params(&CTF_YAML.replace(
+        "        initial: 0.0 ",
+        "        initial: 0.0\n        inital: 1.0 ",
+    ));
+    config_from_parameters(&p).unwrap();
+    assert!(
+        p.unused()
+            .contains(&"drive.capture_flag.inital".to_string()),
+        "{:?}",
+        p.unused()
+    );
+}
+
+#[test]
+fn expression_errors_name_the_drive_parameter_and_expression() {
     let yaml = r#"
 eslas_motivation:
   ros__parameters:
@@ -33,35 +111,31 @@ eslas_motivation:
         threshold: 1.0
         initial: 0.0
 "#;
-    let params = Parameters::from_yaml_str("test.yaml", yaml, "/eslas_motivation").unwrap();
-    let err = config_from_parameters(&params).unwrap_err();
-    assert_eq!(
-        err,
-        ConfigError::Expression {
-            drive: "home".into(),
-            expression: "robot.base_distance * 2".into(),
-            source: ExpressionError::UnknownVariable("robot.base_distance".into()),
-        }
+    let load = |text: &str| {
+        config_from_parameters(
+            &Parameters::from_yaml_str("test.yaml", text, "/eslas_motivation").unwrap(),
+        )
+    };
+    let err = load(yaml).unwrap_err().to_string();
+    assert!(
+        err.contains("'drive.home.excitation' (test.yaml:12)")
+            && err.contains("robot.base_distance * 2")
+            && err.contains("`robot.base_distance`"),
+        "{err}"
     );
     // The same file with the property declared works, and an empty list is "no drives".
     let fixed = yaml.replace(
         r#"["puck0.angle", "robot.deliveries"]"#,
         r#"["puck0.angle", "robot.deliveries", "robot.base_distance"]"#,
     );
-    let params = Parameters::from_yaml_str("test.yaml", &fixed, "/eslas_motivation").unwrap();
-    assert_eq!(config_from_parameters(&params).unwrap().drives.len(), 2);
+    assert_eq!(load(&fixed).unwrap().drives.len(), 2);
     let empty = fixed.replace(r#"drives: ["deliver", "home"]"#, "drives: []");
-    let params = Parameters::from_yaml_str("test.yaml", &empty, "/eslas_motivation").unwrap();
-    assert_eq!(
-        config_from_parameters(&params).unwrap_err(),
-        ConfigError::NoDrives
-    );
-    // A missing threshold names the drive and the parameter.
+    assert!(load(&empty)
+        .unwrap_err()
+        .to_string()
+        .contains("'drives' (test.yaml:5)"));
+    // A missing threshold names the parameter.
     let missing = fixed.replace("        threshold: 0.5\n", "");
-    let params = Parameters::from_yaml_str("test.yaml", &missing, "/eslas_motivation").unwrap();
-    let err = config_from_parameters(&params).unwrap_err();
-    assert!(
-        err.to_string().contains("deliver") && err.to_string().contains("drive.deliver.threshold"),
-        "{err}"
-    );
+    let err = load(&missing).unwrap_err().to_string();
+    assert!(err.contains("'drive.deliver.threshold' (not set)"), "{err}");
 }

@@ -2,7 +2,7 @@
 //! configuration must give the lump sum on a delivery, a positive reward rate while the
 //! puck is pushed toward the goal and a small negative rate while idling.
 
-use eslas_motivation::{MotivationConfig, MotivationCore};
+use eslas_motivation::MotivationCore;
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{Motivation, Perception, PerceptionTuple};
 
@@ -34,7 +34,7 @@ fn perception(tick: u64, s: Scene) -> Perception {
 }
 
 fn run(scenes: &[Scene]) -> Vec<Motivation> {
-    let mut core = MotivationCore::new(MotivationConfig::ctf_default()).unwrap();
+    let mut core = MotivationCore::new(eslas_ctf::motivation::config()).unwrap();
     let out: Vec<Motivation> = scenes
         .iter()
         .enumerate()
@@ -191,7 +191,7 @@ fn a_respawn_in_front_is_not_a_push() {
 
 #[test]
 fn puck_out_of_sight_holds_its_last_value() {
-    let mut core = MotivationCore::new(MotivationConfig::ctf_default()).unwrap();
+    let mut core = MotivationCore::new(eslas_ctf::motivation::config()).unwrap();
     let s = Scene {
         puck_angle_rad: 0.0,
         puck_distance_m: 0.4,

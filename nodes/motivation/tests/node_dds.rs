@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
-use eslas_motivation::{MotivationConfig, MotivationCore};
+use eslas_motivation::MotivationCore;
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{Motivation, Perception, PerceptionTuple};
 use eslas_runtime::{isolation, DdsEnv, Node, Qos, RosArgs, Subscription};
@@ -99,7 +99,7 @@ async fn lockstep_answers_every_tick_once_like_the_core() {
     let sub = node
         .subscription::<Motivation>("motivation", Qos::Lockstep)
         .unwrap();
-    let mut core = MotivationCore::new(MotivationConfig::ctf_default()).unwrap();
+    let mut core = MotivationCore::new(eslas_ctf::motivation::config()).unwrap();
     let mut lumps = Vec::new();
     for tick in 0..15u64 {
         publ.publish(scripted(tick)).unwrap();
@@ -200,9 +200,52 @@ fn bad_drive_stops_the_node_naming_drive_and_expression() {
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        stderr.contains("capture_flag")
+        stderr.contains("'drive.capture_flag.excitation' (command line)")
             && stderr.contains("puck9.angle*2")
             && stderr.contains("puck9.angle"),
         "{stderr}"
+    );
+}
+
+/// The node's exit code and stderr, started with `extra` and stopped (SIGINT) after 1.5 s
+/// when it did not exit by itself.
+fn run_briefly(domain: u16, extra: &[&str]) -> (Option<i32>, String) {
+    let child = start_node(domain, extra);
+    std::thread::sleep(Duration::from_millis(1500));
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn bad_parameters_stop_the_node_and_unknown_ones_are_warnings() {
+    if !ensure_isolated("bad_parameters_stop_the_node_and_unknown_ones_are_warnings") {
+        return;
+    }
+    // wrong type: the parameter, where it was set and the type allowed
+    let (code, err) = run_briefly(64, &["-p", "drive.capture_flag.threshold:=high"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("parameter 'drive.capture_flag.threshold' (command line): found string \"high\"; allowed: a double"),
+        "{err}"
+    );
+    // out of range: the parameter, its file and line and the range
+    let (code, err) = run_briefly(64, &["-p", "rho_theta:=-1.0"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("'rho_theta' (command line)") && err.contains("> 0"),
+        "{err}"
+    );
+    // an unknown name is a warning: the node runs and stops cleanly
+    let (code, err) = run_briefly(64, &["-p", "rho_thetta:=1.0"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        err.contains("'rho_thetta'") && err.contains("not used"),
+        "{err}"
     );
 }

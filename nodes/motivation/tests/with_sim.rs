@@ -2,7 +2,7 @@
 //! scripted oracle: every delivery the world reports gives exactly one +100 lump sum, at
 //! the tick of the delivery; pushing earns a positive reward rate on average.
 
-use eslas_motivation::{MotivationConfig, MotivationCore};
+use eslas_motivation::MotivationCore;
 use eslas_msgs::EpisodeEvent;
 use eslas_sim::oracle::{Oracle, OraclePhase};
 use eslas_sim::{World, WorldConfig};
@@ -12,7 +12,7 @@ fn oracle_pushes_earn_the_ctf_rewards() {
     let config = WorldConfig::default();
     let mut world = World::new(config.clone()).unwrap();
     let mut oracle = Oracle::new(&config);
-    let mut core = MotivationCore::new(MotivationConfig::ctf_default()).unwrap();
+    let mut core = MotivationCore::new(eslas_ctf::motivation::config()).unwrap();
     let mut delivery_ticks = Vec::new();
     let mut lump_ticks = Vec::new();
     let (mut push_rate_sum, mut push_ticks) = (0.0, 0u64);

@@ -1,10 +1,12 @@
 //! Configuration of the strategy layer: every threshold of paper III-B as a parameter,
-//! with serde defaults equal to the paper's CTF values (Sec. V) where the paper gives
-//! one, and a documented choice where it does not.
+//! with serde defaults equal to the paper's values (Sec. V) where the paper gives one, and
+//! a documented choice where it does not; the state (`state_dims`, `state_scales`) is the
+//! task's and empty by default.
 //!
-//! The struct is flat (no nesting) so that every field maps to one ROS 2 parameter of
-//! the `eslas_strategy:` section of `config/ctf.yaml`.
+//! Every field is one ROS 2 parameter of the node's section, a nested struct's fields
+//! dotted (`commitment.max_s`), read by [`crate::params::config_from_parameters`].
 
+use eslas_runtime::config::Violation;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -15,7 +17,7 @@ pub const MAX_STATE_DIMS: usize = 8;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ConfigError {
     /// A parameter is out of its range.
-    #[error("strategy config: parameter `{name}` = {value} is invalid: {reason}")]
+    #[error("strategy config: parameter `{name}`: found {value}; allowed: {reason}")]
     Invalid {
         /// Parameter name.
         name: &'static str,
@@ -24,6 +26,29 @@ pub enum ConfigError {
         /// Why it is rejected.
         reason: &'static str,
     },
+}
+
+impl ConfigError {
+    /// The parameter, the value found and what is allowed, for the loader
+    /// ([`eslas_runtime::config::locate`] adds the file and line).
+    pub fn violation(&self) -> Violation {
+        match self {
+            ConfigError::Invalid {
+                name,
+                value,
+                reason,
+            } => Violation::new(*name, value, *reason),
+        }
+    }
+}
+
+impl StrategyConfig {
+    /// How long a committed `train` may run, seconds: `Some` when the training trials are
+    /// committed (`commitment.train.max_s`). A check across layers compares it with the
+    /// skill layer's longest trial.
+    pub fn train_commitment_s(&self) -> Option<f64> {
+        self.commitment.as_ref()?.train.as_ref().map(|t| t.max_s)
+    }
 }
 
 fn invalid(name: &'static str, value: impl std::fmt::Display, reason: &'static str) -> ConfigError {
@@ -75,15 +100,68 @@ pub enum TieOrder {
     /// skills mature first, so they come before the complex ones).
     Index,
     /// Skills on more target objects first (a skill that relates several objects, such
-    /// as carrying a puck to the goal, does more of the task per decision), then
+    /// as carrying an object to a place, does more of the task per decision), then
     /// `train`, then the one-target skills; catalog order within each group. Until a
     /// multi-target skill matures this is the `index` order.
     MultiTargetFirst,
 }
 
+/// Skill commitment: a running skill of the catalog is not preempted when an interaction
+/// ends by theta_o, theta_r or theta_t; the policy chooses again when the skill reports
+/// success or failure, leaves the catalog, or the followed drive changes, or when the
+/// commitment lapses. The interactions it spans are recorded as usual.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Commitment {
+    /// The commitment to a skill lasts at most this long, seconds (sim time since the
+    /// command): then the policy chooses again at the next interaction end (a skill that
+    /// neither succeeds nor fails is restarted or replaced). Default 60 s.
+    pub max_s: f64,
+    /// When the commitment lapses and the policy chooses the skill that is running, it is
+    /// issued again as a new command (true: AMAF restarts it at its first step) or left
+    /// running (false: the choice is only a new decision point; AMAF still ends a skill
+    /// that takes longer than its `max_action_ticks`, and a replaced skill is a new command
+    /// either way). After the lapse the running skill is chosen again at every interaction
+    /// end until a new command is issued. Default true.
+    pub lapse_restarts: bool,
+    /// Commitment to the built-in `train` action too (`commitment.train.*`; `off` or
+    /// absent: `train` is not committed). Without it a training trial longer than an
+    /// interaction is cut before it ends and never counts towards maturity, so a
+    /// multi-step complex action cannot mature.
+    pub train: Option<TrainCommitment>,
+}
+
+impl Default for Commitment {
+    fn default() -> Self {
+        Self {
+            max_s: 60.0,
+            lapse_restarts: true,
+            train: None,
+        }
+    }
+}
+
+/// Commitment to `train`: a running `train` keeps control until AMAF reports the end of its
+/// training trial (success or failure), or `max_s` passes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TrainCommitment {
+    /// The commitment to `train` lasts at most this long, seconds (sim time since the
+    /// command): set it above AMAF's longest trial (`max_action_ticks` x the simulator's
+    /// `dt_s`), so that a trial is not cut short (AMAF counts a cut trial as a failure).
+    /// Default 60 s.
+    pub max_s: f64,
+}
+
+impl Default for TrainCommitment {
+    fn default() -> Self {
+        Self { max_s: 60.0 }
+    }
+}
+
 /// All parameters of the strategy layer. Field names follow the paper (theta_*).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(default)]
 pub struct StrategyConfig {
     /// The state: `object.property` names read from Perception (Sec. V: alpha_g, d_g,
     /// alpha_q, d_q).
@@ -150,7 +228,7 @@ pub struct StrategyConfig {
     /// AMAF's most interesting list, so its value in a region is learned from fewer visits).
     pub train_optimism_visits: u32,
     /// Optimism for skills on two or more target objects (a composed skill such as
-    /// carrying the puck to the goal): (s, a) is untried while n(s, a) < this.
+    /// carrying an object to a place): (s, a) is untried while n(s, a) < this.
     /// 0 = `optimism_visits` (the default).
     pub multi_target_optimism_visits: u32,
     /// Optimism: untried pairs are optimistic in the backups too (true: Moore & Atkeson,
@@ -172,44 +250,17 @@ pub struct StrategyConfig {
     pub train_offer: TrainOffer,
     /// Tie order of equal Q values (the order untried pairs are tried in).
     pub tie_order: TieOrder,
-    /// Skill commitment: a running skill of the catalog (not `train`) is not preempted
-    /// when an interaction ends by theta_o, theta_r or theta_t; the policy chooses again
-    /// when the skill reports success or failure, leaves the catalog, or the followed
-    /// drive changes. The interactions it spans are recorded as usual. False: the
-    /// policy chooses at every interaction end.
-    pub skill_commitment: bool,
-    /// Skill commitment lasts at most this long, seconds (sim time since the command):
-    /// then the policy chooses again at the next interaction end and issues its choice
-    /// as a new command, even when it is the same skill (a skill that neither succeeds
-    /// nor fails is restarted or replaced).
-    pub commit_max_s: f64,
-    /// When commitment lapses (`commit_max_s`) and the policy chooses the skill that is
-    /// running, it is issued again as a new command (true: AMAF restarts it at its first
-    /// step) or left running (false: the choice is only a new decision point; AMAF still
-    /// ends a skill that takes longer than its `max_action_ticks`, and a replaced skill
-    /// is a new command either way). After the lapse the running skill is chosen again
-    /// at every interaction end until a new command is issued. Default true.
-    pub commit_lapse_restarts: bool,
-    /// Commitment covers `train` too (with `skill_commitment`): a running `train` keeps
-    /// control until AMAF reports the end of its training trial (success or failure), or
-    /// `commit_max_s` passes. Without it a trial longer than an interaction (theta_o,
-    /// theta_r, theta_t end one every ~2 s in CTF) is cut before it ends and never counts
-    /// towards maturity: a multi-step complex action cannot mature. Default false.
-    pub commit_train: bool,
-    /// Commitment of `train` (with `commit_train`) lasts at most this long, seconds (sim
-    /// time since the command), instead of `commit_max_s`: set it above AMAF's longest
-    /// trial (`max_action_ticks`), so that a trial is not cut short (AMAF counts a cut
-    /// trial as a failure). Default 60 s.
-    pub commit_train_max_s: f64,
+    /// Skill commitment (`commitment.*`; [`OFF`](eslas_runtime::config::OFF) or absent:
+    /// none, the policy chooses at every interaction end).
+    pub commitment: Option<Commitment>,
     /// A skill of the catalog that reports success within this many seconds of its
-    /// command (sim time) is left out of the very next decision: an option whose goal
-    /// already holds terminates at once (its initiation set excludes the states where
-    /// it terminates, as in Sutton, Precup & Singh's options), and choosing it again
-    /// changes nothing. Without this the manual condition could loop on `approach_puck`
-    /// next to the puck for the whole 600 s timeout (seeds 12, 56, 190 of
-    /// docs/RESULTS.md, ~3,000 commands a push). The interactions are still recorded;
-    /// `train` is never left out; when every offered action would be left out, none is.
-    /// Default 0.25 s: a status one or two CTF ticks (0.1 s) after the command. 0 = off.
+    /// command (sim time) is left out of the very next decision: an option whose
+    /// termination condition already holds terminates at once (its initiation set
+    /// excludes the states where it terminates, as in Sutton, Precup & Singh's options),
+    /// and choosing it again changes nothing; without this a complete skill set can loop
+    /// on a skill that succeeds at once. The interactions are still recorded; `train` is
+    /// never left out; when every offered action would be left out, none is. Default
+    /// 0.25 s: a status one or two ticks of 0.1 s after the command. 0 = off.
     pub instant_success_s: f64,
     /// ERROR MINIMIZER deadline sent with every command, seconds (0 = AMAF default).
     pub deadline_s: f64,
@@ -223,13 +274,8 @@ pub struct StrategyConfig {
 impl Default for StrategyConfig {
     fn default() -> Self {
         Self {
-            state_dims: vec![
-                "goal.angle".into(),
-                "goal.distance".into(),
-                "puck0.angle".into(),
-                "puck0.distance".into(),
-            ],
-            state_scales: vec![std::f64::consts::PI, 10.0, std::f64::consts::PI, 10.0],
+            state_dims: Vec::new(),
+            state_scales: Vec::new(),
             beta_per_s: 0.1,
             theta_o: 0.1,
             theta_r: 0.5,
@@ -265,11 +311,7 @@ impl Default for StrategyConfig {
             train_targets: Vec::new(),
             train_offer: TrainOffer::Always,
             tie_order: TieOrder::Index,
-            skill_commitment: false,
-            commit_max_s: 60.0,
-            commit_lapse_restarts: true,
-            commit_train: false,
-            commit_train_max_s: 60.0,
+            commitment: None,
             instant_success_s: 0.25,
             deadline_s: 0.0,
             max_drives: 16,
@@ -285,26 +327,20 @@ impl StrategyConfig {
             return Err(invalid(
                 "state_dims",
                 self.state_dims.len(),
-                "needs 1..=8 dimensions",
+                "1 to 8 dimensions",
             ));
         }
         for d in &self.state_dims {
             match d.split_once('.') {
                 Some((o, p)) if !o.is_empty() && !p.is_empty() => {}
-                _ => {
-                    return Err(invalid(
-                        "state_dims",
-                        d,
-                        "each entry must be `object.property`",
-                    ))
-                }
+                _ => return Err(invalid("state_dims", d, "`object.property` entries")),
             }
         }
         if self.state_scales.len() != self.state_dims.len() {
             return Err(invalid(
                 "state_scales",
                 self.state_scales.len(),
-                "needs one scale per state dimension",
+                "one scale per state dimension",
             ));
         }
         if let Some(s) = self
@@ -312,49 +348,53 @@ impl StrategyConfig {
             .iter()
             .find(|s| !(s.is_finite() && **s > 0.0))
         {
-            return Err(invalid("state_scales", s, "scales must be finite and > 0"));
+            return Err(invalid("state_scales", s, "finite scales > 0"));
         }
         let pos = |name: &'static str, v: f64| -> Result<(), ConfigError> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(invalid(name, v, "must be finite and > 0"))
+                Err(invalid(name, v, "a finite number > 0"))
             }
         };
         let nonneg = |name: &'static str, v: f64| -> Result<(), ConfigError> {
             if v.is_finite() && v >= 0.0 {
                 Ok(())
             } else {
-                Err(invalid(name, v, "must be finite and >= 0"))
+                Err(invalid(name, v, "a finite number >= 0"))
             }
         };
         pos("beta_per_s", self.beta_per_s)?;
         pos("theta_o", self.theta_o)?;
         pos("theta_r", self.theta_r)?;
         pos("theta_t_s", self.theta_t_s)?;
-        pos("commit_max_s", self.commit_max_s)?;
-        pos("commit_train_max_s", self.commit_train_max_s)?;
+        if let Some(c) = &self.commitment {
+            pos("commitment.max_s", c.max_s)?;
+            if let Some(t) = &c.train {
+                pos("commitment.train.max_s", t.max_s)?;
+            }
+        }
         nonneg("instant_success_s", self.instant_success_s)?;
         nonneg("theta_tv", self.theta_tv)?;
         if !(self.theta_f > 0.0 && self.theta_f < 0.5) {
             return Err(invalid(
                 "theta_f",
                 self.theta_f,
-                "Eq. (19) needs 0 < theta_f < 1/2",
+                "0 < theta_f < 1/2 (Eq. 19)",
             ));
         }
         if self.reward_window < 4 {
             return Err(invalid(
                 "reward_window",
                 self.reward_window,
-                "needs at least 4 reward rates",
+                "at least 4 (reward rates)",
             ));
         }
         if self.theta_l < 2 || self.theta_l >= self.reward_window {
             return Err(invalid(
                 "theta_l",
                 self.theta_l,
-                "needs 2 <= theta_l < reward_window",
+                "2 <= theta_l < reward_window",
             ));
         }
         nonneg("theta_rv", self.theta_rv)?;
@@ -364,35 +404,31 @@ impl StrategyConfig {
             return Err(invalid(
                 "p_deterministic",
                 self.p_deterministic,
-                "needs 0.5 < p <= 1",
+                "0.5 < p <= 1",
             ));
         }
         if !(0.5..=1.0).contains(&self.split_min_accuracy) {
             return Err(invalid(
                 "split_min_accuracy",
                 self.split_min_accuracy,
-                "must be in [0.5, 1]",
+                "a number in [0.5, 1]",
             ));
         }
         if self.min_split_points < 1 {
-            return Err(invalid(
-                "min_split_points",
-                self.min_split_points,
-                "needs >= 1",
-            ));
+            return Err(invalid("min_split_points", self.min_split_points, ">= 1"));
         }
         if self.max_regions < 1 {
-            return Err(invalid("max_regions", self.max_regions, "needs >= 1"));
+            return Err(invalid("max_regions", self.max_regions, ">= 1"));
         }
         if self.max_backups < 1 {
-            return Err(invalid("max_backups", self.max_backups, "needs >= 1"));
+            return Err(invalid("max_backups", self.max_backups, ">= 1"));
         }
         nonneg("sweep_epsilon", self.sweep_epsilon)?;
         if !self.optimistic_value.is_finite() {
             return Err(invalid(
                 "optimistic_value",
                 self.optimistic_value,
-                "must be finite",
+                "a finite number",
             ));
         }
         for (name, v) in [
@@ -401,24 +437,43 @@ impl StrategyConfig {
             ("epsilon_min", self.epsilon_min),
         ] {
             if !(0.0..=1.0).contains(&v) {
-                return Err(invalid(name, v, "must be in [0, 1]"));
+                return Err(invalid(name, v, "a number in [0, 1]"));
             }
         }
         nonneg("deadline_s", self.deadline_s)?;
         if self.max_drives < 1 {
-            return Err(invalid("max_drives", self.max_drives, "needs >= 1"));
+            return Err(invalid("max_drives", self.max_drives, ">= 1"));
         }
         Ok(())
     }
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    /// The defaults with a CTF-like 4-D state, for the unit tests (the task crate
+    /// eslas_ctf holds the CTF state for non-test code).
+    pub(crate) fn test_config() -> StrategyConfig {
+        StrategyConfig {
+            state_dims: [
+                "goal.angle",
+                "goal.distance",
+                "puck0.angle",
+                "puck0.distance",
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+            state_scales: vec![std::f64::consts::PI, 10.0, std::f64::consts::PI, 10.0],
+            ..StrategyConfig::default()
+        }
+    }
 
     #[test]
     fn defaults_are_paper_values_and_valid() {
-        let c = StrategyConfig::default();
+        assert!(StrategyConfig::default().state_dims.is_empty());
+        let c = test_config();
         c.validate().unwrap();
         assert_eq!(c.beta_per_s, 0.1);
         assert_eq!(c.theta_tv, 0.2);
@@ -435,13 +490,13 @@ mod tests {
     fn rejects_bad_values_naming_them() {
         let c = StrategyConfig {
             theta_f: 0.7,
-            ..Default::default()
+            ..test_config()
         };
         let e = c.validate().unwrap_err().to_string();
         assert!(e.contains("theta_f"), "{e}");
         let c = StrategyConfig {
             state_scales: vec![1.0],
-            ..Default::default()
+            ..test_config()
         };
         assert!(c
             .validate()
@@ -450,13 +505,13 @@ mod tests {
             .contains("state_scales"));
         let c = StrategyConfig {
             beta_per_s: f64::NAN,
-            ..Default::default()
+            ..test_config()
         };
         assert!(c.validate().unwrap_err().to_string().contains("beta_per_s"));
         let c = StrategyConfig {
             state_dims: vec!["goal".into()],
             state_scales: vec![1.0],
-            ..Default::default()
+            ..test_config()
         };
         assert!(c
             .validate()
@@ -470,6 +525,5 @@ mod tests {
         let c: StrategyConfig = serde_json::from_str(r#"{"theta_tv": 0.5}"#).unwrap();
         assert_eq!(c.theta_tv, 0.5);
         assert_eq!(c.beta_per_s, 0.1);
-        assert!(serde_json::from_str::<StrategyConfig>(r#"{"nope": 1}"#).is_err());
     }
 }

@@ -158,8 +158,8 @@ struct Open {
 
 /// The target lists a catalog skill is offered with: one action of the set A per list.
 /// `default_targets` holds `targets` objects per list (AMAF lists every target list the
-/// skill is mature on, concatenated), so a one-target skill mature on `puck0` and `goal`
-/// becomes two actions, <skill, [puck0]> and <skill, [goal]>. A length that is not a
+/// skill is mature on, concatenated), so a one-target skill mature on `a` and `b`
+/// becomes two actions, <skill, [a]> and <skill, [b]>. A length that is not a
 /// multiple of `targets` is used as given (warned).
 fn target_lists(
     sk: &eslas_msgs::SkillDefinition,
@@ -573,21 +573,26 @@ impl StrategyCore {
         // Skill commitment: a running catalog skill keeps control until it ends (success
         // or failure), becomes unavailable, or the followed drive changes; the
         // interactions it spans are still recorded one by one.
-        let committed = self.cfg.skill_commitment
+        let commitment = self.cfg.commitment.clone();
+        let commitment = commitment.as_ref();
+        let committed = commitment.is_some()
             && self.skill_ended.is_none()
             && matches!(
                 trigger,
                 Some(Trigger::State | Trigger::Motivation | Trigger::Time)
             )
-            && self
-                .running
-                .is_some_and(|a| (a != TRAIN_IDX || self.cfg.commit_train) && self.offered(a));
-        // ... for at most `commit_max_s` (a skill that neither ends nor fails): then the
-        // policy chooses again and the choice is issued as a new command.
-        let commit_s = if self.running == Some(TRAIN_IDX) {
-            self.cfg.commit_train_max_s
-        } else {
-            self.cfg.commit_max_s
+            && self.running.is_some_and(|a| {
+                (a != TRAIN_IDX || commitment.is_some_and(|c| c.train.is_some())) && self.offered(a)
+            });
+        // ... for at most `commitment.max_s` (`commitment.train.max_s` for `train`; a skill
+        // that neither ends nor fails): then the policy chooses again and the choice is
+        // issued as a new command.
+        let commit_s = match commitment {
+            Some(c) if self.running == Some(TRAIN_IDX) => {
+                c.train.as_ref().map_or(c.max_s, |t| t.max_s)
+            }
+            Some(c) => c.max_s,
+            None => f64::INFINITY,
         };
         let lapsed = committed && t - self.command_time_s >= commit_s;
         // A skill that succeeded at once is left out of this decision
@@ -605,7 +610,7 @@ impl StrategyCore {
             _ => self.decide(&avail),
         };
         let must_issue = self.skill_ended.is_some()
-            || (lapsed && self.cfg.commit_lapse_restarts)
+            || (lapsed && commitment.is_some_and(|c| c.lapse_restarts))
             || self.running != Some(action)
             || trigger == Some(Trigger::ActionUnavailable);
         self.skill_ended = None;

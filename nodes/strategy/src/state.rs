@@ -41,7 +41,7 @@ pub enum StateError {
 /// One state dimension: `object.property` divided by `scale`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateDim {
-    /// Object id, e.g. `goal`.
+    /// Object id, e.g. `robot`.
     pub object: String,
     /// Property id, e.g. `angle`.
     pub property: String,

@@ -15,7 +15,7 @@ use eslas_msgs::{
     SkillDefinition, SkillStatus, StrategyState,
 };
 use eslas_runtime::{isolation, DdsEnv, Node, Qos, RosArgs, Subscription};
-use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput};
+use eslas_strategy::{StrategyCore, StrategyInput};
 
 /// Runs the test `name` of this binary under `isolated` when not isolated yet. Returns true
 /// when the caller should go on (already isolated).
@@ -35,6 +35,64 @@ fn start_node(domain: u16, extra: &[&str]) -> Child {
         .stderr(Stdio::inherit())
         .spawn()
         .unwrap()
+}
+
+/// The node's exit code and stderr, started with `extra` and stopped (SIGINT) after 1.5 s
+/// when it did not exit by itself.
+fn run_briefly(domain: u16, extra: &[&str]) -> (Option<i32>, String) {
+    let child = Command::new(env!("CARGO_BIN_EXE_eslas_strategy"))
+        .args(["--ros-args", "--params-file"])
+        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml"))
+        .args(["-p", "use_sim_time:=false"])
+        .args(extra)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env("RUST_LOG", "warn")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn bad_parameters_stop_the_node_and_unknown_ones_are_warnings() {
+    if !ensure_isolated("bad_parameters_stop_the_node_and_unknown_ones_are_warnings") {
+        return;
+    }
+    // wrong type: the parameter, where it was set and the type allowed
+    let (code, err) = run_briefly(65, &["-p", "commitment.max_s:=long"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains(
+            "parameter 'commitment.max_s' (command line): found string \"long\"; allowed: a double"
+        ),
+        "{err}"
+    );
+    let (code, err) = run_briefly(65, &["-p", "train_offer:=sometimes"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("one of 'always', 'until_skill'"), "{err}");
+    // out of range: the parameter and the range
+    let (code, err) = run_briefly(65, &["-p", "theta_f:=0.7"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("'theta_f' (command line)") && err.contains("theta_f < 1/2"),
+        "{err}"
+    );
+    // an unknown name is a warning: the node runs and stops cleanly
+    let (code, err) = run_briefly(65, &["-p", "commitment.max_ss:=1.0"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        err.contains("'commitment.max_ss'") && err.contains("not used"),
+        "{err}"
+    );
 }
 
 fn stop_node(mut child: Child) {
@@ -265,7 +323,7 @@ async fn free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_sh
     );
     node.shutdown().await;
     stop_node(child);
-    let core = eslas_strategy::load(StrategyConfig::default(), &file).unwrap();
+    let core = eslas_strategy::load(eslas_ctf::strategy::config(), &file).unwrap();
     assert!(
         core.strategy("capture_flag").unwrap().experience_len() > 0,
         "saved on shutdown"

@@ -80,7 +80,7 @@ fn corrupt_or_incompatible_files_are_errors_and_untouched() {
     let core = StrategyCore::new(config()).unwrap();
     let good = dir.path().join("good.json");
     save(&core, &good).unwrap();
-    let e = load(StrategyConfig::default(), &good).err().unwrap();
+    let e = load(eslas_ctf::strategy::config(), &good).err().unwrap();
     assert!(matches!(e, PersistError::Incompatible { .. }), "{e}");
     // missing file: a fresh core
     let (_, existed) = load_or_new(config(), &dir.path().join("none.json")).unwrap();

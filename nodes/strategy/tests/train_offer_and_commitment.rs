@@ -1,10 +1,12 @@
-//! The action-set rule `train_offer` and skill commitment (`skill_commitment`,
-//! `commit_max_s`), driven through the public message API.
+//! The action-set rule `train_offer` and skill commitment (`commitment.max_s`,
+//! `commitment.lapse_restarts`, `commitment.train.max_s`), driven through the public
+//! message API.
 
 mod common;
 
 use common::{catalog, config, motivation, perception};
 use eslas_msgs::{SkillCatalog, SkillDefinition, SkillStatus};
+use eslas_strategy::config::{Commitment, TrainCommitment};
 use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput, TieOrder, TrainOffer};
 
 /// Tick k at t = 0.1 k s; the robot jumps 2 m per tick (every tick ends an interaction
@@ -124,7 +126,7 @@ fn commands(cfg: StrategyConfig, ticks: u64) -> Vec<(u64, String)> {
 }
 
 #[test]
-fn a_committed_skill_runs_until_commit_max_s() {
+fn a_committed_skill_runs_until_its_max_s() {
     let base = StrategyConfig {
         train_offer: TrainOffer::UntilSkill,
         ..config()
@@ -135,12 +137,14 @@ fn a_committed_skill_runs_until_commit_max_s() {
     assert!(free.len() >= 2, "{free:?}");
     assert_ne!(free[0].1, free[1].1, "{free:?}");
     assert!(free[1].0 <= 12, "{free:?}");
-    // with commitment the first skill keeps control for commit_max_s = 3 s (30 ticks),
+    // with commitment the first skill keeps control for max_s = 3 s (30 ticks),
     // then the policy chooses again and issues its choice
     let committed = commands(
         StrategyConfig {
-            skill_commitment: true,
-            commit_max_s: 3.0,
+            commitment: Some(Commitment {
+                max_s: 3.0,
+                ..Commitment::default()
+            }),
             ..base
         },
         40,
@@ -159,8 +163,10 @@ fn a_lapsed_commitment_restarts_or_continues_a_rechosen_skill() {
     // lapse of its commitment (3 s = 30 ticks) the policy chooses it again
     let cfg = StrategyConfig {
         train_offer: TrainOffer::UntilSkill,
-        skill_commitment: true,
-        commit_max_s: 3.0,
+        commitment: Some(Commitment {
+            max_s: 3.0,
+            ..Commitment::default()
+        }),
         optimism_visits: 1000,
         ..config()
     };
@@ -171,10 +177,14 @@ fn a_lapsed_commitment_restarts_or_continues_a_rechosen_skill() {
         "{restarts:?}"
     );
     assert!((30..=31).contains(&restarts[1].0), "{restarts:?}");
-    // commit_lapse_restarts false: the same choice is no new command
+    // lapse_restarts false: the same choice is no new command
     let continues = commands(
         StrategyConfig {
-            commit_lapse_restarts: false,
+            commitment: Some(Commitment {
+                max_s: 3.0,
+                lapse_restarts: false,
+                train: None,
+            }),
             ..cfg
         },
         100,
@@ -186,8 +196,10 @@ fn a_lapsed_commitment_restarts_or_continues_a_rechosen_skill() {
 fn a_committed_skill_is_released_by_its_success() {
     let cfg = StrategyConfig {
         train_offer: TrainOffer::UntilSkill,
-        skill_commitment: true,
-        commit_max_s: 100.0,
+        commitment: Some(Commitment {
+            max_s: 100.0,
+            ..Commitment::default()
+        }),
         ..config()
     };
     let mut core = StrategyCore::new(cfg).unwrap();
@@ -270,18 +282,15 @@ fn a_skill_mature_on_several_targets_is_one_action_per_target_list() {
 
 /// Runs 150 ticks with `train`, `left` and `right` offered; every command (AMAF's
 /// training trial for `train`) ends with success 25 ticks after it was issued. Returns the
-/// (tick, skill) of every command. Commitment lasts `commit_max_s` (`train`:
-/// `commit_train_max_s`).
-fn ending_commands(
-    commit_train: bool,
-    commit_max_s: f64,
-    commit_train_max_s: f64,
-) -> Vec<(u64, String)> {
+/// (tick, skill) of every command. Commitment lasts `max_s` (`train`, when committed:
+/// `train_max_s`).
+fn ending_commands(max_s: f64, train_max_s: Option<f64>) -> Vec<(u64, String)> {
     let cfg = StrategyConfig {
-        skill_commitment: true,
-        commit_max_s,
-        commit_train,
-        commit_train_max_s,
+        commitment: Some(Commitment {
+            max_s,
+            lapse_restarts: true,
+            train: train_max_s.map(|max_s| TrainCommitment { max_s }),
+        }),
         ..config()
     };
     let mut core = StrategyCore::new(cfg).unwrap();
@@ -321,13 +330,13 @@ fn gaps(c: &[(u64, String)]) -> Vec<(u64, String)> {
 }
 
 #[test]
-fn commit_train_keeps_train_until_its_trial_ends() {
-    // with commit_train every command, train included, runs until its end
-    let with = ending_commands(true, 100.0, 100.0);
+fn a_committed_train_runs_until_its_trial_ends() {
+    // with train committed every command, train included, runs until its end
+    let with = ending_commands(100.0, Some(100.0));
     assert!(with.iter().any(|c| c.1 == "train"), "{with:?}");
     assert!(gaps(&with).iter().all(|g| g.0 == 26), "{with:?}");
     // without it train is preempted at an interaction end before its trial ends
-    let without = ending_commands(false, 100.0, 100.0);
+    let without = ending_commands(100.0, None);
     let g = gaps(&without);
     assert!(g.iter().any(|g| g.1 == "train" && g.0 < 26), "{without:?}");
     assert!(
@@ -336,11 +345,11 @@ fn commit_train_keeps_train_until_its_trial_ends() {
     );
 }
 
-/// `commit_train_max_s` bounds the commitment of `train` apart from the skills': with
+/// `commitment.train.max_s` bounds the commitment of `train` apart from the skills': with
 /// skills lapsing after 1 s, a 2.5 s training trial still runs to its end.
 #[test]
 fn train_commitment_has_its_own_bound() {
-    let c = ending_commands(true, 1.0, 100.0);
+    let c = ending_commands(1.0, Some(100.0));
     let g = gaps(&c);
     assert!(g.iter().any(|g| g.1 == "train"), "{c:?}");
     assert!(
@@ -352,7 +361,7 @@ fn train_commitment_has_its_own_bound() {
         "{c:?}"
     );
     // the same bound for both: train lapses like the skills
-    let c = ending_commands(true, 1.0, 1.0);
+    let c = ending_commands(1.0, Some(1.0));
     assert!(gaps(&c).iter().all(|g| g.0 < 26), "{c:?}");
 }
 
@@ -362,7 +371,7 @@ fn train_commitment_has_its_own_bound() {
 fn instant_commands(instant_success_s: f64) -> Vec<String> {
     let cfg = StrategyConfig {
         train_offer: TrainOffer::UntilSkill,
-        skill_commitment: true,
+        commitment: Some(Commitment::default()),
         instant_success_s,
         ..config()
     };

@@ -1,17 +1,17 @@
 //! Node `eslas_motivation` (paper III-A): subscribes `perception`
 //! (`eslas_msgs/msg/Perception`), publishes `motivation` (`eslas_msgs/msg/Motivation`).
 //!
-//! Parameters (section `eslas_motivation` of `config/ctf.yaml`): `lockstep` (bool, default
-//! false: free-running) and the drive configuration of [`eslas_motivation::config`]; with no
-//! `drives` parameter the paper's CTF drive is used.
+//! Parameters (the node's section of the parameter file): `lockstep` (bool, default false:
+//! free-running) and the drive configuration of [`eslas_motivation::config`].
 //!
 //! QoS: `motivation` is always published [`Qos::Lockstep`] (reliable, transient-local: it
 //! matches volatile and transient-local readers); `perception` is read [`Qos::Lockstep`] in
 //! lockstep mode and [`Qos::Default`] (reliable, volatile: matches any reliable writer) when
 //! free-running.
 //!
-//! A bad configuration stops the node at start-up (exit code 1) with an error naming the drive and expression; bad input is logged and the
-//! node keeps running.
+//! A bad configuration stops the node at start-up (exit code 1) with an error naming the
+//! parameter, its file and line and what is allowed; a parameter the node does not know is
+//! a warning. Bad input is logged and the node keeps running.
 
 #![warn(missing_docs)]
 
@@ -19,9 +19,7 @@ use std::collections::HashMap;
 use std::process::ExitCode;
 
 use eslas_motivation::driver::config_from_parameters;
-use eslas_motivation::{
-    Handled, Mode, MotivationConfig, MotivationCore, MotivationDriver, MotivationWarning,
-};
+use eslas_motivation::{Handled, Mode, MotivationCore, MotivationDriver, MotivationWarning};
 use eslas_msgs::{Motivation, Perception};
 use eslas_runtime::{ros_debug, ros_error, ros_info, ros_warn, shutdown_signal, Node, Qos};
 
@@ -37,12 +35,7 @@ async fn run(node: &Node) -> Result<(), String> {
     let lockstep = params
         .get_bool("lockstep", false)
         .map_err(|e| e.to_string())?;
-    let config = if params.contains("drives") {
-        config_from_parameters(params).map_err(|e| format!("configuration: {e}"))?
-    } else {
-        ros_warn!(node, "no `drives` parameter: using the paper's CTF drive");
-        MotivationConfig::ctf_default()
-    };
+    let config = config_from_parameters(params).map_err(|e| format!("configuration: {e}"))?;
     let core = MotivationCore::new(config).map_err(|e| format!("configuration: {e}"))?;
     node.warn_unused_params();
     let mode = if lockstep {

@@ -10,12 +10,13 @@
 //! Free-running mode: every Perception is processed with the latest Motivation, the
 //! latest SkillStatus (each used once) and the latest SkillCatalog.
 //!
-//! Parameters (section `eslas_strategy` of `config/ctf.yaml`): `lockstep`,
+//! Parameters (the node's section of the parameter file): `lockstep`,
 //! `state_file` (path; empty = no persistence), `save_period_s` (sim seconds), and
-//! every field of `StrategyConfig` by its name (`seed`, `theta_tv`, `theta_f`,
-//! `beta_per_s`, `optimism_visits`, `train_optimism_visits`, `state_dims`, ...;
-//! `eslas_strategy::params::config_from_parameters`); a field not set keeps its default,
-//! and a parameter that is no field is reported as unused.
+//! every field of `StrategyConfig` by its name (`seed`, `theta_tv`, `state_dims`,
+//! `commitment.max_s`, ...; `eslas_strategy::params::config_from_parameters`); a field not
+//! set keeps its default. A bad value stops the node at start-up (exit code 1) naming the
+//! parameter, its file and line and what is allowed; a parameter that is no field is a
+//! warning.
 //! A state file that exists but cannot be loaded stops the node (it is never overwritten).
 
 use eslas_msgs::{Motivation, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
@@ -35,6 +36,7 @@ async fn main() -> ExitCode {
 
 fn config(node: &Node) -> Result<StrategyConfig, String> {
     eslas_strategy::params::config_from_parameters(node.params())
+        .map_err(|e| format!("configuration: {e}"))
 }
 
 enum Msg {

@@ -11,7 +11,8 @@ use std::process::ExitCode;
 struct Args {
     /// The saved state file.
     state: PathBuf,
-    /// StrategyConfig as JSON (state dimensions and scales must match the file); default: built-in defaults.
+    /// StrategyConfig as JSON (state dimensions and scales must match the file); default: the
+    /// built-in defaults with the state space saved in the file.
     #[arg(long)]
     config: Option<PathBuf>,
     /// Also write a PNG scatter of the stored states coloured by greedy action.
@@ -28,7 +29,13 @@ struct Args {
 fn main() -> ExitCode {
     let args = Args::parse();
     let cfg = match &args.config {
-        None => StrategyConfig::default(),
+        None => match state_space(&args.state) {
+            Ok(c) => c,
+            Err(e) => {
+                eprintln!("state `{}`: {e}", args.state.display());
+                return ExitCode::FAILURE;
+            }
+        },
         Some(p) => match std::fs::read_to_string(p)
             .map_err(|e| e.to_string())
             .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
@@ -73,4 +80,18 @@ fn main() -> ExitCode {
         println!("wrote {png}");
     }
     ExitCode::SUCCESS
+}
+
+/// The default configuration with the state space (dimensions, scales, beta) of a saved
+/// state file.
+fn state_space(path: &std::path::Path) -> Result<StrategyConfig, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
+    let field = |name: &str| v.get(name).cloned().ok_or(format!("no `{name}`"));
+    Ok(StrategyConfig {
+        state_dims: serde_json::from_value(field("state_dims")?).map_err(|e| e.to_string())?,
+        state_scales: serde_json::from_value(field("state_scales")?).map_err(|e| e.to_string())?,
+        beta_per_s: serde_json::from_value(field("beta_per_s")?).map_err(|e| e.to_string())?,
+        ..StrategyConfig::default()
+    })
 }

@@ -1,0 +1,83 @@
+//! The Capture-The-Flag task (paper Sec. V) for the ESLAS layers: every CTF name and
+//! default the layers' code used to hold (the README says what is here and why).
+//!
+//! The node set reads the same values from `config/ctf.yaml`; this crate is for code that
+//! builds the layers without that file (the in-process experiment runner, tests).
+
+#![warn(missing_docs)]
+
+/// The motivation layer's CTF drive.
+pub mod motivation {
+    use eslas_motivation::{DriveConfig, MotivationConfig};
+
+    /// The drive's name.
+    pub const DRIVE: &str = "capture_flag";
+
+    /// The properties the drive (and the strategy's state) read.
+    pub const PROPERTIES: [&str; 6] = [
+        "goal.angle",
+        "goal.distance",
+        "puck0.angle",
+        "puck0.distance",
+        "puck0.goal_distance",
+        "robot.deliveries",
+    ];
+
+    /// The CTF drive's excitation (Sec. V, our reading: nodes/motivation/README.md), as
+    /// d(mu)/dt in 1/s:
+    /// * -100 on a delivery (the `robot.deliveries` counter went up): a lump sum of +100;
+    /// * else, while the puck is in front of the robot (|alpha_q| < 20 deg), the rate of
+    ///   change of the puck's distance to the goal, m/s (pushing it toward the goal is a
+    ///   positive reward rate); a change faster than 3 m/s is a respawn (teleport), not a
+    ///   push, and counts 0;
+    /// * else +0.01: a reward rate of -0.01 per second.
+    pub const EXCITATION: &str = "if(robot.deliveries.delta > 0, -100, \
+if(math::abs(puck0.angle) < 20 * deg, \
+if(math::abs(puck0.goal_distance.rate) < 3, puck0.goal_distance.rate, 0), \
+0.01))";
+
+    /// The paper's CTF configuration (Sec. V): one rate drive, [`DRIVE`], threshold 0,
+    /// initially 0, moved by [`EXCITATION`].
+    pub fn config() -> MotivationConfig {
+        MotivationConfig {
+            properties: PROPERTIES.iter().map(|s| s.to_string()).collect(),
+            drives: vec![DriveConfig::rate(DRIVE, EXCITATION, 0.0, 0.0)],
+        }
+    }
+}
+
+/// The strategy layer's CTF state.
+pub mod strategy {
+    use eslas_strategy::StrategyConfig;
+
+    /// The state o (Sec. V): (alpha_g, d_g, alpha_q, d_q).
+    pub const STATE_DIMS: [&str; 4] = [
+        "goal.angle",
+        "goal.distance",
+        "puck0.angle",
+        "puck0.distance",
+    ];
+
+    /// Each state dimension's scale (rad, m): an angle of pi weighs as much as 10 m.
+    pub const STATE_SCALES: [f64; 4] = [std::f64::consts::PI, 10.0, std::f64::consts::PI, 10.0];
+
+    /// The strategy layer's defaults with the CTF state.
+    pub fn config() -> StrategyConfig {
+        StrategyConfig {
+            state_dims: STATE_DIMS.iter().map(|s| s.to_string()).collect(),
+            state_scales: STATE_SCALES.to_vec(),
+            ..StrategyConfig::default()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ctf_defaults_are_valid() {
+        motivation::config().validate().unwrap();
+        strategy::config().validate().unwrap();
+    }
+}

@@ -1,0 +1,115 @@
+//! The `eslas_strategy` section of config/ctf.yaml read the way the node reads it: the CTF
+//! state of eslas_ctf and the commitment; a bad value is an error naming the parameter, its
+//! file and line and what is allowed, and an unknown name is a warning.
+
+use eslas_runtime::Parameters;
+use eslas_strategy::config::{Commitment, TrainCommitment};
+use eslas_strategy::params::config_from_parameters;
+
+const CTF_YAML: &str = include_str!("../../../config/ctf.yaml");
+
+fn params(text: &str) -> Parameters {
+    Parameters::from_yaml_str("config/ctf.yaml", text, "/eslas_strategy").unwrap()
+}
+
+/// config/ctf.yaml's error with `from` replaced by `to`.
+fn error_with(from: &str, to: &str) -> String {
+    assert!(CTF_YAML.contains(from), "{from}");
+    config_from_parameters(&params(&CTF_YAML.replace(from, to)))
+        .unwrap_err()
+        .to_string()
+}
+
+/// The 1-based line of config/ctf.yaml's strategy section that starts with `prefix`.
+fn line_of(prefix: &str) -> usize {
+    let start = CTF_YAML.find("\neslas_strategy:").unwrap();
+    let before = CTF_YAML[..start].lines().count();
+    CTF_YAML[start..]
+        .lines()
+        .position(|l| l.trim_start().starts_with(prefix))
+        .unwrap()
+        + before
+}
+
+#[test]
+fn ctf_yaml_section_is_the_ctf_state_with_commitment() {
+    let p = params(CTF_YAML);
+    let c = config_from_parameters(&p).unwrap();
+    let ctf = eslas_ctf::strategy::config();
+    assert_eq!(
+        (&c.state_dims, &c.state_scales),
+        (&ctf.state_dims, &ctf.state_scales)
+    );
+    assert_eq!(
+        c.commitment,
+        Some(Commitment {
+            max_s: 30.0,
+            lapse_restarts: false,
+            train: Some(TrainCommitment { max_s: 45.0 }),
+        })
+    );
+    // the node reads these itself
+    assert_eq!(
+        p.unused(),
+        ["use_sim_time", "lockstep", "state_file", "save_period_s"]
+    );
+}
+
+#[test]
+fn a_wrong_type_names_parameter_file_line_and_type() {
+    let e = error_with("      lapse_restarts: false ", "      lapse_restarts: no ");
+    assert!(
+        e.contains(&format!(
+            "parameter 'commitment.lapse_restarts' (config/ctf.yaml:{}): found string \"no\"; allowed: a bool",
+            line_of("lapse_restarts:")
+        )),
+        "{e}"
+    );
+    let e = error_with("    tie_order: multi_target_first", "    tie_order: random");
+    assert!(e.contains("one of 'index', 'multi_target_first'"), "{e}");
+    let e = error_with("    optimism_visits: 40 ", "    optimism_visits: 40.5 ");
+    assert!(
+        e.contains("'optimism_visits'") && e.contains("an integer in 0..="),
+        "{e}"
+    );
+}
+
+#[test]
+fn out_of_range_names_parameter_file_line_and_range() {
+    let e = error_with("        max_s: 45.0 ", "        max_s: 0.0 ");
+    assert!(
+        e.contains(&format!(
+            "parameter 'commitment.train.max_s' (config/ctf.yaml:{})",
+            line_of("max_s: 45.0")
+        )) && e.contains("> 0"),
+        "{e}"
+    );
+    let e = error_with("    theta_f: 0.01 ", "    theta_f: 0.6 ");
+    assert!(
+        e.contains("'theta_f'") && e.contains("0 < theta_f < 1/2"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_unknown_name_is_a_warning_not_an_error() {
+    let p = params(&CTF_YAML.replace("      lapse_restarts:", "      lapse_restart:"));
+    let c = config_from_parameters(&p).unwrap();
+    assert!(c.commitment.unwrap().lapse_restarts, "the default");
+    assert!(
+        p.unused().contains(&"commitment.lapse_restart".to_string()),
+        "{:?}",
+        p.unused()
+    );
+}
+
+#[test]
+fn off_turns_a_commitment_off() {
+    let text = CTF_YAML.replace(
+        "      train:                   #",
+        "      train: off               #",
+    );
+    let text = text.replace("        max_s: 45.0 ", "");
+    let c = config_from_parameters(&params(&text)).unwrap();
+    assert_eq!(c.commitment.unwrap().train, None);
+}
