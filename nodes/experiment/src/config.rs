@@ -211,8 +211,23 @@ mod tests {
         assert!(
             error_with("    max_action_ticks: 400", "    max_action_ticks: 450").contains("45 s")
         );
-        // without a training commitment there is nothing to check
-        load_layer_configs_checked(&std::path::PathBuf::from(ctf_yaml())).unwrap();
+        // the file as it is passes; without a training commitment there is nothing to check
+        load_layer_configs_checked(&ctf_yaml()).unwrap();
+        let text = std::fs::read_to_string(ctf_yaml())
+            .unwrap()
+            .replace("    max_action_ticks: 400", "    max_action_ticks: 450")
+            .replace(
+                "      train:                   #",
+                "      train: off               #",
+            )
+            .replace("        max_s: 45.0 ", "        # ");
+        let path = std::env::temp_dir().join(format!("eslas_no_train_{}.yaml", std::process::id()));
+        std::fs::write(&path, text).unwrap();
+        let loaded = load_layer_configs(&path);
+        let _ = std::fs::remove_file(&path);
+        let cfg = loaded.unwrap();
+        assert_eq!(cfg.amaf.max_action_ticks, 450);
+        assert_eq!(cfg.strategy.train_commitment_s(), None);
     }
 
     #[test]

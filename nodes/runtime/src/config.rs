@@ -468,9 +468,7 @@ impl Leaf {
             ParamValue::BoolArray(v) => v.iter().map(|b| ParamValue::Bool(*b)).collect(),
             ParamValue::IntegerArray(v) => v.iter().map(|i| ParamValue::Integer(*i)).collect(),
             ParamValue::DoubleArray(v) => v.iter().map(|d| ParamValue::Double(*d)).collect(),
-            ParamValue::StringArray(v) => {
-                v.iter().map(|s| ParamValue::String(s.clone())).collect()
-            }
+            ParamValue::StringArray(v) => v.iter().map(|s| ParamValue::String(s.clone())).collect(),
             ParamValue::Other(MarkedYaml::Seq { items, .. }) if items.is_empty() => Vec::new(),
             _ => return None,
         })

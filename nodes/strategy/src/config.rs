@@ -111,7 +111,7 @@ pub enum TieOrder {
 /// success or failure, leaves the catalog, or the followed drive changes, or when the
 /// commitment lapses. The interactions it spans are recorded as usual.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct Commitment {
     /// The commitment to a skill lasts at most this long, seconds (sim time since the
     /// command): then the policy chooses again at the next interaction end (a skill that
@@ -144,7 +144,7 @@ impl Default for Commitment {
 /// Commitment to `train`: a running `train` keeps control until AMAF reports the end of its
 /// training trial (success or failure), or `max_s` passes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct TrainCommitment {
     /// The commitment to `train` lasts at most this long, seconds (sim time since the
     /// command): set it above AMAF's longest trial (`max_action_ticks` x the simulator's
@@ -161,7 +161,7 @@ impl Default for TrainCommitment {
 
 /// All parameters of the strategy layer. Field names follow the paper (theta_*).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct StrategyConfig {
     /// The state: `object.property` names read from Perception (Sec. V: alpha_g, d_g,
     /// alpha_q, d_q).
@@ -525,5 +525,7 @@ pub(crate) mod tests {
         let c: StrategyConfig = serde_json::from_str(r#"{"theta_tv": 0.5}"#).unwrap();
         assert_eq!(c.theta_tv, 0.5);
         assert_eq!(c.beta_per_s, 0.1);
+        // a JSON file (eslas_strategy_inspect --config) with a misspelt field is refused
+        assert!(serde_json::from_str::<StrategyConfig>(r#"{"nope": 1}"#).is_err());
     }
 }
