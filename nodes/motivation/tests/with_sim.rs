@@ -4,7 +4,7 @@
 
 use eslas_ctf::oracle::Oracle;
 use eslas_ctf::push::PushPhase;
-use eslas_motivation::{MotivationConfig, MotivationCore};
+use eslas_motivation::MotivationCore;
 use eslas_msgs::EpisodeEvent;
 use eslas_sim::{World, WorldConfig};
 
@@ -13,7 +13,7 @@ fn oracle_pushes_earn_the_ctf_rewards() {
     let config = WorldConfig::default();
     let mut world = World::new(config.clone()).unwrap();
     let mut oracle = Oracle::new(&config);
-    let mut core = MotivationCore::new(MotivationConfig::ctf_default()).unwrap();
+    let mut core = MotivationCore::new(eslas_ctf::motivation::config()).unwrap();
     let mut delivery_ticks = Vec::new();
     let mut lump_ticks = Vec::new();
     let (mut push_rate_sum, mut push_ticks) = (0.0, 0u64);
