@@ -2,7 +2,8 @@
 //!
 //! The library core [`AmafCore`] has no DDS, no wall clock (except the optional
 //! wall-time budget of free-running mode) and no threads; it is deterministic for a seed.
-//! The node binary `eslas_amaf` moves its messages over DDS.
+//! The node binary `eslas_amaf` moves its messages over DDS ([`node`], feature `node`,
+//! default on; without it the crate builds without DDS).
 //!
 //! Modules, by the paper's names (IV-F):
 //! - [`interpreter`]: ACTION INTERPRETER (abstract action -> error function, status);
@@ -27,6 +28,8 @@ pub mod interpreter;
 pub mod log;
 pub mod manager;
 pub mod minimizer;
+#[cfg(feature = "node")]
+pub mod node;
 pub mod persist;
 pub mod prediction;
 pub mod regress;

@@ -12,7 +12,8 @@
 //! The default configuration is the paper's Capture-The-Flag drive (Sec. V),
 //! [`MotivationConfig::ctf_default`]; its reading is documented in the crate README.
 //! The library has no DDS, no wall clock and no threads; the node binary
-//! `eslas_motivation` wraps it.
+//! `eslas_motivation` wraps it ([`node`], feature `node`, default on; without it the
+//! crate builds without DDS).
 
 #![warn(missing_docs)]
 
@@ -20,6 +21,8 @@ pub mod config;
 pub mod core;
 pub mod driver;
 pub mod expression;
+#[cfg(feature = "node")]
+pub mod node;
 pub mod reward;
 
 pub use crate::config::{
@@ -27,6 +30,5 @@ pub use crate::config::{
     CTF_EXCITATION, DEFAULT_RHO_THETA,
 };
 pub use crate::core::{MotivationCore, MotivationWarning};
-pub use crate::driver::{Handled, Mode, MotivationDriver};
 pub use crate::expression::{Expression, ExpressionError};
 pub use crate::reward::{select_drive, split_reward, wellbeing};

@@ -38,32 +38,52 @@
 //!   publishers/subscriptions of `eslas_msgs` types, services, sim time, `/rosout`.
 //! - [`shutdown_signal`]: SIGINT / SIGTERM.
 //! - [`TickJoin`]: the lockstep input join (pure, no DDS).
+//! - [`layer_node`]: the driver of a layer node (motivation, strategy, AMAF): its loop,
+//!   lockstep join, persistence, configuration policy and shutdown; a layer implements
+//!   [`LayerNode`] and its binary calls [`layer_node::run`].
 //! - [`isolation`]: is DDS traffic confined to this machine (the DDS tests' guard).
+//!
+//! Feature `dds` (default): everything above. Without it (`default-features = false`) the
+//! crate is its DDS-free part, what the layer cores build on: [`RosArgs`], [`Parameters`]
+//! and parameter files, [`names`], [`TickJoin`], [`yaml`], [`isolation`].
 
 #![warn(missing_docs)]
 
 pub mod args;
 pub mod isolation;
+#[cfg(feature = "dds")]
+pub mod layer_node;
+#[cfg(feature = "dds")]
 pub mod log;
 pub mod names;
+#[cfg(feature = "dds")]
 pub mod node;
 pub mod params;
+#[cfg(feature = "dds")]
 pub mod qos;
 pub mod tick;
+#[cfg(feature = "dds")]
 pub mod time;
 pub mod yaml;
 
 pub use args::{ArgsError, LogLevel, RosArgs};
+#[cfg(feature = "dds")]
+pub use layer_node::{LayerNode, Pacing, Route, Save};
+#[cfg(feature = "dds")]
 pub use log::{init_tracing, Logger};
 pub use names::{NameError, NameResolver, Remap};
+#[cfg(feature = "dds")]
 pub use node::{
     run_node, shutdown_signal, DdsEnv, DiscoveryRange, Node, NodeError, Publisher, RequestId,
     ServiceClient, ServiceServer, Subscription,
 };
 pub use params::{ParamError, ParamValue, Parameters};
+#[cfg(feature = "dds")]
 pub use qos::Qos;
 pub use tick::{Insert, TickJoin, TickJoinError, TickSet};
+#[cfg(feature = "dds")]
 pub use time::Clock;
 
 /// Re-export of ros2-client for escape hatches ([`Node::with_ros_node`]).
+#[cfg(feature = "dds")]
 pub use ros2_client;

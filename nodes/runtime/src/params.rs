@@ -110,6 +110,7 @@ impl ParamValue {
     }
 
     /// The ROS 2 parameter value (`None` for [`ParamValue::Other`]).
+    #[cfg(feature = "dds")]
     pub fn to_ros(&self) -> Option<ros2_client::ParameterValue> {
         use ros2_client::ParameterValue as P;
         Some(match self {
@@ -953,6 +954,7 @@ impl Parameters {
 
     /// Every parameter of this view with a ROS 2 type, with full names (what the node
     /// declares to the ROS 2 parameter services).
+    #[cfg(feature = "dds")]
     pub fn ros_values(&self) -> Vec<(String, ros2_client::ParameterValue)> {
         self.names()
             .into_iter()
@@ -1183,6 +1185,7 @@ robot2:
     }
 
     #[test]
+    #[cfg(feature = "dds")]
     fn unused_and_ros_values() {
         let p = params("/eslas_sim");
         p.get_f64("rate_hz", 0.0).unwrap();

@@ -18,6 +18,7 @@
 //! | [`core`] | [`StrategyCore`]: messages in, messages out |
 //! | [`persist`] | versioned, atomic save and restore |
 //! | [`inspect`] | text table (and PNG) of regions and policy of a saved state |
+//! | `node` | the ROS 2 node (feature `node`, default on; without it no DDS) |
 
 #![warn(missing_docs)]
 
@@ -28,6 +29,8 @@ pub mod heuristics;
 pub mod inspect;
 pub mod interaction;
 pub mod model;
+#[cfg(feature = "node")]
+pub mod node;
 pub mod params;
 pub mod persist;
 pub mod regions;

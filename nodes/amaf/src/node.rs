@@ -1,0 +1,339 @@
+//! The AMAF skill layer as a ROS 2 node (feature `node`): [`AmafNode`], driven by
+//! [`eslas_runtime::layer_node`]. The binary `eslas_amaf` runs it.
+
+use std::path::PathBuf;
+
+use eslas_msgs::{MotorEffort, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
+use eslas_runtime::layer_node::{publish_or_log, Inputs, LayerNode, Pacing, Route, Save, Warnings};
+use eslas_runtime::{
+    ros_error, ros_info, ros_warn, Node, NodeError, Parameters, Publisher, Qos, TickSet,
+};
+
+use crate::config::{AmafConfig, ParamValue};
+use crate::core::{AmafCore, AmafOutput};
+
+/// One message of the AMAF node's topics.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AmafIn {
+    /// `perception`, tick k.
+    Perception(Perception),
+    /// `strategy_state`, tick k (says whether a SkillCommand k comes).
+    Strategy(StrategyState),
+    /// `skill_command`, tick k.
+    Command(SkillCommand),
+}
+
+/// The slots of the lockstep join ([`LayerNode::JOIN_KINDS`]).
+const PERCEPTION: usize = 0;
+const STRATEGY: usize = 1;
+const COMMAND: usize = 2;
+
+/// The AMAF node: an [`AmafCore`] answering tick k with Perception k and, when
+/// StrategyState k announces one (`command_tick == k`), SkillCommand k.
+pub struct AmafNode {
+    core: AmafCore,
+    config: AmafConfig,
+    /// `persist_path`; `None` also after a knowledge file failed to load.
+    persist: Option<PathBuf>,
+    /// Free-running: the command not handed to the core yet.
+    latest_command: Option<SkillCommand>,
+}
+
+/// The AMAF node's publishers.
+pub struct AmafPublishers {
+    effort: Publisher<MotorEffort>,
+    status: Publisher<SkillStatus>,
+    catalog: Publisher<SkillCatalog>,
+}
+
+/// A runtime parameter value as [`AmafConfig::set`] takes it (`None`: no such type).
+fn convert(v: &eslas_runtime::ParamValue) -> Option<ParamValue> {
+    use eslas_runtime::ParamValue as R;
+    Some(match v {
+        R::Bool(b) => ParamValue::Bool(*b),
+        R::Integer(i) => ParamValue::Int(*i),
+        R::Double(x) => ParamValue::Float(*x),
+        R::String(s) => ParamValue::Str(s.clone()),
+        R::DoubleArray(a) => ParamValue::FloatList(a.clone()),
+        R::IntegerArray(a) => ParamValue::FloatList(a.iter().map(|i| *i as f64).collect()),
+        R::StringArray(a) => ParamValue::StrList(a.clone()),
+        R::BoolArray(_) | R::Other(_) => return None,
+    })
+}
+
+/// The configuration from the node's parameters: every parameter through
+/// [`AmafConfig::set`], then [`AmafConfig::validate`]. A parameter of an unsupported type
+/// or a bad value is an error naming it and its source; one that is no setting is logged
+/// as unused.
+pub fn config_from_parameters(node: &Node, params: &Parameters) -> Result<AmafConfig, String> {
+    let mut cfg = AmafConfig::default();
+    for name in params.names() {
+        let Some(p) = params.get(&name) else { continue };
+        let Some(v) = convert(&p.value) else {
+            return Err(format!(
+                "parameter '{name}' ({}): type {} is not supported",
+                p.source,
+                p.value.type_name()
+            ));
+        };
+        match cfg.set(&name, &v) {
+            Ok(true) => {}
+            // the words of Node::warn_unused_params (these parameters are all read)
+            Ok(false) if name != "use_sim_time" => ros_warn!(
+                node,
+                "parameter '{name}' ({}) is not used by this node",
+                p.source
+            ),
+            Ok(false) => {}
+            Err(e) => return Err(format!("{e} ({})", p.source)),
+        }
+    }
+    cfg.validate().map_err(|e| e.to_string())?;
+    Ok(cfg)
+}
+
+impl LayerNode for AmafNode {
+    const NAME: &'static str = "eslas_amaf";
+    const JOIN_KINDS: &'static [&'static str] = &["perception", "strategy_state", "skill_command"];
+    type Config = AmafConfig;
+    type Input = AmafIn;
+    type Step = (Perception, Option<SkillCommand>);
+    type Output = AmafOutput;
+    type Publishers = AmafPublishers;
+
+    fn load_config(node: &Node) -> Result<AmafConfig, String> {
+        config_from_parameters(node, node.params())
+    }
+
+    fn new(config: AmafConfig, _pacing: Pacing, _node: &Node) -> Result<Self, String> {
+        let core = AmafCore::new(config.clone()).map_err(|e| e.to_string())?;
+        Ok(Self {
+            core,
+            persist: (!config.persist_path.is_empty()).then(|| PathBuf::from(&config.persist_path)),
+            config,
+            latest_command: None,
+        })
+    }
+
+    /// Knowledge from `persist_path`; a file that does not load is reported and left
+    /// untouched, and the node starts from scratch without persistence.
+    fn restore(&mut self, node: &Node) -> Result<(), String> {
+        let Some(path) = self.persist.clone() else {
+            return Ok(());
+        };
+        match self.core.restore(&path) {
+            Ok(true) => ros_info!(node, "knowledge restored from {}", path.display()),
+            Ok(false) => ros_info!(
+                node,
+                "no knowledge file at {}: starting from scratch",
+                path.display()
+            ),
+            Err(e) => {
+                ros_error!(
+                    node,
+                    "{e}; starting from scratch, persistence disabled (file left untouched)"
+                );
+                self.persist = None;
+            }
+        }
+        Ok(())
+    }
+
+    fn connect(
+        &self,
+        node: &Node,
+        inputs: &mut Inputs<AmafIn>,
+    ) -> Result<AmafPublishers, NodeError> {
+        let perception = inputs.tick_topic(node, "perception", AmafIn::Perception)?;
+        let strategy = inputs.tick_topic(node, "strategy_state", AmafIn::Strategy)?;
+        let command = inputs.tick_topic(node, "skill_command", AmafIn::Command)?;
+        let p = AmafPublishers {
+            effort: node.publisher::<MotorEffort>("motor_effort", Qos::Lockstep)?,
+            status: node.publisher::<SkillStatus>("skill_status", Qos::Lockstep)?,
+            catalog: node.publisher::<SkillCatalog>("skill_catalog", Qos::Latched)?,
+        };
+        ros_info!(
+            node,
+            "{} mode, dof {}, skills {:?}: {perception} + {strategy} + {command} -> {} + {} + {}",
+            inputs.pacing().name(),
+            self.config.dof,
+            self.config.skills,
+            p.effort.topic(),
+            p.status.topic(),
+            p.catalog.topic()
+        );
+        Ok(p)
+    }
+
+    /// Lockstep: the three topics join by tick. Free-running: a perception is a step with
+    /// the latest command (used once); strategy states are not used.
+    fn route(&mut self, msg: AmafIn, pacing: Pacing) -> Route<AmafIn, Self::Step> {
+        let join = |kind, tick, msg| Route::Join { kind, tick, msg };
+        match (msg, pacing) {
+            (AmafIn::Perception(p), Pacing::Lockstep) => {
+                join(PERCEPTION, p.tick, AmafIn::Perception(p))
+            }
+            (AmafIn::Strategy(s), Pacing::Lockstep) => join(STRATEGY, s.tick, AmafIn::Strategy(s)),
+            (AmafIn::Command(c), Pacing::Lockstep) => join(COMMAND, c.tick, AmafIn::Command(c)),
+            (AmafIn::Perception(p), Pacing::FreeRunning) => {
+                Route::Step((p, self.latest_command.take()))
+            }
+            (AmafIn::Strategy(_), Pacing::FreeRunning) => Route::Kept,
+            (AmafIn::Command(c), Pacing::FreeRunning) => {
+                self.latest_command = Some(c);
+                Route::Kept
+            }
+        }
+    }
+
+    /// Perception k and StrategyState k, plus SkillCommand k when the state announces it.
+    fn join_rule(tick: u64, slots: &[Option<AmafIn>]) -> bool {
+        let Some(AmafIn::Strategy(s)) = &slots[STRATEGY] else {
+            return false;
+        };
+        slots[PERCEPTION].is_some()
+            && (s.command_tick != tick || s.command_id == 0 || slots[COMMAND].is_some())
+    }
+
+    fn assemble(&mut self, mut set: TickSet<AmafIn>) -> Option<Self::Step> {
+        let Some(AmafIn::Perception(p)) = set.take(PERCEPTION) else {
+            return None;
+        };
+        let c = match set.take(COMMAND) {
+            Some(AmafIn::Command(c)) => Some(c),
+            _ => None,
+        };
+        Some((p, c))
+    }
+
+    fn step(
+        &mut self,
+        (p, c): (Perception, Option<SkillCommand>),
+        _node: &Node,
+        warnings: &mut Warnings,
+    ) -> AmafOutput {
+        let out = self.core.process(&p, c.as_ref());
+        for w in self.core.take_warnings() {
+            warnings.warn(&w);
+        }
+        out
+    }
+
+    /// The catalog (when it changed), then the status, then the effort.
+    async fn publish(&self, out: AmafOutput, publishers: &AmafPublishers, node: &Node) {
+        let tick = out.status.tick;
+        if let Some(cat) = out.catalog {
+            ros_info!(
+                node,
+                "skill catalog v{}: {} skill(s)",
+                cat.version,
+                cat.skills.len()
+            );
+            publish_or_log(node, &publishers.catalog, cat, tick).await;
+        }
+        publish_or_log(node, &publishers.status, out.status, tick).await;
+        publish_or_log(node, &publishers.effort, out.effort, tick).await;
+    }
+
+    /// Every `persist_interval_ticks` ([`AmafCore::persist_due`]).
+    fn save_due(&mut self) -> bool {
+        self.persist.is_some() && self.core.persist_due()
+    }
+
+    /// A learning pass still running on its worker (free-running) is finished first, also
+    /// at shutdown without persistence.
+    fn save(&mut self, node: &Node, why: Save) -> Result<(), String> {
+        self.core.wait_learning();
+        let Some(path) = &self.persist else {
+            return Ok(());
+        };
+        self.core.save(path).map_err(|e| e.to_string())?;
+        if why == Save::Shutdown {
+            ros_info!(node, "knowledge saved to {}", path.display());
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use eslas_msgs::builtin_interfaces::Time;
+    use eslas_runtime::layer_node::Dispatch;
+    use eslas_runtime::{LogLevel, Logger};
+
+    fn node() -> AmafNode {
+        let config = AmafConfig::default();
+        AmafNode {
+            core: AmafCore::new(config.clone()).unwrap(),
+            config,
+            persist: None,
+            latest_command: None,
+        }
+    }
+
+    fn p(tick: u64) -> AmafIn {
+        AmafIn::Perception(Perception {
+            stamp: Time::from_secs_f64(tick as f64),
+            tick,
+            tuples: vec![],
+        })
+    }
+    fn s(tick: u64, command_tick: u64, command_id: u64) -> AmafIn {
+        AmafIn::Strategy(StrategyState {
+            tick,
+            command_tick,
+            command_id,
+            ..Default::default()
+        })
+    }
+    fn c(tick: u64, command_id: u64) -> AmafIn {
+        AmafIn::Command(SkillCommand {
+            tick,
+            command_id,
+            ..Default::default()
+        })
+    }
+
+    /// (tick, command id) of every step, one message at a time.
+    fn steps(pacing: Pacing, msgs: Vec<AmafIn>) -> Vec<(u64, Option<u64>)> {
+        let (mut n, mut d) = (node(), Dispatch::<AmafNode>::new(pacing));
+        let mut w = Warnings::new(Logger::stderr("test", LogLevel::Error));
+        let mut out = Vec::new();
+        for msg in msgs {
+            out.extend(d.receive(&mut n, msg, &mut w));
+            while let Some(step) = d.next_ready(&mut n) {
+                out.push(step);
+            }
+        }
+        out.into_iter()
+            .map(|(p, c)| (p.tick, c.map(|c| c.command_id)))
+            .collect()
+    }
+
+    #[test]
+    fn lockstep_waits_for_the_command_the_strategy_state_announces() {
+        let got = steps(
+            Pacing::Lockstep,
+            vec![
+                p(0),
+                s(0, 0, 0), // no command yet
+                s(1, 1, 7),
+                p(1), // waits for command 7
+                c(1, 7),
+                p(2),
+                s(2, 1, 7), // the command of tick 1 is not due again
+            ],
+        );
+        assert_eq!(got, [(0, None), (1, Some(7)), (2, None)]);
+    }
+
+    #[test]
+    fn free_running_answers_every_perception_with_the_latest_command_once() {
+        let got = steps(
+            Pacing::FreeRunning,
+            vec![p(0), c(0, 3), s(0, 0, 3), p(1), p(2)],
+        );
+        assert_eq!(got, [(0, None), (1, Some(3)), (2, None)]);
+    }
+}

@@ -1,0 +1,662 @@
+//! The driver of a layer node: what the motivation, strategy and AMAF node binaries share.
+//!
+//! A layer is a library core (messages in, messages out, no DDS). It becomes a ROS 2 node
+//! by implementing [`LayerNode`]: its configuration hook, its topics, its lockstep input
+//! join, its core's step and its persistence hooks. Its binary is then
+//!
+//! ```ignore
+//! #[tokio::main(flavor = "current_thread")] // why: `run_node`'s doc
+//! async fn main() -> std::process::ExitCode {
+//!     eslas_runtime::layer_node::run::<MyLayerNode>().await
+//! }
+//! ```
+//!
+//! [`run`] owns everything else, in this order:
+//! 1. the command line and the node ([`run_node`]: exit 2 on a bad command line, 1 when
+//!    the node cannot be created);
+//! 2. the pacing, parameter `lockstep` (bool, default false: [`Pacing`]);
+//! 3. the configuration policy: [`LayerNode::load_config`] then [`LayerNode::new`]; an
+//!    error refuses to start (logged as `configuration: ...`, exit 1); then a warning for
+//!    every parameter that was set but never read ([`Node::warn_unused_params`]);
+//! 4. persistence: [`LayerNode::restore`] before any topic is connected (an error refuses
+//!    to start); [`LayerNode::save`] with [`Save::Periodic`] after every step for which
+//!    [`LayerNode::save_due`] says so (an error is logged and the node goes on), and with
+//!    [`Save::Shutdown`] on SIGINT / SIGTERM (an error exits 1);
+//! 5. the loop: every message of the topics [`LayerNode::connect`] subscribed goes through
+//!    [`LayerNode::route`]. In lockstep it goes into the [`TickJoin`] of
+//!    [`LayerNode::JOIN_KINDS`] and [`LayerNode::join_rule`], and every complete tick that
+//!    [`LayerNode::gate`] lets through is answered once, in increasing tick order, with the
+//!    step [`LayerNode::assemble`] makes of it. Free-running, the step that `route` returns
+//!    runs at once. A step is [`LayerNode::step`] (the core) then [`LayerNode::publish`];
+//! 6. the log of the core's warnings and of ignored lockstep messages ([`Warnings`]: each
+//!    kind at its 1st, 10th, 100th, ... occurrence, so a steady condition does not flood it);
+//! 7. clean shutdown on SIGINT / SIGTERM: the last save, then the node leaves the graph.
+//!
+//! [`Dispatch`] is the DDS-free half of the loop (routing and the join), so a layer's
+//! routing can be unit-tested without a participant.
+
+use std::collections::HashMap;
+use std::fmt;
+use std::future::Future;
+use std::pin::Pin;
+use std::process::ExitCode;
+
+use eslas_msgs::RosMessage;
+use futures::stream::{SelectAll, Stream, StreamExt};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+
+use crate::log::{LogLevel, Logger};
+use crate::node::{run_node, shutdown_signal, Node, NodeError, Publisher};
+use crate::params::Parameters;
+use crate::qos::Qos;
+use crate::tick::{Insert, TickJoin, TickSet};
+
+/// How a layer node paces itself: parameter `lockstep` (docs/interfaces.md, tick protocol).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pacing {
+    /// `lockstep: true`: tick k is answered exactly once, in increasing tick order, when
+    /// its inputs are joined; nothing depends on wall time.
+    Lockstep,
+    /// `lockstep: false` (default): a triggering message is answered when it arrives, with
+    /// the latest of the other inputs.
+    FreeRunning,
+}
+
+impl Pacing {
+    /// The pacing from parameter `lockstep` (bool, default false).
+    pub fn from_params(params: &Parameters) -> Result<Pacing, String> {
+        let lockstep = params
+            .get_bool("lockstep", false)
+            .map_err(|e| e.to_string())?;
+        Ok(if lockstep {
+            Pacing::Lockstep
+        } else {
+            Pacing::FreeRunning
+        })
+    }
+
+    /// Lockstep?
+    pub fn is_lockstep(self) -> bool {
+        self == Pacing::Lockstep
+    }
+
+    /// The QoS the tick topics are read with: [`Qos::Lockstep`] in lockstep (reliable,
+    /// transient-local, as the lockstep writers), [`Qos::Default`] free-running (reliable,
+    /// volatile: matches any reliable writer).
+    pub fn input_qos(self) -> Qos {
+        match self {
+            Pacing::Lockstep => Qos::Lockstep,
+            Pacing::FreeRunning => Qos::Default,
+        }
+    }
+
+    /// `lockstep` or `free-running`, for the log.
+    pub fn name(self) -> &'static str {
+        match self {
+            Pacing::Lockstep => "lockstep",
+            Pacing::FreeRunning => "free-running",
+        }
+    }
+}
+
+/// Where an incoming message goes ([`LayerNode::route`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Route<M, S> {
+    /// Into the lockstep join, as kind `kind` (an index into [`LayerNode::JOIN_KINDS`]) of
+    /// tick `tick`.
+    Join {
+        /// Slot of the join.
+        kind: usize,
+        /// Tick it belongs to.
+        tick: u64,
+        /// The message.
+        msg: M,
+    },
+    /// A step of the core is due now, with this input (free-running).
+    Step(S),
+    /// The layer kept the message (e.g. as the latest of its kind); nothing is due.
+    Kept,
+}
+
+/// Why [`LayerNode::save`] is called.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Save {
+    /// After a step, because [`LayerNode::save_due`] said so.
+    Periodic,
+    /// On SIGINT / SIGTERM, the last one.
+    Shutdown,
+}
+
+/// A layer of ESLAS as a ROS 2 node: what the driver [`run`] needs from it.
+///
+/// Hooks with a default do nothing (a layer without persistence leaves them out).
+pub trait LayerNode: Sized + 'static {
+    /// The node's default name (`-r __node:=` renames it).
+    const NAME: &'static str;
+    /// The kinds of the lockstep join, in slot order, by topic (for the log); their
+    /// number is the join's number of slots.
+    const JOIN_KINDS: &'static [&'static str];
+
+    /// What [`LayerNode::load_config`] reads.
+    type Config;
+    /// One message of any subscribed topic (an enum, one variant per topic).
+    type Input: 'static;
+    /// The input of one step of the core.
+    type Step;
+    /// What one step produces, to publish.
+    type Output;
+    /// The node's publishers ([`LayerNode::connect`] makes them).
+    type Publishers;
+
+    /// The configuration hook: the layer's configuration from the node's parameters. An
+    /// error refuses to start.
+    fn load_config(node: &Node) -> Result<Self::Config, String>;
+
+    /// The layer (its core) for `config` and `pacing`. An error refuses to start.
+    fn new(config: Self::Config, pacing: Pacing, node: &Node) -> Result<Self, String>;
+
+    /// Persistence hook: restores what the layer knew, at start, before any topic is
+    /// connected. An error refuses to start (a layer that starts from scratch instead
+    /// logs and returns `Ok`).
+    fn restore(&mut self, _node: &Node) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Subscribes the layer's input topics (through `inputs`) and creates its publishers.
+    fn connect(
+        &self,
+        node: &Node,
+        inputs: &mut Inputs<Self::Input>,
+    ) -> Result<Self::Publishers, NodeError>;
+
+    /// Where `msg` goes under `pacing`.
+    fn route(&mut self, msg: Self::Input, pacing: Pacing) -> Route<Self::Input, Self::Step>;
+
+    /// Lockstep: is tick `tick` complete with these slots (indexed as
+    /// [`LayerNode::JOIN_KINDS`])?
+    fn join_rule(tick: u64, slots: &[Option<Self::Input>]) -> bool;
+
+    /// Lockstep: may the next complete tick be answered now? `false` waits for a later
+    /// message (e.g. the catalog a status names). Default: yes.
+    fn gate(&self, _tick: u64, _slots: &[Option<Self::Input>]) -> bool {
+        true
+    }
+
+    /// Lockstep: the step of one complete tick (`None` skips the tick).
+    fn assemble(&mut self, set: TickSet<Self::Input>) -> Option<Self::Step>;
+
+    /// One step of the core; its warnings go to `warnings`.
+    fn step(&mut self, step: Self::Step, node: &Node, warnings: &mut Warnings) -> Self::Output;
+
+    /// Publishes what a step produced (failures are logged: [`publish_or_log`]).
+    fn publish(
+        &self,
+        out: Self::Output,
+        publishers: &Self::Publishers,
+        node: &Node,
+    ) -> impl Future<Output = ()>;
+
+    /// Persistence hook: is a periodic save due after the step just made? Default: never.
+    fn save_due(&mut self) -> bool {
+        false
+    }
+
+    /// Persistence hook: saves what the layer knows. Default: nothing to save.
+    fn save(&mut self, _node: &Node, _why: Save) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// The subscriptions of a layer node, merged into one stream of the layer's input type
+/// (what [`LayerNode::connect`] fills).
+pub struct Inputs<M> {
+    pacing: Pacing,
+    streams: SelectAll<Pin<Box<dyn Stream<Item = M>>>>,
+}
+
+impl<M: 'static> Inputs<M> {
+    /// No subscription yet.
+    pub fn new(pacing: Pacing) -> Self {
+        Self {
+            pacing,
+            streams: SelectAll::new(),
+        }
+    }
+
+    /// The node's pacing.
+    pub fn pacing(&self) -> Pacing {
+        self.pacing
+    }
+
+    /// Subscribes `topic` (resolved and remapped) with `qos`; each message becomes an input
+    /// through `wrap`. Returns the fully qualified topic name.
+    pub fn subscribe<T>(
+        &mut self,
+        node: &Node,
+        topic: &str,
+        qos: Qos,
+        wrap: fn(T) -> M,
+    ) -> Result<String, NodeError>
+    where
+        T: RosMessage + DeserializeOwned + 'static,
+    {
+        let sub = node.subscription::<T>(topic, qos)?;
+        let fqn = sub.topic().to_string();
+        let stream = futures::stream::unfold(sub, move |sub| async move {
+            let msg = sub.recv().await;
+            Some((wrap(msg), sub))
+        });
+        self.streams.push(Box::pin(stream));
+        Ok(fqn)
+    }
+
+    /// [`Inputs::subscribe`] with the QoS of a tick topic ([`Pacing::input_qos`]).
+    pub fn tick_topic<T>(
+        &mut self,
+        node: &Node,
+        topic: &str,
+        wrap: fn(T) -> M,
+    ) -> Result<String, NodeError>
+    where
+        T: RosMessage + DeserializeOwned + 'static,
+    {
+        self.subscribe(node, topic, self.pacing.input_qos(), wrap)
+    }
+
+    /// The next message of any subscription (`None` when there is none). Cancel-safe.
+    async fn next(&mut self) -> Option<M> {
+        self.streams.next().await
+    }
+}
+
+/// The log of a layer node's warnings: each kind is logged at its 1st, 10th, 100th, ...
+/// occurrence (with the count from the 10th on), so a steady condition does not flood it.
+#[derive(Debug)]
+pub struct Warnings {
+    logger: Logger,
+    counts: HashMap<String, u64>,
+}
+
+impl Warnings {
+    /// Logs through `logger`.
+    pub fn new(logger: Logger) -> Self {
+        Self {
+            logger,
+            counts: HashMap::new(),
+        }
+    }
+
+    /// Counts one `kind` and logs `text` at `level` if the count is a power of ten.
+    pub fn report(&mut self, kind: &str, level: LogLevel, text: &str) {
+        let n = self.counts.entry(kind.to_string()).or_insert(0);
+        *n += 1;
+        if !is_power_of_ten(*n) {
+            return;
+        }
+        if *n == 1 {
+            self.logger.log(level, text, file!(), line!());
+        } else {
+            let msg = format!("{text} ({n} times)");
+            self.logger.log(level, &msg, file!(), line!());
+        }
+    }
+
+    /// [`Warnings::report`] at warn level, the warning's text being its kind.
+    pub fn warn(&mut self, warning: &dyn fmt::Display) {
+        let text = warning.to_string();
+        self.report(&text, LogLevel::Warn, &text);
+    }
+
+    /// How often `kind` was reported.
+    pub fn count(&self, kind: &str) -> u64 {
+        self.counts.get(kind).copied().unwrap_or(0)
+    }
+}
+
+/// 1, 10, 100, ...
+fn is_power_of_ten(n: u64) -> bool {
+    let mut m = n;
+    while m >= 10 && m.is_multiple_of(10) {
+        m /= 10;
+    }
+    m == 1
+}
+
+/// The DDS-free half of the driver's loop: routing and the lockstep join.
+pub struct Dispatch<L: LayerNode> {
+    pacing: Pacing,
+    join: TickJoin<L::Input>,
+}
+
+impl<L: LayerNode> Dispatch<L> {
+    /// An empty join of [`LayerNode::JOIN_KINDS`] under [`LayerNode::join_rule`].
+    pub fn new(pacing: Pacing) -> Self {
+        Self {
+            pacing,
+            join: TickJoin::with_rule(L::JOIN_KINDS.len(), L::join_rule),
+        }
+    }
+
+    /// Routes one message: returns the step due now, if any (free-running). A message for
+    /// the join that is a duplicate or comes after its tick was answered is ignored and
+    /// reported to `warnings`.
+    pub fn receive(
+        &mut self,
+        layer: &mut L,
+        msg: L::Input,
+        warnings: &mut Warnings,
+    ) -> Option<L::Step> {
+        let (kind, tick, msg) = match layer.route(msg, self.pacing) {
+            Route::Kept => return None,
+            Route::Step(step) => return Some(step),
+            Route::Join { kind, tick, msg } => (kind, tick, msg),
+        };
+        let topic = L::JOIN_KINDS.get(kind).copied().unwrap_or("?");
+        match self.join.insert(kind, tick, msg) {
+            Ok(Insert::Accepted) => {}
+            Ok(Insert::Duplicate) => warnings.report(
+                &format!("duplicate {topic}"),
+                LogLevel::Warn,
+                &format!("lockstep: a second {topic} for tick {tick} ignored (the first is kept)"),
+            ),
+            Ok(Insert::Stale) => warnings.report(
+                &format!("stale {topic}"),
+                LogLevel::Warn,
+                &format!("lockstep: {topic} of tick {tick} ignored: that tick is answered"),
+            ),
+            Err(e) => warnings.report("join", LogLevel::Error, &format!("lockstep: {e}")),
+        }
+        None
+    }
+
+    /// Lockstep: the step of the next complete tick that the layer's gate lets through.
+    /// Complete ticks the layer skips are handed out and dropped.
+    pub fn next_ready(&mut self, layer: &mut L) -> Option<L::Step> {
+        loop {
+            let (tick, slots) = self.join.peek_ready()?;
+            if !layer.gate(tick, slots) {
+                return None;
+            }
+            let set = self.join.pop_ready()?;
+            if let Some(step) = layer.assemble(set) {
+                return Some(step);
+            }
+        }
+    }
+}
+
+/// Publishes `msg`; a failure is logged as an error naming the tick (the node goes on).
+pub async fn publish_or_log<T: Serialize>(
+    node: &Node,
+    publisher: &Publisher<T>,
+    msg: T,
+    tick: u64,
+) {
+    if let Err(e) = publisher.publish_async(msg).await {
+        node.error(&format!("tick {tick}: {e}"));
+    }
+}
+
+/// The whole `main` of layer `L`'s node binary (see the module docs). Exit codes: 0
+/// after SIGINT / SIGTERM, 1 on a bad configuration or a failed last save, 2 on a bad
+/// command line.
+pub async fn run<L: LayerNode>() -> ExitCode {
+    run_node(L::NAME, drive::<L>).await
+}
+
+/// [`run`] on a node that exists: configuration, restore, topics, the loop until SIGINT
+/// / SIGTERM, the last save.
+pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
+    let pacing = Pacing::from_params(node.params()).map_err(|e| format!("configuration: {e}"))?;
+    let config = L::load_config(node).map_err(|e| format!("configuration: {e}"))?;
+    let mut layer = L::new(config, pacing, node).map_err(|e| format!("configuration: {e}"))?;
+    node.warn_unused_params();
+    layer.restore(node)?;
+    let mut inputs = Inputs::new(pacing);
+    let publishers = layer
+        .connect(node, &mut inputs)
+        .map_err(|e| e.to_string())?;
+    let mut dispatch = Dispatch::<L>::new(pacing);
+    let mut warnings = Warnings::new(node.logger());
+    let mut stop = std::pin::pin!(shutdown_signal());
+    loop {
+        let msg = tokio::select! {
+            sig = &mut stop => {
+                node.info(&format!("{sig}: shutting down"));
+                break;
+            }
+            msg = inputs.next() => msg,
+        };
+        let Some(msg) = msg else {
+            return Err("no input topic to read".into());
+        };
+        if let Some(step) = dispatch.receive(&mut layer, msg, &mut warnings) {
+            answer(&mut layer, step, node, &publishers, &mut warnings).await;
+        }
+        while let Some(step) = dispatch.next_ready(&mut layer) {
+            answer(&mut layer, step, node, &publishers, &mut warnings).await;
+        }
+    }
+    layer.save(node, Save::Shutdown)
+}
+
+/// One step: the core, its outputs published, a periodic save if one is due.
+async fn answer<L: LayerNode>(
+    layer: &mut L,
+    step: L::Step,
+    node: &Node,
+    publishers: &L::Publishers,
+    warnings: &mut Warnings,
+) {
+    let out = layer.step(step, node, warnings);
+    layer.publish(out, publishers, node).await;
+    if layer.save_due() {
+        if let Err(e) = layer.save(node, Save::Periodic) {
+            node.error(&e);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A layer that joins a "value" (kind 0) and an optional "extra" (kind 1, required
+    /// when the value is odd); free-running, a value steps with the latest extra.
+    struct Toy {
+        latest_extra: Option<u64>,
+        gate_open: bool,
+    }
+
+    #[derive(Debug, Clone, PartialEq)]
+    enum In {
+        Value(u64, u64),
+        Extra(u64, u64),
+    }
+
+    impl LayerNode for Toy {
+        const NAME: &'static str = "toy";
+        const JOIN_KINDS: &'static [&'static str] = &["value", "extra"];
+        type Config = ();
+        type Input = In;
+        type Step = (u64, Option<u64>);
+        type Output = ();
+        type Publishers = ();
+
+        fn load_config(_node: &Node) -> Result<(), String> {
+            Ok(())
+        }
+        fn new(_config: (), _pacing: Pacing, _node: &Node) -> Result<Self, String> {
+            unreachable!("not called in these tests")
+        }
+        fn connect(&self, _node: &Node, _inputs: &mut Inputs<In>) -> Result<(), NodeError> {
+            Ok(())
+        }
+        fn route(&mut self, msg: In, pacing: Pacing) -> Route<In, Self::Step> {
+            match (pacing, msg) {
+                (Pacing::Lockstep, In::Value(t, v)) => Route::Join {
+                    kind: 0,
+                    tick: t,
+                    msg: In::Value(t, v),
+                },
+                (Pacing::Lockstep, In::Extra(t, x)) => Route::Join {
+                    kind: 1,
+                    tick: t,
+                    msg: In::Extra(t, x),
+                },
+                (Pacing::FreeRunning, In::Value(_, v)) => {
+                    Route::Step((v, self.latest_extra.take()))
+                }
+                (Pacing::FreeRunning, In::Extra(_, x)) => {
+                    self.latest_extra = Some(x);
+                    Route::Kept
+                }
+            }
+        }
+        fn join_rule(_tick: u64, slots: &[Option<In>]) -> bool {
+            match &slots[0] {
+                Some(In::Value(_, v)) => v % 2 == 0 || slots[1].is_some(),
+                _ => false,
+            }
+        }
+        fn gate(&self, _tick: u64, _slots: &[Option<In>]) -> bool {
+            self.gate_open
+        }
+        fn assemble(&mut self, mut set: TickSet<In>) -> Option<Self::Step> {
+            let Some(In::Value(_, v)) = set.take(0) else {
+                return None;
+            };
+            let x = match set.take(1) {
+                Some(In::Extra(_, x)) => Some(x),
+                _ => None,
+            };
+            Some((v, x))
+        }
+        fn step(&mut self, _s: Self::Step, _n: &Node, _w: &mut Warnings) {}
+        async fn publish(&self, _out: (), _p: &(), _n: &Node) {}
+    }
+
+    fn toy() -> Toy {
+        Toy {
+            latest_extra: None,
+            gate_open: true,
+        }
+    }
+
+    fn warnings() -> Warnings {
+        Warnings::new(Logger::stderr("toy", LogLevel::Error))
+    }
+
+    /// Feeds `msgs` one by one, collecting every step made (as the driver's loop does).
+    fn feed(
+        d: &mut Dispatch<Toy>,
+        l: &mut Toy,
+        w: &mut Warnings,
+        msgs: Vec<In>,
+    ) -> Vec<(u64, Option<u64>)> {
+        let mut steps = Vec::new();
+        for m in msgs {
+            steps.extend(d.receive(l, m, w));
+            while let Some(s) = d.next_ready(l) {
+                steps.push(s);
+            }
+        }
+        steps
+    }
+
+    #[test]
+    fn lockstep_answers_each_complete_tick_once_in_order() {
+        let (mut d, mut l, mut w) = (Dispatch::<Toy>::new(Pacing::Lockstep), toy(), warnings());
+        let steps = feed(
+            &mut d,
+            &mut l,
+            &mut w,
+            vec![
+                In::Value(1, 3), // odd: waits for its extra
+                In::Value(0, 2),
+                In::Extra(1, 7),
+                In::Value(1, 3), // tick 1 answered: stale
+                In::Value(2, 4),
+                In::Value(2, 4), // tick 2 answered: stale, not duplicate
+            ],
+        );
+        assert_eq!(steps, vec![(2, None), (3, Some(7)), (4, None)]);
+        assert_eq!(w.count("stale value"), 2);
+        // a duplicate in a tick still pending
+        feed(
+            &mut d,
+            &mut l,
+            &mut w,
+            vec![In::Value(3, 5), In::Value(3, 5)],
+        );
+        assert_eq!(w.count("duplicate value"), 1);
+    }
+
+    #[test]
+    fn a_closed_gate_holds_complete_ticks_back() {
+        let (mut d, mut l, mut w) = (Dispatch::<Toy>::new(Pacing::Lockstep), toy(), warnings());
+        l.gate_open = false;
+        assert!(feed(
+            &mut d,
+            &mut l,
+            &mut w,
+            vec![In::Value(0, 2), In::Value(1, 4)]
+        )
+        .is_empty());
+        l.gate_open = true;
+        assert_eq!(feed(&mut d, &mut l, &mut w, vec![]), vec![]);
+        assert_eq!(
+            feed(&mut d, &mut l, &mut w, vec![In::Extra(5, 0)]),
+            vec![(2, None), (4, None)]
+        );
+    }
+
+    #[test]
+    fn free_running_steps_every_trigger_with_the_latest_kept_input() {
+        let (mut d, mut l, mut w) = (Dispatch::<Toy>::new(Pacing::FreeRunning), toy(), warnings());
+        let steps = feed(
+            &mut d,
+            &mut l,
+            &mut w,
+            vec![
+                In::Value(0, 1),
+                In::Extra(0, 9),
+                In::Value(0, 1), // same tick again: free-running steps anyway
+                In::Value(5, 2),
+            ],
+        );
+        assert_eq!(steps, vec![(1, None), (1, Some(9)), (2, None)]);
+    }
+
+    #[test]
+    fn warnings_are_counted_and_logged_at_powers_of_ten() {
+        assert!([1, 10, 100, 1000].iter().all(|n| is_power_of_ten(*n)));
+        assert!(![0, 2, 11, 20, 101, 110].iter().any(|n| is_power_of_ten(*n)));
+        let mut w = warnings();
+        for _ in 0..12 {
+            w.warn(&"x");
+        }
+        assert_eq!(w.count("x"), 12);
+        assert_eq!(w.count("y"), 0);
+    }
+
+    #[test]
+    fn pacing_from_the_lockstep_parameter() {
+        use crate::params::ParamValue;
+        let p = |v| Parameters::from_pairs(vec![("lockstep".into(), v)]);
+        assert_eq!(
+            Pacing::from_params(&Parameters::default()),
+            Ok(Pacing::FreeRunning)
+        );
+        assert_eq!(
+            Pacing::from_params(&p(ParamValue::Bool(true))),
+            Ok(Pacing::Lockstep)
+        );
+        assert!(Pacing::from_params(&p(ParamValue::Integer(1)))
+            .unwrap_err()
+            .contains("lockstep"));
+        assert_eq!(Pacing::Lockstep.input_qos(), Qos::Lockstep);
+        assert_eq!(Pacing::FreeRunning.input_qos(), Qos::Default);
+    }
+}
