@@ -12,7 +12,8 @@
 //! The layer knows no task: a task's drives come from its parameters
 //! ([`MotivationConfig::from_parameters`]) or from a task crate.
 //! The library has no DDS, no wall clock and no threads; the node binary
-//! `eslas_motivation` wraps it.
+//! `eslas_motivation` wraps it ([`node`], feature `node`, default on; without it the
+//! crate builds without DDS).
 
 #![warn(missing_docs)]
 
@@ -20,12 +21,13 @@ pub mod config;
 pub mod core;
 pub mod driver;
 pub mod expression;
+#[cfg(feature = "node")]
+pub mod node;
 pub mod reward;
 
 pub use crate::config::{
     ConfigError, DriveConfig, DriveMode, MissingPolicy, MotivationConfig, DEFAULT_RHO_THETA,
 };
 pub use crate::core::{MotivationCore, MotivationWarning};
-pub use crate::driver::{Handled, Mode, MotivationDriver};
 pub use crate::expression::{Expression, ExpressionError};
 pub use crate::reward::{select_drive, split_reward, wellbeing};
