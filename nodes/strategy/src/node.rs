@@ -305,7 +305,7 @@ mod tests {
 
     fn node() -> StrategyNode {
         let config = StrategyNodeConfig {
-            core: StrategyConfig::default(),
+            core: crate::config::tests::test_config(),
             state_file: None,
             save_period_s: 60.0,
         };
