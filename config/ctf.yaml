@@ -9,47 +9,50 @@
 # --- eslas_sim (sim_bridge) ------------------------------------------------
 eslas_sim:
   ros__parameters:
-    lockstep: false
-    # The CTF world (sim_bridge/src/config.rs documents every parameter and the choices).
-    # SI units, REP 103 frames: arena centred on the origin, x right, y up.
-    seed: 0
+    # The CTF world (eslas_sim::WorldConfig, sim_bridge/src/config.rs, documents every
+    # parameter and its range). SI units, REP 103 frames: arena centred on the origin,
+    # x right, y up, yaw counter-clockwise.
+    seed: 0                      # seed of the puck spawns and the perception noise
     dt_s: 0.1                    # sim time per tick (one step), s
-    physics_substeps: 2
-    start_time_s: 1.0            # sim time at tick 0 (/clock is never 0)
-    arena_width_m: 6.0
+    physics_substeps: 2          # physics steps per tick
+    start_time_s: 1.0            # sim time at tick 0, s (/clock is never 0)
+    arena_width_m: 6.0           # inner arena size, m
     arena_height_m: 6.0
-    wall_thickness_m: 0.5
-    robot_length_m: 0.44         # Pioneer 2-DX as in Stage's pioneer.inc
-    robot_width_m: 0.38
-    robot_mass_kg: 9.0
-    max_speed_mps: 0.5           # effort 100 % tangent
-    max_turn_rate_radps: 1.5707963267948966   # 90 deg/s, effort 100 % rotation
-    max_accel_mps2: 0.5
-    max_turn_accel_radps2: 1.5707963267948966
-    robot_start_x_m: -1.5
+    wall_thickness_m: 0.5        # m
+    robot_length_m: 0.44         # m; Pioneer 2-DX as in Stage's pioneer.inc
+    robot_width_m: 0.38          # m
+    robot_mass_kg: 9.0           # kg
+    max_speed_mps: 0.5           # tangent speed at effort 100 %, m/s
+    max_turn_rate_radps: 1.5707963267948966   # rotation speed at effort 100 %, rad/s (90 deg/s)
+    max_accel_mps2: 0.5          # tangent acceleration bound, m/s^2
+    max_turn_accel_radps2: 1.5707963267948966 # rotational acceleration bound, rad/s^2
+    robot_start_x_m: -1.5        # robot start pose, m, m, rad
     robot_start_y_m: -1.5
     robot_start_yaw_rad: 0.0
-    robot_start_random: false
-    puck_count: 1
-    puck_radius_m: 0.15
-    puck_mass_kg: 0.5
+    robot_start_random: false    # true: start (and reset) at a random free pose instead
+    puck_count: 1                # pucks puck0, puck1, ...
+    puck_radius_m: 0.15          # m
+    puck_mass_kg: 0.5            # kg
     puck_linear_damping: 2.0     # 1/s; no floor friction in top-down 2-D
-    puck_angular_damping: 2.0
-    friction: 0.3
-    puck_restitution: 0.1
-    goal_x_m: 1.5                # goal base: disc; delivered when a puck centre is inside
+    puck_angular_damping: 2.0    # 1/s
+    friction: 0.3                # friction coefficient of every contact
+    puck_restitution: 0.1        # restitution of puck contacts, 0 to 1
+    goal_x_m: 1.5                # goal base: a disc, m; delivered when a puck centre is inside
     goal_y_m: 1.5
     goal_radius_m: 0.5
-    spawn_wall_margin_m: 0.9
-    puck_fence_inset_m: 0.75     # a kerb that stops pucks, not the robot: no puck rests against a wall (0 = none)
-    spawn_goal_clearance_m: 1.5
-    spawn_robot_clearance_m: 0.8
-    spawn_puck_clearance_m: 0.6
-    episode_timeout_s: 600.0     # a push fails (TIMEOUT) after this much sim time
-    noise_angle_rad: 0.02        # Gaussian sigma on perceived angles
-    noise_distance_m: 0.02       # Gaussian sigma on perceived distances
-    # Node (src/bin/eslas_sim.rs): real_time_factor 1 = real time, 0 = as fast as possible
-    # (free-running mode only); the watchdog stops the robot when no command came for this long.
+    spawn_wall_margin_m: 0.9     # least distance of a spawned puck centre from the walls, m
+    puck_fence_inset_m: 0.75     # a kerb this far inside the walls that stops pucks, not the robot, m (off = none)
+    spawn_goal_clearance_m: 1.5  # least distance of a spawned puck from the goal centre, m
+    spawn_robot_clearance_m: 0.8 # ... from the robot, m
+    spawn_puck_clearance_m: 0.6  # ... from the other pucks, m
+    episode_timeout_s: 600.0     # a push fails (TIMEOUT) after this much sim time, s
+    noise_angle_rad: 0.02        # Gaussian sigma on perceived angles, rad (0 = exact)
+    noise_distance_m: 0.02       # Gaussian sigma on perceived distances, m (0 = exact)
+    # The node (eslas_sim::SimNodeConfig): lockstep steps once per motor_effort of the tick;
+    # free-running (lockstep false) runs at real_time_factor x real time (off = as fast as
+    # possible), and the watchdog stops the robot when no command came for
+    # command_timeout_s wall seconds.
+    lockstep: false
     real_time_factor: 1.0
     command_timeout_s: 0.5
 
@@ -154,15 +157,15 @@ eslas_input_abstractor:
   ros__parameters:
     objects: ["goal", "puck0"]
     object_topics: ["goal_pose", "puck0_pose"]   # geometry_msgs/PoseStamped, in frame_id
-    goal_object: "goal"          # goal_distance of the other objects is measured to it
+    goal_object: "goal"          # goal_distance of the other objects is measured to it (off = none)
     odom_topic: "odom"
-    frame_id: "odom"             # "" = no frame check (frames known to coincide)
-    max_age_s: 1.0               # staler object poses are left out
-    period_s: 0.1                # perception period
+    frame_id: "odom"             # frame of every pose (off = no check: frames known to coincide)
+    max_age_s: 1.0               # staler object poses are left out, s (off = never)
+    period_s: 0.1                # perception period, s
 
 # --- eslas_effort_to_twist (sim_bridge): MotorEffort -> cmd_vel for any diff-drive robot
 eslas_effort_to_twist:
   ros__parameters:
-    max_speed_mps: 0.5           # linear.x at effort 100 %
-    max_turn_rate_radps: 1.5707963267948966   # angular.z at effort 100 %
-    stop_after_s: 0.5            # zero Twist once when efforts stop (0 = never)
+    max_speed_mps: 0.5           # linear.x at effort 100 %, m/s
+    max_turn_rate_radps: 1.5707963267948966   # angular.z at effort 100 %, rad/s
+    stop_after_s: 0.5            # zero Twist once when no effort came for this long, wall s (off = never)

@@ -87,7 +87,7 @@ condition=learning; skills=learned
 # skills only (eslas_strategy TrainOffer::UntilSkill; as eslas_experiment's manual condition)
 train_offer=always
 [ "$manual" = 1 ] && { condition=manual; skills=handcrafted; train_offer=until_skill; }
-if [ "$realtime" = 1 ]; then lockstep=false; rtf=1.0; else lockstep=true; rtf=0.0; fi
+if [ "$realtime" = 1 ]; then lockstep=false; rtf=1.0; else lockstep=true; rtf=off; fi
 
 common=(--ros-args --params-file "$root/config/ctf.yaml" -p "lockstep:=$lockstep" "${extra[@]}")
 echo "ctf.sh: $condition, $pushes pushes, seed $seed, $([ "$lockstep" = true ] && echo lockstep || echo 'free-running at real time'); results in $out" >&2

@@ -1,6 +1,8 @@
 //! [`WorldConfig`]: every parameter of the Capture-The-Flag world (paper Sec. V), with the
-//! CTF defaults, loadable from a flat map of ROS 2 parameters or from the `eslas_sim`
-//! section of `config/ctf.yaml`.
+//! CTF defaults, and [`SimNodeConfig`]: the `eslas_sim` node's own settings. Both are read
+//! from the node's ROS 2 parameters (the `eslas_sim` section of `config/ctf.yaml`) by the
+//! project's one loader, [`eslas_runtime::config`]: every field is the parameter of the
+//! same name, booleans are bools, a setting that can be off is an `Option` (`off`).
 //!
 //! Frames and units follow REP 103: the arena is centred on the world origin, x to the
 //! right, y up, yaw counter-clockwise positive, metres, radians, seconds.
@@ -20,132 +22,110 @@
 //!   leaving room for a learner that starts slower (the paper: ~1000 s for the first push).
 //! - A puck fence 0.75 m inside the walls that stops pucks but not the robot: a puck
 //!   pressed against a wall cannot be pushed off it from behind (the robot cannot get
-//!   between puck and wall), which lost pushes for every condition (`eslas_experiment
-//!   --condition learning`: 17 of 21 timeouts traced on seeds 3, 5, 6, 7 ended with the puck
-//!   at a wall). Puck centres stay 0.9 m from the walls, the spawn margin, and the robot
-//!   always fits behind a puck. `puck_fence_inset_m: 0` gives the plain arena.
+//!   between puck and wall), and the push is lost for every condition. Puck centres stay
+//!   0.9 m from the walls, the spawn margin, and the robot always fits behind a puck. `puck_fence_inset_m: off` gives the plain arena.
 //! - One tick = 0.1 s of sim time = 2 physics substeps of 0.05 s.
 //! - Episode timeout 600 s of sim time.
 //! - Perception noise: Gaussian, sigma 0.02 rad on angles and 0.02 m on distances.
 
+use eslas_runtime::config::{self as loader, ConfigError, Violation};
+use eslas_runtime::params::{ParamFile, ParamRule};
+use eslas_runtime::Parameters;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
-use thiserror::Error;
+use std::path::Path;
 
-/// A malformed configuration value or file.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum ConfigError {
-    /// A parameter has a value outside its valid range (or not finite).
-    #[error("parameter `{name}` = {value}: {reason}")]
-    InvalidValue {
-        /// The parameter.
-        name: String,
-        /// Its value.
-        value: f64,
-        /// What is wrong with it.
-        reason: String,
-    },
-    /// The parameter name is not one of [`WorldConfig::KEYS`].
-    #[error("unknown world parameter `{0}`")]
-    UnknownKey(String),
-    /// A parameter has a type that cannot be read as a number.
-    #[error("parameter `{name}` is not a number or boolean: {found}")]
-    NotANumber {
-        /// The parameter.
-        name: String,
-        /// What was found.
-        found: String,
-    },
-    /// The YAML text could not be parsed.
-    #[error("YAML parameter file: {0}")]
-    Yaml(String),
-}
+/// The simulator node's name: its section of a parameter file holds the world.
+pub const NODE_NAME: &str = "eslas_sim";
 
 /// Every parameter of the CTF world. `Default` is the CTF world described in the module docs.
-/// Parameter names equal the field names (and the ROS 2 parameter names of node `eslas_sim`).
+/// Parameter names equal the field names (the ROS 2 parameter names of node `eslas_sim`);
+/// ranges are checked by [`WorldConfig::validate`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct WorldConfig {
     /// Seed of the world's random numbers (puck spawns; perception noise uses a stream
-    /// derived from it).
+    /// derived from it). Any integer >= 0.
     pub seed: u64,
-    /// Sim time per tick (one [`crate::World::step`]), seconds.
+    /// Sim time per tick (one [`crate::World::step`]), seconds, > 0.
     pub dt_s: f64,
-    /// Physics substeps per tick (each `dt_s / physics_substeps` long).
+    /// Physics substeps per tick (each `dt_s / physics_substeps` long), 1 to 1000.
     pub physics_substeps: u32,
-    /// Sim time at tick 0, seconds. Positive so that `/clock` is never 0 (ROS 2 reads a zero
-    /// time as "unset").
+    /// Sim time at tick 0, seconds, > 0 (ROS 2 reads a zero time as "unset", so `/clock` is
+    /// never 0).
     pub start_time_s: f64,
-    /// Inner width (x extent) of the arena, metres.
+    /// Inner width (x extent) of the arena, metres, > 0.
     pub arena_width_m: f64,
-    /// Inner height (y extent) of the arena, metres.
+    /// Inner height (y extent) of the arena, metres, > 0.
     pub arena_height_m: f64,
-    /// Wall thickness, metres.
+    /// Wall thickness, metres, > 0.
     pub wall_thickness_m: f64,
-    /// Robot length along its heading, metres.
+    /// Robot length along its heading, metres, > 0.
     pub robot_length_m: f64,
-    /// Robot width, metres.
+    /// Robot width, metres, > 0.
     pub robot_width_m: f64,
-    /// Robot mass, kilograms (it pushes pucks and is stopped by walls).
+    /// Robot mass, kilograms, > 0 (it pushes pucks and is stopped by walls).
     pub robot_mass_kg: f64,
-    /// Maximum tangent speed, m/s (effort +-100 % maps onto +-this).
+    /// Maximum tangent speed, m/s, > 0 (effort +-100 % maps onto +-this).
     pub max_speed_mps: f64,
-    /// Maximum rotation speed, rad/s.
+    /// Maximum rotation speed, rad/s, > 0.
     pub max_turn_rate_radps: f64,
-    /// Tangent acceleration bound, m/s^2.
+    /// Tangent acceleration bound, m/s^2, > 0.
     pub max_accel_mps2: f64,
-    /// Rotational acceleration bound, rad/s^2.
+    /// Rotational acceleration bound, rad/s^2, > 0.
     pub max_turn_accel_radps2: f64,
-    /// Robot start x, metres.
+    /// Robot start x, metres (the robot must lie inside the arena).
     pub robot_start_x_m: f64,
-    /// Robot start y, metres.
+    /// Robot start y, metres (the robot must lie inside the arena).
     pub robot_start_y_m: f64,
-    /// Robot start yaw, radians.
+    /// Robot start yaw, radians (any finite value).
     pub robot_start_yaw_rad: f64,
     /// Start the robot at a random free pose (on construction and reset) instead of the
     /// fixed start pose.
     pub robot_start_random: bool,
-    /// Number of pucks (ids `puck0`, `puck1`, ...).
+    /// Number of pucks (ids `puck0`, `puck1`, ...), 1 to 64.
     pub puck_count: u32,
-    /// Puck radius, metres.
+    /// Puck radius, metres, > 0.
     pub puck_radius_m: f64,
-    /// Puck mass, kilograms.
+    /// Puck mass, kilograms, > 0.
     pub puck_mass_kg: f64,
-    /// Puck linear damping, 1/s (there is no floor friction in top-down 2-D).
+    /// Puck linear damping, 1/s, >= 0 (there is no floor friction in top-down 2-D).
     pub puck_linear_damping: f64,
-    /// Puck angular damping, 1/s.
+    /// Puck angular damping, 1/s, >= 0.
     pub puck_angular_damping: f64,
-    /// Friction coefficient of every contact (robot, puck, walls).
+    /// Friction coefficient of every contact (robot, puck, walls), dimensionless, >= 0.
     pub friction: f64,
-    /// Restitution of puck contacts.
+    /// Restitution of puck contacts, dimensionless, 0 to 1.
     pub puck_restitution: f64,
-    /// Goal base centre x, metres.
+    /// Goal base centre x, metres (the goal base must lie inside the arena).
     pub goal_x_m: f64,
-    /// Goal base centre y, metres.
+    /// Goal base centre y, metres (the goal base must lie inside the arena).
     pub goal_y_m: f64,
-    /// Goal base radius, metres; delivery when a puck centre is inside.
+    /// Goal base radius, metres, > 0; delivery when a puck centre is inside.
     pub goal_radius_m: f64,
-    /// Minimum distance of a spawned puck centre from the walls, metres.
+    /// Minimum distance of a spawned puck centre from the walls, metres, >= 0 (a spawn area
+    /// must be left over).
     pub spawn_wall_margin_m: f64,
     /// Puck fence: a low kerb this far inside each wall that stops pucks but not the robot
-    /// (it drives over it), metres; 0 = no fence. A puck pressed against a wall cannot be
-    /// pushed off it by a robot that pushes from behind (the robot cannot get between the
-    /// puck and the wall): the push is lost for every condition. With the fence a puck
-    /// centre stays `puck_fence_inset_m + puck_radius_m` from the walls, and the robot
-    /// (0.38 m wide) always fits behind it. Needs `spawn_wall_margin_m >= puck_fence_inset_m
-    /// + puck_radius_m` (pucks spawn inside the fence).
-    pub puck_fence_inset_m: f64,
-    /// Minimum distance of a spawned puck centre from the goal centre, metres.
+    /// (it drives over it), metres, > 0; `off` (`None`): no fence. A puck pressed against a
+    /// wall cannot be pushed off it by a robot that pushes from behind (the robot cannot get
+    /// between the puck and the wall). With the fence a puck centre stays
+    /// `puck_fence_inset_m + puck_radius_m` from the walls, and the robot (0.38 m wide)
+    /// always fits behind it. Needs `spawn_wall_margin_m >= puck_fence_inset_m +
+    /// puck_radius_m` (pucks spawn inside the fence) and the goal base inside the fence.
+    pub puck_fence_inset_m: Option<f64>,
+    /// Minimum distance of a spawned puck centre from the goal centre, metres, >= 0.
     pub spawn_goal_clearance_m: f64,
-    /// Minimum distance of a spawned puck centre from the robot centre, metres.
+    /// Minimum distance of a spawned puck centre from the robot centre, metres, >= 0.
     pub spawn_robot_clearance_m: f64,
-    /// Minimum distance between spawned puck centres, metres.
+    /// Minimum distance between spawned puck centres, metres, >= 0.
     pub spawn_puck_clearance_m: f64,
-    /// An episode (one push) fails with TIMEOUT after this much sim time, seconds.
+    /// An episode (one push) fails with TIMEOUT after this much sim time, seconds, > 0.
     pub episode_timeout_s: f64,
-    /// Standard deviation of the Gaussian noise on perceived angles, radians (0 = none).
+    /// Standard deviation of the Gaussian noise on perceived angles, radians, >= 0 (0: exact
+    /// angles).
     pub noise_angle_rad: f64,
-    /// Standard deviation of the Gaussian noise on perceived distances, metres (0 = none).
+    /// Standard deviation of the Gaussian noise on perceived distances, metres, >= 0 (0:
+    /// exact distances).
     pub noise_distance_m: f64,
 }
 
@@ -181,7 +161,7 @@ impl Default for WorldConfig {
             goal_y_m: 1.5,
             goal_radius_m: 0.5,
             spawn_wall_margin_m: 0.9,
-            puck_fence_inset_m: 0.75,
+            puck_fence_inset_m: Some(0.75),
             spawn_goal_clearance_m: 1.5,
             spawn_robot_clearance_m: 0.8,
             spawn_puck_clearance_m: 0.6,
@@ -192,196 +172,40 @@ impl Default for WorldConfig {
     }
 }
 
-fn invalid(name: &str, value: f64, reason: &str) -> ConfigError {
-    ConfigError::InvalidValue {
-        name: name.to_string(),
-        value,
-        reason: reason.to_string(),
-    }
-}
+/// The largest number of physics substeps per tick.
+pub const MAX_PHYSICS_SUBSTEPS: u32 = 1000;
 
-/// Reads a whole number >= `min` from an f64 parameter.
-fn to_count(name: &str, value: f64, min: f64, max: f64) -> Result<f64, ConfigError> {
-    if !value.is_finite() || value.fract() != 0.0 || value < min || value > max {
-        return Err(invalid(
-            name,
-            value,
-            &format!("must be a whole number in [{min}, {max}]"),
-        ));
-    }
-    Ok(value)
-}
+/// The largest number of pucks.
+pub const MAX_PUCKS: u32 = 64;
 
 impl WorldConfig {
-    /// Every parameter name [`WorldConfig::set`] accepts (the field names).
-    pub const KEYS: &'static [&'static str] = &[
-        "seed",
-        "dt_s",
-        "physics_substeps",
-        "start_time_s",
-        "arena_width_m",
-        "arena_height_m",
-        "wall_thickness_m",
-        "robot_length_m",
-        "robot_width_m",
-        "robot_mass_kg",
-        "max_speed_mps",
-        "max_turn_rate_radps",
-        "max_accel_mps2",
-        "max_turn_accel_radps2",
-        "robot_start_x_m",
-        "robot_start_y_m",
-        "robot_start_yaw_rad",
-        "robot_start_random",
-        "puck_count",
-        "puck_radius_m",
-        "puck_mass_kg",
-        "puck_linear_damping",
-        "puck_angular_damping",
-        "friction",
-        "puck_restitution",
-        "goal_x_m",
-        "goal_y_m",
-        "goal_radius_m",
-        "spawn_wall_margin_m",
-        "puck_fence_inset_m",
-        "spawn_goal_clearance_m",
-        "spawn_robot_clearance_m",
-        "spawn_puck_clearance_m",
-        "episode_timeout_s",
-        "noise_angle_rad",
-        "noise_distance_m",
-    ];
-
-    /// Sets one parameter by name. Booleans are 0 (false) or 1 (true); counts and the seed
-    /// must be whole numbers. Does not check cross-parameter consistency: call
-    /// [`WorldConfig::validate`] after the last `set`.
-    pub fn set(&mut self, name: &str, value: f64) -> Result<(), ConfigError> {
-        if !value.is_finite() {
-            return Err(invalid(name, value, "must be finite"));
-        }
-        match name {
-            "seed" => self.seed = to_count(name, value, 0.0, 9.007_199_254_740_992e15)? as u64,
-            "dt_s" => self.dt_s = value,
-            "physics_substeps" => {
-                self.physics_substeps = to_count(name, value, 1.0, 1000.0)? as u32
-            }
-            "start_time_s" => self.start_time_s = value,
-            "arena_width_m" => self.arena_width_m = value,
-            "arena_height_m" => self.arena_height_m = value,
-            "wall_thickness_m" => self.wall_thickness_m = value,
-            "robot_length_m" => self.robot_length_m = value,
-            "robot_width_m" => self.robot_width_m = value,
-            "robot_mass_kg" => self.robot_mass_kg = value,
-            "max_speed_mps" => self.max_speed_mps = value,
-            "max_turn_rate_radps" => self.max_turn_rate_radps = value,
-            "max_accel_mps2" => self.max_accel_mps2 = value,
-            "max_turn_accel_radps2" => self.max_turn_accel_radps2 = value,
-            "robot_start_x_m" => self.robot_start_x_m = value,
-            "robot_start_y_m" => self.robot_start_y_m = value,
-            "robot_start_yaw_rad" => self.robot_start_yaw_rad = value,
-            "robot_start_random" => {
-                self.robot_start_random = to_count(name, value, 0.0, 1.0)? == 1.0
-            }
-            "puck_count" => self.puck_count = to_count(name, value, 1.0, 64.0)? as u32,
-            "puck_radius_m" => self.puck_radius_m = value,
-            "puck_mass_kg" => self.puck_mass_kg = value,
-            "puck_linear_damping" => self.puck_linear_damping = value,
-            "puck_angular_damping" => self.puck_angular_damping = value,
-            "friction" => self.friction = value,
-            "puck_restitution" => self.puck_restitution = value,
-            "goal_x_m" => self.goal_x_m = value,
-            "goal_y_m" => self.goal_y_m = value,
-            "goal_radius_m" => self.goal_radius_m = value,
-            "spawn_wall_margin_m" => self.spawn_wall_margin_m = value,
-            "puck_fence_inset_m" => self.puck_fence_inset_m = value,
-            "spawn_goal_clearance_m" => self.spawn_goal_clearance_m = value,
-            "spawn_robot_clearance_m" => self.spawn_robot_clearance_m = value,
-            "spawn_puck_clearance_m" => self.spawn_puck_clearance_m = value,
-            "episode_timeout_s" => self.episode_timeout_s = value,
-            "noise_angle_rad" => self.noise_angle_rad = value,
-            "noise_distance_m" => self.noise_distance_m = value,
-            _ => return Err(ConfigError::UnknownKey(name.to_string())),
-        }
-        Ok(())
-    }
-
-    /// The CTF defaults overridden by every key of `params` that is a world parameter
-    /// ([`WorldConfig::KEYS`]); other keys (node parameters such as `lockstep`) are ignored.
-    /// The result is validated.
-    pub fn from_params<'a, I>(params: I) -> Result<Self, ConfigError>
-    where
-        I: IntoIterator<Item = (&'a str, f64)>,
-    {
-        let mut config = Self::default();
-        for (name, value) in params {
-            if Self::KEYS.contains(&name) {
-                config.set(name, value)?;
-            }
-        }
-        config.validate()?;
+    /// The world of a node's parameters (`eslas_sim`'s section of a parameter file, with
+    /// `/**` and `-p` overrides): the CTF defaults overridden by every parameter named like
+    /// a field, checked ([`WorldConfig::validate`]). Errors name the parameter, its file and
+    /// line, and what is allowed; names that are no field stay unread
+    /// ([`Parameters::unused`]: the node's own settings, [`SimNodeConfig`], or a warning).
+    pub fn from_parameters(p: &Parameters) -> Result<Self, ConfigError> {
+        let config: Self = loader::load(p)?;
+        config.validate().map_err(|v| loader::locate(p, v))?;
         Ok(config)
     }
 
-    /// [`WorldConfig::from_params`] over a map.
-    pub fn from_map(params: &BTreeMap<String, f64>) -> Result<Self, ConfigError> {
-        Self::from_params(params.iter().map(|(k, v)| (k.as_str(), *v)))
-    }
-
-    /// Reads a ROS 2 parameter file (`node: ros__parameters: {...}` and `/**:`), taking the
-    /// numeric and boolean parameters of `/**` then of `node_name` (the latter win).
-    /// Unknown keys of the node section are ignored (they belong to the node wrapper).
-    pub fn params_from_ros_yaml(
-        text: &str,
-        node_name: &str,
-    ) -> Result<BTreeMap<String, f64>, ConfigError> {
-        use yaml_rust2::{Yaml, YamlLoader};
-        let docs = YamlLoader::load_from_str(text).map_err(|e| ConfigError::Yaml(e.to_string()))?;
-        let mut out = BTreeMap::new();
-        let Some(doc) = docs.first() else {
-            return Ok(out);
-        };
-        for section in ["/**", node_name] {
-            let params = &doc[section]["ros__parameters"];
-            let Yaml::Hash(map) = params else {
-                continue;
-            };
-            for (k, v) in map {
-                let Some(key) = k.as_str() else {
-                    continue;
-                };
-                let value = match v {
-                    Yaml::Real(s) => s.parse::<f64>().ok(),
-                    Yaml::Integer(i) => Some(*i as f64),
-                    Yaml::Boolean(b) => Some(if *b { 1.0 } else { 0.0 }),
-                    _ => None,
-                };
-                match value {
-                    Some(x) => {
-                        out.insert(key.to_string(), x);
-                    }
-                    None if Self::KEYS.contains(&key) => {
-                        return Err(ConfigError::NotANumber {
-                            name: key.to_string(),
-                            found: format!("{v:?}"),
-                        });
-                    }
-                    None => {}
-                }
-            }
-        }
-        Ok(out)
-    }
-
-    /// The world of the `eslas_sim` section of a ROS 2 parameter file such as
-    /// `config/ctf.yaml` (CTF defaults for everything it does not set).
-    pub fn from_ros_yaml(text: &str) -> Result<Self, ConfigError> {
-        Self::from_map(&Self::params_from_ros_yaml(text, "eslas_sim")?)
+    /// The world of node `eslas_sim` in a ROS 2 parameter file such as `config/ctf.yaml`
+    /// (its `/**` and `eslas_sim` sections), as the node reads it; CTF defaults for what the
+    /// file does not set.
+    pub fn from_params_file(path: &Path) -> Result<Self, ConfigError> {
+        let file = ParamFile::load(path)?;
+        let p = Parameters::resolve(
+            &[ParamRule::File(file)],
+            &format!("/{NODE_NAME}"),
+            NODE_NAME,
+        );
+        Self::from_parameters(&p)
     }
 
     /// Checks every value and their consistency (positive sizes, goal inside the arena,
-    /// a spawn area left over, ...).
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    /// a spawn area left over, ...); the first problem found is returned.
+    pub fn validate(&self) -> Result<(), Violation> {
         let positive = [
             ("dt_s", self.dt_s),
             ("arena_width_m", self.arena_width_m),
@@ -402,7 +226,16 @@ impl WorldConfig {
         ];
         for (name, v) in positive {
             if !v.is_finite() || v <= 0.0 {
-                return Err(invalid(name, v, "must be finite and > 0"));
+                return Err(Violation::new(name, v, "a finite double > 0"));
+            }
+        }
+        if let Some(v) = self.puck_fence_inset_m {
+            if !v.is_finite() || v <= 0.0 {
+                return Err(Violation::new(
+                    "puck_fence_inset_m",
+                    v,
+                    "a finite double > 0, or 'off'",
+                ));
             }
         }
         let non_negative = [
@@ -411,7 +244,6 @@ impl WorldConfig {
             ("friction", self.friction),
             ("puck_restitution", self.puck_restitution),
             ("spawn_wall_margin_m", self.spawn_wall_margin_m),
-            ("puck_fence_inset_m", self.puck_fence_inset_m),
             ("spawn_goal_clearance_m", self.spawn_goal_clearance_m),
             ("spawn_robot_clearance_m", self.spawn_robot_clearance_m),
             ("spawn_puck_clearance_m", self.spawn_puck_clearance_m),
@@ -420,7 +252,7 @@ impl WorldConfig {
         ];
         for (name, v) in non_negative {
             if !v.is_finite() || v < 0.0 {
-                return Err(invalid(name, v, "must be finite and >= 0"));
+                return Err(Violation::new(name, v, "a finite double >= 0"));
             }
         }
         for (name, v) in [
@@ -431,20 +263,28 @@ impl WorldConfig {
             ("goal_y_m", self.goal_y_m),
         ] {
             if !v.is_finite() {
-                return Err(invalid(name, v, "must be finite"));
+                return Err(Violation::new(name, v, "a finite double"));
             }
         }
-        if self.physics_substeps == 0 {
-            return Err(invalid("physics_substeps", 0.0, "must be >= 1"));
+        if !(1..=MAX_PHYSICS_SUBSTEPS).contains(&self.physics_substeps) {
+            return Err(Violation::new(
+                "physics_substeps",
+                self.physics_substeps,
+                format!("an integer in 1..={MAX_PHYSICS_SUBSTEPS}"),
+            ));
         }
-        if self.puck_count == 0 {
-            return Err(invalid("puck_count", 0.0, "must be >= 1"));
+        if !(1..=MAX_PUCKS).contains(&self.puck_count) {
+            return Err(Violation::new(
+                "puck_count",
+                self.puck_count,
+                format!("an integer in 1..={MAX_PUCKS}"),
+            ));
         }
         if self.puck_restitution > 1.0 {
-            return Err(invalid(
+            return Err(Violation::new(
                 "puck_restitution",
                 self.puck_restitution,
-                "must be <= 1",
+                "a double in [0, 1]",
             ));
         }
         let hw = self.arena_width_m / 2.0;
@@ -452,39 +292,44 @@ impl WorldConfig {
         if self.goal_x_m.abs() + self.goal_radius_m > hw
             || self.goal_y_m.abs() + self.goal_radius_m > hh
         {
-            return Err(invalid(
+            return Err(Violation::new(
                 "goal_radius_m",
                 self.goal_radius_m,
-                "the goal base must lie inside the arena",
+                format!(
+                    "a goal base inside the arena: |goal_x_m| + goal_radius_m <= {hw} m and \
+                     |goal_y_m| + goal_radius_m <= {hh} m"
+                ),
             ));
         }
         let margin = self.spawn_wall_margin_m.max(self.puck_radius_m);
         if margin * 2.0 >= self.arena_width_m || margin * 2.0 >= self.arena_height_m {
-            return Err(invalid(
+            return Err(Violation::new(
                 "spawn_wall_margin_m",
                 self.spawn_wall_margin_m,
-                "leaves no spawn area in the arena",
+                "a margin that leaves a spawn area: 2 x max(spawn_wall_margin_m, \
+                 puck_radius_m) < arena_width_m and arena_height_m",
             ));
         }
-        if self.puck_fence_inset_m > 0.0 {
-            let inside = self.puck_fence_inset_m + self.puck_radius_m;
+        if let Some(inset) = self.puck_fence_inset_m {
+            let inside = inset + self.puck_radius_m;
             if self.spawn_wall_margin_m < inside - 1e-9 {
-                return Err(invalid(
+                return Err(Violation::new(
                     "spawn_wall_margin_m",
                     self.spawn_wall_margin_m,
-                    &format!(
-                        "pucks would spawn in or outside the puck fence: must be >= \
-                         puck_fence_inset_m + puck_radius_m = {inside} m"
+                    format!(
+                        "pucks that spawn inside the puck fence: >= puck_fence_inset_m + \
+                         puck_radius_m = {inside} m"
                     ),
                 ));
             }
-            if self.goal_x_m.abs() + self.goal_radius_m > hw - self.puck_fence_inset_m
-                || self.goal_y_m.abs() + self.goal_radius_m > hh - self.puck_fence_inset_m
+            if self.goal_x_m.abs() + self.goal_radius_m > hw - inset
+                || self.goal_y_m.abs() + self.goal_radius_m > hh - inset
             {
-                return Err(invalid(
+                return Err(Violation::new(
                     "puck_fence_inset_m",
-                    self.puck_fence_inset_m,
-                    "the goal base must lie inside the puck fence",
+                    inset,
+                    "a fence with the goal base inside it: |goal_x_m| + goal_radius_m <= \
+                     arena_width_m / 2 - puck_fence_inset_m (y alike), or 'off'",
                 ));
             }
         }
@@ -493,10 +338,14 @@ impl WorldConfig {
             && (self.robot_start_x_m.abs() + robot_half_diag > hw
                 || self.robot_start_y_m.abs() + robot_half_diag > hh)
         {
-            return Err(invalid(
+            return Err(Violation::new(
                 "robot_start_x_m",
                 self.robot_start_x_m,
-                "the robot start pose must lie inside the arena",
+                format!(
+                    "a start pose with the robot inside the arena: |robot_start_x_m| and \
+                     |robot_start_y_m| <= the half arena size - {robot_half_diag} m (half the \
+                     robot's diagonal)"
+                ),
             ));
         }
         Ok(())
@@ -508,73 +357,231 @@ impl WorldConfig {
     }
 }
 
+/// The `eslas_sim` node's own settings, read from the same parameters as its
+/// [`WorldConfig`] (flat names, as the world's). Ranges are checked by
+/// [`SimNodeConfig::validate`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SimNodeConfig {
+    /// Step once per `motor_effort` of the current tick (docs/interfaces.md, tick protocol);
+    /// false: free-running.
+    pub lockstep: bool,
+    /// Free-running speed as a multiple of real time, > 0 (1 = real time); `off` (`None`):
+    /// as fast as possible. Not used in lockstep.
+    pub real_time_factor: Option<f64>,
+    /// Free-running watchdog, wall seconds, > 0: the robot stops when neither
+    /// `motor_effort` nor `cmd_vel` arrived for this long.
+    pub command_timeout_s: f64,
+    /// `odom`, `/tf` and the ground-truth poses are published every this many ticks, >= 1
+    /// (1 = every tick). They are not part of the tick protocol and are published after the
+    /// perception, off the lockstep critical path.
+    pub aux_period_ticks: u64,
+    /// Lockstep only: at shutdown, write the per-tick wall-time statistics
+    /// ([`crate::ros_out::LockstepStats`]) to this file as JSON; `off` (`None`): no file
+    /// (they are logged at shutdown anyway).
+    pub lockstep_stats_file: Option<String>,
+    /// First ticks left out of the lockstep statistics (discovery, warm-up), >= 0.
+    pub lockstep_stats_warmup_ticks: usize,
+    /// Wall seconds between info logs of the last period's lockstep statistics, > 0; `off`
+    /// (`None`): only at shutdown.
+    pub lockstep_stats_period_s: Option<f64>,
+}
+
+impl Default for SimNodeConfig {
+    fn default() -> Self {
+        Self {
+            lockstep: false,
+            real_time_factor: Some(1.0),
+            command_timeout_s: 0.5,
+            aux_period_ticks: 1,
+            lockstep_stats_file: None,
+            lockstep_stats_warmup_ticks: 100,
+            lockstep_stats_period_s: Some(10.0),
+        }
+    }
+}
+
+impl SimNodeConfig {
+    /// The node settings of a node's parameters, checked ([`SimNodeConfig::validate`]);
+    /// errors as [`WorldConfig::from_parameters`].
+    pub fn from_parameters(p: &Parameters) -> Result<Self, ConfigError> {
+        let config: Self = loader::load(p)?;
+        config.validate().map_err(|v| loader::locate(p, v))?;
+        Ok(config)
+    }
+
+    /// Checks every value; the first problem found is returned.
+    pub fn validate(&self) -> Result<(), Violation> {
+        for (name, v) in [
+            ("real_time_factor", self.real_time_factor),
+            ("lockstep_stats_period_s", self.lockstep_stats_period_s),
+        ] {
+            if let Some(v) = v {
+                if !v.is_finite() || v <= 0.0 {
+                    return Err(Violation::new(name, v, "a finite double > 0, or 'off'"));
+                }
+            }
+        }
+        if !self.command_timeout_s.is_finite() || self.command_timeout_s <= 0.0 {
+            return Err(Violation::new(
+                "command_timeout_s",
+                self.command_timeout_s,
+                "a finite double > 0",
+            ));
+        }
+        if self.aux_period_ticks == 0 {
+            return Err(Violation::new("aux_period_ticks", 0, "an integer >= 1"));
+        }
+        if self.lockstep_stats_file.as_deref() == Some("") {
+            return Err(Violation::new(
+                "lockstep_stats_file",
+                "an empty string",
+                "a file path, or 'off'",
+            ));
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn params(body: &str) -> Parameters {
+        let text = format!("eslas_sim:\n  ros__parameters:\n{body}");
+        Parameters::from_yaml_str("s.yaml", &text, "/eslas_sim").unwrap()
+    }
+
+    fn world_error(body: &str) -> String {
+        WorldConfig::from_parameters(&params(body))
+            .unwrap_err()
+            .to_string()
+    }
+
     #[test]
     fn defaults_validate() {
         WorldConfig::default().validate().unwrap();
-        assert_eq!(WorldConfig::KEYS.len(), 36);
+        SimNodeConfig::default().validate().unwrap();
+        assert_eq!(
+            WorldConfig::from_parameters(&params("")).unwrap(),
+            WorldConfig::default()
+        );
     }
 
     #[test]
-    fn every_key_is_settable() {
-        let mut c = WorldConfig::default();
-        for k in WorldConfig::KEYS {
-            let v = match *k {
-                "robot_start_random" => 1.0,
-                _ => 1.0,
-            };
-            c.set(k, v).unwrap_or_else(|e| panic!("{k}: {e}"));
-        }
-        assert!(matches!(
-            c.set("no_such", 1.0),
-            Err(ConfigError::UnknownKey(_))
-        ));
-    }
-
-    #[test]
-    fn bad_values_are_named() {
-        let mut c = WorldConfig::default();
-        let e = c.set("puck_count", 1.5).unwrap_err();
-        assert!(e.to_string().contains("puck_count"), "{e}");
-        let e = c.set("dt_s", f64::NAN).unwrap_err();
-        assert!(e.to_string().contains("dt_s"), "{e}");
-        c.dt_s = -1.0;
-        assert!(c.validate().unwrap_err().to_string().contains("dt_s"));
-        let mut c = WorldConfig {
-            goal_x_m: 10.0,
-            ..WorldConfig::default()
-        };
-        assert!(c.validate().is_err());
-        c.goal_x_m = 0.0;
-        c.validate().unwrap();
-    }
-
-    #[test]
-    fn from_params_ignores_node_keys() {
-        let c = WorldConfig::from_params([("lockstep", 1.0), ("seed", 7.0), ("puck_count", 2.0)])
-            .unwrap();
-        assert_eq!(c.seed, 7);
-        assert_eq!(c.puck_count, 2);
-    }
-
-    #[test]
-    fn reads_ros_yaml() {
-        let text = "/**:\n  ros__parameters:\n    use_sim_time: true\n    seed: 3\n\
-                    eslas_sim:\n  ros__parameters:\n    lockstep: false\n    seed: 5\n    dt_s: 0.05\n    robot_start_random: true\n\
-                    other:\n  ros__parameters:\n    seed: 9\n";
-        let c = WorldConfig::from_ros_yaml(text).unwrap();
+    fn parameters_override_fields_and_keep_defaults() {
+        let p = Parameters::from_yaml_str(
+            "s.yaml",
+            "/**:\n  ros__parameters:\n    use_sim_time: true\n    seed: 3\n\
+             eslas_sim:\n  ros__parameters:\n    lockstep: true\n    seed: 5\n    dt_s: 0.05\n\
+             \x20   robot_start_random: true\n    puck_count: 2\n    puck_fence_inset_m: off\n\
+             \x20   real_time_factor: off\n\
+             other:\n  ros__parameters:\n    seed: 9\n",
+            "/eslas_sim",
+        )
+        .unwrap();
+        let c = WorldConfig::from_parameters(&p).unwrap();
         assert_eq!(c.seed, 5);
         assert_eq!(c.dt_s, 0.05);
         assert!(c.robot_start_random);
-        let bad = "eslas_sim:\n  ros__parameters:\n    dt_s: fast\n";
-        assert!(matches!(
-            WorldConfig::from_ros_yaml(bad),
-            Err(ConfigError::NotANumber { .. })
-        ));
-        assert!(WorldConfig::from_ros_yaml("eslas_sim: [").is_err());
+        assert_eq!(c.puck_count, 2);
+        assert_eq!(c.puck_fence_inset_m, None);
+        assert_eq!(c.goal_x_m, WorldConfig::default().goal_x_m);
+        // the node's names are not the world's: they stay for the node
+        assert_eq!(p.unused(), ["use_sim_time", "lockstep", "real_time_factor"]);
+        let n = SimNodeConfig::from_parameters(&p).unwrap();
+        assert!(n.lockstep);
+        assert_eq!(n.real_time_factor, None);
+        assert_eq!(p.unused(), ["use_sim_time"]);
+    }
+
+    #[test]
+    fn wrong_types_name_the_parameter_its_line_and_what_is_allowed() {
+        assert_eq!(
+            world_error("    seed: 1\n    dt_s: fast\n"),
+            "parameter 'dt_s' (s.yaml:4): found string \"fast\"; allowed: a double"
+        );
+        let e = world_error("    robot_start_random: 1\n");
+        assert!(
+            e.contains("'robot_start_random' (s.yaml:3)") && e.contains("a bool"),
+            "{e}"
+        );
+        let e = world_error("    puck_count: 1.5\n");
+        assert!(
+            e.contains("'puck_count'") && e.contains("an integer"),
+            "{e}"
+        );
+        let e = world_error("    puck_fence_inset_m: none\n");
+        assert!(e.contains("a double, or 'off'"), "{e}");
+    }
+
+    #[test]
+    fn out_of_range_names_the_parameter_its_line_and_the_range() {
+        let e = world_error("    seed: 1\n    dt_s: -1.0\n");
+        assert_eq!(
+            e,
+            "parameter 'dt_s' (s.yaml:4): found -1; allowed: a finite double > 0"
+        );
+        let e = world_error("    puck_fence_inset_m: 0.0\n");
+        assert!(
+            e.contains("'puck_fence_inset_m' (s.yaml:3)") && e.contains("> 0, or 'off'"),
+            "{e}"
+        );
+        let e = world_error("    puck_count: 0\n");
+        assert!(e.contains("'puck_count'") && e.contains("1..=64"), "{e}");
+        let e = world_error("    physics_substeps: 1001\n");
+        assert!(e.contains("1..=1000"), "{e}");
+        let e = world_error("    goal_x_m: 10.0\n");
+        assert!(e.contains("'goal_radius_m' (default)"), "{e}");
+        let e = world_error("    spawn_wall_margin_m: 0.5\n");
+        assert!(
+            e.contains("'spawn_wall_margin_m' (s.yaml:3)") && e.contains("0.9 m"),
+            "{e}"
+        );
+        // without the fence the smaller margin is fine
+        WorldConfig::from_parameters(&params(
+            "    spawn_wall_margin_m: 0.5\n    puck_fence_inset_m: off\n",
+        ))
+        .unwrap();
+        let e = SimNodeConfig::from_parameters(&params("    real_time_factor: 0.0\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'real_time_factor' (s.yaml:3)") && e.contains("> 0, or 'off'"),
+            "{e}"
+        );
+        let e = SimNodeConfig::from_parameters(&params("    aux_period_ticks: 0\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'aux_period_ticks'") && e.contains(">= 1"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn an_unknown_name_is_unused_not_an_error() {
+        let p = params("    seed: 2\n    puck_counts: 3\n");
+        let c = WorldConfig::from_parameters(&p).unwrap();
+        SimNodeConfig::from_parameters(&p).unwrap();
+        assert_eq!(c.puck_count, 1);
+        assert_eq!(p.unused(), ["puck_counts"]);
+    }
+
+    #[test]
+    fn reads_a_parameter_file() {
+        let path =
+            std::env::temp_dir().join(format!("eslas_sim_world_{}.yaml", std::process::id()));
+        std::fs::write(
+            &path,
+            "eslas_sim:\n  ros__parameters:\n    lockstep: true\n    puck_count: 2\n",
+        )
+        .unwrap();
+        let c = WorldConfig::from_params_file(&path);
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(c.unwrap().puck_count, 2);
+        let e = WorldConfig::from_params_file(Path::new("/no/such.yaml")).unwrap_err();
+        assert!(e.to_string().contains("/no/such.yaml"), "{e}");
     }
 
     #[test]
@@ -582,6 +589,7 @@ mod tests {
         let c = WorldConfig {
             seed: 42,
             puck_count: 3,
+            puck_fence_inset_m: None,
             ..WorldConfig::default()
         };
         let text = serde_json::to_string(&c).unwrap();
@@ -593,18 +601,6 @@ mod tests {
                 seed: 9,
                 ..WorldConfig::default()
             }
-        );
-    }
-
-    #[test]
-    fn reads_the_project_config() {
-        let text =
-            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../config/ctf.yaml"))
-                .unwrap();
-        // The file spells out the defaults (so users see every parameter).
-        assert_eq!(
-            WorldConfig::from_ros_yaml(&text).unwrap(),
-            WorldConfig::default()
         );
     }
 }

@@ -15,7 +15,8 @@
 //! }
 //! ```
 //!
-//! - [`config`]: [`WorldConfig`], every world parameter (defaults = the CTF world).
+//! - [`config`]: [`WorldConfig`], every world parameter (defaults = the CTF world), and
+//!   [`SimNodeConfig`], the node's own settings, both read by `eslas_runtime::config`.
 //! - [`world`]: [`World`] (step, perception, episodes, ground truth), [`WorldError`].
 //! - [`render`]: PNG pictures of episodes.
 //! - [`ros_out`]: the node's ROS 2 messages (clock, odom, tf, ground truth) and command watchdog.
@@ -34,7 +35,7 @@ pub mod world;
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::MotorEffort;
 
-pub use config::{ConfigError, WorldConfig};
+pub use config::{SimNodeConfig, WorldConfig};
 pub use geom::{approach_path, wrap_angle, ApproachGeometry, ApproachPath, Pose2D};
 pub use world::{
     approach_id, approach_tuples, effort_to_speeds, puck_id, Goal, GroundTruth, StepReport, World,

@@ -114,8 +114,7 @@ pub fn render_png(
             )))
             .map_err(|e| err(e.to_string()))?;
     }
-    let inset = c.puck_fence_inset_m;
-    if inset > 0.0 {
+    if let Some(inset) = c.puck_fence_inset_m {
         let (fw, fh) = (hw - inset, hh - inset);
         let light = RGBColor(190, 190, 190);
         chart

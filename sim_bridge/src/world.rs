@@ -47,10 +47,11 @@
 //! event is returned and every puck respawns. [`World::reset`] returns a `RESET` event and
 //! puts the robot back to its start pose. The tick and the sim time never go back.
 
-use crate::config::{ConfigError, WorldConfig};
+use crate::config::WorldConfig;
 use crate::geom::{behind_angle, wrap_angle, Pose2D};
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{EpisodeEvent, MotorEffort, Perception, PerceptionTuple};
+use eslas_runtime::config::Violation;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -190,9 +191,14 @@ pub enum WorldError {
         /// The pose.
         pose: Pose2D,
     },
-    /// The configuration is invalid.
-    #[error("world configuration: {0}")]
-    Config(#[from] ConfigError),
+    /// The configuration is invalid ([`WorldConfig::validate`]).
+    #[error(
+        "world parameter '{}': found {}; allowed: {}",
+        .0.name,
+        .0.found,
+        .0.allowed
+    )]
+    Config(Violation),
 }
 
 /// Checks an effort vector and converts it to target speeds (m/s, rad/s) with the given
@@ -359,7 +365,7 @@ impl World {
     /// Builds the world of `config` (validated first), robot at its start pose and pucks at
     /// random free places drawn from `config.seed`.
     pub fn new(config: WorldConfig) -> Result<Self, WorldError> {
-        config.validate()?;
+        config.validate().map_err(WorldError::Config)?;
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0);
         physics.integration_parameters.dt = config.substep_s() as f32;
@@ -378,8 +384,8 @@ impl World {
         );
         // The puck fence (WorldConfig::puck_fence_inset_m): four thin bars whose inner faces
         // lie the inset inside the walls, colliding with pucks only (the robot drives over).
-        let inset = config.puck_fence_inset_m as f32;
-        if inset > 0.0 {
+        if let Some(inset) = config.puck_fence_inset_m {
+            let inset = inset as f32;
             insert_bars(
                 &mut physics,
                 (hw - inset, hh - inset),

@@ -200,8 +200,7 @@ fn lockstep_sim_over_dds_equals_in_process() {
         .collect();
     assert_eq!(v.len(), 4, "{line}");
     // The same world (ctf.yaml) stepped in-process with the same efforts.
-    let text = std::fs::read_to_string(&params).unwrap();
-    let mut world = World::new(WorldConfig::from_ros_yaml(&text).unwrap()).unwrap();
+    let mut world = World::new(WorldConfig::from_params_file(&params).unwrap()).unwrap();
     let mut perceptions = Vec::new();
     for k in 0..ticks {
         perceptions.push(world.perception());

@@ -38,7 +38,7 @@ def main():
     procs = [
         subprocess.Popen([ia_bin, "--ros-args", "-p", "period_s:=0.05"], stdout=sys.stderr, stderr=sys.stderr),
         subprocess.Popen(
-            [e2t_bin, "--ros-args", "-p", "max_speed_mps:=0.26", "-p", "max_turn_rate_radps:=1.82", "-p", "stop_after_s:=0.0"],
+            [e2t_bin, "--ros-args", "-p", "max_speed_mps:=0.26", "-p", "max_turn_rate_radps:=1.82", "-p", "stop_after_s:=off"],
             stdout=sys.stderr,
             stderr=sys.stderr,
         ),

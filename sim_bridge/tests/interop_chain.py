@@ -35,7 +35,7 @@ def main():
         subprocess.Popen(
             [
                 ia_bin, "--ros-args", "--params-file", params,
-                "-p", "frame_id:=",
+                "-p", "frame_id:=off",
                 "-p", "object_topics:=[ground_truth/goal, ground_truth/puck0]",
                 "-r", "perception:=perception_bridge",
             ],

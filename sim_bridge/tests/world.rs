@@ -208,7 +208,7 @@ fn pushed_puck_moves_and_comes_to_rest() {
 #[test]
 fn walls_stop_robot_and_pucks() {
     let mut w = World::new(WorldConfig {
-        puck_fence_inset_m: 0.0,
+        puck_fence_inset_m: None,
         ..WorldConfig::default()
     })
     .unwrap();
@@ -239,7 +239,7 @@ fn the_fence_stops_pucks_not_the_robot() {
     let mut w = World::new(WorldConfig::default()).unwrap();
     let c = w.config().clone();
     let half = c.arena_width_m / 2.0;
-    let fence = half - c.puck_fence_inset_m;
+    let fence = half - c.puck_fence_inset_m.unwrap();
     // push the puck right, into the fence
     w.set_robot_pose(Pose2D::new(1.0, -1.0, 0.0)).unwrap();
     w.set_puck_pose(0, Pose2D::new(1.5, -1.0, 0.0)).unwrap();
@@ -286,14 +286,14 @@ fn a_puck_fence_must_leave_room() {
         "{err}"
     );
     let bad = WorldConfig {
-        puck_fence_inset_m: 1.2,
+        puck_fence_inset_m: Some(1.2),
         spawn_wall_margin_m: 1.35,
         ..WorldConfig::default()
     };
     let err = World::new(bad).unwrap_err().to_string();
     assert!(err.contains("puck_fence_inset_m"), "{err}");
     let bad = WorldConfig {
-        puck_fence_inset_m: f64::NAN,
+        puck_fence_inset_m: Some(f64::NAN),
         ..WorldConfig::default()
     };
     assert!(World::new(bad).is_err());

@@ -23,7 +23,7 @@ fn main() {
     let cfg = AmafConfig::default();
     // the plain arena (no puck fence): the wall and corner cases
     let mut world = World::new(WorldConfig {
-        puck_fence_inset_m: 0.0,
+        puck_fence_inset_m: None,
         ..WorldConfig::default()
     })
     .expect("world");

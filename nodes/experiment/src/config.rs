@@ -23,7 +23,7 @@ pub fn load_layer_configs(path: &Path) -> Result<LayerConfigs, ConfigLoadError> 
     load_layer_configs_checked(path).map(|(cfg, _)| cfg)
 }
 
-/// [`load_layer_configs`], and the parameters of the motivation, strategy and AMAF sections
+/// [`load_layer_configs`], and the parameters of the sim, motivation, strategy and AMAF sections
 /// that neither the layer's configuration nor its node reads, as "section: parameter 'name' is
 /// not used" lines. The nodes log these at start-up (`Node::warn_unused_params`); the
 /// in-process tools print them, so a typo or a parameter the binary does not know yet (an
@@ -38,7 +38,12 @@ pub fn load_layer_configs_checked(
         message: m.to_string(),
     };
     let text = std::fs::read_to_string(path).map_err(|x| e("file", &x))?;
-    let world = eslas_sim::WorldConfig::from_ros_yaml(&text).map_err(|x| e("eslas_sim", &x))?;
+    let sim_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_sim")
+        .map_err(|x| e("eslas_sim", &x))?;
+    let world =
+        eslas_sim::WorldConfig::from_parameters(&sim_params).map_err(|x| e("eslas_sim", &x))?;
+    // the node's own settings: checked as the node checks them, and not "unused"
+    eslas_sim::SimNodeConfig::from_parameters(&sim_params).map_err(|x| e("eslas_sim", &x))?;
     let mot_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_motivation")
         .map_err(|x| e("eslas_motivation", &x))?;
     let motivation = eslas_motivation::driver::config_from_parameters(&mot_params)
@@ -51,7 +56,8 @@ pub fn load_layer_configs_checked(
     let strategy = eslas_strategy::params::config_from_parameters(&strat_params)
         .map_err(|x| e("eslas_strategy", &x))?;
     // the names each node reads itself, besides its layer's configuration
-    let mut unused = unused_lines("eslas_motivation", &mot_params, &["lockstep"]);
+    let mut unused = unused_lines("eslas_sim", &sim_params, &[]);
+    unused.extend(unused_lines("eslas_motivation", &mot_params, &["lockstep"]));
     unused.extend(unused_lines(
         "eslas_strategy",
         &strat_params,
@@ -245,7 +251,25 @@ mod tests {
     }
 
     #[test]
+    fn a_bad_sim_parameter_stops_the_load() {
+        let e = error_with(
+            "    robot_start_random: false",
+            "    robot_start_random: no",
+        );
+        assert!(
+            e.contains("eslas_sim") && e.contains("'robot_start_random'") && e.contains("a bool"),
+            "{e}"
+        );
+        let e = error_with("    dt_s: 0.1 ", "    dt_s: -0.1 ");
+        assert!(e.contains("'dt_s'") && e.contains("> 0"), "{e}");
+    }
+
+    #[test]
     fn a_misspelt_parameter_is_named() {
+        assert_eq!(
+            unused_with("    puck_count:", "    puck_counts:"),
+            ["eslas_sim: parameter 'puck_counts' is not used"]
+        );
         assert_eq!(
             unused_with("    train_optimism_visits:", "    train_optimism_visit:"),
             ["eslas_strategy: parameter 'train_optimism_visit' is not used"]

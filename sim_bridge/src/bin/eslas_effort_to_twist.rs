@@ -5,37 +5,83 @@
 //! Parameters (node `eslas_effort_to_twist`):
 //! - `max_speed_mps` (double, default 0.5): linear.x at effort 100 %.
 //! - `max_turn_rate_radps` (double, default pi/2): angular.z at effort 100 %.
-//! - `stop_after_s` (double, default 0.5, 0 = never): when no effort came for this long
-//!   (wall time), one zero Twist is published so the robot stops.
+//! - `stop_after_s` (double > 0, default 0.5; `off` = never): when no effort came for this
+//!   long (wall seconds), one zero Twist is published so the robot stops.
+//!
+//! Read by the project's one loader (`eslas_runtime::config`): a bad value stops the node
+//! (`configuration: ...`, exit code 1) naming the parameter, where it was set and what is
+//! allowed; an unknown name is a warning.
 //!
 //! A bad effort (NaN, wrong length, out of range) is logged and a zero Twist is published.
 
 use eslas_msgs::geometry_msgs::Twist;
 use eslas_msgs::MotorEffort;
+use eslas_runtime::config::{self as loader, ConfigError, Violation};
 use eslas_runtime::{ros_error, ros_info, ros_warn, shutdown_signal, Node, Qos, RosArgs};
 use eslas_sim::bridge::{effort_to_twist, TwistLimits};
+use serde::Deserialize;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-async fn run(node: &Node) -> Result<(), String> {
-    let p = node.params();
+/// The node's parameters (see the module docs).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(default)]
+struct Config {
+    /// linear.x at effort 100 %, m/s, > 0.
+    max_speed_mps: f64,
+    /// angular.z at effort 100 %, rad/s, > 0.
+    max_turn_rate_radps: f64,
+    /// Wall seconds without an effort before one zero Twist, > 0; `None` (`off`): never.
+    stop_after_s: Option<f64>,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        let limits = TwistLimits::default();
+        Self {
+            max_speed_mps: limits.max_speed_mps,
+            max_turn_rate_radps: limits.max_turn_rate_radps,
+            stop_after_s: Some(0.5),
+        }
+    }
+}
+
+impl Config {
+    /// The checked configuration of the node's parameters.
+    fn load(node: &Node) -> Result<Self, ConfigError> {
+        let p = node.params();
+        let c: Self = loader::load(p)?;
+        c.validate().map_err(|v| loader::locate(p, v))?;
+        Ok(c)
+    }
+
+    fn validate(&self) -> Result<(), Violation> {
+        for (name, v) in [
+            ("max_speed_mps", self.max_speed_mps),
+            ("max_turn_rate_radps", self.max_turn_rate_radps),
+        ] {
+            if !v.is_finite() || v <= 0.0 {
+                return Err(Violation::new(name, v, "a finite double > 0"));
+            }
+        }
+        match self.stop_after_s {
+            Some(v) if !v.is_finite() || v <= 0.0 => Err(Violation::new(
+                "stop_after_s",
+                v,
+                "a finite double > 0, or 'off'",
+            )),
+            _ => Ok(()),
+        }
+    }
+}
+
+async fn run(node: &Node, config: Config) -> Result<(), String> {
     let limits = TwistLimits {
-        max_speed_mps: p
-            .get_finite_f64("max_speed_mps", 0.5)
-            .map_err(|e| e.to_string())?,
-        max_turn_rate_radps: p
-            .get_finite_f64("max_turn_rate_radps", std::f64::consts::FRAC_PI_2)
-            .map_err(|e| e.to_string())?,
+        max_speed_mps: config.max_speed_mps,
+        max_turn_rate_radps: config.max_turn_rate_radps,
     };
     limits.validate().map_err(|e| e.to_string())?;
-    let stop_after_s = p
-        .get_finite_f64("stop_after_s", 0.5)
-        .map_err(|e| e.to_string())?;
-    if stop_after_s < 0.0 {
-        return Err(format!(
-            "parameter stop_after_s = {stop_after_s} must be >= 0"
-        ));
-    }
+    let stop_after_s = config.stop_after_s;
     node.warn_unused_params();
     // A best-effort reader matches reliable and best-effort (and transient-local) writers.
     let efforts = node
@@ -77,8 +123,8 @@ async fn run(node: &Node) -> Result<(), String> {
             }
             _ = check.tick() => {
                 if let Some(t) = last {
-                    if stop_after_s > 0.0 && t.elapsed().as_secs_f64() > stop_after_s {
-                        ros_info!(node, "no motor_effort for {stop_after_s} s: robot stops");
+                    if let Some(after_s) = stop_after_s.filter(|s| t.elapsed().as_secs_f64() > *s) {
+                        ros_info!(node, "no motor_effort for {after_s} s: robot stops");
                         if let Err(err) = cmd_vel.publish(Twist::default()) {
                             ros_warn!(node, "{err}");
                         }
@@ -106,7 +152,15 @@ async fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let code = match run(&node).await {
+    let config = match Config::load(&node) {
+        Ok(c) => c,
+        Err(e) => {
+            ros_error!(node, "configuration: {e}");
+            node.shutdown().await;
+            return ExitCode::FAILURE;
+        }
+    };
+    let code = match run(&node, config).await {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             ros_error!(node, "{e}");

@@ -6,58 +6,147 @@
 //! - `objects` (string[], default `["goal", "puck0"]`): object ids.
 //! - `object_topics` (string[], same length, default `["goal_pose", "puck0_pose"]`): the
 //!   PoseStamped topic of each object (poses in `frame_id`).
-//! - `goal_object` (string, default `goal`, "" = none): `goal_distance` and `behind_angle`
-//!   are measured to it.
-//! - `odom_topic` (string, default `odom`), `frame_id` (string, default `odom`; "" = no
-//!   frame check, e.g. for `eslas_sim`'s `ground_truth/*` in `map`, which coincides with its
-//!   `odom`), `max_age_s` (double, default 1): staler poses are left out.
-//! - `period_s` (double, default 0.1): perception period (wall time or sim time, as the
-//!   node's clock); the tick counts perceptions from 0 and the stamp is the node's time.
+//! - `goal_object` (string, default `goal`; `off` = none): `goal_distance` and
+//!   `behind_angle` are measured to it.
+//! - `odom_topic` (string, default `odom`).
+//! - `frame_id` (string, default `odom`; `off` = no frame check, e.g. for `eslas_sim`'s
+//!   `ground_truth/*` in `map`, which coincides with its `odom`).
+//! - `max_age_s` (double > 0, default 1; `off` = never): staler object poses (against the
+//!   odometry stamp), seconds, are left out.
+//! - `period_s` (double > 0, default 0.1): perception period, seconds (wall time or sim
+//!   time, as the node's clock); the tick counts perceptions from 0 and the stamp is the
+//!   node's time.
 //!
-//! Bad messages (NaN, wrong frame) are logged and ignored; a bad configuration (lengths
-//! differ, invalid topic names, duplicate ids) stops the node with an error naming it.
+//! Read by the project's one loader (`eslas_runtime::config`): a bad configuration (a wrong
+//! type or range, lengths that differ, duplicate ids, invalid topic names) stops the node
+//! (`configuration: ...`, exit code 1) naming the parameter, where it was set and what is
+//! allowed; an unknown name is a warning. Bad messages (NaN, wrong frame) are logged and
+//! ignored.
 
 use eslas_msgs::geometry_msgs::PoseStamped;
 use eslas_msgs::nav_msgs::Odometry;
 use eslas_msgs::Perception;
+use eslas_runtime::config::{self as loader, ConfigError, Violation};
 use eslas_runtime::{ros_error, ros_info, ros_warn, shutdown_signal, Node, Qos, RosArgs};
 use eslas_sim::bridge::{InputAbstractor, InputAbstractorConfig};
+use serde::Deserialize;
 use std::process::ExitCode;
 use std::time::Duration;
 
-async fn run(node: &Node) -> Result<(), String> {
-    let p = node.params();
-    let e = |e: eslas_runtime::ParamError| e.to_string();
-    let objects = p
-        .get_string_list("objects", &["goal", "puck0"])
-        .map_err(e)?;
-    let topics = p
-        .get_string_list("object_topics", &["goal_pose", "puck0_pose"])
-        .map_err(e)?;
-    if objects.len() != topics.len() {
-        return Err(format!(
-            "parameter object_topics has {} entries but objects has {}",
-            topics.len(),
-            objects.len()
-        ));
+/// The node's parameters (see the module docs).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(default)]
+struct Config {
+    /// Object ids.
+    objects: Vec<String>,
+    /// The PoseStamped topic of each object.
+    object_topics: Vec<String>,
+    /// The object `goal_distance` is measured to; `None`: none.
+    goal_object: Option<String>,
+    /// The odometry topic.
+    odom_topic: String,
+    /// The frame of every pose; `None`: no check.
+    frame_id: Option<String>,
+    /// Object poses older than this are left out, seconds, > 0; `None`: never.
+    max_age_s: Option<f64>,
+    /// Perception period, seconds, > 0.
+    period_s: f64,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        let core = InputAbstractorConfig::default();
+        Self {
+            objects: core.objects,
+            object_topics: vec!["goal_pose".into(), "puck0_pose".into()],
+            goal_object: Some(core.goal_object),
+            odom_topic: "odom".into(),
+            frame_id: Some(core.frame_id),
+            max_age_s: Some(core.max_age_s),
+            period_s: 0.1,
+        }
     }
-    let config = InputAbstractorConfig {
-        objects: objects.clone(),
-        goal_object: p.get_string("goal_object", "goal").map_err(e)?,
-        frame_id: p.get_string("frame_id", "odom").map_err(e)?,
-        max_age_s: p.get_finite_f64("max_age_s", 1.0).map_err(e)?,
-    };
-    let odom_topic = p.get_string("odom_topic", "odom").map_err(e)?;
-    let period_s = p.get_finite_f64("period_s", 0.1).map_err(e)?;
-    if period_s <= 0.0 {
-        return Err(format!("parameter period_s = {period_s} must be > 0"));
+}
+
+impl Config {
+    /// The checked configuration of the node's parameters.
+    fn load(node: &Node) -> Result<Self, ConfigError> {
+        let p = node.params();
+        let c: Self = loader::load(p)?;
+        c.validate(node).map_err(|v| loader::locate(p, v))?;
+        Ok(c)
     }
+
+    fn validate(&self, node: &Node) -> Result<(), Violation> {
+        if self.object_topics.len() != self.objects.len() {
+            return Err(Violation::new(
+                "object_topics",
+                format!("{} topics", self.object_topics.len()),
+                format!("one topic per object ({})", self.objects.len()),
+            ));
+        }
+        for (o, t) in self.objects.iter().zip(&self.object_topics) {
+            if let Err(e) = node.resolve(t) {
+                return Err(Violation::new(
+                    "object_topics",
+                    format!("'{t}' for object '{o}'"),
+                    format!("a valid topic name ({e})"),
+                ));
+            }
+        }
+        if let Some(v) = self.max_age_s {
+            if !v.is_finite() || v <= 0.0 {
+                return Err(Violation::new(
+                    "max_age_s",
+                    v,
+                    "a finite double > 0, or 'off'",
+                ));
+            }
+        }
+        if !self.period_s.is_finite() || self.period_s <= 0.0 {
+            return Err(Violation::new(
+                "period_s",
+                self.period_s,
+                "a finite double > 0",
+            ));
+        }
+        for (name, v) in [
+            ("goal_object", &self.goal_object),
+            ("frame_id", &self.frame_id),
+        ] {
+            if v.as_deref() == Some("") {
+                return Err(Violation::new(name, "an empty string", "a name, or 'off'"));
+            }
+        }
+        // the core's own checks (ids unique and not reserved, the goal among them)
+        if let Err(e) = InputAbstractorConfig::validate(&self.core()) {
+            return Err(Violation::new(
+                "objects",
+                format!("{:?}", self.objects),
+                e.to_string(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The Input Abstractor's configuration ("" and 0 are the core's "none").
+    fn core(&self) -> InputAbstractorConfig {
+        InputAbstractorConfig {
+            objects: self.objects.clone(),
+            goal_object: self.goal_object.clone().unwrap_or_default(),
+            frame_id: self.frame_id.clone().unwrap_or_default(),
+            max_age_s: self.max_age_s.unwrap_or(0.0),
+        }
+    }
+}
+
+async fn run(node: &Node, c: Config) -> Result<(), String> {
+    let config = c.core();
+    let (objects, topics) = (c.objects, c.object_topics);
+    let odom_topic = c.odom_topic;
+    let period_s = c.period_s;
     let mut abstractor = InputAbstractor::new(config).map_err(|e| e.to_string())?;
     node.warn_unused_params();
-    for (o, t) in objects.iter().zip(&topics) {
-        node.resolve(t)
-            .map_err(|e| format!("object_topics entry `{t}` for object `{o}`: {e}"))?;
-    }
 
     let odom = node
         .subscription::<Odometry>(&odom_topic, Qos::SensorData)
@@ -161,7 +250,15 @@ async fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let code = match run(&node).await {
+    let config = match Config::load(&node) {
+        Ok(c) => c,
+        Err(e) => {
+            ros_error!(node, "configuration: {e}");
+            node.shutdown().await;
+            return ExitCode::FAILURE;
+        }
+    };
+    let code = match run(&node, config).await {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             ros_error!(node, "{e}");

@@ -2,22 +2,13 @@
 //! core. Run: `eslas_sim --ros-args --params-file config/ctf.yaml`.
 //!
 //! Parameters (node `eslas_sim`): every world parameter of `eslas_sim::WorldConfig`
-//! (`seed`, `dt_s`, `arena_width_m`, ...), plus
-//! - `lockstep` (bool, default false): step once per `motor_effort` of the current tick
-//!   (docs/interfaces.md, tick protocol); otherwise free-running.
-//! - `real_time_factor` (double >= 0, default 1): free-running speed; 0 = as fast as possible.
-//! - `command_timeout_s` (double, default 0.5): free-running watchdog, wall seconds: the
-//!   robot stops when neither `motor_effort` nor `cmd_vel` arrived for this long.
-//! - `aux_period_ticks` (integer >= 1, default 1): `odom`, `/tf` and the ground-truth poses
-//!   are published every this many ticks (1 = every tick). They are not part of the tick
-//!   protocol and are published after the perception, off the lockstep critical path.
-//! - `lockstep_stats_file` (string, default ""): lockstep only: at shutdown, write the
-//!   per-tick wall-time statistics ([`eslas_sim::ros_out::LockstepStats`]: round trip
-//!   Perception k published -> MotorEffort k received, p50/p90/p99/max, the sim's own span,
-//!   the achieved real-time factor) to this file as JSON. They are logged at shutdown anyway.
-//! - `lockstep_stats_warmup_ticks` (integer, default 100): first ticks left out of them.
-//! - `lockstep_stats_period_s` (double, default 10): wall seconds between info logs of the
-//!   last period's figures (0 = only at shutdown).
+//! (`seed`, `dt_s`, `arena_width_m`, ...) and the node's own settings of
+//! `eslas_sim::SimNodeConfig` (`lockstep`, `real_time_factor`, `command_timeout_s`,
+//! `aux_period_ticks`, `lockstep_stats_file`, `lockstep_stats_warmup_ticks`,
+//! `lockstep_stats_period_s`), each documented there with its unit and range. A bad value
+//! stops the node with an error naming the parameter, its file and line and
+//! what is allowed (logged as `configuration: ...`, exit code 1, as every layer node); a
+//! name neither declares is logged as a warning.
 //!
 //! Publishes: `/clock` (rosgraph_msgs/Clock, never 0), `perception` (eslas_msgs/Perception,
 //! lockstep QoS), `episode_event` (eslas_msgs/EpisodeEvent, lockstep QoS), `odom`
@@ -36,89 +27,25 @@ use eslas_msgs::std_srvs::{EmptyRequest, EmptyResponse};
 use eslas_msgs::tf2_msgs::TFMessage;
 use eslas_msgs::{EpisodeEvent, MotorEffort, Perception};
 use eslas_runtime::{
-    ros_error, ros_info, ros_warn, shutdown_signal, Node, NodeError, Publisher, Qos, RosArgs,
+    ros_error, ros_info, ros_warn, shutdown_signal, ConfigError, Node, NodeError, Publisher, Qos,
+    RosArgs,
 };
 use eslas_sim::ros_out::{self, Command, CommandMux, LockstepStats, LockstepSummary};
-use eslas_sim::{effort_to_speeds, World, WorldConfig};
+use eslas_sim::{effort_to_speeds, SimNodeConfig, World, WorldConfig};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 struct Settings {
     world: WorldConfig,
-    lockstep: bool,
-    real_time_factor: f64,
-    command_timeout_s: f64,
-    stats_file: String,
-    stats_warmup_ticks: usize,
-    stats_period_s: f64,
-    aux_period_ticks: u64,
+    node: SimNodeConfig,
 }
 
-fn settings(node: &Node) -> Result<Settings, String> {
-    let p = node.params();
-    let mut world = WorldConfig::default();
-    for &key in WorldConfig::KEYS {
-        if !p.contains(key) {
-            continue;
-        }
-        let value = match key {
-            "robot_start_random" => p.get_bool(key, false).map(|b| if b { 1.0 } else { 0.0 }),
-            "seed" | "physics_substeps" | "puck_count" => p.get_u64(key, 0).map(|v| v as f64),
-            _ => p.get_f64(key, 0.0),
-        }
-        .map_err(|e| e.to_string())?;
-        world.set(key, value).map_err(|e| e.to_string())?;
-    }
-    world.validate().map_err(|e| e.to_string())?;
-    let lockstep = p.get_bool("lockstep", false).map_err(|e| e.to_string())?;
-    let real_time_factor = p
-        .get_finite_f64("real_time_factor", 1.0)
-        .map_err(|e| e.to_string())?;
-    if real_time_factor < 0.0 {
-        return Err(format!(
-            "parameter real_time_factor = {real_time_factor} must be >= 0"
-        ));
-    }
-    let command_timeout_s = p
-        .get_finite_f64("command_timeout_s", 0.5)
-        .map_err(|e| e.to_string())?;
-    if command_timeout_s <= 0.0 {
-        return Err(format!(
-            "parameter command_timeout_s = {command_timeout_s} must be > 0"
-        ));
-    }
-    let stats_file = p
-        .get_string("lockstep_stats_file", "")
-        .map_err(|e| e.to_string())?;
-    let stats_warmup_ticks = p
-        .get_u64("lockstep_stats_warmup_ticks", 100)
-        .map_err(|e| e.to_string())?;
-    let stats_warmup_ticks = usize::try_from(stats_warmup_ticks).map_err(|_| {
-        format!("parameter lockstep_stats_warmup_ticks = {stats_warmup_ticks} is too large")
-    })?;
-    let stats_period_s = p
-        .get_finite_f64("lockstep_stats_period_s", 10.0)
-        .map_err(|e| e.to_string())?;
-    if stats_period_s < 0.0 {
-        return Err(format!(
-            "parameter lockstep_stats_period_s = {stats_period_s} must be >= 0"
-        ));
-    }
-    let aux_period_ticks = p
-        .get_u64("aux_period_ticks", 1)
-        .map_err(|e| e.to_string())?;
-    if aux_period_ticks == 0 {
-        return Err("parameter aux_period_ticks = 0 must be >= 1".to_string());
-    }
+/// The world and the node's settings from the node's parameters (one loader); an error
+/// names the parameter, its file and line and what is allowed.
+fn settings(node: &Node) -> Result<Settings, ConfigError> {
     Ok(Settings {
-        aux_period_ticks,
-        world,
-        lockstep,
-        real_time_factor,
-        command_timeout_s,
-        stats_file,
-        stats_warmup_ticks,
-        stats_period_s,
+        world: WorldConfig::from_parameters(node.params())?,
+        node: SimNodeConfig::from_parameters(node.params())?,
     })
 }
 
@@ -212,9 +139,9 @@ fn log_summary(node: &Node, what: &str, s: &LockstepSummary) {
     );
 }
 
-/// Logs the lockstep statistics and writes them to `s.stats_file` (if set).
+/// Logs the lockstep statistics and writes them to `lockstep_stats_file` (if set).
 fn finish_stats(node: &Node, s: &Settings, stats: &LockstepStats, since_first_s: f64) {
-    if !s.lockstep {
+    if !s.node.lockstep {
         return;
     }
     let summary = stats.summary();
@@ -226,9 +153,9 @@ fn finish_stats(node: &Node, s: &Settings, stats: &LockstepStats, since_first_s:
         ),
         &summary,
     );
-    if s.stats_file.is_empty() {
+    let Some(file) = &s.node.lockstep_stats_file else {
         return;
-    }
+    };
     let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
     let build = if cfg!(debug_assertions) {
         "debug"
@@ -251,13 +178,9 @@ fn finish_stats(node: &Node, s: &Settings, stats: &LockstepStats, since_first_s:
          measured ticks\""
             .to_string(),
     ];
-    match std::fs::write(&s.stats_file, summary.to_json(s.world.dt_s, &extra)) {
-        Ok(()) => ros_info!(node, "lockstep statistics written to {}", s.stats_file),
-        Err(e) => ros_error!(
-            node,
-            "cannot write lockstep statistics to {}: {e}",
-            s.stats_file
-        ),
+    match std::fs::write(file, summary.to_json(s.world.dt_s, &extra)) {
+        Ok(()) => ros_info!(node, "lockstep statistics written to {file}"),
+        Err(e) => ros_error!(node, "cannot write lockstep statistics to {file}: {e}"),
     }
 }
 
@@ -290,7 +213,7 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
     }
     // Lockstep: reliable transient-local like every tick topic. Free-running: a best-effort
     // reader, which matches reliable and best-effort writers alike.
-    let cmd_qos = if s.lockstep {
+    let cmd_qos = if s.node.lockstep {
         Qos::Lockstep
     } else {
         Qos::SensorData
@@ -313,19 +236,22 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
         s.world.puck_count,
         s.world.dt_s,
         s.world.seed,
-        if s.lockstep {
+        if s.node.lockstep {
             "lockstep".to_string()
         } else {
-            format!("free-running at real-time factor {}", s.real_time_factor)
+            match s.node.real_time_factor {
+                Some(f) => format!("free-running at real-time factor {f}"),
+                None => "free-running as fast as possible".to_string(),
+            }
         }
     );
-    let mut perception_at = out.publish(node, &mut world, &[], s.aux_period_ticks);
+    let mut perception_at = out.publish(node, &mut world, &[], s.node.aux_period_ticks);
     let first_perception_at = perception_at;
     // Lockstep statistics: two u32 per tick, pre-sized for ~1 h at 300 ticks/s.
     let mut stats = LockstepStats::new(
         s.world.dt_s,
-        s.stats_warmup_ticks,
-        if s.lockstep { 1 << 20 } else { 0 },
+        s.node.lockstep_stats_warmup_ticks,
+        if s.node.lockstep { 1 << 20 } else { 0 },
     );
     let mut stats_scratch: Vec<u32> = Vec::new();
     let mut stats_logged_at = Instant::now();
@@ -336,11 +262,10 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
     let mut pending_reset = false;
     let started = Instant::now();
     let wall_s = || started.elapsed().as_secs_f64();
-    let mut mux = CommandMux::new(s.command_timeout_s);
-    let period = if s.real_time_factor > 0.0 {
-        Duration::from_secs_f64(s.world.dt_s / s.real_time_factor)
-    } else {
-        Duration::ZERO
+    let mut mux = CommandMux::new(s.node.command_timeout_s);
+    let period = match s.node.real_time_factor {
+        Some(f) => Duration::from_secs_f64(s.world.dt_s / f),
+        None => Duration::ZERO,
     };
     let mut next = tokio::time::Instant::now() + period;
     let mut waiting_log = tokio::time::interval(Duration::from_secs(5));
@@ -366,7 +291,7 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
                 step = None;
             }
             e = effort_sub.recv() => {
-                if s.lockstep {
+                if s.node.lockstep {
                     if e.tick == world.tick() {
                         effort_at = Some(Instant::now());
                         step = Some(Some(Command::Effort(e.effort)));
@@ -388,7 +313,7 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
                 }
             }
             t = cmd_vel_sub.recv() => {
-                if s.lockstep {
+                if s.node.lockstep {
                     if !cmd_vel_warned {
                         ros_warn!(node, "cmd_vel ignored in lockstep mode (the robot follows motor_effort)");
                         cmd_vel_warned = true;
@@ -401,10 +326,10 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
                 }
                 step = None;
             }
-            _ = tokio::time::sleep_until(next), if !s.lockstep => {
+            _ = tokio::time::sleep_until(next), if !s.node.lockstep => {
                 step = Some(mux.current(wall_s()).cloned());
             }
-            _ = waiting_log.tick(), if s.lockstep => {
+            _ = waiting_log.tick(), if s.node.lockstep => {
                 if last_progress.elapsed() > Duration::from_secs(5) {
                     ros_warn!(node, "lockstep: waiting for motor_effort of tick {}", world.tick());
                 }
@@ -427,18 +352,18 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
             events.push(world.reset());
         }
         log_events(node, &events);
-        let published_at = out.publish(node, &mut world, &events, s.aux_period_ticks);
+        let published_at = out.publish(node, &mut world, &events, s.node.aux_period_ticks);
         if let Some(got) = effort_at.take() {
             stats.record(
                 micros(got.saturating_duration_since(perception_at)),
                 micros(published_at.saturating_duration_since(got)),
             );
-            if s.stats_period_s > 0.0
-                && published_at
+            if s.node.lockstep_stats_period_s.is_some_and(|period_s| {
+                published_at
                     .saturating_duration_since(stats_logged_at)
                     .as_secs_f64()
-                    >= s.stats_period_s
-            {
+                    >= period_s
+            }) {
                 let last = stats.summary_from(stats_logged_len, &mut stats_scratch);
                 if last.ticks_measured > 0 {
                     log_summary(node, "last period", &last);
@@ -449,7 +374,7 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
         }
         perception_at = published_at;
         last_progress = published_at;
-        if !s.lockstep {
+        if !s.node.lockstep {
             next += period;
             let now = tokio::time::Instant::now();
             if period.is_zero() {
@@ -482,9 +407,9 @@ async fn main() -> ExitCode {
     let s = match settings(&node) {
         Ok(s) => s,
         Err(e) => {
-            ros_error!(node, "bad configuration: {e}");
+            ros_error!(node, "configuration: {e}");
             node.shutdown().await;
-            return ExitCode::from(2);
+            return ExitCode::FAILURE;
         }
     };
     node.warn_unused_params();

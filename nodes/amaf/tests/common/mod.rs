@@ -27,13 +27,13 @@ pub fn ctf_world(seed: u64) -> World {
     World::new(cfg).expect("world")
 }
 
-/// The CTF world with random robot starts and no puck fence (`puck_fence_inset_m: 0`):
+/// The CTF world with random robot starts and no puck fence (`puck_fence_inset_m: None`):
 /// scenes about walls, and the regression figures measured before the fence.
 pub fn plain_arena_world(seed: u64) -> World {
     let cfg = WorldConfig {
         seed,
         robot_start_random: true,
-        puck_fence_inset_m: 0.0,
+        puck_fence_inset_m: None,
         ..WorldConfig::default()
     };
     World::new(cfg).expect("world")

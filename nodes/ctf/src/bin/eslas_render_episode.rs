@@ -29,10 +29,7 @@ fn run() -> Result<(), String> {
         }
     }
     let mut config = match &params {
-        Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            WorldConfig::from_ros_yaml(&text).map_err(|e| format!("{}: {e}", p.display()))?
-        }
+        Some(p) => WorldConfig::from_params_file(p).map_err(|e| format!("{}: {e}", p.display()))?,
         None => WorldConfig::default(),
     };
     if let Some(s) = seed {
