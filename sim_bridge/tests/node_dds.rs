@@ -1,5 +1,6 @@
-//! The `eslas_sim` node binary refuses a bad configuration: it does not start (exit code 1)
-//! and names the parameter, where it was set and what is allowed; an unknown name is a
+//! The node binaries of this crate (`eslas_sim`, `eslas_effort_to_twist`,
+//! `eslas_input_abstractor`) refuse a bad configuration: they do not start (exit code 1)
+//! and name the parameter, where it was set and what is allowed; an unknown name is a
 //! warning and the node runs.
 //!
 //! This test opens DDS participants, so it must run in a private network namespace;
@@ -17,13 +18,20 @@ fn ensure_isolated(name: &str) -> bool {
     isolation::ensure_isolated(name).unwrap() == isolation::Isolation::Here
 }
 
-/// The node's exit code and stderr, started on config/ctf.yaml with `extra` and stopped
-/// (SIGINT) after 1.5 s when it did not exit by itself.
+/// The sim node's exit code and stderr, started on config/ctf.yaml with `extra` and
+/// stopped (SIGINT) after 1.5 s when it did not exit by itself.
 fn run_briefly(domain: u16, extra: &[&str]) -> (Option<i32>, String) {
-    let child = Command::new(env!("CARGO_BIN_EXE_eslas_sim"))
+    let mut args = vec!["-p", "real_time_factor:=off"];
+    args.extend_from_slice(extra);
+    run_bin_briefly(env!("CARGO_BIN_EXE_eslas_sim"), domain, &args)
+}
+
+/// [`run_briefly`] for the binary `exe`.
+fn run_bin_briefly(exe: &str, domain: u16, extra: &[&str]) -> (Option<i32>, String) {
+    let child = Command::new(exe)
         .args(["--ros-args", "--params-file"])
         .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../config/ctf.yaml"))
-        .args(["-p", "use_sim_time:=false", "-p", "real_time_factor:=off"])
+        .args(["-p", "use_sim_time:=false"])
         .args(extra)
         .env("ROS_DOMAIN_ID", domain.to_string())
         .env("RUST_LOG", "warn")
@@ -77,4 +85,53 @@ fn bad_parameters_stop_the_node_and_unknown_ones_are_warnings() {
         err.contains("'puck_counts'") && err.contains("not used"),
         "{err}"
     );
+}
+
+#[test]
+fn the_bridge_nodes_refuse_bad_parameters_the_same_way() {
+    if !ensure_isolated("the_bridge_nodes_refuse_bad_parameters_the_same_way") {
+        return;
+    }
+    let twist = env!("CARGO_BIN_EXE_eslas_effort_to_twist");
+    let (code, err) = run_bin_briefly(twist, 67, &["-p", "stop_after_s:=0.0"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains(
+            "configuration: parameter 'stop_after_s' (command line): found 0; allowed: a \
+             finite double > 0, or 'off'"
+        ),
+        "{err}"
+    );
+    let (code, err) = run_bin_briefly(twist, 67, &["-p", "max_speed_mps:=fast"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("'max_speed_mps' (command line)") && err.contains("a double"),
+        "{err}"
+    );
+    let (code, err) = run_bin_briefly(
+        twist,
+        67,
+        &["-p", "stop_after_s:=off", "-p", "stop_after:=1.0"],
+    );
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        err.contains("'stop_after'") && err.contains("not used"),
+        "{err}"
+    );
+    let abstractor = env!("CARGO_BIN_EXE_eslas_input_abstractor");
+    let (code, err) = run_bin_briefly(abstractor, 67, &["-p", "object_topics:=[goal_pose]"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("'object_topics' (command line)") && err.contains("one topic per object"),
+        "{err}"
+    );
+    let (code, err) = run_bin_briefly(abstractor, 67, &["-p", "max_age_s:=-1.0"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("'max_age_s' (command line)") && err.contains("> 0, or 'off'"),
+        "{err}"
+    );
+    let (code, err) = run_bin_briefly(abstractor, 67, &["-p", "frame_id:=off", "-p", "frame:=map"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("'frame'") && err.contains("not used"), "{err}");
 }
