@@ -1,5 +1,5 @@
 //! The node binaries of this crate (`eslas_sim`, `eslas_effort_to_twist`,
-//! `eslas_input_abstractor`) refuse a bad configuration: they do not start (exit code 1)
+//! `eslas_input_abstractor`, `eslas_sim_reset`) refuse a bad configuration: they do not start (exit code 1)
 //! and name the parameter, where it was set and what is allowed; an unknown name is a
 //! warning and the node runs.
 //!
@@ -134,4 +134,11 @@ fn the_bridge_nodes_refuse_bad_parameters_the_same_way() {
     let (code, err) = run_bin_briefly(abstractor, 67, &["-p", "frame_id:=off", "-p", "frame:=map"]);
     assert_eq!(code, Some(0), "{err}");
     assert!(err.contains("'frame'") && err.contains("not used"), "{err}");
+    let reset = env!("CARGO_BIN_EXE_eslas_sim_reset");
+    let (code, err) = run_bin_briefly(reset, 67, &["-p", "timeout_s:=-1.0"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("configuration: parameter 'timeout_s' (command line): found -1"),
+        "{err}"
+    );
 }
