@@ -6,9 +6,9 @@
 //! `eslas_sim::SimNodeConfig` (`lockstep`, `real_time_factor`, `command_timeout_s`,
 //! `aux_period_ticks`, `lockstep_stats_file`, `lockstep_stats_warmup_ticks`,
 //! `lockstep_stats_period_s`), each documented there with its unit and range. A bad value
-//! stops the node with an error naming the parameter, its file and line and
-//! what is allowed (logged as `configuration: ...`, exit code 1, as every layer node); a
-//! name neither declares is logged as a warning.
+//! stops the node with an error naming the parameter, its file and line and what is
+//! allowed (logged as `configuration: ...`, exit code 1, as every layer node); a name
+//! neither declares is logged as a warning.
 //!
 //! Publishes: `/clock` (rosgraph_msgs/Clock, never 0), `perception` (eslas_msgs/Perception,
 //! lockstep QoS), `episode_event` (eslas_msgs/EpisodeEvent, lockstep QoS), `odom`
