@@ -90,13 +90,15 @@ eslas_strategy:
     theta_f: 0.01              # failure heuristic threshold (paper Sec. V)
     optimism_visits: 40        # tries of each (region, skill) before its model is trusted
     train_optimism_visits: 320 # ... and of each (region, train)
-    multi_target_optimism_visits: 160 # ... and of each (region, skill on two or more objects)
+    multi_target_optimism_visits: 160 # ... and of each (region, skill on two or more objects) ("off": optimism_visits)
     commitment:                # a running skill is not preempted at theta_o/theta_r/theta_t ("off": it is)
       max_s: 30.0              # ... for at most this long, s; then the policy chooses again
       lapse_restarts: false    # ... and a skill chosen again then keeps running (true: a new command restarts it)
       train:                   # `train` is committed too, until its training trial ends ("off": it is not)
         max_s: 45.0            # ... for at most this long, s; must exceed AMAF's longest trial (max_action_ticks x dt_s = 40 s)
-    instant_success_s: 0.25    # a skill that succeeds this soon after its command (s) is left out of the next decision
+    instant_success_s: 0.25    # a skill that succeeds this soon after its command (s) is left out of the next decision ("off": none is)
+    theta_m: off               # memory horizon theta_M, interactions per drive ("off": unbounded, paper Sec. V)
+    deadline_s: off            # ERROR MINIMIZER deadline sent with every command, s ("off": AMAF's default_deadline_s)
     train_offer: always        # always | until_skill: `train` only while no skill is mature (the manual condition sets it)
     tie_order: multi_target_first  # index | multi_target_first: untried skills on several objects before train
 

@@ -2,6 +2,7 @@
 //! (config/ctf.yaml), so that the in-process run uses exactly what the nodes use.
 
 use crate::pipeline::LayerConfigs;
+use eslas_strategy::params::{check_training_commitment, Sourced};
 use std::path::Path;
 
 /// Error loading the layer configurations (the message names the parameter, its file and
@@ -62,8 +63,27 @@ pub fn load_layer_configs_checked(
             .into_iter()
             .map(|n| format!("eslas_amaf: parameter '{n}' is not used")),
     );
-    check_training_commitment(&text, &p, &strat_params, &strategy, &amaf, &world)
-        .map_err(|x| e("eslas_strategy", &x))?;
+    // The check across layers (the node makes it too): AMAF and the simulator read the
+    // file with loaders of their own, their parameters' lines come from its sections.
+    let source = |node: &str, name: &str| {
+        eslas_runtime::Parameters::from_yaml_str(&p, &text, node)
+            .map(|s| eslas_runtime::config::source_of(&s, name))
+            .map_err(|x| e("eslas_strategy", &x))
+    };
+    check_training_commitment(
+        strategy.train_commitment_s().map(|v| {
+            Sourced::new(
+                v,
+                eslas_runtime::config::source_of(&strat_params, "commitment.train.max_s"),
+            )
+        }),
+        Sourced::new(
+            amaf.max_action_ticks,
+            source("/eslas_amaf", "max_action_ticks")?,
+        ),
+        Sourced::new(world.dt_s, source("/eslas_sim", "dt_s")?),
+    )
+    .map_err(|x| e("eslas_strategy", &x))?;
     let cfg = LayerConfigs {
         world,
         motivation,
@@ -71,56 +91,6 @@ pub fn load_layer_configs_checked(
         amaf,
     };
     Ok((cfg, unused))
-}
-
-/// The check across layers: a committed `train` (the strategy's
-/// `commitment.train.max_s`) must outlast AMAF's longest training trial (`max_action_ticks`
-/// ticks of the simulator's `dt_s`), or every trial that long is cut short and counted as a
-/// failure. The error names the three parameters with their files and lines.
-pub fn check_training_commitment(
-    text: &str,
-    path: &str,
-    strat_params: &eslas_runtime::Parameters,
-    strategy: &eslas_strategy::StrategyConfig,
-    amaf: &eslas_amaf::AmafConfig,
-    world: &eslas_sim::WorldConfig,
-) -> Result<(), eslas_runtime::ConfigError> {
-    let Some(train_s) = strategy.train_commitment_s() else {
-        return Ok(());
-    };
-    let longest_s = amaf.max_action_ticks as f64 * world.dt_s;
-    if train_s > longest_s {
-        return Ok(());
-    }
-    // AMAF and the simulator read the file with loaders of their own: their parameters'
-    // lines come from the same file's sections.
-    let source = |node: &str, name: &str| {
-        eslas_runtime::Parameters::from_yaml_str(path, text, node)
-            .ok()
-            .map(|p| eslas_runtime::config::source_of(&p, name))
-            .unwrap_or(eslas_runtime::params::ParamSource {
-                origin: "default".into(),
-                line: 0,
-            })
-    };
-    Err(eslas_runtime::ConfigError::Conflict {
-        params: vec![
-            (
-                "eslas_strategy: commitment.train.max_s".into(),
-                eslas_runtime::config::source_of(strat_params, "commitment.train.max_s"),
-            ),
-            (
-                "eslas_amaf: max_action_ticks".into(),
-                source("/eslas_amaf", "max_action_ticks"),
-            ),
-            ("eslas_sim: dt_s".into(), source("/eslas_sim", "dt_s")),
-        ],
-        reason: format!(
-            "the training commitment {train_s} s must exceed AMAF's longest trial, \
-             max_action_ticks x dt_s = {} x {} s = {longest_s} s",
-            amaf.max_action_ticks, world.dt_s
-        ),
-    })
 }
 
 /// The parameters of `params` never read, other than `use_sim_time` and `node_level`.

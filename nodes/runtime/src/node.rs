@@ -5,7 +5,7 @@
 use crate::args::RosArgs;
 use crate::log::{init_tracing, LogLevel, Logger};
 use crate::names::{NameError, NameResolver};
-use crate::params::{ParamError, Parameters};
+use crate::params::{ParamError, ParamRule, Parameters};
 use crate::qos::Qos;
 use crate::time::{Clock, SimTimeSetter};
 use eslas_msgs::builtin_interfaces::Time;
@@ -327,6 +327,8 @@ pub struct Node {
     ros: Mutex<Option<ros2_client::Node>>,
     resolver: NameResolver,
     params: Parameters,
+    /// The `--params-file`s the node was started with, for [`Node::file_params_of`].
+    param_files: Vec<ParamRule>,
     clock: Clock,
     logger: Logger,
     env: DdsEnv,
@@ -423,6 +425,12 @@ impl Node {
             ros: Mutex::new(Some(ros)),
             resolver,
             params,
+            param_files: args
+                .param_rules
+                .iter()
+                .filter(|r| matches!(r, ParamRule::File(_)))
+                .cloned()
+                .collect(),
             clock,
             logger,
             env,
@@ -584,6 +592,14 @@ impl Node {
     /// The node's namespace (`/` or `/robot1`).
     pub fn namespace(&self) -> &str {
         self.resolver.namespace()
+    }
+
+    /// The parameters that the node's `--params-file`s hold for another node `node_name`
+    /// of the same namespace (its sections, wildcards included; `-p` overrides are left
+    /// out), for a check across layers at start-up.
+    pub fn file_params_of(&self, node_name: &str) -> Parameters {
+        let ns = self.resolver.namespace().trim_end_matches('/');
+        Parameters::resolve(&self.param_files, &format!("{ns}/{node_name}"), node_name)
     }
 
     /// The fully qualified node name (`/robot1/eslas_sim`).

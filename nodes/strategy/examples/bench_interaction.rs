@@ -20,7 +20,7 @@ fn main() {
 
 fn bench(seed: u64) {
     let cfg = StrategyConfig {
-        theta_m: 10_000,
+        theta_m: Some(10_000),
         optimism_visits: 30,
         train_optimism_visits: 30,
         theta_tv: 0.02,

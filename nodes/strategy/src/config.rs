@@ -177,8 +177,9 @@ pub struct StrategyConfig {
     pub theta_r: f64,
     /// theta_t: elapsed sim time that ends an interaction, seconds.
     pub theta_t_s: f64,
-    /// theta_M: memory horizon in interactions, 0 = unbounded (Sec. V: unbounded).
-    pub theta_m: usize,
+    /// theta_M: memory horizon, interactions: the oldest interaction of a drive is forgotten
+    /// once it has more (`off` or absent: unbounded, Sec. V).
+    pub theta_m: Option<usize>,
     /// theta_TV: QVar threshold of the transition heuristic (Eq. 17, 18; Sec. V: 0.2).
     pub theta_tv: f64,
     /// Minimum n(s, pi(s)) before the transition heuristic may split s.
@@ -228,9 +229,9 @@ pub struct StrategyConfig {
     /// AMAF's most interesting list, so its value in a region is learned from fewer visits).
     pub train_optimism_visits: u32,
     /// Optimism for skills on two or more target objects (a composed skill such as
-    /// carrying an object to a place): (s, a) is untried while n(s, a) < this.
-    /// 0 = `optimism_visits` (the default).
-    pub multi_target_optimism_visits: u32,
+    /// carrying an object to a place): (s, a) is untried while n(s, a) < this (`off` or
+    /// absent: `optimism_visits`, the default).
+    pub multi_target_optimism_visits: Option<u32>,
     /// Optimism: untried pairs are optimistic in the backups too (true: Moore & Atkeson,
     /// optimism propagates to predecessors and draws the robot toward regions with untried
     /// pairs), or only in the decision where they are available (false: a backup uses
@@ -260,10 +261,12 @@ pub struct StrategyConfig {
     /// and choosing it again changes nothing; without this a complete skill set can loop
     /// on a skill that succeeds at once. The interactions are still recorded; `train` is
     /// never left out; when every offered action would be left out, none is. Default
-    /// 0.25 s: a status one or two ticks of 0.1 s after the command. 0 = off.
-    pub instant_success_s: f64,
-    /// ERROR MINIMIZER deadline sent with every command, seconds (0 = AMAF default).
-    pub deadline_s: f64,
+    /// 0.25 s: a status one or two ticks of 0.1 s after the command (`off`: no skill is
+    /// left out).
+    pub instant_success_s: Option<f64>,
+    /// ERROR MINIMIZER deadline sent with every command, seconds (`off` or absent, the
+    /// default: AMAF's own deadline, `SkillCommand.deadline_s` = 0).
+    pub deadline_s: Option<f64>,
     /// Drives beyond this number are ignored (bad-input guard).
     pub max_drives: usize,
     /// Every drive's strategy learns from every interaction (the model is off-policy);
@@ -280,7 +283,7 @@ impl Default for StrategyConfig {
             theta_o: 0.1,
             theta_r: 0.5,
             theta_t_s: 2.0,
-            theta_m: 0,
+            theta_m: None,
             theta_tv: 0.2,
             transition_min_visits: 20,
             theta_f: 0.01,
@@ -302,7 +305,7 @@ impl Default for StrategyConfig {
             optimistic_value: 100.0,
             optimism_visits: 10,
             train_optimism_visits: 10,
-            multi_target_optimism_visits: 0,
+            multi_target_optimism_visits: None,
             optimism_in_backups: true,
             epsilon_start: 0.3,
             epsilon_decay: 0.999,
@@ -312,8 +315,8 @@ impl Default for StrategyConfig {
             train_offer: TrainOffer::Always,
             tie_order: TieOrder::Index,
             commitment: None,
-            instant_success_s: 0.25,
-            deadline_s: 0.0,
+            instant_success_s: Some(0.25),
+            deadline_s: None,
             max_drives: 16,
             learn_all_drives: true,
         }
@@ -364,6 +367,13 @@ impl StrategyConfig {
                 Err(invalid(name, v, "a finite number >= 0"))
             }
         };
+        let pos_or_off = |name: &'static str, v: f64| -> Result<(), ConfigError> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(name, v, "a finite number > 0, or off"))
+            }
+        };
         pos("beta_per_s", self.beta_per_s)?;
         pos("theta_o", self.theta_o)?;
         pos("theta_r", self.theta_r)?;
@@ -374,7 +384,12 @@ impl StrategyConfig {
                 pos("commitment.train.max_s", t.max_s)?;
             }
         }
-        nonneg("instant_success_s", self.instant_success_s)?;
+        if let Some(v) = self.instant_success_s {
+            pos_or_off("instant_success_s", v)?;
+        }
+        if self.theta_m == Some(0) {
+            return Err(invalid("theta_m", 0, "an integer >= 1, or off (unbounded)"));
+        }
         nonneg("theta_tv", self.theta_tv)?;
         if !(self.theta_f > 0.0 && self.theta_f < 0.5) {
             return Err(invalid(
@@ -440,7 +455,9 @@ impl StrategyConfig {
                 return Err(invalid(name, v, "a number in [0, 1]"));
             }
         }
-        nonneg("deadline_s", self.deadline_s)?;
+        if let Some(v) = self.deadline_s {
+            pos_or_off("deadline_s", v)?;
+        }
         if self.max_drives < 1 {
             return Err(invalid("max_drives", self.max_drives, ">= 1"));
         }
@@ -482,7 +499,7 @@ pub(crate) mod tests {
         assert_eq!(c.theta_rv, 0.01);
         assert_eq!(c.theta_l, 6);
         assert_eq!(c.p_deterministic, 0.8);
-        assert_eq!(c.theta_m, 0);
+        assert_eq!(c.theta_m, None);
         assert_eq!(c.state_dims.len(), 4);
     }
 

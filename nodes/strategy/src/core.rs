@@ -603,7 +603,11 @@ impl StrategyCore {
         // (`instant_success_s`): choosing it again would change nothing.
         self.left_out = match (self.skill_ended, self.running) {
             (Some(Outcome::Success), Some(a))
-                if a != TRAIN_IDX && t - self.command_time_s <= self.cfg.instant_success_s =>
+                if a != TRAIN_IDX
+                    && self
+                        .cfg
+                        .instant_success_s
+                        .is_some_and(|w| t - self.command_time_s <= w) =>
             {
                 Some(a)
             }
@@ -697,7 +701,8 @@ impl StrategyCore {
             command_id: self.command_id,
             skill_id: def.skill_id.clone(),
             targets: def.targets.clone(),
-            deadline_s: self.cfg.deadline_s,
+            // 0: AMAF's own deadline (the message's convention)
+            deadline_s: self.cfg.deadline_s.unwrap_or(0.0),
         });
     }
 

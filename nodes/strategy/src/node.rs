@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use eslas_msgs::{Motivation, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
 use eslas_runtime::layer_node::{publish_or_log, Inputs, LayerNode, Pacing, Route, Save, Warnings};
-use eslas_runtime::{ros_info, Node, NodeError, Publisher, Qos, TickSet};
+use eslas_runtime::{ros_debug, ros_info, Node, NodeError, Publisher, Qos, TickSet};
 
 use crate::config::StrategyConfig;
 use crate::core::{StrategyCore, StrategyInput};
@@ -86,7 +86,10 @@ impl LayerNode for StrategyNode {
     type Output = (Option<SkillCommand>, StrategyState);
     type Publishers = StrategyPublishers;
 
-    /// `state_file`, `save_period_s` and every field of [`StrategyConfig`] by its name.
+    /// `state_file`, `save_period_s` and every field of [`StrategyConfig`] by its name;
+    /// then the check across layers ([`crate::params::check_training_commitment`]) when
+    /// the node's parameter files also hold `eslas_amaf`'s `max_action_ticks` and
+    /// `eslas_sim`'s `dt_s`.
     fn load_config(node: &Node) -> Result<StrategyNodeConfig, String> {
         let params = node.params();
         let state_file = params
@@ -96,6 +99,20 @@ impl LayerNode for StrategyNode {
             .get_f64("save_period_s", 60.0)
             .map_err(|e| e.to_string())?;
         let core = crate::params::config_from_parameters(params).map_err(|e| e.to_string())?;
+        let checked = crate::params::check_training_commitment_of(
+            &core,
+            params,
+            &node.file_params_of("eslas_amaf"),
+            &node.file_params_of("eslas_sim"),
+        )
+        .map_err(|e| e.to_string())?;
+        if !checked {
+            ros_debug!(
+                node,
+                "training commitment not checked: the parameter files hold no eslas_amaf \
+                 max_action_ticks or no eslas_sim dt_s"
+            );
+        }
         Ok(StrategyNodeConfig {
             core,
             state_file: (!state_file.is_empty()).then(|| PathBuf::from(&state_file)),
@@ -305,7 +322,7 @@ mod tests {
 
     fn node() -> StrategyNode {
         let config = StrategyNodeConfig {
-            core: StrategyConfig::default(),
+            core: crate::config::tests::test_config(),
             state_file: None,
             save_period_s: 60.0,
         };

@@ -6,6 +6,7 @@
 
 use crate::config::StrategyConfig;
 use eslas_runtime::config::{self as loader, ConfigError};
+use eslas_runtime::params::ParamSource;
 use eslas_runtime::Parameters;
 
 /// The defaults of [`StrategyConfig`] overridden by every parameter named like one of its
@@ -17,6 +18,78 @@ pub fn config_from_parameters(p: &Parameters) -> Result<StrategyConfig, ConfigEr
     cfg.validate()
         .map_err(|e| loader::locate(p, e.violation()))?;
     Ok(cfg)
+}
+
+/// A parameter's value and where it was set, for a check across layers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sourced<T> {
+    /// The value.
+    pub value: T,
+    /// Where it was set (file and line, command line or default).
+    pub at: ParamSource,
+}
+
+impl<T> Sourced<T> {
+    /// `value`, set at `at`.
+    pub fn new(value: T, at: ParamSource) -> Self {
+        Self { value, at }
+    }
+}
+
+/// The check across layers: a committed `train` (the strategy's
+/// `commitment.train.max_s`, `None` when `train` is not committed) must outlast the skill
+/// layer's longest training trial, `max_action_ticks` ticks of the simulator's `dt_s`
+/// seconds, or every trial that long is cut short and counted as a failure. The error
+/// names the three parameters (with their nodes) and where each was set. The node and
+/// eslas_experiment's loader both call it with the values they read.
+pub fn check_training_commitment(
+    train_max_s: Option<Sourced<f64>>,
+    max_action_ticks: Sourced<u64>,
+    dt_s: Sourced<f64>,
+) -> Result<(), ConfigError> {
+    let Some(train) = train_max_s else {
+        return Ok(());
+    };
+    let longest_s = max_action_ticks.value as f64 * dt_s.value;
+    if train.value > longest_s {
+        return Ok(());
+    }
+    Err(ConfigError::Conflict {
+        params: vec![
+            ("eslas_strategy: commitment.train.max_s".into(), train.at),
+            ("eslas_amaf: max_action_ticks".into(), max_action_ticks.at),
+            ("eslas_sim: dt_s".into(), dt_s.at),
+        ],
+        reason: format!(
+            "the training commitment {} s must exceed AMAF's longest trial, \
+             max_action_ticks x dt_s = {} x {} s = {longest_s} s",
+            train.value, max_action_ticks.value, dt_s.value
+        ),
+    })
+}
+
+/// [`check_training_commitment`] of `cfg` (read from `strategy`) against the `eslas_amaf`
+/// and `eslas_sim` parameters: `Ok(false)` without a check when either section lacks its
+/// parameter (`max_action_ticks`, `dt_s`), `Ok(true)` when checked and passed. A
+/// parameter of the wrong type is an error naming it.
+pub fn check_training_commitment_of(
+    cfg: &StrategyConfig,
+    strategy: &Parameters,
+    amaf: &Parameters,
+    sim: &Parameters,
+) -> Result<bool, ConfigError> {
+    if !(amaf.contains("max_action_ticks") && sim.contains("dt_s")) {
+        return Ok(false);
+    }
+    let ticks = amaf.get_u64("max_action_ticks", 0)?;
+    let dt_s = sim.get_f64("dt_s", 0.0)?;
+    check_training_commitment(
+        cfg.train_commitment_s()
+            .map(|v| Sourced::new(v, loader::source_of(strategy, "commitment.train.max_s"))),
+        Sourced::new(ticks, loader::source_of(amaf, "max_action_ticks")),
+        Sourced::new(dt_s, loader::source_of(sim, "dt_s")),
+    )?;
+    Ok(true)
 }
 
 #[cfg(test)]
@@ -104,6 +177,68 @@ mod tests {
         );
         let e = error_with("state_scales: [1, 2.0]", "state_scales: [1]");
         assert!(e.contains("'state_scales' (s.yaml:7)"), "{e}");
+    }
+
+    fn at(line: usize) -> ParamSource {
+        ParamSource {
+            origin: "f.yaml".into(),
+            line,
+        }
+    }
+
+    #[test]
+    fn the_training_commitment_must_exceed_the_longest_trial() {
+        let check = |train: Option<f64>, ticks: u64, dt_s: f64| {
+            check_training_commitment(
+                train.map(|v| Sourced::new(v, at(3))),
+                Sourced::new(ticks, at(7)),
+                Sourced::new(dt_s, at(1)),
+            )
+        };
+        check(Some(45.0), 400, 0.1).unwrap();
+        check(None, 400, 0.1).unwrap();
+        let e = check(Some(40.0), 400, 0.1).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "parameters 'eslas_strategy: commitment.train.max_s' (f.yaml:3) and \
+             'eslas_amaf: max_action_ticks' (f.yaml:7) and 'eslas_sim: dt_s' (f.yaml:1): \
+             the training commitment 40 s must exceed AMAF's longest trial, \
+             max_action_ticks x dt_s = 400 x 0.1 s = 40 s"
+        );
+        assert!(check(Some(45.0), 400, 0.2).is_err());
+    }
+
+    #[test]
+    fn the_check_reads_the_other_sections_and_skips_an_absent_one() {
+        let text = format!(
+            "{FILE}eslas_amaf:\n  ros__parameters:\n    max_action_ticks: 500\n\
+             eslas_sim:\n  ros__parameters:\n    dt_s: 0.1\n"
+        );
+        let of = |node| Parameters::from_yaml_str("s.yaml", &text, node).unwrap();
+        let (strategy, amaf, sim) = (of("/eslas_strategy"), of("/eslas_amaf"), of("/eslas_sim"));
+        let cfg = config_from_parameters(&strategy).unwrap();
+        let e = check_training_commitment_of(&cfg, &strategy, &amaf, &sim)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'eslas_strategy: commitment.train.max_s' (s.yaml:12)")
+                && e.contains("'eslas_amaf: max_action_ticks' (s.yaml:16)")
+                && e.contains("'eslas_sim: dt_s' (s.yaml:19)"),
+            "{e}"
+        );
+        // no eslas_sim section (or no dt_s in it): nothing to check
+        let none = Parameters::from_yaml_str("s.yaml", FILE, "/eslas_sim").unwrap();
+        assert!(!check_training_commitment_of(&cfg, &strategy, &amaf, &none).unwrap());
+        let text = text.replace("max_action_ticks: 500", "max_action_ticks: 400");
+        let amaf = Parameters::from_yaml_str("s.yaml", &text, "/eslas_amaf").unwrap();
+        assert!(check_training_commitment_of(&cfg, &strategy, &amaf, &sim).unwrap());
+        // a wrong type is named
+        let text = text.replace("max_action_ticks: 400", "max_action_ticks: long");
+        let amaf = Parameters::from_yaml_str("s.yaml", &text, "/eslas_amaf").unwrap();
+        let e = check_training_commitment_of(&cfg, &strategy, &amaf, &sim)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("max_action_ticks"), "{e}");
     }
 
     #[test]

@@ -136,10 +136,9 @@ impl Strategy {
             optimistic_value: cfg.optimistic_value,
             optimism_visits: cfg.optimism_visits,
             train_optimism_visits: cfg.train_optimism_visits,
-            multi_target_optimism_visits: match cfg.multi_target_optimism_visits {
-                0 => cfg.optimism_visits,
-                n => n,
-            },
+            multi_target_optimism_visits: cfg
+                .multi_target_optimism_visits
+                .unwrap_or(cfg.optimism_visits),
             optimism_in_backups: cfg.optimism_in_backups,
             sweep_epsilon: cfg.sweep_epsilon,
             max_backups: cfg.max_backups,
@@ -338,7 +337,11 @@ impl Strategy {
         }
         let mut changed = vec![s];
         // Experience heuristic: memory horizon theta_M.
-        while self.cfg.theta_m > 0 && self.experience.len() > self.cfg.theta_m {
+        while self
+            .cfg
+            .theta_m
+            .is_some_and(|theta_m| self.experience.len() > theta_m)
+        {
             if let Some(r) = self.forget_oldest() {
                 if !changed.contains(&r) {
                     changed.push(r);

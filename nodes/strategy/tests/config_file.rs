@@ -113,3 +113,59 @@ fn off_turns_a_commitment_off() {
     let c = config_from_parameters(&params(&text)).unwrap();
     assert_eq!(c.commitment.unwrap().train, None);
 }
+
+#[test]
+fn settings_that_can_be_off_take_off_or_a_value_in_range() {
+    let c = config_from_parameters(&params(CTF_YAML)).unwrap();
+    assert_eq!(
+        (
+            c.theta_m,
+            c.instant_success_s,
+            c.deadline_s,
+            c.multi_target_optimism_visits
+        ),
+        (None, Some(0.25), None, Some(160))
+    );
+    let on_off = CTF_YAML
+        .replace("    theta_m: off ", "    theta_m: 500 ")
+        .replace(
+            "    instant_success_s: 0.25 ",
+            "    instant_success_s: off ",
+        )
+        .replace("    deadline_s: off ", "    deadline_s: 0.5 ")
+        .replace(
+            "    multi_target_optimism_visits: 160 ",
+            "    multi_target_optimism_visits: off ",
+        );
+    let c = config_from_parameters(&params(&on_off)).unwrap();
+    assert_eq!(
+        (
+            c.theta_m,
+            c.instant_success_s,
+            c.deadline_s,
+            c.multi_target_optimism_visits
+        ),
+        (Some(500), None, Some(0.5), None)
+    );
+    // 0 is no longer a way to say off: the error says what is allowed
+    for (from, to, name) in [
+        ("    theta_m: off ", "    theta_m: 0 ", "theta_m"),
+        (
+            "    instant_success_s: 0.25 ",
+            "    instant_success_s: 0 ",
+            "instant_success_s",
+        ),
+        ("    deadline_s: off ", "    deadline_s: 0.0 ", "deadline_s"),
+    ] {
+        let e = error_with(from, to);
+        assert!(
+            e.contains(&format!(
+                "parameter '{name}' (config/ctf.yaml:{})",
+                line_of(&format!("{name}:"))
+            )) && e.contains("or off"),
+            "{e}"
+        );
+    }
+    let e = error_with("    theta_m: off ", "    theta_m: -3 ");
+    assert!(e.contains("'theta_m'") && e.contains("an integer"), "{e}");
+}

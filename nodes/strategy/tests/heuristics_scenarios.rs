@@ -101,7 +101,7 @@ fn cfg() -> StrategyConfig {
     StrategyConfig {
         optimism_visits: 1,
         train_optimism_visits: 1,
-        instant_success_s: 0.0,
+        instant_success_s: None,
         ..config()
     }
 }

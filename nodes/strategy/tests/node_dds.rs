@@ -37,12 +37,25 @@ fn start_node(domain: u16, extra: &[&str]) -> Child {
         .unwrap()
 }
 
-/// The node's exit code and stderr, started with `extra` and stopped (SIGINT) after 1.5 s
-/// when it did not exit by itself.
+fn ctf_yaml() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml")
+}
+
+/// The node's exit code and stderr, started with config/ctf.yaml and `extra` and stopped
+/// (SIGINT) after 1.5 s when it did not exit by itself.
 fn run_briefly(domain: u16, extra: &[&str]) -> (Option<i32>, String) {
+    run_briefly_with(&ctf_yaml(), domain, extra)
+}
+
+/// [`run_briefly`] with the parameter file `params_file`.
+fn run_briefly_with(
+    params_file: &std::path::Path,
+    domain: u16,
+    extra: &[&str],
+) -> (Option<i32>, String) {
     let child = Command::new(env!("CARGO_BIN_EXE_eslas_strategy"))
         .args(["--ros-args", "--params-file"])
-        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml"))
+        .arg(params_file)
         .args(["-p", "use_sim_time:=false"])
         .args(extra)
         .env("ROS_DOMAIN_ID", domain.to_string())
@@ -93,6 +106,60 @@ fn bad_parameters_stop_the_node_and_unknown_ones_are_warnings() {
         err.contains("'commitment.max_ss'") && err.contains("not used"),
         "{err}"
     );
+}
+
+#[test]
+fn a_training_commitment_shorter_than_amafs_longest_trial_stops_the_node() {
+    if !ensure_isolated("a_training_commitment_shorter_than_amafs_longest_trial_stops_the_node") {
+        return;
+    }
+    let text = std::fs::read_to_string(ctf_yaml()).unwrap();
+    let line_of = |prefix: &str| {
+        text.lines()
+            .position(|l| l.trim_start().starts_with(prefix))
+            .unwrap()
+            + 1
+    };
+    let (train, ticks, dt) = (
+        line_of("max_s: 45.0"),
+        line_of("max_action_ticks:"),
+        line_of("dt_s:"),
+    );
+    assert!(text.contains("        max_s: 45.0 "));
+    let dir = tempfile::tempdir().unwrap();
+    let short = dir.path().join("short.yaml");
+    std::fs::write(
+        &short,
+        text.replace("        max_s: 45.0 ", "        max_s: 40.0 "),
+    )
+    .unwrap();
+    let (code, err) = run_briefly_with(&short, 66, &[]);
+    assert_eq!(code, Some(1), "{err}");
+    let at = |line: usize| format!("({}:{line})", short.display());
+    assert!(
+        err.contains(&format!(
+            "'eslas_strategy: commitment.train.max_s' {}",
+            at(train)
+        )) && err.contains(&format!("'eslas_amaf: max_action_ticks' {}", at(ticks)))
+            && err.contains(&format!("'eslas_sim: dt_s' {}", at(dt)))
+            && err.contains("400 x 0.1 s = 40 s"),
+        "{err}"
+    );
+    // without the eslas_amaf section there is nothing to check: the node runs
+    let start = text.find("\neslas_amaf:").unwrap();
+    let end = text[start + 1..]
+        .find("\n# ---")
+        .map_or(text.len(), |e| start + 1 + e);
+    let no_amaf = dir.path().join("no_amaf.yaml");
+    let cut = format!("{}{}", &text[..start], &text[end..]);
+    assert!(!cut.contains("\n    max_action_ticks:"), "{cut}");
+    std::fs::write(
+        &no_amaf,
+        cut.replace("        max_s: 45.0 ", "        max_s: 40.0 "),
+    )
+    .unwrap();
+    let (code, err) = run_briefly_with(&no_amaf, 66, &[]);
+    assert_eq!(code, Some(0), "{err}");
 }
 
 fn stop_node(mut child: Child) {

@@ -368,7 +368,7 @@ fn train_commitment_has_its_own_bound() {
 /// Runs 200 ticks with `left` and `right` offered (no `train`); every command ends with
 /// success on the tick after it was issued (its goal already held). `left` earns a reward
 /// rate, so it is the greedy choice. Returns the skill of every command.
-fn instant_commands(instant_success_s: f64) -> Vec<String> {
+fn instant_commands(instant_success_s: Option<f64>) -> Vec<String> {
     let cfg = StrategyConfig {
         train_offer: TrainOffer::UntilSkill,
         commitment: Some(Commitment::default()),
@@ -409,11 +409,11 @@ fn instant_commands(instant_success_s: f64) -> Vec<String> {
 fn a_skill_that_succeeds_at_once_is_left_out_of_the_next_decision() {
     let repeats = |c: &[String]| c.windows(2).filter(|w| w[0] == w[1]).count();
     // off: the greedy skill is chosen again and again, each time succeeding at once
-    let off = instant_commands(0.0);
+    let off = instant_commands(None);
     assert!(off.len() > 50, "{off:?}");
     assert!(repeats(&off) > off.len() / 2, "{off:?}");
     // on: it is never chosen twice in a row
-    let on = instant_commands(0.25);
+    let on = instant_commands(Some(0.25));
     assert!(on.len() > 50, "{on:?}");
     assert_eq!(repeats(&on), 0, "{on:?}");
 }
@@ -444,11 +444,11 @@ fn multi_target_skills_have_their_own_optimism_bound() {
         ..config()
     };
     let count = |v: &[String], id: &str| v.iter().filter(|a| *a == id).count();
-    // 0 (the default): the multi-target skill has the bound of the other skills
+    // off (the default): the multi-target skill has the bound of the other skills
     let same = running_ticks(base.clone(), &cat, 40);
     let own = running_ticks(
         StrategyConfig {
-            multi_target_optimism_visits: 8,
+            multi_target_optimism_visits: Some(8),
             ..base.clone()
         },
         &cat,
@@ -456,7 +456,7 @@ fn multi_target_skills_have_their_own_optimism_bound() {
     );
     let explicit_same = running_ticks(
         StrategyConfig {
-            multi_target_optimism_visits: 2,
+            multi_target_optimism_visits: Some(2),
             ..base
         },
         &cat,
