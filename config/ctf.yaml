@@ -88,9 +88,10 @@ eslas_strategy:
     beta_per_s: 0.1            # continuous discount beta, 1/s (paper Sec. V)
     theta_tv: 0.2              # QVar threshold of the transition heuristic (paper Sec. V)
     theta_f: 0.01              # failure heuristic threshold (paper Sec. V)
-    optimism_visits: 40        # tries of each (region, skill) before its model is trusted
-    train_optimism_visits: 320 # ... and of each (region, train)
-    multi_target_optimism_visits: 160 # ... and of each (region, skill on two or more objects) ("off": optimism_visits)
+    optimism:                  # untried (region, action) pairs are valued optimistically
+      visits: 40               # tries of each (region, skill) before its model is trusted
+      train_visits: 320        # ... and of each (region, train)
+      multi_target_visits: 160 # ... and of each (region, skill on two or more objects) ("off": visits)
     commitment:                # a running skill is not preempted at theta_o/theta_r/theta_t ("off": it is)
       max_s: 30.0              # ... for at most this long, s; then the policy chooses again
       lapse_restarts: false    # ... and a skill chosen again then keeps running (true: a new command restarts it)

@@ -217,8 +217,8 @@ mod tests {
     #[test]
     fn a_misspelt_parameter_is_named() {
         assert_eq!(
-            unused_with("    train_optimism_visits:", "    train_optimism_visit:"),
-            ["eslas_strategy: parameter 'train_optimism_visit' is not used"]
+            unused_with("      train_visits:", "      train_visit:"),
+            ["eslas_strategy: parameter 'optimism.train_visit' is not used"]
         );
         assert_eq!(
             unused_with("    explore_ticks:", "    explore_tick:"),

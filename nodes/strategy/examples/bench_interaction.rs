@@ -21,8 +21,11 @@ fn main() {
 fn bench(seed: u64) {
     let cfg = StrategyConfig {
         theta_m: Some(10_000),
-        optimism_visits: 30,
-        train_optimism_visits: 30,
+        optimism: eslas_strategy::Optimism {
+            visits: 30,
+            train_visits: 30,
+            ..eslas_strategy::Optimism::default()
+        },
         theta_tv: 0.02,
         ..config()
     };

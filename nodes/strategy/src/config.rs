@@ -64,13 +64,13 @@ fn invalid(name: &'static str, value: impl std::fmt::Display, reason: &'static s
 #[serde(rename_all = "snake_case")]
 pub enum ExplorationKind {
     /// Optimism in the face of uncertainty (Moore & Atkeson 1993): a pair (s, a) tried
-    /// fewer than `optimism_visits` times is valued `optimistic_value`.
+    /// fewer than `optimism.visits` times is valued `optimism.value`.
     Optimism,
     /// Decaying epsilon-greedy with a seeded ChaCha8Rng.
     EpsilonGreedy,
     /// Both: optimistic values for untried pairs and decaying epsilon-greedy choices.
     OptimismEpsilon,
-    /// Optimistic prior: the optimistic value is a prior worth `optimism_visits` visits,
+    /// Optimistic prior: the optimistic value is a prior worth `optimism.visits` visits,
     /// Q(s, a) = (n Q_model + n0 V_opt) / (n + n0), so optimism fades with every visit
     /// instead of ending at the n0-th, and a pair whose model is poor stops being tried
     /// before n0 visits while a good one keeps its value (sample-average optimistic
@@ -104,6 +104,65 @@ pub enum TieOrder {
     /// `train`, then the one-target skills; catalog order within each group. Until a
     /// multi-target skill matures this is the `index` order.
     MultiTargetFirst,
+}
+
+/// Optimism in the face of uncertainty (Moore & Atkeson 1993; [`crate::exploration`]): a
+/// pair (s, a) is untried while n(s, a) is below its bound, and an untried pair is valued
+/// max(`value`, max_s |V(s)|) instead of its model's Q (with
+/// [`ExplorationKind::OptimisticPrior`] the bound is the prior's weight n0 instead).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Optimism {
+    /// The least value of an untried pair (the value used is max(this, max_s |V(s)|)).
+    pub value: f64,
+    /// The bound of a skill: (s, a) is untried while n(s, a) < this.
+    pub visits: u32,
+    /// The bound of the built-in `train` action: (s, train) is untried while n(s, train) <
+    /// this (`train` is an exploration action itself: every trial is spent on AMAF's most
+    /// interesting list, so its value in a region is learned from fewer visits).
+    pub train_visits: u32,
+    /// The bound of a skill on two or more target objects (a composed skill such as
+    /// carrying an object to a place) (`off` or absent, the default: `visits`).
+    pub multi_target_visits: Option<u32>,
+    /// Untried pairs are optimistic in the backups too (true: Moore & Atkeson, optimism
+    /// propagates to predecessors and draws the robot toward regions with untried pairs),
+    /// or only in the decision where they are available (false: a backup uses the pairs'
+    /// learned models, the untried pairs that have one included).
+    pub in_backups: bool,
+}
+
+impl Default for Optimism {
+    fn default() -> Self {
+        Self {
+            value: 100.0,
+            visits: 10,
+            train_visits: 10,
+            multi_target_visits: None,
+            in_backups: true,
+        }
+    }
+}
+
+/// Decaying epsilon-greedy choices (a seeded ChaCha8Rng; [`crate::exploration`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Epsilon {
+    /// Epsilon at the first decision, a probability.
+    pub start: f64,
+    /// Epsilon is multiplied by this at every decision.
+    pub decay: f64,
+    /// The lower bound of epsilon, a probability.
+    pub min: f64,
+}
+
+impl Default for Epsilon {
+    fn default() -> Self {
+        Self {
+            start: 0.3,
+            decay: 0.999,
+            min: 0.01,
+        }
+    }
 }
 
 /// Skill commitment: a running skill of the catalog is not preempted when an interaction
@@ -219,30 +278,10 @@ pub struct StrategyConfig {
     pub sweep_epsilon: f64,
     /// Exploration scheme.
     pub exploration: ExplorationKind,
-    /// Optimism: the least value of an untried pair (the value used is
-    /// max(this, max_s |V(s)|)).
-    pub optimistic_value: f64,
-    /// Optimism: a pair is untried while n(s, a) < this.
-    pub optimism_visits: u32,
-    /// Optimism for the built-in `train` action: (s, train) is untried while
-    /// n(s, train) < this (`train` is an exploration action itself: every trial is spent on
-    /// AMAF's most interesting list, so its value in a region is learned from fewer visits).
-    pub train_optimism_visits: u32,
-    /// Optimism for skills on two or more target objects (a composed skill such as
-    /// carrying an object to a place): (s, a) is untried while n(s, a) < this (`off` or
-    /// absent: `optimism_visits`, the default).
-    pub multi_target_optimism_visits: Option<u32>,
-    /// Optimism: untried pairs are optimistic in the backups too (true: Moore & Atkeson,
-    /// optimism propagates to predecessors and draws the robot toward regions with untried
-    /// pairs), or only in the decision where they are available (false: a backup uses
-    /// the pairs' learned models, the untried pairs that have one included).
-    pub optimism_in_backups: bool,
-    /// Epsilon-greedy: epsilon at the first decision.
-    pub epsilon_start: f64,
-    /// Epsilon-greedy: epsilon is multiplied by this at every decision.
-    pub epsilon_decay: f64,
-    /// Epsilon-greedy: lower bound of epsilon.
-    pub epsilon_min: f64,
+    /// The optimism of the `optimism*` schemes and the optimistic prior (`optimism.*`).
+    pub optimism: Optimism,
+    /// The epsilon-greedy choice of the `*epsilon*` schemes (`epsilon.*`).
+    pub epsilon: Epsilon,
     /// Seed of the ChaCha8Rng.
     pub seed: u64,
     /// Targets sent with the built-in `train` action.
@@ -302,14 +341,8 @@ impl Default for StrategyConfig {
             max_backups: 32,
             sweep_epsilon: 1e-6,
             exploration: ExplorationKind::Optimism,
-            optimistic_value: 100.0,
-            optimism_visits: 10,
-            train_optimism_visits: 10,
-            multi_target_optimism_visits: None,
-            optimism_in_backups: true,
-            epsilon_start: 0.3,
-            epsilon_decay: 0.999,
-            epsilon_min: 0.01,
+            optimism: Optimism::default(),
+            epsilon: Epsilon::default(),
             seed: 0,
             train_targets: Vec::new(),
             train_offer: TrainOffer::Always,
@@ -439,17 +472,17 @@ impl StrategyConfig {
             return Err(invalid("max_backups", self.max_backups, ">= 1"));
         }
         nonneg("sweep_epsilon", self.sweep_epsilon)?;
-        if !self.optimistic_value.is_finite() {
+        if !self.optimism.value.is_finite() {
             return Err(invalid(
-                "optimistic_value",
-                self.optimistic_value,
+                "optimism.value",
+                self.optimism.value,
                 "a finite number",
             ));
         }
         for (name, v) in [
-            ("epsilon_start", self.epsilon_start),
-            ("epsilon_decay", self.epsilon_decay),
-            ("epsilon_min", self.epsilon_min),
+            ("epsilon.start", self.epsilon.start),
+            ("epsilon.decay", self.epsilon.decay),
+            ("epsilon.min", self.epsilon.min),
         ] {
             if !(0.0..=1.0).contains(&v) {
                 return Err(invalid(name, v, "a number in [0, 1]"));

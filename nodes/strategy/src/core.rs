@@ -143,7 +143,7 @@ pub struct ActionDef {
 
 impl ActionDef {
     /// A skill on two or more target objects (a multi-target skill: first in
-    /// `tie_order: multi_target_first`, optimism bound `multi_target_optimism_visits`).
+    /// `tie_order: multi_target_first`, optimism bound `optimism.multi_target_visits`).
     pub fn is_multi_target(&self) -> bool {
         self.targets.len() >= 2
     }
@@ -229,9 +229,9 @@ impl StrategyCore {
         let explorer = Explorer::new(
             cfg.exploration,
             cfg.seed,
-            cfg.epsilon_start,
-            cfg.epsilon_decay,
-            cfg.epsilon_min,
+            cfg.epsilon.start,
+            cfg.epsilon.decay,
+            cfg.epsilon.min,
         );
         let actions = vec![ActionDef {
             skill_id: SkillCommand::TRAIN.into(),
@@ -746,7 +746,7 @@ impl StrategyCore {
     }
 
     /// Tell every strategy's planner which actions are skills on two or more targets
-    /// (their optimism bound is `multi_target_optimism_visits`). The action list only
+    /// (their optimism bound is `optimism.multi_target_visits`). The action list only
     /// grows and an action's targets never change, so a length check finds the change.
     fn sync_multi_target(&mut self) {
         for s in self.strategies.values_mut() {

@@ -3,16 +3,16 @@
 //!
 //! - [`ExplorationKind::Optimism`] (default): optimism in the face of uncertainty as in
 //!   Moore & Atkeson's prioritized sweeping. It lives in the values ([`crate::values`]):
-//!   an untried pair is worth `optimistic_value`, so the greedy action is the exploring
+//!   an untried pair is worth `optimism.value`, so the greedy action is the exploring
 //!   one and no randomness is needed.
 //! - [`ExplorationKind::EpsilonGreedy`]: with probability epsilon a uniformly random
-//!   available action; epsilon starts at `epsilon_start`, is multiplied by
-//!   `epsilon_decay` at every decision and never drops below `epsilon_min`. The random
+//!   available action; epsilon starts at `epsilon.start`, is multiplied by
+//!   `epsilon.decay` at every decision and never drops below `epsilon.min`. The random
 //!   numbers come from a ChaCha8Rng seeded from the configuration.
 //! - [`ExplorationKind::OptimismEpsilon`]: both (optimistic values for untried pairs,
 //!   and epsilon-greedy choices on top).
 //! - [`ExplorationKind::OptimisticPrior`]: the optimistic value as a prior worth
-//!   `optimism_visits` visits, mixed with the learned model (in [`crate::values`]).
+//!   `optimism.visits` visits, mixed with the learned model (in [`crate::values`]).
 
 use crate::config::ExplorationKind;
 use crate::interaction::ActionIdx;

@@ -38,7 +38,9 @@ pub mod state;
 pub mod strategy;
 pub mod values;
 
-pub use crate::config::{ConfigError, ExplorationKind, StrategyConfig, TieOrder, TrainOffer};
+pub use crate::config::{
+    ConfigError, Epsilon, ExplorationKind, Optimism, StrategyConfig, TieOrder, TrainOffer,
+};
 pub use crate::core::{
     ActionDef, CoreError, StrategyCore, StrategyInput, StrategyOutput, StrategyWarning,
 };

@@ -133,13 +133,14 @@ impl Strategy {
         let plan = PlanParams {
             beta_per_s: cfg.beta_per_s,
             exploration: cfg.exploration,
-            optimistic_value: cfg.optimistic_value,
-            optimism_visits: cfg.optimism_visits,
-            train_optimism_visits: cfg.train_optimism_visits,
+            optimistic_value: cfg.optimism.value,
+            optimism_visits: cfg.optimism.visits,
+            train_optimism_visits: cfg.optimism.train_visits,
             multi_target_optimism_visits: cfg
-                .multi_target_optimism_visits
-                .unwrap_or(cfg.optimism_visits),
-            optimism_in_backups: cfg.optimism_in_backups,
+                .optimism
+                .multi_target_visits
+                .unwrap_or(cfg.optimism.visits),
+            optimism_in_backups: cfg.optimism.in_backups,
             sweep_epsilon: cfg.sweep_epsilon,
             max_backups: cfg.max_backups,
         };
@@ -232,7 +233,7 @@ impl Strategy {
     }
 
     /// Which actions (by index) are skills on two or more target objects (their own
-    /// optimism bound, `multi_target_optimism_visits`).
+    /// optimism bound, `optimism.multi_target_visits`).
     pub fn set_multi_target(&mut self, flags: Vec<bool>) {
         self.planner.set_multi_target(flags);
     }

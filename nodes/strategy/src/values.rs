@@ -10,16 +10,16 @@
 //! dominate (they do in large regions).
 //!
 //! Exploration (the paper leaves it open), with [`crate::config::ExplorationKind::Optimism`]:
-//! a pair (s, a) with n(s, a) < `optimism_visits` is valued max(`optimistic_value`,
+//! a pair (s, a) with n(s, a) < `optimism.visits` is valued max(`optimism.value`,
 //! max_s |V(s)|) (c = that value, k = 0): an untried skill looks at least as good as the
 //! best region, so it is tried in each region, and optimism propagates to predecessors
 //! through the backups, as in Moore & Atkeson's prioritized sweeping. With
-//! `optimism_in_backups: false` the optimism stays local: a backup uses the learned models
+//! `optimism.in_backups: false` the optimism stays local: a backup uses the learned models
 //! of the pairs tried at least once (V = 0 while none is), and the optimistic value only
 //! ranks the untried pairs of the region where the decision is made.
 //!
 //! With [`crate::config::ExplorationKind::OptimisticPrior`] the optimistic value is a
-//! prior worth n0 = `optimism_visits` visits: Q(s, a) = w V_opt + (1 - w) Q_model(s, a),
+//! prior worth n0 = `optimism.visits` visits: Q(s, a) = w V_opt + (1 - w) Q_model(s, a),
 //! w = n0 / (n0 + n(s, a)), split as c + k V(s) like every other term.
 
 use crate::config::ExplorationKind;

@@ -67,9 +67,12 @@ fn a_wrong_type_names_parameter_file_line_and_type() {
     );
     let e = error_with("    tie_order: multi_target_first", "    tie_order: random");
     assert!(e.contains("one of 'index', 'multi_target_first'"), "{e}");
-    let e = error_with("    optimism_visits: 40 ", "    optimism_visits: 40.5 ");
+    let e = error_with("      visits: 40 ", "      visits: 40.5 ");
     assert!(
-        e.contains("'optimism_visits'") && e.contains("an integer in 0..="),
+        e.contains(&format!(
+            "'optimism.visits' (config/ctf.yaml:{})",
+            line_of("visits: 40")
+        )) && e.contains("an integer in 0..="),
         "{e}"
     );
 }
@@ -122,7 +125,7 @@ fn settings_that_can_be_off_take_off_or_a_value_in_range() {
             c.theta_m,
             c.instant_success_s,
             c.deadline_s,
-            c.multi_target_optimism_visits
+            c.optimism.multi_target_visits
         ),
         (None, Some(0.25), None, Some(160))
     );
@@ -134,8 +137,8 @@ fn settings_that_can_be_off_take_off_or_a_value_in_range() {
         )
         .replace("    deadline_s: off ", "    deadline_s: 0.5 ")
         .replace(
-            "    multi_target_optimism_visits: 160 ",
-            "    multi_target_optimism_visits: off ",
+            "      multi_target_visits: 160 ",
+            "      multi_target_visits: off ",
         );
     let c = config_from_parameters(&params(&on_off)).unwrap();
     assert_eq!(
@@ -143,7 +146,7 @@ fn settings_that_can_be_off_take_off_or_a_value_in_range() {
             c.theta_m,
             c.instant_success_s,
             c.deadline_s,
-            c.multi_target_optimism_visits
+            c.optimism.multi_target_visits
         ),
         (Some(500), None, Some(0.5), None)
     );

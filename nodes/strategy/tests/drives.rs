@@ -59,8 +59,11 @@ fn one_strategy_per_drive_and_the_selected_one_is_followed() {
 #[test]
 fn action_set_grows_with_the_catalog_and_targets_come_from_it() {
     let mut core = StrategyCore::new(eslas_strategy::StrategyConfig {
-        optimism_visits: 1,
-        train_optimism_visits: 1,
+        optimism: eslas_strategy::Optimism {
+            visits: 1,
+            train_visits: 1,
+            ..eslas_strategy::Optimism::default()
+        },
         ..config()
     })
     .unwrap();

@@ -99,8 +99,11 @@ fn one_skill() -> SkillCatalog {
 /// (`instant_success_s`) is off: it would hand every other decision to `train`.
 fn cfg() -> StrategyConfig {
     StrategyConfig {
-        optimism_visits: 1,
-        train_optimism_visits: 1,
+        optimism: eslas_strategy::Optimism {
+            visits: 1,
+            train_visits: 1,
+            ..eslas_strategy::Optimism::default()
+        },
         instant_success_s: None,
         ..config()
     }

@@ -19,8 +19,11 @@ fn policy_grid(core: &StrategyCore) -> Vec<Option<String>> {
 #[test]
 fn kill_and_restart_keeps_the_policy() {
     let cfg = StrategyConfig {
-        optimism_visits: 30,
-        train_optimism_visits: 30,
+        optimism: eslas_strategy::Optimism {
+            visits: 30,
+            train_visits: 30,
+            ..eslas_strategy::Optimism::default()
+        },
         theta_tv: 0.02,
         ..config()
     };
@@ -233,8 +236,11 @@ fn bad_input_is_reported_and_ignored() {
 #[test]
 fn inspect_prints_regions_and_policy_and_plots() {
     let cfg = StrategyConfig {
-        optimism_visits: 30,
-        train_optimism_visits: 30,
+        optimism: eslas_strategy::Optimism {
+            visits: 30,
+            train_visits: 30,
+            ..eslas_strategy::Optimism::default()
+        },
         theta_tv: 0.02,
         ..config()
     };

@@ -60,16 +60,21 @@ fn corridor_config() -> StrategyConfig {
     let visits = env("OV", 30.0) as u32;
     StrategyConfig {
         theta_tv: env("TV", 0.02),
-        optimism_visits: visits,
-        train_optimism_visits: visits,
+        optimism: eslas_strategy::Optimism {
+            visits,
+            train_visits: visits,
+            ..eslas_strategy::Optimism::default()
+        },
         exploration: if env("EPS", 0.0) > 0.0 {
             eslas_strategy::ExplorationKind::OptimismEpsilon
         } else {
             eslas_strategy::ExplorationKind::Optimism
         },
-        epsilon_start: env("EPS", 0.0),
-        epsilon_decay: env("DECAY", 0.9995),
-        epsilon_min: env("EMIN", 0.02),
+        epsilon: eslas_strategy::Epsilon {
+            start: env("EPS", 0.0),
+            decay: env("DECAY", 0.9995),
+            min: env("EMIN", 0.02),
+        },
         ..config()
     }
 }
@@ -157,8 +162,11 @@ fn two_zone_run(seed: u64, ticks: usize) -> (StrategyCore, u64) {
     use eslas_msgs::{SkillCatalog, SkillStatus};
     use rand::{Rng, SeedableRng};
     let mut core = StrategyCore::new(StrategyConfig {
-        optimism_visits: 10,
-        train_optimism_visits: 10,
+        optimism: eslas_strategy::Optimism {
+            visits: 10,
+            train_visits: 10,
+            ..eslas_strategy::Optimism::default()
+        },
         ..config()
     })
     .unwrap();

@@ -7,7 +7,7 @@ mod common;
 use common::{catalog, config, motivation, perception};
 use eslas_msgs::{SkillCatalog, SkillDefinition, SkillStatus};
 use eslas_strategy::config::{Commitment, TrainCommitment};
-use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput, TieOrder, TrainOffer};
+use eslas_strategy::{Optimism, StrategyConfig, StrategyCore, StrategyInput, TieOrder, TrainOffer};
 
 /// Tick k at t = 0.1 k s; the robot jumps 2 m per tick (every tick ends an interaction
 /// by theta_o), no reward.
@@ -131,7 +131,7 @@ fn a_committed_skill_runs_until_its_max_s() {
         train_offer: TrainOffer::UntilSkill,
         ..config()
     };
-    // without commitment optimism moves on to the untried skill after optimism_visits
+    // without commitment optimism moves on to the untried skill after optimism.visits
     // interactions of the first one
     let free = commands(base.clone(), 40);
     assert!(free.len() >= 2, "{free:?}");
@@ -167,7 +167,10 @@ fn a_lapsed_commitment_restarts_or_continues_a_rechosen_skill() {
             max_s: 3.0,
             ..Commitment::default()
         }),
-        optimism_visits: 1000,
+        optimism: Optimism {
+            visits: 1000,
+            ..Optimism::default()
+        },
         ..config()
     };
     let restarts = commands(cfg.clone(), 100);
@@ -439,8 +442,11 @@ fn multi_target_skills_have_their_own_optimism_bound() {
     };
     let base = StrategyConfig {
         tie_order: TieOrder::MultiTargetFirst,
-        optimism_visits: 2,
-        train_optimism_visits: 2,
+        optimism: Optimism {
+            visits: 2,
+            train_visits: 2,
+            ..Optimism::default()
+        },
         ..config()
     };
     let count = |v: &[String], id: &str| v.iter().filter(|a| *a == id).count();
@@ -448,7 +454,10 @@ fn multi_target_skills_have_their_own_optimism_bound() {
     let same = running_ticks(base.clone(), &cat, 40);
     let own = running_ticks(
         StrategyConfig {
-            multi_target_optimism_visits: Some(8),
+            optimism: Optimism {
+                multi_target_visits: Some(8),
+                ..base.optimism.clone()
+            },
             ..base.clone()
         },
         &cat,
@@ -456,8 +465,11 @@ fn multi_target_skills_have_their_own_optimism_bound() {
     );
     let explicit_same = running_ticks(
         StrategyConfig {
-            multi_target_optimism_visits: Some(2),
-            ..base
+            optimism: Optimism {
+                multi_target_visits: Some(2),
+                ..base.optimism.clone()
+            },
+            ..base.clone()
         },
         &cat,
         40,
