@@ -165,6 +165,54 @@ impl Default for Epsilon {
     }
 }
 
+/// How a region is split (Eq. 15-20 say when, not how): the heuristic's points are cut by
+/// the axis-aligned cut that best reproduces its two clusters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Split {
+    /// The split is made only if the cut's balanced accuracy reaches this (a fraction in
+    /// [0.5, 1]).
+    pub min_accuracy: f64,
+    /// Minimum number of points on each side of a split.
+    pub min_points: usize,
+    /// No split once this many regions exist.
+    pub max_regions: usize,
+}
+
+impl Default for Split {
+    fn default() -> Self {
+        Self {
+            min_accuracy: 0.75,
+            min_points: 3,
+            max_regions: 256,
+        }
+    }
+}
+
+/// When two regions are merged (Eq. 21-23), besides `p_deterministic`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Merge {
+    /// Eq. (21) on exits only: P(s'|s, a) computed without the self-transitions s -> s
+    /// (a region is left after a run of self-transitions; see `heuristics` docs).
+    pub ignores_self_loops: bool,
+    /// Minimum n(s, pi(s)) of both regions before a merge (Eq. 22, 23) is considered.
+    pub min_visits: u32,
+    /// Merges (Eq. 22, 23) also need |V(s') - V(s'')| <= this * max|V| (a guard, not in
+    /// the paper, against merging what the transition heuristic would split again).
+    pub value_tolerance: f64,
+}
+
+impl Default for Merge {
+    fn default() -> Self {
+        Self {
+            ignores_self_loops: true,
+            min_visits: 20,
+            value_tolerance: 0.1,
+        }
+    }
+}
+
 /// Skill commitment: a running skill of the catalog is not preempted when an interaction
 /// ends by theta_o, theta_r or theta_t; the policy chooses again when the skill reports
 /// success or failure, leaves the catalog, or the followed drive changes, or when the
@@ -257,21 +305,10 @@ pub struct StrategyConfig {
     pub reward_var_zero: f64,
     /// "Deterministic" in Eq. (21): P(s'|s, a) above this (Sec. V: 0.8).
     pub p_deterministic: f64,
-    /// Eq. (21) on exits only: P(s'|s, a) computed without the self-transitions s -> s
-    /// (a region is left after a run of self-transitions; see `heuristics` docs).
-    pub merge_ignores_self_loops: bool,
-    /// Minimum n(s, pi(s)) of both regions before a merge (Eq. 22, 23) is considered.
-    pub merge_min_visits: u32,
-    /// Merges (Eq. 22, 23) also need |V(s') - V(s'')| <= this * max|V| (a guard, not in
-    /// the paper, against merging what the transition heuristic would split again).
-    pub merge_value_tolerance: f64,
-    /// A split follows the axis-aligned cut that best reproduces the heuristic's two
-    /// clusters; it is made only if that cut's balanced accuracy reaches this.
-    pub split_min_accuracy: f64,
-    /// Minimum number of points on each side of a split.
-    pub min_split_points: usize,
-    /// No split once this many regions exist.
-    pub max_regions: usize,
+    /// How a region is split (`split.*`), whichever heuristic asks for it.
+    pub split: Split,
+    /// When two regions are merged (`merge.*`, Eq. 21-23).
+    pub merge: Merge,
     /// Prioritized sweeping: at most this many backups per event.
     pub max_backups: usize,
     /// Prioritized sweeping: priorities below this are not queued.
@@ -332,12 +369,8 @@ impl Default for StrategyConfig {
             theta_l: 6,
             reward_var_zero: 1e-6,
             p_deterministic: 0.8,
-            merge_ignores_self_loops: true,
-            merge_min_visits: 20,
-            merge_value_tolerance: 0.1,
-            split_min_accuracy: 0.75,
-            min_split_points: 3,
-            max_regions: 256,
+            split: Split::default(),
+            merge: Merge::default(),
             max_backups: 32,
             sweep_epsilon: 1e-6,
             exploration: ExplorationKind::Optimism,
@@ -446,7 +479,7 @@ impl StrategyConfig {
             ));
         }
         nonneg("theta_rv", self.theta_rv)?;
-        nonneg("merge_value_tolerance", self.merge_value_tolerance)?;
+        nonneg("merge.value_tolerance", self.merge.value_tolerance)?;
         nonneg("reward_var_zero", self.reward_var_zero)?;
         if !(self.p_deterministic > 0.5 && self.p_deterministic <= 1.0) {
             return Err(invalid(
@@ -455,18 +488,18 @@ impl StrategyConfig {
                 "0.5 < p <= 1",
             ));
         }
-        if !(0.5..=1.0).contains(&self.split_min_accuracy) {
+        if !(0.5..=1.0).contains(&self.split.min_accuracy) {
             return Err(invalid(
-                "split_min_accuracy",
-                self.split_min_accuracy,
+                "split.min_accuracy",
+                self.split.min_accuracy,
                 "a number in [0.5, 1]",
             ));
         }
-        if self.min_split_points < 1 {
-            return Err(invalid("min_split_points", self.min_split_points, ">= 1"));
+        if self.split.min_points < 1 {
+            return Err(invalid("split.min_points", self.split.min_points, ">= 1"));
         }
-        if self.max_regions < 1 {
-            return Err(invalid("max_regions", self.max_regions, ">= 1"));
+        if self.split.max_regions < 1 {
+            return Err(invalid("split.max_regions", self.split.max_regions, ">= 1"));
         }
         if self.max_backups < 1 {
             return Err(invalid("max_backups", self.max_backups, ">= 1"));

@@ -39,7 +39,8 @@ pub mod strategy;
 pub mod values;
 
 pub use crate::config::{
-    ConfigError, Epsilon, ExplorationKind, Optimism, StrategyConfig, TieOrder, TrainOffer,
+    ConfigError, Epsilon, ExplorationKind, Merge, Optimism, Split, StrategyConfig, TieOrder,
+    TrainOffer,
 };
 pub use crate::core::{
     ActionDef, CoreError, StrategyCore, StrategyInput, StrategyOutput, StrategyWarning,

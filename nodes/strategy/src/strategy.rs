@@ -486,7 +486,7 @@ impl Strategy {
 
     /// Split `s` into the two sides of the axis-aligned cut that best reproduces the
     /// labels (`true`: new region), if its balanced accuracy reaches
-    /// `split_min_accuracy`. Returns the new region.
+    /// `split.min_accuracy`. Returns the new region.
     fn split(
         &mut self,
         s: RegionId,
@@ -495,8 +495,11 @@ impl Strategy {
     ) -> Option<RegionId> {
         let n_true = labeled.iter().filter(|x| x.1).count();
         let n_false = labeled.len() - n_true;
-        let min = self.cfg.min_split_points;
-        if n_true < min || n_false < min || self.regions.region_count() >= self.cfg.max_regions {
+        let min = self.cfg.split.min_points;
+        if n_true < min
+            || n_false < min
+            || self.regions.region_count() >= self.cfg.split.max_regions
+        {
             return None;
         }
         let samples: Vec<(&[f64], bool)> = labeled
@@ -504,7 +507,7 @@ impl Strategy {
             .filter_map(|(id, t)| self.regions.coords(*id).map(|c| (c, *t)))
             .collect();
         let stump = best_stump(&samples, min)?;
-        if stump.accuracy < self.cfg.split_min_accuracy {
+        if stump.accuracy < self.cfg.split.min_accuracy {
             return None;
         }
         let members = self.regions.members(s)?;
@@ -598,7 +601,7 @@ impl Strategy {
     /// Run the heuristics on region s (after an interaction starting in s with `last`).
     /// Returns the regions whose values need a backup.
     fn adapt(&mut self, s: RegionId, last: ActionIdx, avail: &[ActionIdx]) -> Vec<RegionId> {
-        if self.regions.region_count() < self.cfg.max_regions && !self.on_cooldown(s) {
+        if self.regions.region_count() < self.cfg.split.max_regions && !self.on_cooldown(s) {
             if let Some(b) = self.try_splits(s, last, avail) {
                 return vec![s, b];
             }
@@ -626,7 +629,7 @@ impl Strategy {
                         attempted = true;
                         let tv = self.trace_values(s, a);
                         let qs: Vec<f64> = tv.iter().map(|x| x.1).collect();
-                        if let Some(t) = two_means_split(&qs, self.cfg.min_split_points) {
+                        if let Some(t) = two_means_split(&qs, self.cfg.split.min_points) {
                             let labeled: Vec<(InteractionId, bool)> =
                                 tv.iter().map(|(id, q)| (*id, *q > t)).collect();
                             if let Some(b) = self.split(s, &labeled, Adaptation::TransitionSplit) {
@@ -713,19 +716,19 @@ impl Strategy {
 
     fn mergeable(&self, r: RegionId, avail: &[ActionIdx]) -> bool {
         let age_ok = self.region_born.get(&r).is_none_or(|b| {
-            self.recorded.saturating_sub(*b) >= u64::from(self.cfg.merge_min_visits)
+            self.recorded.saturating_sub(*b) >= u64::from(self.cfg.merge.min_visits)
         });
         age_ok
             && self
                 .greedy(r, avail)
-                .is_some_and(|a| self.model.n(r, a) >= self.cfg.merge_min_visits)
+                .is_some_and(|a| self.model.n(r, a) >= self.cfg.merge.min_visits)
     }
 
-    /// Guard against split/merge oscillation: |V(a) - V(b)| <= merge_value_tolerance * V_max.
+    /// Guard against split/merge oscillation: |V(a) - V(b)| <= merge.value_tolerance * V_max.
     fn values_close(&self, a: RegionId, b: RegionId) -> bool {
         let vmax = self.planner.v_max_abs();
         (self.planner.value(a) - self.planner.value(b)).abs()
-            <= self.cfg.merge_value_tolerance * vmax
+            <= self.cfg.merge.value_tolerance * vmax
     }
 
     /// The simplification heuristic on s: a chain merge (Eq. (22)) or a sibling merge
@@ -744,7 +747,7 @@ impl Strategy {
                     sa,
                     r,
                     self.cfg.p_deterministic,
-                    self.cfg.merge_ignores_self_loops,
+                    self.cfg.merge.ignores_self_loops,
                 )
             })
         };

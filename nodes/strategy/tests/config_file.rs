@@ -172,3 +172,31 @@ fn settings_that_can_be_off_take_off_or_a_value_in_range() {
     let e = error_with("    theta_m: off ", "    theta_m: -3 ");
     assert!(e.contains("'theta_m'") && e.contains("an integer"), "{e}");
 }
+
+#[test]
+fn nested_groups_are_read_by_their_dotted_names() {
+    let text = CTF_YAML.replace(
+        "    theta_f: 0.01 ",
+        "    split:\n      max_regions: 64\n    merge:\n      value_tolerance: 0.5\n    epsilon:\n      min: 0.05\n    theta_f: 0.01 ",
+    );
+    let p = params(&text);
+    let c = config_from_parameters(&p).unwrap();
+    assert_eq!(
+        (c.split.max_regions, c.split.min_points),
+        (64, eslas_strategy::Split::default().min_points)
+    );
+    assert_eq!(c.merge.value_tolerance, 0.5);
+    assert_eq!(c.epsilon.min, 0.05);
+    assert_eq!(
+        (c.optimism.visits, c.optimism.train_visits),
+        (40, 320),
+        "config/ctf.yaml's bounds"
+    );
+    let e = config_from_parameters(&params(&text.replace("max_regions: 64", "max_regions: 0")))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("'split.max_regions'") && e.contains(">= 1"),
+        "{e}"
+    );
+}

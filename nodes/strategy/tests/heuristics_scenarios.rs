@@ -275,7 +275,10 @@ fn chain_merge_where_eq22_holds() {
     // all qualify in turn): the first merge must be a chain merge of two consecutive zones.
     // The value guard is off (tolerance 1): this tests Eq. (22) itself.
     let mut core = StrategyCore::new(StrategyConfig {
-        merge_value_tolerance: 1.0,
+        merge: eslas_strategy::config::Merge {
+            value_tolerance: 1.0,
+            ..Default::default()
+        },
         ..cfg()
     })
     .unwrap();
@@ -313,7 +316,10 @@ fn sibling_merge_where_eq23_holds() {
     // the zones' rates unchanged. Eq. (23) holds for (A, B): succ(A) = succ(B) = C with
     // the same action; Eq. (22) does not (succ(C) is not deterministic).
     let mut core = StrategyCore::new(StrategyConfig {
-        merge_value_tolerance: 1.0,
+        merge: eslas_strategy::config::Merge {
+            value_tolerance: 1.0,
+            ..Default::default()
+        },
         ..cfg()
     })
     .unwrap();
