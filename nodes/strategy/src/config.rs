@@ -64,13 +64,13 @@ fn invalid(name: &'static str, value: impl std::fmt::Display, reason: &'static s
 #[serde(rename_all = "snake_case")]
 pub enum ExplorationKind {
     /// Optimism in the face of uncertainty (Moore & Atkeson 1993): a pair (s, a) tried
-    /// fewer than `optimism_visits` times is valued `optimistic_value`.
+    /// fewer than `optimism.visits` times is valued `optimism.value`.
     Optimism,
     /// Decaying epsilon-greedy with a seeded ChaCha8Rng.
     EpsilonGreedy,
     /// Both: optimistic values for untried pairs and decaying epsilon-greedy choices.
     OptimismEpsilon,
-    /// Optimistic prior: the optimistic value is a prior worth `optimism_visits` visits,
+    /// Optimistic prior: the optimistic value is a prior worth `optimism.visits` visits,
     /// Q(s, a) = (n Q_model + n0 V_opt) / (n + n0), so optimism fades with every visit
     /// instead of ending at the n0-th, and a pair whose model is poor stops being tried
     /// before n0 visits while a good one keeps its value (sample-average optimistic
@@ -104,6 +104,113 @@ pub enum TieOrder {
     /// `train`, then the one-target skills; catalog order within each group. Until a
     /// multi-target skill matures this is the `index` order.
     MultiTargetFirst,
+}
+
+/// Optimism in the face of uncertainty (Moore & Atkeson 1993; [`crate::exploration`]): a
+/// pair (s, a) is untried while n(s, a) is below its bound, and an untried pair is valued
+/// max(`value`, max_s |V(s)|) instead of its model's Q (with
+/// [`ExplorationKind::OptimisticPrior`] the bound is the prior's weight n0 instead).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Optimism {
+    /// The least value of an untried pair (the value used is max(this, max_s |V(s)|)).
+    pub value: f64,
+    /// The bound of a skill: (s, a) is untried while n(s, a) < this.
+    pub visits: u32,
+    /// The bound of the built-in `train` action: (s, train) is untried while n(s, train) <
+    /// this (`train` is an exploration action itself: every trial is spent on AMAF's most
+    /// interesting list, so its value in a region is learned from fewer visits).
+    pub train_visits: u32,
+    /// The bound of a skill on two or more target objects (a composed skill such as
+    /// carrying an object to a place) (`off` or absent, the default: `visits`).
+    pub multi_target_visits: Option<u32>,
+    /// Untried pairs are optimistic in the backups too (true: Moore & Atkeson, optimism
+    /// propagates to predecessors and draws the robot toward regions with untried pairs),
+    /// or only in the decision where they are available (false: a backup uses the pairs'
+    /// learned models, the untried pairs that have one included).
+    pub in_backups: bool,
+}
+
+impl Default for Optimism {
+    fn default() -> Self {
+        Self {
+            value: 100.0,
+            visits: 10,
+            train_visits: 10,
+            multi_target_visits: None,
+            in_backups: true,
+        }
+    }
+}
+
+/// Decaying epsilon-greedy choices (a seeded ChaCha8Rng; [`crate::exploration`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Epsilon {
+    /// Epsilon at the first decision, a probability.
+    pub start: f64,
+    /// Epsilon is multiplied by this at every decision.
+    pub decay: f64,
+    /// The lower bound of epsilon, a probability.
+    pub min: f64,
+}
+
+impl Default for Epsilon {
+    fn default() -> Self {
+        Self {
+            start: 0.3,
+            decay: 0.999,
+            min: 0.01,
+        }
+    }
+}
+
+/// How a region is split (Eq. 15-20 say when, not how): the heuristic's points are cut by
+/// the axis-aligned cut that best reproduces its two clusters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Split {
+    /// The split is made only if the cut's balanced accuracy reaches this (a fraction in
+    /// [0.5, 1]).
+    pub min_accuracy: f64,
+    /// Minimum number of points on each side of a split.
+    pub min_points: usize,
+    /// No split once this many regions exist.
+    pub max_regions: usize,
+}
+
+impl Default for Split {
+    fn default() -> Self {
+        Self {
+            min_accuracy: 0.75,
+            min_points: 3,
+            max_regions: 256,
+        }
+    }
+}
+
+/// When two regions are merged (Eq. 21-23), besides `p_deterministic`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Merge {
+    /// Eq. (21) on exits only: P(s'|s, a) computed without the self-transitions s -> s
+    /// (a region is left after a run of self-transitions; see `heuristics` docs).
+    pub ignores_self_loops: bool,
+    /// Minimum n(s, pi(s)) of both regions before a merge (Eq. 22, 23) is considered.
+    pub min_visits: u32,
+    /// Merges (Eq. 22, 23) also need |V(s') - V(s'')| <= this * max|V| (a guard, not in
+    /// the paper, against merging what the transition heuristic would split again).
+    pub value_tolerance: f64,
+}
+
+impl Default for Merge {
+    fn default() -> Self {
+        Self {
+            ignores_self_loops: true,
+            min_visits: 20,
+            value_tolerance: 0.1,
+        }
+    }
 }
 
 /// Skill commitment: a running skill of the catalog is not preempted when an interaction
@@ -177,8 +284,9 @@ pub struct StrategyConfig {
     pub theta_r: f64,
     /// theta_t: elapsed sim time that ends an interaction, seconds.
     pub theta_t_s: f64,
-    /// theta_M: memory horizon in interactions, 0 = unbounded (Sec. V: unbounded).
-    pub theta_m: usize,
+    /// theta_M: memory horizon, interactions: the oldest interaction of a drive is forgotten
+    /// once it has more (`off` or absent: unbounded, Sec. V).
+    pub theta_m: Option<usize>,
     /// theta_TV: QVar threshold of the transition heuristic (Eq. 17, 18; Sec. V: 0.2).
     pub theta_tv: f64,
     /// Minimum n(s, pi(s)) before the transition heuristic may split s.
@@ -197,51 +305,20 @@ pub struct StrategyConfig {
     pub reward_var_zero: f64,
     /// "Deterministic" in Eq. (21): P(s'|s, a) above this (Sec. V: 0.8).
     pub p_deterministic: f64,
-    /// Eq. (21) on exits only: P(s'|s, a) computed without the self-transitions s -> s
-    /// (a region is left after a run of self-transitions; see `heuristics` docs).
-    pub merge_ignores_self_loops: bool,
-    /// Minimum n(s, pi(s)) of both regions before a merge (Eq. 22, 23) is considered.
-    pub merge_min_visits: u32,
-    /// Merges (Eq. 22, 23) also need |V(s') - V(s'')| <= this * max|V| (a guard, not in
-    /// the paper, against merging what the transition heuristic would split again).
-    pub merge_value_tolerance: f64,
-    /// A split follows the axis-aligned cut that best reproduces the heuristic's two
-    /// clusters; it is made only if that cut's balanced accuracy reaches this.
-    pub split_min_accuracy: f64,
-    /// Minimum number of points on each side of a split.
-    pub min_split_points: usize,
-    /// No split once this many regions exist.
-    pub max_regions: usize,
+    /// How a region is split (`split.*`), whichever heuristic asks for it.
+    pub split: Split,
+    /// When two regions are merged (`merge.*`, Eq. 21-23).
+    pub merge: Merge,
     /// Prioritized sweeping: at most this many backups per event.
     pub max_backups: usize,
     /// Prioritized sweeping: priorities below this are not queued.
     pub sweep_epsilon: f64,
     /// Exploration scheme.
     pub exploration: ExplorationKind,
-    /// Optimism: the least value of an untried pair (the value used is
-    /// max(this, max_s |V(s)|)).
-    pub optimistic_value: f64,
-    /// Optimism: a pair is untried while n(s, a) < this.
-    pub optimism_visits: u32,
-    /// Optimism for the built-in `train` action: (s, train) is untried while
-    /// n(s, train) < this (`train` is an exploration action itself: every trial is spent on
-    /// AMAF's most interesting list, so its value in a region is learned from fewer visits).
-    pub train_optimism_visits: u32,
-    /// Optimism for skills on two or more target objects (a composed skill such as
-    /// carrying an object to a place): (s, a) is untried while n(s, a) < this.
-    /// 0 = `optimism_visits` (the default).
-    pub multi_target_optimism_visits: u32,
-    /// Optimism: untried pairs are optimistic in the backups too (true: Moore & Atkeson,
-    /// optimism propagates to predecessors and draws the robot toward regions with untried
-    /// pairs), or only in the decision where they are available (false: a backup uses
-    /// the pairs' learned models, the untried pairs that have one included).
-    pub optimism_in_backups: bool,
-    /// Epsilon-greedy: epsilon at the first decision.
-    pub epsilon_start: f64,
-    /// Epsilon-greedy: epsilon is multiplied by this at every decision.
-    pub epsilon_decay: f64,
-    /// Epsilon-greedy: lower bound of epsilon.
-    pub epsilon_min: f64,
+    /// The optimism of the `optimism*` schemes and the optimistic prior (`optimism.*`).
+    pub optimism: Optimism,
+    /// The epsilon-greedy choice of the `*epsilon*` schemes (`epsilon.*`).
+    pub epsilon: Epsilon,
     /// Seed of the ChaCha8Rng.
     pub seed: u64,
     /// Targets sent with the built-in `train` action.
@@ -260,10 +337,12 @@ pub struct StrategyConfig {
     /// and choosing it again changes nothing; without this a complete skill set can loop
     /// on a skill that succeeds at once. The interactions are still recorded; `train` is
     /// never left out; when every offered action would be left out, none is. Default
-    /// 0.25 s: a status one or two ticks of 0.1 s after the command. 0 = off.
-    pub instant_success_s: f64,
-    /// ERROR MINIMIZER deadline sent with every command, seconds (0 = AMAF default).
-    pub deadline_s: f64,
+    /// 0.25 s: a status one or two ticks of 0.1 s after the command (`off`: no skill is
+    /// left out).
+    pub instant_success_s: Option<f64>,
+    /// ERROR MINIMIZER deadline sent with every command, seconds (`off` or absent, the
+    /// default: AMAF's own deadline, `SkillCommand.deadline_s` = 0).
+    pub deadline_s: Option<f64>,
     /// Drives beyond this number are ignored (bad-input guard).
     pub max_drives: usize,
     /// Every drive's strategy learns from every interaction (the model is off-policy);
@@ -280,7 +359,7 @@ impl Default for StrategyConfig {
             theta_o: 0.1,
             theta_r: 0.5,
             theta_t_s: 2.0,
-            theta_m: 0,
+            theta_m: None,
             theta_tv: 0.2,
             transition_min_visits: 20,
             theta_f: 0.01,
@@ -290,30 +369,20 @@ impl Default for StrategyConfig {
             theta_l: 6,
             reward_var_zero: 1e-6,
             p_deterministic: 0.8,
-            merge_ignores_self_loops: true,
-            merge_min_visits: 20,
-            merge_value_tolerance: 0.1,
-            split_min_accuracy: 0.75,
-            min_split_points: 3,
-            max_regions: 256,
+            split: Split::default(),
+            merge: Merge::default(),
             max_backups: 32,
             sweep_epsilon: 1e-6,
             exploration: ExplorationKind::Optimism,
-            optimistic_value: 100.0,
-            optimism_visits: 10,
-            train_optimism_visits: 10,
-            multi_target_optimism_visits: 0,
-            optimism_in_backups: true,
-            epsilon_start: 0.3,
-            epsilon_decay: 0.999,
-            epsilon_min: 0.01,
+            optimism: Optimism::default(),
+            epsilon: Epsilon::default(),
             seed: 0,
             train_targets: Vec::new(),
             train_offer: TrainOffer::Always,
             tie_order: TieOrder::Index,
             commitment: None,
-            instant_success_s: 0.25,
-            deadline_s: 0.0,
+            instant_success_s: Some(0.25),
+            deadline_s: None,
             max_drives: 16,
             learn_all_drives: true,
         }
@@ -364,6 +433,13 @@ impl StrategyConfig {
                 Err(invalid(name, v, "a finite number >= 0"))
             }
         };
+        let pos_or_off = |name: &'static str, v: f64| -> Result<(), ConfigError> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(name, v, "a finite number > 0, or off"))
+            }
+        };
         pos("beta_per_s", self.beta_per_s)?;
         pos("theta_o", self.theta_o)?;
         pos("theta_r", self.theta_r)?;
@@ -374,7 +450,12 @@ impl StrategyConfig {
                 pos("commitment.train.max_s", t.max_s)?;
             }
         }
-        nonneg("instant_success_s", self.instant_success_s)?;
+        if let Some(v) = self.instant_success_s {
+            pos_or_off("instant_success_s", v)?;
+        }
+        if self.theta_m == Some(0) {
+            return Err(invalid("theta_m", 0, "an integer >= 1, or off (unbounded)"));
+        }
         nonneg("theta_tv", self.theta_tv)?;
         if !(self.theta_f > 0.0 && self.theta_f < 0.5) {
             return Err(invalid(
@@ -398,7 +479,7 @@ impl StrategyConfig {
             ));
         }
         nonneg("theta_rv", self.theta_rv)?;
-        nonneg("merge_value_tolerance", self.merge_value_tolerance)?;
+        nonneg("merge.value_tolerance", self.merge.value_tolerance)?;
         nonneg("reward_var_zero", self.reward_var_zero)?;
         if !(self.p_deterministic > 0.5 && self.p_deterministic <= 1.0) {
             return Err(invalid(
@@ -407,40 +488,42 @@ impl StrategyConfig {
                 "0.5 < p <= 1",
             ));
         }
-        if !(0.5..=1.0).contains(&self.split_min_accuracy) {
+        if !(0.5..=1.0).contains(&self.split.min_accuracy) {
             return Err(invalid(
-                "split_min_accuracy",
-                self.split_min_accuracy,
+                "split.min_accuracy",
+                self.split.min_accuracy,
                 "a number in [0.5, 1]",
             ));
         }
-        if self.min_split_points < 1 {
-            return Err(invalid("min_split_points", self.min_split_points, ">= 1"));
+        if self.split.min_points < 1 {
+            return Err(invalid("split.min_points", self.split.min_points, ">= 1"));
         }
-        if self.max_regions < 1 {
-            return Err(invalid("max_regions", self.max_regions, ">= 1"));
+        if self.split.max_regions < 1 {
+            return Err(invalid("split.max_regions", self.split.max_regions, ">= 1"));
         }
         if self.max_backups < 1 {
             return Err(invalid("max_backups", self.max_backups, ">= 1"));
         }
         nonneg("sweep_epsilon", self.sweep_epsilon)?;
-        if !self.optimistic_value.is_finite() {
+        if !self.optimism.value.is_finite() {
             return Err(invalid(
-                "optimistic_value",
-                self.optimistic_value,
+                "optimism.value",
+                self.optimism.value,
                 "a finite number",
             ));
         }
         for (name, v) in [
-            ("epsilon_start", self.epsilon_start),
-            ("epsilon_decay", self.epsilon_decay),
-            ("epsilon_min", self.epsilon_min),
+            ("epsilon.start", self.epsilon.start),
+            ("epsilon.decay", self.epsilon.decay),
+            ("epsilon.min", self.epsilon.min),
         ] {
             if !(0.0..=1.0).contains(&v) {
                 return Err(invalid(name, v, "a number in [0, 1]"));
             }
         }
-        nonneg("deadline_s", self.deadline_s)?;
+        if let Some(v) = self.deadline_s {
+            pos_or_off("deadline_s", v)?;
+        }
         if self.max_drives < 1 {
             return Err(invalid("max_drives", self.max_drives, ">= 1"));
         }
@@ -482,7 +565,7 @@ pub(crate) mod tests {
         assert_eq!(c.theta_rv, 0.01);
         assert_eq!(c.theta_l, 6);
         assert_eq!(c.p_deterministic, 0.8);
-        assert_eq!(c.theta_m, 0);
+        assert_eq!(c.theta_m, None);
         assert_eq!(c.state_dims.len(), 4);
     }
 

@@ -67,9 +67,12 @@ fn a_wrong_type_names_parameter_file_line_and_type() {
     );
     let e = error_with("    tie_order: multi_target_first", "    tie_order: random");
     assert!(e.contains("one of 'index', 'multi_target_first'"), "{e}");
-    let e = error_with("    optimism_visits: 40 ", "    optimism_visits: 40.5 ");
+    let e = error_with("      visits: 40 ", "      visits: 40.5 ");
     assert!(
-        e.contains("'optimism_visits'") && e.contains("an integer in 0..="),
+        e.contains(&format!(
+            "'optimism.visits' (config/ctf.yaml:{})",
+            line_of("visits: 40")
+        )) && e.contains("an integer in 0..="),
         "{e}"
     );
 }
@@ -112,4 +115,88 @@ fn off_turns_a_commitment_off() {
     let text = text.replace("        max_s: 45.0 ", "");
     let c = config_from_parameters(&params(&text)).unwrap();
     assert_eq!(c.commitment.unwrap().train, None);
+}
+
+#[test]
+fn settings_that_can_be_off_take_off_or_a_value_in_range() {
+    let c = config_from_parameters(&params(CTF_YAML)).unwrap();
+    assert_eq!(
+        (
+            c.theta_m,
+            c.instant_success_s,
+            c.deadline_s,
+            c.optimism.multi_target_visits
+        ),
+        (None, Some(0.25), None, Some(160))
+    );
+    let on_off = CTF_YAML
+        .replace("    theta_m: off ", "    theta_m: 500 ")
+        .replace(
+            "    instant_success_s: 0.25 ",
+            "    instant_success_s: off ",
+        )
+        .replace("    deadline_s: off ", "    deadline_s: 0.5 ")
+        .replace(
+            "      multi_target_visits: 160 ",
+            "      multi_target_visits: off ",
+        );
+    let c = config_from_parameters(&params(&on_off)).unwrap();
+    assert_eq!(
+        (
+            c.theta_m,
+            c.instant_success_s,
+            c.deadline_s,
+            c.optimism.multi_target_visits
+        ),
+        (Some(500), None, Some(0.5), None)
+    );
+    // 0 is no longer a way to say off: the error says what is allowed
+    for (from, to, name) in [
+        ("    theta_m: off ", "    theta_m: 0 ", "theta_m"),
+        (
+            "    instant_success_s: 0.25 ",
+            "    instant_success_s: 0 ",
+            "instant_success_s",
+        ),
+        ("    deadline_s: off ", "    deadline_s: 0.0 ", "deadline_s"),
+    ] {
+        let e = error_with(from, to);
+        assert!(
+            e.contains(&format!(
+                "parameter '{name}' (config/ctf.yaml:{})",
+                line_of(&format!("{name}:"))
+            )) && e.contains("or off"),
+            "{e}"
+        );
+    }
+    let e = error_with("    theta_m: off ", "    theta_m: -3 ");
+    assert!(e.contains("'theta_m'") && e.contains("an integer"), "{e}");
+}
+
+#[test]
+fn nested_groups_are_read_by_their_dotted_names() {
+    let text = CTF_YAML.replace(
+        "    theta_f: 0.01 ",
+        "    split:\n      max_regions: 64\n    merge:\n      value_tolerance: 0.5\n    epsilon:\n      min: 0.05\n    theta_f: 0.01 ",
+    );
+    let p = params(&text);
+    let c = config_from_parameters(&p).unwrap();
+    assert_eq!(
+        (c.split.max_regions, c.split.min_points),
+        (64, eslas_strategy::Split::default().min_points)
+    );
+    assert_eq!(c.merge.value_tolerance, 0.5);
+    assert_eq!(c.epsilon.min, 0.05);
+    assert_eq!(
+        (c.optimism.visits, c.optimism.train_visits),
+        (40, 320),
+        "config/ctf.yaml's bounds"
+    );
+    let e = config_from_parameters(&params(&text.replace("max_regions: 64", "max_regions: 0")))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("'split.max_regions'") && e.contains(">= 1"),
+        "{e}"
+    );
 }

@@ -99,9 +99,12 @@ fn one_skill() -> SkillCatalog {
 /// (`instant_success_s`) is off: it would hand every other decision to `train`.
 fn cfg() -> StrategyConfig {
     StrategyConfig {
-        optimism_visits: 1,
-        train_optimism_visits: 1,
-        instant_success_s: 0.0,
+        optimism: eslas_strategy::Optimism {
+            visits: 1,
+            train_visits: 1,
+            ..eslas_strategy::Optimism::default()
+        },
+        instant_success_s: None,
         ..config()
     }
 }
@@ -272,7 +275,10 @@ fn chain_merge_where_eq22_holds() {
     // all qualify in turn): the first merge must be a chain merge of two consecutive zones.
     // The value guard is off (tolerance 1): this tests Eq. (22) itself.
     let mut core = StrategyCore::new(StrategyConfig {
-        merge_value_tolerance: 1.0,
+        merge: eslas_strategy::config::Merge {
+            value_tolerance: 1.0,
+            ..Default::default()
+        },
         ..cfg()
     })
     .unwrap();
@@ -310,7 +316,10 @@ fn sibling_merge_where_eq23_holds() {
     // the zones' rates unchanged. Eq. (23) holds for (A, B): succ(A) = succ(B) = C with
     // the same action; Eq. (22) does not (succ(C) is not deterministic).
     let mut core = StrategyCore::new(StrategyConfig {
-        merge_value_tolerance: 1.0,
+        merge: eslas_strategy::config::Merge {
+            value_tolerance: 1.0,
+            ..Default::default()
+        },
         ..cfg()
     })
     .unwrap();

@@ -7,7 +7,7 @@ mod common;
 use common::{catalog, config, motivation, perception};
 use eslas_msgs::{SkillCatalog, SkillDefinition, SkillStatus};
 use eslas_strategy::config::{Commitment, TrainCommitment};
-use eslas_strategy::{StrategyConfig, StrategyCore, StrategyInput, TieOrder, TrainOffer};
+use eslas_strategy::{Optimism, StrategyConfig, StrategyCore, StrategyInput, TieOrder, TrainOffer};
 
 /// Tick k at t = 0.1 k s; the robot jumps 2 m per tick (every tick ends an interaction
 /// by theta_o), no reward.
@@ -131,7 +131,7 @@ fn a_committed_skill_runs_until_its_max_s() {
         train_offer: TrainOffer::UntilSkill,
         ..config()
     };
-    // without commitment optimism moves on to the untried skill after optimism_visits
+    // without commitment optimism moves on to the untried skill after optimism.visits
     // interactions of the first one
     let free = commands(base.clone(), 40);
     assert!(free.len() >= 2, "{free:?}");
@@ -167,7 +167,10 @@ fn a_lapsed_commitment_restarts_or_continues_a_rechosen_skill() {
             max_s: 3.0,
             ..Commitment::default()
         }),
-        optimism_visits: 1000,
+        optimism: Optimism {
+            visits: 1000,
+            ..Optimism::default()
+        },
         ..config()
     };
     let restarts = commands(cfg.clone(), 100);
@@ -368,7 +371,7 @@ fn train_commitment_has_its_own_bound() {
 /// Runs 200 ticks with `left` and `right` offered (no `train`); every command ends with
 /// success on the tick after it was issued (its goal already held). `left` earns a reward
 /// rate, so it is the greedy choice. Returns the skill of every command.
-fn instant_commands(instant_success_s: f64) -> Vec<String> {
+fn instant_commands(instant_success_s: Option<f64>) -> Vec<String> {
     let cfg = StrategyConfig {
         train_offer: TrainOffer::UntilSkill,
         commitment: Some(Commitment::default()),
@@ -409,11 +412,11 @@ fn instant_commands(instant_success_s: f64) -> Vec<String> {
 fn a_skill_that_succeeds_at_once_is_left_out_of_the_next_decision() {
     let repeats = |c: &[String]| c.windows(2).filter(|w| w[0] == w[1]).count();
     // off: the greedy skill is chosen again and again, each time succeeding at once
-    let off = instant_commands(0.0);
+    let off = instant_commands(None);
     assert!(off.len() > 50, "{off:?}");
     assert!(repeats(&off) > off.len() / 2, "{off:?}");
     // on: it is never chosen twice in a row
-    let on = instant_commands(0.25);
+    let on = instant_commands(Some(0.25));
     assert!(on.len() > 50, "{on:?}");
     assert_eq!(repeats(&on), 0, "{on:?}");
 }
@@ -439,16 +442,22 @@ fn multi_target_skills_have_their_own_optimism_bound() {
     };
     let base = StrategyConfig {
         tie_order: TieOrder::MultiTargetFirst,
-        optimism_visits: 2,
-        train_optimism_visits: 2,
+        optimism: Optimism {
+            visits: 2,
+            train_visits: 2,
+            ..Optimism::default()
+        },
         ..config()
     };
     let count = |v: &[String], id: &str| v.iter().filter(|a| *a == id).count();
-    // 0 (the default): the multi-target skill has the bound of the other skills
+    // off (the default): the multi-target skill has the bound of the other skills
     let same = running_ticks(base.clone(), &cat, 40);
     let own = running_ticks(
         StrategyConfig {
-            multi_target_optimism_visits: 8,
+            optimism: Optimism {
+                multi_target_visits: Some(8),
+                ..base.optimism.clone()
+            },
             ..base.clone()
         },
         &cat,
@@ -456,8 +465,11 @@ fn multi_target_skills_have_their_own_optimism_bound() {
     );
     let explicit_same = running_ticks(
         StrategyConfig {
-            multi_target_optimism_visits: 2,
-            ..base
+            optimism: Optimism {
+                multi_target_visits: Some(2),
+                ..base.optimism.clone()
+            },
+            ..base.clone()
         },
         &cat,
         40,
