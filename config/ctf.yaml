@@ -103,51 +103,68 @@ eslas_strategy:
 # --- eslas_amaf --------------------------------------------------------------
 eslas_amaf:
   ros__parameters:
-    lockstep: false
+    lockstep: false              # true: answer tick k once its inputs are there; the search budget counts model evaluations
     seed: 1
-    dof: 2                       # tangent speed %, rotation speed % (paper V)
+    dof: 2                       # outputs per MotorEffort: tangent speed %, rotation speed % (paper V)
     skills: learned              # learned | handcrafted (the paper's "manual" condition)
-    controls: [decrease]         # paper V; also available: increase, change_by
-    control_delta: 0.5
-    algorithms: [radial_basis, polynomial]
-    properties: [angle, distance, speed, turn_rate]
-    # The perception also has puck0.behind_angle (left out: too noisy to model) and the
-    # approach way puck0_approach (sim_bridge README; nodes/experiment/README.md measures it)
-    objects: [goal, puck0, puck0_approach, robot]
-    context_objects: [robot]     # the robot's own speed/turn rate feed every model
-    angular_properties: [angle]
-    success_threshold_properties: [angle, distance, speed, turn_rate]
-    success_threshold_values: [0.1, 0.6, 0.05, 0.1]
-    explore_ticks: 1200          # 120 s of random exploration before training
-    explore_hold_ticks: 10
-    learn_interval_ticks: 100            # ACTION MANAGER every 10 s; model fits on a schedule:
-    learn_interval_doubling_ticks: 4000  # ... every 100 ticks for the first 400 s, 200 to 800 s,
-    learn_interval_max_ticks: 400        # ... then 400 (1.7x less CPU per sim s, 64 seeds: nodes/experiment/README.md)
-    learn_full_every: 4                  # 3 of 4 fits refit only each property's best model (1.68x less CPU per sim s, 128 seeds: nodes/experiment/README.md)
-    horizon_ticks: 20
-    model_trim_mad: 3.0          # refit without contacts (residual > 3 robust sd)
-    search_budget_evals: 2000
-    decision_hold_ticks: 3         # a search every 4th tick of a step, the output held between (as the rollouts assume): 1.6x less CPU per sim s, 64 seeds: nodes/experiment/README.md
-    switch_penalty: 0.01
-    default_deadline_s: 0.001
-    max_action_ticks: 400
-    carry_regress_factor: 2.0    # a carry that lost the puck (error on it > 2 x its threshold) goes back to reaching it (128 seeds: pushes 21-30 -3.4 s; nodes/experiment/README.md)
-    carry_regress_restart: true  # ... and restarts the action from its first step: an approach carry goes back to the approach (with the next line, 128 seeds: pushes 2-10 -10 s, all 30 -3.8 s; nodes/experiment/README.md)
-    carry_lost_fails: true       # ... rather: a carry that lost the puck fails at once (overrides the line above), so training moves on and the strategy re-decides (128 seeds: pushes 2-10 -11.7 s, all 30 -4.4 s, 21-30 the same; nodes/experiment/README.md)
-    carry_consumed_jump: 0.3     # a last carry step succeeds when the carried target's distance jumps > 0.3 m in a tick (a delivered puck respawns), so carries that end at the goal can mature
-    failure_window_ticks: 200
-    ineffective_window_ticks: 10 # an output held 1 s without its predicted effect (wall) is avoided
-    untried_complex_interest: 1.2     # untried complex lists wait behind basic ones close to maturity (nodes/amaf/README.md)
-    complex_prerequisite_factor: 0.2  # complex actions wait (interest x 0.2) for their basic actions
-    complex_breadth_first: true       # a complex list that only failed waits behind the untried ones (64 seeds: nodes/experiment/README.md)
-    retire_after_failures: 4     # retire a target list after 4 failures in a row (with the puck fence it helps: nodes/experiment/README.md); 0 = off
-    # handcrafted skill set (skills: handcrafted; nodes/amaf/README.md, AmafConfig handcrafted_*)
-    handcrafted_reach_distance_m: 0.6   # approach_puck succeeds within this distance
-    handcrafted_goal_distance_m: 0.5    # push_puck_to_goal succeeds at the goal's radius (or on the respawn jump)
-    handcrafted_push_speed_mps: 0.5     # full speed (the oracle pushes at 0.35)
-    handcrafted_stall_ticks: 150        # FAILURE after 15 s without 0.1 m of progress
-    persist_path: ""
-    persist_interval_ticks: 3000
+    perception:
+      # Perception objects and properties modelled. The perception also has
+      # puck0.behind_angle (left out: too noisy to model) and the approach way puck0_approach.
+      objects: [goal, puck0, puck0_approach, robot]
+      properties: [angle, distance, speed, turn_rate]
+      context_objects: [robot]   # the robot's own speed and turn rate are inputs of every model
+      angular_properties: [angle]  # rad; differences wrapped to (-pi, pi]
+    basic_actions:
+      controls: [decrease]       # decrease | increase | change_by (paper IV-E.1; paper V uses decrease)
+      change_by_delta: 0.5       # delta of change_by, in the property's unit
+      success_threshold:         # t_R of the basic action on each property, in its unit
+        angle: 0.1               # rad
+        distance: 0.6            # m
+        speed: 0.05              # m/s
+        turn_rate: 0.1           # rad/s
+    models:
+      algorithms: [radial_basis, polynomial]  # the best by held-out prediction quality
+      trim_mad: 3.0              # refit without samples whose residual > 3 robust sd (contacts); off = one fit
+    search:
+      horizon_ticks: 20          # prediction horizon of the ERROR MINIMIZER, ticks
+      budget_evals: 2000         # lockstep search budget per decision, model evaluations
+      default_deadline_s: 0.001  # free-running search deadline per decision, s
+      switch_penalty: 0.01       # relative cost of switching away from the previous output
+      decision_hold:
+        ticks: 3                 # a search's output is held 3 ticks of the same step (a search every 4th tick)
+      ineffective_output:
+        window_ticks: 10         # an output held 10 ticks (1 s) without its predicted effect (a wall) is avoided
+    exploration:
+      duration_ticks: 1200       # random exploration before training, ticks (120 s)
+      hold_ticks: 10             # a random output is held this many ticks
+    learning:
+      interval_ticks: 100        # ACTION MANAGER every 100 ticks; model fits on this schedule:
+      doubling_ticks: 4000       # ... the fit interval doubles every 4000 ticks of age,
+      max_interval_ticks: 400    # ... up to 400 ticks
+      full_fit_every: 4          # every 4th fit refits every model; the others only each property's best
+    trials:
+      max_ticks: 400             # a trial fails after 400 ticks (40 s)
+      failure_window_ticks: 200  # ... or after 200 ticks without 2 % improvement of its error
+    curriculum:
+      untried_complex_interest: 1.2     # training interest of an untried complex target list (an untried basic one: 2)
+      complex_prerequisite_factor: 0.2  # interest x 0.2 while a complex action's basic actions are not mature
+      complex_breadth_first: true       # a complex list that only failed waits behind the untried ones
+      retirement:
+        after_failures: 4        # interest x 0.1 per 4 failures in a row of a target list; off = never retire
+    complex_steps:
+      carried_target_lost:       # a carry whose carried target's error exceeds factor x its threshold ...
+        factor: 2.0
+        then: fail               # ... fails at once (step_back | restart | fail); off = it keeps carrying
+      carry_consumed:
+        jump: 0.3                # a last carry step succeeds when the carried target's distance jumps > 0.3 m in a tick (a delivered puck respawns)
+    # handcrafted skill set (skills: handcrafted)
+    handcrafted_reach_distance_m: 0.6   # approach_puck succeeds within this distance, m
+    handcrafted_goal_distance_m: 0.5    # push_puck_to_goal succeeds at the goal's radius (or on the respawn jump), m
+    handcrafted_push_speed_mps: 0.5     # tangent speed while pushing, m/s
+    handcrafted_stall_ticks: 150        # FAILURE after 150 ticks (15 s) without 0.1 m of progress
+    persistence:
+      path: off                  # knowledge file (ctf.sh sets one); off = none
+      interval_ticks: 3000       # also saved every 3000 ticks (5 min); off = only on shutdown
 
 # --- eslas_input_abstractor (sim_bridge): Odometry + object poses of any robot -> perception
 eslas_input_abstractor:

@@ -32,7 +32,7 @@ fn main() {
     let trace = std::env::var("AMAF_TRACE").is_ok();
     let mut cfg = ctf_config(seed);
     if std::env::var_os("AMAF_ALL_OBJECTS").is_some() {
-        cfg.objects.clear(); // every perceived object, puck0_approach included
+        cfg.perception.objects.clear(); // every perceived object, puck0_approach included
     }
     let mut amaf = AmafCore::new(cfg).expect("config");
     let mut world = ctf_world(seed);

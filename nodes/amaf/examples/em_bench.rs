@@ -53,8 +53,8 @@ fn main() {
     let worker = args.get(3).is_none_or(|s| s != "inline");
     let seed = 11;
     let mut cfg = ctf_config(seed);
-    cfg.default_deadline_s = deadline_s;
-    let interval = cfg.learn_interval_ticks;
+    cfg.search.default_deadline_s = deadline_s;
+    let interval = cfg.learning.interval_ticks;
     let mut amaf = AmafCore::new(cfg).expect("config");
     let mut world = ctf_world(seed);
     if let Ok(path) = std::env::var("AMAF_LOAD") {

@@ -30,25 +30,23 @@ fn main() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(20_000);
-    let mut cfg = ctf_config(seed);
-    // AMAF_SET="name=value,..." overrides numeric parameters (experiments)
-    if let Ok(set) = std::env::var("AMAF_SET") {
-        for kv in set.split(',').filter(|s| !s.is_empty()) {
+    // AMAF_SET="name=value,..." overrides parameters (experiments), by their ROS 2 names
+    // (`search.horizon_ticks=10`, `models.rbf_widths=[1.0;3.0]`: `;` separates list items)
+    let set = std::env::var("AMAF_SET").unwrap_or_default();
+    let overrides: Vec<(String, String)> = set
+        .split(',')
+        .filter(|s| !s.is_empty())
+        .map(|kv| {
             let (k, v) = kv.split_once('=').expect("name=value");
-            let pv = if let Ok(b) = v.parse::<bool>() {
-                eslas_amaf::ParamValue::Bool(b)
-            } else if v.contains(';') {
-                eslas_amaf::ParamValue::FloatList(
-                    v.split(';').map(|x| x.parse().expect("number")).collect(),
-                )
-            } else {
-                match v.parse::<i64>() {
-                    Ok(i) => eslas_amaf::ParamValue::Int(i),
-                    Err(_) => eslas_amaf::ParamValue::Float(v.parse().expect("number")),
-                }
-            };
-            cfg.set(k, &pv).expect("parameter");
-        }
+            (k.to_string(), v.replace(';', ","))
+        })
+        .collect();
+    let pairs: Vec<(&str, &str)> = overrides
+        .iter()
+        .map(|(k, v)| (k.as_str(), v.as_str()))
+        .collect();
+    let cfg = common::ctf_config_with(seed, &pairs);
+    if !set.is_empty() {
         println!("overrides {set}");
     }
     let mut amaf = AmafCore::new(cfg).expect("config");
@@ -136,7 +134,7 @@ fn main() {
             "puck0",
             &angles,
             &distances,
-            amaf.config().horizon_ticks,
+            amaf.config().search.horizon_ticks,
             4000,
         )
         .expect("map");

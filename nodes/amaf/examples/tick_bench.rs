@@ -85,7 +85,7 @@ fn main() {
     let skill_ticks: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(600);
     let seed = 11;
     let cfg = ctf_config(seed);
-    let interval = cfg.learn_interval_ticks;
+    let interval = cfg.learning.interval_ticks;
     let mut amaf = AmafCore::new(cfg).expect("config");
     let mut world = ctf_world(seed);
     let mut digest = Digest(0xcbf2_9ce4_8422_2325);

@@ -384,7 +384,7 @@ impl ActionDef {
     /// `delta` is the configured delta of the `change_by` control.
     pub fn from_definition(d: &SkillDefinition, delta: f64) -> Result<Self, ActionError> {
         let control = |s: &str| {
-            Control::parse(s, delta).map_err(|_| ActionError::UnknownControl(s.to_string()))
+            Control::parse(s, delta).ok_or_else(|| ActionError::UnknownControl(s.to_string()))
         };
         match d.kind {
             SkillDefinition::BASIC => Ok(ActionDef::Basic {

@@ -86,7 +86,7 @@ pub struct BehaviorModel {
     /// f, one regressor per output.
     pub f: Vec<Regressor>,
     /// Score: share of recent validations in which the proposal achieved at least
-    /// (1 - `behavior_tolerance`) of the searched best's predicted error decrease (its "capacity to reach the success
+    /// (1 - `behavior_models.tolerance`) of the searched best's predicted error decrease (its "capacity to reach the success
     /// condition").
     pub score: f64,
     /// Number of validations behind the score.
@@ -138,7 +138,8 @@ impl BehaviorModelManager {
                     // good: the proposal achieves (1 - tolerance) of the best predicted improvement
                     d.behavior_error.map(|be| {
                         let best_gain = d.current_error - d.best_error;
-                        d.current_error - be >= (1.0 - cfg.behavior_tolerance) * best_gain - 1e-12
+                        d.current_error - be
+                            >= (1.0 - cfg.behavior_models.tolerance) * best_gain - 1e-12
                     })
                 })
                 .collect();
@@ -161,7 +162,7 @@ impl BehaviorModelManager {
                 .filter(|d| d.inputs.len() == dim && d.output.len() == cfg.dof)
                 .map(|d| d.inputs.clone())
                 .collect();
-            if xs.len() < cfg.model_min_samples / 2 || dim == 0 {
+            if xs.len() < cfg.models.min_fit_samples / 2 || dim == 0 {
                 continue;
             }
             let mut fs = Vec::new();
@@ -173,12 +174,13 @@ impl BehaviorModelManager {
                     .map(|d| d.output[j] / 100.0)
                     .collect();
                 let best = cfg
+                    .models
                     .algorithms
                     .iter()
                     .filter_map(|a| {
                         fit_and_score(
                             *a,
-                            cfg.rbf_widths.first().copied().unwrap_or(1.0),
+                            cfg.models.rbf_widths.first().copied().unwrap_or(1.0),
                             &xs,
                             &ys,
                             cfg,
@@ -217,7 +219,7 @@ impl BehaviorModelManager {
     pub fn trusted(&self, key: &BehaviorKey, cfg: &AmafConfig) -> bool {
         self.models
             .get(key)
-            .is_some_and(|m| m.validations >= 20 && m.score >= cfg.behavior_trust_score)
+            .is_some_and(|m| m.validations >= 20 && m.score >= cfg.behavior_models.trust_score)
     }
 }
 

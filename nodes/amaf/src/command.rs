@@ -18,7 +18,7 @@ pub struct ExecuteCommand {
     pub skill_id: String,
     /// Its targets.
     pub targets: Vec<String>,
-    /// The decision deadline, s (the command's, or `default_deadline_s`).
+    /// The decision deadline, s (the command's, or `search.default_deadline_s`).
     pub deadline_s: f64,
 }
 
@@ -54,7 +54,7 @@ pub(crate) enum Accepted {
 }
 
 /// A commanded complex action another command replaced past its first step, unfinished
-/// (`resume_window_ticks`).
+/// (`complex_steps.resume_window_ticks`).
 #[derive(Debug, Clone, PartialEq)]
 struct SuspendedAction {
     action_id: String,
@@ -102,7 +102,7 @@ impl CommandTracker {
     /// Accepts a new command if valid: `train`, or a skill `skills` can execute now with
     /// the right number of perceived targets; it becomes the assignment. An invalid
     /// command is ignored with a warning (an invalid deadline falls back to
-    /// `default_deadline_s`).
+    /// `search.default_deadline_s`).
     pub fn accept(
         &mut self,
         cmd: &SkillCommand,
@@ -113,7 +113,7 @@ impl CommandTracker {
     ) -> Option<Accepted> {
         let deadline_s = if cmd.deadline_s.is_finite() && cmd.deadline_s >= 0.0 {
             if cmd.deadline_s == 0.0 {
-                cfg.default_deadline_s
+                cfg.search.default_deadline_s
             } else {
                 cmd.deadline_s
             }
@@ -122,7 +122,7 @@ impl CommandTracker {
                 "command {}: ignored invalid deadline_s {}",
                 cmd.command_id, cmd.deadline_s
             ));
-            cfg.default_deadline_s
+            cfg.search.default_deadline_s
         };
         if cmd.skill_id == SkillCommand::TRAIN {
             self.assignment = Assignment::Train {
@@ -165,9 +165,9 @@ impl CommandTracker {
     }
 
     /// Remembers the running commanded action if a new command replaces it past its
-    /// first step, unfinished (`resume_window_ticks` > 0).
+    /// first step, unfinished (`complex_steps.resume_window_ticks` on).
     pub fn suspend(&mut self, running: Option<&RunningAction>, tick: u64, cfg: &AmafConfig) {
-        if cfg.resume_window_ticks == 0 {
+        if cfg.complex_steps.resume_window_ticks.is_none() {
             return;
         }
         if let Some(r) = running.filter(|r| !r.training && !r.finished() && r.step > 0) {
@@ -182,7 +182,7 @@ impl CommandTracker {
 
     /// The step a new command of `id` on `targets` resumes at: that of the suspended
     /// action if it is the same (id and targets) and was suspended at most
-    /// `resume_window_ticks` ago. A resumed or expired suspension is dropped; one that
+    /// `complex_steps.resume_window_ticks` ago. A resumed or expired suspension is dropped; one that
     /// the command does not match is kept for a later command (the strategy may issue
     /// short skills in between).
     pub fn resume_step(
@@ -193,7 +193,8 @@ impl CommandTracker {
         cfg: &AmafConfig,
     ) -> Option<usize> {
         let s = self.suspended.as_ref()?;
-        if tick.saturating_sub(s.tick) > cfg.resume_window_ticks {
+        let window = cfg.complex_steps.resume_window_ticks.unwrap_or(0);
+        if tick.saturating_sub(s.tick) > window {
             self.suspended = None;
             return None;
         }
@@ -231,7 +232,6 @@ pub fn training_status(command_id: u64) -> SkillStatus {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::core::testing::{config, perception, run, step_world};
     use crate::core::AmafCore;
     use eslas_msgs::{Perception, PerceptionTuple, SkillCommand};
@@ -241,9 +241,10 @@ mod tests {
     /// (it counts towards maturity and interest), and an ignored command cuts nothing.
     #[test]
     fn a_training_trial_cut_by_a_command_counts_as_a_failure() {
-        let mut core = AmafCore::new(AmafConfig {
-            explore_ticks: 300,
-            ..config(true)
+        let mut core = AmafCore::new({
+            let mut c = config(true);
+            c.exploration.duration_ticks = 300;
+            c
         })
         .unwrap();
         let mut x = 0.5;
@@ -287,7 +288,7 @@ mod tests {
 
     /// A commanded two-step action ("x to 0, then y to 0") that another command replaced
     /// in its second step resumes there when commanded again within
-    /// `resume_window_ticks`, though its first step no longer holds; later, or with the
+    /// `complex_steps.resume_window_ticks`, though its first step no longer holds; later, or with the
     /// window 0, it starts over at its first step.
     #[test]
     fn a_replaced_complex_action_resumes_at_its_step() {
@@ -327,9 +328,10 @@ mod tests {
         // the step index the "seq" command is at after: start with x at 0 (step 1 holds),
         // one tick, another command, `gap` ticks, "seq" again with x far from 0
         let resumed_step = |window: u64, gap: u64| -> usize {
-            let mut core = AmafCore::new(AmafConfig {
-                resume_window_ticks: window,
-                ..config(true)
+            let mut core = AmafCore::new({
+                let mut c = config(true);
+                c.complex_steps.resume_window_ticks = (window > 0).then_some(window);
+                c
             })
             .unwrap();
             core.process(&at(0, 0.05, 2.0), None);

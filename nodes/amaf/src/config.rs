@@ -1,81 +1,43 @@
 //! AMAF configuration (paper IV-G): degrees of freedom, controls, modelling algorithms,
 //! and the learning parameters this implementation adds.
 //!
-//! The configuration is a flat set of ROS 2 parameters (`eslas_amaf: ros__parameters:` in
-//! `config/ctf.yaml`). [`AmafConfig::from_yaml_str`] reads that section; [`AmafConfig::set`]
-//! applies one parameter (what the node does with `-p name:=value`).
+//! The configuration is typed and nested by concern; it is read from the node's ROS 2
+//! parameters (`eslas_amaf: ros__parameters:` in `config/ctf.yaml`) by the project's one
+//! loader, [`eslas_runtime::config`]: a nested struct field is a dotted name
+//! (`search.horizon_ticks`), an enum is its snake_case name, an `Option` is off with the
+//! string `off` or when none of its parameters is set, a `BTreeMap` is the names under its
+//! prefix (`basic_actions.success_threshold.distance`). [`AmafConfig::from_parameters`]
+//! reads and checks it; a bad value is a [`ConfigError`] naming the parameter, its file
+//! and line, and what is allowed.
+
+use std::collections::BTreeMap;
 
 use crate::control::Control;
+use eslas_runtime::config::{self as loader, ConfigError, Violation};
+use eslas_runtime::Parameters;
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
-
-/// A configuration error, naming the parameter at fault.
-#[derive(Debug, Error, Clone, PartialEq)]
-pub enum ConfigError {
-    /// The YAML text could not be parsed.
-    #[error("config: YAML parse error: {0}")]
-    Yaml(String),
-    /// A parameter has the wrong type.
-    #[error("config: parameter `{name}` must be {expected}")]
-    Type {
-        /// Parameter name.
-        name: String,
-        /// What was expected.
-        expected: &'static str,
-    },
-    /// A parameter is out of its range.
-    #[error("config: parameter `{name}` = {value} is out of range ({range})")]
-    Range {
-        /// Parameter name.
-        name: String,
-        /// The offending value, as text.
-        value: String,
-        /// The allowed range.
-        range: String,
-    },
-    /// An unknown control name.
-    #[error("config: unknown control `{0}` (known: decrease, increase, change_by)")]
-    UnknownControl(String),
-    /// An unknown modelling algorithm.
-    #[error("config: unknown modelling algorithm `{0}` (known: radial_basis, polynomial)")]
-    UnknownAlgorithm(String),
-    /// Lists that must have the same length do not.
-    #[error("config: `{0}` and `{1}` must have the same length")]
-    Length(&'static str, &'static str),
-}
-
-/// One parameter value as read from a parameter file or the command line.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ParamValue {
-    /// Boolean.
-    Bool(bool),
-    /// Integer.
-    Int(i64),
-    /// Floating point.
-    Float(f64),
-    /// String.
-    Str(String),
-    /// List of strings.
-    StrList(Vec<String>),
-    /// List of numbers.
-    FloatList(Vec<f64>),
-}
 
 /// Which skill set AMAF serves (paper V: "learning" vs "manual").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum SkillSource {
     /// Skills learned by AMAF from scratch.
+    #[default]
     Learned,
     /// The handcrafted set of two near-optimal CTF skills ("manual" condition).
+    #[serde(alias = "manual")]
     Handcrafted,
 }
 
 /// A modelling algorithm for prediction and behaviour models (IV-G).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Algorithm {
     /// Regularised radial basis interpolation (Gaussian kernels plus a linear tail).
+    #[serde(alias = "rbf")]
     RadialBasis,
     /// Polynomial approximation by least squares.
+    #[serde(alias = "poly")]
     Polynomial,
 }
 
@@ -87,196 +49,544 @@ impl Algorithm {
             Algorithm::Polynomial => "polynomial",
         }
     }
-    fn parse(s: &str) -> Result<Self, ConfigError> {
-        match s {
-            "radial_basis" | "rbf" => Ok(Algorithm::RadialBasis),
-            "polynomial" | "poly" => Ok(Algorithm::Polynomial),
-            _ => Err(ConfigError::UnknownAlgorithm(s.to_string())),
+}
+
+/// The kind of a control f_c (IV-E.1) as configured; [`BasicActions::controls`] gives the
+/// [`Control`]s.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControlKind {
+    /// [`Control::Decrease`].
+    Decrease,
+    /// [`Control::Increase`].
+    Increase,
+    /// [`Control::ChangeBy`] with [`BasicActions::change_by_delta`].
+    #[serde(alias = "change")]
+    ChangeBy,
+}
+
+/// What the perception offers AMAF (IV-B): which objects and properties it models.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PerceptionConfig {
+    /// Only these objects are used (empty = all perceived).
+    pub objects: Vec<String>,
+    /// Only these properties get basic actions and prediction models (empty = all).
+    pub properties: Vec<String>,
+    /// Objects whose properties (e.g. the robot's own speed and turn rate) are added as
+    /// inputs to the models of every other object's properties (a third subset P).
+    pub context_objects: Vec<String>,
+    /// Properties whose values are angles, in rad: differences are wrapped to (-pi, pi].
+    pub angular_properties: Vec<String>,
+}
+
+impl Default for PerceptionConfig {
+    fn default() -> Self {
+        Self {
+            objects: Vec::new(),
+            properties: Vec::new(),
+            context_objects: Vec::new(),
+            angular_properties: vec!["angle".to_string()],
         }
     }
 }
 
+/// How basic actions are created (IV-E.1): their controls and success thresholds t_R.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct BasicActions {
+    /// Controls used to create basic actions (IV-E.1, IV-G); at least one.
+    pub controls: Vec<ControlKind>,
+    /// The delta of the `change_by` control, in the unit of the property it acts on.
+    pub change_by_delta: f64,
+    /// Success threshold t_R of the basic actions on a property, by property name, in the
+    /// property's unit; each > 0.
+    pub success_threshold: BTreeMap<String, f64>,
+    /// t_R of a property not in `success_threshold`, in its unit; > 0.
+    pub default_success_threshold: f64,
+}
+
+impl Default for BasicActions {
+    fn default() -> Self {
+        Self {
+            controls: vec![ControlKind::Decrease],
+            change_by_delta: 1.0,
+            success_threshold: BTreeMap::from([
+                ("angle".to_string(), 0.1),
+                ("distance".to_string(), 0.6),
+            ]),
+            default_success_threshold: 0.1,
+        }
+    }
+}
+
+impl BasicActions {
+    /// The configured controls f_c, `change_by` with its delta.
+    pub fn controls(&self) -> Vec<Control> {
+        self.controls
+            .iter()
+            .map(|k| match k {
+                ControlKind::Decrease => Control::Decrease,
+                ControlKind::Increase => Control::Increase,
+                ControlKind::ChangeBy => Control::ChangeBy(self.change_by_delta),
+            })
+            .collect()
+    }
+}
+
+/// The prediction and behaviour models (IV-F, IV-G): algorithms and fitting.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ModelsConfig {
+    /// Modelling algorithms (IV-G); the best is chosen by prediction quality. At least one.
+    pub algorithms: Vec<Algorithm>,
+    /// Transitions kept in the CENTRAL LOG for model fitting; >= 10.
+    pub transition_window: usize,
+    /// At most this many samples per model fit (evenly subsampled); >= 10.
+    pub max_fit_samples: usize,
+    /// Samples needed before a model is fitted; >= 10.
+    pub min_fit_samples: usize,
+    /// Share of the most recent samples held out to score models; in [0, 1].
+    pub holdout_fraction: f64,
+    /// Trimmed refit: samples with a residual over this many robust standard deviations
+    /// (1.4826 x median absolute residual) of the first fit are left out of a second fit;
+    /// > 0, `off` = a single fit.
+    pub trim_mad: Option<f64>,
+    /// Radial basis: number of centres; >= 1.
+    pub rbf_centers: usize,
+    /// Radial basis: kernel widths in standardised input units, one model variant per
+    /// width (the scoring picks the best); at least one, each > 0.
+    pub rbf_widths: Vec<f64>,
+    /// Ridge regularisation of the least-squares fits (dimensionless); > 0.
+    pub ridge: f64,
+    /// Polynomial degree; 1 to 5.
+    pub poly_degree: usize,
+}
+
+impl Default for ModelsConfig {
+    fn default() -> Self {
+        Self {
+            algorithms: vec![Algorithm::RadialBasis, Algorithm::Polynomial],
+            transition_window: 4000,
+            max_fit_samples: 2000,
+            min_fit_samples: 200,
+            holdout_fraction: 0.2,
+            trim_mad: None,
+            rbf_centers: 64,
+            rbf_widths: vec![1.0, 3.0],
+            ridge: 1e-6,
+            poly_degree: 3,
+        }
+    }
+}
+
+/// Holding a search's output (`search.decision_hold`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct DecisionHold {
+    /// Ticks the ERROR MINIMIZER holds the output of a search before the next search,
+    /// while the running step stays the same and the output is not ineffective (its
+    /// rollouts assume the output held over the horizon); >= 1.
+    pub ticks: u64,
+    /// AMAF's age, in ticks, from which outputs are held; `off` = from the start.
+    pub from_age_ticks: Option<u64>,
+}
+
+impl Default for DecisionHold {
+    fn default() -> Self {
+        Self {
+            ticks: 1,
+            from_age_ticks: None,
+        }
+    }
+}
+
+/// The ineffective-output detector (`search.ineffective_output`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct IneffectiveOutput {
+    /// Ticks an output must be held without its predicted effect before the ERROR
+    /// MINIMIZER treats it as ineffective for the running action; >= 1.
+    pub window_ticks: u64,
+    /// Radius around an ineffective output in which outputs are predicted to change
+    /// nothing, in output units (effort %, of [-100, 100]); >= 0.
+    pub radius_pct: f64,
+}
+
+impl Default for IneffectiveOutput {
+    fn default() -> Self {
+        Self {
+            window_ticks: 10,
+            radius_pct: 30.0,
+        }
+    }
+}
+
+/// The ERROR MINIMIZER's search (IV-D).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SearchConfig {
+    /// Prediction horizon, ticks (the output is held over the horizon); >= 1.
+    pub horizon_ticks: usize,
+    /// Lockstep budget per decision at the default deadline, in model evaluations; >= 1.
+    pub budget_evals: u64,
+    /// Default deadline per decision, s (IV-D); > 0.
+    pub default_deadline_s: f64,
+    /// Relative penalty on switching the output away from the previous one
+    /// (dimensionless, 0 = none); >= 0.
+    pub switch_penalty: f64,
+    /// Holding a search's output for some ticks; `off` = a search every tick.
+    pub decision_hold: Option<DecisionHold>,
+    /// Avoiding outputs held without their predicted effect; `off` = never.
+    pub ineffective_output: Option<IneffectiveOutput>,
+}
+
+impl Default for SearchConfig {
+    fn default() -> Self {
+        Self {
+            horizon_ticks: 10,
+            budget_evals: 800,
+            default_deadline_s: 0.001,
+            switch_penalty: 0.05,
+            decision_hold: None,
+            ineffective_output: None,
+        }
+    }
+}
+
+/// Random exploration (IV-H).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Exploration {
+    /// Ticks of pure random exploration before learned actions are trained; >= 0.
+    pub duration_ticks: u64,
+    /// Ticks a random exploration output is held so its effect is observable; >= 1.
+    pub hold_ticks: u64,
+    /// Probability per trial decision of an exploration burst during training; in [0, 1].
+    pub burst_probability: f64,
+}
+
+impl Default for Exploration {
+    fn default() -> Self {
+        Self {
+            duration_ticks: 1200,
+            hold_ticks: 10,
+            burst_probability: 0.1,
+        }
+    }
+}
+
+/// When the learning modules run (IV-H), inline and deterministic.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LearnSchedule {
+    /// The ACTION MANAGER runs every this many ticks, the model fits (PREDICTION and
+    /// BEHAVIOR MODEL MANAGERs) on the schedule of [`AmafConfig::learn_interval_at`], a
+    /// multiple of it; >= 1.
+    pub interval_ticks: u64,
+    /// The interval of the model fits doubles every this many ticks of AMAF's age (each
+    /// refit over the sliding window changes the models less as experience grows); >= 1,
+    /// `off` = a fixed interval.
+    pub doubling_ticks: Option<u64>,
+    /// ... up to this many ticks (never below `interval_ticks`); >= 1, `off` = no cap
+    /// besides the doubling.
+    pub max_interval_ticks: Option<u64>,
+    /// Every this many model fits is a full one (every input subset and algorithm
+    /// refitted, the rankings rebuilt); the fits in between refit only each property's
+    /// best-ranked model, the one the ERROR MINIMIZER uses (1 = every fit is full;
+    /// `PredictionModelManager::learn_with`); >= 1.
+    pub full_fit_every: u64,
+}
+
+impl Default for LearnSchedule {
+    fn default() -> Self {
+        Self {
+            interval_ticks: 100,
+            doubling_ticks: None,
+            max_interval_ticks: None,
+            full_fit_every: 1,
+        }
+    }
+}
+
+/// One trial, an action execution (IV-E.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Trials {
+    /// A trial fails after this many ticks; >= 1.
+    pub max_ticks: u64,
+    /// A trial fails when its error has not improved by `failure_min_improvement` within
+    /// this many ticks; >= 1.
+    pub failure_window_ticks: u64,
+    /// Relative improvement of the best error that counts as progress (dimensionless); in
+    /// [0, 1].
+    pub failure_min_improvement: f64,
+}
+
+impl Default for Trials {
+    fn default() -> Self {
+        Self {
+            max_ticks: 400,
+            failure_window_ticks: 100,
+            failure_min_improvement: 0.02,
+        }
+    }
+}
+
+/// When an action on a target list is mature (IV-E.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Maturity {
+    /// Trials considered (the most recent); >= 1.
+    pub window_trials: usize,
+    /// Trials needed before maturity; >= 1.
+    pub min_trials: usize,
+    /// Success rate over the window needed for maturity; in [0, 1].
+    pub success_rate: f64,
+}
+
+impl Default for Maturity {
+    fn default() -> Self {
+        Self {
+            window_trials: 10,
+            min_trials: 6,
+            success_rate: 0.8,
+        }
+    }
+}
+
+/// Retiring an (action, target list) that keeps failing (`curriculum.retirement`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Retirement {
+    /// Consecutive failed trials after which an (action, target list) is retired: its
+    /// training interest is scaled by `interest_factor` once per this many failures in a
+    /// row, until it succeeds again (`ActionManager::interest`). For a complex action only
+    /// failures with all its component basic actions mature count. >= 1.
+    pub after_failures: u64,
+    /// Training interest factor of a retired (action, target list) (1 = no effect); in
+    /// [0, 1].
+    pub interest_factor: f64,
+}
+
+impl Default for Retirement {
+    fn default() -> Self {
+        Self {
+            after_failures: 4,
+            interest_factor: 0.1,
+        }
+    }
+}
+
+/// What the ACTION MANAGER trains next (IV-H, `ActionManager::interest`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Curriculum {
+    /// Create complex actions from mature basic actions (IV-E.2).
+    pub complex_actions: bool,
+    /// Training interest factor of a complex action while one of its component basic
+    /// actions is not mature on its target (1 = no curriculum); in [0, 1].
+    pub complex_prerequisite_factor: f64,
+    /// Training interest of an untried (action, target list) of a complex action (an
+    /// untried basic one has 2); > 0.
+    pub untried_complex_interest: f64,
+    /// Breadth-first order of complex target lists: a complex (action, target list) tried
+    /// but never successful ranks at `untried_complex_interest / (1 + trials)`, below the
+    /// untried ones, instead of the unreliable score.
+    pub complex_breadth_first: bool,
+    /// Retiring target lists that keep failing; `off` = never retire.
+    pub retirement: Option<Retirement>,
+}
+
+impl Default for Curriculum {
+    fn default() -> Self {
+        Self {
+            complex_actions: true,
+            complex_prerequisite_factor: 0.2,
+            untried_complex_interest: 2.0,
+            complex_breadth_first: false,
+            retirement: Some(Retirement::default()),
+        }
+    }
+}
+
+/// What a carry step does after losing what it carries ([`CarryLost::then`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AfterCarryLost {
+    /// Go back to the step before, the one that reaches the carried target.
+    #[default]
+    StepBack,
+    /// Restart the action from its first step (an approach carry goes back to its
+    /// approach).
+    Restart,
+    /// End the action in FAILURE at once: a training trial gives its time to the next
+    /// list, a command hands the choice back to the strategy layer.
+    Fail,
+}
+
+/// A carry step ("carry X to Y" after "reach X") that lost the carried target X
+/// (`RunningAction::update`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CarryLost {
+    /// X counts as lost when its reference error exceeds this multiple of the success
+    /// threshold of the step that reached it (dimensionless); >= 1.
+    pub factor: f64,
+    /// What the action does then.
+    pub then: AfterCarryLost,
+}
+
+impl Default for CarryLost {
+    fn default() -> Self {
+        Self {
+            factor: 2.0,
+            then: AfterCarryLost::StepBack,
+        }
+    }
+}
+
+/// The world took the carried target away at the end of a carry
+/// (`complex_steps.carry_consumed`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CarryConsumed {
+    /// A carry step that is an action's last step ends in SUCCESS when the carried target
+    /// (the one the step before reached) jumps: its `property` changes by more than this
+    /// between two updates, faster than the robot can move (without the rule a carry that
+    /// delivers can never succeed, since the delivery moves what it keeps). In the unit
+    /// of `property` (m for `distance`); > 0.
+    pub jump: f64,
+    /// The property of the carried target that is watched.
+    pub property: String,
+}
+
+impl Default for CarryConsumed {
+    fn default() -> Self {
+        Self {
+            jump: 0.3,
+            property: "distance".to_string(),
+        }
+    }
+}
+
+/// How the steps of complex actions run (IV-E.2, `RunningAction::update`), and commanded
+/// ones resume.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ComplexSteps {
+    /// Success threshold of an `approach_carry`'s first step (reach the approach point)
+    /// as a multiple of the sum of its properties' thresholds (1 = the same threshold as
+    /// its other steps). Read when the action is created. > 0.
+    pub approach_threshold_factor: f64,
+    /// Success threshold of an `approach_carry`'s second step ("reach X", the step before
+    /// the carry) as a multiple of the sum of its properties' thresholds (1 = the same
+    /// threshold as its other steps). Read when the action is created. > 0.
+    pub reach_threshold_factor: f64,
+    /// Weight of the angular references (`perception.angular_properties`) in an
+    /// `approach_carry`'s second step ("reach X"; 1 = the weight of its other
+    /// references). Below 1 the step ends on the position more than on the heading: at a
+    /// point the robot nearly stands on, its angle to it is ill-conditioned. Read when the
+    /// action is created. In [0, 1].
+    pub reach_angle_weight: f64,
+    /// What a carry step does when it lost what it carries; `off` = it keeps carrying.
+    pub carried_target_lost: Option<CarryLost>,
+    /// A last carry step succeeds when the world takes the carried target away; `off` =
+    /// never.
+    pub carry_consumed: Option<CarryConsumed>,
+    /// A commanded complex action replaced by another command before it finished, and
+    /// commanded again (same id, same targets) within this many ticks, resumes at the
+    /// step it had reached instead of starting over at step 1 (`AmafCore`'s command
+    /// handling; training trials always start at step 1); `off` = always start over.
+    pub resume_window_ticks: Option<u64>,
+}
+
+impl Default for ComplexSteps {
+    fn default() -> Self {
+        Self {
+            approach_threshold_factor: 1.0,
+            reach_threshold_factor: 1.0,
+            reach_angle_weight: 1.0,
+            carried_target_lost: None,
+            carry_consumed: None,
+            resume_window_ticks: None,
+        }
+    }
+}
+
+/// Behaviour models (IV-F): when the search is skipped for a learned output.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct BehaviorModels {
+    /// A behaviour model is trusted (search skipped) when its score reaches this; in
+    /// [0, 1].
+    pub trust_score: f64,
+    /// A trusted behaviour model is still validated by a full search every this many
+    /// decisions; >= 1.
+    pub validate_every_decisions: u64,
+    /// A behaviour output counts as good when it achieves at least (1 - this) of the best
+    /// predicted error decrease found by the search (dimensionless); > 0.
+    pub tolerance: f64,
+}
+
+impl Default for BehaviorModels {
+    fn default() -> Self {
+        Self {
+            trust_score: 0.9,
+            validate_every_decisions: 10,
+            tolerance: 0.2,
+        }
+    }
+}
+
+/// Saving and restoring AMAF's knowledge (`persist`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Persistence {
+    /// The knowledge file (restored at start, saved on shutdown); `off` = none.
+    pub path: Option<String>,
+    /// Also save every this many ticks; >= 1, `off` = only on shutdown.
+    pub interval_ticks: Option<u64>,
+}
+
 /// Everything AMAF can be configured with.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct AmafConfig {
     /// Seed of the ChaCha8 random stream.
     pub seed: u64,
-    /// Degrees of freedom n: length of every MotorEffort (IV-C, IV-G). CTF: 2.
+    /// Degrees of freedom n: length of every MotorEffort (IV-C, IV-G); 1 to 16.
     pub dof: usize,
     /// Lockstep mode: the ERROR MINIMIZER budget is counted in model evaluations.
     pub lockstep: bool,
     /// Learned or handcrafted skills.
     pub skills: SkillSource,
-    /// Controls used to create basic actions (IV-E.1, IV-G).
-    pub controls: Vec<Control>,
-    /// Modelling algorithms (IV-G); the best is chosen by prediction quality.
-    pub algorithms: Vec<Algorithm>,
-    /// Only these properties get basic actions and prediction models (empty = all).
-    pub properties: Vec<String>,
-    /// Only these objects are used (empty = all perceived).
-    pub objects: Vec<String>,
-    /// Objects whose properties (e.g. the robot's own speed and turn rate) are added as
-    /// inputs to the models of every other object's properties (a third subset P).
-    pub context_objects: Vec<String>,
-    /// Properties whose values are angles: differences are wrapped to (-pi, pi].
-    pub angular_properties: Vec<String>,
-    /// Property names with a success threshold t_R of their basic action (same order as
-    /// `success_threshold_values`).
-    pub success_threshold_properties: Vec<String>,
-    /// Success thresholds t_R of the basic actions, in the property's unit.
-    pub success_threshold_values: Vec<f64>,
-    /// t_R of a property not listed above.
-    pub default_success_threshold: f64,
-    /// Ticks of pure random exploration before learned actions are trained.
-    pub explore_ticks: u64,
-    /// Ticks a random exploration output is held so its effect is observable.
-    pub explore_hold_ticks: u64,
-    /// Probability per trial decision of an exploration burst during training.
-    pub explore_probability: f64,
-    /// The learning modules run every this many ticks (inline, deterministic): the ACTION
-    /// MANAGER always, the model fits on the schedule of [`AmafConfig::learn_interval_at`].
-    pub learn_interval_ticks: u64,
-    /// The interval of the model fits (PREDICTION and BEHAVIOR MODEL MANAGERs) doubles
-    /// every this many ticks of age (0 = fixed interval): a compute schedule, since each
-    /// refit over the sliding window changes the models less as experience grows
-    /// (nodes/experiment/README.md measures it).
-    pub learn_interval_doubling_ticks: u64,
-    /// ... up to this many ticks (0 = no cap besides the doubling).
-    pub learn_interval_max_ticks: u64,
-    /// Every this many model fits is a full one (every input subset and algorithm
-    /// refitted, the rankings rebuilt); the fits in between refit only each property's
-    /// best-ranked model, the one the ERROR MINIMIZER uses (1 = every fit is full;
-    /// `PredictionModelManager::learn_with`).
-    pub learn_full_every: u64,
-    /// Transitions kept in the CENTRAL LOG for model fitting.
-    pub transition_window: usize,
-    /// At most this many samples per model fit (evenly subsampled).
-    pub max_fit_samples: usize,
-    /// Minimum samples before a model is fitted.
-    pub model_min_samples: usize,
-    /// Share of the most recent samples held out to score models.
-    pub holdout_fraction: f64,
-    /// Trimmed refit: samples with a residual over this many robust standard deviations
-    /// (1.4826 x median absolute residual) of the first fit are left out of a second fit;
-    /// 0 = a single fit.
-    pub model_trim_mad: f64,
-    /// Radial basis: number of centres.
-    pub rbf_centers: usize,
-    /// Radial basis: kernel widths in standardised input units; one model variant per width
-    /// (the scoring picks the best).
-    pub rbf_widths: Vec<f64>,
-    /// Ridge regularisation of the least-squares fits.
-    pub ridge: f64,
-    /// Polynomial degree.
-    pub poly_degree: usize,
-    /// Prediction horizon of the ERROR MINIMIZER, ticks (output held over the horizon).
-    pub horizon_ticks: usize,
-    /// Relative penalty on switching the output away from the previous one (0 = none).
-    pub switch_penalty: f64,
-    /// Ticks the ERROR MINIMIZER holds the output of a search before the next search, while
-    /// the running step stays the same and the output is not ineffective (0 = a search
-    /// every tick). Its rollouts assume the output held over the horizon.
-    pub decision_hold_ticks: u64,
-    /// AMAF's age (ticks) from which `decision_hold_ticks` applies (0 = from the start).
-    pub decision_hold_after_ticks: u64,
-    /// Lockstep budget of the ERROR MINIMIZER per decision at the default deadline,
-    /// counted in model evaluations.
-    pub search_budget_evals: u64,
-    /// Default ERROR MINIMIZER deadline per decision, seconds (IV-D).
-    pub default_deadline_s: f64,
-    /// A trial (one action execution) fails after this many ticks.
-    pub max_action_ticks: u64,
-    /// Failure when the error has not improved by `failure_min_improvement` within this
-    /// many ticks.
-    pub failure_window_ticks: u64,
-    /// Relative improvement of the best error that counts as progress.
-    pub failure_min_improvement: f64,
-    /// Trials considered for maturity.
-    pub maturity_window: usize,
-    /// Minimum trials before maturity.
-    pub maturity_min_trials: usize,
-    /// Success rate over the window needed for maturity.
-    pub maturity_success_rate: f64,
-    /// Create complex actions from mature basic actions.
-    pub complex_actions: bool,
-    /// Ticks an output must be held without its predicted effect before the ERROR
-    /// MINIMIZER treats it as ineffective for the running action (0 = never).
-    pub ineffective_window_ticks: u64,
-    /// Radius (in output units, of [-100, 100]) around an ineffective output in which
-    /// outputs are predicted to change nothing.
-    pub ineffective_radius: f64,
-    /// Training interest factor of a complex action while one of its component basic
-    /// actions is not mature on its target (1 = no curriculum; `ActionManager::interest`).
-    pub complex_prerequisite_factor: f64,
-    /// Training interest of an untried (action, target list) of a complex action (an
-    /// untried basic one is 2; `ActionManager::interest`).
-    pub untried_complex_interest: f64,
-    /// Breadth-first order of complex target lists: a complex (action, target list) tried
-    /// but never successful ranks at `untried_complex_interest / (1 + trials)`, below the
-    /// untried ones, instead of the unreliable score (`ActionManager::interest`).
-    pub complex_breadth_first: bool,
-    /// Consecutive failed trials after which an (action, target list) is retired: its
-    /// training interest is scaled by `retire_interest_factor` once per this many failures
-    /// in a row, until it succeeds again (0 = never retire; `ActionManager::interest`).
-    /// For a complex action only failures with all its component basic actions mature count.
-    pub retire_after_failures: u64,
-    /// A commanded complex action replaced by another command before it finished, and
-    /// commanded again (same id, same targets) within this many ticks, resumes at the
-    /// step it had reached instead of starting over at step 1 (0 = always start over;
-    /// `AmafCore`'s command handling). Training trials always start at step 1.
-    pub resume_window_ticks: u64,
-    /// Success threshold of an `approach_carry`'s first step (reach the approach point)
-    /// as a multiple of the sum of its properties' thresholds (1 = the same threshold as
-    /// its other steps; `ActionManager`'s approach carry). Read when the action is created.
-    pub approach_threshold_factor: f64,
-    /// Success threshold of an `approach_carry`'s second step ("reach X", the step before
-    /// the carry) as a multiple of the sum of its properties' thresholds (1 = the same
-    /// threshold as its other steps). Read when the action is created. In CTF the triple
-    /// that matures is (goal, approach point, puck): its second step reaches the approach
-    /// point, where the angle to a point the robot nearly stands on swings with every
-    /// move and the summed error hovers above its threshold (nodes/experiment/README.md).
-    pub reach_threshold_factor: f64,
-    /// Weight of the angular references (`angular_properties`) in an `approach_carry`'s
-    /// second step ("reach X"; 1 = the weight of its other references). Below 1 the step
-    /// ends on the position more than on the heading: at a point the robot nearly stands
-    /// on, its angle to it is ill-conditioned. Read when the action is created. In [0, 1].
-    pub reach_angle_weight: f64,
-    /// A carry step ("carry X to Y" after "reach X") goes back to "reach X" when X's
-    /// reference error exceeds this multiple of that step's success threshold (the robot
-    /// lost the puck); 0 = never (`RunningAction::update`). 0 or >= 1.
-    pub carry_regress_factor: f64,
-    /// A carry step that is an action's last step ends in SUCCESS when the carried target
-    /// (the one the step before reached) jumps: its `carry_consumed_property` changes by
-    /// more than this between two updates, faster than the robot can move. The world took
-    /// the carried object away at the end of the carry (in CTF a delivered puck respawns),
-    /// so the carry did what it could; without the rule a carry that delivers can never
-    /// succeed, since the delivery moves what it keeps (`RunningAction::update`). In the
-    /// units of that property (metres for `distance`); 0 = off.
-    pub carry_consumed_jump: f64,
-    /// The property `carry_consumed_jump` watches on the carried target.
-    pub carry_consumed_property: String,
-    /// With `carry_regress_factor`: a carry that lost what it carries restarts the action
-    /// from its first step (an approach carry goes back to its approach, as the
-    /// handcrafted push goes back to approaching the puck) instead of the step before.
-    pub carry_regress_restart: bool,
-    /// With `carry_regress_factor`: a carry that lost what it carries ends in FAILURE at
-    /// once instead of going back (takes precedence over `carry_regress_restart`), so a
-    /// training trial gives its time to the next list and a command hands the choice back
-    /// to the strategy layer.
-    pub carry_lost_fails: bool,
-    /// Training interest factor of a retired (action, target list) (1 = no retirement).
-    pub retire_interest_factor: f64,
-    /// Behaviour model trusted (search skipped) when its score reaches this.
-    pub behavior_trust_score: f64,
-    /// A trusted behaviour model is still validated by a full search every this many decisions.
-    pub behavior_validate_every: u64,
-    /// A behaviour output counts as good when it achieves at least (1 - this) of the
-    /// best predicted error decrease found by the search.
-    pub behavior_tolerance: f64,
-    /// Persistence file ("" = none).
-    pub persist_path: String,
-    /// Save every this many ticks (0 = only on shutdown).
-    pub persist_interval_ticks: u64,
+    /// Which objects and properties are modelled.
+    pub perception: PerceptionConfig,
+    /// Controls and success thresholds of the basic actions.
+    pub basic_actions: BasicActions,
+    /// Prediction and behaviour model fitting.
+    pub models: ModelsConfig,
+    /// The ERROR MINIMIZER's search.
+    pub search: SearchConfig,
+    /// Random exploration.
+    pub exploration: Exploration,
+    /// When the learning modules run.
+    pub learning: LearnSchedule,
+    /// Trial length and failure.
+    pub trials: Trials,
+    /// Maturity of an action on a target list.
+    pub maturity: Maturity,
+    /// What is trained next.
+    pub curriculum: Curriculum,
+    /// How complex actions' steps run.
+    pub complex_steps: ComplexSteps,
+    /// Behaviour models.
+    pub behavior_models: BehaviorModels,
+    /// Knowledge file.
+    pub persistence: Persistence,
+    /// Handcrafted skills (`skills: handcrafted`), read by their flat names. Each length,
+    /// speed, angle or gain is > 0, each tick count >= 1.
     /// Handcrafted skills: distance to the puck that counts as reached, m.
     pub handcrafted_reach_distance_m: f64,
     /// Handcrafted skills: puck-to-goal distance that counts as delivered (the goal's
@@ -331,65 +641,18 @@ impl Default for AmafConfig {
             dof: 2,
             lockstep: true,
             skills: SkillSource::Learned,
-            controls: vec![Control::Decrease],
-            algorithms: vec![Algorithm::RadialBasis, Algorithm::Polynomial],
-            properties: Vec::new(),
-            objects: Vec::new(),
-            context_objects: Vec::new(),
-            angular_properties: vec!["angle".to_string()],
-            success_threshold_properties: vec!["angle".to_string(), "distance".to_string()],
-            success_threshold_values: vec![0.1, 0.6],
-            default_success_threshold: 0.1,
-            explore_ticks: 1200,
-            explore_hold_ticks: 10,
-            explore_probability: 0.1,
-            learn_interval_ticks: 100,
-            learn_interval_doubling_ticks: 0,
-            learn_interval_max_ticks: 0,
-            learn_full_every: 1,
-            transition_window: 4000,
-            max_fit_samples: 2000,
-            model_min_samples: 200,
-            holdout_fraction: 0.2,
-            model_trim_mad: 0.0,
-            rbf_centers: 64,
-            rbf_widths: vec![1.0, 3.0],
-            ridge: 1e-6,
-            poly_degree: 3,
-            horizon_ticks: 10,
-            switch_penalty: 0.05,
-            search_budget_evals: 800,
-            default_deadline_s: 0.001,
-            max_action_ticks: 400,
-            failure_window_ticks: 100,
-            failure_min_improvement: 0.02,
-            maturity_window: 10,
-            maturity_min_trials: 6,
-            maturity_success_rate: 0.8,
-            complex_actions: true,
-            complex_prerequisite_factor: 0.2,
-            untried_complex_interest: 2.0,
-            complex_breadth_first: false,
-            retire_after_failures: 4,
-            resume_window_ticks: 0,
-            approach_threshold_factor: 1.0,
-            reach_threshold_factor: 1.0,
-            reach_angle_weight: 1.0,
-            carry_regress_factor: 0.0,
-            carry_consumed_jump: 0.0,
-            carry_consumed_property: "distance".to_string(),
-            carry_regress_restart: false,
-            carry_lost_fails: false,
-            decision_hold_ticks: 0,
-            decision_hold_after_ticks: 0,
-            retire_interest_factor: 0.1,
-            ineffective_window_ticks: 0,
-            ineffective_radius: 30.0,
-            behavior_trust_score: 0.9,
-            behavior_validate_every: 10,
-            behavior_tolerance: 0.2,
-            persist_path: String::new(),
-            persist_interval_ticks: 0,
+            perception: PerceptionConfig::default(),
+            basic_actions: BasicActions::default(),
+            models: ModelsConfig::default(),
+            search: SearchConfig::default(),
+            exploration: Exploration::default(),
+            learning: LearnSchedule::default(),
+            trials: Trials::default(),
+            maturity: Maturity::default(),
+            curriculum: Curriculum::default(),
+            complex_steps: ComplexSteps::default(),
+            behavior_models: BehaviorModels::default(),
+            persistence: Persistence::default(),
             handcrafted_reach_distance_m: 0.6,
             handcrafted_goal_distance_m: 0.5,
             handcrafted_contact_distance_m: 0.37,
@@ -416,731 +679,322 @@ impl Default for AmafConfig {
     }
 }
 
-fn as_f64(name: &str, v: &ParamValue) -> Result<f64, ConfigError> {
-    match v {
-        ParamValue::Float(x) if x.is_finite() => Ok(*x),
-        ParamValue::Int(i) => Ok(*i as f64),
-        _ => Err(ConfigError::Type {
-            name: name.to_string(),
-            expected: "a finite number",
-        }),
-    }
-}
-
-fn as_u64(name: &str, v: &ParamValue) -> Result<u64, ConfigError> {
-    match v {
-        ParamValue::Int(i) if *i >= 0 => Ok(*i as u64),
-        ParamValue::Int(i) => Err(ConfigError::Range {
-            name: name.to_string(),
-            value: i.to_string(),
-            range: ">= 0".into(),
-        }),
-        _ => Err(ConfigError::Type {
-            name: name.to_string(),
-            expected: "an integer",
-        }),
-    }
-}
-
-fn as_bool(name: &str, v: &ParamValue) -> Result<bool, ConfigError> {
-    match v {
-        ParamValue::Bool(b) => Ok(*b),
-        _ => Err(ConfigError::Type {
-            name: name.to_string(),
-            expected: "a boolean",
-        }),
-    }
-}
-
-fn as_str(name: &str, v: &ParamValue) -> Result<String, ConfigError> {
-    match v {
-        ParamValue::Str(s) => Ok(s.clone()),
-        _ => Err(ConfigError::Type {
-            name: name.to_string(),
-            expected: "a string",
-        }),
-    }
-}
-
-fn as_str_list(name: &str, v: &ParamValue) -> Result<Vec<String>, ConfigError> {
-    match v {
-        ParamValue::StrList(l) => Ok(l.clone()),
-        ParamValue::FloatList(l) if l.is_empty() => Ok(Vec::new()),
-        ParamValue::Str(s) => Ok(vec![s.clone()]),
-        _ => Err(ConfigError::Type {
-            name: name.to_string(),
-            expected: "a list of strings",
-        }),
-    }
-}
-
-fn as_f64_list(name: &str, v: &ParamValue) -> Result<Vec<f64>, ConfigError> {
-    match v {
-        ParamValue::FloatList(l) if l.iter().all(|x| x.is_finite()) => Ok(l.clone()),
-        ParamValue::StrList(l) if l.is_empty() => Ok(Vec::new()),
-        _ => Err(ConfigError::Type {
-            name: name.to_string(),
-            expected: "a list of finite numbers",
-        }),
-    }
-}
-
-fn positive(name: &str, x: f64) -> Result<f64, ConfigError> {
-    if x > 0.0 {
-        Ok(x)
+fn finite(name: &str, x: f64, allowed: &str, ok: bool) -> Result<(), Violation> {
+    if x.is_finite() && ok {
+        Ok(())
     } else {
-        Err(ConfigError::Range {
-            name: name.to_string(),
-            value: x.to_string(),
-            range: "> 0".into(),
-        })
+        Err(Violation::new(name, x, allowed))
     }
 }
 
-fn non_negative(name: &str, x: f64) -> Result<f64, ConfigError> {
-    if x >= 0.0 {
-        Ok(x)
+fn positive(name: &str, x: f64) -> Result<(), Violation> {
+    finite(name, x, "a double > 0", x > 0.0)
+}
+
+fn non_negative(name: &str, x: f64) -> Result<(), Violation> {
+    finite(name, x, "a double >= 0", x >= 0.0)
+}
+
+fn unit(name: &str, x: f64) -> Result<(), Violation> {
+    finite(name, x, "a double in [0, 1]", (0.0..=1.0).contains(&x))
+}
+
+fn at_least<T: Into<u64> + Copy>(name: &str, x: T, min: u64) -> Result<(), Violation> {
+    if x.into() >= min {
+        Ok(())
     } else {
-        Err(ConfigError::Range {
-            name: name.to_string(),
-            value: x.to_string(),
-            range: ">= 0".into(),
-        })
+        Err(Violation::new(
+            name,
+            x.into(),
+            format!("an integer >= {min}"),
+        ))
     }
 }
 
-fn unit(name: &str, x: f64) -> Result<f64, ConfigError> {
-    if (0.0..=1.0).contains(&x) {
-        Ok(x)
-    } else {
-        Err(ConfigError::Range {
-            name: name.to_string(),
-            value: x.to_string(),
-            range: "[0, 1]".into(),
-        })
-    }
-}
-
-fn at_least(name: &str, x: u64, min: u64) -> Result<u64, ConfigError> {
+fn at_least_usize(name: &str, x: usize, min: usize) -> Result<(), Violation> {
     if x >= min {
-        Ok(x)
+        Ok(())
     } else {
-        Err(ConfigError::Range {
-            name: name.to_string(),
-            value: x.to_string(),
-            range: format!(">= {min}"),
-        })
+        Err(Violation::new(name, x, format!("an integer >= {min}")))
+    }
+}
+
+fn in_range(name: &str, x: usize, lo: usize, hi: usize) -> Result<(), Violation> {
+    if (lo..=hi).contains(&x) {
+        Ok(())
+    } else {
+        Err(Violation::new(
+            name,
+            x,
+            format!("an integer in {lo}..={hi}"),
+        ))
+    }
+}
+
+fn non_empty<T>(name: &str, v: &[T], what: &str) -> Result<(), Violation> {
+    if v.is_empty() {
+        Err(Violation::new(name, "an empty list", what))
+    } else {
+        Ok(())
     }
 }
 
 impl AmafConfig {
-    /// Applies one parameter. Unknown names are ignored and reported as `Ok(false)`
-    /// (the shared `/**` section carries parameters of other nodes).
-    pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<bool, ConfigError> {
-        match name {
-            "seed" => self.seed = as_u64(name, v)?,
-            "dof" => {
-                let d = as_u64(name, v)?;
-                if !(1..=16).contains(&d) {
-                    return Err(ConfigError::Range {
-                        name: name.to_string(),
-                        value: d.to_string(),
-                        range: "1..=16".into(),
-                    });
-                }
-                self.dof = d as usize;
-            }
-            "lockstep" => self.lockstep = as_bool(name, v)?,
-            "skills" => {
-                self.skills = match as_str(name, v)?.as_str() {
-                    "learned" => SkillSource::Learned,
-                    "handcrafted" | "manual" => SkillSource::Handcrafted,
-                    other => {
-                        return Err(ConfigError::Range {
-                            name: name.to_string(),
-                            value: other.to_string(),
-                            range: "learned | handcrafted".into(),
-                        })
-                    }
-                }
-            }
-            "controls" => {
-                let delta = self.controls.iter().find_map(|c| match c {
-                    Control::ChangeBy(d) => Some(*d),
-                    _ => None,
-                });
-                self.controls = as_str_list(name, v)?
-                    .iter()
-                    .map(|s| Control::parse(s, delta.unwrap_or(1.0)))
-                    .collect::<Result<_, _>>()?;
-            }
-            "control_delta" => {
-                let d = as_f64(name, v)?;
-                for c in &mut self.controls {
-                    if let Control::ChangeBy(x) = c {
-                        *x = d;
-                    }
-                }
-            }
-            "algorithms" => {
-                let a: Vec<Algorithm> = as_str_list(name, v)?
-                    .iter()
-                    .map(|s| Algorithm::parse(s))
-                    .collect::<Result<_, _>>()?;
-                if a.is_empty() {
-                    return Err(ConfigError::Range {
-                        name: name.to_string(),
-                        value: "[]".into(),
-                        range: "non-empty".into(),
-                    });
-                }
-                self.algorithms = a;
-            }
-            "properties" => self.properties = as_str_list(name, v)?,
-            "objects" => self.objects = as_str_list(name, v)?,
-            "context_objects" => self.context_objects = as_str_list(name, v)?,
-            "angular_properties" => self.angular_properties = as_str_list(name, v)?,
-            "success_threshold_properties" => {
-                self.success_threshold_properties = as_str_list(name, v)?
-            }
-            "success_threshold_values" => {
-                self.success_threshold_values = as_f64_list(name, v)?
-                    .into_iter()
-                    .map(|x| positive(name, x))
-                    .collect::<Result<_, _>>()?
-            }
-            "default_success_threshold" => {
-                self.default_success_threshold = positive(name, as_f64(name, v)?)?
-            }
-            "explore_ticks" => self.explore_ticks = as_u64(name, v)?,
-            "explore_hold_ticks" => self.explore_hold_ticks = at_least(name, as_u64(name, v)?, 1)?,
-            "explore_probability" => self.explore_probability = unit(name, as_f64(name, v)?)?,
-            "learn_interval_ticks" => {
-                self.learn_interval_ticks = at_least(name, as_u64(name, v)?, 1)?
-            }
-            "learn_interval_doubling_ticks" => {
-                self.learn_interval_doubling_ticks = as_u64(name, v)?
-            }
-            "learn_interval_max_ticks" => self.learn_interval_max_ticks = as_u64(name, v)?,
-            "learn_full_every" => self.learn_full_every = at_least(name, as_u64(name, v)?, 1)?,
-            "transition_window" => {
-                self.transition_window = at_least(name, as_u64(name, v)?, 10)? as usize
-            }
-            "max_fit_samples" => {
-                self.max_fit_samples = at_least(name, as_u64(name, v)?, 10)? as usize
-            }
-            "model_min_samples" => {
-                self.model_min_samples = at_least(name, as_u64(name, v)?, 10)? as usize
-            }
-            "holdout_fraction" => self.holdout_fraction = unit(name, as_f64(name, v)?)?,
-            "model_trim_mad" => self.model_trim_mad = non_negative(name, as_f64(name, v)?)?,
-            "rbf_centers" => self.rbf_centers = at_least(name, as_u64(name, v)?, 1)? as usize,
-            "rbf_widths" | "rbf_width" => {
-                let w: Vec<f64> = match v {
-                    ParamValue::FloatList(_) => as_f64_list(name, v)?,
-                    _ => vec![as_f64(name, v)?],
-                };
-                if w.is_empty() {
-                    return Err(ConfigError::Range {
-                        name: name.to_string(),
-                        value: "[]".into(),
-                        range: "non-empty".into(),
-                    });
-                }
-                self.rbf_widths = w
-                    .into_iter()
-                    .map(|x| positive(name, x))
-                    .collect::<Result<_, _>>()?;
-            }
-            "ridge" => self.ridge = positive(name, as_f64(name, v)?)?,
-            "poly_degree" => {
-                let d = as_u64(name, v)?;
-                if !(1..=5).contains(&d) {
-                    return Err(ConfigError::Range {
-                        name: name.to_string(),
-                        value: d.to_string(),
-                        range: "1..=5".into(),
-                    });
-                }
-                self.poly_degree = d as usize;
-            }
-            "horizon_ticks" => self.horizon_ticks = at_least(name, as_u64(name, v)?, 1)? as usize,
-            "switch_penalty" => self.switch_penalty = non_negative(name, as_f64(name, v)?)?,
-            "search_budget_evals" => {
-                self.search_budget_evals = at_least(name, as_u64(name, v)?, 1)?
-            }
-            "default_deadline_s" => self.default_deadline_s = positive(name, as_f64(name, v)?)?,
-            "max_action_ticks" => self.max_action_ticks = at_least(name, as_u64(name, v)?, 1)?,
-            "failure_window_ticks" => {
-                self.failure_window_ticks = at_least(name, as_u64(name, v)?, 1)?
-            }
-            "failure_min_improvement" => {
-                self.failure_min_improvement = unit(name, as_f64(name, v)?)?
-            }
-            "maturity_window" => {
-                self.maturity_window = at_least(name, as_u64(name, v)?, 1)? as usize
-            }
-            "maturity_min_trials" => {
-                self.maturity_min_trials = at_least(name, as_u64(name, v)?, 1)? as usize
-            }
-            "maturity_success_rate" => self.maturity_success_rate = unit(name, as_f64(name, v)?)?,
-            "complex_actions" => self.complex_actions = as_bool(name, v)?,
-            "ineffective_window_ticks" => self.ineffective_window_ticks = as_u64(name, v)?,
-            "ineffective_radius" => self.ineffective_radius = non_negative(name, as_f64(name, v)?)?,
-            "complex_prerequisite_factor" => {
-                self.complex_prerequisite_factor = unit(name, as_f64(name, v)?)?
-            }
-            "untried_complex_interest" => {
-                self.untried_complex_interest = positive(name, as_f64(name, v)?)?
-            }
-            "complex_breadth_first" => self.complex_breadth_first = as_bool(name, v)?,
-            "retire_after_failures" => self.retire_after_failures = as_u64(name, v)?,
-            "resume_window_ticks" => self.resume_window_ticks = as_u64(name, v)?,
-            "carry_regress_factor" => {
-                let f = non_negative(name, as_f64(name, v)?)?;
-                if f > 0.0 && f < 1.0 {
-                    return Err(ConfigError::Range {
-                        name: name.to_string(),
-                        value: f.to_string(),
-                        range: "0 (off) or >= 1".into(),
-                    });
-                }
-                self.carry_regress_factor = f
-            }
-            "carry_consumed_jump" => {
-                self.carry_consumed_jump = non_negative(name, as_f64(name, v)?)?
-            }
-            "carry_consumed_property" => self.carry_consumed_property = as_str(name, v)?,
-            "carry_regress_restart" => self.carry_regress_restart = as_bool(name, v)?,
-            "carry_lost_fails" => self.carry_lost_fails = as_bool(name, v)?,
-            "approach_threshold_factor" => {
-                self.approach_threshold_factor = positive(name, as_f64(name, v)?)?
-            }
-            "reach_threshold_factor" => {
-                self.reach_threshold_factor = positive(name, as_f64(name, v)?)?
-            }
-            "reach_angle_weight" => self.reach_angle_weight = unit(name, as_f64(name, v)?)?,
-            "decision_hold_ticks" => self.decision_hold_ticks = as_u64(name, v)?,
-            "decision_hold_after_ticks" => self.decision_hold_after_ticks = as_u64(name, v)?,
-            "retire_interest_factor" => self.retire_interest_factor = unit(name, as_f64(name, v)?)?,
-            "behavior_trust_score" => self.behavior_trust_score = unit(name, as_f64(name, v)?)?,
-            "behavior_validate_every" => {
-                self.behavior_validate_every = at_least(name, as_u64(name, v)?, 1)?
-            }
-            "behavior_tolerance" => self.behavior_tolerance = positive(name, as_f64(name, v)?)?,
-            "persist_path" => self.persist_path = as_str(name, v)?,
-            "persist_interval_ticks" => self.persist_interval_ticks = as_u64(name, v)?,
-            "handcrafted_reach_distance_m" => {
-                self.handcrafted_reach_distance_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_goal_distance_m" => {
-                self.handcrafted_goal_distance_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_contact_distance_m" => {
-                self.handcrafted_contact_distance_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_behind_gap_m" => {
-                self.handcrafted_behind_gap_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_clearance_m" => {
-                self.handcrafted_clearance_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_orbit_radius_m" => {
-                self.handcrafted_orbit_radius_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_orbit_step_rad" => {
-                self.handcrafted_orbit_step_rad = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_arrive_tolerance_m" => {
-                self.handcrafted_arrive_tolerance_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_align_tolerance_rad" => {
-                self.handcrafted_align_tolerance_rad = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_push_speed_mps" => {
-                self.handcrafted_push_speed_mps = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_push_depth_m" => {
-                self.handcrafted_push_depth_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_push_max_lateral_m" => {
-                self.handcrafted_push_max_lateral_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_push_max_bearing_rad" => {
-                self.handcrafted_push_max_bearing_rad = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_turn_gain" => {
-                self.handcrafted_turn_gain = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_max_speed_mps" => {
-                self.handcrafted_max_speed_mps = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_max_turn_rate_radps" => {
-                self.handcrafted_max_turn_rate_radps = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_max_accel_mps2" => {
-                self.handcrafted_max_accel_mps2 = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_max_turn_accel_radps2" => {
-                self.handcrafted_max_turn_accel_radps2 = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_blocked_arrive_m" => {
-                self.handcrafted_blocked_arrive_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_blocked_ticks" => {
-                self.handcrafted_blocked_ticks = at_least(name, as_u64(name, v)?, 1)?
-            }
-            "handcrafted_progress_m" => {
-                self.handcrafted_progress_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_stall_ticks" => {
-                self.handcrafted_stall_ticks = at_least(name, as_u64(name, v)?, 1)?
-            }
-            _ => return Ok(false),
-        }
-        Ok(true)
+    /// The defaults overridden by every parameter named like one of the fields (dotted
+    /// names for the nested ones), checked ([`AmafConfig::validate`]). Errors name the
+    /// parameter, its file and line, and what is allowed; names that are no field stay
+    /// unread ([`Parameters::unused`]), which the node reports as warnings.
+    pub fn from_parameters(params: &Parameters) -> Result<Self, ConfigError> {
+        let cfg: AmafConfig = loader::load(params)?;
+        cfg.validate().map_err(|v| loader::locate(params, v))?;
+        Ok(cfg)
     }
 
-    /// Checks the cross-parameter constraints.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        if self.success_threshold_properties.len() != self.success_threshold_values.len() {
-            return Err(ConfigError::Length(
-                "success_threshold_properties",
-                "success_threshold_values",
+    /// [`AmafConfig::from_parameters`] of the parameters a ROS 2 parameter file's text
+    /// gives the node `/eslas_amaf` (its own section after `/**`); `path` names the file in
+    /// errors.
+    pub fn from_yaml_str(path: &str, text: &str) -> Result<Self, ConfigError> {
+        Self::from_parameters(&Parameters::from_yaml_str(path, text, "/eslas_amaf")?)
+    }
+
+    /// Checks the ranges and relations the types do not express: the first value out of
+    /// range, named by its parameter (relative to AMAF's parameters).
+    pub fn validate(&self) -> Result<(), Violation> {
+        in_range("dof", self.dof, 1, 16)?;
+        let b = &self.basic_actions;
+        non_empty(
+            "basic_actions.controls",
+            &b.controls,
+            "at least one control",
+        )?;
+        finite(
+            "basic_actions.change_by_delta",
+            b.change_by_delta,
+            "a finite double",
+            true,
+        )?;
+        for (property, t) in &b.success_threshold {
+            positive(&format!("basic_actions.success_threshold.{property}"), *t)?;
+        }
+        positive(
+            "basic_actions.default_success_threshold",
+            b.default_success_threshold,
+        )?;
+        let m = &self.models;
+        non_empty("models.algorithms", &m.algorithms, "at least one algorithm")?;
+        at_least_usize("models.transition_window", m.transition_window, 10)?;
+        at_least_usize("models.max_fit_samples", m.max_fit_samples, 10)?;
+        at_least_usize("models.min_fit_samples", m.min_fit_samples, 10)?;
+        unit("models.holdout_fraction", m.holdout_fraction)?;
+        if let Some(t) = m.trim_mad {
+            finite("models.trim_mad", t, "a double > 0, or 'off'", t > 0.0)?;
+        }
+        at_least_usize("models.rbf_centers", m.rbf_centers, 1)?;
+        non_empty("models.rbf_widths", &m.rbf_widths, "at least one width")?;
+        for w in &m.rbf_widths {
+            finite("models.rbf_widths", *w, "widths > 0", *w > 0.0)?;
+        }
+        positive("models.ridge", m.ridge)?;
+        in_range("models.poly_degree", m.poly_degree, 1, 5)?;
+        let s = &self.search;
+        at_least_usize("search.horizon_ticks", s.horizon_ticks, 1)?;
+        at_least("search.budget_evals", s.budget_evals, 1)?;
+        positive("search.default_deadline_s", s.default_deadline_s)?;
+        non_negative("search.switch_penalty", s.switch_penalty)?;
+        if let Some(h) = &s.decision_hold {
+            at_least("search.decision_hold.ticks", h.ticks, 1)?;
+        }
+        if let Some(i) = &s.ineffective_output {
+            at_least("search.ineffective_output.window_ticks", i.window_ticks, 1)?;
+            non_negative("search.ineffective_output.radius_pct", i.radius_pct)?;
+        }
+        at_least("exploration.hold_ticks", self.exploration.hold_ticks, 1)?;
+        unit(
+            "exploration.burst_probability",
+            self.exploration.burst_probability,
+        )?;
+        let l = &self.learning;
+        at_least("learning.interval_ticks", l.interval_ticks, 1)?;
+        if let Some(d) = l.doubling_ticks {
+            at_least("learning.doubling_ticks", d, 1)?;
+        }
+        if let Some(d) = l.max_interval_ticks {
+            at_least("learning.max_interval_ticks", d, 1)?;
+        }
+        at_least("learning.full_fit_every", l.full_fit_every, 1)?;
+        let t = &self.trials;
+        at_least("trials.max_ticks", t.max_ticks, 1)?;
+        at_least("trials.failure_window_ticks", t.failure_window_ticks, 1)?;
+        unit("trials.failure_min_improvement", t.failure_min_improvement)?;
+        let mt = &self.maturity;
+        at_least_usize("maturity.window_trials", mt.window_trials, 1)?;
+        at_least_usize("maturity.min_trials", mt.min_trials, 1)?;
+        unit("maturity.success_rate", mt.success_rate)?;
+        let c = &self.curriculum;
+        unit(
+            "curriculum.complex_prerequisite_factor",
+            c.complex_prerequisite_factor,
+        )?;
+        positive(
+            "curriculum.untried_complex_interest",
+            c.untried_complex_interest,
+        )?;
+        if let Some(r) = &c.retirement {
+            at_least("curriculum.retirement.after_failures", r.after_failures, 1)?;
+            unit("curriculum.retirement.interest_factor", r.interest_factor)?;
+        }
+        let cs = &self.complex_steps;
+        positive(
+            "complex_steps.approach_threshold_factor",
+            cs.approach_threshold_factor,
+        )?;
+        positive(
+            "complex_steps.reach_threshold_factor",
+            cs.reach_threshold_factor,
+        )?;
+        unit("complex_steps.reach_angle_weight", cs.reach_angle_weight)?;
+        if let Some(l) = &cs.carried_target_lost {
+            finite(
+                "complex_steps.carried_target_lost.factor",
+                l.factor,
+                "a double >= 1",
+                l.factor >= 1.0,
+            )?;
+        }
+        if let Some(j) = &cs.carry_consumed {
+            positive("complex_steps.carry_consumed.jump", j.jump)?;
+            if j.property.is_empty() {
+                return Err(Violation::new(
+                    "complex_steps.carry_consumed.property",
+                    "an empty string",
+                    "a property name",
+                ));
+            }
+        }
+        if let Some(w) = cs.resume_window_ticks {
+            at_least("complex_steps.resume_window_ticks", w, 1)?;
+        }
+        let bm = &self.behavior_models;
+        unit("behavior_models.trust_score", bm.trust_score)?;
+        at_least(
+            "behavior_models.validate_every_decisions",
+            bm.validate_every_decisions,
+            1,
+        )?;
+        positive("behavior_models.tolerance", bm.tolerance)?;
+        if self.persistence.path.as_deref() == Some("") {
+            return Err(Violation::new(
+                "persistence.path",
+                "an empty string",
+                "a file path, or 'off'",
             ));
         }
-        if self.controls.is_empty() {
-            return Err(ConfigError::Range {
-                name: "controls".into(),
-                value: "[]".into(),
-                range: "non-empty".into(),
-            });
+        if let Some(i) = self.persistence.interval_ticks {
+            at_least("persistence.interval_ticks", i, 1)?;
         }
+        positive(
+            "handcrafted_reach_distance_m",
+            self.handcrafted_reach_distance_m,
+        )?;
+        positive(
+            "handcrafted_goal_distance_m",
+            self.handcrafted_goal_distance_m,
+        )?;
+        positive(
+            "handcrafted_contact_distance_m",
+            self.handcrafted_contact_distance_m,
+        )?;
+        positive("handcrafted_behind_gap_m", self.handcrafted_behind_gap_m)?;
+        positive("handcrafted_clearance_m", self.handcrafted_clearance_m)?;
+        positive(
+            "handcrafted_orbit_radius_m",
+            self.handcrafted_orbit_radius_m,
+        )?;
+        positive(
+            "handcrafted_orbit_step_rad",
+            self.handcrafted_orbit_step_rad,
+        )?;
+        positive(
+            "handcrafted_arrive_tolerance_m",
+            self.handcrafted_arrive_tolerance_m,
+        )?;
+        positive(
+            "handcrafted_align_tolerance_rad",
+            self.handcrafted_align_tolerance_rad,
+        )?;
+        positive(
+            "handcrafted_push_speed_mps",
+            self.handcrafted_push_speed_mps,
+        )?;
+        positive("handcrafted_push_depth_m", self.handcrafted_push_depth_m)?;
+        positive(
+            "handcrafted_push_max_lateral_m",
+            self.handcrafted_push_max_lateral_m,
+        )?;
+        positive(
+            "handcrafted_push_max_bearing_rad",
+            self.handcrafted_push_max_bearing_rad,
+        )?;
+        positive("handcrafted_turn_gain", self.handcrafted_turn_gain)?;
+        positive("handcrafted_max_speed_mps", self.handcrafted_max_speed_mps)?;
+        positive(
+            "handcrafted_max_turn_rate_radps",
+            self.handcrafted_max_turn_rate_radps,
+        )?;
+        positive(
+            "handcrafted_max_accel_mps2",
+            self.handcrafted_max_accel_mps2,
+        )?;
+        positive(
+            "handcrafted_max_turn_accel_radps2",
+            self.handcrafted_max_turn_accel_radps2,
+        )?;
+        positive(
+            "handcrafted_blocked_arrive_m",
+            self.handcrafted_blocked_arrive_m,
+        )?;
+        at_least(
+            "handcrafted_blocked_ticks",
+            self.handcrafted_blocked_ticks,
+            1,
+        )?;
+        positive("handcrafted_progress_m", self.handcrafted_progress_m)?;
+        at_least("handcrafted_stall_ticks", self.handcrafted_stall_ticks, 1)?;
         Ok(())
     }
 
     /// The success threshold t_R of the basic action on `property`.
     pub fn success_threshold(&self, property: &str) -> f64 {
-        self.success_threshold_properties
-            .iter()
-            .position(|p| p == property)
-            .and_then(|i| self.success_threshold_values.get(i).copied())
-            .unwrap_or(self.default_success_threshold)
+        self.basic_actions
+            .success_threshold
+            .get(property)
+            .copied()
+            .unwrap_or(self.basic_actions.default_success_threshold)
     }
 
-    /// The model-fit interval at `age_ticks`: `learn_interval_ticks` doubled once per
-    /// `learn_interval_doubling_ticks` of age (if that is not 0), capped at
-    /// `learn_interval_max_ticks` (if that is not 0) and never below `learn_interval_ticks`.
-    /// The models are fitted at every age that is a multiple of it.
+    /// The model-fit interval at `age_ticks`: `learning.interval_ticks` doubled once per
+    /// `learning.doubling_ticks` of age (if on), capped at `learning.max_interval_ticks`
+    /// (if on) and never below `learning.interval_ticks`. The models are fitted at every
+    /// age that is a multiple of it.
     pub fn learn_interval_at(&self, age_ticks: u64) -> u64 {
-        let base = self.learn_interval_ticks.max(1);
-        if self.learn_interval_doubling_ticks == 0 {
+        let l = &self.learning;
+        let base = l.interval_ticks.max(1);
+        let Some(doubling) = l.doubling_ticks.filter(|d| *d > 0) else {
             return base;
-        }
-        let doublings = (age_ticks / self.learn_interval_doubling_ticks).min(32) as u32;
+        };
+        let doublings = (age_ticks / doubling).min(32) as u32;
         let grown = base.saturating_mul(1u64 << doublings);
-        if self.learn_interval_max_ticks == 0 {
-            grown
-        } else {
-            grown.min(self.learn_interval_max_ticks.max(base))
+        match l.max_interval_ticks {
+            None => grown,
+            Some(max) => grown.min(max.max(base)),
         }
     }
 
     /// Whether `property` is an angle (differences wrapped to (-pi, pi]).
     pub fn is_angular(&self, property: &str) -> bool {
-        self.angular_properties.iter().any(|p| p == property)
-    }
-
-    /// Reads the `node_name: ros__parameters:` section (and the shared `/**` section) of a
-    /// ROS 2 parameter file.
-    pub fn from_yaml_str(text: &str, node_name: &str) -> Result<Self, ConfigError> {
-        Ok(Self::from_yaml_str_checked(text, node_name)?.0)
-    }
-
-    /// [`AmafConfig::from_yaml_str`], and the names of the parameters it does not know
-    /// (`use_sim_time` left out), in file order: a misspelt name would otherwise be
-    /// ignored in silence.
-    pub fn from_yaml_str_checked(
-        text: &str,
-        node_name: &str,
-    ) -> Result<(Self, Vec<String>), ConfigError> {
-        let mut cfg = Self::default();
-        let mut unknown = Vec::new();
-        for (k, v) in yaml_params(text, node_name)? {
-            if !cfg.set(&k, &v)? && k != "use_sim_time" {
-                unknown.push(k);
-            }
-        }
-        cfg.validate()?;
-        Ok((cfg, unknown))
-    }
-}
-
-/// The parameters of `node_name` (after those of `/**`) in a ROS 2 parameter file.
-pub fn yaml_params(text: &str, node_name: &str) -> Result<Vec<(String, ParamValue)>, ConfigError> {
-    use yaml_rust2::{Yaml, YamlLoader};
-    let docs = YamlLoader::load_from_str(text).map_err(|e| ConfigError::Yaml(e.to_string()))?;
-    let mut out = Vec::new();
-    let Some(doc) = docs.first() else {
-        return Ok(out);
-    };
-    for section in ["/**", node_name] {
-        let params = &doc[section]["ros__parameters"];
-        let Yaml::Hash(h) = params else { continue };
-        for (k, v) in h {
-            let Some(k) = k.as_str() else { continue };
-            let pv = match v {
-                Yaml::Boolean(b) => ParamValue::Bool(*b),
-                Yaml::Integer(i) => ParamValue::Int(*i),
-                Yaml::Real(_) => match v.as_f64() {
-                    Some(x) => ParamValue::Float(x),
-                    None => {
-                        return Err(ConfigError::Type {
-                            name: k.to_string(),
-                            expected: "a number",
-                        })
-                    }
-                },
-                Yaml::String(s) => ParamValue::Str(s.clone()),
-                Yaml::Array(a) => {
-                    if a.iter().all(|x| matches!(x, Yaml::String(_))) {
-                        ParamValue::StrList(
-                            a.iter()
-                                .filter_map(|x| x.as_str().map(str::to_string))
-                                .collect(),
-                        )
-                    } else {
-                        let mut l = Vec::new();
-                        for x in a {
-                            match x {
-                                Yaml::Integer(i) => l.push(*i as f64),
-                                Yaml::Real(_) => match x.as_f64() {
-                                    Some(f) => l.push(f),
-                                    None => {
-                                        return Err(ConfigError::Type {
-                                            name: k.to_string(),
-                                            expected: "a list of numbers",
-                                        })
-                                    }
-                                },
-                                _ => {
-                                    return Err(ConfigError::Type {
-                                        name: k.to_string(),
-                                        expected: "a homogeneous list",
-                                    })
-                                }
-                            }
-                        }
-                        ParamValue::FloatList(l)
-                    }
-                }
-                _ => continue,
-            };
-            out.push((k.to_string(), pv));
-        }
-    }
-    Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn reads_yaml_section() {
-        let y = "/**:\n  ros__parameters:\n    use_sim_time: true\neslas_amaf:\n  ros__parameters:\n    dof: 3\n    controls: [decrease, increase, change_by]\n    control_delta: 0.5\n    skills: handcrafted\n    success_threshold_values: [0.2, 1.0]\n";
-        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
-        assert_eq!(c.dof, 3);
-        assert_eq!(c.skills, SkillSource::Handcrafted);
-        assert_eq!(
-            c.controls,
-            vec![Control::Decrease, Control::Increase, Control::ChangeBy(0.5)]
-        );
-        assert_eq!(c.success_threshold("distance"), 1.0);
-    }
-
-    #[test]
-    fn unknown_names_are_returned() {
-        let y = "/**:\n  ros__parameters:\n    use_sim_time: true\neslas_amaf:\n  ros__parameters:\n    dof: 3\n    explore_tick: 10\n    horizon_tick: 5\n";
-        let (c, unknown) = AmafConfig::from_yaml_str_checked(y, "eslas_amaf").unwrap();
-        assert_eq!(c.dof, 3);
-        assert_eq!(unknown, ["explore_tick", "horizon_tick"]);
-    }
-
-    #[test]
-    fn handcrafted_parameters_are_read_and_checked() {
-        let y = "eslas_amaf:\n  ros__parameters:\n    handcrafted_push_speed_mps: 0.4\n    handcrafted_stall_ticks: 50\n    handcrafted_goal_distance_m: 0.6\n";
-        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
-        assert_eq!(c.handcrafted_push_speed_mps, 0.4);
-        assert_eq!(c.handcrafted_stall_ticks, 50);
-        assert_eq!(c.handcrafted_goal_distance_m, 0.6);
-        for bad in [
-            "handcrafted_stall_ticks: 0",
-            "handcrafted_push_speed_mps: -1.0",
-            "handcrafted_contact_distance_m: 0.0",
-        ] {
-            let y = format!("eslas_amaf:\n  ros__parameters:\n    {bad}\n");
-            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
-            let name = bad.split(':').next().unwrap_or_default();
-            assert!(e.to_string().contains(name), "{e}");
-        }
-    }
-
-    #[test]
-    fn bad_values_are_named() {
-        let e = AmafConfig::from_yaml_str(
-            "eslas_amaf:\n  ros__parameters:\n    dof: 0\n",
-            "eslas_amaf",
-        )
-        .unwrap_err();
-        assert!(e.to_string().contains("dof"), "{e}");
-        let e = AmafConfig::from_yaml_str(
-            "eslas_amaf:\n  ros__parameters:\n    dof: two\n",
-            "eslas_amaf",
-        )
-        .unwrap_err();
-        assert!(e.to_string().contains("dof"), "{e}");
-        let e = AmafConfig::from_yaml_str(
-            "eslas_amaf:\n  ros__parameters:\n    controls: [shrink]\n",
-            "eslas_amaf",
-        )
-        .unwrap_err();
-        assert!(e.to_string().contains("shrink"), "{e}");
-    }
-
-    #[test]
-    fn range_errors_state_the_bound() {
-        let bad = |line: &str| {
-            AmafConfig::from_yaml_str(
-                &format!("eslas_amaf:\n  ros__parameters:\n    {line}\n"),
-                "eslas_amaf",
-            )
-            .unwrap_err()
-            .to_string()
-        };
-        let e = bad("max_fit_samples: 5");
-        assert!(e.contains("max_fit_samples") && e.contains(">= 10"), "{e}");
-        let e = bad("switch_penalty: -0.5");
-        assert!(e.contains("switch_penalty") && e.contains(">= 0"), "{e}");
-        let e = bad("model_trim_mad: .nan");
-        assert!(e.contains("model_trim_mad"), "{e}");
-    }
-
-    /// `name: good` reads as `expect` (through `get`), the default is `default`, and each of
-    /// `bad` is rejected with an error that names the parameter.
-    fn read_and_reject(
-        name: &str,
-        get: fn(&AmafConfig) -> f64,
-        good: &str,
-        expect: f64,
-        default: f64,
-        bad: &[&str],
-    ) {
-        let yaml = |v: &str| format!("eslas_amaf:\n  ros__parameters:\n    {name}: {v}\n");
-        let c = AmafConfig::from_yaml_str(&yaml(good), "eslas_amaf").unwrap();
-        assert_eq!(get(&c), expect, "{name}");
-        assert_eq!(get(&AmafConfig::default()), default, "{name}");
-        for v in bad {
-            let e = AmafConfig::from_yaml_str(&yaml(v), "eslas_amaf").unwrap_err();
-            assert!(e.to_string().contains(name), "{name} {v}: {e}");
-        }
-    }
-
-    #[test]
-    fn step_factors_are_read_and_a_bad_one_named() {
-        read_and_reject(
-            "carry_regress_factor",
-            |c| c.carry_regress_factor,
-            "2.0",
-            2.0,
-            0.0,
-            &["0.5", "-1", ".nan"],
-        );
-        read_and_reject(
-            "carry_consumed_jump",
-            |c| c.carry_consumed_jump,
-            "0.3",
-            0.3,
-            0.0,
-            &["-0.1", ".nan", "x"],
-        );
-        read_and_reject(
-            "reach_threshold_factor",
-            |c| c.reach_threshold_factor,
-            "2",
-            2.0,
-            1.0,
-            &["0", "-1", ".nan", "x"],
-        );
-        read_and_reject(
-            "reach_angle_weight",
-            |c| c.reach_angle_weight,
-            "0.25",
-            0.25,
-            1.0,
-            &["-0.1", "1.5", ".nan"],
-        );
-        read_and_reject(
-            "approach_threshold_factor",
-            |c| c.approach_threshold_factor,
-            "1.5",
-            1.5,
-            1.0,
-            &["0", "-1", ".nan"],
-        );
-    }
-
-    #[test]
-    fn decision_hold_is_read_and_a_negative_one_named() {
-        let y = "eslas_amaf:\n  ros__parameters:\n    decision_hold_ticks: 3\n    decision_hold_after_ticks: 4000\n";
-        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
-        assert_eq!(
-            (c.decision_hold_ticks, c.decision_hold_after_ticks),
-            (3, 4000)
-        );
-        let d = AmafConfig::default();
-        assert_eq!((d.decision_hold_ticks, d.decision_hold_after_ticks), (0, 0));
-        for p in ["decision_hold_ticks", "decision_hold_after_ticks"] {
-            let y = format!("eslas_amaf:\n  ros__parameters:\n    {p}: -1\n");
-            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
-            assert!(e.to_string().contains(p), "{e}");
-        }
-    }
-
-    #[test]
-    fn learn_interval_schedule_doubles_up_to_its_cap() {
-        let y = "eslas_amaf:\n  ros__parameters:\n    learn_interval_ticks: 100\n    learn_interval_doubling_ticks: 4000\n    learn_interval_max_ticks: 400\n";
-        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
-        let at = |age: u64| c.learn_interval_at(age);
-        assert_eq!((at(0), at(3999), at(4000), at(7999)), (100, 100, 200, 200));
-        assert_eq!((at(8000), at(12_000), at(u64::MAX)), (400, 400, 400));
-        let fixed = AmafConfig::default();
-        assert_eq!(
-            fixed.learn_interval_at(1_000_000),
-            fixed.learn_interval_ticks
-        );
-        let uncapped = AmafConfig {
-            learn_interval_max_ticks: 0,
-            ..c.clone()
-        };
-        assert_eq!(uncapped.learn_interval_at(12_000), 800);
-        let low_cap = AmafConfig {
-            learn_interval_max_ticks: 50,
-            ..c
-        };
-        assert_eq!(
-            low_cap.learn_interval_at(12_000),
-            100,
-            "never below the base"
-        );
-        let e = AmafConfig::from_yaml_str(
-            "eslas_amaf:\n  ros__parameters:\n    learn_interval_doubling_ticks: -1\n",
-            "eslas_amaf",
-        )
-        .unwrap_err();
-        assert!(
-            e.to_string().contains("learn_interval_doubling_ticks"),
-            "{e}"
-        );
+        self.perception
+            .angular_properties
+            .iter()
+            .any(|p| p == property)
     }
 }

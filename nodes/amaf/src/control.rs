@@ -3,7 +3,6 @@
 //! A control turns the value `iv` a property had when the action started and its current
 //! value `av` into an error; fixing `iv` gives the error function f_e of a basic action.
 
-use crate::config::ConfigError;
 use serde::{Deserialize, Serialize};
 
 /// A control f_c (IV-E.1).
@@ -28,13 +27,13 @@ impl Control {
         }
     }
 
-    /// Parses a control id; `delta` is used for `change_by`.
-    pub fn parse(s: &str, delta: f64) -> Result<Self, ConfigError> {
+    /// Parses a control id; `delta` is used for `change_by`. `None` for an unknown id.
+    pub fn parse(s: &str, delta: f64) -> Option<Self> {
         match s {
-            "decrease" => Ok(Control::Decrease),
-            "increase" => Ok(Control::Increase),
-            "change_by" | "change" => Ok(Control::ChangeBy(delta)),
-            other => Err(ConfigError::UnknownControl(other.to_string())),
+            "decrease" => Some(Control::Decrease),
+            "increase" => Some(Control::Increase),
+            "change_by" | "change" => Some(Control::ChangeBy(delta)),
+            _ => None,
         }
     }
 

@@ -14,7 +14,7 @@
 use crate::action::ActionDef;
 use crate::behavior::BehaviorModelManager;
 use crate::command::{Accepted, CommandTracker};
-use crate::config::{AmafConfig, ConfigError};
+use crate::config::AmafConfig;
 use crate::interpreter::RunningAction;
 use crate::learner::{self, Fits, Learner};
 use crate::log::{CentralLog, KeyId, KeyRegistry, Transition};
@@ -26,6 +26,7 @@ use crate::prediction::PredictionModelManager;
 use crate::skills::{SkillContext, SkillSet};
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{MotorEffort, Perception, SkillCatalog, SkillCommand, SkillStatus};
+use eslas_runtime::config::Violation;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -36,9 +37,15 @@ use thiserror::Error;
 /// Errors of the core.
 #[derive(Debug, Error)]
 pub enum AmafError {
-    /// Invalid configuration.
-    #[error(transparent)]
-    Config(#[from] ConfigError),
+    /// Invalid configuration: the parameter (relative to AMAF's), the value, what is
+    /// allowed.
+    #[error(
+        "amaf: parameter '{}': found {}; allowed: {}",
+        .0.name,
+        .0.found,
+        .0.allowed
+    )]
+    Config(Violation),
     /// Persistence failed.
     #[error(transparent)]
     Persist(#[from] crate::persist::PersistError),
@@ -155,7 +162,7 @@ impl AmafCore {
 
     /// A fresh core executing the skills of `skills` (`cfg.skills` is not read).
     pub fn with_skill_set(cfg: AmafConfig, skills: Box<dyn SkillSet>) -> Result<Self, AmafError> {
-        cfg.validate()?;
+        cfg.validate().map_err(AmafError::Config)?;
         let budget_mode = if cfg.lockstep {
             BudgetMode::Evaluations
         } else {
@@ -163,7 +170,7 @@ impl AmafCore {
         };
         Ok(Self {
             k: Knowledge {
-                log: CentralLog::new(cfg.transition_window, 4000),
+                log: CentralLog::new(cfg.models.transition_window, 4000),
                 ..Default::default()
             },
             skills,
@@ -196,7 +203,7 @@ impl AmafCore {
     pub fn set_knowledge(&mut self, mut k: Knowledge) {
         self.learner.discard();
         k.registry.rebuild();
-        k.log.transition_window = self.cfg.transition_window;
+        k.log.transition_window = self.cfg.models.transition_window;
         self.k = k;
         self.catalog_due = true;
     }
@@ -210,7 +217,7 @@ impl AmafCore {
     /// Chooses where the learning pass runs (default: on a worker thread in free-running
     /// mode, inline in lockstep mode). Inline, the PREDICTION MODEL MANAGER and BEHAVIOR
     /// MODEL MANAGER fit their models within the `process` call of every
-    /// `learn_interval_ticks`-th tick, so a seed reproduces a run exactly. On a worker
+    /// `learning.interval_ticks`-th tick, so a seed reproduces a run exactly. On a worker
     /// thread (IV-H; issue 6: "in free-running mode the learning modules may run on worker
     /// threads"), that tick only snapshots the log's transitions and decisions and starts the
     /// fit; `process` keeps answering with the current models and adopts the fitted ones at
@@ -293,7 +300,7 @@ impl AmafCore {
             running: &mut self.running,
             policy: &mut self.policy,
         });
-        // 5. learn: the ACTION MANAGER every `learn_interval_ticks`, the model fits on the
+        // 5. learn: the ACTION MANAGER every `learning.interval_ticks`, the model fits on the
         // schedule (`AmafConfig::learn_interval_at`, a multiple of it)
         if self.skills.learns()
             && self
@@ -324,9 +331,10 @@ impl AmafCore {
                 ));
                 continue;
             }
-            if (!self.cfg.objects.is_empty() && !self.cfg.objects.contains(&t.object_id))
-                || (!self.cfg.properties.is_empty()
-                    && !self.cfg.properties.contains(&t.property_id))
+            if (!self.cfg.perception.objects.is_empty()
+                && !self.cfg.perception.objects.contains(&t.object_id))
+                || (!self.cfg.perception.properties.is_empty()
+                    && !self.cfg.perception.properties.contains(&t.property_id))
             {
                 continue;
             }
@@ -478,7 +486,7 @@ impl AmafCore {
         }
     }
 
-    /// Runs the learning modules once (normally every `learn_interval_ticks`).
+    /// Runs the learning modules once (normally every `learning.interval_ticks`).
     pub fn learn(&mut self) {
         if learner::pass_inline(
             Fits {
@@ -494,7 +502,7 @@ impl AmafCore {
 
     /// Fig. 16: the output the ERROR MINIMIZER chooses for `action_id` on `target` at
     /// every (angle, distance) of a grid, with the robot at rest (context properties at
-    /// zero), predicting `horizon_ticks` ahead (1 = the paper's "next value"). Returns rows
+    /// zero), predicting `search.horizon_ticks` ahead (1 = the paper's "next value"). Returns rows
     /// by distance, columns by angle.
     pub fn output_map(
         &self,
@@ -526,7 +534,7 @@ impl AmafCore {
             let mut row = Vec::new();
             for &a in angles_rad {
                 let mut values: BTreeMap<(String, String), f64> = BTreeMap::new();
-                for c in &self.cfg.context_objects {
+                for c in &self.cfg.perception.context_objects {
                     for k in self.k.registry.keys_of(c) {
                         if let Some((o, p)) = self.k.registry.key(k) {
                             values.insert((o.to_string(), p.to_string()), 0.0);
@@ -552,7 +560,7 @@ impl AmafCore {
                     &self.k.prediction,
                     &now,
                     r.initial.clone(),
-                    self.cfg.angular_properties.clone(),
+                    self.cfg.perception.angular_properties.clone(),
                     horizon_ticks,
                     self.cfg.dof,
                 ) {
@@ -600,12 +608,10 @@ impl AmafCore {
 
     /// Whether a periodic save is due after the tick just processed.
     pub fn persist_due(&self) -> bool {
-        self.cfg.persist_interval_ticks > 0
-            && self.k.age_ticks > 0
-            && self
-                .k
-                .age_ticks
-                .is_multiple_of(self.cfg.persist_interval_ticks)
+        self.cfg
+            .persistence
+            .interval_ticks
+            .is_some_and(|i| self.k.age_ticks > 0 && self.k.age_ticks.is_multiple_of(i))
     }
 }
 
@@ -650,15 +656,16 @@ pub(crate) mod testing {
 
     /// A small configuration for the one-object world.
     pub(crate) fn config(lockstep: bool) -> AmafConfig {
-        AmafConfig {
+        let mut c = AmafConfig {
             lockstep,
             seed: 3,
-            explore_ticks: 10_000,
-            learn_interval_ticks: 250,
-            model_min_samples: 100,
-            rbf_centers: 16,
             ..AmafConfig::default()
-        }
+        };
+        c.exploration.duration_ticks = 10_000;
+        c.learning.interval_ticks = 250;
+        c.models.min_fit_samples = 100;
+        c.models.rbf_centers = 16;
+        c
     }
 
     /// Runs `ticks` ticks from `start` (tick numbers and world state carried in `x`).

@@ -3,7 +3,9 @@
 //! success, failure).
 
 use crate::action::{ActionDef, StepDef, ValueSource};
-use crate::config::AmafConfig;
+use crate::config::{AfterCarryLost, AmafConfig};
+#[allow(unused_imports)] // doc links
+use crate::config::{CarryConsumed, CarryLost};
 use eslas_msgs::SkillStatus;
 use std::collections::BTreeMap;
 use thiserror::Error;
@@ -101,7 +103,7 @@ pub struct RunningAction {
     pub progress: f64,
     /// Current step error f_s (Eq. 26).
     pub error: f64,
-    /// `carry_consumed_property` of the carried target at the last update of a last
+    /// [`CarryConsumed::property`] of the carried target at the last update of a last
     /// carry step (None elsewhere, and before its first update).
     pub carried_last: Option<f64>,
     /// Whether the trial outcome was logged.
@@ -219,20 +221,22 @@ impl RunningAction {
         }
     }
 
-    /// Whether a carry step has lost what it carries (`carry_regress_factor` > 0): the
-    /// current step acts on the target the previous step reached while referencing
-    /// another one (a carry's "carry X to Y" after "reach X"), and the previous step's
-    /// reference error is now above `carry_regress_factor` x its success threshold (the
-    /// robot lost the puck). The interpreter then goes back to the previous step.
-    fn carried_lost(&self, values: &BTreeMap<(String, String), f64>, cfg: &AmafConfig) -> bool {
-        if cfg.carry_regress_factor <= 0.0 || self.carried_target().is_none() {
-            return false;
-        }
-        let Some(prev) = self.step.checked_sub(1).and_then(|i| self.steps.get(i)) else {
-            return false;
-        };
+    /// Whether a carry step has lost what it carries (`complex_steps.carried_target_lost`
+    /// on): the current step acts on the target the previous step reached while
+    /// referencing another one (a carry's "carry X to Y" after "reach X"), and the
+    /// previous step's reference error is now above [`CarryLost::factor`] x its success
+    /// threshold. The caller then applies [`CarryLost::then`].
+    fn carried_lost(
+        &self,
+        values: &BTreeMap<(String, String), f64>,
+        cfg: &AmafConfig,
+    ) -> Option<AfterCarryLost> {
+        let lost = cfg.complex_steps.carried_target_lost?;
+        self.carried_target()?;
+        let prev = self.step.checked_sub(1).and_then(|i| self.steps.get(i))?;
         prev.reference_error(&self.view(values, cfg))
-            .is_some_and(|e| e > prev.success_threshold * cfg.carry_regress_factor)
+            .is_some_and(|e| e > prev.success_threshold * lost.factor)
+            .then_some(lost.then)
     }
 
     /// The carried target of the current step (index into `targets`): the step acts on a
@@ -253,27 +257,33 @@ impl RunningAction {
             .find(|t| reached(*t))
     }
 
-    /// Whether the world took the carried target away (`carry_consumed_jump` > 0): in the
-    /// last step, a carry step, the carried target's `carry_consumed_property` moved by
-    /// more than `carry_consumed_jump` since the last update. Remembers the value.
+    /// Whether the world took the carried target away (`complex_steps.carry_consumed` on):
+    /// in the last step, a carry step, the carried target's [`CarryConsumed::property`]
+    /// moved by more than [`CarryConsumed::jump`] since the last update. Remembers the
+    /// value.
     fn carried_consumed(
         &mut self,
         values: &BTreeMap<(String, String), f64>,
         cfg: &AmafConfig,
     ) -> bool {
-        if cfg.carry_consumed_jump <= 0.0 || self.step + 1 != self.steps.len() {
+        let Some(consumed) = cfg
+            .complex_steps
+            .carry_consumed
+            .as_ref()
+            .filter(|_| self.step + 1 == self.steps.len())
+        else {
             self.carried_last = None;
             return false;
-        }
+        };
         let Some(t) = self.carried_target() else {
             return false;
         };
         let now = self
             .view(values, cfg)
-            .value(t, &cfg.carry_consumed_property)
+            .value(t, &consumed.property)
             .filter(|v| v.is_finite());
         let last = std::mem::replace(&mut self.carried_last, now);
-        matches!((last, now), (Some(a), Some(b)) if (b - a).abs() > cfg.carry_consumed_jump)
+        matches!((last, now), (Some(a), Some(b)) if (b - a).abs() > consumed.jump)
     }
 
     /// `values` through this action's targets and start values.
@@ -286,7 +296,7 @@ impl RunningAction {
             targets: &self.targets,
             values,
             initial: &self.initial,
-            angular: &cfg.angular_properties,
+            angular: &cfg.perception.angular_properties,
         }
     }
 
@@ -338,8 +348,8 @@ impl RunningAction {
 
     /// Updates the status after a low-level interaction (IV-D): success when the last
     /// step reaches V_pl = 1; failure when a needed property is not perceived, when the
-    /// reference error has not improved for `failure_window_ticks`, or after
-    /// `max_action_ticks`. A final status is kept.
+    /// reference error has not improved for `trials.failure_window_ticks`, or after
+    /// `trials.max_ticks`. A final status is kept.
     pub fn update(
         &mut self,
         values: &BTreeMap<(String, String), f64>,
@@ -368,17 +378,17 @@ impl RunningAction {
             };
             self.progress = vpl;
             self.error = step_error;
-            if self.carried_lost(values, cfg) {
-                if cfg.carry_lost_fails {
-                    self.status = SkillStatus::FAILURE;
-                    return self.status;
-                }
-                // back to the step that reaches the carried target (its failure clock
-                // restarts, as on any step change; `max_action_ticks` still bounds it)
-                self.step = if cfg.carry_regress_restart {
-                    0
-                } else {
-                    self.step - 1
+            if let Some(then) = self.carried_lost(values, cfg) {
+                // back to the step that reaches the carried target, or to the first
+                // (the failure clock restarts, as on any step change; `trials.max_ticks`
+                // still bounds it)
+                self.step = match then {
+                    AfterCarryLost::Fail => {
+                        self.status = SkillStatus::FAILURE;
+                        return self.status;
+                    }
+                    AfterCarryLost::Restart => 0,
+                    AfterCarryLost::StepBack => self.step - 1,
                 };
                 self.best_error = f64::INFINITY;
                 self.last_improve_tick = tick;
@@ -394,7 +404,7 @@ impl RunningAction {
                 self.status = SkillStatus::SUCCESS;
                 return self.status;
             }
-            if vr < self.best_error * (1.0 - cfg.failure_min_improvement)
+            if vr < self.best_error * (1.0 - cfg.trials.failure_min_improvement)
                 || !self.best_error.is_finite()
             {
                 self.best_error = vr;
@@ -402,8 +412,8 @@ impl RunningAction {
             }
             break;
         }
-        if tick.saturating_sub(self.last_improve_tick) > cfg.failure_window_ticks
-            || tick.saturating_sub(self.start_tick) > cfg.max_action_ticks
+        if tick.saturating_sub(self.last_improve_tick) > cfg.trials.failure_window_ticks
+            || tick.saturating_sub(self.start_tick) > cfg.trials.max_ticks
         {
             self.status = SkillStatus::FAILURE;
         } else {
@@ -488,10 +498,11 @@ mod tests {
 
     #[test]
     fn status_flow() {
-        let cfg = AmafConfig {
-            failure_window_ticks: 5,
-            max_action_ticks: 100,
-            ..Default::default()
+        let cfg = {
+            let mut c = AmafConfig::default();
+            c.trials.failure_window_ticks = 5;
+            c.trials.max_ticks = 100;
+            c
         };
         let def = ActionDef::Basic {
             control: Control::Decrease,
@@ -541,16 +552,22 @@ mod tests {
     }
 
     /// A two-target carry (reach X = puck0, then carry it to Y = goal): losing the puck in
-    /// the carry step goes back to "reach X" with `carry_regress_factor`, not without.
+    /// the carry step goes back to "reach X" with `complex_steps.carried_target_lost`,
+    /// not without.
     #[test]
     fn a_lost_carry_goes_back_to_reaching_the_puck() {
         let v = |puck: f64, goal: f64| distances(&[("puck0", puck), ("goal", goal)]);
         for (factor, want) in [(0.0, 1), (2.0, 0)] {
-            let cfg = AmafConfig {
-                carry_regress_factor: factor,
-                failure_window_ticks: 50,
-                max_action_ticks: 100,
-                ..Default::default()
+            let cfg = {
+                let mut c = AmafConfig::default();
+                c.trials.failure_window_ticks = 50;
+                c.trials.max_ticks = 100;
+                c.complex_steps.carried_target_lost =
+                    (factor > 0.0).then_some(crate::config::CarryLost {
+                        factor,
+                        then: crate::config::AfterCarryLost::StepBack,
+                    });
+                c
             };
             let mut ra = carrying(&cfg);
             ra.update(&v(0.9, 2.5), &cfg, 2);
@@ -589,20 +606,26 @@ mod tests {
         ra
     }
 
-    /// `carry_regress_factor` 2 with the given restart and fail rules.
+    /// `complex_steps.carried_target_lost` with factor 2 and the given rule.
     fn lost_carry_config(restart: bool, fails: bool) -> AmafConfig {
-        AmafConfig {
-            carry_regress_factor: 2.0,
-            carry_regress_restart: restart,
-            carry_lost_fails: fails,
-            failure_window_ticks: 50,
-            max_action_ticks: 100,
-            ..Default::default()
-        }
+        let mut c = AmafConfig::default();
+        c.complex_steps.carried_target_lost = Some(CarryLost {
+            factor: 2.0,
+            then: if fails {
+                AfterCarryLost::Fail
+            } else if restart {
+                AfterCarryLost::Restart
+            } else {
+                AfterCarryLost::StepBack
+            },
+        });
+        c.trials.failure_window_ticks = 50;
+        c.trials.max_ticks = 100;
+        c
     }
 
     /// The approach carry: losing the puck goes back to reaching it, or with
-    /// `carry_regress_restart` to the approach.
+    /// `then: restart` to the approach.
     #[test]
     fn a_lost_approach_carry_restarts_from_its_approach() {
         for (restart, want) in [(false, 1), (true, 0)] {
@@ -614,10 +637,10 @@ mod tests {
         }
     }
 
-    /// The approach carry with `carry_lost_fails`: losing the puck ends it in FAILURE
-    /// (whatever `carry_regress_restart` says), and the final status is kept.
+    /// The approach carry with `then: fail`: losing the puck ends it in FAILURE, and the
+    /// final status is kept.
     #[test]
-    fn a_lost_carry_fails_with_carry_lost_fails() {
+    fn a_lost_carry_fails_with_then_fail() {
         for restart in [false, true] {
             let cfg = lost_carry_config(restart, true);
             let mut ra = approach_carry_carrying(&cfg);
@@ -635,7 +658,7 @@ mod tests {
         }
     }
 
-    /// The same carry: with `carry_consumed_jump` a jump of the carried puck in the last
+    /// The same carry: with `complex_steps.carry_consumed` a jump of the carried puck in the last
     /// step (a delivered puck respawns) is SUCCESS, before the regress to "reach X"; a
     /// jump in the first step, a small move, or the rule off are not.
     #[test]
@@ -644,12 +667,20 @@ mod tests {
         let v = |puck: f64, goal: f64| distances(&[("puck0", puck), ("goal", goal)]);
         let t = vec!["puck0".to_string(), "goal".to_string()];
         let run = |jump: f64, puck_after: f64| {
-            let cfg = AmafConfig {
-                carry_regress_factor: 2.0,
-                carry_consumed_jump: jump,
-                failure_window_ticks: 50,
-                max_action_ticks: 100,
-                ..Default::default()
+            let cfg = {
+                let mut c = AmafConfig::default();
+                c.trials.failure_window_ticks = 50;
+                c.trials.max_ticks = 100;
+                c.complex_steps.carried_target_lost = Some(crate::config::CarryLost {
+                    factor: 2.0,
+                    then: crate::config::AfterCarryLost::StepBack,
+                });
+                c.complex_steps.carry_consumed =
+                    (jump > 0.0).then(|| crate::config::CarryConsumed {
+                        jump,
+                        ..Default::default()
+                    });
+                c
             };
             let mut ra = carrying(&cfg);
             ra.update(&v(0.35, 1.0), &cfg, 2);
@@ -672,9 +703,13 @@ mod tests {
             "moved 0.15 m only"
         );
         // a jump while reaching X (the first step) is no success
-        let cfg = AmafConfig {
-            carry_consumed_jump: 0.3,
-            ..Default::default()
+        let cfg = {
+            let mut c = AmafConfig::default();
+            c.complex_steps.carry_consumed = Some(crate::config::CarryConsumed {
+                jump: 0.3,
+                ..Default::default()
+            });
+            c
         };
         let mut ra =
             RunningAction::start("carry", &def, &t, &v(2.0, 4.0), &cfg, 0, true, 0).unwrap();

@@ -1,4 +1,4 @@
-//! The learning modules' pass (paper IV-H): every `learn_interval_ticks` the ACTION
+//! The learning modules' pass (paper IV-H): every `learning.interval_ticks` the ACTION
 //! MANAGER reads the CENTRAL LOG, and on the schedule [`AmafConfig::learn_interval_at`]
 //! the PREDICTION MODEL MANAGER and BEHAVIOR MODEL MANAGER fit their models before it.
 //! Inline in lockstep mode (deterministic); in free-running mode the fits run on a worker
@@ -37,13 +37,13 @@ pub(crate) struct Fits {
 impl Fits {
     /// The fits due at AMAF's age `age_ticks` (after the tick), None when no pass is due.
     pub fn due(age_ticks: u64, cfg: &AmafConfig) -> Option<Self> {
-        if !age_ticks.is_multiple_of(cfg.learn_interval_ticks.max(1)) {
+        if !age_ticks.is_multiple_of(cfg.learning.interval_ticks.max(1)) {
             return None;
         }
         let interval = cfg.learn_interval_at(age_ticks);
         Some(Self {
             fit: age_ticks.is_multiple_of(interval),
-            full: age_ticks.is_multiple_of(interval.saturating_mul(cfg.learn_full_every)),
+            full: age_ticks.is_multiple_of(interval.saturating_mul(cfg.learning.full_fit_every)),
         })
     }
 }

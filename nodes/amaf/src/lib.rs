@@ -46,6 +46,6 @@ pub mod regress;
 pub mod skills;
 pub mod template;
 
-pub use crate::config::{AmafConfig, ConfigError, ParamValue, SkillSource};
+pub use crate::config::{AmafConfig, SkillSource};
 pub use crate::core::{AmafCore, AmafError, AmafOutput, BudgetMode, DecisionStats, Knowledge};
 pub use crate::skills::{SkillContext, SkillSet};

@@ -19,7 +19,7 @@ pub struct TargetStats {
     pub trials: u64,
     /// Successes so far.
     pub successes: u64,
-    /// Outcomes of the last `maturity_window` trials.
+    /// Outcomes of the last `maturity.window_trials` trials.
     pub recent: VecDeque<bool>,
     /// Largest reference error seen at a trial start.
     pub max_initial_error: f64,
@@ -106,7 +106,7 @@ impl ActionManager {
     pub fn create_basic(&mut self, cfg: &AmafConfig, reg: &KeyRegistry) {
         for k in 0..reg.len() {
             let Some((_, p)) = reg.key(k) else { continue };
-            for c in &cfg.controls {
+            for c in &cfg.basic_actions.controls() {
                 let id = ActionDef::basic_id(c, p);
                 self.actions
                     .entry(id.clone())
@@ -179,10 +179,10 @@ impl ActionManager {
     ///
     /// Two factors where the paper is silent: a complex action whose component basic
     /// actions are not all mature on the targets it uses them on is scaled by
-    /// `complex_prerequisite_factor` (a curriculum: the basic actions get the training time
+    /// `curriculum.complex_prerequisite_factor` (a curriculum: the basic actions get the training time
     /// first, since a complex action cannot succeed before its parts do); and a list whose
-    /// last `retire_after_failures` (n) trials all failed (for a complex action: counted
-    /// while its parts were mature) is *retired*, scaled by `retire_interest_factor` (f)
+    /// last `curriculum.retirement.after_failures` (n) trials all failed (for a complex action: counted
+    /// while its parts were mature) is *retired*, scaled by `curriculum.retirement.interest_factor` (f)
     /// once per n failures in a row (f^(run / n): a back-off), so that training goes to
     /// lists that can still mature instead of one that fails again and again with
     /// interest ~1 (the unreliable score even rises as a list keeps failing). A retired
@@ -190,7 +190,7 @@ impl ActionManager {
     /// failures it ranks with the mature lists, after 2n below them), and one success
     /// restores it.
     ///
-    /// With `complex_breadth_first` a complex list tried but never successful ranks at
+    /// With `curriculum.complex_breadth_first` a complex list tried but never successful ranks at
     /// `untried_complex_interest / (1 + trials)`, below the untried complex lists, instead
     /// of the unreliable score (which puts a list that failed once, 1.5, above them).
     pub fn interest(&self, id: &str, targets: &[String], cfg: &AmafConfig) -> f64 {
@@ -201,35 +201,37 @@ impl ActionManager {
         let untried = stats.is_none_or(|s| s.trials == 0);
         let base = match stats {
             _ if untried && matches!(a.def, ActionDef::Complex { .. }) => {
-                cfg.untried_complex_interest
+                cfg.curriculum.untried_complex_interest
             }
             None => 2.0,
             Some(s)
-                if cfg.complex_breadth_first
+                if cfg.curriculum.complex_breadth_first
                     && s.successes == 0
                     && matches!(a.def, ActionDef::Complex { .. }) =>
             {
-                cfg.untried_complex_interest / (1.0 + s.trials as f64)
+                cfg.curriculum.untried_complex_interest / (1.0 + s.trials as f64)
             }
             Some(s) if s.mature => 0.1 + 0.3 * (1.0 - s.recent_rate()),
             Some(s) => 1.0 + 0.5 * s.recent_rate() + 1.0 / (1.0 + s.trials as f64),
         };
-        // retirement as a back-off: x factor per `retire_after_failures` failures in a row
-        let retirements = match (stats, cfg.retire_after_failures) {
-            (Some(s), n) if n > 0 => s.failures_in_a_row / n,
+        // retirement as a back-off: x factor per `curriculum.retirement.after_failures` failures in a row
+        let retirement = cfg.curriculum.retirement.as_ref();
+        let retirements = match (stats, retirement) {
+            (Some(s), Some(r)) if r.after_failures > 0 => s.failures_in_a_row / r.after_failures,
             _ => 0,
         };
-        let base = if retirements > 0 {
-            base * cfg
-                .retire_interest_factor
-                .powi(i32::try_from(retirements).unwrap_or(i32::MAX))
-        } else {
-            base
+        let base = match retirement {
+            Some(r) if retirements > 0 => {
+                base * r
+                    .interest_factor
+                    .powi(i32::try_from(retirements).unwrap_or(i32::MAX))
+            }
+            _ => base,
         };
         if self.components_mature(&a.def, targets) {
             base
         } else {
-            base * cfg.complex_prerequisite_factor
+            base * cfg.curriculum.complex_prerequisite_factor
         }
     }
 
@@ -284,7 +286,7 @@ impl ActionManager {
                 s.longest_failure_run = s.longest_failure_run.max(s.failures_in_a_row);
             }
             s.recent.push_back(t.success);
-            while s.recent.len() > cfg.maturity_window {
+            while s.recent.len() > cfg.maturity.window_trials {
                 s.recent.pop_front();
             }
             if t.initial_error.is_finite() {
@@ -294,8 +296,8 @@ impl ActionManager {
         for a in self.actions.values_mut() {
             for s in a.stats.values_mut() {
                 if !s.mature
-                    && s.recent.len() >= cfg.maturity_min_trials
-                    && s.recent_rate() >= cfg.maturity_success_rate
+                    && s.recent.len() >= cfg.maturity.min_trials
+                    && s.recent_rate() >= cfg.maturity.success_rate
                 {
                     s.mature = true;
                 }
@@ -307,7 +309,7 @@ impl ActionManager {
                 .map(|s| s.recent_rate())
                 .fold(0.0, f64::max);
         }
-        if cfg.complex_actions {
+        if cfg.curriculum.complex_actions {
             self.create_complex(cfg);
         }
         log.set_ranking(
@@ -377,11 +379,12 @@ mod tests {
     /// (at least 2 trials), and an ACTION MANAGER with the basic actions of `angle` and
     /// `distance` on each of `objects`.
     fn two_of_three(objects: &[&str]) -> (AmafConfig, KeyRegistry, ActionManager) {
-        let cfg = AmafConfig {
-            maturity_min_trials: 2,
-            maturity_window: 3,
-            maturity_success_rate: 0.5,
-            ..Default::default()
+        let cfg = {
+            let mut c = AmafConfig::default();
+            c.maturity.min_trials = 2;
+            c.maturity.window_trials = 3;
+            c.maturity.success_rate = 0.5;
+            c
         };
         let mut reg = KeyRegistry::default();
         for o in objects {
@@ -413,11 +416,12 @@ mod tests {
 
     #[test]
     fn maturity_and_complex_creation() {
-        let cfg = AmafConfig {
-            maturity_min_trials: 4,
-            maturity_window: 5,
-            maturity_success_rate: 0.75,
-            ..Default::default()
+        let cfg = {
+            let mut c = AmafConfig::default();
+            c.maturity.min_trials = 4;
+            c.maturity.window_trials = 5;
+            c.maturity.success_rate = 0.75;
+            c
         };
         let mut reg = KeyRegistry::default();
         reg.intern("puck0", "angle");
@@ -465,9 +469,10 @@ mod tests {
     #[test]
     fn complex_actions_wait_for_their_components() {
         let (cfg, _, mut am) = two_of_three(&["puck0", "goal"]);
-        let cfg = AmafConfig {
-            complex_prerequisite_factor: 0.2,
-            ..cfg
+        let cfg = {
+            let mut c = cfg;
+            c.curriculum.complex_prerequisite_factor = 0.2;
+            c
         };
         let mut log = CentralLog::new(10, 10);
         let trial = |log: &mut CentralLog, id: &str, target: &str, ok: bool| {
@@ -495,9 +500,10 @@ mod tests {
         assert!((am.interest(then, &["puck0".to_string()], &cfg) - 2.0).abs() < 1e-12);
         assert!(am.interest(then, &gp, &cfg) < basic_goal);
         // factor 1: no curriculum
-        let flat = AmafConfig {
-            complex_prerequisite_factor: 1.0,
-            ..cfg.clone()
+        let flat = {
+            let mut c = cfg.clone();
+            c.curriculum.complex_prerequisite_factor = 1.0;
+            c
         };
         assert_eq!(am.interest(carry, &pg, &flat), 2.0);
         // goal matures: no scaling any more
@@ -510,27 +516,30 @@ mod tests {
         assert!((am.interest(carry, &pg, &cfg) - 2.0).abs() < 1e-12);
         assert!(am.components_mature(&am.actions["decrease_angle"].def, &gp));
         // an untried complex list can rank below the untried basic ones
-        let low = AmafConfig {
-            untried_complex_interest: 1.2,
-            ..cfg.clone()
+        let low = {
+            let mut c = cfg.clone();
+            c.curriculum.untried_complex_interest = 1.2;
+            c
         };
         assert!((am.interest(carry, &pg, &low) - 1.2).abs() < 1e-12);
         assert_eq!(am.interest("decrease_angle", &["robot".into()], &low), 2.0);
     }
 
-    /// `complex_breadth_first`: a complex list that has only failed ranks below the
+    /// `curriculum.complex_breadth_first`: a complex list that has only failed ranks below the
     /// untried ones (untried / (1 + trials)); one success gives it the unreliable score.
     #[test]
     fn complex_lists_breadth_first() {
         let (cfg, _, mut am) = two_of_three(&["puck0", "goal"]);
-        let depth = AmafConfig {
-            untried_complex_interest: 1.2,
-            retire_after_failures: 0,
-            ..cfg
+        let depth = {
+            let mut c = cfg;
+            c.curriculum.untried_complex_interest = 1.2;
+            c.curriculum.retirement = None;
+            c
         };
-        let breadth = AmafConfig {
-            complex_breadth_first: true,
-            ..depth.clone()
+        let breadth = {
+            let mut c = depth.clone();
+            c.curriculum.complex_breadth_first = true;
+            c
         };
         let mut log = CentralLog::new(10, 10);
         for t in ["puck0", "goal"] {
@@ -573,13 +582,16 @@ mod tests {
     #[test]
     fn lists_that_keep_failing_are_retired() {
         let (cfg, _, mut am) = two_of_three(&["puck0", "goal"]);
-        let cfg = AmafConfig {
-            retire_after_failures: 3,
-            retire_interest_factor: 0.1,
-            maturity_min_trials: 5,
-            maturity_window: 10,
-            maturity_success_rate: 0.8,
-            ..cfg
+        let cfg = {
+            let mut c = cfg;
+            c.maturity.min_trials = 5;
+            c.maturity.window_trials = 10;
+            c.maturity.success_rate = 0.8;
+            c.curriculum.retirement = Some(crate::config::Retirement {
+                after_failures: 3,
+                interest_factor: 0.1,
+            });
+            c
         };
         let mut log = CentralLog::new(10, 10);
         let (p, g) = (["puck0".to_string()], ["goal".to_string()]);
@@ -607,9 +619,10 @@ mod tests {
         assert!(two < ok, "a list that succeeds ranks above one that fails");
         assert!(retired < ok);
         // 0 = never retire: the old rule
-        let off = AmafConfig {
-            retire_after_failures: 0,
-            ..cfg.clone()
+        let off = {
+            let mut c = cfg.clone();
+            c.curriculum.retirement = None;
+            c
         };
         assert!((am.interest(angle, &g, &off) - (1.0 + 1.0 / 4.0)).abs() < 1e-12);
         // back-off: three more failures scale it once more
@@ -904,28 +917,31 @@ mod tests {
                 _ => panic!("not complex"),
             }
         };
-        // a wider first step (`approach_threshold_factor`), the other steps unchanged
-        let s3 = steps_with(&AmafConfig {
-            approach_threshold_factor: 3.0,
-            ..cfg.clone()
+        // a wider first step (`complex_steps.approach_threshold_factor`), the other steps unchanged
+        let s3 = steps_with(&{
+            let mut c = cfg.clone();
+            c.complex_steps.approach_threshold_factor = 3.0;
+            c
         });
         assert!((s3[0].success_threshold - 3.0 * t).abs() < 1e-12);
         assert_eq!(s3[0].precondition_threshold, 8.0);
         assert!((s3[1].success_threshold - t).abs() < 1e-12);
         assert!((s3[2].success_threshold - t).abs() < 1e-12);
-        // a wider second step (`reach_threshold_factor`), the other steps unchanged
-        let s2 = steps_with(&AmafConfig {
-            reach_threshold_factor: 2.0,
-            ..cfg.clone()
+        // a wider second step (`complex_steps.reach_threshold_factor`), the other steps unchanged
+        let s2 = steps_with(&{
+            let mut c = cfg.clone();
+            c.complex_steps.reach_threshold_factor = 2.0;
+            c
         });
         assert!((s2[0].success_threshold - t).abs() < 1e-12);
         assert!((s2[1].success_threshold - 2.0 * t).abs() < 1e-12);
         assert!(s2[1].precondition_threshold > s2[1].success_threshold);
         assert!((s2[2].success_threshold - t).abs() < 1e-12);
-        // the second step's angle reference at `reach_angle_weight`, the others at 1
-        let sw = steps_with(&AmafConfig {
-            reach_angle_weight: 0.25,
-            ..cfg.clone()
+        // the second step's angle reference at `complex_steps.reach_angle_weight`, the others at 1
+        let sw = steps_with(&{
+            let mut c = cfg.clone();
+            c.complex_steps.reach_angle_weight = 0.25;
+            c
         });
         let w = |st: &StepDef, p: &str| {
             st.references

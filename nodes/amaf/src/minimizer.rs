@@ -3,7 +3,7 @@
 //! best output found when its budget ends.
 //!
 //! Prediction: the best prediction model of every property involved is rolled forward
-//! `horizon_ticks` ticks with M held; the objective is the step error (Eq. (26)) at the end
+//! `search.horizon_ticks` ticks with M held; the objective is the step error (Eq. (26)) at the end
 //! of the horizon, with the coefficients c_a fixed at the current progress level (Eq. (25)).
 //! A horizon of 1 tick is the paper's "error associated to the next received input"; a
 //! longer one lets one-step-blind errors (distance with the target beside the robot)
@@ -496,9 +496,10 @@ mod tests {
                 after: vec![Some(x + 0.1 * m0 / 100.0)],
             });
         }
-        let cfg = AmafConfig {
-            algorithms: vec![Algorithm::Polynomial],
-            ..AmafConfig::default()
+        let cfg = {
+            let mut c = AmafConfig::default();
+            c.models.algorithms = vec![Algorithm::Polynomial];
+            c
         };
         let mut pmm = PredictionModelManager::default();
         pmm.learn(&mut log, &reg, &cfg, &|_| true);

@@ -5,11 +5,9 @@ use std::path::PathBuf;
 
 use eslas_msgs::{MotorEffort, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
 use eslas_runtime::layer_node::{publish_or_log, Inputs, LayerNode, Pacing, Route, Save, Warnings};
-use eslas_runtime::{
-    ros_error, ros_info, ros_warn, Node, NodeError, Parameters, Publisher, Qos, TickSet,
-};
+use eslas_runtime::{ros_error, ros_info, Node, NodeError, Publisher, Qos, TickSet};
 
-use crate::config::{AmafConfig, ParamValue};
+use crate::config::AmafConfig;
 use crate::core::{AmafCore, AmafOutput};
 
 /// One message of the AMAF node's topics.
@@ -33,7 +31,7 @@ const COMMAND: usize = 2;
 pub struct AmafNode {
     core: AmafCore,
     config: AmafConfig,
-    /// `persist_path`; `None` also after a knowledge file failed to load.
+    /// `persistence.path`; `None` also after a knowledge file failed to load.
     persist: Option<PathBuf>,
     /// Free-running: the command not handed to the core yet.
     latest_command: Option<SkillCommand>,
@@ -46,52 +44,6 @@ pub struct AmafPublishers {
     catalog: Publisher<SkillCatalog>,
 }
 
-/// A runtime parameter value as [`AmafConfig::set`] takes it (`None`: no such type).
-fn convert(v: &eslas_runtime::ParamValue) -> Option<ParamValue> {
-    use eslas_runtime::ParamValue as R;
-    Some(match v {
-        R::Bool(b) => ParamValue::Bool(*b),
-        R::Integer(i) => ParamValue::Int(*i),
-        R::Double(x) => ParamValue::Float(*x),
-        R::String(s) => ParamValue::Str(s.clone()),
-        R::DoubleArray(a) => ParamValue::FloatList(a.clone()),
-        R::IntegerArray(a) => ParamValue::FloatList(a.iter().map(|i| *i as f64).collect()),
-        R::StringArray(a) => ParamValue::StrList(a.clone()),
-        R::BoolArray(_) | R::Other(_) => return None,
-    })
-}
-
-/// The configuration from the node's parameters: every parameter through
-/// [`AmafConfig::set`], then [`AmafConfig::validate`]. A parameter of an unsupported type
-/// or a bad value is an error naming it and its source; one that is no setting is logged
-/// as unused.
-pub fn config_from_parameters(node: &Node, params: &Parameters) -> Result<AmafConfig, String> {
-    let mut cfg = AmafConfig::default();
-    for name in params.names() {
-        let Some(p) = params.get(&name) else { continue };
-        let Some(v) = convert(&p.value) else {
-            return Err(format!(
-                "parameter '{name}' ({}): type {} is not supported",
-                p.source,
-                p.value.type_name()
-            ));
-        };
-        match cfg.set(&name, &v) {
-            Ok(true) => {}
-            // the words of Node::warn_unused_params (these parameters are all read)
-            Ok(false) if name != "use_sim_time" => ros_warn!(
-                node,
-                "parameter '{name}' ({}) is not used by this node",
-                p.source
-            ),
-            Ok(false) => {}
-            Err(e) => return Err(format!("{e} ({})", p.source)),
-        }
-    }
-    cfg.validate().map_err(|e| e.to_string())?;
-    Ok(cfg)
-}
-
 impl LayerNode for AmafNode {
     const NAME: &'static str = "eslas_amaf";
     const JOIN_KINDS: &'static [&'static str] = &["perception", "strategy_state", "skill_command"];
@@ -102,20 +54,20 @@ impl LayerNode for AmafNode {
     type Publishers = AmafPublishers;
 
     fn load_config(node: &Node) -> Result<AmafConfig, String> {
-        config_from_parameters(node, node.params())
+        AmafConfig::from_parameters(node.params()).map_err(|e| e.to_string())
     }
 
     fn new(config: AmafConfig, _pacing: Pacing, _node: &Node) -> Result<Self, String> {
         let core = AmafCore::new(config.clone()).map_err(|e| e.to_string())?;
         Ok(Self {
             core,
-            persist: (!config.persist_path.is_empty()).then(|| PathBuf::from(&config.persist_path)),
+            persist: config.persistence.path.as_ref().map(PathBuf::from),
             config,
             latest_command: None,
         })
     }
 
-    /// Knowledge from `persist_path`; a file that does not load is reported and left
+    /// Knowledge from `persistence.path`; a file that does not load is reported and left
     /// untouched, and the node starts from scratch without persistence.
     fn restore(&mut self, node: &Node) -> Result<(), String> {
         let Some(path) = self.persist.clone() else {
@@ -235,7 +187,7 @@ impl LayerNode for AmafNode {
         publish_or_log(node, &publishers.effort, out.effort, tick).await;
     }
 
-    /// Every `persist_interval_ticks` ([`AmafCore::persist_due`]).
+    /// Every `persistence.interval_ticks` ([`AmafCore::persist_due`]).
     fn save_due(&mut self) -> bool {
         self.persist.is_some() && self.core.persist_due()
     }

@@ -18,7 +18,7 @@ use std::collections::{BTreeMap, VecDeque};
 /// The bound of every output value, % (M in [-100, 100]).
 pub const OUTPUT_LIMIT: f64 = 100.0;
 /// Outputs of the ineffective-output window count as one held output when each lies
-/// within this share of `ineffective_radius` of their mean.
+/// within this share of `search.ineffective_output.radius_pct` of their mean.
 pub const INEFFECTIVE_HELD_SHARE_OF_RADIUS: f64 = 0.5;
 /// The window's decisions must have predicted a decrease of the error of at least this
 /// share of the error at the window's start.
@@ -36,7 +36,7 @@ pub struct DecisionStats {
     pub decisions: u64,
     /// Of which served by the behaviour model without a search.
     pub served_by_behavior: u64,
-    /// Of which kept the previous search's output (`decision_hold_ticks`).
+    /// Of which kept the previous search's output (`search.decision_hold.ticks`).
     pub held: u64,
     /// Model evaluations in total.
     pub evaluations: u64,
@@ -83,7 +83,7 @@ impl StepRun {
 }
 
 /// A searched output that later decisions of the same step may keep without a search
-/// (`AmafConfig::decision_hold_ticks`).
+/// (`search.decision_hold.ticks`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Hold {
     /// The step it was searched for.
@@ -96,11 +96,14 @@ pub struct Hold {
 
 impl Hold {
     /// Whether it may serve `r` at `tick`: the same step of the same run, searched before
-    /// `tick` and at most `decision_hold_ticks` ago.
+    /// `tick` and at most `search.decision_hold.ticks` ago.
     fn serves(&self, r: &RunningAction, tick: u64, cfg: &AmafConfig) -> bool {
         self.step.is(r)
             && tick > self.searched_tick
-            && tick - self.searched_tick <= cfg.decision_hold_ticks
+            && cfg
+                .search
+                .decision_hold
+                .is_some_and(|h| tick - self.searched_tick <= h.ticks)
     }
 }
 
@@ -118,7 +121,7 @@ struct JudgedOutput {
 /// Outputs of the running action that did not have their predicted effect (walls are
 /// not perceived: a pinned robot's models predict motion that does not happen). Each
 /// decision records its output, the current and the predicted error; when the last
-/// `ineffective_window_ticks` outputs stayed within [`INEFFECTIVE_HELD_SHARE_OF_RADIUS`] of
+/// `search.ineffective_output.window_ticks` outputs stayed within [`INEFFECTIVE_HELD_SHARE_OF_RADIUS`] of
 /// the radius of their mean,
 /// the decisions predicted a decrease of the error of at least
 /// [`INEFFECTIVE_MIN_PREDICTED_DECREASE`] and less than [`INEFFECTIVE_MAX_ACHIEVED_SHARE`]
@@ -150,7 +153,10 @@ impl IneffectiveOutputs {
 
     /// Records a decision's output `u`, the current error and the predicted error.
     pub fn record(&mut self, u: &[f64], current: f64, predicted: f64, cfg: &AmafConfig) {
-        let w = cfg.ineffective_window_ticks as usize;
+        let Some(ineffective) = cfg.search.ineffective_output else {
+            return;
+        };
+        let w = ineffective.window_ticks as usize;
         if w == 0 || !current.is_finite() || !predicted.is_finite() {
             return;
         }
@@ -180,11 +186,11 @@ impl IneffectiveOutputs {
                 .sqrt()
         };
         let held = self.window.iter().all(|j| {
-            dist(&j.output, &mean) <= INEFFECTIVE_HELD_SHARE_OF_RADIUS * cfg.ineffective_radius
+            dist(&j.output, &mean) <= INEFFECTIVE_HELD_SHARE_OF_RADIUS * ineffective.radius_pct
         });
         let (e0, p0) = (self.window[0].current_error, self.window[0].predicted_error);
         let e1 = self.window[w].current_error;
-        let share = (w as f64 / cfg.horizon_ticks.max(1) as f64).min(1.0);
+        let share = (w as f64 / cfg.search.horizon_ticks.max(1) as f64).min(1.0);
         let predicted_decrease = (e0 - p0) * share;
         if held
             && predicted_decrease > INEFFECTIVE_MIN_PREDICTED_DECREASE * e0
@@ -199,7 +205,7 @@ impl IneffectiveOutputs {
     }
 }
 
-/// A random exploration output, kept until a tick (`explore_hold_ticks`).
+/// A random exploration output, kept until a tick (`exploration.hold_ticks`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Exploration {
     /// The first tick it no longer holds.
@@ -266,7 +272,7 @@ impl DecisionPolicy {
     }
 
     /// An exploration tick: the held random output, or a new one held for
-    /// `explore_hold_ticks`.
+    /// `exploration.hold_ticks`.
     pub fn explore(&mut self, tick: u64, cfg: &AmafConfig) -> Vec<f64> {
         self.stats.exploration_ticks += 1;
         match &self.exploration {
@@ -274,7 +280,7 @@ impl DecisionPolicy {
             _ => {
                 let u = self.random_output(cfg);
                 self.exploration = Some(Exploration {
-                    until_tick: tick + cfg.explore_hold_ticks,
+                    until_tick: tick + cfg.exploration.hold_ticks,
                     output: u.clone(),
                 });
                 u
@@ -282,13 +288,13 @@ impl DecisionPolicy {
         }
     }
 
-    /// After a training trial: with probability `explore_probability`, explore for
-    /// `explore_hold_ticks` before the next trial.
+    /// After a training trial: with probability `exploration.burst_probability`, explore for
+    /// `exploration.hold_ticks` before the next trial.
     pub fn maybe_explore_after_trial(&mut self, tick: u64, cfg: &AmafConfig) {
-        if self.rng.random::<f64>() < cfg.explore_probability {
+        if self.rng.random::<f64>() < cfg.exploration.burst_probability {
             let output = self.random_output(cfg);
             self.exploration = Some(Exploration {
-                until_tick: tick + cfg.explore_hold_ticks,
+                until_tick: tick + cfg.exploration.hold_ticks,
                 output,
             });
         }
@@ -304,7 +310,7 @@ impl DecisionPolicy {
     fn budget(&self, deadline_s: f64, cfg: &AmafConfig) -> Budget {
         match self.budget_mode {
             BudgetMode::Evaluations => Budget::Evaluations(
-                ((cfg.search_budget_evals as f64) * deadline_s / cfg.default_deadline_s)
+                ((cfg.search.budget_evals as f64) * deadline_s / cfg.search.default_deadline_s)
                     .round()
                     .max(1.0) as u64,
             ),
@@ -344,24 +350,27 @@ impl DecisionPolicy {
             &k.prediction,
             &now,
             r.initial.clone(),
-            cfg.angular_properties.clone(),
-            cfg.horizon_ticks,
+            cfg.perception.angular_properties.clone(),
+            cfg.search.horizon_ticks,
             cfg.dof,
         )
         .map(|o| {
             self.ineffective.follow(r);
-            o.with_switch_penalty(&self.last_output, cfg.switch_penalty)
-                .with_blocked(self.ineffective.blocked(), cfg.ineffective_radius)
+            o.with_switch_penalty(&self.last_output, cfg.search.switch_penalty)
+                .with_blocked(
+                    self.ineffective.blocked(),
+                    cfg.search.ineffective_output.map_or(0.0, |i| i.radius_pct),
+                )
         }) else {
             // nothing predictable yet: keep exploring
             return self.explore(tick, cfg);
         };
-        // every `behavior_validate_every`-th decision (counted before this one) validates
+        // every `behavior_models.validate_every_decisions`-th decision (counted before this one) validates
         // a trusted behaviour model
         let validate = self
             .stats
             .decisions
-            .is_multiple_of(cfg.behavior_validate_every);
+            .is_multiple_of(cfg.behavior_models.validate_every_decisions);
         self.stats.decisions += 1;
         if let Some(u) = self.held_output(r, &obj, tick, cfg) {
             return u;
@@ -369,8 +378,10 @@ impl DecisionPolicy {
         let (key, inputs) = behavior_inputs(r, &now, k);
         let chosen = self.choose(&obj, &key, &inputs, validate, deadline_s, k, cfg);
         if chosen.full_search
-            && cfg.decision_hold_ticks > 0
-            && k.age_ticks >= cfg.decision_hold_after_ticks
+            && cfg
+                .search
+                .decision_hold
+                .is_some_and(|h| k.age_ticks >= h.from_age_ticks.unwrap_or(0))
             && chosen.error.is_finite()
         {
             self.hold = Some(Hold {
@@ -396,7 +407,7 @@ impl DecisionPolicy {
         chosen.output
     }
 
-    /// Holds the last search's output for `decision_hold_ticks` ticks of the same step
+    /// Holds the last search's output for `search.decision_hold.ticks` ticks of the same step
     /// (unless it became ineffective); its predicted error at this perception (one
     /// candidate) feeds the ineffective-output check as a search's would. Drops a hold
     /// that no longer serves.
@@ -519,13 +530,12 @@ fn behavior_inputs(
 
 #[cfg(test)]
 mod tests {
-    use crate::config::AmafConfig;
     use crate::core::testing::{config, perception, run, step_world};
     use crate::core::AmafCore;
     use eslas_msgs::SkillCommand;
     use std::collections::BTreeMap;
 
-    /// With `decision_hold_ticks` a search's output is held for that many ticks of the
+    /// With `search.decision_hold.ticks` a search's output is held for that many ticks of the
     /// same step; 0 holds nothing; a new command searches at once.
     #[test]
     fn a_searched_output_is_held_for_at_most_the_hold_ticks() {
@@ -535,11 +545,14 @@ mod tests {
         // (held decisions, searches, outputs) of a commanded "decrease x" from x = 2,
         // after 600 ticks of exploration and training that fitted the model of x
         let held = |hold: u64, after: u64, ticks: u64, recommand: Option<u64>| {
-            let mut core = AmafCore::new(AmafConfig {
-                explore_ticks: 300,
-                decision_hold_ticks: hold,
-                decision_hold_after_ticks: after,
-                ..config(true)
+            let mut core = AmafCore::new({
+                let mut c = config(true);
+                c.exploration.duration_ticks = 300;
+                c.search.decision_hold = (hold > 0).then_some(crate::config::DecisionHold {
+                    ticks: hold,
+                    from_age_ticks: (after > 0).then_some(after),
+                });
+                c
             })
             .unwrap();
             let mut x = 0.5;
@@ -594,7 +607,7 @@ mod tests {
         // a new command at tick 602 (the running action starts again): a search there
         let (h, searches, _) = held(3, 0, 12, Some(602));
         assert_eq!((h, searches), (8, 4));
-        // holds start at AMAF's age `decision_hold_after_ticks` (605 ticks processed at tick 605)
+        // holds start at AMAF's age `search.decision_hold.from_age_ticks` (605 ticks processed at tick 605)
         let (h, searches, _) = held(3, 605, 12, None);
         assert_eq!((h, searches), (5, 7), "searches at 600-605 and 609");
         let (h, _, _) = held(3, 10_000, 12, None);

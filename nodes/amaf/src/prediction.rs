@@ -145,9 +145,9 @@ fn input_subsets(
     if all.len() > 1 {
         subsets.push(all.clone());
     }
-    if !cfg.context_objects.iter().any(|c| c == object) {
+    if !cfg.perception.context_objects.iter().any(|c| c == object) {
         let mut with_ctx = all;
-        for c in &cfg.context_objects {
+        for c in &cfg.perception.context_objects {
             with_ctx.extend(reg.keys_of(c).into_iter().filter(|k| usable(*k)));
         }
         if with_ctx.len() > subsets.last().map_or(0, |s| s.len()) {
@@ -176,7 +176,7 @@ pub fn fit_and_score<R: AsRef<[f64]>>(
             fx,
             fy,
             &p,
-            cfg.model_trim_mad,
+            cfg.models.trim_mad,
         )]
     };
     fit_and_score_with(xs, ys, cfg, 1, fit).pop().flatten()
@@ -192,7 +192,7 @@ pub fn fit_and_score_widths<R: AsRef<[f64]>>(
     cfg: &AmafConfig,
 ) -> Vec<Option<Scored>> {
     let fit = |fx: &[&[f64]], fy: &[f64], p: &FitParams| {
-        Regressor::fit_trimmed_widths(fx, fy, p, widths, cfg.model_trim_mad)
+        Regressor::fit_trimmed_widths(fx, fy, p, widths, cfg.models.trim_mad)
     };
     fit_and_score_with(xs, ys, cfg, widths.len(), fit)
 }
@@ -207,13 +207,13 @@ fn fit_and_score_with<R: AsRef<[f64]>>(
     fit: impl FnOnce(&[&[f64]], &[f64], &FitParams) -> Vec<Result<Regressor, RegressError>>,
 ) -> Vec<Option<Scored>> {
     let n = xs.len();
-    let n_hold =
-        ((n as f64 * cfg.holdout_fraction).round() as usize).clamp(1, n.saturating_sub(1).max(1));
+    let n_hold = ((n as f64 * cfg.models.holdout_fraction).round() as usize)
+        .clamp(1, n.saturating_sub(1).max(1));
     let n_fit = n - n_hold;
     if n_fit < 2 {
         return vec![None; count];
     }
-    let step = (n_fit as f64 / cfg.max_fit_samples as f64).max(1.0);
+    let step = (n_fit as f64 / cfg.models.max_fit_samples as f64).max(1.0);
     let mut fx: Vec<&[f64]> = Vec::new();
     let mut fy = Vec::new();
     let mut i = 0.0;
@@ -223,12 +223,12 @@ fn fit_and_score_with<R: AsRef<[f64]>>(
         i += step;
     }
     let p = FitParams {
-        rbf_centers: cfg.rbf_centers,
+        rbf_centers: cfg.models.rbf_centers,
         rbf_width: 1.0,
-        ridge: cfg.ridge,
-        poly_degree: cfg.poly_degree,
+        ridge: cfg.models.ridge,
+        poly_degree: cfg.models.poly_degree,
     };
-    // Trimmed refit (`model_trim_mad` robust standard deviations): in CTF the samples left
+    // Trimmed refit (`models.trim_mad` robust standard deviations): in CTF the samples left
     // out are the contacts with a wall or the puck, which the perception does not show:
     // the measured speed then differs from what the outputs command.
     let fits = fit(&fx, &fy, &p);
@@ -279,7 +279,7 @@ impl PredictionModelManager {
     /// their fits and scores, and the ranking is re-sorted by the scores), and keys with
     /// no model yet are fitted in full. The best model is the one the ERROR MINIMIZER
     /// uses, so it stays as fresh as with full passes at a fraction of the fits
-    /// (`learn_full_every`).
+    /// (`learning.full_fit_every`).
     pub fn learn_with(
         &mut self,
         log: &mut CentralLog,
@@ -323,7 +323,7 @@ impl PredictionModelManager {
             let wanted = |id: &str| only_id.as_deref().is_none_or(|o| o == id);
             for (inputs, smp) in subsets.into_iter().zip(&sets) {
                 let (xs, ys) = (smp.rows(), &smp.y);
-                if xs.len() < cfg.model_min_samples {
+                if xs.len() < cfg.models.min_fit_samples {
                     continue;
                 }
                 let id_of = |vname: &str| {
@@ -340,10 +340,11 @@ impl PredictionModelManager {
                 };
                 // the radial basis widths fitted together (one pass over the samples)
                 let mut fitted: Vec<(String, Option<Scored>)> = Vec::new();
-                for a in &cfg.algorithms {
+                for a in &cfg.models.algorithms {
                     match a {
                         Algorithm::RadialBasis => {
                             let (ids, widths): (Vec<String>, Vec<f64>) = cfg
+                                .models
                                 .rbf_widths
                                 .iter()
                                 .map(|w| (id_of(&format!("{}_w{w}", a.name())), *w))
@@ -356,7 +357,7 @@ impl PredictionModelManager {
                             fitted.extend(ids.into_iter().zip(fits));
                         }
                         Algorithm::Polynomial => {
-                            let id = id_of(&format!("{}_d{}", a.name(), cfg.poly_degree));
+                            let id = id_of(&format!("{}_d{}", a.name(), cfg.models.poly_degree));
                             if wanted(&id) {
                                 fitted.push((id, fit_and_score(*a, 1.0, &xs, ys, cfg)));
                             }
@@ -459,7 +460,7 @@ mod tests {
     }
 
     /// x' = x + 0.05 * m0 with 15 % of the samples replaced by "contacts" (no change): the
-    /// trimmed refit (`model_trim_mad`) recovers the free-motion function, a single fit
+    /// trimmed refit (`models.trim_mad`) recovers the free-motion function, a single fit
     /// is biased toward zero change.
     #[test]
     fn trimmed_refit_ignores_contacts() {
@@ -473,10 +474,11 @@ mod tests {
             ys.push(if contact { 0.0 } else { 0.05 * m0 } + rng.random_range(-0.002..0.002));
         }
         let err = |trim: f64| {
-            let cfg = AmafConfig {
-                model_trim_mad: trim,
-                poly_degree: 1,
-                ..AmafConfig::default()
+            let cfg = {
+                let mut c = AmafConfig::default();
+                c.models.poly_degree = 1;
+                c.models.trim_mad = (trim > 0.0).then_some(trim);
+                c
             };
             let (f, _, _) = fit_and_score(Algorithm::Polynomial, 1.0, &xs, &ys, &cfg).unwrap();
             (f.predict(&[0.8]) - 0.04).abs()
@@ -519,9 +521,10 @@ mod tests {
         for t in 0..800 {
             push(&mut log, t, false);
         }
-        let cfg = AmafConfig {
-            poly_degree: 2,
-            ..AmafConfig::default()
+        let cfg = {
+            let mut c = AmafConfig::default();
+            c.models.poly_degree = 2;
+            c
         };
         let mut pmm = PredictionModelManager::default();
         pmm.learn(&mut log, &reg, &cfg, &|_| true);
@@ -591,9 +594,10 @@ mod tests {
                 after: vec![Some(x + dx), Some(y)],
             });
         }
-        let cfg = AmafConfig {
-            poly_degree: 2,
-            ..AmafConfig::default()
+        let cfg = {
+            let mut c = AmafConfig::default();
+            c.models.poly_degree = 2;
+            c
         };
         let mut pmm = PredictionModelManager::default();
         pmm.learn(&mut log, &reg, &cfg, &|_| true);

@@ -274,10 +274,10 @@ impl Regressor {
         y: &[f64],
         p: &FitParams,
     ) -> Result<Self, RegressError> {
-        Self::fit_inner(algorithm, x, y, p, 0.0)
+        Self::fit_inner(algorithm, x, y, p, None)
     }
 
-    /// [`Regressor::fit`], then a trimmed refit (`trim_mad` > 0): samples whose residual
+    /// [`Regressor::fit`], then a trimmed refit (`trim_mad` given and > 0): samples whose residual
     /// exceeds `trim_mad` robust standard deviations (1.4826 x the median absolute
     /// residual) are left out and the weights solved again on the rest, with the same
     /// standardisation and features (radial basis centres). The refit's normal equations
@@ -290,7 +290,7 @@ impl Regressor {
         x: &[R],
         y: &[f64],
         p: &FitParams,
-        trim_mad: f64,
+        trim_mad: Option<f64>,
     ) -> Result<Self, RegressError> {
         Self::fit_inner(algorithm, x, y, p, trim_mad)
     }
@@ -305,7 +305,7 @@ impl Regressor {
         y: &[f64],
         p: &FitParams,
         widths: &[f64],
-        trim_mad: f64,
+        trim_mad: Option<f64>,
     ) -> Vec<Result<Self, RegressError>> {
         let (base, yv) = match Self::prepare(Algorithm::RadialBasis, x, y, p) {
             Ok(v) => v,
@@ -326,7 +326,7 @@ impl Regressor {
         x: &[R],
         y: &[f64],
         p: &FitParams,
-        trim_mad: f64,
+        trim_mad: Option<f64>,
     ) -> Result<Self, RegressError> {
         let (model, yv) = Self::prepare(algorithm, x, y, p)?;
         // one model in, one result out
@@ -343,7 +343,7 @@ impl Regressor {
         y: &[f64],
         yv: &DVector<f64>,
         p: &FitParams,
-        trim_mad: f64,
+        trim_mad: Option<f64>,
     ) -> Vec<Result<Self, RegressError>> {
         let designs = Self::design(&models, x, yv);
         models
@@ -434,16 +434,16 @@ impl Regressor {
         yv: &DVector<f64>,
         y: &[f64],
         p: &FitParams,
-        trim_mad: f64,
+        trim_mad: Option<f64>,
     ) -> Result<Self, RegressError> {
         let (m, n) = phi_t.shape();
         // the Gram matrix by [`gram::gram`], bit-identical to `phi.transpose() * &phi`
         let a = gram::gram(&phi_t);
         let w = solve_ridge(&a, &b, p.ridge)?;
         self.weights = w.iter().copied().collect();
-        if trim_mad.is_nan() || trim_mad <= 0.0 {
+        let Some(trim_mad) = trim_mad.filter(|t| *t > 0.0) else {
             return Ok(self);
-        }
+        };
         let res = residuals(&self, phi_t.as_slice(), y);
         // the (n / 2)-th smallest residual (by total order: the value a sort puts there)
         let mut order = res.clone();
@@ -884,20 +884,21 @@ mod tests {
             *v = 0.0; // "contacts" for the trimmed refit to leave out
         }
         let widths = [1.0, 3.0, 0.5];
-        let together = Regressor::fit_trimmed_widths(&x, &y, &params(), &widths, 3.0);
+        let together = Regressor::fit_trimmed_widths(&x, &y, &params(), &widths, Some(3.0));
         assert_eq!(together.len(), 3);
         for (w, got) in widths.iter().zip(together) {
             let p = FitParams {
                 rbf_width: *w,
                 ..params()
             };
-            let alone = Regressor::fit_trimmed(Algorithm::RadialBasis, &x, &y, &p, 3.0).unwrap();
+            let alone =
+                Regressor::fit_trimmed(Algorithm::RadialBasis, &x, &y, &p, Some(3.0)).unwrap();
             let got = got.unwrap();
             assert_eq!(got, alone, "width {w}");
             let bits = |r: &Regressor| r.weights.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&got), bits(&alone), "width {w}");
         }
-        let few = Regressor::fit_trimmed_widths(&x[..3], &y[..3], &params(), &widths, 3.0);
+        let few = Regressor::fit_trimmed_widths(&x[..3], &y[..3], &params(), &widths, Some(3.0));
         assert!(few.iter().all(|r| r.is_err()) && few.len() == 3);
     }
 

@@ -94,7 +94,7 @@ impl SkillContext<'_> {
         self.knowledge
     }
 
-    /// A random exploration output (held for `explore_hold_ticks`), counted as an
+    /// A random exploration output (held for `exploration.hold_ticks`), counted as an
     /// exploration tick.
     pub fn explore(&mut self) -> Vec<f64> {
         self.policy.explore(self.tick, self.cfg)
@@ -192,7 +192,7 @@ impl SkillSet for LearnedSkills {
                     log_trial(r, ctx.knowledge);
                 }
                 if ctx.running.is_none() && !ctx.policy.exploring(tick) {
-                    let ready = ctx.knowledge.age_ticks >= cfg.explore_ticks
+                    let ready = ctx.knowledge.age_ticks >= cfg.exploration.duration_ticks
                         && !ctx.knowledge.prediction.is_empty();
                     if ready {
                         *ctx.running = choose_trial(ctx, command_id);
@@ -204,7 +204,7 @@ impl SkillSet for LearnedSkills {
                             &r,
                             ctx.values,
                             tick,
-                            cfg.default_deadline_s,
+                            cfg.search.default_deadline_s,
                             ctx.knowledge,
                             cfg,
                         );

@@ -55,11 +55,11 @@ pub enum TemplateError {
 /// An AMAF setting a template can read when it is instantiated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum TemplateParameter {
-    /// `AmafConfig::approach_threshold_factor`.
+    /// `complex_steps.approach_threshold_factor`.
     ApproachThresholdFactor,
-    /// `AmafConfig::reach_threshold_factor`.
+    /// `complex_steps.reach_threshold_factor`.
     ReachThresholdFactor,
-    /// `AmafConfig::reach_angle_weight`.
+    /// `complex_steps.reach_angle_weight`.
     ReachAngleWeight,
 }
 
@@ -67,9 +67,11 @@ impl TemplateParameter {
     /// The setting's value in `cfg`.
     pub fn value(self, cfg: &AmafConfig) -> f64 {
         match self {
-            TemplateParameter::ApproachThresholdFactor => cfg.approach_threshold_factor,
-            TemplateParameter::ReachThresholdFactor => cfg.reach_threshold_factor,
-            TemplateParameter::ReachAngleWeight => cfg.reach_angle_weight,
+            TemplateParameter::ApproachThresholdFactor => {
+                cfg.complex_steps.approach_threshold_factor
+            }
+            TemplateParameter::ReachThresholdFactor => cfg.complex_steps.reach_threshold_factor,
+            TemplateParameter::ReachAngleWeight => cfg.complex_steps.reach_angle_weight,
         }
     }
 }
@@ -348,9 +350,9 @@ impl ComplexTemplate {
     /// "Approach and carry" (IV-E.2, three targets): the carry of X to Y preceded by
     /// reaching a third object Z on which P is mature too: `approach_carry[P]` on
     /// (Z, X, Y): 1. references and actions P on Z ("reach Z"; t_R x
-    /// `approach_threshold_factor`: an approach point needs only to be reached, not faced
+    /// `complex_steps.approach_threshold_factor`: an approach point needs only to be reached, not faced
     /// exactly); 2. references and actions P on X ("reach X"; t_R x
-    /// `reach_threshold_factor`, angular references at `reach_angle_weight`); 3. references
+    /// `complex_steps.reach_threshold_factor`, angular references at `complex_steps.reach_angle_weight`); 3. references
     /// P on Y, actions P on Y and P on X ("go to Y keeping X where step 2 put it"). A
     /// carry alone cannot get to the far side of X first; Z is the perceived point to
     /// approach it from. Each (Z, X, Y) is a target list to train.
@@ -725,12 +727,11 @@ mod tests {
     /// Success thresholds 0.25 (angle) and 0.5 (distance), exact in binary; `angle`
     /// angular.
     fn cfg() -> AmafConfig {
-        AmafConfig {
-            success_threshold_properties: vec!["angle".into(), "distance".into()],
-            success_threshold_values: vec![0.25, 0.5],
-            angular_properties: vec!["angle".into()],
-            ..Default::default()
-        }
+        let mut c = AmafConfig::default();
+        c.basic_actions.success_threshold =
+            [("angle".to_string(), 0.25), ("distance".to_string(), 0.5)].into();
+        c.perception.angular_properties = vec!["angle".into()];
+        c
     }
 
     /// The basic action <control, property> with (object, largest initial error, mature)
@@ -931,11 +932,12 @@ mod tests {
         let t = ComplexTemplate::approach_carry();
         let actions = set_catalog();
         assert_eq!(targets(&t, &actions), ["x,z,y", "z,x,y"]);
-        let cfg = AmafConfig {
-            approach_threshold_factor: 3.0,
-            reach_threshold_factor: 2.0,
-            reach_angle_weight: 0.25,
-            ..cfg()
+        let cfg = {
+            let mut c = cfg();
+            c.complex_steps.approach_threshold_factor = 3.0;
+            c.complex_steps.reach_threshold_factor = 2.0;
+            c.complex_steps.reach_angle_weight = 0.25;
+            c
         };
         let inst = t.bind(&actions).remove(0);
         assert_eq!(

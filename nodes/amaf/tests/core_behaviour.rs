@@ -7,7 +7,7 @@ use eslas_msgs::{Perception, PerceptionTuple, SkillCommand, SkillStatus};
 
 fn run(seed: u64, ticks: u64) -> (Vec<Vec<f64>>, AmafCore) {
     let mut cfg = ctf_config(seed);
-    cfg.explore_ticks = 600;
+    cfg.exploration.duration_ticks = 600;
     let mut amaf = AmafCore::new(cfg).unwrap();
     let mut world = ctf_world(seed);
     let mut efforts = Vec::new();
@@ -102,13 +102,12 @@ fn bad_input_is_logged_and_ignored() {
         .take_warnings()
         .iter()
         .any(|w| w.contains("takes 1 target(s), got 2")));
-    // a wrong effort dimension in the configuration is reported, not applied
+    // a wrong effort dimension in the configuration is refused, naming the parameter
     let y = "eslas_amaf:\n  ros__parameters:\n    dof: 0\n";
-    let e = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap_err();
-    assert!(e.to_string().contains("`dof`"), "{e}");
-    let mut cfg = AmafConfig::default();
-    assert!(cfg.set("dof", &eslas_amaf::ParamValue::Float(2.5)).is_err());
-    assert_eq!(cfg.dof, 2, "default kept");
+    let e = AmafConfig::from_yaml_str("t.yaml", y).unwrap_err();
+    assert!(e.to_string().contains("'dof' (t.yaml:3)"), "{e}");
+    let y = "eslas_amaf:\n  ros__parameters:\n    dof: 2.5\n";
+    assert!(AmafConfig::from_yaml_str("t.yaml", y).is_err());
     // a NaN deadline is ignored (default used)
     let mut cmd = command(10, 3, SkillCommand::TRAIN, &[]);
     cmd.deadline_s = f64::NAN;

@@ -24,19 +24,19 @@ const MIN_TRAIN_TICKS: u64 = 20_000;
 fn learns_ctf_basic_skills_from_scratch() {
     let seed = 11;
     let mut cfg = ctf_config(seed);
-    cfg.objects = ["goal", "puck0", "robot"].map(String::from).to_vec();
+    cfg.perception.objects = ["goal", "puck0", "robot"].map(String::from).to_vec();
     // The regression figure below was measured with the depth-first order of complex
     // lists. config/ctf.yaml's breadth-first order puts other complex trials between the
     // basic ones, so the training data and this one seed's figure change (16/20 and 17/20
     // for decrease_distance, 2026-12-18); the skills are not worse: `skill_eval` on the
     // shipped world, seeds 11 and 5: 148 of 160 trials succeed with it, 144 without
     // (nodes/amaf/README.md).
-    cfg.complex_breadth_first = false;
+    cfg.curriculum.complex_breadth_first = false;
     // Likewise measured before carries went back to reaching a lost puck: with
-    // config/ctf.yaml's `carry_regress_factor: 2` this seed's decrease_distance on the goal
+    // config/ctf.yaml's `complex_steps.carried_target_lost` this seed's decrease_distance on the goal
     // gives 14/20. `skill_eval` (seeds 5, 11, 23, the shipped world) finds the skills no
     // worse: 222 of 240 trials succeed with it, 223 without (nodes/amaf/README.md).
-    cfg.carry_regress_factor = 0.0;
+    cfg.complex_steps.carried_target_lost = None;
     let mut amaf = AmafCore::new(cfg).unwrap();
     // The plain arena (no puck fence), the world this regression figure was measured in;
     // the shipped world (config/ctf.yaml: fence, approach way) is measured by the
@@ -87,7 +87,7 @@ fn learns_ctf_basic_skills_from_scratch() {
             "puck0",
             &angles,
             &distances,
-            amaf.config().horizon_ticks,
+            amaf.config().search.horizon_ticks,
             4000,
         )
         .unwrap();

@@ -44,8 +44,10 @@ pub fn load_layer_configs_checked(
     let motivation = eslas_motivation::driver::config_from_parameters(&mot_params)
         .map_err(|x| e("eslas_motivation", &x))?;
     // `lockstep` as the file says: EslasCores::new runs AMAF in lockstep whatever it is.
-    let (amaf, amaf_unknown) = eslas_amaf::AmafConfig::from_yaml_str_checked(&text, "eslas_amaf")
+    let amaf_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_amaf")
         .map_err(|x| e("eslas_amaf", &x))?;
+    let amaf =
+        eslas_amaf::AmafConfig::from_parameters(&amaf_params).map_err(|x| e("eslas_amaf", &x))?;
     let strat_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_strategy")
         .map_err(|x| e("eslas_strategy", &x))?;
     let strategy = eslas_strategy::params::config_from_parameters(&strat_params)
@@ -57,13 +59,17 @@ pub fn load_layer_configs_checked(
         &strat_params,
         &["lockstep", "state_file", "save_period_s"],
     ));
-    unused.extend(
-        amaf_unknown
-            .into_iter()
-            .map(|n| format!("eslas_amaf: parameter '{n}' is not used")),
-    );
-    check_training_commitment(&text, &p, &strat_params, &strategy, &amaf, &world)
-        .map_err(|x| e("eslas_strategy", &x))?;
+    unused.extend(unused_lines("eslas_amaf", &amaf_params, &[]));
+    check_training_commitment(
+        &text,
+        &p,
+        &strat_params,
+        &strategy,
+        &amaf_params,
+        &amaf,
+        &world,
+    )
+    .map_err(|x| e("eslas_strategy", &x))?;
     let cfg = LayerConfigs {
         world,
         motivation,
@@ -74,7 +80,7 @@ pub fn load_layer_configs_checked(
 }
 
 /// The check across layers: a committed `train` (the strategy's
-/// `commitment.train.max_s`) must outlast AMAF's longest training trial (`max_action_ticks`
+/// `commitment.train.max_s`) must outlast AMAF's longest training trial (`trials.max_ticks`
 /// ticks of the simulator's `dt_s`), or every trial that long is cut short and counted as a
 /// failure. The error names the three parameters with their files and lines.
 pub fn check_training_commitment(
@@ -82,18 +88,19 @@ pub fn check_training_commitment(
     path: &str,
     strat_params: &eslas_runtime::Parameters,
     strategy: &eslas_strategy::StrategyConfig,
+    amaf_params: &eslas_runtime::Parameters,
     amaf: &eslas_amaf::AmafConfig,
     world: &eslas_sim::WorldConfig,
 ) -> Result<(), eslas_runtime::ConfigError> {
     let Some(train_s) = strategy.train_commitment_s() else {
         return Ok(());
     };
-    let longest_s = amaf.max_action_ticks as f64 * world.dt_s;
+    let longest_s = amaf.trials.max_ticks as f64 * world.dt_s;
     if train_s > longest_s {
         return Ok(());
     }
-    // AMAF and the simulator read the file with loaders of their own: their parameters'
-    // lines come from the same file's sections.
+    // the simulator reads the file with a loader of its own: its parameter's line comes
+    // from the same file's section
     let source = |node: &str, name: &str| {
         eslas_runtime::Parameters::from_yaml_str(path, text, node)
             .ok()
@@ -110,15 +117,15 @@ pub fn check_training_commitment(
                 eslas_runtime::config::source_of(strat_params, "commitment.train.max_s"),
             ),
             (
-                "eslas_amaf: max_action_ticks".into(),
-                source("/eslas_amaf", "max_action_ticks"),
+                "eslas_amaf: trials.max_ticks".into(),
+                eslas_runtime::config::source_of(amaf_params, "trials.max_ticks"),
             ),
             ("eslas_sim: dt_s".into(), source("/eslas_sim", "dt_s")),
         ],
         reason: format!(
             "the training commitment {train_s} s must exceed AMAF's longest trial, \
-             max_action_ticks x dt_s = {} x {} s = {longest_s} s",
-            amaf.max_action_ticks, world.dt_s
+             trials.max_ticks x dt_s = {} x {} s = {longest_s} s",
+            amaf.trials.max_ticks, world.dt_s
         ),
     })
 }
@@ -189,7 +196,7 @@ mod tests {
         let e = error_with("        max_s: 45.0 ", "        max_s: 40.0 ");
         assert!(
             e.contains("'eslas_strategy: commitment.train.max_s' (")
-                && e.contains("'eslas_amaf: max_action_ticks' (")
+                && e.contains("'eslas_amaf: trials.max_ticks' (")
                 && e.contains("'eslas_sim: dt_s' (")
                 && e.contains("400 x 0.1 s = 40 s"),
             "{e}"
@@ -203,19 +210,17 @@ mod tests {
                 + 1
         };
         assert!(
-            e.contains(&format!(".yaml:{})", line("max_action_ticks:"))),
+            e.contains(&format!(".yaml:{})", line("max_ticks: 400"))),
             "{e}"
         );
         assert!(e.contains(&format!(".yaml:{})", line("dt_s:"))), "{e}");
         // a longer AMAF trial or a longer tick makes the file's 45 s too short as well
-        assert!(
-            error_with("    max_action_ticks: 400", "    max_action_ticks: 450").contains("45 s")
-        );
+        assert!(error_with("      max_ticks: 400 ", "      max_ticks: 450 ").contains("45 s"));
         // the file as it is passes; without a training commitment there is nothing to check
         load_layer_configs_checked(&ctf_yaml()).unwrap();
         let text = std::fs::read_to_string(ctf_yaml())
             .unwrap()
-            .replace("    max_action_ticks: 400", "    max_action_ticks: 450")
+            .replace("      max_ticks: 400 ", "      max_ticks: 450 ")
             .replace(
                 "      train:                   #",
                 "      train: off               #",
@@ -226,7 +231,7 @@ mod tests {
         let loaded = load_layer_configs(&path);
         let _ = std::fs::remove_file(&path);
         let cfg = loaded.unwrap();
-        assert_eq!(cfg.amaf.max_action_ticks, 450);
+        assert_eq!(cfg.amaf.trials.max_ticks, 450);
         assert_eq!(cfg.strategy.train_commitment_s(), None);
     }
 
@@ -251,8 +256,8 @@ mod tests {
             ["eslas_strategy: parameter 'train_optimism_visit' is not used"]
         );
         assert_eq!(
-            unused_with("    explore_ticks:", "    explore_tick:"),
-            ["eslas_amaf: parameter 'explore_tick' is not used"]
+            unused_with("      duration_ticks:", "      duration_tick:"),
+            ["eslas_amaf: parameter 'exploration.duration_tick' is not used"]
         );
     }
 }

@@ -14,8 +14,8 @@
 //!
 //! Parameters: section `eslas_amaf` of `config/ctf.yaml` ([`eslas_amaf::AmafConfig`]).
 //! A bad parameter stops the node at start-up (exit code 1) with an error naming it.
-//! Knowledge is restored from `persist_path` at start (a corrupt file is reported and left
-//! untouched, and persistence is then disabled), saved every `persist_interval_ticks` and
+//! Knowledge is restored from `persistence.path` at start (a corrupt file is reported and left
+//! untouched, and persistence is then disabled), saved every `persistence.interval_ticks` and
 //! on shutdown.
 //!
 //! The node is [`eslas_amaf::node::AmafNode`] on the layer-node driver

@@ -5,7 +5,7 @@
 //!                  [--action decrease_angle] [--out-dir .] [--budget-evals 4000]
 //! ```
 //! `--horizon-ticks N` sets the prediction horizon (default: the configured
-//! `horizon_ticks`; 1 is the paper's next-value prediction). For each point of a 30 x 30 grid of (angle in [-pi, pi], distance in [0.3, 6] m) to the
+//! `search.horizon_ticks`; 1 is the paper's next-value prediction). For each point of a 30 x 30 grid of (angle in [-pi, pi], distance in [0.3, 6] m) to the
 //! target, the ERROR MINIMIZER chooses the output for the action with the learned models;
 //! writes `fig16_tangent.png` and `fig16_rotation.png` (red -100 %, white 0, blue +100 %;
 //! angle grows to the right, distance upward) and prints the grid as CSV-like lines.
@@ -57,14 +57,15 @@ fn main() -> ExitCode {
         }
     }
     let Some(state) = state else {
-        eprintln!("eslas_amaf_fig16: --state <knowledge.json> is required (a file saved by eslas_amaf, see persist_path)");
+        eprintln!("eslas_amaf_fig16: --state <knowledge.json> is required (a file saved by eslas_amaf, see persistence.path)");
         return ExitCode::from(2);
     };
     let cfg = match &config {
         Some(p) => match std::fs::read_to_string(p)
             .map_err(|e| e.to_string())
-            .and_then(|t| AmafConfig::from_yaml_str(&t, "eslas_amaf").map_err(|e| e.to_string()))
-        {
+            .and_then(|t| {
+                AmafConfig::from_yaml_str(&p.display().to_string(), &t).map_err(|e| e.to_string())
+            }) {
             Ok(c) => c,
             Err(e) => {
                 eprintln!("eslas_amaf_fig16: {}: {e}", p.display());
@@ -97,7 +98,7 @@ fn main() -> ExitCode {
         &target,
         &angles,
         &distances,
-        horizon.unwrap_or(core.config().horizon_ticks),
+        horizon.unwrap_or(core.config().search.horizon_ticks),
         budget,
     ) {
         Ok(m) => m,

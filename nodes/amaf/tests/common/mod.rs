@@ -8,12 +8,37 @@ use eslas_sim::{World, WorldConfig};
 
 /// The AMAF configuration of the CTF tests: the `eslas_amaf` section of config/ctf.yaml.
 pub fn ctf_config(seed: u64) -> AmafConfig {
+    ctf_config_with(seed, &[])
+}
+
+/// [`ctf_config`] with `-p name:=value` overrides (ROS 2 names: dotted for nested
+/// settings, `search.horizon_ticks`; values as on the command line, `[1.0, 3.0]`, `off`).
+/// Panics on a name AMAF does not read.
+pub fn ctf_config_with(seed: u64, overrides: &[(&str, &str)]) -> AmafConfig {
+    use eslas_runtime::params::{ParamFile, ParamRule};
+    use eslas_runtime::{ParamValue, Parameters};
     let text = include_str!("../../../../config/ctf.yaml");
-    let mut cfg =
-        AmafConfig::from_yaml_str(text, "eslas_amaf").expect("config/ctf.yaml eslas_amaf section");
+    let file = ParamFile::parse("config/ctf.yaml", text).expect("config/ctf.yaml");
+    let mut rules = vec![ParamRule::File(file)];
+    for (name, value) in overrides {
+        rules.push(ParamRule::Override {
+            node: None,
+            name: name.to_string(),
+            value: ParamValue::parse_cli(value).expect("parameter value"),
+        });
+    }
+    let params = Parameters::resolve(&rules, "/eslas_amaf", "eslas_amaf");
+    let mut cfg = AmafConfig::from_parameters(&params).expect("config/ctf.yaml eslas_amaf section");
+    let unused = params.unused();
+    for (name, _) in overrides {
+        assert!(
+            !unused.iter().any(|u| u == name),
+            "{name} is no AMAF parameter"
+        );
+    }
     cfg.seed = seed;
     cfg.lockstep = true;
-    cfg.persist_path.clear();
+    cfg.persistence.path = None;
     cfg
 }
 
