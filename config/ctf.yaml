@@ -95,7 +95,7 @@ eslas_strategy:
       max_s: 30.0              # ... for at most this long, s; then the policy chooses again
       lapse_restarts: false    # ... and a skill chosen again then keeps running (true: a new command restarts it)
       train:                   # `train` is committed too, until its training trial ends ("off": it is not)
-        max_s: 45.0            # ... for at most this long, s; must exceed AMAF's longest trial (max_action_ticks x dt_s = 40 s)
+        max_s: 45.0            # ... for at most this long, s; must exceed AMAF's longest trial (eslas_amaf trials.max_ticks x dt_s = 40 s)
     instant_success_s: 0.25    # a skill that succeeds this soon after its command (s) is left out of the next decision
     train_offer: always        # always | until_skill: `train` only while no skill is mature (the manual condition sets it)
     tie_order: multi_target_first  # index | multi_target_first: untried skills on several objects before train

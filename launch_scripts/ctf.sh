@@ -113,7 +113,7 @@ trap on_signal INT TERM
   -p "condition:=$condition" -p "seed:=$seed" 2> >(tee "$out/logs/monitor.log" >&2) &
 monitor=$!
 "$bin/eslas_amaf" "${common[@]}" -p "seed:=$((seed * 7919 + 2))" -p "skills:=$skills" \
-  -p "persist_path:=$out/state/amaf.json" 2>"$out/logs/amaf.log" &
+  -p "persistence.path:=$out/state/amaf.json" 2>"$out/logs/amaf.log" &
 pids+=($!)
 "$bin/eslas_strategy" "${common[@]}" -p "seed:=$((seed * 104729 + 1))" -p "train_offer:=$train_offer" \
   -p "state_file:=$out/state/strategy.json" 2>"$out/logs/strategy.log" &

@@ -180,11 +180,10 @@ impl CommandTracker {
         }
     }
 
-    /// The step a new command of `id` on `targets` resumes at: that of the suspended
-    /// action if it is the same (id and targets) and was suspended at most
-    /// `complex_steps.resume_window_ticks` ago. A resumed or expired suspension is dropped; one that
-    /// the command does not match is kept for a later command (the strategy may issue
-    /// short skills in between).
+    /// The step a new command of `id` on `targets` resumes at: that of the suspended action if it
+    /// is the same (id and targets) and was suspended at most `complex_steps.resume_window_ticks`
+    /// ago. A resumed or expired suspension is dropped; one that the command does not match is kept
+    /// for a later command (the strategy may issue short skills in between).
     pub fn resume_step(
         &mut self,
         id: &str,
@@ -286,10 +285,10 @@ mod tests {
         assert!(core.running_action().is_some_and(|r| !r.training));
     }
 
-    /// A commanded two-step action ("x to 0, then y to 0") that another command replaced
-    /// in its second step resumes there when commanded again within
-    /// `complex_steps.resume_window_ticks`, though its first step no longer holds; later, or with the
-    /// window 0, it starts over at its first step.
+    /// A commanded two-step action ("x to 0, then y to 0") that another command replaced in its
+    /// second step resumes there when commanded again within `complex_steps.resume_window_ticks`,
+    /// though its first step no longer holds; later, or with the window 0, it starts over at its
+    /// first step.
     #[test]
     fn a_replaced_complex_action_resumes_at_its_step() {
         use crate::action::{ActionDef, CoefficientFn, RefDef, StepDef, WeightedDef};

@@ -998,3 +998,96 @@ impl AmafConfig {
             .any(|p| p == property)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(body: &str) -> Result<AmafConfig, ConfigError> {
+        AmafConfig::from_yaml_str(
+            "t.yaml",
+            &format!("eslas_amaf:\n  ros__parameters:\n{body}"),
+        )
+    }
+
+    #[test]
+    fn nested_names_enums_options_and_maps_are_read() {
+        let c = load(
+            "    dof: 3\n    skills: handcrafted\n    basic_actions:\n      controls: [decrease, increase, change_by]\n      change_by_delta: 0.5\n      success_threshold:\n        distance: 1.0\n    search:\n      decision_hold:\n        ticks: 3\n    persistence:\n      path: /tmp/k.json\n",
+        )
+        .unwrap();
+        assert_eq!((c.dof, c.skills), (3, SkillSource::Handcrafted));
+        assert_eq!(
+            c.basic_actions.controls(),
+            [Control::Decrease, Control::Increase, Control::ChangeBy(0.5)]
+        );
+        assert_eq!(c.success_threshold("distance"), 1.0);
+        assert_eq!(
+            c.success_threshold("angle"),
+            0.1,
+            "the map replaces the default one"
+        );
+        assert_eq!(
+            c.search.decision_hold,
+            Some(DecisionHold {
+                ticks: 3,
+                from_age_ticks: None
+            })
+        );
+        assert_eq!(c.persistence.path.as_deref(), Some("/tmp/k.json"));
+        assert_eq!(c.curriculum.retirement, Some(Retirement::default()));
+        let c = load("    curriculum:\n      retirement: off\n").unwrap();
+        assert_eq!(c.curriculum.retirement, None);
+    }
+
+    #[test]
+    fn every_range_check_names_its_parameter() {
+        for (body, name) in [
+            ("    dof: 17\n", "'dof'"),
+            (
+                "    models:\n      poly_degree: 6\n",
+                "'models.poly_degree'",
+            ),
+            ("    models:\n      rbf_widths: []\n", "'models.rbf_widths'"),
+            (
+                "    search:\n      decision_hold:\n        ticks: 0\n",
+                "'search.decision_hold.ticks'",
+            ),
+            (
+                "    learning:\n      doubling_ticks: 0\n",
+                "'learning.doubling_ticks'",
+            ),
+            (
+                "    complex_steps:\n      reach_angle_weight: 1.5\n",
+                "'complex_steps.reach_angle_weight'",
+            ),
+            (
+                "    complex_steps:\n      resume_window_ticks: 0\n",
+                "'complex_steps.resume_window_ticks'",
+            ),
+            ("    persistence:\n      path: \"\"\n", "'persistence.path'"),
+            (
+                "    handcrafted_push_speed_mps: -1.0\n",
+                "'handcrafted_push_speed_mps'",
+            ),
+        ] {
+            let e = load(body).unwrap_err().to_string();
+            assert!(e.contains(name) && e.contains("(t.yaml:"), "{body}: {e}");
+        }
+    }
+
+    #[test]
+    fn learn_interval_schedule_doubles_up_to_its_cap() {
+        let mut c = AmafConfig::default();
+        c.learning.doubling_ticks = Some(4000);
+        c.learning.max_interval_ticks = Some(400);
+        let at = |c: &AmafConfig, age: u64| c.learn_interval_at(age);
+        assert_eq!((at(&c, 0), at(&c, 3999), at(&c, 4000)), (100, 100, 200));
+        assert_eq!((at(&c, 8000), at(&c, u64::MAX)), (400, 400));
+        assert_eq!(at(&AmafConfig::default(), 1_000_000), 100, "fixed");
+        c.learning.max_interval_ticks = None;
+        assert_eq!(at(&c, 12_000), 800, "uncapped");
+        c.learning.max_interval_ticks = Some(50);
+        assert_eq!(at(&c, 12_000), 100, "never below the base");
+    }
+}

@@ -289,7 +289,7 @@ mod tests {
         let (open, gate) = std::sync::mpsc::channel();
         bg.learner_mut().gate = Some(gate);
         let (mut xa, mut xb) = (0.5, 0.5);
-        // exploration only (explore_ticks not reached): both cores see the same log
+        // exploration only (`exploration.duration_ticks` not reached): both cores see the same log
         let ea = run(&mut inline, &mut xa, 0, 250);
         let eb = run(&mut bg, &mut xb, 0, 250);
         assert_eq!(ea, eb);

@@ -177,18 +177,17 @@ impl ActionManager {
     /// way's `decrease_distance` at 5 of 6 trials, all successes, for 30 pushes;
     /// nodes/experiment/README.md).
     ///
-    /// Two factors where the paper is silent: a complex action whose component basic
-    /// actions are not all mature on the targets it uses them on is scaled by
-    /// `curriculum.complex_prerequisite_factor` (a curriculum: the basic actions get the training time
-    /// first, since a complex action cannot succeed before its parts do); and a list whose
-    /// last `curriculum.retirement.after_failures` (n) trials all failed (for a complex action: counted
-    /// while its parts were mature) is *retired*, scaled by `curriculum.retirement.interest_factor` (f)
-    /// once per n failures in a row (f^(run / n): a back-off), so that training goes to
-    /// lists that can still mature instead of one that fails again and again with
-    /// interest ~1 (the unreliable score even rises as a list keeps failing). A retired
-    /// list is still chosen when nothing more interesting is left (at f = 0.1 after n
-    /// failures it ranks with the mature lists, after 2n below them), and one success
-    /// restores it.
+    /// Two factors where the paper is silent: a complex action whose component basic actions are
+    /// not all mature on the targets it uses them on is scaled by
+    /// `curriculum.complex_prerequisite_factor` (a curriculum: the basic actions get the training
+    /// time first, since a complex action cannot succeed before its parts do); and a list whose
+    /// last `curriculum.retirement.after_failures` (n) trials all failed (for a complex action:
+    /// counted while its parts were mature) is *retired*, scaled by
+    /// `curriculum.retirement.interest_factor` (f) once per n failures in a row (f^(run / n): a
+    /// back-off), so that training goes to lists that can still mature instead of one that fails
+    /// again and again with interest ~1 (the unreliable score even rises as a list keeps failing).
+    /// A retired list is still chosen when nothing more interesting is left (at f = 0.1 after n
+    /// failures it ranks with the mature lists, after 2n below them), and one success restores it.
     ///
     /// With `curriculum.complex_breadth_first` a complex list tried but never successful ranks at
     /// `untried_complex_interest / (1 + trials)`, below the untried complex lists, instead

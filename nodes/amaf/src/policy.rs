@@ -118,15 +118,14 @@ struct JudgedOutput {
     predicted_error: f64,
 }
 
-/// Outputs of the running action that did not have their predicted effect (walls are
-/// not perceived: a pinned robot's models predict motion that does not happen). Each
-/// decision records its output, the current and the predicted error; when the last
-/// `search.ineffective_output.window_ticks` outputs stayed within [`INEFFECTIVE_HELD_SHARE_OF_RADIUS`] of
-/// the radius of their mean,
-/// the decisions predicted a decrease of the error of at least
-/// [`INEFFECTIVE_MIN_PREDICTED_DECREASE`] and less than [`INEFFECTIVE_MAX_ACHIEVED_SHARE`]
-/// of it (pro rata the horizon) happened, the mean output is blocked for the rest of the
-/// step ([`crate::minimizer::Objective::with_blocked`]; at most [`MAX_BLOCKED_OUTPUTS`]).
+/// Outputs of the running action that did not have their predicted effect (walls are not perceived:
+/// a pinned robot's models predict motion that does not happen). Each decision records its output,
+/// the current and the predicted error; when the last `search.ineffective_output.window_ticks`
+/// outputs stayed within [`INEFFECTIVE_HELD_SHARE_OF_RADIUS`] of the radius of their mean, the
+/// decisions predicted a decrease of the error of at least [`INEFFECTIVE_MIN_PREDICTED_DECREASE`]
+/// and less than [`INEFFECTIVE_MAX_ACHIEVED_SHARE`] of it (pro rata the horizon) happened, the mean
+/// output is blocked for the rest of the step ([`crate::minimizer::Objective::with_blocked`]; at
+/// most [`MAX_BLOCKED_OUTPUTS`]).
 #[derive(Debug, Clone, Default)]
 pub struct IneffectiveOutputs {
     /// The step the record belongs to.

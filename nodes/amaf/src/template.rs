@@ -347,15 +347,14 @@ impl ComplexTemplate {
         }
     }
 
-    /// "Approach and carry" (IV-E.2, three targets): the carry of X to Y preceded by
-    /// reaching a third object Z on which P is mature too: `approach_carry[P]` on
-    /// (Z, X, Y): 1. references and actions P on Z ("reach Z"; t_R x
-    /// `complex_steps.approach_threshold_factor`: an approach point needs only to be reached, not faced
-    /// exactly); 2. references and actions P on X ("reach X"; t_R x
-    /// `complex_steps.reach_threshold_factor`, angular references at `complex_steps.reach_angle_weight`); 3. references
-    /// P on Y, actions P on Y and P on X ("go to Y keeping X where step 2 put it"). A
-    /// carry alone cannot get to the far side of X first; Z is the perceived point to
-    /// approach it from. Each (Z, X, Y) is a target list to train.
+    /// "Approach and carry" (IV-E.2, three targets): the carry of X to Y preceded by reaching a
+    /// third object Z on which P is mature too: `approach_carry[P]` on (Z, X, Y): 1. references and
+    /// actions P on Z ("reach Z"; t_R x `complex_steps.approach_threshold_factor`: an approach
+    /// point needs only to be reached, not faced exactly); 2. references and actions P on X ("reach
+    /// X"; t_R x `complex_steps.reach_threshold_factor`, angular references at
+    /// `complex_steps.reach_angle_weight`); 3. references P on Y, actions P on Y and P on X ("go to
+    /// Y keeping X where step 2 put it"). A carry alone cannot get to the far side of X first; Z is
+    /// the perceived point to approach it from. Each (Z, X, Y) is a target list to train.
     pub fn approach_carry() -> Self {
         let parameter = |p| Some(Scalar::Parameter(p));
         let approach = StepTemplate {

@@ -58,7 +58,7 @@ pub enum ConfigError {
     #[error("{}", conflict_text(.params, .reason))]
     Conflict {
         /// The parameters involved, with where each was set (names may carry their node:
-        /// `eslas_amaf: max_action_ticks`).
+        /// `eslas_amaf: trials.max_ticks`).
         params: Vec<(String, ParamSource)>,
         /// Why they conflict and what is allowed.
         reason: String,
