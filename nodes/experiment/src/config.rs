@@ -50,8 +50,10 @@ pub fn load_layer_configs_checked(
     let motivation = eslas_motivation::driver::config_from_parameters(&mot_params)
         .map_err(|x| e("eslas_motivation", &x))?;
     // `lockstep` as the file says: EslasCores::new runs AMAF in lockstep whatever it is.
-    let (amaf, amaf_unknown) = eslas_amaf::AmafConfig::from_yaml_str_checked(&text, "eslas_amaf")
+    let amaf_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_amaf")
         .map_err(|x| e("eslas_amaf", &x))?;
+    let amaf =
+        eslas_amaf::AmafConfig::from_parameters(&amaf_params).map_err(|x| e("eslas_amaf", &x))?;
     let strat_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_strategy")
         .map_err(|x| e("eslas_strategy", &x))?;
     let strategy = eslas_strategy::params::config_from_parameters(&strat_params)
@@ -64,13 +66,9 @@ pub fn load_layer_configs_checked(
         &strat_params,
         &["lockstep", "state_file", "save_period_s"],
     ));
-    unused.extend(
-        amaf_unknown
-            .into_iter()
-            .map(|n| format!("eslas_amaf: parameter '{n}' is not used")),
-    );
-    // The check across layers (the node makes it too): AMAF and the simulator read the
-    // file with loaders of their own, their parameters' lines come from its sections.
+    unused.extend(unused_lines("eslas_amaf", &amaf_params, &[]));
+    // The check across layers (the strategy node makes it too); the simulator's parameter
+    // line comes from its section of the same file.
     let source = |node: &str, name: &str| {
         eslas_runtime::Parameters::from_yaml_str(&p, &text, node)
             .map(|s| eslas_runtime::config::source_of(&s, name))
@@ -84,8 +82,8 @@ pub fn load_layer_configs_checked(
             )
         }),
         Sourced::new(
-            amaf.max_action_ticks,
-            source("/eslas_amaf", "max_action_ticks")?,
+            amaf.trials.max_ticks,
+            eslas_runtime::config::source_of(&amaf_params, "trials.max_ticks"),
         ),
         Sourced::new(world.dt_s, source("/eslas_sim", "dt_s")?),
     )
@@ -165,7 +163,7 @@ mod tests {
         let e = error_with("        max_s: 45.0 ", "        max_s: 40.0 ");
         assert!(
             e.contains("'eslas_strategy: commitment.train.max_s' (")
-                && e.contains("'eslas_amaf: max_action_ticks' (")
+                && e.contains("'eslas_amaf: trials.max_ticks' (")
                 && e.contains("'eslas_sim: dt_s' (")
                 && e.contains("400 x 0.1 s = 40 s"),
             "{e}"
@@ -179,19 +177,17 @@ mod tests {
                 + 1
         };
         assert!(
-            e.contains(&format!(".yaml:{})", line("max_action_ticks:"))),
+            e.contains(&format!(".yaml:{})", line("max_ticks: 400"))),
             "{e}"
         );
         assert!(e.contains(&format!(".yaml:{})", line("dt_s:"))), "{e}");
         // a longer AMAF trial or a longer tick makes the file's 45 s too short as well
-        assert!(
-            error_with("    max_action_ticks: 400", "    max_action_ticks: 450").contains("45 s")
-        );
+        assert!(error_with("      max_ticks: 400 ", "      max_ticks: 450 ").contains("45 s"));
         // the file as it is passes; without a training commitment there is nothing to check
         load_layer_configs_checked(&ctf_yaml()).unwrap();
         let text = std::fs::read_to_string(ctf_yaml())
             .unwrap()
-            .replace("    max_action_ticks: 400", "    max_action_ticks: 450")
+            .replace("      max_ticks: 400 ", "      max_ticks: 450 ")
             .replace(
                 "      train:                   #",
                 "      train: off               #",
@@ -202,7 +198,7 @@ mod tests {
         let loaded = load_layer_configs(&path);
         let _ = std::fs::remove_file(&path);
         let cfg = loaded.unwrap();
-        assert_eq!(cfg.amaf.max_action_ticks, 450);
+        assert_eq!(cfg.amaf.trials.max_ticks, 450);
         assert_eq!(cfg.strategy.train_commitment_s(), None);
     }
 
@@ -245,8 +241,8 @@ mod tests {
             ["eslas_strategy: parameter 'optimism.train_visit' is not used"]
         );
         assert_eq!(
-            unused_with("    explore_ticks:", "    explore_tick:"),
-            ["eslas_amaf: parameter 'explore_tick' is not used"]
+            unused_with("      duration_ticks:", "      duration_tick:"),
+            ["eslas_amaf: parameter 'exploration.duration_tick' is not used"]
         );
     }
 }

@@ -227,7 +227,7 @@ pub struct Commitment {
     /// When the commitment lapses and the policy chooses the skill that is running, it is
     /// issued again as a new command (true: AMAF restarts it at its first step) or left
     /// running (false: the choice is only a new decision point; AMAF still ends a skill
-    /// that takes longer than its `max_action_ticks`, and a replaced skill is a new command
+    /// that takes longer than its `trials.max_ticks`, and a replaced skill is a new command
     /// either way). After the lapse the running skill is chosen again at every interaction
     /// end until a new command is issued. Default true.
     pub lapse_restarts: bool,
@@ -254,7 +254,7 @@ impl Default for Commitment {
 #[serde(default, deny_unknown_fields)]
 pub struct TrainCommitment {
     /// The commitment to `train` lasts at most this long, seconds (sim time since the
-    /// command): set it above AMAF's longest trial (`max_action_ticks` x the simulator's
+    /// command): set it above AMAF's longest trial (`trials.max_ticks` x the simulator's
     /// `dt_s`), so that a trial is not cut short (AMAF counts a cut trial as a failure).
     /// Default 60 s.
     pub max_s: f64,

@@ -88,7 +88,7 @@ impl LayerNode for StrategyNode {
 
     /// `state_file`, `save_period_s` and every field of [`StrategyConfig`] by its name;
     /// then the check across layers ([`crate::params::check_training_commitment`]) when
-    /// the node's parameter files also hold `eslas_amaf`'s `max_action_ticks` and
+    /// the node's parameter files also hold `eslas_amaf`'s `trials.max_ticks` and
     /// `eslas_sim`'s `dt_s`.
     fn load_config(node: &Node) -> Result<StrategyNodeConfig, String> {
         let params = node.params();
@@ -110,7 +110,7 @@ impl LayerNode for StrategyNode {
             ros_debug!(
                 node,
                 "training commitment not checked: the parameter files hold no eslas_amaf \
-                 max_action_ticks or no eslas_sim dt_s"
+                 trials.max_ticks or no eslas_sim dt_s"
             );
         }
         Ok(StrategyNodeConfig {

@@ -38,39 +38,39 @@ impl<T> Sourced<T> {
 
 /// The check across layers: a committed `train` (the strategy's
 /// `commitment.train.max_s`, `None` when `train` is not committed) must outlast the skill
-/// layer's longest training trial, `max_action_ticks` ticks of the simulator's `dt_s`
+/// layer's longest training trial, `trials.max_ticks` ticks of the simulator's `dt_s`
 /// seconds, or every trial that long is cut short and counted as a failure. The error
 /// names the three parameters (with their nodes) and where each was set. The node and
 /// eslas_experiment's loader both call it with the values they read.
 pub fn check_training_commitment(
     train_max_s: Option<Sourced<f64>>,
-    max_action_ticks: Sourced<u64>,
+    amaf_max_ticks: Sourced<u64>,
     dt_s: Sourced<f64>,
 ) -> Result<(), ConfigError> {
     let Some(train) = train_max_s else {
         return Ok(());
     };
-    let longest_s = max_action_ticks.value as f64 * dt_s.value;
+    let longest_s = amaf_max_ticks.value as f64 * dt_s.value;
     if train.value > longest_s {
         return Ok(());
     }
     Err(ConfigError::Conflict {
         params: vec![
             ("eslas_strategy: commitment.train.max_s".into(), train.at),
-            ("eslas_amaf: max_action_ticks".into(), max_action_ticks.at),
+            ("eslas_amaf: trials.max_ticks".into(), amaf_max_ticks.at),
             ("eslas_sim: dt_s".into(), dt_s.at),
         ],
         reason: format!(
             "the training commitment {} s must exceed AMAF's longest trial, \
-             max_action_ticks x dt_s = {} x {} s = {longest_s} s",
-            train.value, max_action_ticks.value, dt_s.value
+             trials.max_ticks x dt_s = {} x {} s = {longest_s} s",
+            train.value, amaf_max_ticks.value, dt_s.value
         ),
     })
 }
 
 /// [`check_training_commitment`] of `cfg` (read from `strategy`) against the `eslas_amaf`
 /// and `eslas_sim` parameters: `Ok(false)` without a check when either section lacks its
-/// parameter (`max_action_ticks`, `dt_s`), `Ok(true)` when checked and passed. A
+/// parameter (`trials.max_ticks`, `dt_s`), `Ok(true)` when checked and passed. A
 /// parameter of the wrong type is an error naming it.
 pub fn check_training_commitment_of(
     cfg: &StrategyConfig,
@@ -78,15 +78,15 @@ pub fn check_training_commitment_of(
     amaf: &Parameters,
     sim: &Parameters,
 ) -> Result<bool, ConfigError> {
-    if !(amaf.contains("max_action_ticks") && sim.contains("dt_s")) {
+    if !(amaf.contains("trials.max_ticks") && sim.contains("dt_s")) {
         return Ok(false);
     }
-    let ticks = amaf.get_u64("max_action_ticks", 0)?;
+    let ticks = amaf.get_u64("trials.max_ticks", 0)?;
     let dt_s = sim.get_f64("dt_s", 0.0)?;
     check_training_commitment(
         cfg.train_commitment_s()
             .map(|v| Sourced::new(v, loader::source_of(strategy, "commitment.train.max_s"))),
-        Sourced::new(ticks, loader::source_of(amaf, "max_action_ticks")),
+        Sourced::new(ticks, loader::source_of(amaf, "trials.max_ticks")),
         Sourced::new(dt_s, loader::source_of(sim, "dt_s")),
     )?;
     Ok(true)
@@ -201,9 +201,9 @@ mod tests {
         assert_eq!(
             e,
             "parameters 'eslas_strategy: commitment.train.max_s' (f.yaml:3) and \
-             'eslas_amaf: max_action_ticks' (f.yaml:7) and 'eslas_sim: dt_s' (f.yaml:1): \
+             'eslas_amaf: trials.max_ticks' (f.yaml:7) and 'eslas_sim: dt_s' (f.yaml:1): \
              the training commitment 40 s must exceed AMAF's longest trial, \
-             max_action_ticks x dt_s = 400 x 0.1 s = 40 s"
+             trials.max_ticks x dt_s = 400 x 0.1 s = 40 s"
         );
         assert!(check(Some(45.0), 400, 0.2).is_err());
     }
@@ -211,7 +211,7 @@ mod tests {
     #[test]
     fn the_check_reads_the_other_sections_and_skips_an_absent_one() {
         let text = format!(
-            "{FILE}eslas_amaf:\n  ros__parameters:\n    max_action_ticks: 500\n\
+            "{FILE}eslas_amaf:\n  ros__parameters:\n    trials:\n      max_ticks: 500\n\
              eslas_sim:\n  ros__parameters:\n    dt_s: 0.1\n"
         );
         let of = |node| Parameters::from_yaml_str("s.yaml", &text, node).unwrap();
@@ -222,23 +222,23 @@ mod tests {
             .to_string();
         assert!(
             e.contains("'eslas_strategy: commitment.train.max_s' (s.yaml:12)")
-                && e.contains("'eslas_amaf: max_action_ticks' (s.yaml:16)")
-                && e.contains("'eslas_sim: dt_s' (s.yaml:19)"),
+                && e.contains("'eslas_amaf: trials.max_ticks' (s.yaml:17)")
+                && e.contains("'eslas_sim: dt_s' (s.yaml:20)"),
             "{e}"
         );
         // no eslas_sim section (or no dt_s in it): nothing to check
         let none = Parameters::from_yaml_str("s.yaml", FILE, "/eslas_sim").unwrap();
         assert!(!check_training_commitment_of(&cfg, &strategy, &amaf, &none).unwrap());
-        let text = text.replace("max_action_ticks: 500", "max_action_ticks: 400");
+        let text = text.replace("max_ticks: 500", "max_ticks: 400");
         let amaf = Parameters::from_yaml_str("s.yaml", &text, "/eslas_amaf").unwrap();
         assert!(check_training_commitment_of(&cfg, &strategy, &amaf, &sim).unwrap());
         // a wrong type is named
-        let text = text.replace("max_action_ticks: 400", "max_action_ticks: long");
+        let text = text.replace("max_ticks: 400", "max_ticks: long");
         let amaf = Parameters::from_yaml_str("s.yaml", &text, "/eslas_amaf").unwrap();
         let e = check_training_commitment_of(&cfg, &strategy, &amaf, &sim)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("max_action_ticks"), "{e}");
+        assert!(e.contains("trials.max_ticks"), "{e}");
     }
 
     #[test]

@@ -122,7 +122,7 @@ fn a_training_commitment_shorter_than_amafs_longest_trial_stops_the_node() {
     };
     let (train, ticks, dt) = (
         line_of("max_s: 45.0"),
-        line_of("max_action_ticks:"),
+        line_of("max_ticks:"),
         line_of("dt_s:"),
     );
     assert!(text.contains("        max_s: 45.0 "));
@@ -140,7 +140,7 @@ fn a_training_commitment_shorter_than_amafs_longest_trial_stops_the_node() {
         err.contains(&format!(
             "'eslas_strategy: commitment.train.max_s' {}",
             at(train)
-        )) && err.contains(&format!("'eslas_amaf: max_action_ticks' {}", at(ticks)))
+        )) && err.contains(&format!("'eslas_amaf: trials.max_ticks' {}", at(ticks)))
             && err.contains(&format!("'eslas_sim: dt_s' {}", at(dt)))
             && err.contains("400 x 0.1 s = 40 s"),
         "{err}"
@@ -152,7 +152,7 @@ fn a_training_commitment_shorter_than_amafs_longest_trial_stops_the_node() {
         .map_or(text.len(), |e| start + 1 + e);
     let no_amaf = dir.path().join("no_amaf.yaml");
     let cut = format!("{}{}", &text[..start], &text[end..]);
-    assert!(!cut.contains("\n    max_action_ticks:"), "{cut}");
+    assert!(!cut.contains("\n      max_ticks:"), "{cut}");
     std::fs::write(
         &no_amaf,
         cut.replace("        max_s: 45.0 ", "        max_s: 40.0 "),
