@@ -141,11 +141,13 @@ eslas_amaf:
     complex_prerequisite_factor: 0.2  # complex actions wait (interest x 0.2) for their basic actions
     complex_breadth_first: true       # a complex list that only failed waits behind the untried ones (64 seeds: nodes/experiment/README.md)
     retire_after_failures: 4     # retire a target list after 4 failures in a row (with the puck fence it helps: nodes/experiment/README.md); 0 = off
-    # handcrafted skill set (skills: handcrafted; nodes/amaf/README.md, AmafConfig handcrafted_*)
-    handcrafted_reach_distance_m: 0.6   # approach_puck succeeds within this distance
-    handcrafted_goal_distance_m: 0.5    # push_puck_to_goal succeeds at the goal's radius (or on the respawn jump)
-    handcrafted_push_speed_mps: 0.5     # full speed (the oracle pushes at 0.35)
-    handcrafted_stall_ticks: 150        # FAILURE after 15 s without 0.1 m of progress
+    # handcrafted skill set of the CTF task (skills: handcrafted; binary eslas_amaf_ctf;
+    # nodes/ctf/README.md, eslas_ctf::handcrafted::HandcraftedConfig)
+    handcrafted:
+      reach_distance_m: 0.6   # approach_puck succeeds within this distance, m
+      goal_distance_m: 0.5    # push_puck_to_goal succeeds at the goal's radius (or on the respawn jump), m
+      push_speed_mps: 0.5     # tangent speed while pushing, m/s (the oracle pushes at 0.35)
+      stall_ticks: 150        # FAILURE after 15 s without 0.1 m of progress
     persist_path: ""
     persist_interval_ticks: 3000
 

@@ -66,7 +66,8 @@ pub enum ParamValue {
 pub enum SkillSource {
     /// Skills learned by AMAF from scratch.
     Learned,
-    /// The handcrafted set of two near-optimal CTF skills ("manual" condition).
+    /// A handcrafted skill set the task supplies (the paper's "manual" condition):
+    /// `AmafCore::with_skill_set`; `AmafCore::new` refuses it.
     Handcrafted,
 }
 
@@ -256,8 +257,8 @@ pub struct AmafConfig {
     /// The property `carry_consumed_jump` watches on the carried target.
     pub carry_consumed_property: String,
     /// With `carry_regress_factor`: a carry that lost what it carries restarts the action
-    /// from its first step (an approach carry goes back to its approach, as the
-    /// handcrafted push goes back to approaching the puck) instead of the step before.
+    /// from its first step (an approach carry goes back to its approach) instead of the
+    /// step before.
     pub carry_regress_restart: bool,
     /// With `carry_regress_factor`: a carry that lost what it carries ends in FAILURE at
     /// once instead of going back (takes precedence over `carry_regress_restart`), so a
@@ -277,51 +278,6 @@ pub struct AmafConfig {
     pub persist_path: String,
     /// Save every this many ticks (0 = only on shutdown).
     pub persist_interval_ticks: u64,
-    /// Handcrafted skills: distance to the puck that counts as reached, m.
-    pub handcrafted_reach_distance_m: f64,
-    /// Handcrafted skills: puck-to-goal distance that counts as delivered (the goal's
-    /// radius), m; a puck that jumps away from the goal's edge also counts (respawned).
-    pub handcrafted_goal_distance_m: f64,
-    /// Handcrafted skills: Puck radius + half the robot's length: centre distance at contact, m.
-    pub handcrafted_contact_distance_m: f64,
-    /// Handcrafted skills: Gap between the robot front and the puck at the behind point B, m.
-    pub handcrafted_behind_gap_m: f64,
-    /// Handcrafted skills: Clearance from the puck centre of the straight way to B (puck radius + half robot width + margin), m.
-    pub handcrafted_clearance_m: f64,
-    /// Handcrafted skills: Radius of the orbit round the puck, m.
-    pub handcrafted_orbit_radius_m: f64,
-    /// Handcrafted skills: Angular step of the orbit waypoints, rad.
-    pub handcrafted_orbit_step_rad: f64,
-    /// Handcrafted skills: Distance to B that counts as arrived, m.
-    pub handcrafted_arrive_tolerance_m: f64,
-    /// Handcrafted skills: Heading error to the puck-goal line at which pushing starts, rad.
-    pub handcrafted_align_tolerance_rad: f64,
-    /// Handcrafted skills: Tangent speed while pushing, m/s.
-    pub handcrafted_push_speed_mps: f64,
-    /// Handcrafted skills: How far inside the puck the pushing target lies, m.
-    pub handcrafted_push_depth_m: f64,
-    /// Handcrafted skills: Offset from the puck-goal line at which pushing stops, m.
-    pub handcrafted_push_max_lateral_m: f64,
-    /// Handcrafted skills: Bearing of the puck at which pushing stops, rad.
-    pub handcrafted_push_max_bearing_rad: f64,
-    /// Handcrafted skills: Proportional gain of the rotation controller, 1/s.
-    pub handcrafted_turn_gain: f64,
-    /// Handcrafted skills: The robot's speed at tangent effort 100 %, m/s.
-    pub handcrafted_max_speed_mps: f64,
-    /// Handcrafted skills: The robot's turn rate at rotation effort 100 %, rad/s.
-    pub handcrafted_max_turn_rate_radps: f64,
-    /// Handcrafted skills: The robot's acceleration bound (braking distances), m/s^2.
-    pub handcrafted_max_accel_mps2: f64,
-    /// Handcrafted skills: The robot's turn acceleration bound, rad/s^2.
-    pub handcrafted_max_turn_accel_radps2: f64,
-    /// Handcrafted skills: Within this distance of B, a robot blocked on its way counts as arrived (B in a wall), m.
-    pub handcrafted_blocked_arrive_m: f64,
-    /// Handcrafted skills: Ticks without 2 cm headway toward the waypoint that count as blocked.
-    pub handcrafted_blocked_ticks: u64,
-    /// Handcrafted skills: Improvement of the smoothed progress measure that counts as progress, m.
-    pub handcrafted_progress_m: f64,
-    /// Handcrafted skills: Ticks without progress after which a handcrafted skill reports FAILURE.
-    pub handcrafted_stall_ticks: u64,
 }
 
 impl Default for AmafConfig {
@@ -390,28 +346,6 @@ impl Default for AmafConfig {
             behavior_tolerance: 0.2,
             persist_path: String::new(),
             persist_interval_ticks: 0,
-            handcrafted_reach_distance_m: 0.6,
-            handcrafted_goal_distance_m: 0.5,
-            handcrafted_contact_distance_m: 0.37,
-            handcrafted_behind_gap_m: 0.2,
-            handcrafted_clearance_m: 0.44,
-            handcrafted_orbit_radius_m: 0.7,
-            handcrafted_orbit_step_rad: std::f64::consts::FRAC_PI_4,
-            handcrafted_arrive_tolerance_m: 0.08,
-            handcrafted_align_tolerance_rad: 10f64.to_radians(),
-            handcrafted_push_speed_mps: 0.5,
-            handcrafted_push_depth_m: 0.06,
-            handcrafted_push_max_lateral_m: 0.15,
-            handcrafted_push_max_bearing_rad: 30f64.to_radians(),
-            handcrafted_turn_gain: 2.5,
-            handcrafted_max_speed_mps: 0.5,
-            handcrafted_max_turn_rate_radps: std::f64::consts::FRAC_PI_2,
-            handcrafted_max_accel_mps2: 0.5,
-            handcrafted_max_turn_accel_radps2: std::f64::consts::FRAC_PI_2,
-            handcrafted_blocked_arrive_m: 0.45,
-            handcrafted_blocked_ticks: 15,
-            handcrafted_progress_m: 0.1,
-            handcrafted_stall_ticks: 150,
         }
     }
 }
@@ -730,72 +664,6 @@ impl AmafConfig {
             "behavior_tolerance" => self.behavior_tolerance = positive(name, as_f64(name, v)?)?,
             "persist_path" => self.persist_path = as_str(name, v)?,
             "persist_interval_ticks" => self.persist_interval_ticks = as_u64(name, v)?,
-            "handcrafted_reach_distance_m" => {
-                self.handcrafted_reach_distance_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_goal_distance_m" => {
-                self.handcrafted_goal_distance_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_contact_distance_m" => {
-                self.handcrafted_contact_distance_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_behind_gap_m" => {
-                self.handcrafted_behind_gap_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_clearance_m" => {
-                self.handcrafted_clearance_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_orbit_radius_m" => {
-                self.handcrafted_orbit_radius_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_orbit_step_rad" => {
-                self.handcrafted_orbit_step_rad = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_arrive_tolerance_m" => {
-                self.handcrafted_arrive_tolerance_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_align_tolerance_rad" => {
-                self.handcrafted_align_tolerance_rad = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_push_speed_mps" => {
-                self.handcrafted_push_speed_mps = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_push_depth_m" => {
-                self.handcrafted_push_depth_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_push_max_lateral_m" => {
-                self.handcrafted_push_max_lateral_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_push_max_bearing_rad" => {
-                self.handcrafted_push_max_bearing_rad = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_turn_gain" => {
-                self.handcrafted_turn_gain = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_max_speed_mps" => {
-                self.handcrafted_max_speed_mps = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_max_turn_rate_radps" => {
-                self.handcrafted_max_turn_rate_radps = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_max_accel_mps2" => {
-                self.handcrafted_max_accel_mps2 = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_max_turn_accel_radps2" => {
-                self.handcrafted_max_turn_accel_radps2 = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_blocked_arrive_m" => {
-                self.handcrafted_blocked_arrive_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_blocked_ticks" => {
-                self.handcrafted_blocked_ticks = at_least(name, as_u64(name, v)?, 1)?
-            }
-            "handcrafted_progress_m" => {
-                self.handcrafted_progress_m = positive(name, as_f64(name, v)?)?
-            }
-            "handcrafted_stall_ticks" => {
-                self.handcrafted_stall_ticks = at_least(name, as_u64(name, v)?, 1)?
-            }
             _ => return Ok(false),
         }
         Ok(true)
@@ -965,25 +833,6 @@ mod tests {
         let (c, unknown) = AmafConfig::from_yaml_str_checked(y, "eslas_amaf").unwrap();
         assert_eq!(c.dof, 3);
         assert_eq!(unknown, ["explore_tick", "horizon_tick"]);
-    }
-
-    #[test]
-    fn handcrafted_parameters_are_read_and_checked() {
-        let y = "eslas_amaf:\n  ros__parameters:\n    handcrafted_push_speed_mps: 0.4\n    handcrafted_stall_ticks: 50\n    handcrafted_goal_distance_m: 0.6\n";
-        let c = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap();
-        assert_eq!(c.handcrafted_push_speed_mps, 0.4);
-        assert_eq!(c.handcrafted_stall_ticks, 50);
-        assert_eq!(c.handcrafted_goal_distance_m, 0.6);
-        for bad in [
-            "handcrafted_stall_ticks: 0",
-            "handcrafted_push_speed_mps: -1.0",
-            "handcrafted_contact_distance_m: 0.0",
-        ] {
-            let y = format!("eslas_amaf:\n  ros__parameters:\n    {bad}\n");
-            let e = AmafConfig::from_yaml_str(&y, "eslas_amaf").unwrap_err();
-            let name = bad.split(':').next().unwrap_or_default();
-            assert!(e.to_string().contains(name), "{e}");
-        }
     }
 
     #[test]

@@ -45,6 +45,14 @@ pub enum AmafError {
     /// Unknown action or target for a diagnostic query.
     #[error("amaf: {0}")]
     Query(String),
+    /// `skills: handcrafted` without a skill set: AMAF has no handcrafted skills of its
+    /// own, the task supplies them ([`AmafCore::with_skill_set`]).
+    #[error(
+        "amaf: parameter 'skills' is 'handcrafted', but no handcrafted skill set was given: \
+         the task must supply its skill set (AmafCore::with_skill_set, or the task's AMAF \
+         node binary); the generic core and node serve 'skills: learned' only"
+    )]
+    NoSkillSet,
 }
 
 /// One tick's output of the core.
@@ -146,10 +154,11 @@ pub struct AmafCore {
 }
 
 impl AmafCore {
-    /// A fresh core (no knowledge: AMAF starts with random exploration) with the skill set
-    /// of `cfg.skills`.
+    /// A fresh core (no knowledge: AMAF starts with random exploration) with the learned
+    /// skills. `cfg.skills` must be `learned`: a handcrafted skill set is the task's
+    /// ([`AmafCore::with_skill_set`]), else [`AmafError::NoSkillSet`].
     pub fn new(cfg: AmafConfig) -> Result<Self, AmafError> {
-        let skills = crate::skills::from_source(&cfg);
+        let skills = crate::skills::from_source(&cfg)?;
         Self::with_skill_set(cfg, skills)
     }
 

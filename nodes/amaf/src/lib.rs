@@ -20,7 +20,11 @@
 //! - [`log`]: CENTRAL LOG SYSTEM;
 //! - [`action`], [`control`]: definitions, Eq. (24)-(26), controls f_c;
 //! - [`template`]: complex-action templates, the ACTION MANAGER's declarations;
-//! - [`handcrafted`]: the "manual" skill set; [`persist`]: persistence; [`fig16`]: Fig. 16.
+//! - [`persist`]: persistence; [`fig16`]: Fig. 16's rendering.
+//!
+//! A task brings its own skill set (e.g. the handcrafted skills of the paper's "manual"
+//! condition, in the task's crate) through [`SkillSet`] and [`AmafCore::with_skill_set`];
+//! its node binary runs `node::AmafNode` with it (`node::TaskSkills`).
 
 #![warn(missing_docs)]
 
@@ -31,7 +35,6 @@ pub mod config;
 pub mod control;
 pub mod core;
 pub mod fig16;
-pub mod handcrafted;
 pub mod interpreter;
 pub mod learner;
 pub mod log;

@@ -1,6 +1,10 @@
 //! The AMAF skill layer as a ROS 2 node (feature `node`): [`AmafNode`], driven by
-//! [`eslas_runtime::layer_node`]. The binary `eslas_amaf` runs it.
+//! [`eslas_runtime::layer_node`]. The binary `eslas_amaf` runs it with the learned skills
+//! ([`LearnedOnly`]); a task's binary runs `AmafNode<Task>` with its [`TaskSkills`] (its
+//! own skill set, e.g. a handcrafted one for `skills: handcrafted`).
 
+use std::collections::BTreeSet;
+use std::marker::PhantomData;
 use std::path::PathBuf;
 
 use eslas_msgs::{MotorEffort, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
@@ -11,6 +15,41 @@ use eslas_runtime::{
 
 use crate::config::{AmafConfig, ParamValue};
 use crate::core::{AmafCore, AmafOutput};
+use crate::skills::SkillSet;
+
+/// What a task adds to the AMAF node: its own skill set, configured from the node's
+/// parameters.
+pub trait TaskSkills: Sized + 'static {
+    /// Reads the task's settings from the node's parameters (an error refuses to start).
+    /// The names it reads are the task's: AMAF's configuration leaves them alone.
+    fn load(params: &Parameters) -> Result<Self, String>;
+
+    /// The skill set the core runs for `config` (`None`: AMAF's own, [`AmafCore::new`]).
+    fn skill_set(&self, config: &AmafConfig) -> Option<Box<dyn SkillSet>>;
+}
+
+/// No task skill set: AMAF's learned skills (the generic binary `eslas_amaf`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LearnedOnly;
+
+impl TaskSkills for LearnedOnly {
+    fn load(_params: &Parameters) -> Result<Self, String> {
+        Ok(Self)
+    }
+
+    fn skill_set(&self, _config: &AmafConfig) -> Option<Box<dyn SkillSet>> {
+        None
+    }
+}
+
+/// The AMAF node's configuration: AMAF's and the task's.
+#[derive(Debug, Clone)]
+pub struct AmafNodeConfig<T> {
+    /// AMAF's configuration.
+    pub amaf: AmafConfig,
+    /// The task's settings.
+    pub task: T,
+}
 
 /// One message of the AMAF node's topics.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,15 +67,17 @@ const PERCEPTION: usize = 0;
 const STRATEGY: usize = 1;
 const COMMAND: usize = 2;
 
-/// The AMAF node: an [`AmafCore`] answering tick k with Perception k and, when
-/// StrategyState k announces one (`command_tick == k`), SkillCommand k.
-pub struct AmafNode {
+/// The AMAF node: an [`AmafCore`] (with the skill set of task `T`) answering tick k with
+/// Perception k and, when StrategyState k announces one (`command_tick == k`),
+/// SkillCommand k.
+pub struct AmafNode<T: TaskSkills = LearnedOnly> {
     core: AmafCore,
     config: AmafConfig,
     /// `persist_path`; `None` also after a knowledge file failed to load.
     persist: Option<PathBuf>,
     /// Free-running: the command not handed to the core yet.
     latest_command: Option<SkillCommand>,
+    task: PhantomData<fn() -> T>,
 }
 
 /// The AMAF node's publishers.
@@ -61,13 +102,20 @@ fn convert(v: &eslas_runtime::ParamValue) -> Option<ParamValue> {
     })
 }
 
-/// The configuration from the node's parameters: every parameter through
-/// [`AmafConfig::set`], then [`AmafConfig::validate`]. A parameter of an unsupported type
-/// or a bad value is an error naming it and its source; one that is no setting is logged
-/// as unused.
-pub fn config_from_parameters(node: &Node, params: &Parameters) -> Result<AmafConfig, String> {
+/// The configuration from the node's parameters: every parameter but the task's
+/// (`task_names`) through [`AmafConfig::set`], then [`AmafConfig::validate`]. A parameter
+/// of an unsupported type or a bad value is an error naming it and its source; one that is
+/// no setting is logged as unused.
+pub fn config_from_parameters(
+    node: &Node,
+    params: &Parameters,
+    task_names: &BTreeSet<String>,
+) -> Result<AmafConfig, String> {
     let mut cfg = AmafConfig::default();
     for name in params.names() {
+        if task_names.contains(&name) {
+            continue;
+        }
         let Some(p) = params.get(&name) else { continue };
         let Some(v) = convert(&p.value) else {
             return Err(format!(
@@ -92,26 +140,39 @@ pub fn config_from_parameters(node: &Node, params: &Parameters) -> Result<AmafCo
     Ok(cfg)
 }
 
-impl LayerNode for AmafNode {
+impl<T: TaskSkills> LayerNode for AmafNode<T> {
     const NAME: &'static str = "eslas_amaf";
     const JOIN_KINDS: &'static [&'static str] = &["perception", "strategy_state", "skill_command"];
-    type Config = AmafConfig;
+    type Config = AmafNodeConfig<T>;
     type Input = AmafIn;
     type Step = (Perception, Option<SkillCommand>);
     type Output = AmafOutput;
     type Publishers = AmafPublishers;
 
-    fn load_config(node: &Node) -> Result<AmafConfig, String> {
-        config_from_parameters(node, node.params())
+    /// The task's settings first (the names it reads are its own), then AMAF's.
+    fn load_config(node: &Node) -> Result<AmafNodeConfig<T>, String> {
+        let params = node.params();
+        let unread: BTreeSet<String> = params.unused().into_iter().collect();
+        let task = T::load(params)?;
+        let still_unread: BTreeSet<String> = params.unused().into_iter().collect();
+        let task_names = unread.difference(&still_unread).cloned().collect();
+        let amaf = config_from_parameters(node, params, &task_names)?;
+        Ok(AmafNodeConfig { amaf, task })
     }
 
-    fn new(config: AmafConfig, _pacing: Pacing, _node: &Node) -> Result<Self, String> {
-        let core = AmafCore::new(config.clone()).map_err(|e| e.to_string())?;
+    fn new(config: AmafNodeConfig<T>, _pacing: Pacing, _node: &Node) -> Result<Self, String> {
+        let AmafNodeConfig { amaf: config, task } = config;
+        let core = match task.skill_set(&config) {
+            Some(skills) => AmafCore::with_skill_set(config.clone(), skills),
+            None => AmafCore::new(config.clone()),
+        }
+        .map_err(|e| e.to_string())?;
         Ok(Self {
             core,
             persist: (!config.persist_path.is_empty()).then(|| PathBuf::from(&config.persist_path)),
             config,
             latest_command: None,
+            task: PhantomData,
         })
     }
 
@@ -269,6 +330,7 @@ mod tests {
             config,
             persist: None,
             latest_command: None,
+            task: PhantomData,
         }
     }
 

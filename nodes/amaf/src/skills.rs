@@ -1,8 +1,8 @@
 //! Skill sets: where the skills AMAF executes come from. [`LearnedSkills`] are the ACTION
 //! MANAGER's actions, executed by the ACTION INTERPRETER and the decision policy and
-//! trained by AMAF itself (paper IV); a task can bring its own [`SkillSet`] (the
-//! "manual" condition's handcrafted skills: [`crate::handcrafted::HandcraftedSkills`]) and
-//! build the core with [`crate::AmafCore::with_skill_set`].
+//! trained by AMAF itself (paper IV); a task brings its own [`SkillSet`] (e.g. the
+//! handcrafted skills of the paper's "manual" condition, `skills: handcrafted`) and builds
+//! the core with [`crate::AmafCore::with_skill_set`].
 
 use crate::action::ActionDef;
 use crate::command::{running_status, training_status, Assignment};
@@ -101,13 +101,12 @@ impl SkillContext<'_> {
     }
 }
 
-/// The skill set of `cfg.skills`.
-pub fn from_source(cfg: &AmafConfig) -> Box<dyn SkillSet> {
+/// The skill set of `cfg.skills` AMAF has itself: the learned skills; a handcrafted set
+/// is the task's ([`crate::AmafError::NoSkillSet`]).
+pub fn from_source(cfg: &AmafConfig) -> Result<Box<dyn SkillSet>, crate::AmafError> {
     match cfg.skills {
-        crate::config::SkillSource::Learned => Box::new(LearnedSkills),
-        crate::config::SkillSource::Handcrafted => {
-            Box::new(crate::handcrafted::HandcraftedSkills::default())
-        }
+        crate::config::SkillSource::Learned => Ok(Box::new(LearnedSkills)),
+        crate::config::SkillSource::Handcrafted => Err(crate::AmafError::NoSkillSet),
     }
 }
 

@@ -1,9 +1,10 @@
-//! Determinism in lockstep mode, bad input, persistence and the handcrafted skill set.
+//! Determinism in lockstep mode, bad input, persistence, and no handcrafted skill set of
+//! AMAF's own (the CTF task's is tested in nodes/ctf/tests/handcrafted.rs).
 
 mod common;
 use common::*;
 use eslas_amaf::{AmafConfig, AmafCore, SkillSource};
-use eslas_msgs::{Perception, PerceptionTuple, SkillCommand, SkillStatus};
+use eslas_msgs::{Perception, PerceptionTuple, SkillCommand};
 
 fn run(seed: u64, ticks: u64) -> (Vec<Vec<f64>>, AmafCore) {
     let mut cfg = ctf_config(seed);
@@ -82,26 +83,6 @@ fn bad_input_is_logged_and_ignored() {
         .take_warnings()
         .iter()
         .any(|w| w.contains("unknown skill id `fly_to_the_moon`")));
-    // unknown target (handcrafted skills exist from the start)
-    let mut hc = AmafCore::new(AmafConfig {
-        skills: SkillSource::Handcrafted,
-        ..Default::default()
-    })
-    .unwrap();
-    hc.process(&good(0), None);
-    let cmd = command(8, 1, "approach_puck", &["puck9"]);
-    let out = hc.process(&good(1), Some(&cmd));
-    assert_ne!(out.status.command_id, 8);
-    assert!(hc
-        .take_warnings()
-        .iter()
-        .any(|w| w.contains("unknown target `puck9`")));
-    let cmd = command(9, 2, "approach_puck", &["puck0", "goal"]);
-    hc.process(&good(2), Some(&cmd));
-    assert!(hc
-        .take_warnings()
-        .iter()
-        .any(|w| w.contains("takes 1 target(s), got 2")));
     // a wrong effort dimension in the configuration is reported, not applied
     let y = "eslas_amaf:\n  ros__parameters:\n    dof: 0\n";
     let e = AmafConfig::from_yaml_str(y, "eslas_amaf").unwrap_err();
@@ -121,49 +102,18 @@ fn bad_input_is_logged_and_ignored() {
 }
 
 #[test]
-fn handcrafted_skills_served_through_the_same_interface() {
-    let seed = 3;
-    let mut cfg = ctf_config(seed);
-    cfg.skills = SkillSource::Handcrafted;
-    let mut amaf = AmafCore::new(cfg).unwrap();
-    let mut world = ctf_world(seed);
-    let p = world.perception();
-    let out = amaf.process(&p, None);
-    let cat = out.catalog.expect("catalog");
-    assert_eq!(
-        cat.skills.iter().map(|s| s.id.as_str()).collect::<Vec<_>>(),
-        ["approach_puck", "push_puck_to_goal"]
-    );
-    world.step(&out.effort);
-    let mut ok = 0;
-    for i in 0..5 {
-        let t = trial(
-            &mut amaf,
-            &mut world,
-            100 + i,
-            "approach_puck",
-            &["puck0"],
-            300,
-        );
-        ok += t.success as u32;
-    }
-    assert!(ok >= 4, "approach_puck {ok}/5");
-    let mut delivered = 0;
-    for i in 0..3 {
-        let t = trial(
-            &mut amaf,
-            &mut world,
-            200 + i,
-            "push_puck_to_goal",
-            &["puck0", "goal"],
-            1500,
-        );
-        delivered += t.success as u32;
-    }
-    assert!(delivered >= 2, "push_puck_to_goal {delivered}/3");
-    let out = amaf.process(&world.perception(), None);
+fn handcrafted_skills_must_come_from_the_task() {
+    let cfg = AmafConfig {
+        skills: SkillSource::Handcrafted,
+        ..Default::default()
+    };
+    let e = AmafCore::new(cfg)
+        .err()
+        .expect("no handcrafted skill set in AMAF");
+    assert!(matches!(e, eslas_amaf::AmafError::NoSkillSet), "{e}");
     assert!(
-        out.status.status == SkillStatus::SUCCESS || out.status.status == SkillStatus::EXECUTION
+        e.to_string().contains("the task must supply its skill set"),
+        "{e}"
     );
 }
 

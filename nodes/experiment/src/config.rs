@@ -46,6 +46,12 @@ pub fn load_layer_configs_checked(
     // `lockstep` as the file says: EslasCores::new runs AMAF in lockstep whatever it is.
     let (amaf, amaf_unknown) = eslas_amaf::AmafConfig::from_yaml_str_checked(&text, "eslas_amaf")
         .map_err(|x| e("eslas_amaf", &x))?;
+    // the task's part of the section: the handcrafted skills' `handcrafted.*`
+    let amaf_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_amaf")
+        .map_err(|x| e("eslas_amaf", &x))?;
+    let handcrafted = eslas_ctf::handcrafted::AmafSection::load(&amaf_params)
+        .map_err(|x| e("eslas_amaf", &x))?
+        .handcrafted;
     let strat_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_strategy")
         .map_err(|x| e("eslas_strategy", &x))?;
     let strategy = eslas_strategy::params::config_from_parameters(&strat_params)
@@ -62,6 +68,14 @@ pub fn load_layer_configs_checked(
             .into_iter()
             .map(|n| format!("eslas_amaf: parameter '{n}' is not used")),
     );
+    // AMAF's reader skips nested names; a `handcrafted.*` the task does not read is a typo
+    unused.extend(
+        amaf_params
+            .unused()
+            .into_iter()
+            .filter(|n| n.starts_with("handcrafted."))
+            .map(|n| format!("eslas_amaf: parameter '{n}' is not used")),
+    );
     check_training_commitment(&text, &p, &strat_params, &strategy, &amaf, &world)
         .map_err(|x| e("eslas_strategy", &x))?;
     let cfg = LayerConfigs {
@@ -69,6 +83,7 @@ pub fn load_layer_configs_checked(
         motivation,
         strategy,
         amaf,
+        handcrafted,
     };
     Ok((cfg, unused))
 }

@@ -6,6 +6,7 @@ use crate::smdp_q::{SmdpQ, SmdpQConfig, SmdpQError};
 use crate::summary::{ExperimentResult, PushRecord, SeriesPoint};
 use eslas_amaf::config::SkillSource;
 use eslas_amaf::{AmafConfig, AmafCore, AmafOutput};
+use eslas_ctf::handcrafted::{HandcraftedConfig, HandcraftedSkills};
 use eslas_ctf::oracle::Oracle;
 use eslas_motivation::{MotivationConfig, MotivationCore};
 use eslas_msgs::{
@@ -21,7 +22,8 @@ use serde::{Deserialize, Serialize};
 pub enum Condition {
     /// Full ESLAS: strategy layer + skills learned by AMAF.
     Learning,
-    /// The same strategy layer + AMAF's handcrafted skill set (the paper's "manual").
+    /// The same strategy layer + the handcrafted skill set (the paper's "manual"; eslas_ctf's
+    /// [`HandcraftedSkills`] in AMAF).
     Manual,
     /// The ground-truth scripted push controller: what this world allows.
     Oracle,
@@ -76,6 +78,9 @@ pub struct LayerConfigs {
     pub strategy: StrategyConfig,
     /// AMAF.
     pub amaf: AmafConfig,
+    /// The handcrafted skills AMAF runs for `skills: handcrafted` (`handcrafted.*` of the
+    /// `eslas_amaf` section).
+    pub handcrafted: HandcraftedConfig,
 }
 
 impl Default for LayerConfigs {
@@ -85,13 +90,14 @@ impl Default for LayerConfigs {
             motivation: eslas_ctf::motivation::config(),
             strategy: eslas_ctf::strategy::config(),
             amaf: AmafConfig::default(),
+            handcrafted: HandcraftedConfig::default(),
         }
     }
 }
 
 impl LayerConfigs {
     /// Sets what distinguishes `condition` (launch_scripts/ctf.sh passes the same as
-    /// parameters): `manual` = AMAF's handcrafted skill set, and the strategy offers `train`
+    /// parameters): `manual` = the handcrafted skill set, and the strategy offers `train`
     /// only while no skill is mature; `learning` = learned skills, `train` always offered.
     pub fn apply_condition(&mut self, condition: Condition) {
         if condition == Condition::Manual {
@@ -99,6 +105,19 @@ impl LayerConfigs {
             self.strategy.train_offer = TrainOffer::UntilSkill;
         } else {
             self.amaf.skills = SkillSource::Learned;
+        }
+    }
+
+    /// The AMAF core of `amaf` (a copy of [`LayerConfigs::amaf`], changed as the caller
+    /// needs): for `skills: handcrafted`, with the task's [`HandcraftedSkills`] of
+    /// [`LayerConfigs::handcrafted`].
+    pub fn amaf_core(&self, amaf: AmafConfig) -> Result<AmafCore, eslas_amaf::AmafError> {
+        match amaf.skills {
+            SkillSource::Handcrafted => {
+                let skills = HandcraftedSkills::new(&self.handcrafted);
+                AmafCore::with_skill_set(amaf, Box::new(skills))
+            }
+            SkillSource::Learned => AmafCore::new(amaf),
         }
     }
 
@@ -163,7 +182,7 @@ impl EslasCores {
             // This loop is the lockstep tick protocol: AMAF counts its search budget in
             // model evaluations, as the four-process lockstep run does (ctf.sh sets
             // `lockstep:=true`), whatever the parameter file says for free-running nodes.
-            amaf: AmafCore::new(eslas_amaf::AmafConfig {
+            amaf: cfg.amaf_core(eslas_amaf::AmafConfig {
                 lockstep: true,
                 ..cfg.amaf.clone()
             })?,
@@ -402,7 +421,7 @@ pub fn run_experiment(
             cfg.amaf.skills = SkillSource::Handcrafted;
             let mut world = World::new(cfg.world.clone())?;
             let mut motivation = MotivationCore::new(cfg.motivation.clone())?;
-            let mut amaf = AmafCore::new(cfg.amaf.clone())?;
+            let mut amaf = cfg.amaf_core(cfg.amaf.clone())?;
             let skills = amaf.catalog().skills;
             if skills.is_empty() {
                 return Err(PipelineError::NoSkills);

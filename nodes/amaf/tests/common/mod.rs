@@ -1,5 +1,6 @@
-//! Shared harness of the CTF integration tests and the benchmark: AMAF in-process on the
-//! simulator core `eslas_sim::World`, ARCHITECTURE.md's tick loop without the other layers.
+//! Shared harness of the CTF integration tests (here and in nodes/ctf/tests) and the
+//! benchmark: AMAF in-process on the simulator core `eslas_sim::World`, ARCHITECTURE.md's
+//! tick loop without the other layers.
 #![allow(dead_code)]
 
 use eslas_amaf::{AmafConfig, AmafCore, AmafOutput};
@@ -111,62 +112,4 @@ pub fn trial(
         success: false,
         ticks: max_ticks,
     }
-}
-
-/// Outcome of [`handcrafted_push`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PushRun {
-    /// Tick count from the start to the delivery (None: not delivered within the bound).
-    pub delivered_ticks: Option<u64>,
-    /// FAILURE reports of the handcrafted skills on the way.
-    pub failures: u32,
-    /// Commands issued.
-    pub commands: u32,
-}
-
-/// The simplest strategy over the handcrafted skill set: `push_puck_to_goal` on (puck0,
-/// goal), issued again (a new command) whenever it reports SUCCESS or FAILURE, until the
-/// world reports a delivery or `max_ticks` pass.
-pub fn handcrafted_push(
-    amaf: &mut AmafCore,
-    world: &mut World,
-    first_id: u64,
-    max_ticks: u64,
-) -> PushRun {
-    let mut run = PushRun {
-        delivered_ticks: None,
-        failures: 0,
-        commands: 0,
-    };
-    let mut id = first_id;
-    let mut issue = true;
-    for k in 0..max_ticks {
-        let p = world.perception();
-        let cmd = issue.then(|| {
-            id += 1;
-            run.commands += 1;
-            command(id, p.tick, "push_puck_to_goal", &["puck0", "goal"])
-        });
-        issue = false;
-        let out = amaf.process(&p, cmd.as_ref());
-        if out.status.command_id == id {
-            match out.status.status {
-                SkillStatus::SUCCESS => issue = true,
-                SkillStatus::FAILURE => {
-                    run.failures += 1;
-                    issue = true;
-                }
-                _ => {}
-            }
-        }
-        let events = world.step(&out.effort);
-        if events
-            .iter()
-            .any(|e| e.outcome == eslas_msgs::EpisodeEvent::DELIVERED)
-        {
-            run.delivered_ticks = Some(k + 1);
-            return run;
-        }
-    }
-    run
 }

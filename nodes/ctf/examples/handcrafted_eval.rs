@@ -1,18 +1,16 @@
 //! Evaluates the handcrafted `push_puck_to_goal` in the CTF simulator core, without the
 //! strategy layer: the skill is issued again on every SUCCESS or FAILURE (the harness of
-//! tests/handcrafted_ctf.rs), from (a) world resets of many seeds (random robot start,
+//! tests/handcrafted.rs), from (a) world resets of many seeds (random robot start,
 //! the world's puck spawns) and (b) pucks placed next to walls and in corners with the
 //! robot at random places. Prints delivery rate, time per delivery and failures.
 //!
-//! `cargo run --release -p eslas_amaf --example handcrafted_eval -- [SEEDS] [WALL_OFFSET_M]`
+//! `cargo run --release -p eslas_ctf --example handcrafted_eval -- [SEEDS] [WALL_OFFSET_M]`
 //! (WALL_OFFSET_M: the placed puck's centre distance from the wall(s), default touching)
 
 #[path = "../tests/common/mod.rs"]
 mod common;
 
 use common::*;
-use eslas_amaf::config::SkillSource;
-use eslas_amaf::AmafCore;
 use eslas_sim::geom::Pose2D;
 use rand::{Rng, SeedableRng};
 
@@ -31,9 +29,7 @@ fn main() {
         let mut times = Vec::new();
         let (mut failures, mut commands, mut lost) = (0, 0, Vec::new());
         for seed in 0..seeds {
-            let mut cfg = ctf_config(seed);
-            cfg.skills = SkillSource::Handcrafted;
-            let mut amaf = AmafCore::new(cfg).expect("config");
+            let mut amaf = handcrafted(seed);
             // the plain arena: the wall and corner scenarios need walls
             let mut world = plain_arena_world(seed);
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);

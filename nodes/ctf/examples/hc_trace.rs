@@ -2,10 +2,10 @@
 //! simulator core from a placed puck and robot: every 5 ticks the phase, outcome and the
 //! ground-truth poses. For diagnosing the wall and corner cases of handcrafted_eval.
 //!
-//! `cargo run --release -p eslas_amaf --example hc_trace -- PUCK_X PUCK_Y ROBOT_X ROBOT_Y ROBOT_YAW [TICKS]`
+//! `cargo run --release -p eslas_ctf --example hc_trace -- PUCK_X PUCK_Y ROBOT_X ROBOT_Y ROBOT_YAW [TICKS]`
 
-use eslas_amaf::handcrafted::{Controller, Outcome};
-use eslas_amaf::AmafConfig;
+use eslas_ctf::handcrafted::HandcraftedConfig;
+use eslas_ctf::push::{Outcome, Polar, PushController};
 use eslas_msgs::MotorEffort;
 use eslas_sim::geom::Pose2D;
 use eslas_sim::{World, WorldConfig};
@@ -20,7 +20,6 @@ fn main() {
         return;
     }
     let ticks = a.get(5).map_or(1500, |t| *t as u64);
-    let cfg = AmafConfig::default();
     // the plain arena (no puck fence): the wall and corner cases
     let mut world = World::new(WorldConfig {
         puck_fence_inset_m: 0.0,
@@ -44,17 +43,14 @@ fn main() {
             yaw_rad: a[4],
         })
         .expect("robot");
-    let mut c = Controller::new();
+    let mut c = PushController::new(HandcraftedConfig::default().push_params());
     for k in 0..ticks {
         let p = world.perception();
-        let g = |o: &str, q: &str| p.get(o, q).unwrap_or(f64::NAN);
-        let o = c.push(
-            g("puck0", "angle"),
-            g("puck0", "distance"),
-            g("goal", "angle"),
-            g("goal", "distance"),
-            &cfg,
-        );
+        let polar = |o: &str| Polar {
+            angle_rad: p.get(o, "angle").unwrap_or(f64::NAN),
+            distance_m: p.get(o, "distance").unwrap_or(f64::NAN),
+        };
+        let o = c.push(polar("puck0"), polar("goal"), None);
         if k % 5 == 0 || o.outcome != Outcome::Running {
             let gt = world.ground_truth();
             println!(

@@ -1,0 +1,453 @@
+//! The handcrafted skill set of the paper's "manual" condition (Sec. V): two near-optimal
+//! CTF skills written by hand on the perceived angles and distances, served by AMAF through
+//! the same interface (catalog + status) as its learned skills ([`eslas_amaf::SkillSet`]).
+//!
+//! Both run the one push controller ([`crate::push::PushController`], shared with the
+//! oracle) on the perceived (angle, distance) of the puck and the goal only (no ground
+//! truth, no map of the walls, so with blocked-waypoint detection instead of wall
+//! clamping); the robot's limits and body size are [`HandcraftedConfig`] settings, the
+//! designer's knowledge.
+//!
+//! - [`APPROACH_PUCK`] (1 target: the puck): [`PushController::approach`]; success when its
+//!   distance is below [`HandcraftedConfig::reach_distance_m`].
+//! - [`PUSH_PUCK_TO_GOAL`] (2 targets: puck, goal): [`PushController::push`]; success when
+//!   the puck is within [`HandcraftedConfig::goal_distance_m`] of the goal.
+//!
+//! Both report FAILURE (and stop the robot) when their progress measure has not improved by
+//! [`HandcraftedConfig::progress_m`] for [`HandcraftedConfig::stall_ticks`], or when a
+//! target is not perceived, so the strategy layer chooses again.
+//!
+//! The settings are the `handcrafted.*` parameters of the `eslas_amaf` section
+//! ([`AmafSection`]; `config/ctf.yaml`).
+
+use crate::push::{
+    BlockedDetection, ControlOutput, Outcome, Polar, PushController, PushParams, PushTuning,
+    RobotLimits, StallDetection,
+};
+use eslas_amaf::action::{ActionDef, CoefficientFn, RefDef, Shape, StepDef, WeightedDef};
+use eslas_amaf::command::{training_status, Assignment};
+use eslas_amaf::control::Control;
+use eslas_amaf::{AmafConfig, Knowledge, SkillContext, SkillSet};
+use eslas_msgs::{SkillDefinition, SkillStatus};
+use eslas_runtime::config::Violation;
+use serde::{Deserialize, Serialize};
+
+/// Id of the approach skill.
+pub const APPROACH_PUCK: &str = "approach_puck";
+/// Id of the push skill.
+pub const PUSH_PUCK_TO_GOAL: &str = "push_puck_to_goal";
+/// The puck object the skills' definitions name.
+pub const PUCK: &str = "puck0";
+/// The goal object the push skill's definition names.
+pub const GOAL: &str = "goal";
+
+/// The handcrafted skills' settings: parameters `handcrafted.*` of the `eslas_amaf`
+/// section. Lengths in m, angles in rad, speeds in m/s and rad/s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct HandcraftedConfig {
+    /// Distance to the puck that counts as reached, m.
+    pub reach_distance_m: f64,
+    /// Puck-to-goal distance that counts as delivered (the goal's radius), m.
+    pub goal_distance_m: f64,
+    /// Puck radius + half the robot's length: centre distance at contact, m.
+    pub contact_distance_m: f64,
+    /// Gap between the robot front and the puck at the behind point B, m.
+    pub behind_gap_m: f64,
+    /// Clearance from the puck centre of the straight way to B (puck radius + half robot
+    /// width + margin), m.
+    pub clearance_m: f64,
+    /// Radius of the orbit round the puck, m.
+    pub orbit_radius_m: f64,
+    /// Angular step of the orbit waypoints, rad.
+    pub orbit_step_rad: f64,
+    /// Distance to B that counts as arrived, m.
+    pub arrive_tolerance_m: f64,
+    /// Heading error to the puck-goal line at which pushing starts, rad.
+    pub align_tolerance_rad: f64,
+    /// Tangent speed while pushing, m/s.
+    pub push_speed_mps: f64,
+    /// How far inside the puck the pushing target lies, m.
+    pub push_depth_m: f64,
+    /// Offset from the puck-goal line at which pushing stops, m.
+    pub push_max_lateral_m: f64,
+    /// Bearing of the puck at which pushing stops, rad.
+    pub push_max_bearing_rad: f64,
+    /// Proportional gain of the rotation controller, 1/s.
+    pub turn_gain: f64,
+    /// The robot's speed at tangent effort 100 %, m/s.
+    pub max_speed_mps: f64,
+    /// The robot's turn rate at rotation effort 100 %, rad/s.
+    pub max_turn_rate_radps: f64,
+    /// The robot's acceleration bound (braking distances), m/s^2.
+    pub max_accel_mps2: f64,
+    /// The robot's turn acceleration bound, rad/s^2.
+    pub max_turn_accel_radps2: f64,
+    /// Within this distance of B, a robot blocked on its way counts as arrived (B in a
+    /// wall), m.
+    pub blocked_arrive_m: f64,
+    /// Ticks without 2 cm headway toward the waypoint that count as blocked.
+    pub blocked_ticks: u64,
+    /// Improvement of the smoothed progress measure that counts as progress, m.
+    pub progress_m: f64,
+    /// Ticks without progress after which a handcrafted skill reports FAILURE.
+    pub stall_ticks: u64,
+}
+
+impl Default for HandcraftedConfig {
+    fn default() -> Self {
+        Self {
+            reach_distance_m: 0.6,
+            goal_distance_m: 0.5,
+            contact_distance_m: 0.37,
+            behind_gap_m: 0.2,
+            clearance_m: 0.44,
+            orbit_radius_m: 0.7,
+            orbit_step_rad: std::f64::consts::FRAC_PI_4,
+            arrive_tolerance_m: 0.08,
+            align_tolerance_rad: 10f64.to_radians(),
+            push_speed_mps: 0.5,
+            push_depth_m: 0.06,
+            push_max_lateral_m: 0.15,
+            push_max_bearing_rad: 30f64.to_radians(),
+            turn_gain: 2.5,
+            max_speed_mps: 0.5,
+            max_turn_rate_radps: std::f64::consts::FRAC_PI_2,
+            max_accel_mps2: 0.5,
+            max_turn_accel_radps2: std::f64::consts::FRAC_PI_2,
+            blocked_arrive_m: 0.45,
+            blocked_ticks: 15,
+            progress_m: 0.1,
+            stall_ticks: 150,
+        }
+    }
+}
+
+impl HandcraftedConfig {
+    /// Every length, angle, speed and gain must be finite and positive, the tick counts
+    /// at least 1. The name in the [`Violation`] is relative to the section
+    /// (`handcrafted.stall_ticks`).
+    pub fn validate(&self) -> Result<(), Violation> {
+        let positive = [
+            ("reach_distance_m", self.reach_distance_m),
+            ("goal_distance_m", self.goal_distance_m),
+            ("contact_distance_m", self.contact_distance_m),
+            ("behind_gap_m", self.behind_gap_m),
+            ("clearance_m", self.clearance_m),
+            ("orbit_radius_m", self.orbit_radius_m),
+            ("orbit_step_rad", self.orbit_step_rad),
+            ("arrive_tolerance_m", self.arrive_tolerance_m),
+            ("align_tolerance_rad", self.align_tolerance_rad),
+            ("push_speed_mps", self.push_speed_mps),
+            ("push_depth_m", self.push_depth_m),
+            ("push_max_lateral_m", self.push_max_lateral_m),
+            ("push_max_bearing_rad", self.push_max_bearing_rad),
+            ("turn_gain", self.turn_gain),
+            ("max_speed_mps", self.max_speed_mps),
+            ("max_turn_rate_radps", self.max_turn_rate_radps),
+            ("max_accel_mps2", self.max_accel_mps2),
+            ("max_turn_accel_radps2", self.max_turn_accel_radps2),
+            ("blocked_arrive_m", self.blocked_arrive_m),
+            ("progress_m", self.progress_m),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Violation::new(
+                    format!("handcrafted.{name}"),
+                    v,
+                    "a finite number > 0",
+                ));
+            }
+        }
+        for (name, v) in [
+            ("blocked_ticks", self.blocked_ticks),
+            ("stall_ticks", self.stall_ticks),
+        ] {
+            if v < 1 {
+                return Err(Violation::new(
+                    format!("handcrafted.{name}"),
+                    v,
+                    "an integer >= 1",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The push controller's parameters: these settings, with blocked-waypoint and stall
+    /// detection on (the walls are not perceived).
+    pub fn push_params(&self) -> PushParams {
+        PushParams {
+            reach_distance_m: self.reach_distance_m,
+            goal_distance_m: self.goal_distance_m,
+            contact_distance_m: self.contact_distance_m,
+            clearance_m: self.clearance_m,
+            tuning: PushTuning {
+                behind_gap_m: self.behind_gap_m,
+                orbit_radius_m: self.orbit_radius_m,
+                orbit_step_rad: self.orbit_step_rad,
+                arrive_tolerance_m: self.arrive_tolerance_m,
+                align_tolerance_rad: self.align_tolerance_rad,
+                push_speed_mps: self.push_speed_mps,
+                push_depth_m: self.push_depth_m,
+                push_max_lateral_m: self.push_max_lateral_m,
+                push_max_bearing_rad: self.push_max_bearing_rad,
+                turn_gain: self.turn_gain,
+            },
+            limits: RobotLimits {
+                max_speed_mps: self.max_speed_mps,
+                max_turn_rate_radps: self.max_turn_rate_radps,
+                max_accel_mps2: self.max_accel_mps2,
+                max_turn_accel_radps2: self.max_turn_accel_radps2,
+            },
+            blocked: Some(BlockedDetection {
+                arrive_m: self.blocked_arrive_m,
+                ticks: self.blocked_ticks,
+            }),
+            stall: Some(StallDetection {
+                progress_m: self.progress_m,
+                ticks: self.stall_ticks,
+            }),
+        }
+    }
+}
+
+/// What eslas_ctf reads of the `eslas_amaf` section: `handcrafted.*` (every other name is
+/// AMAF's own configuration).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct AmafSection {
+    /// The handcrafted skills' settings.
+    pub handcrafted: HandcraftedConfig,
+}
+
+impl AmafSection {
+    /// Reads and checks `handcrafted.*` from the `eslas_amaf` section's parameters; the
+    /// error names the parameter, its file and line, and what is allowed.
+    pub fn load(
+        params: &eslas_runtime::Parameters,
+    ) -> Result<Self, eslas_runtime::config::ConfigError> {
+        let s: Self = eslas_runtime::config::load(params)?;
+        s.handcrafted
+            .validate()
+            .map_err(|v| eslas_runtime::config::locate(params, v))?;
+        Ok(s)
+    }
+}
+
+/// The CTF AMAF node's task (binary `eslas_amaf_ctf`): `handcrafted.*` read by
+/// [`AmafSection::load`], and for `skills: handcrafted` the [`HandcraftedSkills`].
+#[cfg(feature = "node")]
+impl eslas_amaf::node::TaskSkills for AmafSection {
+    fn load(params: &eslas_runtime::Parameters) -> Result<Self, String> {
+        AmafSection::load(params).map_err(|e| e.to_string())
+    }
+
+    fn skill_set(&self, config: &AmafConfig) -> Option<Box<dyn SkillSet>> {
+        (config.skills == eslas_amaf::SkillSource::Handcrafted)
+            .then(|| Box::new(HandcraftedSkills::new(&self.handcrafted)) as Box<dyn SkillSet>)
+    }
+}
+
+/// Definitions of the two handcrafted skills, for the SkillCatalog. Their steps describe
+/// the success conditions (reference errors); the outputs come from the controller.
+pub fn definitions(cfg: &HandcraftedConfig) -> Vec<SkillDefinition> {
+    let dec = |p: &str, t: usize, w: f64| RefDef {
+        control: Control::Decrease,
+        property: p.into(),
+        target_index: t,
+        weight: w,
+    };
+    let act = |p: &str, t: usize| WeightedDef {
+        control: Control::Decrease,
+        property: p.into(),
+        target_index: t,
+        coefficient: CoefficientFn {
+            shape: Shape::Step,
+            scale: 1.0,
+            start: 0.0,
+        },
+    };
+    let approach = ActionDef::Complex {
+        targets: 1,
+        steps: vec![StepDef {
+            references: vec![dec("distance", 0, 1.0)],
+            success_threshold: cfg.reach_distance_m,
+            precondition_threshold: 20.0,
+            actions: vec![act("angle", 0), act("distance", 0)],
+        }],
+    };
+    let push = ActionDef::Complex {
+        targets: 2,
+        steps: vec![StepDef {
+            references: vec![dec("distance", 1, 1.0)],
+            success_threshold: cfg.goal_distance_m,
+            precondition_threshold: 20.0,
+            actions: vec![act("distance", 0), act("distance", 1)],
+        }],
+    };
+    vec![
+        approach.to_definition(APPROACH_PUCK, vec![PUCK.into()], 1.0),
+        push.to_definition(PUSH_PUCK_TO_GOAL, vec![PUCK.into(), GOAL.into()], 1.0),
+    ]
+}
+
+/// The handcrafted skill set (an [`eslas_amaf::SkillSet`]): the two skills of
+/// [`definitions`], each executed by the shared [`PushController`]; under `train` it
+/// explores (it learns nothing). Build the core with
+/// `AmafCore::with_skill_set(cfg, Box::new(HandcraftedSkills::new(&handcrafted)))`.
+#[derive(Debug, Clone)]
+pub struct HandcraftedSkills {
+    config: HandcraftedConfig,
+    controller: PushController,
+    /// The status reported at the previous tick (a final status is kept).
+    status: u8,
+    /// Tick the running execution was commanded.
+    start_tick: u64,
+}
+
+impl Default for HandcraftedSkills {
+    fn default() -> Self {
+        Self::new(&HandcraftedConfig::default())
+    }
+}
+
+impl HandcraftedSkills {
+    /// The skill set with the settings `config`.
+    pub fn new(config: &HandcraftedConfig) -> Self {
+        Self {
+            config: *config,
+            controller: PushController::new(config.push_params()),
+            status: SkillStatus::STARTING,
+            start_tick: 0,
+        }
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &HandcraftedConfig {
+        &self.config
+    }
+}
+
+impl SkillSet for HandcraftedSkills {
+    fn learns(&self) -> bool {
+        false
+    }
+
+    fn definitions(&self, _knowledge: &Knowledge, _cfg: &AmafConfig) -> Vec<SkillDefinition> {
+        definitions(&self.config)
+    }
+
+    fn commandable(
+        &self,
+        skill_id: &str,
+        _knowledge: &Knowledge,
+        _cfg: &AmafConfig,
+    ) -> Option<ActionDef> {
+        definitions(&self.config)
+            .iter()
+            .find(|d| d.id == skill_id)
+            .and_then(|d| ActionDef::from_definition(d, 1.0).ok())
+    }
+
+    fn start(&mut self, _skill_id: &str, tick: u64) {
+        self.status = SkillStatus::STARTING;
+        self.start_tick = tick;
+        self.controller.reset();
+    }
+
+    fn act(&mut self, ctx: &mut SkillContext<'_>) -> (Vec<f64>, SkillStatus) {
+        let cmd = match ctx.assignment() {
+            Assignment::Execute(cmd) => cmd.clone(),
+            Assignment::Train { command_id } => {
+                let status = training_status(*command_id);
+                return (ctx.explore(), status);
+            }
+        };
+        let dof = ctx.config().dof;
+        let polar = |i: usize| {
+            let o = cmd.targets.get(i)?;
+            Some(Polar {
+                angle_rad: ctx.value(o, "angle")?,
+                distance_m: ctx.value(o, "distance")?,
+            })
+        };
+        let out: Option<ControlOutput> = if cmd.skill_id == APPROACH_PUCK {
+            polar(0).map(|puck| self.controller.approach(puck))
+        } else {
+            match (polar(0), polar(1)) {
+                (Some(puck), Some(goal)) => Some(self.controller.push(puck, goal, None)),
+                _ => None,
+            }
+        };
+        let mut u = vec![0.0; dof];
+        if let Some(o) = &out {
+            let n = 2.min(dof);
+            u[..n].copy_from_slice(&o.effort[..n]);
+        }
+        let ok = out.is_some_and(|o| o.outcome == Outcome::Success);
+        let status = if ctx.tick() == self.start_tick {
+            SkillStatus::STARTING
+        } else if out.is_none_or(|o| o.outcome == Outcome::Failure)
+            || self.status == SkillStatus::FAILURE
+        {
+            SkillStatus::FAILURE
+        } else if ok || self.status == SkillStatus::SUCCESS {
+            SkillStatus::SUCCESS
+        } else {
+            SkillStatus::EXECUTION
+        };
+        self.status = status;
+        let status = SkillStatus {
+            command_id: cmd.command_id,
+            skill_id: cmd.skill_id,
+            targets: cmd.targets,
+            status,
+            progress: if ok { 1.0 } else { 0.0 },
+            error: out.map_or(0.0, |o| o.error_m),
+            ..Default::default()
+        };
+        (u, status)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use eslas_runtime::Parameters;
+
+    #[test]
+    fn the_defaults_are_valid_and_two_skills_are_defined() {
+        HandcraftedConfig::default().validate().unwrap();
+        let d = definitions(&HandcraftedConfig::default());
+        let ids: Vec<&str> = d.iter().map(|s| s.id.as_str()).collect();
+        assert_eq!(ids, [APPROACH_PUCK, PUSH_PUCK_TO_GOAL]);
+    }
+
+    #[test]
+    fn handcrafted_parameters_are_read_and_checked() {
+        let y = "eslas_amaf:\n  ros__parameters:\n    skills: handcrafted\n    handcrafted:\n      push_speed_mps: 0.4\n      stall_ticks: 50\n      goal_distance_m: 0.6\n";
+        let p = Parameters::from_yaml_str("t.yaml", y, "/eslas_amaf").unwrap();
+        let s = AmafSection::load(&p).unwrap();
+        assert_eq!(s.handcrafted.push_speed_mps, 0.4);
+        assert_eq!(s.handcrafted.stall_ticks, 50);
+        assert_eq!(s.handcrafted.goal_distance_m, 0.6);
+        assert_eq!(
+            s.handcrafted.reach_distance_m,
+            HandcraftedConfig::default().reach_distance_m
+        );
+        // AMAF's own names stay unread
+        assert_eq!(p.unused(), ["skills"]);
+        for (bad, name) in [
+            ("stall_ticks: 0", "handcrafted.stall_ticks"),
+            ("push_speed_mps: -1.0", "handcrafted.push_speed_mps"),
+            ("contact_distance_m: 0.0", "handcrafted.contact_distance_m"),
+            ("turn_gain: fast", "handcrafted.turn_gain"),
+        ] {
+            let y = format!("eslas_amaf:\n  ros__parameters:\n    handcrafted:\n      {bad}\n");
+            let p = Parameters::from_yaml_str("t.yaml", &y, "/eslas_amaf").unwrap();
+            let e = AmafSection::load(&p).unwrap_err().to_string();
+            assert!(e.contains(name) && e.contains("t.yaml:4"), "{bad}: {e}");
+        }
+    }
+}
