@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # bench_dds.sh: the DDS lockstep benchmark (issue 7's speed targets). Builds the node set in
 # release, runs the main job (launch_scripts/ctf.sh: eslas_sim, eslas_motivation,
-# eslas_strategy, eslas_amaf over DDS in lockstep, plus eslas_monitor) in a private network
+# eslas_strategy, eslas_amaf (binary eslas_amaf_ctf) over DDS in lockstep, plus eslas_monitor) in a private network
 # namespace for a fixed number of pushes, then runs the same seed and pushes in one process
 # (eslas_experiment, the in-process loop of docs/ARCHITECTURE.md) and prints:
 #   - per-tick round trip over DDS (eslas_sim: Perception k published -> MotorEffort k
@@ -21,7 +21,7 @@
 #   --record          let the monitor record MCAP, as the main job does (default: off, so
 #                     the figures are the chain's own)
 #   --no-build        use the binaries as built (--bin-dir, default target/release)
-#   --replace N=P     run the binary P instead of node N (e.g. eslas_amaf=/tmp/peer), to
+#   --replace N=P     run the binary P instead of node N (e.g. eslas_amaf_ctf=/tmp/peer), to
 #                     measure the chain with a stand-in; repeatable
 #   --sim-set K:=V    one more parameter for eslas_sim only (e.g. aux_period_ticks:=10)
 #   --no-in-process   skip the in-process comparison
@@ -58,7 +58,7 @@ done
 
 if [ "$build" = 1 ]; then
   echo "bench_dds.sh: building the node set in release" >&2
-  cargo build --release -q -p eslas_sim -p eslas_motivation -p eslas_strategy -p eslas_amaf \
+  cargo build --release -q -p eslas_sim -p eslas_motivation -p eslas_strategy -p eslas_ctf \
     -p eslas_experiment --bins
 fi
 [ -n "$bin" ] || bin="$root/target/release"
@@ -74,7 +74,7 @@ trap cleanup EXIT
 # not: ctf.sh starts it in the background, where SIGINT is ignored) and, when it has exited,
 # writes its CPU time (wait4 rusage: user and sys seconds, all threads) to $tmp/cpu/<name>.
 mkdir -p "$tmp/bin" "$tmp/cpu"
-for b in eslas_sim eslas_motivation eslas_strategy eslas_amaf eslas_monitor; do
+for b in eslas_sim eslas_motivation eslas_strategy eslas_amaf_ctf eslas_monitor; do
   real="$bin/$b"
   if [ -n "${replace[$b]:-}" ]; then
     real=$(cd "$(dirname "${replace[$b]}")" && pwd)/$(basename "${replace[$b]}")
@@ -170,7 +170,7 @@ print(f"  four-process lockstep: {s['ticks_per_s']:.0f} ticks/s = real-time fact
       f"with warm-up {s['real_time_factor_with_warmup']:.1f}x")
 print("  CPU per tick (user + sys over the whole run / all ticks, all threads of the process):")
 total = 0.0
-for n in ["eslas_sim", "eslas_motivation", "eslas_strategy", "eslas_amaf", "eslas_monitor"]:
+for n in ["eslas_sim", "eslas_motivation", "eslas_strategy", "eslas_amaf_ctf", "eslas_monitor"]:
     c = cpu(n)
     total += c
     print(f"    {n:18s} {c:7.2f} s  {1e6 * c / max(ticks, 1):7.0f} us/tick")

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # ctf.sh: the main job. Builds the node set in release and starts eslas_sim,
-# eslas_motivation, eslas_strategy and eslas_amaf as four ROS 2 processes over DDS, plus
+# eslas_motivation, eslas_strategy and eslas_amaf (the CTF task's AMAF node, binary
+# eslas_amaf_ctf of eslas_ctf: AMAF with the task's handcrafted skill set for --manual,
+# otherwise the generic eslas_amaf's learned skills) as four ROS 2 processes over DDS, plus
 # eslas_monitor (records every topic to MCAP, prints progress, writes results). The robot
 # learns Capture-The-Flag from scratch for N pushes.
 #
@@ -12,7 +14,8 @@
 #   --realtime    free-running at real time instead of lockstep (lockstep is the default
 #                 and runs as fast as the nodes answer)
 #   --isolated    run all processes in a private network namespace (loopback only)
-#   --manual      the paper's "manual" condition: AMAF serves the handcrafted skill set
+#   --manual      the paper's "manual" condition: AMAF serves the CTF task's handcrafted
+#                 skill set (eslas_ctf::handcrafted, parameters handcrafted.*)
 #   --out DIR     results folder (default results/ctf-<date>). A folder of an earlier
 #                 run holds its learned knowledge (state/): the nodes resume from it
 #   --fresh       learn from scratch in an existing --out: its state/ is deleted first
@@ -52,7 +55,7 @@ case "$seed" in ''|*[!0-9]*) echo "ctf.sh: --seed must be a whole number, got '$
 only_lo() { [ -z "$(ip -o link show 2>/dev/null | awk -F': ' '$2 != "lo" {print $2}')" ]; }
 build_all() {
   [ "$build" = 1 ] || return 0
-  cargo build --release -q -p eslas_sim -p eslas_motivation -p eslas_strategy -p eslas_amaf -p eslas_experiment --bins
+  cargo build --release -q -p eslas_sim -p eslas_motivation -p eslas_strategy -p eslas_ctf -p eslas_experiment --bins
 }
 if [ "$isolated" = 1 ] && ! only_lo; then
   # Build outside the namespace (crates may need the network), then re-run inside it.
@@ -73,7 +76,7 @@ fi
 only_lo || build_all
 export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
 [ -n "$bin" ] || bin="$root/target/release"
-for b in eslas_sim eslas_motivation eslas_strategy eslas_amaf eslas_monitor; do
+for b in eslas_sim eslas_motivation eslas_strategy eslas_amaf_ctf eslas_monitor; do
   [ -x "$bin/$b" ] || { echo "ctf.sh: $bin/$b is missing (build it, or drop --no-build)" >&2; exit 1; }
 done
 [ -n "$out" ] || out="results/ctf-$(date +%Y%m%d-%H%M%S)"
@@ -112,7 +115,7 @@ trap on_signal INT TERM
 "$bin/eslas_monitor" "${common[@]}" -p "pushes:=$pushes" -p "out_dir:=$out" -p "record:=$record" \
   -p "condition:=$condition" -p "seed:=$seed" 2> >(tee "$out/logs/monitor.log" >&2) &
 monitor=$!
-"$bin/eslas_amaf" "${common[@]}" -p "seed:=$((seed * 7919 + 2))" -p "skills:=$skills" \
+"$bin/eslas_amaf_ctf" "${common[@]}" -p "seed:=$((seed * 7919 + 2))" -p "skills:=$skills" \
   -p "persist_path:=$out/state/amaf.json" 2>"$out/logs/amaf.log" &
 pids+=($!)
 "$bin/eslas_strategy" "${common[@]}" -p "seed:=$((seed * 104729 + 1))" -p "train_offer:=$train_offer" \

@@ -36,7 +36,7 @@ while [ $# -gt 0 ]; do
     *) echo "results.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
-cargo build --release -q -p eslas_experiment -p eslas_amaf --bins
+cargo build --release -q -p eslas_experiment -p eslas_ctf --bins
 runs=()
 for c in $conditions; do
   e=$experiments p=$pushes

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 /// A control f_c (IV-E.1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Control {
-    /// "decrease": f_c(iv, av) = |av| (the CTF control of Sec. V).
+    /// "decrease": f_c(iv, av) = |av| (the control of the paper's Sec. V task).
     Decrease,
     /// "increase": f_c(iv, av) = 1 / (1 + |av|), inversely proportional to the magnitude,
     /// so minimising it increases |av| (IV-E.1, "inversely proportional").

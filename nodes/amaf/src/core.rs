@@ -248,7 +248,7 @@ impl AmafCore {
     }
 
     /// The running action's current step and step count, (0-based step, steps), or None
-    /// when no action runs (diagnostics: `examples/ctf_trace`).
+    /// when no action runs (diagnostics).
     pub fn running_step(&self) -> Option<(usize, usize)> {
         self.running.as_ref().map(|r| (r.step, r.steps.len()))
     }
@@ -405,7 +405,7 @@ impl AmafCore {
     }
 
     /// A training trial cut short by a skill command counts as a failed trial: it did not
-    /// reach its goal in the time it had. Dropped unlogged, a trial that never ends
+    /// succeed in the time it had. Dropped unlogged, a trial that never ends
     /// within the strategy's `train` commitment (a carry longer than `commit_max_s`)
     /// would never count: its list would stay "untried" (interest 2, `interest`) and
     /// take every training period while the lists it crowds out never mature.

@@ -1,6 +1,8 @@
-//! Fig. 16: the output chosen for "decrease the angle to the puck" on a grid of
-//! (angle, distance), rendered as two PNG heat maps (tangent and rotation speed;
-//! red -100 %, white 0, blue +100 %).
+//! Fig. 16: the output the ERROR MINIMIZER chooses for an action on a target (the paper's:
+//! "decrease the angle") on a grid of the target's (angle, distance), rendered as two PNG
+//! heat maps (tangent and rotation speed; red -100 %, white 0, blue +100 %). The command
+//! that draws it for a task's knowledge file is the task's (e.g. `eslas_amaf_fig16` of the
+//! CTF task).
 
 use plotters::prelude::*;
 use std::path::Path;

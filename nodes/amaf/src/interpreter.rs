@@ -223,7 +223,7 @@ impl RunningAction {
     /// current step acts on the target the previous step reached while referencing
     /// another one (a carry's "carry X to Y" after "reach X"), and the previous step's
     /// reference error is now above `carry_regress_factor` x its success threshold (the
-    /// robot lost the puck). The interpreter then goes back to the previous step.
+    /// robot lost what it carried). The interpreter then goes back to the previous step.
     fn carried_lost(&self, values: &BTreeMap<(String, String), f64>, cfg: &AmafConfig) -> bool {
         if cfg.carry_regress_factor <= 0.0 || self.carried_target().is_none() {
             return false;

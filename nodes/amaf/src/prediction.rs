@@ -15,7 +15,7 @@ use std::collections::BTreeMap;
 /// (wrapped for angles).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PredictionModel {
-    /// Id, e.g. `pm/puck0.angle/P=puck0.angle,puck0.distance/radial_basis`.
+    /// Id, e.g. `pm/obj0.angle/P=obj0.angle,obj0.distance/radial_basis`.
     pub id: String,
     /// P: the input properties.
     pub inputs: Vec<KeyId>,
@@ -228,9 +228,9 @@ fn fit_and_score_with<R: AsRef<[f64]>>(
         ridge: cfg.ridge,
         poly_degree: cfg.poly_degree,
     };
-    // Trimmed refit (`model_trim_mad` robust standard deviations): in CTF the samples left
-    // out are the contacts with a wall or the puck, which the perception does not show:
-    // the measured speed then differs from what the outputs command.
+    // Trimmed refit (`model_trim_mad` robust standard deviations): the samples left out are
+    // those of events the perception does not show (e.g. contacts with a wall or an
+    // object), where the measured motion differs from what the outputs command.
     let fits = fit(&fx, &fy, &p);
     let hx = &xs[n_fit..];
     let hy = &ys[n_fit..];

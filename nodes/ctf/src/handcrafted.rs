@@ -424,6 +424,28 @@ mod tests {
         assert_eq!(ids, [APPROACH_PUCK, PUSH_PUCK_TO_GOAL]);
     }
 
+    #[cfg(feature = "node")]
+    #[test]
+    fn the_node_runs_the_handcrafted_skills_for_skills_handcrafted_only() {
+        use eslas_amaf::node::TaskSkills;
+        let task = AmafSection::default();
+        let mut cfg = AmafConfig::default();
+        assert!(task.skill_set(&cfg).is_none(), "learned: AMAF's own");
+        cfg.skills = eslas_amaf::SkillSource::Handcrafted;
+        let skills = task.skill_set(&cfg).expect("the handcrafted skill set");
+        assert!(!skills.learns());
+        let k = Knowledge::default();
+        let ids: Vec<String> = skills
+            .definitions(&k, &cfg)
+            .into_iter()
+            .map(|d| d.id)
+            .collect();
+        assert_eq!(ids, [APPROACH_PUCK, PUSH_PUCK_TO_GOAL]);
+        // the generic core refuses what this crate supplies
+        assert!(eslas_amaf::AmafCore::new(cfg.clone()).is_err());
+        assert!(eslas_amaf::AmafCore::with_skill_set(cfg, skills).is_ok());
+    }
+
     #[test]
     fn handcrafted_parameters_are_read_and_checked() {
         let y = "eslas_amaf:\n  ros__parameters:\n    skills: handcrafted\n    handcrafted:\n      push_speed_mps: 0.4\n      stall_ticks: 50\n      goal_distance_m: 0.6\n";

@@ -35,7 +35,8 @@
 //! Speeds respect braking distances under the robot's acceleration bounds
 //! (`v <= sqrt(2 a d)`), so the robot stops where it means to. The arithmetic is that of the
 //! handcrafted controller the AMAF crate had (std's `f64` functions, in the same order), so
-//! the manual condition is reproduced bit for bit (tests/handcrafted_equivalence.rs).
+//! the manual condition ([`crate::handcrafted`]) is reproduced bit for bit
+//! (nodes/experiment/tests/manual_condition.rs pins its pushes).
 
 // eslas_sim::wrap_angle (libm::remainder) equals the handcrafted `%`-based wrap to the bit
 // on the arguments used here (differences of two atan2 values, in [-2 pi, 2 pi]): both

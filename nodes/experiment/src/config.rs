@@ -269,5 +269,21 @@ mod tests {
             unused_with("    explore_ticks:", "    explore_tick:"),
             ["eslas_amaf: parameter 'explore_tick' is not used"]
         );
+        assert_eq!(
+            unused_with("      stall_ticks:", "      stall_tick:"),
+            ["eslas_amaf: parameter 'handcrafted.stall_tick' is not used"]
+        );
+    }
+
+    #[test]
+    fn a_bad_handcrafted_parameter_stops_the_load() {
+        let e = error_with("      stall_ticks: 150", "      stall_ticks: 0");
+        assert!(
+            e.contains("eslas_amaf")
+                && e.contains("'handcrafted.stall_ticks'")
+                && e.contains(".yaml:")
+                && e.contains(">= 1"),
+            "{e}"
+        );
     }
 }

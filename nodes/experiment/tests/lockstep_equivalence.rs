@@ -1,6 +1,6 @@
 //! The main job's equivalence guarantee: for one seed, the four-process lockstep run over
-//! DDS (launch_scripts/ctf.sh: eslas_sim, eslas_motivation, eslas_strategy, eslas_amaf, and
-//! eslas_monitor recording the pushes) and the in-process composition of the same cores
+//! DDS (launch_scripts/ctf.sh: eslas_sim, eslas_motivation, eslas_strategy, eslas_amaf as
+//! eslas_ctf's binary eslas_amaf_ctf, and eslas_monitor recording the pushes) and the in-process composition of the same cores
 //! (eslas_experiment) give the same push times, to the bit.
 //!
 //! The DDS processes run in a private network namespace (ctf.sh --isolated, or the test
@@ -64,7 +64,7 @@ fn equivalence(condition: Condition) {
         "eslas_sim",
         "eslas_motivation",
         "eslas_strategy",
-        "eslas_amaf",
+        "eslas_amaf_ctf",
         "eslas_monitor",
     ] {
         assert!(

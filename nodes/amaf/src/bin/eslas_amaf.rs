@@ -12,7 +12,9 @@
 //! learning pass (model fitting) runs on a worker thread, so ticks go on being answered
 //! while it runs.
 //!
-//! Parameters: section `eslas_amaf` of `config/ctf.yaml` ([`eslas_amaf::AmafConfig`]).
+//! Parameters: section `eslas_amaf` of the parameter file (`--params-file`;
+//! [`eslas_amaf::AmafConfig`]). Skills: `learned` only; a task's handcrafted skill set runs
+//! in the task's binary (`AmafNode<Task>`, [`eslas_amaf::node::TaskSkills`]).
 //! A bad parameter stops the node at start-up (exit code 1) with an error naming it.
 //! Knowledge is restored from `persist_path` at start (a corrupt file is reported and left
 //! untouched, and persistence is then disabled), saved every `persist_interval_ticks` and

@@ -1,4 +1,7 @@
-//! `eslas_amaf_fig16`: Fig. 16 of the paper from a saved AMAF knowledge file.
+//! `eslas_amaf_fig16`: Fig. 16 of the paper from a saved AMAF knowledge file of the CTF
+//! task: the output AMAF's ERROR MINIMIZER chooses for "decrease the angle to the puck"
+//! (the defaults `--action decrease_angle --target puck0` are the CTF task's; the grid
+//! and the rendering are eslas_amaf's [`eslas_amaf::fig16`]).
 //!
 //! ```text
 //! eslas_amaf_fig16 --state <knowledge.json> [--config config/ctf.yaml] [--target puck0]
@@ -15,11 +18,16 @@ use std::process::ExitCode;
 
 use eslas_amaf::{fig16, AmafConfig, AmafCore};
 
+/// The CTF task's target of Fig. 16: the puck.
+const TARGET: &str = eslas_ctf::handcrafted::PUCK;
+/// The action of Fig. 16: "decrease the angle" to the target.
+const ACTION: &str = "decrease_angle";
+
 fn main() -> ExitCode {
     let mut state: Option<PathBuf> = None;
     let mut config: Option<PathBuf> = None;
-    let mut target = "puck0".to_string();
-    let mut action = "decrease_angle".to_string();
+    let mut target = TARGET.to_string();
+    let mut action = ACTION.to_string();
     let mut out_dir = PathBuf::from(".");
     let mut budget: u64 = 4000;
     let mut horizon: Option<usize> = None;
