@@ -146,8 +146,10 @@ eslas_amaf:
     handcrafted:
       reach_distance_m: 0.6   # approach_puck succeeds within this distance, m
       goal_distance_m: 0.5    # push_puck_to_goal succeeds at the goal's radius (or on the respawn jump), m
-      push_speed_mps: 0.5     # tangent speed while pushing, m/s (the oracle pushes at 0.35)
-      stall_ticks: 150        # FAILURE after 15 s without 0.1 m of progress
+      tuning:
+        push_speed_mps: 0.5   # tangent speed while pushing, m/s (the oracle pushes at 0.35)
+      stall:                  # off: never give up
+        ticks: 150            # FAILURE after 15 s without stall.progress_m (0.1 m) of progress
     persist_path: ""
     persist_interval_ticks: 3000
 

@@ -14,8 +14,8 @@
 //!   the puck is within [`HandcraftedConfig::goal_distance_m`] of the goal.
 //!
 //! Both report FAILURE (and stop the robot) when their progress measure has not improved by
-//! [`HandcraftedConfig::progress_m`] for [`HandcraftedConfig::stall_ticks`], or when a
-//! target is not perceived, so the strategy layer chooses again.
+//! [`StallDetection::progress_m`] for [`StallDetection::ticks`] ([`HandcraftedConfig::stall`]),
+//! or when a target is not perceived, so the strategy layer chooses again.
 //!
 //! The settings are the `handcrafted.*` parameters of the `eslas_amaf` section
 //! ([`AmafSection`]; `config/ctf.yaml`).
@@ -42,7 +42,8 @@ pub const PUCK: &str = "puck0";
 pub const GOAL: &str = "goal";
 
 /// The handcrafted skills' settings: parameters `handcrafted.*` of the `eslas_amaf`
-/// section. Lengths in m, angles in rad, speeds in m/s and rad/s.
+/// section (`handcrafted.reach_distance_m`, `handcrafted.tuning.push_speed_mps`,
+/// `handcrafted.stall.ticks`, ...). Lengths in m, angles in rad, speeds in m/s and rad/s.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct HandcraftedConfig {
@@ -52,46 +53,19 @@ pub struct HandcraftedConfig {
     pub goal_distance_m: f64,
     /// Puck radius + half the robot's length: centre distance at contact, m.
     pub contact_distance_m: f64,
-    /// Gap between the robot front and the puck at the behind point B, m.
-    pub behind_gap_m: f64,
     /// Clearance from the puck centre of the straight way to B (puck radius + half robot
     /// width + margin), m.
     pub clearance_m: f64,
-    /// Radius of the orbit round the puck, m.
-    pub orbit_radius_m: f64,
-    /// Angular step of the orbit waypoints, rad.
-    pub orbit_step_rad: f64,
-    /// Distance to B that counts as arrived, m.
-    pub arrive_tolerance_m: f64,
-    /// Heading error to the puck-goal line at which pushing starts, rad.
-    pub align_tolerance_rad: f64,
-    /// Tangent speed while pushing, m/s.
-    pub push_speed_mps: f64,
-    /// How far inside the puck the pushing target lies, m.
-    pub push_depth_m: f64,
-    /// Offset from the puck-goal line at which pushing stops, m.
-    pub push_max_lateral_m: f64,
-    /// Bearing of the puck at which pushing stops, rad.
-    pub push_max_bearing_rad: f64,
-    /// Proportional gain of the rotation controller, 1/s.
-    pub turn_gain: f64,
-    /// The robot's speed at tangent effort 100 %, m/s.
-    pub max_speed_mps: f64,
-    /// The robot's turn rate at rotation effort 100 %, rad/s.
-    pub max_turn_rate_radps: f64,
-    /// The robot's acceleration bound (braking distances), m/s^2.
-    pub max_accel_mps2: f64,
-    /// The robot's turn acceleration bound, rad/s^2.
-    pub max_turn_accel_radps2: f64,
-    /// Within this distance of B, a robot blocked on its way counts as arrived (B in a
-    /// wall), m.
-    pub blocked_arrive_m: f64,
-    /// Ticks without 2 cm headway toward the waypoint that count as blocked.
-    pub blocked_ticks: u64,
-    /// Improvement of the smoothed progress measure that counts as progress, m.
-    pub progress_m: f64,
-    /// Ticks without progress after which a handcrafted skill reports FAILURE.
-    pub stall_ticks: u64,
+    /// The push scheme's tuning (`handcrafted.tuning.*`).
+    pub tuning: PushTuning,
+    /// The robot's limits, the designer's knowledge (`handcrafted.limits.*`).
+    pub limits: RobotLimits,
+    /// Blocked-waypoint detection, the stand-in for the walls, which are not perceived
+    /// (`handcrafted.blocked.*`; `off`: never blocked).
+    pub blocked: Option<BlockedDetection>,
+    /// Giving up without progress (`handcrafted.stall.*`; `off`: a skill never reports
+    /// FAILURE while its targets are perceived).
+    pub stall: Option<StallDetection>,
 }
 
 impl Default for HandcraftedConfig {
@@ -100,25 +74,11 @@ impl Default for HandcraftedConfig {
             reach_distance_m: 0.6,
             goal_distance_m: 0.5,
             contact_distance_m: 0.37,
-            behind_gap_m: 0.2,
             clearance_m: 0.44,
-            orbit_radius_m: 0.7,
-            orbit_step_rad: std::f64::consts::FRAC_PI_4,
-            arrive_tolerance_m: 0.08,
-            align_tolerance_rad: 10f64.to_radians(),
-            push_speed_mps: 0.5,
-            push_depth_m: 0.06,
-            push_max_lateral_m: 0.15,
-            push_max_bearing_rad: 30f64.to_radians(),
-            turn_gain: 2.5,
-            max_speed_mps: 0.5,
-            max_turn_rate_radps: std::f64::consts::FRAC_PI_2,
-            max_accel_mps2: 0.5,
-            max_turn_accel_radps2: std::f64::consts::FRAC_PI_2,
-            blocked_arrive_m: 0.45,
-            blocked_ticks: 15,
-            progress_m: 0.1,
-            stall_ticks: 150,
+            tuning: PushTuning::default(),
+            limits: RobotLimits::default(),
+            blocked: Some(BlockedDetection::default()),
+            stall: Some(StallDetection::default()),
         }
     }
 }
@@ -126,30 +86,38 @@ impl Default for HandcraftedConfig {
 impl HandcraftedConfig {
     /// Every length, angle, speed and gain must be finite and positive, the tick counts
     /// at least 1. The name in the [`Violation`] is relative to the section
-    /// (`handcrafted.stall_ticks`).
+    /// (`handcrafted.stall.ticks`).
     pub fn validate(&self) -> Result<(), Violation> {
-        let positive = [
+        let (t, l) = (&self.tuning, &self.limits);
+        let mut positive = vec![
             ("reach_distance_m", self.reach_distance_m),
             ("goal_distance_m", self.goal_distance_m),
             ("contact_distance_m", self.contact_distance_m),
-            ("behind_gap_m", self.behind_gap_m),
             ("clearance_m", self.clearance_m),
-            ("orbit_radius_m", self.orbit_radius_m),
-            ("orbit_step_rad", self.orbit_step_rad),
-            ("arrive_tolerance_m", self.arrive_tolerance_m),
-            ("align_tolerance_rad", self.align_tolerance_rad),
-            ("push_speed_mps", self.push_speed_mps),
-            ("push_depth_m", self.push_depth_m),
-            ("push_max_lateral_m", self.push_max_lateral_m),
-            ("push_max_bearing_rad", self.push_max_bearing_rad),
-            ("turn_gain", self.turn_gain),
-            ("max_speed_mps", self.max_speed_mps),
-            ("max_turn_rate_radps", self.max_turn_rate_radps),
-            ("max_accel_mps2", self.max_accel_mps2),
-            ("max_turn_accel_radps2", self.max_turn_accel_radps2),
-            ("blocked_arrive_m", self.blocked_arrive_m),
-            ("progress_m", self.progress_m),
+            ("tuning.behind_gap_m", t.behind_gap_m),
+            ("tuning.orbit_radius_m", t.orbit_radius_m),
+            ("tuning.orbit_step_rad", t.orbit_step_rad),
+            ("tuning.arrive_tolerance_m", t.arrive_tolerance_m),
+            ("tuning.align_tolerance_rad", t.align_tolerance_rad),
+            ("tuning.push_speed_mps", t.push_speed_mps),
+            ("tuning.push_depth_m", t.push_depth_m),
+            ("tuning.push_max_lateral_m", t.push_max_lateral_m),
+            ("tuning.push_max_bearing_rad", t.push_max_bearing_rad),
+            ("tuning.turn_gain", t.turn_gain),
+            ("limits.max_speed_mps", l.max_speed_mps),
+            ("limits.max_turn_rate_radps", l.max_turn_rate_radps),
+            ("limits.max_accel_mps2", l.max_accel_mps2),
+            ("limits.max_turn_accel_radps2", l.max_turn_accel_radps2),
         ];
+        let mut ticks = Vec::new();
+        if let Some(b) = &self.blocked {
+            positive.push(("blocked.arrive_m", b.arrive_m));
+            ticks.push(("blocked.ticks", b.ticks));
+        }
+        if let Some(st) = &self.stall {
+            positive.push(("stall.progress_m", st.progress_m));
+            ticks.push(("stall.ticks", st.ticks));
+        }
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Violation::new(
@@ -159,10 +127,7 @@ impl HandcraftedConfig {
                 ));
             }
         }
-        for (name, v) in [
-            ("blocked_ticks", self.blocked_ticks),
-            ("stall_ticks", self.stall_ticks),
-        ] {
+        for (name, v) in ticks {
             if v < 1 {
                 return Err(Violation::new(
                     format!("handcrafted.{name}"),
@@ -174,40 +139,18 @@ impl HandcraftedConfig {
         Ok(())
     }
 
-    /// The push controller's parameters: these settings, with blocked-waypoint and stall
-    /// detection on (the walls are not perceived).
+    /// The push controller's parameters: these settings, without walls (they are not
+    /// perceived).
     pub fn push_params(&self) -> PushParams {
         PushParams {
             reach_distance_m: self.reach_distance_m,
             goal_distance_m: self.goal_distance_m,
             contact_distance_m: self.contact_distance_m,
             clearance_m: self.clearance_m,
-            tuning: PushTuning {
-                behind_gap_m: self.behind_gap_m,
-                orbit_radius_m: self.orbit_radius_m,
-                orbit_step_rad: self.orbit_step_rad,
-                arrive_tolerance_m: self.arrive_tolerance_m,
-                align_tolerance_rad: self.align_tolerance_rad,
-                push_speed_mps: self.push_speed_mps,
-                push_depth_m: self.push_depth_m,
-                push_max_lateral_m: self.push_max_lateral_m,
-                push_max_bearing_rad: self.push_max_bearing_rad,
-                turn_gain: self.turn_gain,
-            },
-            limits: RobotLimits {
-                max_speed_mps: self.max_speed_mps,
-                max_turn_rate_radps: self.max_turn_rate_radps,
-                max_accel_mps2: self.max_accel_mps2,
-                max_turn_accel_radps2: self.max_turn_accel_radps2,
-            },
-            blocked: Some(BlockedDetection {
-                arrive_m: self.blocked_arrive_m,
-                ticks: self.blocked_ticks,
-            }),
-            stall: Some(StallDetection {
-                progress_m: self.progress_m,
-                ticks: self.stall_ticks,
-            }),
+            tuning: self.tuning,
+            limits: self.limits,
+            blocked: self.blocked,
+            stall: self.stall,
         }
     }
 }
@@ -448,23 +391,29 @@ mod tests {
 
     #[test]
     fn handcrafted_parameters_are_read_and_checked() {
-        let y = "eslas_amaf:\n  ros__parameters:\n    skills: handcrafted\n    handcrafted:\n      push_speed_mps: 0.4\n      stall_ticks: 50\n      goal_distance_m: 0.6\n";
+        let y = "eslas_amaf:\n  ros__parameters:\n    skills: handcrafted\n    handcrafted:\n      tuning:\n        push_speed_mps: 0.4\n      stall:\n        ticks: 50\n      goal_distance_m: 0.6\n      blocked: off\n";
         let p = Parameters::from_yaml_str("t.yaml", y, "/eslas_amaf").unwrap();
         let s = AmafSection::load(&p).unwrap();
-        assert_eq!(s.handcrafted.push_speed_mps, 0.4);
-        assert_eq!(s.handcrafted.stall_ticks, 50);
+        let d = HandcraftedConfig::default();
+        assert_eq!(s.handcrafted.tuning.push_speed_mps, 0.4);
+        assert_eq!(s.handcrafted.tuning.turn_gain, d.tuning.turn_gain);
+        let stall = s.handcrafted.stall.expect("stall on");
+        assert_eq!(stall.ticks, 50);
+        assert_eq!(stall.progress_m, 0.1);
+        assert_eq!(s.handcrafted.blocked, None);
         assert_eq!(s.handcrafted.goal_distance_m, 0.6);
-        assert_eq!(
-            s.handcrafted.reach_distance_m,
-            HandcraftedConfig::default().reach_distance_m
-        );
+        assert_eq!(s.handcrafted.reach_distance_m, d.reach_distance_m);
+        assert_eq!(s.handcrafted.limits, d.limits);
         // AMAF's own names stay unread
         assert_eq!(p.unused(), ["skills"]);
         for (bad, name) in [
-            ("stall_ticks: 0", "handcrafted.stall_ticks"),
-            ("push_speed_mps: -1.0", "handcrafted.push_speed_mps"),
+            ("stall.ticks: 0", "handcrafted.stall.ticks"),
+            (
+                "tuning.push_speed_mps: -1.0",
+                "handcrafted.tuning.push_speed_mps",
+            ),
             ("contact_distance_m: 0.0", "handcrafted.contact_distance_m"),
-            ("turn_gain: fast", "handcrafted.turn_gain"),
+            ("tuning.turn_gain: fast", "handcrafted.tuning.turn_gain"),
         ] {
             let y = format!("eslas_amaf:\n  ros__parameters:\n    handcrafted:\n      {bad}\n");
             let p = Parameters::from_yaml_str("t.yaml", &y, "/eslas_amaf").unwrap();

@@ -42,11 +42,63 @@
 // on the arguments used here (differences of two atan2 values, in [-2 pi, 2 pi]): both
 // reduce exactly, and the one-turn correction is exact there (Sterbenz).
 use eslas_sim::{wrap_angle, Pose2D};
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+
+// The defaults of the settings' structs are those of the handcrafted skills of the manual
+// condition (`handcrafted.*` parameters, [`crate::handcrafted::HandcraftedConfig`]): the
+// simulated Pioneer's limits and the tuning the manual condition was measured with.
+
+impl Default for RobotLimits {
+    fn default() -> Self {
+        Self {
+            max_speed_mps: 0.5,
+            max_turn_rate_radps: std::f64::consts::FRAC_PI_2,
+            max_accel_mps2: 0.5,
+            max_turn_accel_radps2: std::f64::consts::FRAC_PI_2,
+        }
+    }
+}
+
+impl Default for StallDetection {
+    fn default() -> Self {
+        Self {
+            progress_m: 0.1,
+            ticks: 150,
+        }
+    }
+}
+
+impl Default for BlockedDetection {
+    fn default() -> Self {
+        Self {
+            arrive_m: 0.45,
+            ticks: 15,
+        }
+    }
+}
+
+impl Default for PushTuning {
+    fn default() -> Self {
+        Self {
+            behind_gap_m: 0.2,
+            orbit_radius_m: 0.7,
+            orbit_step_rad: std::f64::consts::FRAC_PI_4,
+            arrive_tolerance_m: 0.08,
+            align_tolerance_rad: 10f64.to_radians(),
+            push_speed_mps: 0.5,
+            push_depth_m: 0.06,
+            push_max_lateral_m: 0.15,
+            push_max_bearing_rad: 30f64.to_radians(),
+            turn_gain: 2.5,
+        }
+    }
+}
 
 /// The robot's motion limits the controller respects (the designer's knowledge of the
 /// robot; the world's `max_*` bounds when it is the simulated Pioneer).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct RobotLimits {
     /// Tangent speed at 100 % effort, m/s.
     pub max_speed_mps: f64,
@@ -59,7 +111,8 @@ pub struct RobotLimits {
 }
 
 /// When a skill gives up: no progress of its smoothed progress measure.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct StallDetection {
     /// Improvement of the progress measure that counts as progress, m.
     pub progress_m: f64,
@@ -69,7 +122,8 @@ pub struct StallDetection {
 
 /// Blocked-waypoint detection, the stand-in for wall knowledge when the walls are not
 /// perceived.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct BlockedDetection {
     /// Within this distance of B, a blocked robot counts as arrived at B, m.
     pub arrive_m: f64,
@@ -79,7 +133,8 @@ pub struct BlockedDetection {
 
 /// The tuning of the push scheme itself (the behind point, the orbit, alignment, pushing,
 /// the turn gain), shared by every user; [`PushParams`] adds the sizes and detections.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct PushTuning {
     /// Gap between the robot front and the puck at the behind point B, m.
     pub behind_gap_m: f64,

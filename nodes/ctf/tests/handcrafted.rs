@@ -154,7 +154,8 @@ fn a_puck_near_a_corner_is_delivered() {
 fn a_puck_stuck_in_a_corner_reports_failure() {
     let mut amaf = handcrafted(1);
     let mut world = placed(1, (-2.84, -2.84), (0.0, -1.0, 3.0));
-    let stall_s = eslas_ctf::handcrafted::HandcraftedConfig::default().stall_ticks as f64 * 0.1;
+    let stall = eslas_ctf::handcrafted::HandcraftedConfig::default().stall;
+    let stall_s = stall.expect("stall detection on").ticks as f64 * 0.1;
     let mut failed_at = None;
     for k in 0..1200u64 {
         let p = world.perception();

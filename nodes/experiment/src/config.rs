@@ -270,17 +270,17 @@ mod tests {
             ["eslas_amaf: parameter 'explore_tick' is not used"]
         );
         assert_eq!(
-            unused_with("      stall_ticks:", "      stall_tick:"),
-            ["eslas_amaf: parameter 'handcrafted.stall_tick' is not used"]
+            unused_with("        ticks: 150", "        tick: 150"),
+            ["eslas_amaf: parameter 'handcrafted.stall.tick' is not used"]
         );
     }
 
     #[test]
     fn a_bad_handcrafted_parameter_stops_the_load() {
-        let e = error_with("      stall_ticks: 150", "      stall_ticks: 0");
+        let e = error_with("        ticks: 150", "        ticks: 0");
         assert!(
             e.contains("eslas_amaf")
-                && e.contains("'handcrafted.stall_ticks'")
+                && e.contains("'handcrafted.stall.ticks'")
                 && e.contains(".yaml:")
                 && e.contains(">= 1"),
             "{e}"
