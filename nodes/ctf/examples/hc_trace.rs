@@ -43,7 +43,7 @@ fn main() {
             yaw_rad: a[4],
         })
         .expect("robot");
-    let mut c = PushController::new(HandcraftedConfig::default().push_params());
+    let mut c = PushController::new(HandcraftedConfig::default());
     for k in 0..ticks {
         let p = world.perception();
         let polar = |o: &str| Polar {

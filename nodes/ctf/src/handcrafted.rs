@@ -9,27 +9,23 @@
 //! designer's knowledge.
 //!
 //! - [`APPROACH_PUCK`] (1 target: the puck): [`PushController::approach`]; success when its
-//!   distance is below [`HandcraftedConfig::reach_distance_m`].
+//!   distance is below [`PushParams::reach_distance_m`].
 //! - [`PUSH_PUCK_TO_GOAL`] (2 targets: puck, goal): [`PushController::push`]; success when
-//!   the puck is within [`HandcraftedConfig::goal_distance_m`] of the goal.
+//!   the puck is within [`PushParams::goal_distance_m`] of the goal.
 //!
 //! Both report FAILURE (and stop the robot) when their progress measure has not improved by
-//! [`StallDetection::progress_m`] for [`StallDetection::ticks`] ([`HandcraftedConfig::stall`]),
+//! `stall.progress_m` for `stall.ticks` ([`crate::push::StallDetection`]),
 //! or when a target is not perceived, so the strategy layer chooses again.
 //!
 //! The settings are the `handcrafted.*` parameters of the `eslas_amaf` section
 //! ([`AmafSection`]; `config/ctf.yaml`).
 
-use crate::push::{
-    BlockedDetection, ControlOutput, Outcome, Polar, PushController, PushParams, PushTuning,
-    RobotLimits, StallDetection,
-};
+use crate::push::{ControlOutput, Outcome, Polar, PushController, PushParams};
 use eslas_amaf::action::{ActionDef, CoefficientFn, RefDef, Shape, StepDef, WeightedDef};
 use eslas_amaf::command::{training_status, Assignment};
 use eslas_amaf::control::Control;
 use eslas_amaf::{AmafConfig, Knowledge, SkillContext, SkillSet};
 use eslas_msgs::{SkillDefinition, SkillStatus};
-use eslas_runtime::config::Violation;
 use serde::{Deserialize, Serialize};
 
 /// Id of the approach skill.
@@ -41,119 +37,11 @@ pub const PUCK: &str = "puck0";
 /// The goal object the push skill's definition names.
 pub const GOAL: &str = "goal";
 
-/// The handcrafted skills' settings: parameters `handcrafted.*` of the `eslas_amaf`
-/// section (`handcrafted.reach_distance_m`, `handcrafted.tuning.push_speed_mps`,
-/// `handcrafted.stall.ticks`, ...). Lengths in m, angles in rad, speeds in m/s and rad/s.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct HandcraftedConfig {
-    /// Distance to the puck that counts as reached, m.
-    pub reach_distance_m: f64,
-    /// Puck-to-goal distance that counts as delivered (the goal's radius), m.
-    pub goal_distance_m: f64,
-    /// Puck radius + half the robot's length: centre distance at contact, m.
-    pub contact_distance_m: f64,
-    /// Clearance from the puck centre of the straight way to B (puck radius + half robot
-    /// width + margin), m.
-    pub clearance_m: f64,
-    /// The push scheme's tuning (`handcrafted.tuning.*`).
-    pub tuning: PushTuning,
-    /// The robot's limits, the designer's knowledge (`handcrafted.limits.*`).
-    pub limits: RobotLimits,
-    /// Blocked-waypoint detection, the stand-in for the walls, which are not perceived
-    /// (`handcrafted.blocked.*`; `off`: never blocked).
-    pub blocked: Option<BlockedDetection>,
-    /// Giving up without progress (`handcrafted.stall.*`; `off`: a skill never reports
-    /// FAILURE while its targets are perceived).
-    pub stall: Option<StallDetection>,
-}
-
-impl Default for HandcraftedConfig {
-    fn default() -> Self {
-        Self {
-            reach_distance_m: 0.6,
-            goal_distance_m: 0.5,
-            contact_distance_m: 0.37,
-            clearance_m: 0.44,
-            tuning: PushTuning::default(),
-            limits: RobotLimits::default(),
-            blocked: Some(BlockedDetection::default()),
-            stall: Some(StallDetection::default()),
-        }
-    }
-}
-
-impl HandcraftedConfig {
-    /// Every length, angle, speed and gain must be finite and positive, the tick counts
-    /// at least 1. The name in the [`Violation`] is relative to the section
-    /// (`handcrafted.stall.ticks`).
-    pub fn validate(&self) -> Result<(), Violation> {
-        let (t, l) = (&self.tuning, &self.limits);
-        let mut positive = vec![
-            ("reach_distance_m", self.reach_distance_m),
-            ("goal_distance_m", self.goal_distance_m),
-            ("contact_distance_m", self.contact_distance_m),
-            ("clearance_m", self.clearance_m),
-            ("tuning.behind_gap_m", t.behind_gap_m),
-            ("tuning.orbit_radius_m", t.orbit_radius_m),
-            ("tuning.orbit_step_rad", t.orbit_step_rad),
-            ("tuning.arrive_tolerance_m", t.arrive_tolerance_m),
-            ("tuning.align_tolerance_rad", t.align_tolerance_rad),
-            ("tuning.push_speed_mps", t.push_speed_mps),
-            ("tuning.push_depth_m", t.push_depth_m),
-            ("tuning.push_max_lateral_m", t.push_max_lateral_m),
-            ("tuning.push_max_bearing_rad", t.push_max_bearing_rad),
-            ("tuning.turn_gain", t.turn_gain),
-            ("limits.max_speed_mps", l.max_speed_mps),
-            ("limits.max_turn_rate_radps", l.max_turn_rate_radps),
-            ("limits.max_accel_mps2", l.max_accel_mps2),
-            ("limits.max_turn_accel_radps2", l.max_turn_accel_radps2),
-        ];
-        let mut ticks = Vec::new();
-        if let Some(b) = &self.blocked {
-            positive.push(("blocked.arrive_m", b.arrive_m));
-            ticks.push(("blocked.ticks", b.ticks));
-        }
-        if let Some(st) = &self.stall {
-            positive.push(("stall.progress_m", st.progress_m));
-            ticks.push(("stall.ticks", st.ticks));
-        }
-        for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Violation::new(
-                    format!("handcrafted.{name}"),
-                    v,
-                    "a finite number > 0",
-                ));
-            }
-        }
-        for (name, v) in ticks {
-            if v < 1 {
-                return Err(Violation::new(
-                    format!("handcrafted.{name}"),
-                    v,
-                    "an integer >= 1",
-                ));
-            }
-        }
-        Ok(())
-    }
-
-    /// The push controller's parameters: these settings, without walls (they are not
-    /// perceived).
-    pub fn push_params(&self) -> PushParams {
-        PushParams {
-            reach_distance_m: self.reach_distance_m,
-            goal_distance_m: self.goal_distance_m,
-            contact_distance_m: self.contact_distance_m,
-            clearance_m: self.clearance_m,
-            tuning: self.tuning,
-            limits: self.limits,
-            blocked: self.blocked,
-            stall: self.stall,
-        }
-    }
-}
+/// The handcrafted skills' settings are the push controller's parameters, read as the
+/// parameters `handcrafted.*` of the `eslas_amaf` section (`handcrafted.reach_distance_m`,
+/// `handcrafted.tuning.push_speed_mps`, `handcrafted.stall.ticks`, `handcrafted.blocked:
+/// off`, ...); the default ([`PushParams::default`]) is the manual condition's.
+pub type HandcraftedConfig = PushParams;
 
 /// What eslas_ctf reads of the `eslas_amaf` section: `handcrafted.*` (every other name is
 /// AMAF's own configuration).
@@ -171,9 +59,10 @@ impl AmafSection {
         params: &eslas_runtime::Parameters,
     ) -> Result<Self, eslas_runtime::config::ConfigError> {
         let s: Self = eslas_runtime::config::load(params)?;
-        s.handcrafted
-            .validate()
-            .map_err(|v| eslas_runtime::config::locate(params, v))?;
+        s.handcrafted.validate().map_err(|mut v| {
+            v.name = format!("handcrafted.{}", v.name);
+            eslas_runtime::config::locate(params, v)
+        })?;
         Ok(s)
     }
 }
@@ -260,7 +149,7 @@ impl HandcraftedSkills {
     pub fn new(config: &HandcraftedConfig) -> Self {
         Self {
             config: *config,
-            controller: PushController::new(config.push_params()),
+            controller: PushController::new(*config),
             status: SkillStatus::STARTING,
             start_tick: 0,
         }

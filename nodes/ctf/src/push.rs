@@ -41,6 +41,7 @@
 // eslas_sim::wrap_angle (libm::remainder) equals the handcrafted `%`-based wrap to the bit
 // on the arguments used here (differences of two atan2 values, in [-2 pi, 2 pi]): both
 // reduce exactly, and the one-turn correction is exact there (Sterbenz).
+use eslas_runtime::config::Violation;
 use eslas_sim::{wrap_angle, Pose2D};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -75,6 +76,69 @@ impl Default for BlockedDetection {
             arrive_m: 0.45,
             ticks: 15,
         }
+    }
+}
+
+impl Default for PushParams {
+    fn default() -> Self {
+        Self {
+            reach_distance_m: 0.6,
+            goal_distance_m: 0.5,
+            contact_distance_m: 0.37,
+            clearance_m: 0.44,
+            tuning: PushTuning::default(),
+            limits: RobotLimits::default(),
+            blocked: Some(BlockedDetection::default()),
+            stall: Some(StallDetection::default()),
+        }
+    }
+}
+
+impl PushParams {
+    /// Every length, angle, speed and gain must be finite and positive, the tick counts
+    /// at least 1. The name in the [`Violation`] is the field's, dotted
+    /// (`stall.ticks`).
+    pub fn validate(&self) -> Result<(), Violation> {
+        let (t, l) = (&self.tuning, &self.limits);
+        let mut positive = vec![
+            ("reach_distance_m", self.reach_distance_m),
+            ("goal_distance_m", self.goal_distance_m),
+            ("contact_distance_m", self.contact_distance_m),
+            ("clearance_m", self.clearance_m),
+            ("tuning.behind_gap_m", t.behind_gap_m),
+            ("tuning.orbit_radius_m", t.orbit_radius_m),
+            ("tuning.orbit_step_rad", t.orbit_step_rad),
+            ("tuning.arrive_tolerance_m", t.arrive_tolerance_m),
+            ("tuning.align_tolerance_rad", t.align_tolerance_rad),
+            ("tuning.push_speed_mps", t.push_speed_mps),
+            ("tuning.push_depth_m", t.push_depth_m),
+            ("tuning.push_max_lateral_m", t.push_max_lateral_m),
+            ("tuning.push_max_bearing_rad", t.push_max_bearing_rad),
+            ("tuning.turn_gain", t.turn_gain),
+            ("limits.max_speed_mps", l.max_speed_mps),
+            ("limits.max_turn_rate_radps", l.max_turn_rate_radps),
+            ("limits.max_accel_mps2", l.max_accel_mps2),
+            ("limits.max_turn_accel_radps2", l.max_turn_accel_radps2),
+        ];
+        let mut ticks = Vec::new();
+        if let Some(b) = &self.blocked {
+            positive.push(("blocked.arrive_m", b.arrive_m));
+            ticks.push(("blocked.ticks", b.ticks));
+        }
+        if let Some(st) = &self.stall {
+            positive.push(("stall.progress_m", st.progress_m));
+            ticks.push(("stall.ticks", st.ticks));
+        }
+        if let Some((name, v)) = positive
+            .into_iter()
+            .find(|(_, v)| !(v.is_finite() && *v > 0.0))
+        {
+            return Err(Violation::new(name, v, "a finite number > 0"));
+        }
+        if let Some((name, v)) = ticks.into_iter().find(|(_, v)| *v < 1) {
+            return Err(Violation::new(name, v, "an integer >= 1"));
+        }
+        Ok(())
     }
 }
 
@@ -159,8 +223,12 @@ pub struct PushTuning {
 }
 
 /// Everything the push controller is configured with: success distances, sizes, the
-/// scheme's tuning, the robot's limits and the optional detections.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// scheme's tuning, the robot's limits and the optional detections. The default is the
+/// handcrafted skills' configuration ([`crate::handcrafted::HandcraftedConfig`], the
+/// `handcrafted.*` parameters): perception only, so no walls, blocked-waypoint and stall
+/// detection on.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct PushParams {
     /// `approach` succeeds when the puck is nearer than this, m.
     pub reach_distance_m: f64,
@@ -679,40 +747,9 @@ fn segment_point_distance(ax: f64, ay: f64, bx: f64, by: f64, px: f64, py: f64) 
 mod tests {
     use super::*;
 
-    /// The manual condition's tuning (AMAF's handcrafted defaults).
+    /// The manual condition's tuning (the handcrafted skills' defaults).
     fn params() -> PushParams {
-        PushParams {
-            reach_distance_m: 0.6,
-            goal_distance_m: 0.5,
-            contact_distance_m: 0.37,
-            clearance_m: 0.44,
-            tuning: PushTuning {
-                behind_gap_m: 0.2,
-                orbit_radius_m: 0.7,
-                orbit_step_rad: std::f64::consts::FRAC_PI_4,
-                arrive_tolerance_m: 0.08,
-                align_tolerance_rad: 10f64.to_radians(),
-                push_speed_mps: 0.5,
-                push_depth_m: 0.06,
-                push_max_lateral_m: 0.15,
-                push_max_bearing_rad: 30f64.to_radians(),
-                turn_gain: 2.5,
-            },
-            limits: RobotLimits {
-                max_speed_mps: 0.5,
-                max_turn_rate_radps: std::f64::consts::FRAC_PI_2,
-                max_accel_mps2: 0.5,
-                max_turn_accel_radps2: std::f64::consts::FRAC_PI_2,
-            },
-            blocked: Some(BlockedDetection {
-                arrive_m: 0.45,
-                ticks: 15,
-            }),
-            stall: Some(StallDetection {
-                progress_m: 0.1,
-                ticks: 150,
-            }),
-        }
+        PushParams::default()
     }
 
     fn at(angle_rad: f64, distance_m: f64) -> Polar {
