@@ -163,11 +163,15 @@ eslas_amaf:
         then: fail               # ... fails at once (step_back | restart | fail); off = it keeps carrying
       carry_consumed:
         jump: 0.3                # a last carry step succeeds when the carried target's distance jumps > 0.3 m in a tick (a delivered puck respawns)
-    # handcrafted skill set (skills: handcrafted)
-    handcrafted_reach_distance_m: 0.6   # approach_puck succeeds within this distance, m
-    handcrafted_goal_distance_m: 0.5    # push_puck_to_goal succeeds at the goal's radius (or on the respawn jump), m
-    handcrafted_push_speed_mps: 0.5     # tangent speed while pushing, m/s
-    handcrafted_stall_ticks: 150        # FAILURE after 150 ticks (15 s) without 0.1 m of progress
+    # handcrafted skill set of the CTF task (skills: handcrafted; binary eslas_amaf_ctf;
+    # nodes/ctf/README.md, eslas_ctf::handcrafted::HandcraftedConfig)
+    handcrafted:
+      reach_distance_m: 0.6   # approach_puck succeeds within this distance, m
+      goal_distance_m: 0.5    # push_puck_to_goal succeeds at the goal's radius (or on the respawn jump), m
+      tuning:
+        push_speed_mps: 0.5   # tangent speed while pushing, m/s
+      stall:                  # off: never give up
+        ticks: 150            # FAILURE after 15 s without stall.progress_m (0.1 m) of progress
     persistence:
       path: off                  # knowledge file (ctf.sh sets one); off = none
       interval_ticks: 3000       # also saved every 3000 ticks (5 min); off = only on shutdown

@@ -52,6 +52,14 @@ pub enum AmafError {
     /// Unknown action or target for a diagnostic query.
     #[error("amaf: {0}")]
     Query(String),
+    /// `skills: handcrafted` without a skill set: AMAF has no handcrafted skills of its
+    /// own, the task supplies them ([`AmafCore::with_skill_set`]).
+    #[error(
+        "amaf: parameter 'skills' is 'handcrafted', but no handcrafted skill set was given: \
+         the task must supply its skill set (AmafCore::with_skill_set, or the task's AMAF \
+         node binary); the generic core and node serve 'skills: learned' only"
+    )]
+    NoSkillSet,
 }
 
 /// One tick's output of the core.
@@ -153,10 +161,11 @@ pub struct AmafCore {
 }
 
 impl AmafCore {
-    /// A fresh core (no knowledge: AMAF starts with random exploration) with the skill set
-    /// of `cfg.skills`.
+    /// A fresh core (no knowledge: AMAF starts with random exploration) with the learned
+    /// skills. `cfg.skills` must be `learned`: a handcrafted skill set is the task's
+    /// ([`AmafCore::with_skill_set`]), else [`AmafError::NoSkillSet`].
     pub fn new(cfg: AmafConfig) -> Result<Self, AmafError> {
-        let skills = crate::skills::from_source(&cfg);
+        let skills = crate::skills::from_source(&cfg)?;
         Self::with_skill_set(cfg, skills)
     }
 
@@ -246,7 +255,7 @@ impl AmafCore {
     }
 
     /// The running action's current step and step count, (0-based step, steps), or None
-    /// when no action runs (diagnostics: `examples/ctf_trace`).
+    /// when no action runs (diagnostics).
     pub fn running_step(&self) -> Option<(usize, usize)> {
         self.running.as_ref().map(|r| (r.step, r.steps.len()))
     }
@@ -404,7 +413,7 @@ impl AmafCore {
     }
 
     /// A training trial cut short by a skill command counts as a failed trial: it did not
-    /// reach its goal in the time it had. Dropped unlogged, a trial that never ends
+    /// succeed in the time it had. Dropped unlogged, a trial that never ends
     /// within the strategy's `train` commitment (a carry longer than `commit_max_s`)
     /// would never count: its list would stay "untried" (interest 2, `interest`) and
     /// take every training period while the lists it crowds out never mature.

@@ -54,6 +54,10 @@ pub fn load_layer_configs_checked(
         .map_err(|x| e("eslas_amaf", &x))?;
     let amaf =
         eslas_amaf::AmafConfig::from_parameters(&amaf_params).map_err(|x| e("eslas_amaf", &x))?;
+    // the task's part of the section: the handcrafted skills' `handcrafted.*`
+    let handcrafted = eslas_ctf::handcrafted::AmafSection::load(&amaf_params)
+        .map_err(|x| e("eslas_amaf", &x))?
+        .handcrafted;
     let strat_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_strategy")
         .map_err(|x| e("eslas_strategy", &x))?;
     let strategy = eslas_strategy::params::config_from_parameters(&strat_params)
@@ -93,6 +97,7 @@ pub fn load_layer_configs_checked(
         motivation,
         strategy,
         amaf,
+        handcrafted,
     };
     Ok((cfg, unused))
 }
@@ -243,6 +248,22 @@ mod tests {
         assert_eq!(
             unused_with("      duration_ticks:", "      duration_tick:"),
             ["eslas_amaf: parameter 'exploration.duration_tick' is not used"]
+        );
+        assert_eq!(
+            unused_with("        ticks: 150", "        tick: 150"),
+            ["eslas_amaf: parameter 'handcrafted.stall.tick' is not used"]
+        );
+    }
+
+    #[test]
+    fn a_bad_handcrafted_parameter_stops_the_load() {
+        let e = error_with("        ticks: 150", "        ticks: 0");
+        assert!(
+            e.contains("eslas_amaf")
+                && e.contains("'handcrafted.stall.ticks'")
+                && e.contains(".yaml:")
+                && e.contains(">= 1"),
+            "{e}"
         );
     }
 }
