@@ -454,8 +454,9 @@ impl Default for CarryLost {
 pub struct CarryConsumed {
     /// A carry step that is an action's last step ends in SUCCESS when the carried target
     /// (the one the step before reached) jumps: its `property` changes by more than this
-    /// between two updates, faster than the robot can move (without the rule a carry that
-    /// delivers can never succeed, since the delivery moves what it keeps). In the unit
+    /// between two updates, faster than the robot can move (without the rule a carry whose
+    /// success consumes the carried target can never succeed, since that moves what it
+    /// keeps). In the unit
     /// of `property` (m for `distance`); > 0.
     pub jump: f64,
     /// The property of the carried target that is watched.

@@ -98,9 +98,16 @@ fn ctf_yaml_section_gives_the_ctf_settings() {
     assert_eq!(c.complex_steps.resume_window_ticks, None);
     assert_eq!(c.persistence.path, None);
     assert_eq!(c.persistence.interval_ticks, Some(3000));
-    assert_eq!(c.handcrafted_stall_ticks, 150);
-    // every parameter of the section is read (use_sim_time is the shared `/**` one)
-    assert_eq!(p.unused(), ["use_sim_time"]);
+    // every parameter of the section is read (use_sim_time is the shared `/**` one; the
+    // task's `handcrafted.*` are read by the task's skill set, eslas_ctf)
+    let unused = p.unused();
+    assert!(unused.contains(&"use_sim_time".to_string()), "{unused:?}");
+    assert!(
+        unused
+            .iter()
+            .all(|n| n == "use_sim_time" || n.starts_with("handcrafted.")),
+        "{unused:?}"
+    );
 }
 
 #[test]

@@ -25,8 +25,7 @@ impl LayerNode for MotivationNode {
     type Output = Motivation;
     type Publishers = Publisher<Motivation>;
 
-    /// The drive configuration ([`config_from_parameters`]); with no `drives` parameter
-    /// the paper's CTF drive.
+    /// The drive configuration ([`config_from_parameters`]); a bad one refuses to start.
     fn load_config(node: &Node) -> Result<MotivationConfig, String> {
         config_from_parameters(node.params()).map_err(|e| e.to_string())
     }

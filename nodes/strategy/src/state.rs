@@ -1,6 +1,7 @@
 //! The strategy's raw state o (Eq. (2), (14)): a configured list of (object, property) pairs
 //! read from a Perception, each divided by its scale (the reading guide: "normalise each
-//! dimension by a configured scale"). CTF default: (alpha_g, d_g, alpha_q, d_q) (Sec. V).
+//! dimension by a configured scale"). No default: the task names them (Sec. V's are in
+//! eslas_ctf).
 
 use eslas_msgs::Perception;
 use thiserror::Error;
