@@ -179,14 +179,6 @@ fn out_of_range_names_parameter_file_line_and_range() {
     );
     let e = error_with("      trim_mad: 3.0 ", "      trim_mad: .nan ");
     assert!(e.contains("'models.trim_mad'"), "{e}");
-    let e = error_with(
-        "    handcrafted_stall_ticks: 150 ",
-        "    handcrafted_stall_ticks: 0 ",
-    );
-    assert!(
-        e.contains("'handcrafted_stall_ticks'") && e.contains(">= 1"),
-        "{e}"
-    );
     let e = error_with("      max_ticks: 400 ", "      max_ticks: -1 ");
     assert!(e.contains("'trials.max_ticks'"), "{e}");
 }
@@ -196,7 +188,13 @@ fn an_unknown_name_is_a_warning_not_an_error() {
     let p = params(&replaced("      horizon_ticks:", "      horizon_tick:"));
     let c = AmafConfig::from_parameters(&p).unwrap();
     assert_eq!(c.search.horizon_ticks, 10, "the default");
-    assert_eq!(p.unused(), ["use_sim_time", "search.horizon_tick"]);
+    // the task's `handcrafted.*` are read by its skill set (eslas_ctf), not by AMAF
+    let unused: Vec<String> = p
+        .unused()
+        .into_iter()
+        .filter(|n| !n.starts_with("handcrafted."))
+        .collect();
+    assert_eq!(unused, ["use_sim_time", "search.horizon_tick"]);
 }
 
 #[test]
