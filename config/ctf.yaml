@@ -60,7 +60,7 @@ eslas_sim:
 eslas_motivation:
   ros__parameters:
     lockstep: false            # true: answer each tick per the tick protocol (launch scripts set it)
-    # Drives (paper III-A; nodes/motivation/README.md). Expressions are evalexpr over
+    # Drives (paper III-A; eslas_motivation::config). Expressions are evalexpr over
     # `object.property` (+ `.delta`, `.rate`, `.seen`) of the properties listed here and
     # internal state (dt_s, time_s, time_since_success_s, mu, threshold, pi, deg).
     properties: ["goal.angle", "goal.distance", "puck0.angle", "puck0.distance", "puck0.goal_distance", "robot.deliveries"]
@@ -82,10 +82,10 @@ eslas_strategy:
   ros__parameters:
     lockstep: false            # true: answer each tick per the tick protocol (launch scripts set it)
     # Every field of eslas_strategy::StrategyConfig can be set here by its name, nested
-    # fields with dots (nodes/strategy/README.md lists them with the paper values).
+    # fields with dots (eslas_strategy::config and nodes/strategy/README.md list them).
     state_file: ""             # "" = no persistence; else saved every save_period_s and on shutdown
     save_period_s: 60.0        # sim seconds between saves
-    seed: 0
+    seed: 0                    # seed of the strategy's random stream (ChaCha8)
     state_dims: ["goal.angle", "goal.distance", "puck0.angle", "puck0.distance"]  # the state o: (alpha_g, d_g, alpha_q, d_q)
     state_scales: [3.141592653589793, 10.0, 3.141592653589793, 10.0]         # each dimension is divided by its scale (rad, m)
     beta_per_s: 0.1            # continuous discount beta, 1/s (paper Sec. V)
@@ -110,7 +110,7 @@ eslas_strategy:
 eslas_amaf:
   ros__parameters:
     lockstep: false              # true: answer tick k once its inputs are there; the search budget counts model evaluations
-    seed: 1
+    seed: 1                      # seed of AMAF's random stream (ChaCha8): exploration, search
     dof: 2                       # outputs per MotorEffort: tangent speed %, rotation speed % (paper V)
     skills: learned              # learned | handcrafted (the paper's "manual" condition)
     perception:
@@ -164,7 +164,7 @@ eslas_amaf:
       carry_consumed:
         jump: 0.3                # a last carry step succeeds when the carried target's distance jumps > 0.3 m in a tick (a delivered puck respawns)
     # handcrafted skill set of the CTF task (skills: handcrafted; binary eslas_amaf_ctf;
-    # nodes/ctf/README.md, eslas_ctf::handcrafted::HandcraftedConfig)
+    # eslas_ctf::handcrafted::HandcraftedConfig documents every setting)
     handcrafted:
       reach_distance_m: 0.6   # approach_puck succeeds within this distance, m
       goal_distance_m: 0.5    # push_puck_to_goal succeeds at the goal's radius (or on the respawn jump), m
@@ -179,10 +179,10 @@ eslas_amaf:
 # --- eslas_input_abstractor (sim_bridge): Odometry + object poses of any robot -> perception
 eslas_input_abstractor:
   ros__parameters:
-    objects: ["goal", "puck0"]
+    objects: ["goal", "puck0"]   # the perceived objects, besides the robot
     object_topics: ["goal_pose", "puck0_pose"]   # geometry_msgs/PoseStamped, in frame_id
     goal_object: "goal"          # goal_distance of the other objects is measured to it (off = none)
-    odom_topic: "odom"
+    odom_topic: "odom"           # nav_msgs/Odometry of the robot
     frame_id: "odom"             # frame of every pose (off = no check: frames known to coincide)
     max_age_s: 1.0               # staler object poses are left out, s (off = never)
     period_s: 0.1                # perception period, s

@@ -27,8 +27,8 @@
 #   --no-in-process   skip the in-process comparison
 #   --keep            keep the temporary folder (logs, stats) and print its path
 #
-# The statistics come from eslas_sim's `lockstep_stats_file` (sim_bridge/README.md, "DDS
-# lockstep benchmark"). CPU times come from a wrapper around each binary (wait4 rusage).
+# The statistics come from eslas_sim's `lockstep_stats_file` (the round trip per tick and
+# its parts; method and figures: docs/lab/2026-12-14-dds-lockstep-benchmark.md). CPU times come from a wrapper around each binary (wait4 rusage).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"

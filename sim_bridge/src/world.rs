@@ -91,10 +91,9 @@ pub const APPROACH_STANDOFF_M: f64 = 0.7;
 /// (the robot's front at the puck's edge: 0.22 + 0.15 m, less a little so the way's end is
 /// reached only by touching), a 20 degree funnel at least 0.25 m either side of the push
 /// line, a 30 degree lead, and in the funnel the aim 0.5 m ahead. The funnel's 0.25 m
-/// (0.15 m, the puck's radius, before 2026-12-21) lets a robot that arrives at the
-/// approach point at an angle turn onto the push line without leaving the funnel, where
-/// the way's length would jump by the circle round the puck: learning's pushes 21-30
-/// 6.5 s faster on 64 seeds (nodes/experiment/README.md, "The funnel's width").
+/// lets a robot that arrives at the approach point at an angle turn onto the push line
+/// without leaving the funnel, where the way's length would jump by the circle round the
+/// puck (docs/lab/2026-12-21-funnel-width.md).
 pub const APPROACH_GEOMETRY: crate::geom::ApproachGeometry = crate::geom::ApproachGeometry {
     standoff_m: APPROACH_STANDOFF_M,
     contact_m: 0.3,

@@ -10,7 +10,7 @@
 //! without an inline learning pass, and an FNV-1a digest of every motor effort and skill
 //! status: a speed change that leaves the digest unchanged left the outputs bit-identical.
 //! For instruction counts that do not depend on the machine's load, run it under
-//! `valgrind --tool=callgrind` (figures: nodes/amaf/README.md, Benchmark).
+//! `valgrind --tool=callgrind` (figures: docs/lab/2026-12-14-amaf-compute-benchmarks.md).
 
 #[path = "../tests/common/mod.rs"]
 mod common;

@@ -72,7 +72,8 @@ impl Shape {
         })
     }
 
-    /// f_s(x) for x in [0, 1] (x is clamped).
+    /// f_s(x) for x in [0, 1] (x is clamped): the shape of a coefficient function
+    /// cf_a. Eq. (25).
     pub fn eval(self, x: f64) -> f64 {
         let x = if x.is_finite() {
             x.clamp(0.0, 1.0)
@@ -192,8 +193,8 @@ pub trait ValueSource {
 }
 
 impl StepDef {
-    /// Reference error V_r: the weighted sum of the references' errors (IV-E.2).
-    /// `None` if a referenced value is missing.
+    /// Reference error V_r: the weighted sum of the references' errors (IV-E.2), the
+    /// input of Eq. (24). `None` if a referenced value is missing.
     pub fn reference_error(&self, src: &dyn ValueSource) -> Option<f64> {
         let mut v = 0.0;
         for r in &self.references {

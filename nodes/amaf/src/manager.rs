@@ -172,10 +172,9 @@ impl ActionManager {
     /// Among the unreliable lists (not mature) the paper gives no order; here the one that
     /// succeeds more ranks higher (1 + 0.5 x recent success rate + 1 / (1 + trials)): it
     /// is the closest to maturity, so a trial of it is the most likely to add a skill.
-    /// The opposite order (failing lists first) let lists that fail again and again take
-    /// the training time from a list one success short of maturity (seed 9: the approach
-    /// way's `decrease_distance` at 5 of 6 trials, all successes, for 30 pushes;
-    /// nodes/experiment/README.md).
+    /// The opposite order (failing lists first) lets lists that fail again and again take
+    /// the training time from a list one success short of maturity
+    /// (docs/lab/2026-12-15-cut-trials-immature-lists-first.md).
     ///
     /// Two factors where the paper is silent: a complex action whose component basic actions are
     /// not all mature on the targets it uses them on is scaled by

@@ -226,8 +226,8 @@ pub(crate) fn log_trial(r: &mut RunningAction, k: &mut Knowledge) {
 /// ACTION INTERPRETER in the training modality: the most interesting (action, targets)
 /// by the ACTION MANAGER's ranking, among those whose first step is not already at
 /// success. A complex list whose first step holds is left out too, though its later steps
-/// do not hold: judging it by all its steps was measured and is slower
-/// (nodes/experiment/README.md, "Where the late time comes from").
+/// do not hold: judging it by all its steps trains no better and is slower
+/// (docs/lab/2026-12-15-late-time-measured.md).
 fn choose_trial(ctx: &mut SkillContext<'_>, command_id: u64) -> Option<RunningAction> {
     let k = &*ctx.knowledge;
     let mut best: Option<(f64, RunningAction)> = None;

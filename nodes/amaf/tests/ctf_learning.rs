@@ -10,7 +10,7 @@
 //! AMAF sees the paper's objects (Sec. V: goal, puck, and the robot's own speed and
 //! turn rate). config/ctf.yaml adds the approach way `puck0_approach`, which spreads the
 //! same training over a third object; the `skill_eval` example measures the skills
-//! under the shipped configuration on five seeds (nodes/amaf/README.md).
+//! under the shipped configuration (docs/lab/2026-12-15-amaf-basic-skills.md).
 
 mod common;
 use common::*;
@@ -25,22 +25,18 @@ fn learns_ctf_basic_skills_from_scratch() {
     let seed = 11;
     let mut cfg = ctf_config(seed);
     cfg.perception.objects = ["goal", "puck0", "robot"].map(String::from).to_vec();
-    // The regression figure below was measured with the depth-first order of complex
-    // lists. config/ctf.yaml's breadth-first order puts other complex trials between the
-    // basic ones, so the training data and this one seed's figure change (16/20 and 17/20
-    // for decrease_distance, 2026-12-18); the skills are not worse: `skill_eval` on the
-    // shipped world, seeds 11 and 5: 148 of 160 trials succeed with it, 144 without
-    // (nodes/amaf/README.md).
+    // The floor below holds for the depth-first order of complex lists. config/ctf.yaml's
+    // breadth-first order puts other complex trials between the basic ones, which changes
+    // this one seed's training data and figure, not the skills' quality (`skill_eval`;
+    // docs/lab/2026-12-14-amaf-settings-history.md).
     cfg.curriculum.complex_breadth_first = false;
-    // Likewise measured before carries went back to reaching a lost puck: with
-    // config/ctf.yaml's `complex_steps.carried_target_lost` this seed's decrease_distance on the goal
-    // gives 14/20. `skill_eval` (seeds 5, 11, 23, the shipped world) finds the skills no
-    // worse: 222 of 240 trials succeed with it, 223 without (nodes/amaf/README.md).
+    // Likewise without a reaction to a lost carried target: config/ctf.yaml's
+    // `complex_steps.carried_target_lost` changes this seed's training data and figure,
+    // not the skills' quality (docs/lab/2026-12-18-carry-regress.md).
     cfg.complex_steps.carried_target_lost = None;
     let mut amaf = AmafCore::new(cfg).unwrap();
-    // The plain arena (no puck fence), the world this regression figure was measured in;
-    // the shipped world (config/ctf.yaml: fence, approach way) is measured by the
-    // `skill_eval` example (nodes/amaf/README.md).
+    // The plain arena (no puck fence), the world this floor holds in; the shipped world
+    // (config/ctf.yaml: fence, approach way) is measured by the `skill_eval` example.
     let mut world = plain_arena_world(seed);
     let mut matured_at = None;
     for _ in 0..30 {

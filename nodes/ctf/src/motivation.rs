@@ -15,7 +15,7 @@ pub const PROPERTIES: [&str; 6] = [
     "robot.deliveries",
 ];
 
-/// The CTF drive's excitation (Sec. V, our reading: nodes/motivation/README.md), as
+/// The CTF drive's excitation (Sec. V, our reading: docs/ARCHITECTURE.md, Deviations 6), as
 /// d(mu)/dt in 1/s:
 /// * -100 on a delivery (the `robot.deliveries` counter went up): a lump sum of +100;
 /// * else, while the puck is in front of the robot (|alpha_q| < 20 deg), the rate of

@@ -242,7 +242,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             explore_s = [0.0; 4];
             // the skills the strategy can command now (its action set without `train`),
             // and the multi-target ones: the late push times follow whether a
-            // multi-target skill that delivers is offered (nodes/experiment/README.md)
+            // multi-target skill that delivers is offered (docs/lab/2026-12-15-late-time-measured.md)
             let offered: Vec<_> = cores
                 .strategy
                 .available()
