@@ -149,10 +149,8 @@ fn learns_ctf_basic_skills_from_scratch() {
     }
     eprintln!("decision stats {:?}", amaf.stats());
     for (skill, target, ok) in rates {
-        // The goal: >= 90 % for all four. Measured (seed 11, deterministic, main
-        // at f821832): decrease_angle 20/20 (puck0) and 20/20 (goal), decrease_distance
-        // 18/20 (puck0) and 19/20 (goal); README "Measured" has seeds 5 and 23 (there
-        // decrease_distance goal is 17/20) and the history.
+        // The goal: >= 90 % (18 of 20) for all four skills on this seed (deterministic);
+        // the figures of other seeds: docs/lab/2026-12-15-amaf-basic-skills.md.
         let floor = 18;
         assert!(ok >= floor, "{skill} {target}: {ok}/20 < {floor}/20");
     }
