@@ -335,7 +335,8 @@ fn clamp_output(u: &mut [f64]) {
     }
 }
 
-/// The ERROR MINIMIZER's anytime search: the seeds first (a behaviour model's proposal,
+/// The ERROR MINIMIZER's anytime search for the output that minimizes the step error of
+/// Eq. (26) ([`Objective::evaluate`]): the seeds first (a behaviour model's proposal,
 /// the previous output), then a coarse grid, then alternating random and shrinking
 /// local candidates around the best, until the budget ends. At least one candidate is
 /// always evaluated.

@@ -159,8 +159,8 @@ impl MotivationCore {
         self.warnings.clear();
     }
 
-    /// One tick: updates every drive from `perception` and returns the motivation stamped
-    /// and ticked like the perception.
+    /// One tick: updates every drive mu_i >= 0 (Eq. (1)) from `perception` and returns the
+    /// motivation stamped and ticked like the perception.
     ///
     /// * First perception: the baseline; rate drives keep their initial mu, level drives
     ///   take their expression's value; d(mu)/dt and rewards are 0.

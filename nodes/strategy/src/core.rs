@@ -442,7 +442,7 @@ impl StrategyCore {
         }
     }
 
-    /// One tick.
+    /// One tick: one element (o, a, d, mu, f)_t of the experience stream, Eq. (2).
     pub fn process(&mut self, input: &StrategyInput) -> StrategyOutput {
         let mut out = StrategyOutput::default();
         if let Some(cat) = &input.catalog {

@@ -110,7 +110,8 @@ pub fn motivation_change(a: &MotivationVector, b: &MotivationVector) -> f64 {
     s.sqrt()
 }
 
-/// The three heuristics of Sec. III-B.2, in order state, motivation, time.
+/// The three heuristics of Sec. III-B.2 that end an interaction I of Eq. (14), in order
+/// state, motivation, time.
 pub fn check_triggers(
     p: &TriggerParams,
     state_distance: f64,

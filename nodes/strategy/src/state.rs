@@ -101,7 +101,7 @@ impl StateSpec {
         &self.dims
     }
 
-    /// The scaled state o / scale read from a perception.
+    /// The scaled state o / scale read from a perception (the o of Eq. (2)).
     pub fn read(&self, p: &Perception) -> Result<Vec<f64>, StateError> {
         let mut out = Vec::with_capacity(self.dims.len());
         for d in &self.dims {

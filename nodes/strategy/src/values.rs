@@ -53,7 +53,8 @@ pub struct PlanParams {
     pub max_backups: usize,
 }
 
-/// The Eq. (10) term of one action: R-hat(s, a) + sum_s' P(s'|s, a) gamma(s, a, s') V(s').
+/// The Eq. (10) term of one action: R-hat(s, a) + sum_s' P(s'|s, a) gamma(s, a, s') V(s'),
+/// the term maximised in the Eq. (9) backup.
 pub fn q_value(sa: &SaStats, v: impl Fn(RegionId) -> f64, beta_per_s: f64) -> f64 {
     sa.r_hat(beta_per_s)
         + sa.succ
@@ -136,7 +137,7 @@ impl Planner {
         }
     }
 
-    /// V(s) (0 for an unknown region).
+    /// V(s), the estimate of V_pi(s) of Eq. (7), (8) (0 for an unknown region).
     pub fn value(&self, s: RegionId) -> f64 {
         self.v.get(&s).copied().unwrap_or(0.0)
     }
@@ -283,7 +284,8 @@ impl Planner {
     }
 
     /// Prioritized sweeping after the model changed in `changed`: back them up, queue their
-    /// predecessors, then back up at most `max_backups` queued regions. Returns the backups done.
+    /// predecessors, then back up at most `max_backups` queued regions (Eq. (9) backups).
+    /// Returns the backups done.
     pub fn sweep(
         &mut self,
         model: &Model,
