@@ -7,10 +7,8 @@
 //! outside one it re-runs itself under `/work/shared/bin/isolated` (skipped, saying so,
 //! when that tool is absent).
 
-use eslas_runtime::isolation;
+use eslas_runtime::{isolation, test_support};
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
-use std::time::Duration;
 
 /// Runs the test `name` of this binary under `isolated` when not isolated yet. Returns true
 /// when the caller should go on (already isolated).
@@ -28,26 +26,8 @@ fn run_briefly(domain: u16, extra: &[&str]) -> (Option<i32>, String) {
 
 /// [`run_briefly`] for the binary `exe`.
 fn run_bin_briefly(exe: &str, domain: u16, extra: &[&str]) -> (Option<i32>, String) {
-    let child = Command::new(exe)
-        .args(["--ros-args", "--params-file"])
-        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../config/ctf.yaml"))
-        .args(["-p", "use_sim_time:=false"])
-        .args(extra)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
-    let _ = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status();
-    let out = child.wait_with_output().unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let params_file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../config/ctf.yaml");
+    test_support::run_briefly(exe, &params_file, domain, extra)
 }
 
 #[test]

@@ -7,41 +7,22 @@ use eslas_amaf::config::{
     AfterCarryLost, CarryConsumed, CarryLost, DecisionHold, IneffectiveOutput, Retirement,
 };
 use eslas_amaf::AmafConfig;
-use eslas_runtime::Parameters;
+use eslas_runtime::test_support::SectionTest;
+use eslas_runtime::ConfigError;
 
 const CTF_YAML: &str = include_str!("../../../config/ctf.yaml");
 
-fn params(text: &str) -> Parameters {
-    Parameters::from_yaml_str("config/ctf.yaml", text, "/eslas_amaf").unwrap()
-}
-
-/// config/ctf.yaml with `from` replaced by `to` (which must occur).
-fn replaced(from: &str, to: &str) -> String {
-    assert!(CTF_YAML.contains(from), "{from}");
-    CTF_YAML.replace(from, to)
-}
-
-/// config/ctf.yaml's error with `from` replaced by `to`.
-fn error_with(from: &str, to: &str) -> String {
-    AmafConfig::from_parameters(&params(&replaced(from, to)))
-        .unwrap_err()
-        .to_string()
-}
-
-/// The 1-based line of config/ctf.yaml's AMAF section that starts with `prefix`.
-fn line_of(prefix: &str) -> usize {
-    let start = CTF_YAML.find("\neslas_amaf:").unwrap();
-    let before = CTF_YAML[..start].lines().count();
-    CTF_YAML[start..]
-        .lines()
-        .position(|l| l.trim_start().starts_with(prefix))
-        .unwrap()
-        + before
-}
+/// The node's section of config/ctf.yaml, read the way the node reads it.
+const CTF: SectionTest<AmafConfig, ConfigError> = SectionTest::new(
+    "config/ctf.yaml",
+    CTF_YAML,
+    "/eslas_amaf",
+    AmafConfig::from_parameters,
+);
 
 #[test]
 fn ctf_yaml_section_gives_the_ctf_settings() {
-    let p = params(CTF_YAML);
+    let p = CTF.params(CTF_YAML);
     let c = AmafConfig::from_parameters(&p).unwrap();
     assert_eq!(c.dof, 2);
     assert!(!c.lockstep);
@@ -112,88 +93,86 @@ fn ctf_yaml_section_gives_the_ctf_settings() {
 
 #[test]
 fn a_wrong_type_names_parameter_file_line_and_type() {
-    let e = error_with("      horizon_ticks: 20 ", "      horizon_ticks: long ");
+    let e = CTF.error_with("      horizon_ticks: 20 ", "      horizon_ticks: long ");
     assert!(
         e.contains(&format!(
             "parameter 'search.horizon_ticks' (config/ctf.yaml:{}): found string \"long\"; allowed: an integer",
-            line_of("horizon_ticks:")
+            CTF.line_of("horizon_ticks:")
         )),
         "{e}"
     );
-    let e = error_with("    dof: 2 ", "    dof: 2.5 ");
-    assert!(e.contains("'dof'") && e.contains("an integer"), "{e}");
-    let e = error_with(
+    CTF.assert_error("    dof: 2 ", "    dof: 2.5 ", &["'dof'", "an integer"]);
+    CTF.assert_error(
         "      complex_breadth_first: true ",
         "      complex_breadth_first: 1 ",
-    );
-    assert!(
-        e.contains("'curriculum.complex_breadth_first'") && e.contains("a bool"),
-        "{e}"
+        &["'curriculum.complex_breadth_first'", "a bool"],
     );
 }
 
 #[test]
 fn an_unknown_enum_variant_names_the_variants() {
-    let e = error_with("        then: fail ", "        then: give_up ");
-    assert!(
-        e.contains(&format!(
+    CTF.assert_error("        then: fail ", "        then: give_up ", &[&format!(
             "parameter 'complex_steps.carried_target_lost.then' (config/ctf.yaml:{}): found 'give_up'",
-            line_of("then: fail")
-        )) && e.contains("one of 'step_back', 'restart', 'fail'"),
-        "{e}"
+            CTF.line_of("then: fail")
+        ), "one of 'step_back', 'restart', 'fail'"]);
+    CTF.assert_error(
+        "    skills: learned ",
+        "    skills: scripted ",
+        &["'skills'", "one of 'learned', 'handcrafted'"],
     );
-    let e = error_with("    skills: learned ", "    skills: scripted ");
-    assert!(
-        e.contains("'skills'") && e.contains("one of 'learned', 'handcrafted'"),
-        "{e}"
-    );
-    let e = error_with("      controls: [decrease] ", "      controls: [shrink] ");
-    assert!(
-        e.contains("'basic_actions.controls'") && e.contains("'shrink'"),
-        "{e}"
+    CTF.assert_error(
+        "      controls: [decrease] ",
+        "      controls: [shrink] ",
+        &["'basic_actions.controls'", "'shrink'"],
     );
 }
 
 #[test]
 fn out_of_range_names_parameter_file_line_and_range() {
-    let e = error_with("    dof: 2 ", "    dof: 0 ");
+    let e = CTF.error_with("    dof: 2 ", "    dof: 0 ");
     assert_eq!(
         e,
         format!(
             "parameter 'dof' (config/ctf.yaml:{}): found 0; allowed: an integer in 1..=16",
-            line_of("dof:")
+            CTF.line_of("dof:")
         )
     );
-    let e = error_with("        factor: 2.0", "        factor: 0.5");
-    assert!(
-        e.contains(&format!(
-            "'complex_steps.carried_target_lost.factor' (config/ctf.yaml:{})",
-            line_of("factor: 2.0")
-        )) && e.contains(">= 1"),
-        "{e}"
+    CTF.assert_error(
+        "        factor: 2.0",
+        "        factor: 0.5",
+        &[
+            &format!(
+                "'complex_steps.carried_target_lost.factor' (config/ctf.yaml:{})",
+                CTF.line_of("factor: 2.0")
+            ),
+            ">= 1",
+        ],
     );
-    let e = error_with("        distance: 0.6 ", "        distance: -0.6 ");
-    assert!(
-        e.contains("'basic_actions.success_threshold.distance'") && e.contains("> 0"),
-        "{e}"
+    CTF.assert_error(
+        "        distance: 0.6 ",
+        "        distance: -0.6 ",
+        &["'basic_actions.success_threshold.distance'", "> 0"],
     );
-    let e = error_with("      trim_mad: 3.0 ", "      trim_mad: .nan ");
-    assert!(e.contains("'models.trim_mad'"), "{e}");
-    let e = error_with(
+    CTF.assert_error(
+        "      trim_mad: 3.0 ",
+        "      trim_mad: .nan ",
+        &["'models.trim_mad'"],
+    );
+    CTF.assert_error(
         "    handcrafted_stall_ticks: 150 ",
         "    handcrafted_stall_ticks: 0 ",
+        &["'handcrafted_stall_ticks'", ">= 1"],
     );
-    assert!(
-        e.contains("'handcrafted_stall_ticks'") && e.contains(">= 1"),
-        "{e}"
+    CTF.assert_error(
+        "      max_ticks: 400 ",
+        "      max_ticks: -1 ",
+        &["'trials.max_ticks'"],
     );
-    let e = error_with("      max_ticks: 400 ", "      max_ticks: -1 ");
-    assert!(e.contains("'trials.max_ticks'"), "{e}");
 }
 
 #[test]
 fn an_unknown_name_is_a_warning_not_an_error() {
-    let p = params(&replaced("      horizon_ticks:", "      horizon_tick:"));
+    let p = CTF.params(&CTF.replaced("      horizon_ticks:", "      horizon_tick:"));
     let c = AmafConfig::from_parameters(&p).unwrap();
     assert_eq!(c.search.horizon_ticks, 10, "the default");
     assert_eq!(p.unused(), ["use_sim_time", "search.horizon_tick"]);
@@ -201,20 +180,21 @@ fn an_unknown_name_is_a_warning_not_an_error() {
 
 #[test]
 fn off_turns_a_setting_off() {
-    let text = replaced(
-        "      carried_target_lost:       #",
-        "      carried_target_lost: off   #",
-    )
-    .replace("        factor: 2.0\n", "")
-    .replace("        then: fail ", "        # ");
-    let c = AmafConfig::from_parameters(&params(&text)).unwrap();
+    let text = CTF
+        .replaced(
+            "      carried_target_lost:       #",
+            "      carried_target_lost: off   #",
+        )
+        .replace("        factor: 2.0\n", "")
+        .replace("        then: fail ", "        # ");
+    let c = AmafConfig::from_parameters(&CTF.params(&text)).unwrap();
     assert_eq!(c.complex_steps.carried_target_lost, None);
-    let text = replaced("      trim_mad: 3.0 ", "      trim_mad: off ");
-    let c = AmafConfig::from_parameters(&params(&text)).unwrap();
+    let text = CTF.replaced("      trim_mad: 3.0 ", "      trim_mad: off ");
+    let c = AmafConfig::from_parameters(&CTF.params(&text)).unwrap();
     assert_eq!(c.models.trim_mad, None);
     // a group with only some of its settings takes the others from its defaults
-    let text = replaced("        then: fail ", "        # ");
-    let c = AmafConfig::from_parameters(&params(&text)).unwrap();
+    let text = CTF.replaced("        then: fail ", "        # ");
+    let c = AmafConfig::from_parameters(&CTF.params(&text)).unwrap();
     assert_eq!(
         c.complex_steps.carried_target_lost.map(|l| l.then),
         Some(AfterCarryLost::StepBack)

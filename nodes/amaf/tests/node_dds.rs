@@ -7,10 +7,8 @@
 //! when that tool is absent).
 
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
-use std::time::Duration;
 
-use eslas_runtime::isolation;
+use eslas_runtime::{isolation, test_support};
 
 /// Runs the test `name` of this binary under `isolated` when not isolated yet. Returns true
 /// when the caller should go on (already isolated).
@@ -21,25 +19,11 @@ fn ensure_isolated(name: &str) -> bool {
 /// The node's exit code and stderr, started with config/ctf.yaml and `extra` and stopped
 /// (SIGINT) after 1.5 s when it did not exit by itself.
 fn run_briefly(extra: &[&str]) -> (Option<i32>, String) {
-    let child = Command::new(env!("CARGO_BIN_EXE_eslas_amaf"))
-        .args(["--ros-args", "--params-file"])
-        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml"))
-        .args(["-p", "use_sim_time:=false"])
-        .args(extra)
-        .env("ROS_DOMAIN_ID", "67")
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
-    let _ = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status();
-    let out = child.wait_with_output().unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
+    test_support::run_briefly(
+        env!("CARGO_BIN_EXE_eslas_amaf"),
+        &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml"),
+        67,
+        extra,
     )
 }
 

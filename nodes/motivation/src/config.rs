@@ -353,28 +353,18 @@ impl MotivationConfig {
 pub(crate) mod tests {
     use super::*;
 
-    /// The CTF drive's excitation (the task crate eslas_ctf holds it for non-test code).
-    pub(crate) const CTF_EXCITATION: &str = "if(robot.deliveries.delta > 0, -100, \
-if(math::abs(puck0.angle) < 20 * deg, \
-if(math::abs(puck0.goal_distance.rate) < 3, puck0.goal_distance.rate, 0), \
-0.01))";
-
-    /// A CTF-like configuration for the unit tests.
+    /// The CTF drive for the unit tests: config/ctf.yaml's section (the task crate
+    /// eslas_ctf holds the drive for non-test code; tests/config_file.rs checks that the
+    /// two agree).
     pub(crate) fn ctf_test_config() -> MotivationConfig {
-        MotivationConfig {
-            properties: [
-                "goal.angle",
-                "goal.distance",
-                "puck0.angle",
-                "puck0.distance",
-                "puck0.goal_distance",
-                "robot.deliveries",
-            ]
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
-            drives: vec![DriveConfig::rate("capture_flag", CTF_EXCITATION, 0.0, 0.0)],
-        }
+        let text = include_str!("../../../config/ctf.yaml");
+        let p = Parameters::from_yaml_str("config/ctf.yaml", text, "/eslas_motivation").unwrap();
+        MotivationConfig::from_parameters(&p).unwrap()
+    }
+
+    /// The CTF drive's excitation ([`ctf_test_config`]).
+    fn ctf_excitation() -> String {
+        ctf_test_config().drives[0].excitation.clone()
     }
 
     const FILE: &str = r#"eslas_motivation:
@@ -390,7 +380,7 @@ if(math::abs(puck0.goal_distance.rate) < 3, puck0.goal_distance.rate, 0), \
 "#;
 
     fn file() -> String {
-        FILE.replace("EXCITATION", CTF_EXCITATION)
+        FILE.replace("EXCITATION", &ctf_excitation())
     }
 
     fn load(text: &str) -> Result<MotivationConfig, loader::ConfigError> {
@@ -403,6 +393,12 @@ if(math::abs(puck0.goal_distance.rate) < 3, puck0.goal_distance.rate, 0), \
         let text = file().replace(from, to);
         assert_ne!(text, file(), "{from}");
         load(&text).unwrap_err().to_string()
+    }
+
+    /// Asserts that [`error_with`]`(from, to)` contains every one of `parts`.
+    #[track_caller]
+    fn assert_error(from: &str, to: &str, parts: &[&str]) {
+        eslas_runtime::test_support::assert_contains(&error_with(from, to), parts);
     }
 
     #[test]
@@ -448,43 +444,42 @@ if(math::abs(puck0.goal_distance.rate) < 3, puck0.goal_distance.rate, 0), \
                 "{e}"
             );
         }
-        let e = error_with(
+        assert_error(
             r#"drives: ["capture_flag"]"#,
             r#"drives: ["capture_flag", "b"]"#,
+            &["'drive.b.excitation'", "required"],
         );
-        assert!(
-            e.contains("'drive.b.excitation'") && e.contains("required"),
-            "{e}"
+        assert_error(
+            r#"drives: ["capture_flag"]"#,
+            "drives: []",
+            &["'drives' (m.yaml:5)", "at least one drive"],
         );
-        let e = error_with(r#"drives: ["capture_flag"]"#, "drives: []");
-        assert!(
-            e.contains("'drives' (m.yaml:5)") && e.contains("at least one drive"),
-            "{e}"
+        assert_error(
+            "      capture_flag:",
+            "      other:",
+            &["'drive.capture_flag.excitation'"],
         );
-        let e = error_with("      capture_flag:", "      other:");
-        assert!(e.contains("'drive.capture_flag.excitation'"), "{e}");
     }
 
     #[test]
     fn expression_errors_name_drive_parameter_and_expression() {
-        let e = error_with(CTF_EXCITATION, "puck0.angle * (2 +");
+        let e = error_with(&ctf_excitation(), "puck0.angle * (2 +");
         assert!(
             e.contains("'drive.capture_flag.excitation' (m.yaml:10)")
                 && e.contains("puck0.angle * (2 +"),
             "{e}"
         );
-        let e = error_with(CTF_EXCITATION, "puck7.angle + 1");
-        assert!(e.contains("`puck7.angle`"), "{e}");
+        assert_error(&ctf_excitation(), "puck7.angle + 1", &["`puck7.angle`"]);
         for bad in [
             "puck0.angle > 1",
             "nosuch(puck0.angle)",
             "mu = 1",
             "if(puck0.angle, 1, 2)",
         ] {
-            let e = error_with(CTF_EXCITATION, bad);
-            assert!(
-                e.contains("'drive.capture_flag.excitation'") && e.contains(bad),
-                "{e}"
+            assert_error(
+                &ctf_excitation(),
+                bad,
+                &["'drive.capture_flag.excitation'", bad],
             );
         }
     }
@@ -496,41 +491,50 @@ if(math::abs(puck0.goal_distance.rate) < 3, puck0.goal_distance.rate, 0), \
             e,
             "parameter 'drive.capture_flag.threshold' (m.yaml:8): found string \"high\"; allowed: a double"
         );
-        let e = error_with("threshold: 0", "threshold: -1.0");
-        assert!(
-            e.contains("'drive.capture_flag.threshold' (m.yaml:8)") && e.contains(">= 0"),
-            "{e}"
+        assert_error(
+            "threshold: 0",
+            "threshold: -1.0",
+            &["'drive.capture_flag.threshold' (m.yaml:8)", ">= 0"],
         );
-        let e = error_with("initial: 0.0", "initial: .nan");
-        assert!(e.contains("'drive.capture_flag.initial' (m.yaml:9)"), "{e}");
-        let e = error_with("    lockstep: true\n", "    rho_theta: 0\n");
-        assert!(
-            e.contains("'rho_theta' (m.yaml:3)") && e.contains("> 0"),
-            "{e}"
+        assert_error(
+            "initial: 0.0",
+            "initial: .nan",
+            &["'drive.capture_flag.initial' (m.yaml:9)"],
         );
-        let e = error_with("threshold: 0\n", "threshold: 0\n        mode: integral\n");
-        assert!(
-            e.contains("'drive.capture_flag.mode' (m.yaml:9)") && e.contains("'rate', 'level'"),
-            "{e}"
+        assert_error(
+            "    lockstep: true\n",
+            "    rho_theta: 0\n",
+            &["'rho_theta' (m.yaml:3)", "> 0"],
         );
-        let e = error_with(
+        assert_error(
+            "threshold: 0\n",
+            "threshold: 0\n        mode: integral\n",
+            &["'drive.capture_flag.mode' (m.yaml:9)", "'rate', 'level'"],
+        );
+        assert_error(
             "threshold: 0\n",
             "threshold: 0\n        on_missing: guess\n",
+            &["'hold', 'freeze'"],
         );
-        assert!(e.contains("'hold', 'freeze'"), "{e}");
-        let e = error_with(
+        assert_error(
             r#"drives: ["capture_flag"]"#,
             r#"drives: ["capture_flag", "capture_flag"]"#,
+            &["'drives' (m.yaml:5)", "twice"],
         );
-        assert!(
-            e.contains("'drives' (m.yaml:5)") && e.contains("twice"),
-            "{e}"
+        assert_error(
+            r#"["goal.angle","#,
+            r#"["puck-0.angle", "goal.angle","#,
+            &["'properties' (m.yaml:4)"],
         );
-        let e = error_with(r#"["goal.angle","#, r#"["puck-0.angle", "goal.angle","#);
-        assert!(e.contains("'properties' (m.yaml:4)"), "{e}");
-        let e = error_with(r#"["goal.angle","#, r#"["angle", "goal.angle","#);
-        assert!(e.contains("object.property"), "{e}");
-        let e = error_with(r#"drives: ["capture_flag"]"#, "drives: capture_flag");
-        assert!(e.contains("'drives'") && e.contains("a list"), "{e}");
+        assert_error(
+            r#"["goal.angle","#,
+            r#"["angle", "goal.angle","#,
+            &["object.property"],
+        );
+        assert_error(
+            r#"drives: ["capture_flag"]"#,
+            "drives: capture_flag",
+            &["'drives'", "a list"],
+        );
     }
 }

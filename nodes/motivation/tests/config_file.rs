@@ -4,7 +4,7 @@
 
 use eslas_motivation::driver::config_from_parameters;
 use eslas_motivation::MotivationCore;
-use eslas_runtime::Parameters;
+use eslas_runtime::{test_support, Parameters};
 
 const CTF_YAML: &str = include_str!("../../../config/ctf.yaml");
 
@@ -14,11 +14,7 @@ fn params(text: &str) -> Parameters {
 
 /// The 1-based line of config/ctf.yaml that starts (after indentation) with `prefix`.
 fn line_of(prefix: &str) -> usize {
-    CTF_YAML
-        .lines()
-        .position(|l| l.trim_start().starts_with(prefix))
-        .unwrap()
-        + 1
+    test_support::line_of(CTF_YAML, None, prefix)
 }
 
 #[test]

@@ -12,7 +12,7 @@ use std::time::Duration;
 use eslas_motivation::MotivationCore;
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{Motivation, Perception, PerceptionTuple};
-use eslas_runtime::{isolation, DdsEnv, Node, Qos, RosArgs, Subscription};
+use eslas_runtime::{isolation, test_support, DdsEnv, Node, Qos, RosArgs, Subscription};
 
 /// Runs the test `name` of this binary under `isolated` when not isolated yet. Returns true
 /// when the caller should go on (already isolated).
@@ -25,17 +25,8 @@ fn config_file() -> PathBuf {
 }
 
 fn start_node(domain: u16, extra: &[&str]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_eslas_motivation"))
-        .args(["--ros-args", "--params-file"])
-        .arg(config_file())
-        .args(["-p", "use_sim_time:=false"])
-        .args(extra)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
+    let exe = env!("CARGO_BIN_EXE_eslas_motivation");
+    test_support::start_node(exe, &config_file(), domain, extra, Stdio::piped())
 }
 
 fn stop_node(mut child: Child) {
@@ -210,16 +201,7 @@ fn bad_drive_stops_the_node_naming_drive_and_expression() {
 /// The node's exit code and stderr, started with `extra` and stopped (SIGINT) after 1.5 s
 /// when it did not exit by itself.
 fn run_briefly(domain: u16, extra: &[&str]) -> (Option<i32>, String) {
-    let child = start_node(domain, extra);
-    std::thread::sleep(Duration::from_millis(1500));
-    let _ = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status();
-    let out = child.wait_with_output().unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    test_support::stop_briefly(start_node(domain, extra))
 }
 
 #[test]

@@ -63,6 +63,8 @@ pub mod node;
 pub mod params;
 #[cfg(feature = "dds")]
 pub mod qos;
+#[doc(hidden)]
+pub mod test_support;
 pub mod tick;
 #[cfg(feature = "dds")]
 pub mod time;

@@ -123,6 +123,12 @@ mod tests {
         load(&text).unwrap_err().to_string()
     }
 
+    /// Asserts that [`error_with`]`(from, to)` contains every one of `parts`.
+    #[track_caller]
+    fn assert_error(from: &str, to: &str, parts: &[&str]) {
+        eslas_runtime::test_support::assert_contains(&error_with(from, to), parts);
+    }
+
     #[test]
     fn parameters_override_fields_and_keep_defaults() {
         let p = Parameters::from_yaml_str("s.yaml", FILE, "/eslas_strategy").unwrap();
@@ -158,25 +164,27 @@ mod tests {
             e,
             "parameter 'theta_tv' (s.yaml:5): found string \"x\"; allowed: a double"
         );
-        let e = error_with("seed: 9", "seed: -1");
-        assert!(e.contains("'seed' (s.yaml:4)") && e.contains("0.."), "{e}");
-        let e = error_with("train_offer: until_skill", "train_offer: bogus");
-        assert!(
-            e.contains("'train_offer' (s.yaml:13)") && e.contains("'always', 'until_skill'"),
-            "{e}"
+        assert_error("seed: 9", "seed: -1", &["'seed' (s.yaml:4)", "0.."]);
+        assert_error(
+            "train_offer: until_skill",
+            "train_offer: bogus",
+            &["'train_offer' (s.yaml:13)", "'always', 'until_skill'"],
         );
-        let e = error_with("        max_s: 45.0", "        max_s: -45.0");
-        assert!(
-            e.contains("'commitment.train.max_s' (s.yaml:12)") && e.contains("> 0"),
-            "{e}"
+        assert_error(
+            "        max_s: 45.0",
+            "        max_s: -45.0",
+            &["'commitment.train.max_s' (s.yaml:12)", "> 0"],
         );
-        let e = error_with("lapse_restarts: false", "lapse_restarts: 0");
-        assert!(
-            e.contains("'commitment.lapse_restarts' (s.yaml:10)") && e.contains("a bool"),
-            "{e}"
+        assert_error(
+            "lapse_restarts: false",
+            "lapse_restarts: 0",
+            &["'commitment.lapse_restarts' (s.yaml:10)", "a bool"],
         );
-        let e = error_with("state_scales: [1, 2.0]", "state_scales: [1]");
-        assert!(e.contains("'state_scales' (s.yaml:7)"), "{e}");
+        assert_error(
+            "state_scales: [1, 2.0]",
+            "state_scales: [1]",
+            &["'state_scales' (s.yaml:7)"],
+        );
     }
 
     fn at(line: usize) -> ParamSource {

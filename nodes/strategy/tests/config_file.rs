@@ -2,38 +2,24 @@
 //! state of eslas_ctf and the commitment; a bad value is an error naming the parameter, its
 //! file and line and what is allowed, and an unknown name is a warning.
 
-use eslas_runtime::Parameters;
+use eslas_runtime::test_support::SectionTest;
+use eslas_runtime::ConfigError;
 use eslas_strategy::config::{Commitment, TrainCommitment};
 use eslas_strategy::params::config_from_parameters;
 
 const CTF_YAML: &str = include_str!("../../../config/ctf.yaml");
 
-fn params(text: &str) -> Parameters {
-    Parameters::from_yaml_str("config/ctf.yaml", text, "/eslas_strategy").unwrap()
-}
-
-/// config/ctf.yaml's error with `from` replaced by `to`.
-fn error_with(from: &str, to: &str) -> String {
-    assert!(CTF_YAML.contains(from), "{from}");
-    config_from_parameters(&params(&CTF_YAML.replace(from, to)))
-        .unwrap_err()
-        .to_string()
-}
-
-/// The 1-based line of config/ctf.yaml's strategy section that starts with `prefix`.
-fn line_of(prefix: &str) -> usize {
-    let start = CTF_YAML.find("\neslas_strategy:").unwrap();
-    let before = CTF_YAML[..start].lines().count();
-    CTF_YAML[start..]
-        .lines()
-        .position(|l| l.trim_start().starts_with(prefix))
-        .unwrap()
-        + before
-}
+/// The node's section of config/ctf.yaml, read the way the node reads it.
+const CTF: SectionTest<eslas_strategy::StrategyConfig, ConfigError> = SectionTest::new(
+    "config/ctf.yaml",
+    CTF_YAML,
+    "/eslas_strategy",
+    config_from_parameters,
+);
 
 #[test]
 fn ctf_yaml_section_is_the_ctf_state_with_commitment() {
-    let p = params(CTF_YAML);
+    let p = CTF.params(CTF_YAML);
     let c = config_from_parameters(&p).unwrap();
     let ctf = eslas_ctf::strategy::config();
     assert_eq!(
@@ -57,46 +43,55 @@ fn ctf_yaml_section_is_the_ctf_state_with_commitment() {
 
 #[test]
 fn a_wrong_type_names_parameter_file_line_and_type() {
-    let e = error_with("      lapse_restarts: false ", "      lapse_restarts: no ");
+    let e = CTF.error_with("      lapse_restarts: false ", "      lapse_restarts: no ");
     assert!(
         e.contains(&format!(
             "parameter 'commitment.lapse_restarts' (config/ctf.yaml:{}): found string \"no\"; allowed: a bool",
-            line_of("lapse_restarts:")
+            CTF.line_of("lapse_restarts:")
         )),
         "{e}"
     );
-    let e = error_with("    tie_order: multi_target_first", "    tie_order: random");
-    assert!(e.contains("one of 'index', 'multi_target_first'"), "{e}");
-    let e = error_with("      visits: 40 ", "      visits: 40.5 ");
-    assert!(
-        e.contains(&format!(
-            "'optimism.visits' (config/ctf.yaml:{})",
-            line_of("visits: 40")
-        )) && e.contains("an integer in 0..="),
-        "{e}"
+    CTF.assert_error(
+        "    tie_order: multi_target_first",
+        "    tie_order: random",
+        &["one of 'index', 'multi_target_first'"],
+    );
+    CTF.assert_error(
+        "      visits: 40 ",
+        "      visits: 40.5 ",
+        &[
+            &format!(
+                "'optimism.visits' (config/ctf.yaml:{})",
+                CTF.line_of("visits: 40")
+            ),
+            "an integer in 0..=",
+        ],
     );
 }
 
 #[test]
 fn out_of_range_names_parameter_file_line_and_range() {
-    let e = error_with("        max_s: 45.0 ", "        max_s: 0.0 ");
-    assert!(
-        e.contains(&format!(
-            "parameter 'commitment.train.max_s' (config/ctf.yaml:{})",
-            line_of("max_s: 45.0")
-        )) && e.contains("> 0"),
-        "{e}"
+    CTF.assert_error(
+        "        max_s: 45.0 ",
+        "        max_s: 0.0 ",
+        &[
+            &format!(
+                "parameter 'commitment.train.max_s' (config/ctf.yaml:{})",
+                CTF.line_of("max_s: 45.0")
+            ),
+            "> 0",
+        ],
     );
-    let e = error_with("    theta_f: 0.01 ", "    theta_f: 0.6 ");
-    assert!(
-        e.contains("'theta_f'") && e.contains("0 < theta_f < 1/2"),
-        "{e}"
+    CTF.assert_error(
+        "    theta_f: 0.01 ",
+        "    theta_f: 0.6 ",
+        &["'theta_f'", "0 < theta_f < 1/2"],
     );
 }
 
 #[test]
 fn an_unknown_name_is_a_warning_not_an_error() {
-    let p = params(&CTF_YAML.replace("      lapse_restarts:", "      lapse_restart:"));
+    let p = CTF.params(&CTF_YAML.replace("      lapse_restarts:", "      lapse_restart:"));
     let c = config_from_parameters(&p).unwrap();
     assert!(c.commitment.unwrap().lapse_restarts, "the default");
     assert!(
@@ -113,13 +108,13 @@ fn off_turns_a_commitment_off() {
         "      train: off               #",
     );
     let text = text.replace("        max_s: 45.0 ", "");
-    let c = config_from_parameters(&params(&text)).unwrap();
+    let c = config_from_parameters(&CTF.params(&text)).unwrap();
     assert_eq!(c.commitment.unwrap().train, None);
 }
 
 #[test]
 fn settings_that_can_be_off_take_off_or_a_value_in_range() {
-    let c = config_from_parameters(&params(CTF_YAML)).unwrap();
+    let c = config_from_parameters(&CTF.params(CTF_YAML)).unwrap();
     assert_eq!(
         (
             c.theta_m,
@@ -140,7 +135,7 @@ fn settings_that_can_be_off_take_off_or_a_value_in_range() {
             "      multi_target_visits: 160 ",
             "      multi_target_visits: off ",
         );
-    let c = config_from_parameters(&params(&on_off)).unwrap();
+    let c = config_from_parameters(&CTF.params(&on_off)).unwrap();
     assert_eq!(
         (
             c.theta_m,
@@ -160,17 +155,23 @@ fn settings_that_can_be_off_take_off_or_a_value_in_range() {
         ),
         ("    deadline_s: off ", "    deadline_s: 0.0 ", "deadline_s"),
     ] {
-        let e = error_with(from, to);
-        assert!(
-            e.contains(&format!(
-                "parameter '{name}' (config/ctf.yaml:{})",
-                line_of(&format!("{name}:"))
-            )) && e.contains("or off"),
-            "{e}"
+        CTF.assert_error(
+            from,
+            to,
+            &[
+                &format!(
+                    "parameter '{name}' (config/ctf.yaml:{})",
+                    CTF.line_of(&format!("{name}:"))
+                ),
+                "or off",
+            ],
         );
     }
-    let e = error_with("    theta_m: off ", "    theta_m: -3 ");
-    assert!(e.contains("'theta_m'") && e.contains("an integer"), "{e}");
+    CTF.assert_error(
+        "    theta_m: off ",
+        "    theta_m: -3 ",
+        &["'theta_m'", "an integer"],
+    );
 }
 
 #[test]
@@ -179,7 +180,7 @@ fn nested_groups_are_read_by_their_dotted_names() {
         "    theta_f: 0.01 ",
         "    split:\n      max_regions: 64\n    merge:\n      value_tolerance: 0.5\n    epsilon:\n      min: 0.05\n    theta_f: 0.01 ",
     );
-    let p = params(&text);
+    let p = CTF.params(&text);
     let c = config_from_parameters(&p).unwrap();
     assert_eq!(
         (c.split.max_regions, c.split.min_points),
@@ -192,7 +193,7 @@ fn nested_groups_are_read_by_their_dotted_names() {
         (40, 320),
         "config/ctf.yaml's bounds"
     );
-    let e = config_from_parameters(&params(&text.replace("max_regions: 64", "max_regions: 0")))
+    let e = config_from_parameters(&CTF.params(&text.replace("max_regions: 64", "max_regions: 0")))
         .unwrap_err()
         .to_string();
     assert!(

@@ -14,7 +14,7 @@ use eslas_msgs::{
     DriveState, Motivation, Perception, PerceptionTuple, SkillCatalog, SkillCommand,
     SkillDefinition, SkillStatus, StrategyState,
 };
-use eslas_runtime::{isolation, DdsEnv, Node, Qos, RosArgs, Subscription};
+use eslas_runtime::{isolation, test_support, DdsEnv, Node, Qos, RosArgs, Subscription};
 use eslas_strategy::{StrategyCore, StrategyInput};
 
 /// Runs the test `name` of this binary under `isolated` when not isolated yet. Returns true
@@ -24,17 +24,8 @@ fn ensure_isolated(name: &str) -> bool {
 }
 
 fn start_node(domain: u16, extra: &[&str]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_eslas_strategy"))
-        .args(["--ros-args", "--params-file"])
-        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml"))
-        .args(["-p", "use_sim_time:=false"])
-        .args(extra)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::null())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .unwrap()
+    let exe = env!("CARGO_BIN_EXE_eslas_strategy");
+    test_support::start_node(exe, &ctf_yaml(), domain, extra, Stdio::inherit())
 }
 
 fn ctf_yaml() -> PathBuf {
@@ -53,25 +44,11 @@ fn run_briefly_with(
     domain: u16,
     extra: &[&str],
 ) -> (Option<i32>, String) {
-    let child = Command::new(env!("CARGO_BIN_EXE_eslas_strategy"))
-        .args(["--ros-args", "--params-file"])
-        .arg(params_file)
-        .args(["-p", "use_sim_time:=false"])
-        .args(extra)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
-    let _ = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status();
-    let out = child.wait_with_output().unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
+    test_support::run_briefly(
+        env!("CARGO_BIN_EXE_eslas_strategy"),
+        params_file,
+        domain,
+        extra,
     )
 }
 
