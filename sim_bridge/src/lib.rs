@@ -28,6 +28,8 @@
 pub mod bridge;
 pub mod config;
 pub mod geom;
+#[cfg(feature = "node")]
+pub mod node_main;
 pub mod render;
 pub mod ros_out;
 pub mod world;

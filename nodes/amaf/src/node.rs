@@ -301,16 +301,10 @@ mod tests {
 
     /// (tick, command id) of every step, one message at a time.
     fn steps(pacing: Pacing, msgs: Vec<AmafIn>) -> Vec<(u64, Option<u64>)> {
-        let (mut n, mut d) = (node(), Dispatch::<AmafNode>::new(pacing));
         let mut w = Warnings::new(Logger::stderr("test", LogLevel::Error));
-        let mut out = Vec::new();
-        for msg in msgs {
-            out.extend(d.receive(&mut n, msg, &mut w));
-            while let Some(step) = d.next_ready(&mut n) {
-                out.push(step);
-            }
-        }
-        out.into_iter()
+        Dispatch::<AmafNode>::new(pacing)
+            .feed(&mut node(), msgs, &mut w)
+            .into_iter()
             .map(|(p, c)| (p.tick, c.map(|c| c.command_id)))
             .collect()
     }

@@ -11,7 +11,6 @@
 mod common;
 
 use common::*;
-use eslas_sim::geom::Pose2D;
 use rand::{Rng, SeedableRng};
 
 fn main() {
@@ -60,27 +59,12 @@ fn main() {
                 }
             };
             if scenario != "spawn" {
-                world
-                    .set_puck_pose(
-                        0,
-                        Pose2D {
-                            x_m: puck.0,
-                            y_m: puck.1,
-                            yaw_rad: 0.0,
-                        },
-                    )
-                    .expect("puck pose");
+                place_puck(&mut world, puck);
                 // robot somewhere free, at least 1 m from the puck
                 loop {
                     let (x, y) = (rng.random_range(-2.5..2.5), rng.random_range(-2.5..2.5));
                     if (x - puck.0).hypot(y - puck.1) > 1.0 {
-                        world
-                            .set_robot_pose(Pose2D {
-                                x_m: x,
-                                y_m: y,
-                                yaw_rad: rng.random_range(-3.1..3.1),
-                            })
-                            .expect("robot pose");
+                        place_robot(&mut world, (x, y, rng.random_range(-3.1..3.1)));
                         break;
                     }
                 }

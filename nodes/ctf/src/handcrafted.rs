@@ -100,24 +100,28 @@ pub fn definitions(cfg: &HandcraftedConfig) -> Vec<SkillDefinition> {
             start: 0.0,
         },
     };
-    let approach = ActionDef::Complex {
-        targets: 1,
+    // one step: decrease the distance to target `to` below `success_threshold`
+    let one_step = |targets, to, success_threshold, actions| ActionDef::Complex {
+        targets,
         steps: vec![StepDef {
-            references: vec![dec("distance", 0, 1.0)],
-            success_threshold: cfg.reach_distance_m,
+            references: vec![dec("distance", to, 1.0)],
+            success_threshold,
             precondition_threshold: 20.0,
-            actions: vec![act("angle", 0), act("distance", 0)],
+            actions,
         }],
     };
-    let push = ActionDef::Complex {
-        targets: 2,
-        steps: vec![StepDef {
-            references: vec![dec("distance", 1, 1.0)],
-            success_threshold: cfg.goal_distance_m,
-            precondition_threshold: 20.0,
-            actions: vec![act("distance", 0), act("distance", 1)],
-        }],
-    };
+    let approach = one_step(
+        1,
+        0,
+        cfg.reach_distance_m,
+        vec![act("angle", 0), act("distance", 0)],
+    );
+    let push = one_step(
+        2,
+        1,
+        cfg.goal_distance_m,
+        vec![act("distance", 0), act("distance", 1)],
+    );
     vec![
         approach.to_definition(APPROACH_PUCK, vec![PUCK.into()], 1.0),
         push.to_definition(PUSH_PUCK_TO_GOAL, vec![PUCK.into(), GOAL.into()], 1.0),

@@ -100,27 +100,11 @@ fn pushes_from_spawn_are_delivered() {
 }
 
 fn placed(seed: u64, puck: (f64, f64), robot: (f64, f64, f64)) -> World {
-    use eslas_sim::geom::Pose2D;
     // the plain arena: these scenes are about walls, which a robot's own world may have
     let mut world = plain_arena_world(seed);
     world.reset();
-    world
-        .set_puck_pose(
-            0,
-            Pose2D {
-                x_m: puck.0,
-                y_m: puck.1,
-                yaw_rad: 0.0,
-            },
-        )
-        .expect("puck pose");
-    world
-        .set_robot_pose(Pose2D {
-            x_m: robot.0,
-            y_m: robot.1,
-            yaw_rad: robot.2,
-        })
-        .expect("robot pose");
+    place_puck(&mut world, puck);
+    place_robot(&mut world, robot);
     world
 }
 

@@ -384,6 +384,24 @@ impl<L: LayerNode> Dispatch<L> {
             }
         }
     }
+
+    /// Routes `msgs` one by one and returns every step made, in the order the driver's
+    /// loop answers them ([`Dispatch::receive`], then [`Dispatch::next_ready`] until none).
+    pub fn feed(
+        &mut self,
+        layer: &mut L,
+        msgs: impl IntoIterator<Item = L::Input>,
+        warnings: &mut Warnings,
+    ) -> Vec<L::Step> {
+        let mut steps = Vec::new();
+        for msg in msgs {
+            steps.extend(self.receive(layer, msg, warnings));
+            while let Some(step) = self.next_ready(layer) {
+                steps.push(step);
+            }
+        }
+        steps
+    }
 }
 
 /// Publishes `msg`; a failure is logged as an error naming the tick (the node goes on).
@@ -548,21 +566,13 @@ mod tests {
         Warnings::new(Logger::stderr("toy", LogLevel::Error))
     }
 
-    /// Feeds `msgs` one by one, collecting every step made (as the driver's loop does).
     fn feed(
         d: &mut Dispatch<Toy>,
         l: &mut Toy,
         w: &mut Warnings,
         msgs: Vec<In>,
     ) -> Vec<(u64, Option<u64>)> {
-        let mut steps = Vec::new();
-        for m in msgs {
-            steps.extend(d.receive(l, m, w));
-            while let Some(s) = d.next_ready(l) {
-                steps.push(s);
-            }
-        }
-        steps
+        d.feed(l, msgs, w)
     }
 
     #[test]

@@ -66,6 +66,22 @@ pub struct StrategyPublishers {
 }
 
 impl StrategyNode {
+    /// The node on `config`, before any input (an invalid core configuration is an error).
+    fn from_config(config: StrategyNodeConfig) -> Result<Self, String> {
+        Ok(Self {
+            core: StrategyCore::new(config.core.clone()).map_err(|e| e.to_string())?,
+            config: config.core,
+            state_file: config.state_file,
+            save_period_s: config.save_period_s,
+            stamp_s: None,
+            saved_s: None,
+            motivation: None,
+            status: None,
+            catalog: None,
+            catalog_fresh: false,
+        })
+    }
+
     /// The latest catalog if it was not handed to the core yet.
     fn fresh_catalog(&mut self) -> Option<SkillCatalog> {
         if self.catalog_fresh {
@@ -121,18 +137,7 @@ impl LayerNode for StrategyNode {
     }
 
     fn new(config: StrategyNodeConfig, _pacing: Pacing, _node: &Node) -> Result<Self, String> {
-        Ok(Self {
-            core: StrategyCore::new(config.core.clone()).map_err(|e| e.to_string())?,
-            config: config.core,
-            state_file: config.state_file,
-            save_period_s: config.save_period_s,
-            stamp_s: None,
-            saved_s: None,
-            motivation: None,
-            status: None,
-            catalog: None,
-            catalog_fresh: false,
-        })
+        Self::from_config(config)
     }
 
     /// A state file that exists but cannot be loaded refuses to start (it is never
@@ -326,18 +331,7 @@ mod tests {
             state_file: None,
             save_period_s: 60.0,
         };
-        StrategyNode {
-            core: StrategyCore::new(config.core.clone()).unwrap(),
-            config: config.core,
-            state_file: None,
-            save_period_s: config.save_period_s,
-            stamp_s: None,
-            saved_s: None,
-            motivation: None,
-            status: None,
-            catalog: None,
-            catalog_fresh: false,
-        }
+        StrategyNode::from_config(config).unwrap()
     }
 
     fn p(tick: u64) -> StrategyIn {
@@ -369,16 +363,10 @@ mod tests {
 
     /// (tick, status tick, catalog version) of every step, one message at a time.
     fn steps(pacing: Pacing, msgs: Vec<StrategyIn>) -> Vec<(u64, Option<u64>, Option<u32>)> {
-        let (mut n, mut d) = (node(), Dispatch::<StrategyNode>::new(pacing));
         let mut w = Warnings::new(Logger::stderr("test", LogLevel::Error));
-        let mut out = Vec::new();
-        for msg in msgs {
-            out.extend(d.receive(&mut n, msg, &mut w));
-            while let Some(step) = d.next_ready(&mut n) {
-                out.push(step);
-            }
-        }
-        out.into_iter()
+        Dispatch::<StrategyNode>::new(pacing)
+            .feed(&mut node(), msgs, &mut w)
+            .into_iter()
             .map(|i| {
                 (
                     i.perception.tick,

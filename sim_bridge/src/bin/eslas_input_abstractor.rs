@@ -27,8 +27,9 @@ use eslas_msgs::geometry_msgs::PoseStamped;
 use eslas_msgs::nav_msgs::Odometry;
 use eslas_msgs::Perception;
 use eslas_runtime::config::{self as loader, ConfigError, Violation};
-use eslas_runtime::{ros_error, ros_info, ros_warn, shutdown_signal, Node, Qos, RosArgs};
+use eslas_runtime::{ros_error, ros_info, ros_warn, shutdown_signal, Node, Qos};
 use eslas_sim::bridge::{InputAbstractor, InputAbstractorConfig};
+use eslas_sim::node_main;
 use serde::Deserialize;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -236,35 +237,10 @@ async fn run(node: &Node, c: Config) -> Result<(), String> {
 
 #[tokio::main(flavor = "current_thread")]
 async fn main() -> ExitCode {
-    let args = match RosArgs::from_env() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("eslas_input_abstractor: {e}");
-            return ExitCode::from(2);
-        }
+    let (node, config) = match node_main::start("eslas_input_abstractor", Config::load).await {
+        Ok(started) => started,
+        Err(code) => return code,
     };
-    let node = match Node::new("eslas_input_abstractor", &args) {
-        Ok(n) => n,
-        Err(e) => {
-            eprintln!("eslas_input_abstractor: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    let config = match Config::load(&node) {
-        Ok(c) => c,
-        Err(e) => {
-            ros_error!(node, "configuration: {e}");
-            node.shutdown().await;
-            return ExitCode::FAILURE;
-        }
-    };
-    let code = match run(&node, config).await {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            ros_error!(node, "{e}");
-            ExitCode::from(2)
-        }
-    };
-    node.shutdown().await;
-    code
+    let result = run(&node, config).await;
+    node_main::finish(node, result).await
 }

@@ -81,3 +81,26 @@ pub fn handcrafted_push(
     }
     run
 }
+
+/// Puts puck 0 at `(x, y)` (m), yaw 0.
+pub fn place_puck(world: &mut World, (x_m, y_m): (f64, f64)) {
+    use eslas_sim::geom::Pose2D;
+    world
+        .set_puck_pose(
+            0,
+            Pose2D {
+                x_m,
+                y_m,
+                yaw_rad: 0.0,
+            },
+        )
+        .expect("puck pose");
+}
+
+/// Puts the robot at `(x, y, yaw)` (m, m, rad).
+pub fn place_robot(world: &mut World, (x_m, y_m, yaw_rad): (f64, f64, f64)) {
+    use eslas_sim::geom::Pose2D;
+    world
+        .set_robot_pose(Pose2D { x_m, y_m, yaw_rad })
+        .expect("robot pose");
+}
