@@ -158,11 +158,7 @@ fn out_of_range_names_parameter_file_line_and_range() {
         "      trim_mad: .nan ",
         &["'models.trim_mad'"],
     );
-    CTF.assert_error(
-        "    handcrafted_stall_ticks: 150 ",
-        "    handcrafted_stall_ticks: 0 ",
-        &["'handcrafted_stall_ticks'", ">= 1"],
-    );
+    // `handcrafted.stall.ticks` is the task's (eslas_ctf::handcrafted checks its range)
     CTF.assert_error(
         "      max_ticks: 400 ",
         "      max_ticks: -1 ",
@@ -175,7 +171,13 @@ fn an_unknown_name_is_a_warning_not_an_error() {
     let p = CTF.params(&CTF.replaced("      horizon_ticks:", "      horizon_tick:"));
     let c = AmafConfig::from_parameters(&p).unwrap();
     assert_eq!(c.search.horizon_ticks, 10, "the default");
-    assert_eq!(p.unused(), ["use_sim_time", "search.horizon_tick"]);
+    // (the task's `handcrafted.*` are read by eslas_ctf)
+    let unused: Vec<String> = p
+        .unused()
+        .into_iter()
+        .filter(|n| !n.starts_with("handcrafted."))
+        .collect();
+    assert_eq!(unused, ["use_sim_time", "search.horizon_tick"]);
 }
 
 #[test]
