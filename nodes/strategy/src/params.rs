@@ -95,7 +95,6 @@ pub fn check_training_commitment_of(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{Commitment, TrainCommitment};
 
     const FILE: &str = "eslas_strategy:
   ros__parameters:
@@ -139,14 +138,12 @@ mod tests {
         assert_eq!(c.state_scales, vec![1.0, 2.0]);
         assert_eq!(c.beta_per_s, StrategyConfig::default().beta_per_s);
         assert_eq!(c.train_offer, crate::TrainOffer::UntilSkill);
-        assert_eq!(
-            c.commitment,
-            Some(Commitment {
-                max_s: 30.0,
-                lapse_restarts: false,
-                train: Some(TrainCommitment { max_s: 45.0 }),
-            })
-        );
+        // every field of the commitment: (max_s, lapse_restarts, train.max_s)
+        let commitment = c
+            .commitment
+            .as_ref()
+            .map(|m| (m.max_s, m.lapse_restarts, m.train.as_ref().map(|t| t.max_s)));
+        assert_eq!(commitment, Some((30.0, false, Some(45.0))));
         assert_eq!(c.train_commitment_s(), Some(45.0));
         // the node's own names are not the layer's: they stay for the node (or a warning)
         assert_eq!(p.unused(), vec!["lockstep"]);
