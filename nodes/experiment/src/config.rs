@@ -71,13 +71,7 @@ pub fn load_layer_configs_checked(
         &["lockstep", "state_file", "save_period_s"],
     ));
     unused.extend(unused_lines("eslas_amaf", &amaf_params, &[]));
-    // The check across layers (the strategy node makes it too); the simulator's parameter
-    // line comes from its section of the same file.
-    let source = |node: &str, name: &str| {
-        eslas_runtime::Parameters::from_yaml_str(&p, &text, node)
-            .map(|s| eslas_runtime::config::source_of(&s, name))
-            .map_err(|x| e("eslas_strategy", &x))
-    };
+    // The check across layers (the strategy node makes it too).
     check_training_commitment(
         strategy.train_commitment_s().map(|v| {
             Sourced::new(
@@ -89,7 +83,10 @@ pub fn load_layer_configs_checked(
             amaf.trials.max_ticks,
             eslas_runtime::config::source_of(&amaf_params, "trials.max_ticks"),
         ),
-        Sourced::new(world.dt_s, source("/eslas_sim", "dt_s")?),
+        Sourced::new(
+            world.dt_s,
+            eslas_runtime::config::source_of(&sim_params, "dt_s"),
+        ),
     )
     .map_err(|x| e("eslas_strategy", &x))?;
     let cfg = LayerConfigs {
