@@ -41,7 +41,7 @@ eslas_sim:
     goal_y_m: 1.5
     goal_radius_m: 0.5
     spawn_wall_margin_m: 0.9     # least distance of a spawned puck centre from the walls, m
-    puck_fence_inset_m: 0.75     # a kerb this far inside the walls that stops pucks, not the robot, m (off = none)
+    puck_fence_inset_m: off      # a kerb this far inside the walls that stops pucks, not the robot, m (off = none: pucks can rest against the walls)
     spawn_goal_clearance_m: 1.5  # least distance of a spawned puck from the goal centre, m
     spawn_robot_clearance_m: 0.8 # ... from the robot, m
     spawn_puck_clearance_m: 0.6  # ... from the other pucks, m
@@ -114,9 +114,11 @@ eslas_amaf:
     dof: 2                       # outputs per MotorEffort: tangent speed %, rotation speed % (paper V)
     skills: learned              # learned | handcrafted (the paper's "manual" condition)
     perception:
-      # Perception objects and properties modelled. The perception also has
-      # puck0.behind_angle (left out: too noisy to model) and the approach way puck0_approach.
-      objects: [goal, puck0, puck0_approach, robot]
+      # Perception objects and properties modelled: the paper's (Sec. V), the angle and
+      # distance of goal and puck and the robot's own speed and turn rate. The simulator
+      # also perceives puck0.goal_distance, puck0.behind_angle and the approach way
+      # puck0_approach (a designer hint: the condition learning-hint adds it).
+      objects: [goal, puck0, robot]
       properties: [angle, distance, speed, turn_rate]
       context_objects: [robot]   # the robot's own speed and turn rate are inputs of every model
       angular_properties: [angle]  # rad; differences wrapped to (-pi, pi]
@@ -140,6 +142,10 @@ eslas_amaf:
         ticks: 3                 # a search's output is held 3 ticks of the same step (a search every 4th tick)
       ineffective_output:
         window_ticks: 10         # an output held 10 ticks (1 s) without its predicted effect (a wall) is avoided
+      lookahead:                 # where no output held over horizon_ticks is predicted to help (a local minimum) ...
+        horizon_ticks: 80        # ... plans of two outputs in sequence over 80 ticks (8 s) are searched
+        budget_evals: 20000      # ... within this lockstep budget, model evaluations
+        min_gain: 0.02           # ... and followed while they predict a decrease of the error of 2 % or more
     exploration:
       duration_ticks: 1200       # random exploration before training, ticks (120 s)
       hold_ticks: 10             # a random output is held this many ticks
@@ -155,8 +161,7 @@ eslas_amaf:
       untried_complex_interest: 1.2     # training interest of an untried complex target list (an untried basic one: 2)
       complex_prerequisite_factor: 0.2  # interest x 0.2 while a complex action's basic actions are not mature
       complex_breadth_first: true       # a complex list that only failed waits behind the untried ones
-      retirement:
-        after_failures: 4        # interest x 0.1 per 4 failures in a row of a target list; off = never retire
+      retirement: off            # an (action, target list) failing n times in a row gets less training interest ({after_failures: n}); off = never retired (the paper)
     complex_steps:
       carried_target_lost:       # a carry whose carried target's error exceeds factor x its threshold ...
         factor: 2.0

@@ -7,7 +7,7 @@
 # learns Capture-The-Flag from scratch for N pushes.
 #
 #   launch_scripts/ctf.sh [--pushes N] [--seed S] [--realtime] [--isolated] [--manual]
-#                         [--out DIR] [--no-record]
+#                         [--hint] [--variant FILE] [--out DIR] [--no-record]
 #
 #   --pushes N    pushes to learn (default 30)
 #   --seed S      seed of the simulator and the learners (default 1)
@@ -16,6 +16,10 @@
 #   --isolated    run all processes in a private network namespace (loopback only)
 #   --manual      the paper's "manual" condition: AMAF serves the CTF task's handcrafted
 #                 skill set (eslas_ctf::handcrafted, parameters handcrafted.*)
+#   --hint        the learning-hint condition: AMAF also perceives the puck's approach way
+#                 (puck0_approach), a designer hint (default: the paper's perception)
+#   --variant F   a world variant applied after config/ctf.yaml (config/variants/*.yaml;
+#                 repeatable)
 #   --out DIR     results folder (default results/ctf-<date>). A folder of an earlier
 #                 run holds its learned knowledge (state/): the nodes resume from it
 #   --fresh       learn from scratch in an existing --out: its state/ is deleted first
@@ -30,8 +34,8 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
-pushes=30 seed=1 realtime=0 isolated=0 manual=0 record=true out="" build=1 bin="" fresh=0
-extra=()
+pushes=30 seed=1 realtime=0 isolated=0 manual=0 hint=0 record=true out="" build=1 bin="" fresh=0
+extra=() files=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --pushes) pushes=${2:?--pushes needs a number}; shift 2 ;;
@@ -39,13 +43,15 @@ while [ $# -gt 0 ]; do
     --realtime) realtime=1; shift ;;
     --isolated) isolated=1; shift ;;
     --manual) manual=1; shift ;;
+    --hint) hint=1; shift ;;
+    --variant) files+=(--params-file "$(cd "$(dirname "${2:?--variant needs a file}")" && pwd)/$(basename "$2")"); shift 2 ;;
     --out) out=${2:?--out needs a folder}; shift 2 ;;
     --no-record) record=false; shift ;;
     --fresh) fresh=1; shift ;;
     --set) extra+=(-p "${2:?--set needs K:=V}"); shift 2 ;;
     --no-build) build=0; shift ;;
     --bin-dir) bin=${2:?--bin-dir needs a folder}; shift 2 ;;
-    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
     *) echo "ctf.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -90,9 +96,13 @@ condition=learning; skills=learned
 # skills only (eslas_strategy TrainOffer::UntilSkill; as eslas_experiment's manual condition)
 train_offer=always
 [ "$manual" = 1 ] && { condition=manual; skills=handcrafted; train_offer=until_skill; }
+# the learning-hint condition (eslas_experiment --condition learning-hint): AMAF's objects
+# with the approach way after the puck
+amaf_hint=()
+[ "$hint" = 1 ] && [ "$manual" = 0 ] && { condition=learning-hint; amaf_hint=(-p "perception.objects:=[goal, puck0, puck0_approach, robot]"); }
 if [ "$realtime" = 1 ]; then lockstep=false; rtf=1.0; else lockstep=true; rtf=off; fi
 
-common=(--ros-args --params-file "$root/config/ctf.yaml" -p "lockstep:=$lockstep" "${extra[@]}")
+common=(--ros-args --params-file "$root/config/ctf.yaml" "${files[@]}" -p "lockstep:=$lockstep" "${extra[@]}")
 echo "ctf.sh: $condition, $pushes pushes, seed $seed, $([ "$lockstep" = true ] && echo lockstep || echo 'free-running at real time'); results in $out" >&2
 
 pids=()
@@ -116,7 +126,7 @@ trap on_signal INT TERM
   -p "condition:=$condition" -p "seed:=$seed" 2> >(tee "$out/logs/monitor.log" >&2) &
 monitor=$!
 "$bin/eslas_amaf_ctf" "${common[@]}" -p "seed:=$((seed * 7919 + 2))" -p "skills:=$skills" \
-  -p "persistence.path:=$out/state/amaf.json" 2>"$out/logs/amaf.log" &
+  "${amaf_hint[@]}" -p "persistence.path:=$out/state/amaf.json" 2>"$out/logs/amaf.log" &
 pids+=($!)
 "$bin/eslas_strategy" "${common[@]}" -p "seed:=$((seed * 104729 + 1))" -p "train_offer:=$train_offer" \
   -p "state_file:=$out/state/strategy.json" 2>"$out/logs/strategy.log" &

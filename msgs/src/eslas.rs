@@ -203,7 +203,7 @@ impl SkillStatus {
 }
 
 /// `eslas_msgs/msg/Reference`: `<c, p, t, w>` of a complex step (Fig. 9).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Reference {
     /// Control id.
     pub control: String,
@@ -213,6 +213,20 @@ pub struct Reference {
     pub target_index: u32,
     /// Weight w.
     pub weight: f64,
+    /// Index of the target whose `property` is subtracted (a relation between two
+    /// targets); `-1`: none.
+    pub relative_to_index: i32,
+}
+impl Default for Reference {
+    fn default() -> Self {
+        Self {
+            control: String::new(),
+            property: String::new(),
+            target_index: 0,
+            weight: 0.0,
+            relative_to_index: -1,
+        }
+    }
 }
 ros_message!(
     Reference,
@@ -222,7 +236,7 @@ ros_message!(
 );
 
 /// `eslas_msgs/msg/WeightedAction`: `<c_a, p_a, t_a, cf_a>` of a complex step (Fig. 9, Eq. 25).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WeightedAction {
     /// Control id.
     pub control: String,
@@ -236,6 +250,22 @@ pub struct WeightedAction {
     pub scale: f64,
     /// Start value of the coefficient function.
     pub start: f64,
+    /// Index of the target whose `property` is subtracted (as in [`Reference`]); `-1`:
+    /// none.
+    pub relative_to_index: i32,
+}
+impl Default for WeightedAction {
+    fn default() -> Self {
+        Self {
+            control: String::new(),
+            property: String::new(),
+            target_index: 0,
+            shape: String::new(),
+            scale: 0.0,
+            start: 0.0,
+            relative_to_index: -1,
+        }
+    }
 }
 ros_message!(
     WeightedAction,

@@ -203,12 +203,14 @@ fn action_step(weight: f64) -> ActionStep {
                 property: "distance".into(),
                 target_index: 1,
                 weight,
+                relative_to_index: 0,
             },
             Reference {
                 control: "turn".into(),
                 property: "angle".into(),
                 target_index: 0,
                 weight: -weight,
+                relative_to_index: -1,
             },
         ],
         success_threshold: 0.05,
@@ -220,6 +222,7 @@ fn action_step(weight: f64) -> ActionStep {
             shape: "sigmoid".into(),
             scale: -0.8,
             start: 1.0,
+            relative_to_index: 2,
         }],
     }
 }
@@ -561,6 +564,7 @@ fn cases() -> Vec<Case> {
                 property: "angle".into(),
                 target_index: 2,
                 weight: -0.5,
+                relative_to_index: i32::MIN,
             },
         ),
         case(
@@ -572,6 +576,7 @@ fn cases() -> Vec<Case> {
                 shape: "linear".into(),
                 scale: 2.0,
                 start: -0.25,
+                relative_to_index: -1,
             },
         ),
         case("ActionStep", action_step(1.5)),

@@ -12,7 +12,8 @@
 //! runs that one-target skill on puck0 (or on `EVAL_TARGET`) instead (once per trial); `AMAF_SAVE` / `AMAF_LOAD`
 //! save the knowledge after training / restore it instead of training; `AMAF_ALL_OBJECTS=1`
 //! lets AMAF use every perceived object (config/ctf.yaml limits it to goal, puck0, robot);
-//! `EVAL_ALL_LISTS=1` runs every multi-target list, whatever its order.
+//! `EVAL_ALL_LISTS=1` runs every multi-target list, whatever its order; `AMAF_SET="name:=value;..."`
+//! overrides parameters of config/ctf.yaml's `eslas_amaf` section (e.g. `search.lookahead:=off`).
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -30,7 +31,13 @@ fn main() {
     let trials = arg(2, 20);
     let bound = arg(3, 600);
     let trace = std::env::var("AMAF_TRACE").is_ok();
-    let mut cfg = ctf_config(seed);
+    // AMAF_SET="name:=value;...": parameter overrides (ROS 2 names), e.g. search.lookahead:=off
+    let set = std::env::var("AMAF_SET").unwrap_or_default();
+    let overrides: Vec<(&str, &str)> = set
+        .split(';')
+        .filter_map(|kv| kv.split_once(":="))
+        .collect();
+    let mut cfg = ctf_config_with(seed, &overrides);
     if std::env::var_os("AMAF_ALL_OBJECTS").is_some() {
         cfg.perception.objects.clear(); // every perceived object, puck0_approach included
     }
@@ -106,8 +113,8 @@ fn main() {
                     let g = world.ground_truth();
                     let v = |o: &str, q: &str| p.get(o, q).unwrap_or(f64::NAN);
                     println!(
-                        "    trial {trial} k {k:3} st {} pl {:.2} err {:.2} | q a {:5.2} d {:4.2} b {:5.2} gd {:4.2} | g a {:5.2} d {:4.2} | w a {:5.2} d {:4.2} | robot ({:5.2},{:5.2}) u ({:4.0},{:4.0})",
-                        out.status.status, out.status.progress, out.status.error,
+                        "    trial {trial} k {k:3} {} st {} pl {:.2} err {:.2} | q a {:5.2} d {:4.2} b {:5.2} gd {:4.2} | g a {:5.2} d {:4.2} | w a {:5.2} d {:4.2} | robot ({:5.2},{:5.2}) u ({:4.0},{:4.0})",
+                        out.status.skill_id, out.status.status, out.status.progress, out.status.error,
                         v("puck0", "angle"), v("puck0", "distance"), v("puck0", "behind_angle"),
                         v("puck0", "goal_distance"), v("goal", "angle"), v("goal", "distance"),
                         v("puck0_approach", "angle"), v("puck0_approach", "distance"),

@@ -154,6 +154,11 @@ pub struct RefDef {
     pub target_index: usize,
     /// Weight w >= 0.
     pub weight: f64,
+    /// A relation between two targets: the reference is on p of target t minus p of this
+    /// target (an angle wrapped to (-pi, pi]; e.g. the bearing of one object from
+    /// another's, 0 when both are in the same direction); `None`: on p of target t.
+    #[serde(default)]
+    pub relative_to: Option<usize>,
 }
 
 /// A weighted basic action <c_a, p_a, t_a, cf_a> of a step (IV-E.2).
@@ -167,6 +172,34 @@ pub struct WeightedDef {
     pub target_index: usize,
     /// Coefficient function cf_a.
     pub coefficient: CoefficientFn,
+    /// A relation between two targets, as in [`RefDef::relative_to`].
+    #[serde(default)]
+    pub relative_to: Option<usize>,
+}
+
+/// The current and initial value (av, iv) of property `p` of target `t`, or of the
+/// relation p(t) - p(`rel`) between two targets (an angular difference wrapped to
+/// (-pi, pi]). `None` if a value is missing.
+fn term_values(src: &dyn ValueSource, t: usize, rel: Option<usize>, p: &str) -> Option<(f64, f64)> {
+    let one = |t: usize| -> Option<(f64, f64)> {
+        let av = src.value(t, p)?;
+        Some((av, src.initial(t, p).unwrap_or(av)))
+    };
+    let (av, iv) = one(t)?;
+    match rel {
+        None => Some((av, iv)),
+        Some(r) => {
+            let (bv, jv) = one(r)?;
+            let d = |x: f64, y: f64| {
+                if src.angular(p) {
+                    crate::control::wrap_angle(x - y)
+                } else {
+                    x - y
+                }
+            };
+            Some((d(av, bv), d(iv, jv)))
+        }
+    }
 }
 
 /// A step <l_R, t_R, s_R, l_A> (IV-E.2, Fig. 9).
@@ -198,8 +231,7 @@ impl StepDef {
     pub fn reference_error(&self, src: &dyn ValueSource) -> Option<f64> {
         let mut v = 0.0;
         for r in &self.references {
-            let av = src.value(r.target_index, &r.property)?;
-            let iv = src.initial(r.target_index, &r.property).unwrap_or(av);
+            let (av, iv) = term_values(src, r.target_index, r.relative_to, &r.property)?;
             v += r.weight * r.control.error(iv, av, src.angular(&r.property));
         }
         Some(v)
@@ -226,21 +258,73 @@ impl StepDef {
             if *c == 0.0 {
                 continue;
             }
-            let av = src.value(a.target_index, &a.property)?;
-            let iv = src.initial(a.target_index, &a.property).unwrap_or(av);
+            let (av, iv) = term_values(src, a.target_index, a.relative_to, &a.property)?;
             e += c * a.control.error(iv, av, src.angular(&a.property));
         }
         Some(e)
+    }
+
+    /// Every (control, property, target index) the step uses: those of its references,
+    /// then of its weighted actions, each followed by the other target of a relation.
+    pub fn uses(&self) -> Vec<(Control, &str, usize)> {
+        let mut v = Vec::new();
+        let terms = self
+            .references
+            .iter()
+            .map(|r| {
+                (
+                    r.control,
+                    r.property.as_str(),
+                    r.target_index,
+                    r.relative_to,
+                )
+            })
+            .chain(self.actions.iter().map(|a| {
+                (
+                    a.control,
+                    a.property.as_str(),
+                    a.target_index,
+                    a.relative_to,
+                )
+            }));
+        for (c, p, t, rel) in terms {
+            v.push((c, p, t));
+            if let Some(r) = rel {
+                v.push((c, p, r));
+            }
+        }
+        v
     }
 
     /// Number of targets referenced (max index + 1).
     pub fn targets(&self) -> usize {
         self.references
             .iter()
-            .map(|r| r.target_index + 1)
-            .chain(self.actions.iter().map(|a| a.target_index + 1))
+            .map(|r| r.target_index.max(r.relative_to.unwrap_or(0)) + 1)
+            .chain(
+                self.actions
+                    .iter()
+                    .map(|a| a.target_index.max(a.relative_to.unwrap_or(0)) + 1),
+            )
             .max()
             .unwrap_or(0)
+    }
+}
+
+/// `relative_to_index` of `eslas_msgs::Reference` / `WeightedAction` for a relation.
+fn relative_index(r: Option<usize>) -> i32 {
+    r.map_or(-1, |i| i32::try_from(i).unwrap_or(i32::MAX))
+}
+
+/// The relation of a `relative_to_index` (-1: none); another negative index is invalid.
+fn relative_of(i: i32) -> Result<Option<usize>, ActionError> {
+    match i {
+        -1 => Ok(None),
+        i if i >= 0 => Ok(Some(i as usize)),
+        i => Err(ActionError::Invalid {
+            id: String::new(),
+            why: format!("relative_to_index {i} (must be -1 or a target index)"),
+        }),
     }
 }
 
@@ -307,6 +391,7 @@ impl ActionDef {
                         property: property.clone(),
                         target_index: 0,
                         weight: 1.0,
+                        relative_to: None,
                     }],
                     success_threshold: t_r,
                     precondition_threshold: iv_err.max(t_r * (1.0 + 1e-9)),
@@ -315,6 +400,7 @@ impl ActionDef {
                         property: property.clone(),
                         target_index: 0,
                         coefficient: CoefficientFn::constant(1.0),
+                        relative_to: None,
                     }],
                 }]
             }
@@ -358,6 +444,7 @@ impl ActionDef {
                                 property: r.property.clone(),
                                 target_index: r.target_index as u32,
                                 weight: r.weight,
+                                relative_to_index: relative_index(r.relative_to),
                             })
                             .collect(),
                         success_threshold: s.success_threshold,
@@ -372,6 +459,7 @@ impl ActionDef {
                                 shape: a.coefficient.shape.id().to_string(),
                                 scale: a.coefficient.scale,
                                 start: a.coefficient.start,
+                                relative_to_index: relative_index(a.relative_to),
                             })
                             .collect(),
                     })
@@ -402,6 +490,7 @@ impl ActionDef {
                             property: r.property.clone(),
                             target_index: r.target_index as usize,
                             weight: r.weight,
+                            relative_to: relative_of(r.relative_to_index)?,
                         });
                     }
                     let mut actions = Vec::new();
@@ -415,6 +504,7 @@ impl ActionDef {
                                 scale: a.scale,
                                 start: a.start,
                             },
+                            relative_to: relative_of(a.relative_to_index)?,
                         });
                     }
                     steps.push(StepDef {
@@ -549,12 +639,14 @@ mod tests {
                     property: "angle".into(),
                     target_index: 0,
                     weight: 1.0,
+                    relative_to: None,
                 },
                 RefDef {
                     control: Control::Decrease,
                     property: "distance".into(),
                     target_index: 1,
                     weight: 0.5,
+                    relative_to: None,
                 },
             ],
             success_threshold: 0.2,
@@ -565,6 +657,7 @@ mod tests {
                     property: "angle".into(),
                     target_index: 0,
                     coefficient: CoefficientFn::constant(1.0),
+                    relative_to: None,
                 },
                 WeightedDef {
                     control: Control::ChangeBy(-1.0),
@@ -575,6 +668,7 @@ mod tests {
                         scale: 1.0,
                         start: 0.0,
                     },
+                    relative_to: None,
                 },
             ],
         }

@@ -300,6 +300,7 @@ mod tests {
                 property: p.into(),
                 target_index: 0,
                 weight: 1.0,
+                relative_to: None,
             }],
             success_threshold: 0.1,
             precondition_threshold: 3.0,
@@ -308,6 +309,7 @@ mod tests {
                 property: p.into(),
                 target_index: 0,
                 coefficient: CoefficientFn::constant(1.0),
+                relative_to: None,
             }],
         };
         let at = |tick: u64, x: f64, y: f64| Perception {

@@ -202,6 +202,34 @@ impl Default for DecisionHold {
     }
 }
 
+/// The ERROR MINIMIZER's lookahead (`search.lookahead`): when no output held over
+/// `search.horizon_ticks` is predicted to decrease the step error (a local minimum of the
+/// greedy search: the target behind an obstacle, a pose that needs going round), it
+/// searches plans of two outputs in sequence over a longer horizon, and follows the best
+/// plan until the error falls below its value when the lookahead began.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Lookahead {
+    /// Horizon of a plan, ticks; > `search.horizon_ticks`.
+    pub horizon_ticks: usize,
+    /// Lockstep budget of one lookahead search at the default deadline, in model
+    /// evaluations (free-running: the decision's deadline); >= 1.
+    pub budget_evals: u64,
+    /// Relative decrease of the step error a prediction must show to count as progress
+    /// (0.02 = 2 %); in [0, 1).
+    pub min_gain: f64,
+}
+
+impl Default for Lookahead {
+    fn default() -> Self {
+        Self {
+            horizon_ticks: 80,
+            budget_evals: 20_000,
+            min_gain: 0.02,
+        }
+    }
+}
+
 /// The ineffective-output detector (`search.ineffective_output`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -240,6 +268,8 @@ pub struct SearchConfig {
     pub decision_hold: Option<DecisionHold>,
     /// Avoiding outputs held without their predicted effect; `off` = never.
     pub ineffective_output: Option<IneffectiveOutput>,
+    /// Looking further ahead at a local minimum of the greedy search; `off` = never.
+    pub lookahead: Option<Lookahead>,
 }
 
 impl Default for SearchConfig {
@@ -251,6 +281,7 @@ impl Default for SearchConfig {
             switch_penalty: 0.05,
             decision_hold: None,
             ineffective_output: None,
+            lookahead: None,
         }
     }
 }
@@ -734,6 +765,20 @@ impl AmafConfig {
         at_least("search.budget_evals", s.budget_evals, 1)?;
         positive("search.default_deadline_s", s.default_deadline_s)?;
         non_negative("search.switch_penalty", s.switch_penalty)?;
+        if let Some(l) = &s.lookahead {
+            at_least_usize(
+                "search.lookahead.horizon_ticks",
+                l.horizon_ticks,
+                s.horizon_ticks + 1,
+            )?;
+            at_least("search.lookahead.budget_evals", l.budget_evals, 1)?;
+            finite(
+                "search.lookahead.min_gain",
+                l.min_gain,
+                "a double in [0, 1)",
+                (0.0..1.0).contains(&l.min_gain),
+            )?;
+        }
         if let Some(h) = &s.decision_hold {
             at_least("search.decision_hold.ticks", h.ticks, 1)?;
         }
@@ -917,6 +962,14 @@ mod tests {
             (
                 "    search:\n      decision_hold:\n        ticks: 0\n",
                 "'search.decision_hold.ticks'",
+            ),
+            (
+                "    search:\n      horizon_ticks: 20\n      lookahead:\n        horizon_ticks: 20\n",
+                "'search.lookahead.horizon_ticks'",
+            ),
+            (
+                "    search:\n      lookahead:\n        min_gain: 1.0\n",
+                "'search.lookahead.min_gain'",
             ),
             (
                 "    learning:\n      doubling_ticks: 0\n",

@@ -114,14 +114,9 @@ pub struct RunningAction {
 pub fn used_properties(steps: &[StepDef]) -> Vec<(usize, String)> {
     let mut v: Vec<(usize, String)> = Vec::new();
     for s in steps {
-        for (t, p) in s
-            .references
-            .iter()
-            .map(|r| (r.target_index, &r.property))
-            .chain(s.actions.iter().map(|a| (a.target_index, &a.property)))
-        {
+        for (_, p, t) in s.uses() {
             if !v.iter().any(|(tt, pp)| *tt == t && pp == p) {
-                v.push((t, p.clone()));
+                v.push((t, p.to_string()));
             }
         }
     }
@@ -441,6 +436,7 @@ mod tests {
             property: "distance".into(),
             target_index: t,
             coefficient: crate::action::CoefficientFn::constant(1.0),
+            relative_to: None,
         }
     }
 
@@ -489,6 +485,7 @@ mod tests {
                 property: "distance".into(),
                 target_index: t,
                 weight: 1.0,
+                relative_to: None,
             }],
             success_threshold: 0.5,
             precondition_threshold: 5.0,

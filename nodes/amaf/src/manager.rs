@@ -240,23 +240,15 @@ impl ActionManager {
             return true;
         };
         steps.iter().all(|s| {
-            s.references
-                .iter()
-                .map(|r| (r.control, &r.property, r.target_index))
-                .chain(
-                    s.actions
-                        .iter()
-                        .map(|w| (w.control, &w.property, w.target_index)),
-                )
-                .all(|(c, p, t)| {
-                    let Some(target) = targets.get(t) else {
-                        return false;
-                    };
-                    self.actions
-                        .get(&ActionDef::basic_id(&c, p))
-                        .and_then(|b| b.stats.get(target))
-                        .is_some_and(|st| st.mature)
-                })
+            s.uses().into_iter().all(|(c, p, t)| {
+                let Some(target) = targets.get(t) else {
+                    return false;
+                };
+                self.actions
+                    .get(&ActionDef::basic_id(&c, p))
+                    .and_then(|b| b.stats.get(target))
+                    .is_some_and(|st| st.mature)
+            })
         })
     }
 
@@ -727,6 +719,7 @@ mod tests {
                         slot,
                         weight: Scalar::Value(0.5),
                         angular_weight: None,
+                        relative_to: None,
                     }],
                     threshold_factor: None,
                     actions: [(slot, CoefficientFn::constant(1.0)), (0, fade_out)][..=slot]
@@ -735,6 +728,7 @@ mod tests {
                             component: 0,
                             slot,
                             coefficient,
+                            relative_to: None,
                         })
                         .collect(),
                 })
@@ -756,6 +750,7 @@ mod tests {
                     property: p.into(),
                     target_index: t,
                     weight: 0.5,
+                    relative_to: None,
                 })
                 .to_vec()
         };
@@ -765,6 +760,7 @@ mod tests {
                 property: p.into(),
                 target_index: t,
                 coefficient: cf,
+                relative_to: None,
             })
         };
         let t_r = cfg.success_threshold("angle") + cfg.success_threshold("distance");

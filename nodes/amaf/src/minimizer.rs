@@ -111,15 +111,15 @@ impl<'a> Objective<'a> {
         let mut keys: Vec<KeyId> = Vec::new();
         let mut map = Vec::new();
         let mut acted = Vec::new();
-        let refs = step
-            .references
-            .iter()
-            .map(|r| (r.target_index, &r.property, true));
-        let acts = step
-            .actions
-            .iter()
-            .zip(&coefficients)
-            .map(|(a, c)| (a.target_index, &a.property, *c > 0.0));
+        // (target, property, acted on), with the other target of a relation after its own
+        let refs = step.references.iter().flat_map(|r| {
+            std::iter::once((r.target_index, &r.property, true))
+                .chain(r.relative_to.map(|o| (o, &r.property, true)))
+        });
+        let acts = step.actions.iter().zip(&coefficients).flat_map(|(a, c)| {
+            std::iter::once((a.target_index, &a.property, *c > 0.0))
+                .chain(a.relative_to.map(|o| (o, &a.property, *c > 0.0)))
+        });
         for (t, p, used) in refs.chain(acts) {
             let obj = targets.get(t)?;
             let k = reg.get(obj, p)?;
@@ -265,6 +265,27 @@ impl<'a> Objective<'a> {
     /// Predicted error of holding output `u`: the step error (Eq. (26)) at the end of the
     /// horizon.
     pub fn evaluate(&self, u: &[f64], evals: &mut u64) -> f64 {
+        self.rollout(u, usize::MAX, u, self.horizon, evals)
+    }
+
+    /// Predicted error of `plan` (its first output, then its second) at the end of
+    /// `horizon` ticks: Eq. (26)'s step error, as [`Objective::evaluate`] of one output.
+    pub fn evaluate_plan(&self, plan: &Plan, horizon: usize, evals: &mut u64) -> f64 {
+        if plan.then.len() != self.dof {
+            return f64::INFINITY;
+        }
+        self.rollout(&plan.first, plan.first_ticks, &plan.then, horizon, evals)
+    }
+
+    /// The error after `horizon` ticks of `u` for `first_ticks` ticks and `then` after.
+    fn rollout(
+        &self,
+        u: &[f64],
+        first_ticks: usize,
+        then: &[f64],
+        horizon: usize,
+        evals: &mut u64,
+    ) -> f64 {
         if u.len() != self.dof {
             return f64::INFINITY;
         }
@@ -277,7 +298,8 @@ impl<'a> Objective<'a> {
         let mut inbuf = [0.0f64; MAX_DIM];
         let mut buf = [0.0f64; MAX_DIM];
         let mut total = 0.0;
-        for _ in 0..self.horizon {
+        for t in 0..horizon.max(1) {
+            let u = if t < first_ticks { u } else { then };
             for rm in &self.models {
                 for (j, &i) in rm.inputs.iter().enumerate() {
                     inbuf[j] = state[i];
@@ -307,6 +329,151 @@ impl<'a> Objective<'a> {
         } else {
             f64::INFINITY
         }
+    }
+}
+
+/// A plan of the lookahead (`search.lookahead`): output `first` for `first_ticks` ticks,
+/// then `then` to the end of the horizon.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The output executed now.
+    pub first: Vec<f64>,
+    /// Ticks of `first`; >= 1.
+    pub first_ticks: usize,
+    /// The output after it.
+    pub then: Vec<f64>,
+}
+
+impl Plan {
+    /// The plan of holding `u` throughout.
+    pub fn constant(u: &[f64]) -> Self {
+        Self {
+            first: u.to_vec(),
+            first_ticks: usize::MAX,
+            then: u.to_vec(),
+        }
+    }
+
+    /// The same plan `ticks` ticks later: its first part shortened, or its second output
+    /// alone once the first part is over.
+    pub fn advanced(&self, ticks: usize) -> Self {
+        if ticks < self.first_ticks {
+            Self {
+                first_ticks: self.first_ticks - ticks,
+                ..self.clone()
+            }
+        } else {
+            Self::constant(&self.then)
+        }
+    }
+}
+
+/// Result of a lookahead search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanResult {
+    /// The best plan found.
+    pub plan: Plan,
+    /// Its predicted error at the end of the horizon.
+    pub error: f64,
+    /// Model evaluations used.
+    pub evaluations: u64,
+}
+
+/// The lookahead's anytime search over two-output plans at `horizon` ticks: the seeds
+/// first (the plan followed so far, advanced; the greedy search's output held), then
+/// alternating random plans and shrinking perturbations of the best, until the budget
+/// ends. At least one candidate is evaluated.
+pub fn minimize_plan(
+    obj: &Objective<'_>,
+    horizon: usize,
+    seeds: &[Plan],
+    budget: Budget,
+    rng: &mut ChaCha8Rng,
+) -> PlanResult {
+    struct PlanSearch<'o, 'a> {
+        obj: &'o Objective<'a>,
+        horizon: usize,
+        evals: u64,
+        candidates: u32,
+        best: Plan,
+        best_e: f64,
+        slowest: std::time::Duration,
+        wall: bool,
+    }
+    impl PlanSearch<'_, '_> {
+        fn try_plan(&mut self, mut p: Plan) {
+            clamp_output(&mut p.first);
+            clamp_output(&mut p.then);
+            p.first_ticks = p.first_ticks.max(1);
+            let t0 = self.wall.then(std::time::Instant::now);
+            let e = self.obj.evaluate_plan(&p, self.horizon, &mut self.evals);
+            if let Some(t0) = t0 {
+                self.slowest = self.slowest.max(t0.elapsed());
+            }
+            self.candidates += 1;
+            if e < self.best_e {
+                self.best_e = e;
+                self.best = p;
+            }
+        }
+        fn done(&self, budget: &Budget) -> bool {
+            self.candidates > 0 && budget.exhausted(self.evals, self.slowest)
+        }
+    }
+    let dof = obj.dof;
+    let horizon = horizon.max(2);
+    let mut s = PlanSearch {
+        obj,
+        horizon,
+        evals: 0,
+        candidates: 0,
+        best: Plan::constant(&vec![0.0; dof]),
+        best_e: f64::INFINITY,
+        slowest: std::time::Duration::ZERO,
+        wall: matches!(budget, Budget::WallTime(_)),
+    };
+    for seed in seeds.iter().filter(|p| p.first.len() == dof) {
+        if s.done(&budget) {
+            break;
+        }
+        s.try_plan(seed.clone());
+    }
+    let random_u = |rng: &mut ChaCha8Rng| -> Vec<f64> {
+        (0..dof).map(|_| rng.random_range(-100.0..=100.0)).collect()
+    };
+    let mut sigma = 60.0;
+    let mut k = 0u32;
+    while !s.done(&budget) && obj.cost() > 0 {
+        let p = if k.is_multiple_of(2) || !s.best_e.is_finite() {
+            Plan {
+                first: random_u(rng),
+                first_ticks: rng.random_range(1..horizon),
+                then: random_u(rng),
+            }
+        } else {
+            let jitter = |u: &[f64], rng: &mut ChaCha8Rng| -> Vec<f64> {
+                u.iter()
+                    .map(|b| b + rng.random_range(-sigma..=sigma))
+                    .collect()
+            };
+            let span = ((horizon as f64) * sigma / 200.0).max(1.0) as i64;
+            let ft = s.best.first_ticks.min(horizon) as i64 + rng.random_range(-span..=span);
+            Plan {
+                first: jitter(&s.best.first, rng),
+                first_ticks: ft.clamp(1, horizon as i64) as usize,
+                then: jitter(&s.best.then, rng),
+            }
+        };
+        s.try_plan(p);
+        if k % 2 == 1 {
+            sigma = (sigma * 0.93).max(5.0);
+        }
+        k += 1;
+    }
+    PlanResult {
+        plan: s.best,
+        error: s.best_e,
+        evaluations: s.evals,
     }
 }
 
@@ -562,5 +729,106 @@ mod tests {
             state: &[0.5],
         };
         assert_eq!(v.value(0, "x"), Some(0.5));
+    }
+
+    /// A double integrator (x' = x + 0.1 v, v' = v + 0.1 m0 / 100) and the step "x and v
+    /// both 0": no output held over the horizon stops at 0 from x = 1 (it arrives with
+    /// speed or not at all), two in sequence (brake after the push) do. The plan search
+    /// finds such a plan, better than the best held output, within its budget.
+    #[test]
+    fn a_plan_of_two_outputs_beats_every_held_output() {
+        use crate::action::{CoefficientFn, RefDef, StepDef, WeightedDef};
+        let mut reg = KeyRegistry::default();
+        let kx = reg.intern("o", "x");
+        let kv = reg.intern("o", "v");
+        let mut log = CentralLog::new(5000, 10);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for t in 0..800 {
+            let x: f64 = rng.random_range(-2.0..2.0);
+            let v: f64 = rng.random_range(-1.0..1.0);
+            let m0: f64 = rng.random_range(-100.0..100.0);
+            log.push_transition(Transition {
+                tick: t,
+                before: vec![Some(x), Some(v)],
+                output: vec![m0],
+                after: vec![Some(x + 0.1 * v), Some(v + 0.1 * m0 / 100.0)],
+            });
+        }
+        let cfg = {
+            let mut c = AmafConfig {
+                dof: 1,
+                ..AmafConfig::default()
+            };
+            c.models.algorithms = vec![Algorithm::Polynomial];
+            c
+        };
+        let mut pmm = PredictionModelManager::default();
+        pmm.learn(&mut log, &reg, &cfg, &|_| true);
+        let dec = |p: &str| RefDef {
+            control: Control::Decrease,
+            property: p.into(),
+            target_index: 0,
+            weight: 1.0,
+            relative_to: None,
+        };
+        let act = |p: &str| WeightedDef {
+            control: Control::Decrease,
+            property: p.into(),
+            target_index: 0,
+            coefficient: CoefficientFn::constant(1.0),
+            relative_to: None,
+        };
+        let step = StepDef {
+            references: vec![dec("x"), dec("v")],
+            success_threshold: 0.05,
+            precondition_threshold: 2.0,
+            actions: vec![act("x"), act("v")],
+        };
+        let targets = vec!["o".to_string()];
+        let now: BTreeMap<KeyId, f64> = [(kx, 1.0), (kv, 0.0)].into_iter().collect();
+        let obj = Objective::new(
+            &step,
+            vec![1.0, 1.0],
+            &targets,
+            &reg,
+            &pmm,
+            &now,
+            vec![],
+            vec![],
+            40,
+            1,
+        )
+        .unwrap();
+        let held = minimize(&obj, &[vec![0.0]], Budget::Evaluations(4000), &mut rng);
+        let plan = minimize_plan(
+            &obj,
+            40,
+            &[Plan::constant(&held.output)],
+            Budget::Evaluations(40_000),
+            &mut rng,
+        );
+        assert!(plan.evaluations <= 40_000 + obj.cost());
+        assert!(
+            plan.error < 0.5 * held.error,
+            "plan {:?} {} against held {:?} {}",
+            plan.plan,
+            plan.error,
+            held.output,
+            held.error
+        );
+        // push toward 0 first, then brake
+        assert!(
+            plan.plan.first[0] < 0.0 && plan.plan.then[0] > 0.0,
+            "{:?}",
+            plan.plan
+        );
+        // a plan advanced past its first part is its second output held
+        let later = plan.plan.advanced(plan.plan.first_ticks);
+        assert_eq!(later, Plan::constant(&plan.plan.then));
+        let mut ev = 0;
+        assert_eq!(
+            obj.evaluate_plan(&Plan::constant(&held.output), 40, &mut ev),
+            held.error
+        );
     }
 }

@@ -10,7 +10,7 @@ use crate::config::AmafConfig;
 use crate::core::{BudgetMode, Knowledge};
 use crate::interpreter::RunningAction;
 use crate::log::{Decision, KeyId};
-use crate::minimizer::{minimize, Budget, Objective};
+use crate::minimizer::{minimize, minimize_plan, Budget, Objective, Plan};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::{BTreeMap, VecDeque};
@@ -42,6 +42,20 @@ pub struct DecisionStats {
     pub evaluations: u64,
     /// Ticks with a random exploration output.
     pub exploration_ticks: u64,
+    /// Lookahead searches (`search.lookahead`).
+    pub lookaheads: u64,
+    /// Of which found a plan the output came from.
+    pub lookahead_plans: u64,
+}
+
+/// The lookahead's plan being followed: made in `step` at `planned_tick`, when the step
+/// error was `entry_error`.
+#[derive(Debug, Clone, PartialEq)]
+struct ActivePlan {
+    step: StepRun,
+    plan: Plan,
+    planned_tick: u64,
+    entry_error: f64,
 }
 
 /// The step of a running action a decision belongs to: one step of one run of an action
@@ -220,6 +234,8 @@ pub(crate) struct DecisionPolicy {
     pub(crate) rng: ChaCha8Rng,
     exploration: Option<Exploration>,
     hold: Option<Hold>,
+    /// The lookahead's plan being followed (`search.lookahead`).
+    plan: Option<ActivePlan>,
     ineffective: IneffectiveOutputs,
     /// The output of the previous tick (seeds the search; the switch penalty's reference).
     last_output: Vec<f64>,
@@ -236,6 +252,7 @@ impl DecisionPolicy {
             rng: ChaCha8Rng::seed_from_u64(cfg.seed),
             exploration: None,
             hold: None,
+            plan: None,
             ineffective: IneffectiveOutputs::default(),
             last_output: vec![0.0; cfg.dof],
             stats: DecisionStats::default(),
@@ -375,7 +392,13 @@ impl DecisionPolicy {
             return u;
         }
         let (key, inputs) = behavior_inputs(r, &now, k);
-        let chosen = self.choose(&obj, &key, &inputs, validate, deadline_s, k, cfg);
+        let mut chosen = self.choose(&obj, &key, &inputs, validate, deadline_s, k, cfg);
+        if chosen.full_search {
+            if let Some((u, e)) = self.look_ahead(r, &obj, &chosen, tick, deadline_s, cfg) {
+                chosen.output = u;
+                chosen.error = e;
+            }
+        }
         if chosen.full_search
             && cfg
                 .search
@@ -434,6 +457,69 @@ impl DecisionPolicy {
         }
         self.hold = None;
         None
+    }
+
+    /// The lookahead (`search.lookahead`): when the greedy search's `chosen` output is not
+    /// predicted to decrease the step error, or a plan of this step is still under way (the
+    /// error not yet below its value when the plan began), a search over two-output plans
+    /// at the longer horizon, seeded with the plan so far and `chosen` held; the first
+    /// output of a plan predicted to decrease the error, with its predicted error at the
+    /// greedy horizon. None: the greedy output stands.
+    fn look_ahead(
+        &mut self,
+        r: &RunningAction,
+        obj: &Objective,
+        chosen: &Chosen,
+        tick: u64,
+        deadline_s: f64,
+        cfg: &AmafConfig,
+    ) -> Option<(Vec<f64>, f64)> {
+        let Some(la) = cfg.search.lookahead else {
+            self.plan = None;
+            return None;
+        };
+        let current = obj.current_error();
+        let progress = |e: f64, of: f64| e < of * (1.0 - la.min_gain);
+        let step = StepRun::of(r);
+        let active = self
+            .plan
+            .take()
+            .filter(|p| p.step == step && !progress(current, p.entry_error));
+        if !current.is_finite() || (active.is_none() && progress(chosen.error, current)) {
+            return None;
+        }
+        let mut seeds = Vec::with_capacity(2);
+        if let Some(a) = &active {
+            let since = usize::try_from(tick.saturating_sub(a.planned_tick)).unwrap_or(usize::MAX);
+            seeds.push(a.plan.advanced(since));
+        }
+        seeds.push(Plan::constant(&chosen.output));
+        let budget = match self.budget_mode {
+            BudgetMode::Evaluations => Budget::Evaluations(
+                ((la.budget_evals as f64) * deadline_s / cfg.search.default_deadline_s)
+                    .round()
+                    .max(1.0) as u64,
+            ),
+            BudgetMode::WallTime => self.budget(deadline_s, cfg),
+        };
+        let res = minimize_plan(obj, la.horizon_ticks, &seeds, budget, &mut self.rng);
+        self.stats.evaluations += res.evaluations;
+        self.stats.lookaheads += 1;
+        if !progress(res.error, current) {
+            return None;
+        }
+        let mut ev = 0;
+        let e = obj.evaluate(&res.plan.first, &mut ev);
+        self.stats.evaluations += ev;
+        self.stats.lookahead_plans += 1;
+        let u = res.plan.first.clone();
+        self.plan = Some(ActivePlan {
+            step,
+            entry_error: active.map_or(current, |a| a.entry_error),
+            plan: res.plan,
+            planned_tick: tick,
+        });
+        Some((u, e))
     }
 
     /// The trusted behaviour model's proposal (unless this decision validates it, or it is

@@ -13,9 +13,10 @@
 //!
 //! [`ComplexTemplate::bind`] finds every way a template applies to the actions known so
 //! far and [`ComplexTemplate::instantiate`] builds the [`ActionDef`] of one of them: one
-//! routine for every template. [`TemplateSet::standard`] holds the three templates of
+//! routine for every template. [`TemplateSet::standard`] holds the four templates of
 //! this implementation ([`ComplexTemplate::then`], [`ComplexTemplate::carry`],
-//! [`ComplexTemplate::approach_carry`]); a user declares another one as a value and adds
+//! [`ComplexTemplate::approach_carry`], [`ComplexTemplate::align_carry`], whose first
+//! step relates two targets: [`ReferenceTemplate::relative_to`]); a user declares another one as a value and adds
 //! it with [`TemplateSet::push`], without writing a constructor.
 
 use crate::action::{ActionDef, CoefficientFn, RefDef, Shape, StepDef, WeightedDef};
@@ -189,6 +190,11 @@ pub struct ReferenceTemplate {
     /// Weight of the references on angular properties (`AmafConfig::is_angular`);
     /// `None`: `weight`.
     pub angular_weight: Option<Scalar>,
+    /// A relation to the target of this slot ([`RefDef::relative_to`]): the references
+    /// are on the component's angular properties only, each the bearing of `slot`'s
+    /// object from this slot's object; `None`: on every property of `slot` itself.
+    #[serde(default)]
+    pub relative_to: Option<usize>,
 }
 
 /// Weighted actions of a step: every basic action of component `component` on target
@@ -201,6 +207,9 @@ pub struct WeightedTemplate {
     pub slot: usize,
     /// Coefficient function cf_a.
     pub coefficient: CoefficientFn,
+    /// A relation to the target of this slot, as in [`ReferenceTemplate::relative_to`].
+    #[serde(default)]
+    pub relative_to: Option<usize>,
 }
 
 /// A step of a template. With T the sum of the success thresholds of its references'
@@ -383,6 +392,48 @@ impl ComplexTemplate {
         }
     }
 
+    /// "Align, reach and carry" (IV-E.2, with references that relate two targets): for two
+    /// objects X, Y on which a set P of at least two basic actions is mature,
+    /// `align_carry[P]` on (X, Y): step 1 brings X and Y into the same direction (the
+    /// relation "angle of X minus angle of Y", for P's angular properties: the robot
+    /// stands on the line through Y and X, X nearer; the set on X fades in as it
+    /// progresses), step 2 reaches X keeping them aligned, step 3 carries X to Y as
+    /// [`ComplexTemplate::carry`] does. No object of a task is named: which pair works is
+    /// what training finds out.
+    pub fn align_carry() -> Self {
+        let fade_in = CoefficientFn {
+            shape: Shape::Linear,
+            scale: 0.5,
+            start: 0.0,
+        };
+        Self {
+            name: "align_carry".into(),
+            binding: Binding::SharedSet {
+                slots: vec![SlotRequirement::Mature, SlotRequirement::Mature],
+                min_basics: 2,
+            },
+            id: bracketed("align_carry"),
+            steps: vec![
+                StepTemplate {
+                    references: vec![aligned(0, 1)],
+                    threshold_factor: None,
+                    actions: vec![
+                        weighted_aligned(0, 1, CoefficientFn::constant(1.0)),
+                        weighted(0, 0, fade_in),
+                    ],
+                },
+                StepTemplate {
+                    actions: vec![
+                        weighted(0, 0, CoefficientFn::constant(1.0)),
+                        weighted_aligned(0, 1, CoefficientFn::constant(1.0)),
+                    ],
+                    ..reach_set(0)
+                },
+                carry_set(0, 1),
+            ],
+        }
+    }
+
     /// Checks that the template can be instantiated: at least one step, each with a
     /// reference and a weighted action, components and slots in range, finite
     /// non-negative constants.
@@ -419,9 +470,20 @@ impl ComplexTemplate {
             let terms = s
                 .references
                 .iter()
-                .map(|r| (r.component, r.slot))
-                .chain(s.actions.iter().map(|a| (a.component, a.slot)));
-            for (c, t) in terms {
+                .map(|r| (r.component, r.slot, r.relative_to))
+                .chain(
+                    s.actions
+                        .iter()
+                        .map(|a| (a.component, a.slot, a.relative_to)),
+                );
+            for (c, t, rel) in terms {
+                if let Some(r) = rel {
+                    if r >= slots || r == t {
+                        return bad(format!(
+                            "step {i} relates slot {t} to slot {r} of {slots} (another slot needed)"
+                        ));
+                    }
+                }
                 if c >= components {
                     return bad(format!("step {i} uses component {c} of {components}"));
                 }
@@ -558,19 +620,22 @@ impl ComplexTemplate {
                     .references
                     .iter()
                     .flat_map(|r| {
-                        basics(r.component).map(move |b| {
-                            let weight = match r.angular_weight {
-                                Some(w) if cfg.is_angular(&b.property) => w,
-                                _ => r.weight,
-                            };
-                            let def = RefDef {
-                                control: b.control,
-                                property: b.property.clone(),
-                                target_index: r.slot,
-                                weight: weight.value(cfg),
-                            };
-                            (def, b.errors.get(r.slot).copied().unwrap_or(0.0))
-                        })
+                        basics(r.component)
+                            .filter(move |b| r.relative_to.is_none() || cfg.is_angular(&b.property))
+                            .map(move |b| {
+                                let weight = match r.angular_weight {
+                                    Some(w) if cfg.is_angular(&b.property) => w,
+                                    _ => r.weight,
+                                };
+                                let def = RefDef {
+                                    control: b.control,
+                                    property: b.property.clone(),
+                                    target_index: r.slot,
+                                    weight: weight.value(cfg),
+                                    relative_to: r.relative_to,
+                                };
+                                (def, b.errors.get(r.slot).copied().unwrap_or(0.0))
+                            })
                     })
                     .collect();
                 let t_sum: f64 = refs
@@ -590,12 +655,15 @@ impl ComplexTemplate {
                     .actions
                     .iter()
                     .flat_map(|w| {
-                        basics(w.component).map(move |b| WeightedDef {
-                            control: b.control,
-                            property: b.property.clone(),
-                            target_index: w.slot,
-                            coefficient: w.coefficient,
-                        })
+                        basics(w.component)
+                            .filter(move |b| w.relative_to.is_none() || cfg.is_angular(&b.property))
+                            .map(move |b| WeightedDef {
+                                control: b.control,
+                                property: b.property.clone(),
+                                target_index: w.slot,
+                                coefficient: w.coefficient,
+                                relative_to: w.relative_to,
+                            })
                     })
                     .collect();
                 StepDef {
@@ -620,6 +688,7 @@ fn reference(component: usize, slot: usize) -> ReferenceTemplate {
         slot,
         weight: Scalar::Value(1.0),
         angular_weight: None,
+        relative_to: None,
     }
 }
 
@@ -629,6 +698,24 @@ fn weighted(component: usize, slot: usize, coefficient: CoefficientFn) -> Weight
         component,
         slot,
         coefficient,
+        relative_to: None,
+    }
+}
+
+/// "Line the object of `slot` up with the object of `other`": the bearing of `other`
+/// from `slot`'s object (every angular basic action of component 0, as a relation).
+fn aligned(slot: usize, other: usize) -> ReferenceTemplate {
+    ReferenceTemplate {
+        relative_to: Some(other),
+        ..reference(0, slot)
+    }
+}
+
+/// Weighted actions on the bearing of `other` from `slot`'s object ([`aligned`]).
+fn weighted_aligned(slot: usize, other: usize, coefficient: CoefficientFn) -> WeightedTemplate {
+    WeightedTemplate {
+        relative_to: Some(other),
+        ..weighted(0, slot, coefficient)
     }
 }
 
@@ -683,13 +770,15 @@ impl TemplateSet {
     }
 
     /// This implementation's templates: [`ComplexTemplate::then`],
-    /// [`ComplexTemplate::carry`], [`ComplexTemplate::approach_carry`].
+    /// [`ComplexTemplate::carry`], [`ComplexTemplate::approach_carry`],
+    /// [`ComplexTemplate::align_carry`].
     pub fn standard() -> Self {
         Self {
             templates: vec![
                 ComplexTemplate::then(),
                 ComplexTemplate::carry(),
                 ComplexTemplate::approach_carry(),
+                ComplexTemplate::align_carry(),
             ],
         }
     }
@@ -772,6 +861,7 @@ mod tests {
             property: p.into(),
             target_index: t,
             weight: w,
+            relative_to: None,
         }
     }
 
@@ -781,6 +871,7 @@ mod tests {
             property: p.into(),
             target_index: t,
             coefficient: cf,
+            relative_to: None,
         }
     }
 
@@ -974,6 +1065,41 @@ mod tests {
         assert!(def.check("approach_carry").is_ok());
     }
 
+    #[test]
+    fn align_carry_relates_the_two_targets() {
+        let t = ComplexTemplate::align_carry();
+        let actions = set_catalog();
+        let inst = t.bind(&actions).remove(0);
+        assert_eq!(
+            t.action_id(&inst),
+            "align_carry[decrease_angle+decrease_distance]"
+        );
+        let def = t.instantiate(&inst, &cfg());
+        let ActionDef::Complex { targets, steps } = &def else {
+            panic!("complex")
+        };
+        assert_eq!(*targets, 2);
+        assert_eq!(steps.len(), 3);
+        // step 1: the bearing of target 1 from target 0, angular properties only
+        let rel = RefDef {
+            relative_to: Some(1),
+            ..r(D, "angle", 0, 1.0)
+        };
+        assert_eq!(steps[0].references, vec![rel]);
+        assert_eq!(steps[0].success_threshold, 0.25);
+        assert_eq!(steps[0].actions[0].relative_to, Some(1));
+        assert_eq!(steps[0].actions[0].property, "angle");
+        assert!(steps[0].actions[1..]
+            .iter()
+            .all(|a| a.relative_to.is_none()));
+        // step 2 keeps the relation among its actions; step 3 is the carry
+        assert!(steps[1].references.iter().all(|r| r.relative_to.is_none()));
+        assert!(steps[1].actions.iter().any(|a| a.relative_to == Some(1)));
+        assert!(steps[2].uses().iter().all(|(_, _, t)| *t < 2));
+        assert!(def.check("align_carry").is_ok());
+        assert_eq!(steps[0].uses().len(), 6);
+    }
+
     /// A longer sequence, declared as data: three basic actions on pairwise different
     /// properties, mature on a common object.
     #[test]
@@ -1047,7 +1173,7 @@ mod tests {
             Err(TemplateError::Duplicate("carry".into()))
         );
         assert!(set.push(bad_slot).is_err());
-        assert_eq!(set.templates().len(), 3);
+        assert_eq!(set.templates().len(), 4);
         assert!(TemplateSet::new(vec![]).is_ok_and(|s| s.templates().is_empty()));
     }
 

@@ -4,7 +4,7 @@
 //! allowed, and an unknown name is a warning (left unread).
 
 use eslas_amaf::config::{
-    AfterCarryLost, CarryConsumed, CarryLost, DecisionHold, IneffectiveOutput, Retirement,
+    AfterCarryLost, CarryConsumed, CarryLost, DecisionHold, IneffectiveOutput, Lookahead,
 };
 use eslas_amaf::AmafConfig;
 use eslas_runtime::test_support::SectionTest;
@@ -26,10 +26,7 @@ fn ctf_yaml_section_gives_the_ctf_settings() {
     let c = AmafConfig::from_parameters(&p).unwrap();
     assert_eq!(c.dof, 2);
     assert!(!c.lockstep);
-    assert_eq!(
-        c.perception.objects,
-        ["goal", "puck0", "puck0_approach", "robot"]
-    );
+    assert_eq!(c.perception.objects, ["goal", "puck0", "robot"]);
     assert_eq!(c.success_threshold("angle"), 0.1);
     assert_eq!(c.success_threshold("distance"), 0.6);
     assert_eq!(c.success_threshold("speed"), 0.05);
@@ -55,10 +52,15 @@ fn ctf_yaml_section_gives_the_ctf_settings() {
     assert_eq!(c.learning.max_interval_ticks, Some(400));
     assert_eq!(c.learn_interval_at(8000), 400);
     assert_eq!(
-        c.curriculum.retirement,
-        Some(Retirement {
-            after_failures: 4,
-            interest_factor: 0.1
+        c.curriculum.retirement, None,
+        "off: never retired (the paper)"
+    );
+    assert_eq!(
+        c.search.lookahead,
+        Some(Lookahead {
+            horizon_ticks: 80,
+            budget_evals: 20_000,
+            min_gain: 0.02
         })
     );
     // the old file set both "restart" and "fails"; "fails" won
@@ -168,7 +170,7 @@ fn out_of_range_names_parameter_file_line_and_range() {
 
 #[test]
 fn an_unknown_name_is_a_warning_not_an_error() {
-    let p = CTF.params(&CTF.replaced("      horizon_ticks:", "      horizon_tick:"));
+    let p = CTF.params(&CTF.replaced("horizon_ticks: 20 ", "horizon_tick: 20 "));
     let c = AmafConfig::from_parameters(&p).unwrap();
     assert_eq!(c.search.horizon_ticks, 10, "the default");
     // (the task's `handcrafted.*` are read by eslas_ctf)

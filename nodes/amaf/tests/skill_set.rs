@@ -22,6 +22,7 @@ fn hold_def() -> ActionDef {
                 property: "x".into(),
                 target_index: 0,
                 weight: 1.0,
+                relative_to: None,
             }],
             success_threshold: 0.1,
             precondition_threshold: 10.0,
@@ -30,6 +31,7 @@ fn hold_def() -> ActionDef {
                 property: "x".into(),
                 target_index: 0,
                 coefficient: CoefficientFn::constant(1.0),
+                relative_to: None,
             }],
         }],
     }

@@ -89,6 +89,7 @@ pub fn definitions(cfg: &HandcraftedConfig) -> Vec<SkillDefinition> {
         property: p.into(),
         target_index: t,
         weight: w,
+        relative_to: None,
     };
     let act = |p: &str, t: usize| WeightedDef {
         control: Control::Decrease,
@@ -99,6 +100,7 @@ pub fn definitions(cfg: &HandcraftedConfig) -> Vec<SkillDefinition> {
             scale: 1.0,
             start: 0.0,
         },
+        relative_to: None,
     };
     // one step: decrease the distance to target `to` below `success_threshold`
     let one_step = |targets, to, success_threshold, actions| ActionDef::Complex {

@@ -32,34 +32,50 @@ pub fn load_layer_configs(path: &Path) -> Result<LayerConfigs, ConfigLoadError> 
 pub fn load_layer_configs_checked(
     path: &Path,
 ) -> Result<(LayerConfigs, Vec<String>), ConfigLoadError> {
-    let p = path.display().to_string();
+    load_layer_configs_layered(&[path])
+}
+
+/// [`load_layer_configs_checked`] of several parameter files applied in order, as ROS 2
+/// applies several `--params-file`: a parameter a later file sets replaces the earlier
+/// value (config/variants/*.yaml set only what their world changes, on top of
+/// config/ctf.yaml). Errors name the file of the offending parameter.
+pub fn load_layer_configs_layered(
+    paths: &[&Path],
+) -> Result<(LayerConfigs, Vec<String>), ConfigLoadError> {
+    let p = paths
+        .iter()
+        .map(|x| x.display().to_string())
+        .collect::<Vec<_>>()
+        .join(" + ");
     let e = |layer: &'static str, m: &dyn std::fmt::Display| ConfigLoadError {
         path: p.clone(),
         layer,
         message: m.to_string(),
     };
-    let text = std::fs::read_to_string(path).map_err(|x| e("file", &x))?;
-    let sim_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_sim")
-        .map_err(|x| e("eslas_sim", &x))?;
+    let mut rules = Vec::with_capacity(paths.len());
+    for path in paths {
+        let file = eslas_runtime::params::ParamFile::load(path).map_err(|x| e("file", &x))?;
+        rules.push(eslas_runtime::params::ParamRule::File(file));
+    }
+    let section =
+        |node: &str| eslas_runtime::Parameters::resolve(&rules, &format!("/{node}"), node);
+    let sim_params = section("eslas_sim");
     let world =
         eslas_sim::WorldConfig::from_parameters(&sim_params).map_err(|x| e("eslas_sim", &x))?;
     // the node's own settings: checked as the node checks them, and not "unused"
     eslas_sim::SimNodeConfig::from_parameters(&sim_params).map_err(|x| e("eslas_sim", &x))?;
-    let mot_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_motivation")
-        .map_err(|x| e("eslas_motivation", &x))?;
+    let mot_params = section("eslas_motivation");
     let motivation = eslas_motivation::driver::config_from_parameters(&mot_params)
         .map_err(|x| e("eslas_motivation", &x))?;
     // `lockstep` as the file says: EslasCores::new runs AMAF in lockstep whatever it is.
-    let amaf_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_amaf")
-        .map_err(|x| e("eslas_amaf", &x))?;
+    let amaf_params = section("eslas_amaf");
     let amaf =
         eslas_amaf::AmafConfig::from_parameters(&amaf_params).map_err(|x| e("eslas_amaf", &x))?;
     // the task's part of the section: the handcrafted skills' `handcrafted.*`
     let handcrafted = eslas_ctf::handcrafted::AmafSection::load(&amaf_params)
         .map_err(|x| e("eslas_amaf", &x))?
         .handcrafted;
-    let strat_params = eslas_runtime::Parameters::from_yaml_str(&p, &text, "/eslas_strategy")
-        .map_err(|x| e("eslas_strategy", &x))?;
+    let strat_params = section("eslas_strategy");
     let strategy = eslas_strategy::params::config_from_parameters(&strat_params)
         .map_err(|x| e("eslas_strategy", &x))?;
     // the names each node reads itself, besides its layer's configuration

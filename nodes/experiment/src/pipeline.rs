@@ -20,8 +20,14 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Condition {
-    /// Full ESLAS: strategy layer + skills learned by AMAF.
+    /// Full ESLAS: strategy layer + skills learned by AMAF, from the perception of the
+    /// configuration (config/ctf.yaml: the paper's, goal, puck and robot).
     Learning,
+    /// `learning` with a designer hint: AMAF also perceives each puck's approach way
+    /// (`<puck>_approach`, the way round the puck to its push point that the simulator
+    /// computes; sim_bridge's `geom::approach_path`). Reported beside `learning`, never as
+    /// its result.
+    LearningHint,
     /// The same strategy layer + the handcrafted skill set (the paper's "manual"; eslas_ctf's
     /// [`HandcraftedSkills`] in AMAF).
     Manual,
@@ -36,6 +42,7 @@ impl Condition {
     pub fn name(self) -> &'static str {
         match self {
             Condition::Learning => "learning",
+            Condition::LearningHint => "learning-hint",
             Condition::Manual => "manual",
             Condition::Oracle => "oracle",
             Condition::SmdpQ => "smdp-q",
@@ -98,13 +105,21 @@ impl Default for LayerConfigs {
 impl LayerConfigs {
     /// Sets what distinguishes `condition` (launch_scripts/ctf.sh passes the same as
     /// parameters): `manual` = the handcrafted skill set, and the strategy offers `train`
-    /// only while no skill is mature; `learning` = learned skills, `train` always offered.
+    /// only while no skill is mature; `learning` = learned skills, `train` always offered;
+    /// `learning-hint` = `learning` with every puck's approach way among AMAF's perceived
+    /// objects ([`hint_objects`]).
     pub fn apply_condition(&mut self, condition: Condition) {
         if condition == Condition::Manual {
             self.amaf.skills = SkillSource::Handcrafted;
             self.strategy.train_offer = TrainOffer::UntilSkill;
         } else {
             self.amaf.skills = SkillSource::Learned;
+        }
+        if condition == Condition::LearningHint {
+            self.amaf.perception.objects = hint_objects(
+                &self.amaf.perception.objects,
+                self.world.puck_count as usize,
+            );
         }
     }
 
@@ -377,6 +392,23 @@ pub fn default_smdp_q_grid(world: &WorldConfig, actions: usize) -> SmdpQConfig {
     }
 }
 
+/// The perceived objects `objects` with the approach way of each of `pucks` pucks added
+/// after its puck (the `learning-hint` condition; launch_scripts/ctf.sh --hint sets the
+/// same list).
+pub fn hint_objects(objects: &[String], pucks: usize) -> Vec<String> {
+    let mut out = Vec::with_capacity(objects.len() + pucks);
+    for o in objects {
+        out.push(o.clone());
+        if (0..pucks).any(|i| eslas_sim::world::puck_id(i) == *o) {
+            let way = eslas_sim::world::approach_id(o);
+            if !objects.contains(&way) {
+                out.push(way);
+            }
+        }
+    }
+    out
+}
+
 /// Runs one experiment of `params.condition` from scratch with `seed`.
 pub fn run_experiment(
     cfg: &LayerConfigs,
@@ -388,7 +420,7 @@ pub fn run_experiment(
     let mut rec = PushBook::new(experiment, seed, params.pushes, params.sample_period_s);
     let dt_s = cfg.world.dt_s;
     match params.condition {
-        Condition::Learning | Condition::Manual => {
+        Condition::Learning | Condition::LearningHint | Condition::Manual => {
             cfg.apply_condition(params.condition);
             let mut cores = EslasCores::new(&cfg)?;
             loop {

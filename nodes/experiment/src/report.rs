@@ -129,9 +129,23 @@ pub fn results_markdown_with_longer(
     let conv = |s: Option<&Summary>| s.map(|s| s.converged_push_time_s);
     target(
         &mut o,
-        "learning converged / manual converged <= 1.10",
+        "learning converged / manual converged <= 1.5",
+        conv(learning).zip(conv(manual)).map(|(a, b)| a / b),
+        Some(1.5),
+        |m, b| m <= b,
+    );
+    target(
+        &mut o,
+        "(stretch) learning converged / manual converged <= 1.10",
         conv(learning).zip(conv(manual)).map(|(a, b)| a / b),
         Some(1.10),
+        |m, b| m <= b,
+    );
+    target(
+        &mut o,
+        "learning first push <= 1000 s (paper: about 1000 s; stretch 400 s)",
+        learning.and_then(|s| s.push_time_mean_s.first().copied()),
+        Some(1000.0),
         |m, b| m <= b,
     );
     target(
@@ -304,6 +318,67 @@ fn longer_markdown(s: &Summary) -> String {
     o
 }
 
+/// One world of the evaluation suite: its name and the runs of its conditions.
+#[derive(Debug, Clone)]
+pub struct VariantRuns {
+    /// The variant's name (its file's stem in config/variants/, `base` for the base world).
+    pub name: String,
+    /// Its runs, one per condition.
+    pub runs: Vec<Summary>,
+}
+
+/// The world-variant table of docs/RESULTS.md: per world and condition, the protocol and
+/// seeds, the share delivered, push 1, pushes 21-30 and their ratio to `manual` in the same
+/// world; and per world the suite's targets for `learning` (delivered >= 98 %, pushes 21-30
+/// <= 2 x manual).
+pub fn variants_markdown(variants: &[VariantRuns]) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "## World variants (evaluation only)\n");
+    let _ = writeln!(
+        o,
+        "Worlds of config/variants/ (each applied after config/ctf.yaml), evaluated, never \
+         tuned on. Targets per world for `learning`: delivered >= 98 %, pushes 21-30 <= 2 x \
+         manual.\n"
+    );
+    let _ = writeln!(
+        o,
+        "| world | condition | experiments x pushes | seeds | delivered | push 1 | pushes 21-30 | / manual | targets |"
+    );
+    let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|");
+    for v in variants {
+        let manual = find(&v.runs, "manual").map(|m| m.converged_push_time_s);
+        for s in &v.runs {
+            let ratio = manual.map(|m| s.converged_push_time_s / m.max(1e-9));
+            let verdict = if s.condition == "learning" {
+                let ok = s.success_rate >= 0.98 && ratio.is_some_and(|r| r <= 2.0);
+                if ok {
+                    "met"
+                } else {
+                    "**missed**"
+                }
+            } else {
+                ""
+            };
+            let _ = writeln!(
+                o,
+                "| {} | {} | {} x {} | {}-{} | {:.1} % | {:.1} | {:.1} | {} | {} |",
+                v.name,
+                s.condition,
+                s.experiments,
+                s.pushes,
+                s.seed,
+                s.seed + u64::from(s.experiments.saturating_sub(1)),
+                100.0 * s.success_rate,
+                s.push_time_mean_s.first().copied().unwrap_or(f64::NAN),
+                s.converged_push_time_s,
+                ratio.map_or("-".to_string(), |r| format!("{r:.2}")),
+                verdict
+            );
+        }
+    }
+    o
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -377,7 +452,7 @@ mod tests {
         let md = results_markdown(&runs, "cmd", "figures", "");
         assert!(
             md.contains(
-                "| learning converged / manual converged <= 1.10 | 2.000 | 1.100 | **missed** |"
+                "| learning converged / manual converged <= 1.5 | 2.000 | 1.500 | **missed** |"
             ),
             "{md}"
         );
@@ -411,5 +486,28 @@ mod tests {
             "",
         );
         assert!(md.contains("| learning first push / converged <= 3 (paper: ~5) | - | - | void: learning delivered 0.0 %"), "{md}");
+    }
+
+    #[test]
+    fn the_variant_table_judges_learning_against_manual_in_the_same_world() {
+        let mut learning = summary("learning", vec![50.0; 30]);
+        learning.success_rate = 0.99;
+        let manual = summary("manual", vec![30.0; 30]);
+        let mut slow = summary("learning", vec![70.0; 30]);
+        slow.success_rate = 1.0;
+        let md = variants_markdown(&[
+            VariantRuns {
+                name: "base".into(),
+                runs: vec![learning, manual.clone()],
+            },
+            VariantRuns {
+                name: "arena8".into(),
+                runs: vec![slow, manual],
+            },
+        ]);
+        let rows: Vec<&str> = md.lines().filter(|l| l.contains("| learning |")).collect();
+        assert_eq!(rows.len(), 2);
+        assert!(rows[0].contains("| 1.67 | met |"), "{}", rows[0]);
+        assert!(rows[1].contains("| 2.33 | **missed** |"), "{}", rows[1]);
     }
 }

@@ -107,6 +107,7 @@ fn every_recorded_type_decodes_in_an_independent_reader() {
             property: "distance".into(),
             target_index: 1,
             weight: 1.0,
+            relative_to_index: 0,
         }],
         success_threshold: 0.2,
         precondition_threshold: 5.0,
@@ -117,6 +118,7 @@ fn every_recorded_type_decodes_in_an_independent_reader() {
             shape: "linear".into(),
             scale: -1.0,
             start: 1.0,
+            relative_to_index: -1,
         }],
     };
     let skill = SkillDefinition {

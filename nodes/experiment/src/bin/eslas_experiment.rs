@@ -5,7 +5,7 @@
 //! `OUT/pushes.csv` and the figures.
 
 use clap::Parser;
-use eslas_experiment::config::load_layer_configs_checked;
+use eslas_experiment::config::load_layer_configs_layered;
 use eslas_experiment::pipeline::{run_experiment, Condition, ExperimentParams, LayerConfigs};
 use eslas_experiment::plots;
 use eslas_experiment::summary::{
@@ -42,6 +42,10 @@ struct Cli {
     /// ROS 2 parameter file of the node set.
     #[arg(long, default_value = "config/ctf.yaml")]
     config: PathBuf,
+    /// A parameter file applied after --config (repeatable, in order; a world variant of
+    /// config/variants/ sets only what it changes).
+    #[arg(long)]
+    variant: Vec<PathBuf>,
     /// Worker threads (default: available cores).
     #[arg(long)]
     jobs: Option<usize>,
@@ -57,18 +61,17 @@ struct Cli {
 }
 
 fn run(cli: Cli) -> Result<Summary, String> {
-    let cfg: LayerConfigs = if cli.config.exists() {
-        let (cfg, unused) = load_layer_configs_checked(&cli.config).map_err(|e| e.to_string())?;
-        for w in unused {
-            eprintln!("eslas_experiment: warning: {}: {w}", cli.config.display());
-        }
-        cfg
-    } else {
-        return Err(format!(
-            "{}: parameter file not found",
-            cli.config.display()
-        ));
-    };
+    let files: Vec<&std::path::Path> = std::iter::once(cli.config.as_path())
+        .chain(cli.variant.iter().map(PathBuf::as_path))
+        .collect();
+    if let Some(missing) = files.iter().find(|f| !f.exists()) {
+        return Err(format!("{}: parameter file not found", missing.display()));
+    }
+    let (cfg, unused): (LayerConfigs, _) =
+        load_layer_configs_layered(&files).map_err(|e| e.to_string())?;
+    for w in unused {
+        eprintln!("eslas_experiment: warning: {}: {w}", cli.config.display());
+    }
     std::fs::create_dir_all(&cli.out).map_err(|e| format!("{}: {e}", cli.out.display()))?;
     let params = ExperimentParams {
         condition: cli.condition,

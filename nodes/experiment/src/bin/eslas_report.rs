@@ -6,7 +6,7 @@
 
 use clap::Parser;
 use eslas_experiment::plots;
-use eslas_experiment::report::results_markdown_with_longer;
+use eslas_experiment::report::{results_markdown_with_longer, variants_markdown, VariantRuns};
 use eslas_experiment::summary::read_summary;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -36,6 +36,42 @@ struct Cli {
     /// 10 pushes in a section of its own (not in the figures or the targets).
     #[arg(long)]
     longer: Option<PathBuf>,
+    /// Folder of the world-variant runs: one subfolder per world (`base`, then the stems
+    /// of config/variants/*.yaml), each with one run folder per condition; reported in a
+    /// table of its own.
+    #[arg(long)]
+    variants: Option<PathBuf>,
+}
+
+/// The runs under `dir`/<world>/<condition>/summary.json, worlds and conditions in name
+/// order (`base` first).
+fn read_variants(dir: &Path) -> Result<Vec<VariantRuns>, String> {
+    let sorted = |d: &Path| -> Result<Vec<PathBuf>, String> {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(d)
+            .map_err(|e| format!("{}: {e}", d.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_dir())
+            .collect();
+        v.sort();
+        Ok(v)
+    };
+    let mut out = Vec::new();
+    for world in sorted(dir)? {
+        let mut runs = Vec::new();
+        for run in sorted(&world)? {
+            let f = run.join("summary.json");
+            if f.exists() {
+                runs.push(read_summary(&f).map_err(|e| e.to_string())?);
+            }
+        }
+        let name = world
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        out.push(VariantRuns { name, runs });
+    }
+    out.sort_by_key(|v| (v.name != "base", v.name.clone()));
+    Ok(out)
 }
 
 fn run(cli: &Cli) -> Result<(), String> {
@@ -50,10 +86,14 @@ fn run(cli: &Cli) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     plots::fig15_reward_rate(&cli.figures.join("fig15_reward_rate.png"), &runs)
         .map_err(|e| e.to_string())?;
-    let extra = match &cli.append {
-        Some(p) => std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
-        None => String::new(),
-    };
+    let mut extra = String::new();
+    if let Some(dir) = &cli.variants {
+        extra.push_str(&variants_markdown(&read_variants(dir)?));
+        extra.push('\n');
+    }
+    if let Some(p) = &cli.append {
+        extra.push_str(&std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?);
+    }
     let rel = relative(
         &cli.figures,
         cli.markdown.parent().unwrap_or(Path::new(".")),
