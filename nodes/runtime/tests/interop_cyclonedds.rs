@@ -133,3 +133,74 @@ fn demo_node_interoperates_with_cyclonedds() {
         .expect("demo node did not stop on SIGTERM");
     assert!(status.success(), "demo node exit status {status:?}");
 }
+
+/// Runs `tests/python/service_peer.py` with `args` and returns its JSON report.
+fn service_peer(args: &[&str]) -> serde_json::Value {
+    let out = Command::new(python())
+        .arg(repo_root().join("nodes/runtime/tests/python/service_peer.py"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stderr(Stdio::inherit())
+        .output()
+        .expect("run service_peer.py");
+    assert!(
+        out.status.success(),
+        "service peer {args:?} failed: {:?}",
+        out.status
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(text.lines().last().unwrap_or(""))
+        .unwrap_or_else(|e| panic!("bad service peer output {text:?}: {e}"))
+}
+
+/// Issue #32, item 1: the parameter services answer a Cyclone DDS client in both request
+/// layouts, rmw_cyclonedds_cpp's 16-byte header and the header-less one, each reply in the
+/// layout of its request (the peer decodes the reply with the request's layout and checks
+/// the echoed header).
+#[test]
+fn parameter_services_answer_both_request_layouts() {
+    require_isolation();
+    let domain = 32;
+    let mut demo = spawn_demo(
+        domain,
+        &[
+            "-r",
+            "__ns:=/robot1",
+            "-p",
+            "object_id:=puck3",
+            "-p",
+            "period_s:=0.2",
+        ],
+    );
+    let d = domain.to_string();
+    for layout in ["cyclone", "plain"] {
+        let v = service_peer(&[
+            "--domain",
+            &d,
+            "--node",
+            "/robot1/eslas_demo_node",
+            "--layout",
+            layout,
+            "--get",
+            "object_id",
+            "--get",
+            "period_s",
+            "--timeout",
+            "20",
+        ]);
+        assert_eq!(v["layout"], layout);
+        let names: Vec<&str> = v["list"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|n| n.as_str())
+            .collect();
+        assert!(names.contains(&"object_id"), "{layout}: {v}");
+        assert_eq!(v["get"]["object_id"], "puck3", "{layout}: {v}");
+        assert_eq!(v["get"]["period_s"], 0.2, "{layout}: {v}");
+    }
+    demo.terminate();
+    assert!(demo
+        .wait_timeout(Duration::from_secs(10))
+        .is_some_and(|s| s.success()));
+}
