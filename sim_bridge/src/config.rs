@@ -185,7 +185,7 @@ impl WorldConfig {
     /// line, and what is allowed; names that are no field stay unread
     /// ([`Parameters::unused`]: the node's own settings, [`SimNodeConfig`], or a warning).
     pub fn from_parameters(p: &Parameters) -> Result<Self, ConfigError> {
-        let config: Self = loader::load(p)?;
+        let config: Self = loader::load_effective(p)?;
         config.validate().map_err(|v| loader::locate(p, v))?;
         Ok(config)
     }
@@ -405,7 +405,7 @@ impl SimNodeConfig {
     /// The node settings of a node's parameters, checked ([`SimNodeConfig::validate`]);
     /// errors as [`WorldConfig::from_parameters`].
     pub fn from_parameters(p: &Parameters) -> Result<Self, ConfigError> {
-        let config: Self = loader::load(p)?;
+        let config: Self = loader::load_effective(p)?;
         config.validate().map_err(|v| loader::locate(p, v))?;
         Ok(config)
     }

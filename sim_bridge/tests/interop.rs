@@ -221,3 +221,75 @@ fn lockstep_sim_over_dds_equals_in_process() {
         "perception of tick {ticks} differs"
     );
 }
+
+/// Issue #32, items 1-3, against Cyclone DDS (`interop_habits.py`): `/reset` and the
+/// parameter services answer both request layouts; the parameters show effective values
+/// (the default `aux_period_ticks` = 1), descriptions and `read_only`; `real_time_factor` is
+/// settable (the sim then runs at the new factor) and a bad value is refused with a reason;
+/// `/clock` has one type on the whole graph and the sim logs no ERROR line.
+#[test]
+fn sim_services_parameters_and_clock_as_ros2_expects() {
+    let params = repo().join("config/ctf.yaml");
+    let out = run_peer(
+        "interop_habits.py",
+        46,
+        &[
+            env!("CARGO_BIN_EXE_eslas_sim"),
+            &params.display().to_string(),
+        ],
+    );
+    let v: serde_json::Value = serde_json::from_str(out.lines().last().unwrap_or("")).unwrap();
+    for layout in ["cyclone", "plain"] {
+        assert_eq!(v[layout]["reset"], true, "{layout}: {v}");
+        assert!(v[layout]["list"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|n| n == "real_time_factor"));
+    }
+    let c = &v["cyclone"];
+    assert_eq!(
+        c["get"]["aux_period_ticks"], 1,
+        "default shown as its value: {v}"
+    );
+    assert_eq!(c["types"]["aux_period_ticks"], 2, "integer: {v}");
+    let aux = &c["describe"]["aux_period_ticks"];
+    assert_eq!(aux["read_only"], true, "{v}");
+    assert!(
+        aux["description"].as_str().unwrap().contains("ticks"),
+        "{v}"
+    );
+    assert_eq!(c["describe"]["real_time_factor"]["read_only"], false, "{v}");
+    let set = c["set"].as_array().unwrap();
+    assert_eq!(set[0]["successful"], true, "{v}");
+    assert_eq!(set[1]["successful"], false, "{v}");
+    assert!(
+        set[1]["reason"].as_str().unwrap().contains("read-only"),
+        "{v}"
+    );
+    assert_eq!(set[2]["successful"], false, "{v}");
+    assert_eq!(c["get_after_set"]["real_time_factor"], 4.0, "{v}");
+    let fast = v["rtf_after_set"].as_f64().unwrap();
+    assert!(
+        (3.0..5.0).contains(&fast),
+        "sim at {fast}x after real_time_factor:=4: {v}"
+    );
+    assert_eq!(v["plain"]["set"][0]["successful"], true, "{v}");
+    let slow = v["rtf_after_reset_to_1"].as_f64().unwrap();
+    assert!(
+        (0.7..1.3).contains(&slow),
+        "sim at {slow}x after real_time_factor:=1: {v}"
+    );
+    assert_eq!(v["reset_logged"], 2, "one reset per layout: {v}");
+    // item 3: one /clock type, no ERROR line at start-up (or later)
+    let endpoints = v["clock_endpoints"].as_array().unwrap();
+    assert!(endpoints.iter().any(|e| e[0] == "writer"), "{v}");
+    for e in endpoints {
+        assert_eq!(
+            e[1], "rosgraph_msgs::msg::dds_::Clock_",
+            "a second /clock type: {v}"
+        );
+    }
+    assert_eq!(v["error_lines"], serde_json::json!([]), "{v}");
+    assert_eq!(v["sim_exit"], 0, "{v}");
+}

@@ -678,7 +678,7 @@ impl AmafConfig {
     /// parameter, its file and line, and what is allowed; names that are no field stay
     /// unread ([`Parameters::unused`]), which the node reports as warnings.
     pub fn from_parameters(params: &Parameters) -> Result<Self, ConfigError> {
-        let cfg: AmafConfig = loader::load(params)?;
+        let cfg: AmafConfig = loader::load_effective(params)?;
         cfg.validate().map_err(|v| loader::locate(params, v))?;
         Ok(cfg)
     }

@@ -87,6 +87,7 @@ pub struct AmafPublishers {
 impl<T: TaskSkills> LayerNode for AmafNode<T> {
     const NAME: &'static str = "eslas_amaf";
     const JOIN_KINDS: &'static [&'static str] = &["perception", "strategy_state", "skill_command"];
+    const CONFIG_SOURCES: &'static [&'static str] = &[include_str!("config.rs")];
     type Config = AmafNodeConfig<T>;
     type Input = AmafIn;
     type Step = (Perception, Option<SkillCommand>);

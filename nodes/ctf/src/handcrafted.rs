@@ -58,7 +58,7 @@ impl AmafSection {
     pub fn load(
         params: &eslas_runtime::Parameters,
     ) -> Result<Self, eslas_runtime::config::ConfigError> {
-        let s: Self = eslas_runtime::config::load(params)?;
+        let s: Self = eslas_runtime::config::load_effective(params)?;
         s.handcrafted.validate().map_err(|mut v| {
             v.name = format!("handcrafted.{}", v.name);
             eslas_runtime::config::locate(params, v)

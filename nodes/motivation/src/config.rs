@@ -22,7 +22,7 @@ use std::collections::BTreeMap;
 
 use eslas_runtime::config::{self as loader, Violation};
 use eslas_runtime::Parameters;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::expression::{is_valid_id, Expression, ExpressionError};
@@ -32,7 +32,7 @@ use crate::expression::{is_valid_id, Expression, ExpressionError};
 pub const DEFAULT_RHO_THETA: f64 = 5.0;
 
 /// How a drive's expression moves mu.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DriveMode {
     /// The expression is the excitation e = d(mu)/dt (Fig. 3's force):
@@ -46,7 +46,7 @@ pub enum DriveMode {
 
 /// What a drive does when a property its expression needs is not in this tick's perception
 /// (the object is out of sight).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MissingPolicy {
     /// Evaluate with the property's last perceived value (its `.delta` and `.rate` are 0
@@ -197,7 +197,7 @@ impl DriveConfig {
 }
 
 /// The parameters as the module docs list them (what [`eslas_runtime::config::load`] reads).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 struct Params {
     properties: Vec<String>,
@@ -218,7 +218,7 @@ impl Default for Params {
 }
 
 /// `drive.<name>.*`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct DriveParams {
     excitation: String,
     threshold: f64,
@@ -238,7 +238,7 @@ impl MotivationConfig {
     /// for [`Parameters::unused`]). Errors name the parameter, its file and line and what is
     /// allowed.
     pub fn from_parameters(params: &Parameters) -> Result<Self, loader::ConfigError> {
-        let p: Params = loader::load(params)?;
+        let p: Params = loader::load_effective(params)?;
         let locate = |e: ConfigError| loader::locate(params, e.violation());
         let mut drives = Vec::with_capacity(p.drives.len());
         for name in &p.drives {

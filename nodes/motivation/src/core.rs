@@ -136,6 +136,29 @@ impl MotivationCore {
         &self.config
     }
 
+    /// Sets drive `drive`'s threshold mu_theta (Eq. (1), Fig. 3; parameter
+    /// `drive.<name>.threshold`) from the next tick on: the drive selection follows it, the
+    /// drive's mu and the layers above keep what they learned (paper III-A: a changed drive
+    /// changes which strategy is followed, without relearning). Errors: no such drive, or a
+    /// threshold that is negative or not finite.
+    pub fn set_threshold(&mut self, drive: &str, threshold: f64) -> Result<(), String> {
+        if !threshold.is_finite() || threshold < 0.0 {
+            return Err(format!(
+                "threshold must be a finite double >= 0, found {threshold}"
+            ));
+        }
+        let d = self
+            .drives
+            .iter_mut()
+            .find(|d| d.config.name == drive)
+            .ok_or_else(|| format!("no drive named '{drive}'"))?;
+        d.config.threshold = threshold;
+        if let Some(c) = self.config.drives.iter_mut().find(|c| c.name == drive) {
+            c.threshold = threshold;
+        }
+        Ok(())
+    }
+
     /// The current mu of every drive, in configuration order (Eq. (1)).
     pub fn mu(&self) -> Vec<f64> {
         self.drives.iter().map(|d| d.mu).collect()
@@ -409,6 +432,33 @@ mod tests {
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-9
+    }
+
+    #[test]
+    fn a_changed_threshold_changes_the_selected_drive() {
+        // two constant drives: mu_a = 2, mu_b = 1.5; selection by max(0, mu - threshold)
+        let mut core = MotivationCore::new(config(
+            &[],
+            vec![
+                DriveConfig::rate("a", "0", 0.0, 2.0),
+                DriveConfig::rate("b", "0", 0.0, 1.5),
+            ],
+        ))
+        .unwrap();
+        assert_eq!(core.process(&perception(0, 0.0, &[])).selected_name, "a");
+        core.set_threshold("a", 1.9).unwrap();
+        let m = core.process(&perception(1, 0.1, &[]));
+        assert_eq!(
+            (m.selected_name.as_str(), m.drives[0].threshold),
+            ("b", 1.9)
+        );
+        assert_eq!(m.drives[0].mu, 2.0, "mu is kept");
+        assert!(core
+            .set_threshold("c", 1.0)
+            .unwrap_err()
+            .contains("no drive"));
+        assert!(core.set_threshold("a", -1.0).is_err());
+        assert!(core.set_threshold("a", f64::NAN).is_err());
     }
 
     #[test]

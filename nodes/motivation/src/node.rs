@@ -3,7 +3,10 @@
 
 use eslas_msgs::{Motivation, Perception};
 use eslas_runtime::layer_node::{publish_or_log, Inputs, LayerNode, Pacing, Route, Warnings};
-use eslas_runtime::{ros_info, LogLevel, Node, NodeError, Publisher, Qos, TickSet};
+use eslas_runtime::{
+    ros_info, LogLevel, Node, NodeError, ParamChange, ParamSpec, ParamValue, Publisher, Qos, Range,
+    TickSet,
+};
 
 use crate::config::MotivationConfig;
 use crate::core::{MotivationCore, MotivationWarning};
@@ -28,6 +31,40 @@ impl LayerNode for MotivationNode {
     /// The drive configuration ([`config_from_parameters`]); a bad one refuses to start.
     fn load_config(node: &Node) -> Result<MotivationConfig, String> {
         config_from_parameters(node.params()).map_err(|e| e.to_string())
+    }
+
+    const CONFIG_SOURCES: &'static [&'static str] = &[include_str!("config.rs")];
+
+    /// Every drive's threshold mu_theta (`drive.<name>.threshold`) is settable: a changed
+    /// drive changes which strategy the layers above follow, without relearning (III-A).
+    fn settable_params(&self) -> Vec<ParamSpec> {
+        self.core
+            .config()
+            .drives
+            .iter()
+            .map(|d| {
+                ParamSpec::settable(
+                    &format!("drive.{}.threshold", d.name),
+                    ParamValue::Double(d.threshold),
+                    &format!(
+                        "mu_theta of drive '{}' (Eq. 1, Fig. 3): the drive is satisfied when mu < threshold; drive units, >= 0; settable at run time (takes effect at the next tick, nothing is relearned)",
+                        d.name
+                    ),
+                )
+                .with_range(Range::floating(0.0, f64::MAX))
+            })
+            .collect()
+    }
+
+    fn set_param(&mut self, change: &ParamChange) -> Result<(), String> {
+        let drive = change
+            .name
+            .strip_prefix("drive.")
+            .and_then(|n| n.strip_suffix(".threshold"));
+        match (drive, &change.value) {
+            (Some(drive), ParamValue::Double(t)) => self.core.set_threshold(drive, *t),
+            _ => Err(format!("'{}' is not settable", change.name)),
+        }
     }
 
     fn new(config: MotivationConfig, _pacing: Pacing, _node: &Node) -> Result<Self, String> {

@@ -231,3 +231,84 @@ fn bad_parameters_stop_the_node_and_unknown_ones_are_warnings() {
         "{err}"
     );
 }
+
+/// Issue #32, item 2: a drive threshold is settable at run time by a ROS 2 client on
+/// Cyclone DDS (`nodes/runtime/tests/python/service_peer.py`): a good value is accepted and
+/// the next motivations carry it (lockstep, so the same ticks before and after); an
+/// out-of-range value and a read-only parameter are refused with a reason.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn drive_threshold_is_settable_at_run_time() {
+    if !ensure_isolated("drive_threshold_is_settable_at_run_time") {
+        return;
+    }
+    let domain = 64;
+    let child = start_node(domain, &["-p", "lockstep:=true"]);
+    let node = peer(domain);
+    let publ = node
+        .publisher::<Perception>("perception", Qos::Lockstep)
+        .unwrap();
+    let sub = node
+        .subscription::<Motivation>("motivation", Qos::Lockstep)
+        .unwrap();
+    publ.publish(scripted(0)).unwrap();
+    let m0 = next(&sub, Duration::from_secs(30)).await.expect("tick 0");
+    assert_eq!(m0.drives[0].threshold, 0.0);
+    let python = std::env::var("ESLAS_PYTHON")
+        .unwrap_or_else(|_| format!("{}/../../.venv/bin/python", env!("CARGO_MANIFEST_DIR")));
+    let script =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../runtime/tests/python/service_peer.py");
+    let out = Command::new(python)
+        .arg(script)
+        .args([
+            "--domain",
+            &domain.to_string(),
+            "--node",
+            "/eslas_motivation",
+        ])
+        .args([
+            "--layout",
+            "cyclone",
+            "--get",
+            "drive.capture_flag.threshold",
+        ])
+        .args(["--set", "drive.capture_flag.threshold=0.5"])
+        .args(["--set", "drive.capture_flag.threshold=-1.0"])
+        .args(["--set", "rho_theta=1.0"])
+        .stderr(Stdio::inherit())
+        .output()
+        .expect("service_peer.py");
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    let v: serde_json::Value = serde_json::from_str(text.lines().last().unwrap_or("")).unwrap();
+    assert_eq!(
+        v["describe"]["drive.capture_flag.threshold"]["read_only"], false,
+        "{v}"
+    );
+    let set = v["set"].as_array().unwrap();
+    assert_eq!(set[0]["successful"], true, "{v}");
+    assert!(set[1]["reason"].as_str().unwrap().contains("range"), "{v}");
+    assert!(
+        set[2]["reason"].as_str().unwrap().contains("read-only"),
+        "{v}"
+    );
+    assert_eq!(
+        v["get_after_set"]["drive.capture_flag.threshold"], 0.5,
+        "{v}"
+    );
+    // the node applies it between ticks: a later tick carries the new threshold
+    let mut seen = false;
+    for tick in 1..20u64 {
+        publ.publish(scripted(tick)).unwrap();
+        let m = next(&sub, Duration::from_secs(5))
+            .await
+            .expect("motivation");
+        if m.drives[0].threshold == 0.5 {
+            seen = true;
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    assert!(seen, "the new threshold never reached the motivations");
+    node.shutdown().await;
+    stop_node(child);
+}

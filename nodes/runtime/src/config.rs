@@ -148,6 +148,90 @@ pub fn load<T: DeserializeOwned>(params: &Parameters) -> Result<T, ConfigError> 
     })
 }
 
+/// [`load`], and records the configuration's effective values (defaults included) in
+/// `params` ([`Parameters::note_effective`]), so that the node declares what it runs with to
+/// the ROS 2 parameter services (`ros2 param get` shows a default as the value in use).
+pub fn load_effective<T: DeserializeOwned + serde::Serialize>(
+    params: &Parameters,
+) -> Result<T, ConfigError> {
+    let cfg: T = load(params)?;
+    params.note_effective(effective_values(&cfg));
+    Ok(cfg)
+}
+
+/// The effective values of a configuration `config` (what a node runs with, defaults
+/// included), flattened to ROS 2 parameter names as [`load`] reads them:
+/// nested structs and maps join with `.`, `None` is [`OFF`], unit enum
+/// variants are their names. Lists of mappings and empty lists have no ROS 2 parameter type
+/// and are left out.
+pub fn effective_values<T: serde::Serialize>(config: &T) -> Vec<(String, ParamValue)> {
+    let mut out = Vec::new();
+    if let Ok(v) = serde_json::to_value(config) {
+        flatten_json("", &v, &mut out);
+    }
+    out
+}
+
+fn flatten_json(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, ParamValue)>) {
+    use serde_json::Value as J;
+    let leaf = |out: &mut Vec<(String, ParamValue)>, p: ParamValue| {
+        if !prefix.is_empty() {
+            out.push((prefix.to_string(), p));
+        }
+    };
+    match v {
+        J::Object(map) => {
+            for (k, child) in map {
+                let name = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten_json(&name, child, out);
+            }
+        }
+        J::Null => leaf(out, ParamValue::String(OFF.to_string())),
+        J::Bool(b) => leaf(out, ParamValue::Bool(*b)),
+        J::Number(n) => leaf(
+            out,
+            match n.as_i64() {
+                Some(i) if !n.is_f64() => ParamValue::Integer(i),
+                _ => ParamValue::Double(n.as_f64().unwrap_or(f64::NAN)),
+            },
+        ),
+        J::String(s) => leaf(out, ParamValue::String(s.clone())),
+        J::Array(items) => {
+            let v = if items.is_empty() {
+                None
+            } else if items.iter().all(J::is_boolean) {
+                Some(ParamValue::BoolArray(
+                    items.iter().filter_map(J::as_bool).collect(),
+                ))
+            } else if items.iter().all(|i| i.is_i64() || i.is_u64()) {
+                Some(ParamValue::IntegerArray(
+                    items.iter().filter_map(J::as_i64).collect(),
+                ))
+            } else if items.iter().all(J::is_number) {
+                Some(ParamValue::DoubleArray(
+                    items.iter().filter_map(J::as_f64).collect(),
+                ))
+            } else if items.iter().all(J::is_string) {
+                Some(ParamValue::StringArray(
+                    items
+                        .iter()
+                        .filter_map(|s| s.as_str().map(str::to_string))
+                        .collect(),
+                ))
+            } else {
+                None
+            };
+            if let Some(v) = v {
+                leaf(out, v);
+            }
+        }
+    }
+}
+
 fn not_set() -> ParamSource {
     ParamSource {
         origin: "not set".into(),
@@ -804,5 +888,41 @@ mod tests {
             e.to_string(),
             "parameters 'a' (f.yaml:3) and 'b: c' (f.yaml:5): a must exceed c"
         );
+    }
+
+    #[test]
+    fn effective_values_flatten_like_the_loader() {
+        #[derive(serde::Serialize)]
+        struct Inner {
+            max_s: f64,
+            off: Option<f64>,
+        }
+        #[derive(serde::Serialize)]
+        struct Cfg {
+            n: u32,
+            x: f64,
+            name: String,
+            commitment: Inner,
+            list: Vec<String>,
+            empty: Vec<f64>,
+        }
+        let v = effective_values(&Cfg {
+            n: 3,
+            x: 2.0,
+            name: "a".into(),
+            commitment: Inner {
+                max_s: 1.5,
+                off: None,
+            },
+            list: vec!["p".into()],
+            empty: vec![],
+        });
+        let m: BTreeMap<String, ParamValue> = v.into_iter().collect();
+        assert_eq!(m["n"], ParamValue::Integer(3));
+        assert_eq!(m["x"], ParamValue::Double(2.0));
+        assert_eq!(m["commitment.max_s"], ParamValue::Double(1.5));
+        assert_eq!(m["commitment.off"], ParamValue::String("off".into()));
+        assert_eq!(m["list"], ParamValue::StringArray(vec!["p".into()]));
+        assert!(!m.contains_key("empty"));
     }
 }

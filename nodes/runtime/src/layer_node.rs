@@ -48,6 +48,7 @@ use serde::Serialize;
 
 use crate::log::{LogLevel, Logger};
 use crate::node::{run_node, shutdown_signal, Node, NodeError, Publisher};
+use crate::param_server::{ParamChange, ParamSpec};
 use crate::params::Parameters;
 use crate::qos::Qos;
 use crate::tick::{Insert, TickJoin, TickSet};
@@ -196,6 +197,24 @@ pub trait LayerNode: Sized + 'static {
         publishers: &Self::Publishers,
         node: &Node,
     ) -> impl Future<Output = ()>;
+
+    /// The sources of the layer's configuration structs (`include_str!("config.rs")`),
+    /// whose field docs describe its parameters to `ros2 param describe`
+    /// ([`crate::param_server::field_docs`]). Default: none.
+    const CONFIG_SOURCES: &'static [&'static str] = &[];
+
+    /// Parameters hook: the parameters that take effect at run time, declared settable
+    /// (with ranges); every other parameter the layer read is declared read-only. Default:
+    /// none.
+    fn settable_params(&self) -> Vec<ParamSpec> {
+        Vec::new()
+    }
+
+    /// Parameters hook: applies an accepted set of a settable parameter (its range and
+    /// check passed), between steps. An error is logged. Default: nothing to apply.
+    fn set_param(&mut self, _change: &ParamChange) -> Result<(), String> {
+        Ok(())
+    }
 
     /// Persistence hook: is a periodic save due after the step just made? Default: never.
     fn save_due(&mut self) -> bool {
@@ -429,7 +448,12 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
     let pacing = Pacing::from_params(node.params()).map_err(|e| format!("configuration: {e}"))?;
     let config = L::load_config(node).map_err(|e| format!("configuration: {e}"))?;
     let mut layer = L::new(config, pacing, node).map_err(|e| format!("configuration: {e}"))?;
+    node.declare_read_parameters(
+        &crate::param_server::field_docs(L::CONFIG_SOURCES),
+        layer.settable_params(),
+    );
     node.warn_unused_params();
+    let mut changes = node.param_changes();
     layer.restore(node)?;
     let mut inputs = Inputs::new(pacing);
     let publishers = layer
@@ -444,6 +468,13 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
                 node.info(&format!("{sig}: shutting down"));
                 break;
             }
+            Some(change) = next_change(&mut changes) => {
+                match layer.set_param(&change) {
+                    Ok(()) => node.info(&format!("parameter '{}' set to {:?}", change.name, change.value)),
+                    Err(e) => node.error(&format!("parameter '{}': {e}", change.name)),
+                }
+                continue;
+            }
             msg = inputs.next() => msg,
         };
         let Some(msg) = msg else {
@@ -457,6 +488,16 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
         }
     }
     layer.save(node, Save::Shutdown)
+}
+
+/// The next accepted parameter set, if the node has a receiver (else never).
+async fn next_change(
+    changes: &mut Option<tokio::sync::mpsc::UnboundedReceiver<ParamChange>>,
+) -> Option<ParamChange> {
+    match changes {
+        Some(rx) => rx.recv().await,
+        None => std::future::pending().await,
+    }
 }
 
 /// One step: the core, its outputs published, a periodic save if one is due.

@@ -60,6 +60,8 @@ pub mod log;
 pub mod names;
 #[cfg(feature = "dds")]
 pub mod node;
+#[cfg(feature = "dds")]
+pub mod param_server;
 pub mod params;
 #[cfg(feature = "dds")]
 pub mod qos;
@@ -82,6 +84,8 @@ pub use node::{
     run_node, shutdown_signal, DdsEnv, DiscoveryRange, Node, NodeError, Publisher, RequestId,
     ServiceClient, ServiceServer, Subscription,
 };
+#[cfg(feature = "dds")]
+pub use param_server::{ParamChange, ParamSpec, Range};
 pub use params::{ParamError, ParamValue, Parameters};
 #[cfg(feature = "dds")]
 pub use qos::Qos;

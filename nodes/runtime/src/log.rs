@@ -6,13 +6,27 @@
 pub use crate::args::LogLevel;
 use crate::time::Clock;
 use ros2_client::rosout::RosoutRaw;
+use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::Arc;
+
+const LEVELS: [LogLevel; 5] = [
+    LogLevel::Debug,
+    LogLevel::Info,
+    LogLevel::Warn,
+    LogLevel::Error,
+    LogLevel::Fatal,
+];
+
+fn level_index(level: LogLevel) -> u8 {
+    LEVELS.iter().position(|l| *l == level).unwrap_or(1) as u8
+}
 
 /// A cheap, cloneable logger of one node (can be moved into tasks).
 #[derive(Clone)]
 pub struct Logger {
     name: String,
-    level: LogLevel,
+    /// The level, shared by the clones (parameter `log_level` changes it at run time).
+    level: Arc<AtomicU8>,
     rosout: Option<Arc<ros2_client::NodeLoggingHandle>>,
     clock: Clock,
 }
@@ -21,7 +35,7 @@ impl std::fmt::Debug for Logger {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Logger")
             .field("name", &self.name)
-            .field("level", &self.level)
+            .field("level", &self.level())
             .finish()
     }
 }
@@ -37,7 +51,7 @@ impl Logger {
     ) -> Logger {
         Logger {
             name: name.to_string(),
-            level,
+            level: Arc::new(AtomicU8::new(level_index(level))),
             rosout: rosout.map(Arc::new),
             clock,
         }
@@ -55,7 +69,30 @@ impl Logger {
 
     /// Would a message at `level` be logged?
     pub fn enabled(&self, level: LogLevel) -> bool {
-        level >= self.level
+        level >= self.level()
+    }
+
+    /// The level: messages below it are not logged.
+    pub fn level(&self) -> LogLevel {
+        LEVELS
+            .get(usize::from(self.level.load(Ordering::Relaxed)))
+            .copied()
+            .unwrap_or(LogLevel::Info)
+    }
+
+    /// Changes the level of this logger and its clones, and of the stderr filter this
+    /// process installed ([`init_tracing`], unless `RUST_LOG` chose it).
+    pub fn set_level(&self, level: LogLevel) {
+        self.level.store(level_index(level), Ordering::Relaxed);
+        if let Some((h, _)) = OUR_FILTER.get() {
+            let f = format!(
+                "{},rustdds=error,ros2_client=error,ros2_client::rosout=off",
+                level.as_filter()
+            );
+            if let Ok(f) = tracing_subscriber::EnvFilter::try_new(f) {
+                let _ = h.reload(f);
+            }
+        }
     }
 
     /// Logs `msg` at `level` (source `file:line`) to stderr and `/rosout`.

@@ -5,7 +5,8 @@
 use crate::args::RosArgs;
 use crate::log::{init_tracing, LogLevel, Logger};
 use crate::names::{NameError, NameResolver};
-use crate::params::{ParamError, ParamRule, Parameters};
+use crate::param_server::{ParamChange, ParamRegistry, ParamServices, ParamSpec};
+use crate::params::{ParamError, ParamRule, ParamValue, Parameters};
 use crate::qos::Qos;
 use crate::time::{Clock, SimTimeSetter};
 use eslas_msgs::builtin_interfaces::Time;
@@ -15,7 +16,6 @@ use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, ServiceMapping, 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::net::Ipv4Addr;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 use thiserror::Error;
@@ -139,6 +139,11 @@ impl DdsEnv {
         b.build().map_err(dds("creating the DDS participant"))
     }
 }
+
+/// Descriptions of the parameters every node may read through the runtime.
+const RUNTIME_PARAMS: &[(&str, &str)] = &[
+    ("lockstep", "Lockstep tick protocol (docs/interfaces.md): answer each tick exactly once when its inputs are joined, instead of free-running on the latest inputs (bool)"),
+];
 
 /// CDR wrapper that makes any serde type a `ros2_client::Message` (for services).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -323,6 +328,11 @@ where
 /// }
 /// ```
 pub struct Node {
+    /// The parameter services (`crate::param_server`).
+    param_services: Option<Arc<ParamServices>>,
+    param_task: Option<JoinHandle<()>>,
+    /// Accepted sets of settable parameters, for the node's loop ([`Node::param_changes`]).
+    param_changes: Mutex<Option<tokio::sync::mpsc::UnboundedReceiver<ParamChange>>>,
     /// `None` once shut down.
     ros: Mutex<Option<ros2_client::Node>>,
     resolver: NameResolver,
@@ -364,25 +374,18 @@ impl Node {
         let context = ros2_client::Context::from_domain_participant(participant)
             .map_err(dds("creating the ROS 2 context"))?;
 
-        let started = Arc::new(AtomicBool::new(false));
-        let started_v = Arc::clone(&started);
-        let mut options = NodeOptions::new()
+        // ros2-client's parameter services and store stay off: the runtime serves the
+        // parameters itself (`crate::param_server`: effective values, descriptions,
+        // read_only, sets answered with a reason), and without `use_sim_time` in
+        // ros2-client's store its spinner reads no /clock (vendor/ros2-client/ESLAS-PATCH.md):
+        // the runtime's own rosgraph_msgs/Clock reader below is the node's one /clock reader.
+        let options = NodeOptions::new()
             .enable_rosout(args.rosout.unwrap_or(true))
-            .parameter_validator(Box::new(move |_name, _value| {
-                if started_v.load(Ordering::SeqCst) {
-                    Err("eslas nodes read their parameters at start-up: set it in the parameter file and restart".into())
-                } else {
-                    Ok(())
-                }
-            }));
-        for (n, v) in params.ros_values() {
-            options = options.declare_parameter(&n, v);
-        }
+            .start_parameter_services(false);
         let node_name = NodeName::new(resolver.namespace(), &name).map_err(dds("node name"))?;
         let mut ros = context
             .new_node(node_name, options)
             .map_err(dds("creating the node"))?;
-        started.store(true, Ordering::SeqCst);
 
         let spinner = ros.spinner().map_err(dds("creating the spinner"))?;
         let spinner = rt.spawn(async move {
@@ -421,8 +424,10 @@ impl Node {
         if env.range == DiscoveryRange::Off {
             logger.warn("ROS_AUTOMATIC_DISCOVERY_RANGE=OFF is not supported by RustDDS: discovery stays on this host (LOCALHOST)");
         }
-        Ok(Node {
-            ros: Mutex::new(Some(ros)),
+        let ros = Mutex::new(Some(ros));
+        let (param_tx, param_rx) = tokio::sync::mpsc::unbounded_channel();
+        let mut node = Node {
+            ros,
             resolver,
             params,
             param_files: args
@@ -436,7 +441,194 @@ impl Node {
             env,
             spinner: Some(spinner),
             clock_task,
-        })
+            param_services: None,
+            param_task: None,
+            param_changes: Mutex::new(Some(param_rx)),
+        };
+        node.start_parameter_services(param_tx, use_sim_time, level)?;
+        Ok(node)
+    }
+
+    /// Creates the parameter services and `/parameter_events`, declares the runtime's own
+    /// parameters (`use_sim_time`, `log_level`) and starts serving.
+    fn start_parameter_services(
+        &mut self,
+        changes: tokio::sync::mpsc::UnboundedSender<ParamChange>,
+        use_sim_time: bool,
+        level: LogLevel,
+    ) -> Result<(), NodeError> {
+        use ros2_client::rcl_interfaces as srv;
+        let rt = tokio::runtime::Handle::try_current().map_err(|_| NodeError::NoRuntime)?;
+        let events = self.publisher::<crate::param_server::ParameterEvent>(
+            "/parameter_events",
+            Qos::ParameterEvents,
+        )?;
+        let fqn = self.fqn();
+        let services = Arc::new(ParamServices::new(
+            Arc::new(ParamRegistry::default()),
+            events,
+            fqn.clone(),
+            self.clock.clone(),
+        ));
+        let base = fqn.trim_end_matches('/');
+        let list = self.service_server::<srv::ListParametersRequest, srv::ListParametersResponse>(
+            &format!("{base}/list_parameters"),
+            "rcl_interfaces",
+            "ListParameters",
+        )?;
+        let get = self.service_server::<srv::GetParametersRequest, srv::GetParametersResponse>(
+            &format!("{base}/get_parameters"),
+            "rcl_interfaces",
+            "GetParameters",
+        )?;
+        let types = self
+            .service_server::<srv::GetParameterTypesRequest, srv::GetParameterTypesResponse>(
+                &format!("{base}/get_parameter_types"),
+                "rcl_interfaces",
+                "GetParameterTypes",
+            )?;
+        let describe = self
+            .service_server::<srv::DescribeParametersRequest, srv::DescribeParametersResponse>(
+                &format!("{base}/describe_parameters"),
+                "rcl_interfaces",
+                "DescribeParameters",
+            )?;
+        let set = self.service_server::<srv::SetParametersRequest, srv::SetParametersResponse>(
+            &format!("{base}/set_parameters"),
+            "rcl_interfaces",
+            "SetParameters",
+        )?;
+        // SetParametersAtomically's request has SetParameters' layout (one Parameter[]).
+        let set_atomic = self
+            .service_server::<srv::SetParametersRequest, srv::SetParametersAtomicallyResponse>(
+                &format!("{base}/set_parameters_atomically"),
+                "rcl_interfaces",
+                "SetParametersAtomically",
+            )?;
+        let logger = self.logger.clone();
+        let level_check = |v: &ParamValue| match v {
+            ParamValue::String(s) if LogLevel::parse(s).is_some() => Ok(()),
+            _ => Err("must be one of: debug, info, warn, error, fatal".to_string()),
+        };
+        let level_name = match level {
+            LogLevel::Debug => "debug",
+            LogLevel::Info => "info",
+            LogLevel::Warn => "warn",
+            LogLevel::Error => "error",
+            LogLevel::Fatal => "fatal",
+        };
+        let builtin = services.registry.declare(vec![
+            ParamSpec::read_only(
+                "use_sim_time",
+                ParamValue::Bool(use_sim_time),
+                "Stamp with and wait on sim time from /clock (rosgraph_msgs/msg/Clock) instead of the wall clock; read at start-up (bool)",
+            ),
+            ParamSpec::settable(
+                "log_level",
+                ParamValue::String(level_name.to_string()),
+                "Lowest severity this node logs to stderr and /rosout, settable at run time (string; the start value comes from --log-level)",
+            )
+            .with_check("one of: debug, info, warn, error, fatal", level_check),
+        ]);
+        services.publish(&builtin);
+        let s = Arc::clone(&services);
+        let task = rt.spawn(async move {
+            let sink = |c: ParamChange| {
+                if c.name == "log_level" {
+                    if let ParamValue::String(l) = &c.value {
+                        if let Some(l) = LogLevel::parse(l) {
+                            logger.set_level(l);
+                        }
+                    }
+                } else {
+                    let _ = changes.send(c);
+                }
+            };
+            loop {
+                let sent = tokio::select! {
+                    (id, r) = list.recv() => list.respond(id, srv::ListParametersResponse { result: s.registry.list(&r.prefixes, r.depth) }).await,
+                    (id, r) = get.recv() => get.respond(id, srv::GetParametersResponse { values: s.get(&r.names) }).await,
+                    (id, r) = types.recv() => types.respond(id, srv::GetParameterTypesResponse { values: s.types(&r.names) }).await,
+                    (id, r) = describe.recv() => describe.respond(id, srv::DescribeParametersResponse { values: s.describe(&r.names) }).await,
+                    (id, r) = set.recv() => {
+                        let results = s.set(&r.parameter, false, &sink);
+                        set.respond(id, srv::SetParametersResponse { results }).await
+                    }
+                    (id, r) = set_atomic.recv() => {
+                        let result = s.set(&r.parameter, true, &sink).into_iter().find(|r| !r.successful)
+                            .unwrap_or(ros2_client::parameters::raw::SetParametersResult { successful: true, reason: String::new() });
+                        set_atomic.respond(id, srv::SetParametersAtomicallyResponse { result }).await
+                    }
+                };
+                if let Err(e) = sent {
+                    tracing::warn!(target: "eslas", "parameter service: {e}");
+                }
+            }
+        });
+        self.param_services = Some(services);
+        self.param_task = Some(task);
+        Ok(())
+    }
+
+    /// Declares parameters to the ROS 2 parameter services (`ros2 param list/get/describe`)
+    /// and publishes them on `/parameter_events`; a name declared before is re-declared.
+    pub fn declare_parameters(&self, specs: Vec<ParamSpec>) {
+        if let Some(s) = &self.param_services {
+            let changes = s.registry.declare(specs);
+            s.publish(&changes);
+        }
+    }
+
+    /// Declares every parameter the node has read so far ([`Parameters::effective`]: the
+    /// value in use, defaults included; read through a typed getter or
+    /// [`crate::config::load_effective`]) as read-only, with the description `docs` has for
+    /// its last name segment ([`crate::param_server::field_docs`]), unless already declared.
+    /// Then `settable` (parameters that take effect at run time: [`Node::param_changes`]).
+    /// Parameters that were set but not read are not declared: see
+    /// [`Node::warn_unused_params`].
+    pub fn declare_read_parameters(
+        &self,
+        docs: &std::collections::BTreeMap<String, String>,
+        settable: Vec<ParamSpec>,
+    ) {
+        let Some(s) = &self.param_services else {
+            return;
+        };
+        let settable_names: Vec<String> = settable.iter().map(|p| p.name.clone()).collect();
+        let specs: Vec<ParamSpec> = self
+            .params
+            .effective()
+            .into_iter()
+            .filter(|(n, _)| !s.registry.has(n) && !settable_names.contains(n))
+            .map(|(n, v)| {
+                let leaf = n.rsplit('.').next().unwrap_or(&n);
+                let builtin = RUNTIME_PARAMS
+                    .iter()
+                    .find(|(k, _)| *k == n)
+                    .map(|(_, d)| d.to_string());
+                let description =
+                    builtin
+                        .or_else(|| docs.get(leaf).cloned())
+                        .unwrap_or_else(|| {
+                            "no description: see the node's configuration rustdoc".to_string()
+                        });
+                let desc = format!("{description} (read at start-up)");
+                ParamSpec::read_only(&n, v, &desc)
+            })
+            .chain(settable)
+            .collect();
+        let changes = s.registry.declare(specs);
+        s.publish(&changes);
+    }
+
+    /// The accepted sets of the node's settable parameters (see
+    /// [`Node::declare_read_parameters`]), to apply in the node's loop; `log_level` is
+    /// applied by the runtime itself and not sent. Taken once (later calls: `None`).
+    pub fn param_changes(&self) -> Option<tokio::sync::mpsc::UnboundedReceiver<ParamChange>> {
+        match self.param_changes.lock() {
+            Ok(mut g) => g.take(),
+            Err(p) => p.into_inner().take(),
+        }
     }
 
     fn with_ros<R>(&self, f: impl FnOnce(&mut ros2_client::Node) -> R) -> Result<R, NodeError> {
@@ -683,6 +875,9 @@ impl Node {
         };
         drop(node);
         if let Some(t) = self.clock_task.take() {
+            t.abort();
+        }
+        if let Some(t) = self.param_task.take() {
             t.abort();
         }
     }

@@ -19,7 +19,7 @@
 //! file, sections apply in document order.
 
 use crate::yaml::{self, MarkedYaml};
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fmt;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
@@ -566,6 +566,9 @@ pub struct Parameters {
     store: Arc<Store>,
     prefix: String,
     used: Arc<Mutex<BTreeSet<String>>>,
+    /// The effective value of every parameter a typed getter returned (the default when it
+    /// was not set), by full name: what the node declares to the ROS 2 parameter services.
+    read: Arc<Mutex<BTreeMap<String, ParamValue>>>,
 }
 
 impl Default for Parameters {
@@ -617,6 +620,7 @@ impl Parameters {
             store: Arc::new(store),
             prefix: String::new(),
             used: Arc::default(),
+            read: Arc::default(),
         }
     }
 
@@ -639,6 +643,7 @@ impl Parameters {
             store: Arc::new(store),
             prefix: String::new(),
             used: Arc::default(),
+            read: Arc::default(),
         }
     }
 
@@ -687,6 +692,31 @@ impl Parameters {
             .map(|p| p.source.clone())
     }
 
+    /// Records the effective value a typed getter returns for `name`.
+    fn note<T>(&self, name: &str, r: &Result<T, ParamError>, to: impl Fn(&T) -> ParamValue) {
+        if let Ok(v) = r {
+            if let Ok(mut read) = self.read.lock() {
+                read.insert(self.full(name), to(v));
+            }
+        }
+    }
+
+    /// Records the effective values of a configuration read from this view (names relative
+    /// to it), e.g. the flattened result of [`crate::config::load`] with its defaults.
+    pub fn note_effective(&self, values: Vec<(String, ParamValue)>) {
+        if let Ok(mut read) = self.read.lock() {
+            for (n, v) in values {
+                read.insert(self.full(&n), v);
+            }
+        }
+    }
+
+    /// The effective value of every parameter read so far through a typed getter or
+    /// [`Parameters::note_effective`] (full names): a set value, or the default the node used.
+    pub fn effective(&self) -> BTreeMap<String, ParamValue> {
+        self.read.lock().map(|r| r.clone()).unwrap_or_default()
+    }
+
     /// The raw parameter `name` (relative to this view), marking it used.
     pub fn get(&self, name: &str) -> Option<&Param> {
         let full = self.full(name);
@@ -718,7 +748,7 @@ impl Parameters {
 
     /// A `double` (an integer is converted).
     pub fn get_f64(&self, name: &str, default: f64) -> Result<f64, ParamError> {
-        match self.get(name) {
+        let r = match self.get(name) {
             None => Ok(default),
             Some(Param {
                 value: ParamValue::Double(d),
@@ -729,7 +759,9 @@ impl Parameters {
                 ..
             }) => Ok(*i as f64),
             Some(p) => Err(self.wrong(name, "a double", p)),
-        }
+        };
+        self.note(name, &r, |v| ParamValue::Double(*v));
+        r
     }
 
     /// A finite `double` (NaN and infinities are errors).
@@ -744,19 +776,21 @@ impl Parameters {
 
     /// An `integer`.
     pub fn get_i64(&self, name: &str, default: i64) -> Result<i64, ParamError> {
-        match self.get(name) {
+        let r = match self.get(name) {
             None => Ok(default),
             Some(Param {
                 value: ParamValue::Integer(i),
                 ..
             }) => Ok(*i),
             Some(p) => Err(self.wrong(name, "an integer", p)),
-        }
+        };
+        self.note(name, &r, |v| ParamValue::Integer(*v));
+        r
     }
 
     /// A non-negative `integer` (e.g. a seed or a count).
     pub fn get_u64(&self, name: &str, default: u64) -> Result<u64, ParamError> {
-        match self.get(name) {
+        let r = match self.get(name) {
             None => Ok(default),
             Some(Param {
                 value: ParamValue::Integer(i),
@@ -767,36 +801,44 @@ impl Parameters {
                 at: source.clone(),
             }),
             Some(p) => Err(self.wrong(name, "a non-negative integer", p)),
-        }
+        };
+        self.note(name, &r, |v| {
+            ParamValue::Integer(i64::try_from(*v).unwrap_or(i64::MAX))
+        });
+        r
     }
 
     /// A `bool`.
     pub fn get_bool(&self, name: &str, default: bool) -> Result<bool, ParamError> {
-        match self.get(name) {
+        let r = match self.get(name) {
             None => Ok(default),
             Some(Param {
                 value: ParamValue::Bool(b),
                 ..
             }) => Ok(*b),
             Some(p) => Err(self.wrong(name, "a bool", p)),
-        }
+        };
+        self.note(name, &r, |v| ParamValue::Bool(*v));
+        r
     }
 
     /// A `string`.
     pub fn get_string(&self, name: &str, default: &str) -> Result<String, ParamError> {
-        match self.get(name) {
+        let r = match self.get(name) {
             None => Ok(default.to_string()),
             Some(Param {
                 value: ParamValue::String(s),
                 ..
             }) => Ok(s.clone()),
             Some(p) => Err(self.wrong(name, "a string", p)),
-        }
+        };
+        self.note(name, &r, |v| ParamValue::String(v.clone()));
+        r
     }
 
     /// A `double[]` (integers are converted; `[]` gives an empty list).
     pub fn get_f64_list(&self, name: &str, default: &[f64]) -> Result<Vec<f64>, ParamError> {
-        match self.get(name) {
+        let r = match self.get(name) {
             None => Ok(default.to_vec()),
             Some(Param {
                 value: ParamValue::DoubleArray(v),
@@ -808,12 +850,14 @@ impl Parameters {
             }) => Ok(v.iter().map(|i| *i as f64).collect()),
             Some(p) if is_empty_list(&p.value) => Ok(Vec::new()),
             Some(p) => Err(self.wrong(name, "a list of doubles", p)),
-        }
+        };
+        self.note(name, &r, |v| ParamValue::DoubleArray(v.clone()));
+        r
     }
 
     /// An `integer[]` (`[]` gives an empty list).
     pub fn get_i64_list(&self, name: &str, default: &[i64]) -> Result<Vec<i64>, ParamError> {
-        match self.get(name) {
+        let r = match self.get(name) {
             None => Ok(default.to_vec()),
             Some(Param {
                 value: ParamValue::IntegerArray(v),
@@ -821,12 +865,14 @@ impl Parameters {
             }) => Ok(v.clone()),
             Some(p) if is_empty_list(&p.value) => Ok(Vec::new()),
             Some(p) => Err(self.wrong(name, "a list of integers", p)),
-        }
+        };
+        self.note(name, &r, |v| ParamValue::IntegerArray(v.clone()));
+        r
     }
 
     /// A `bool[]` (`[]` gives an empty list).
     pub fn get_bool_list(&self, name: &str, default: &[bool]) -> Result<Vec<bool>, ParamError> {
-        match self.get(name) {
+        let r = match self.get(name) {
             None => Ok(default.to_vec()),
             Some(Param {
                 value: ParamValue::BoolArray(v),
@@ -834,12 +880,14 @@ impl Parameters {
             }) => Ok(v.clone()),
             Some(p) if is_empty_list(&p.value) => Ok(Vec::new()),
             Some(p) => Err(self.wrong(name, "a list of bools", p)),
-        }
+        };
+        self.note(name, &r, |v| ParamValue::BoolArray(v.clone()));
+        r
     }
 
     /// A `string[]` (`[]` gives an empty list).
     pub fn get_string_list(&self, name: &str, default: &[&str]) -> Result<Vec<String>, ParamError> {
-        match self.get(name) {
+        let r = match self.get(name) {
             None => Ok(default.iter().map(|s| s.to_string()).collect()),
             Some(Param {
                 value: ParamValue::StringArray(v),
@@ -847,7 +895,9 @@ impl Parameters {
             }) => Ok(v.clone()),
             Some(p) if is_empty_list(&p.value) => Ok(Vec::new()),
             Some(p) => Err(self.wrong(name, "a list of strings", p)),
-        }
+        };
+        self.note(name, &r, |v| ParamValue::StringArray(v.clone()));
+        r
     }
 
     /// A required parameter: `Err(Missing)` when absent, else its value.
@@ -882,6 +932,7 @@ impl Parameters {
             store: Arc::clone(&self.store),
             prefix: self.full(prefix),
             used: Arc::clone(&self.used),
+            read: Arc::clone(&self.read),
         }
     }
 
@@ -953,6 +1004,7 @@ impl Parameters {
                 store: Arc::new(store),
                 prefix: String::new(),
                 used: Arc::default(),
+                read: Arc::default(),
             });
         }
         Ok(out)

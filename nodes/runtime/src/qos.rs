@@ -27,6 +27,10 @@ pub enum Qos {
     /// topic is ever in flight in lockstep (docs/interfaces.md), with margin. Both ends
     /// must use it: a volatile writer never matches a transient-local reader.
     Lockstep,
+    /// `/parameter_events`: rclcpp's `ParameterEventsQoS` (reliable, keep-last 1000) but
+    /// transient-local, which still matches rclcpp's volatile readers and lets a
+    /// transient-local reader that joins later read the start-up declarations.
+    ParameterEvents,
     /// Any other profile.
     Custom(QosProfile),
 }
@@ -58,6 +62,10 @@ impl Qos {
                 .history(History::KeepLast {
                     depth: LOCKSTEP_DEPTH,
                 }),
+            Qos::ParameterEvents => base
+                .reliability(reliable)
+                .durability(Durability::TransientLocal)
+                .history(History::KeepLast { depth: 1000 }),
             Qos::Custom(p) => p.clone(),
         }
     }
@@ -70,6 +78,7 @@ impl Qos {
             Qos::Latched => "latched",
             Qos::Clock => "clock",
             Qos::Lockstep => "lockstep",
+            Qos::ParameterEvents => "parameter_events",
             Qos::Custom(_) => "custom",
         }
     }

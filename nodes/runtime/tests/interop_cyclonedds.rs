@@ -153,10 +153,12 @@ fn service_peer(args: &[&str]) -> serde_json::Value {
         .unwrap_or_else(|e| panic!("bad service peer output {text:?}: {e}"))
 }
 
-/// Issue #32, item 1: the parameter services answer a Cyclone DDS client in both request
-/// layouts, rmw_cyclonedds_cpp's 16-byte header and the header-less one, each reply in the
-/// layout of its request (the peer decodes the reply with the request's layout and checks
-/// the echoed header).
+/// Issue #32, items 1 and 2: the parameter services answer a Cyclone DDS client in both
+/// request layouts, rmw_cyclonedds_cpp's 16-byte header and the header-less one, each reply
+/// in the layout of its request (the peer decodes the reply with the request's layout and
+/// checks the echoed header); and they show the parameters as rclcpp would: effective values
+/// (a default included), descriptions, `read_only`, a settable `log_level`, sets answered
+/// with success or a reason, unused parameters not declared, and `/parameter_events`.
 #[test]
 fn parameter_services_answer_both_request_layouts() {
     require_isolation();
@@ -170,6 +172,8 @@ fn parameter_services_answer_both_request_layouts() {
             "object_id:=puck3",
             "-p",
             "period_s:=0.2",
+            "-p",
+            "not_a_parameter:=1",
         ],
     );
     let d = domain.to_string();
@@ -185,6 +189,19 @@ fn parameter_services_answer_both_request_layouts() {
             "object_id",
             "--get",
             "period_s",
+            "--get",
+            "properties",
+            "--get",
+            "log_level",
+            "--set",
+            "object_id=other",
+            "--set",
+            "log_level=loud",
+            "--set",
+            "log_level=debug",
+            "--set",
+            "nope=1",
+            "--events",
             "--timeout",
             "20",
         ]);
@@ -195,9 +212,65 @@ fn parameter_services_answer_both_request_layouts() {
             .iter()
             .filter_map(|n| n.as_str())
             .collect();
-        assert!(names.contains(&"object_id"), "{layout}: {v}");
+        for n in [
+            "object_id",
+            "period_s",
+            "properties",
+            "values",
+            "use_sim_time",
+            "log_level",
+        ] {
+            assert!(names.contains(&n), "{layout}: {n} not declared: {v}");
+        }
+        assert!(
+            !names.contains(&"not_a_parameter"),
+            "{layout}: unused parameter declared: {v}"
+        );
         assert_eq!(v["get"]["object_id"], "puck3", "{layout}: {v}");
         assert_eq!(v["get"]["period_s"], 0.2, "{layout}: {v}");
+        // a default the node uses is its value, typed (string[] = 9)
+        assert_eq!(
+            v["get"]["properties"],
+            serde_json::json!([]),
+            "{layout}: {v}"
+        );
+        assert_eq!(v["types"]["properties"], 9, "{layout}: {v}");
+        let od = &v["describe"]["object_id"];
+        assert_eq!(od["read_only"], true, "{layout}: {v}");
+        assert!(
+            od["description"].as_str().unwrap().starts_with("Object id"),
+            "{layout}: {v}"
+        );
+        assert_eq!(
+            v["describe"]["log_level"]["read_only"], false,
+            "{layout}: {v}"
+        );
+        let set = v["set"].as_array().unwrap();
+        assert_eq!(set[0]["successful"], false);
+        assert!(
+            set[0]["reason"].as_str().unwrap().contains("read-only"),
+            "{v}"
+        );
+        assert_eq!(set[1]["successful"], false);
+        assert!(set[1]["reason"].as_str().unwrap().contains("one of"), "{v}");
+        assert_eq!(set[2]["successful"], true, "{v}");
+        assert_eq!(set[3]["successful"], false);
+        assert!(
+            set[3]["reason"].as_str().unwrap().contains("not declared"),
+            "{v}"
+        );
+        assert_eq!(v["get_after_set"]["log_level"], "debug", "{layout}: {v}");
+        assert_eq!(v["get_after_set"]["object_id"], "puck3", "{layout}: {v}");
+        // /parameter_events: the start-up declarations (new) and the accepted set (changed)
+        let events = v["events"].as_array().unwrap();
+        assert!(
+            events.iter().any(|e| e["new"]["object_id"] == "puck3"),
+            "{layout}: no start-up event: {v}"
+        );
+        assert!(
+            events.iter().any(|e| e["changed"]["log_level"] == "debug"),
+            "{layout}: no event of the set: {v}"
+        );
     }
     demo.terminate();
     assert!(demo

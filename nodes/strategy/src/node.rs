@@ -96,6 +96,7 @@ impl StrategyNode {
 impl LayerNode for StrategyNode {
     const NAME: &'static str = "eslas_strategy";
     const JOIN_KINDS: &'static [&'static str] = &["perception", "motivation", "skill_status"];
+    const CONFIG_SOURCES: &'static [&'static str] = &[include_str!("config.rs")];
     type Config = StrategyNodeConfig;
     type Input = StrategyIn;
     type Step = StrategyInput;

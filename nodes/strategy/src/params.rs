@@ -14,7 +14,7 @@ use eslas_runtime::Parameters;
 /// line, and what is allowed; names that are no field stay unread
 /// ([`Parameters::unused`]).
 pub fn config_from_parameters(p: &Parameters) -> Result<StrategyConfig, ConfigError> {
-    let cfg: StrategyConfig = loader::load(p)?;
+    let cfg: StrategyConfig = loader::load_effective(p)?;
     cfg.validate()
         .map_err(|e| loader::locate(p, e.violation()))?;
     Ok(cfg)

@@ -25,7 +25,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 /// The node's parameters (see the module docs).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, Deserialize)]
 #[serde(default)]
 struct Config {
     /// linear.x at effort 100 %, m/s, > 0.
@@ -51,7 +51,7 @@ impl Config {
     /// The checked configuration of the node's parameters.
     fn load(node: &Node) -> Result<Self, ConfigError> {
         let p = node.params();
-        let c: Self = loader::load(p)?;
+        let c: Self = loader::load_effective(p)?;
         c.validate().map_err(|v| loader::locate(p, v))?;
         Ok(c)
     }
@@ -83,6 +83,13 @@ async fn run(node: &Node, config: Config) -> Result<(), String> {
     };
     limits.validate().map_err(|e| e.to_string())?;
     let stop_after_s = config.stop_after_s;
+    node.declare_read_parameters(
+        &eslas_runtime::param_server::field_docs(&[
+            include_str!("eslas_effort_to_twist.rs"),
+            include_str!("../config.rs"),
+        ]),
+        Vec::new(),
+    );
     node.warn_unused_params();
     // A best-effort reader matches reliable and best-effort (and transient-local) writers.
     let efforts = node

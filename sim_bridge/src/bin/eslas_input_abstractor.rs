@@ -35,7 +35,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 /// The node's parameters (see the module docs).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, Deserialize)]
 #[serde(default)]
 struct Config {
     /// Object ids.
@@ -73,7 +73,7 @@ impl Config {
     /// The checked configuration of the node's parameters.
     fn load(node: &Node) -> Result<Self, ConfigError> {
         let p = node.params();
-        let c: Self = loader::load(p)?;
+        let c: Self = loader::load_effective(p)?;
         c.validate(node).map_err(|v| loader::locate(p, v))?;
         Ok(c)
     }
@@ -147,6 +147,13 @@ async fn run(node: &Node, c: Config) -> Result<(), String> {
     let odom_topic = c.odom_topic;
     let period_s = c.period_s;
     let mut abstractor = InputAbstractor::new(config).map_err(|e| e.to_string())?;
+    node.declare_read_parameters(
+        &eslas_runtime::param_server::field_docs(&[
+            include_str!("eslas_input_abstractor.rs"),
+            include_str!("../config.rs"),
+        ]),
+        Vec::new(),
+    );
     node.warn_unused_params();
 
     let odom = node

@@ -27,8 +27,8 @@ use eslas_msgs::std_srvs::{EmptyRequest, EmptyResponse};
 use eslas_msgs::tf2_msgs::TFMessage;
 use eslas_msgs::{EpisodeEvent, MotorEffort, Perception};
 use eslas_runtime::{
-    ros_error, ros_info, ros_warn, shutdown_signal, ConfigError, Node, NodeError, Publisher, Qos,
-    RosArgs,
+    ros_error, ros_info, ros_warn, shutdown_signal, ConfigError, Node, NodeError, ParamSpec,
+    ParamValue, Publisher, Qos, RosArgs,
 };
 use eslas_sim::ros_out::{self, Command, CommandMux, LockstepStats, LockstepSummary};
 use eslas_sim::{effort_to_speeds, SimNodeConfig, World, WorldConfig};
@@ -202,7 +202,29 @@ fn log_events(node: &Node, events: &[EpisodeEvent]) {
     }
 }
 
+/// `real_time_factor` is settable at run time (free-running: the step period follows it).
+fn real_time_factor_param(s: &Settings) -> ParamSpec {
+    let value = match s.node.real_time_factor {
+        Some(f) => ParamValue::Double(f),
+        None => ParamValue::String(eslas_runtime::config::OFF.to_string()),
+    };
+    let mut p = ParamSpec::settable(
+        "real_time_factor",
+        value,
+        "Free-running speed as a multiple of real time, > 0 (1 = real time), or 'off': as fast as possible; not used in lockstep; settable at run time (takes effect at the next step)",
+    )
+    .with_check("a double in (0, 1000], or 'off'", |v| match v {
+        ParamValue::Double(f) if f.is_finite() && *f > 0.0 && *f <= 1000.0 => Ok(()),
+        ParamValue::String(t) if t == eslas_runtime::config::OFF => Ok(()),
+        _ => Err("must be a double in (0, 1000], or 'off'".into()),
+    });
+    p.dynamic_typing = true;
+    p
+}
+
 async fn run(node: &Node, s: Settings) -> Result<(), String> {
+    let mut param_changes = node.param_changes();
+    let mut s = s;
     let mut world = World::new(s.world.clone()).map_err(|e| e.to_string())?;
     let out = Outputs::new(node, &world).map_err(|e| e.to_string())?;
     let tf_static = node
@@ -263,10 +285,11 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
     let started = Instant::now();
     let wall_s = || started.elapsed().as_secs_f64();
     let mut mux = CommandMux::new(s.node.command_timeout_s);
-    let period = match s.node.real_time_factor {
-        Some(f) => Duration::from_secs_f64(s.world.dt_s / f),
+    let period_of = |rtf: Option<f64>, dt_s: f64| match rtf {
+        Some(f) => Duration::from_secs_f64(dt_s / f),
         None => Duration::ZERO,
     };
+    let mut period = period_of(s.node.real_time_factor, s.world.dt_s);
     let mut next = tokio::time::Instant::now() + period;
     let mut waiting_log = tokio::time::interval(Duration::from_secs(5));
     waiting_log.tick().await;
@@ -281,6 +304,23 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
                 ros_info!(node, "{sig}: shutting down at tick {}", world.tick());
                 finish_stats(node, &s, &stats, perception_at.duration_since(first_perception_at).as_secs_f64());
                 return Ok(());
+            }
+            Some(change) = async {
+                match param_changes.as_mut() {
+                    Some(rx) => rx.recv().await,
+                    None => std::future::pending().await,
+                }
+            } => {
+                if change.name == "real_time_factor" {
+                    s.node.real_time_factor = match change.value {
+                        ParamValue::Double(f) => Some(f),
+                        _ => None,
+                    };
+                    period = period_of(s.node.real_time_factor, s.world.dt_s);
+                    next = tokio::time::Instant::now() + period;
+                    ros_info!(node, "real_time_factor set to {:?} (step period {:?})", s.node.real_time_factor, period);
+                }
+                step = None;
             }
             (id, _req) = reset_srv.recv() => {
                 pending_reset = true;
@@ -412,6 +452,10 @@ async fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    node.declare_read_parameters(
+        &eslas_runtime::param_server::field_docs(&[include_str!("../config.rs")]),
+        vec![real_time_factor_param(&s)],
+    );
     node.warn_unused_params();
     let code = match run(&node, s).await {
         Ok(()) => ExitCode::SUCCESS,

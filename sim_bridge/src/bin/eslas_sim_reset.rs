@@ -15,7 +15,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 /// The tool's parameters (see the module docs).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, Deserialize)]
 #[serde(default)]
 struct Config {
     /// Give up after this long, wall seconds, > 0.
@@ -30,12 +30,19 @@ impl Default for Config {
 
 async fn run(node: &Node) -> Result<EpisodeEvent, String> {
     let p = node.params();
-    let config: Config = loader::load(p).map_err(|e| format!("configuration: {e}"))?;
+    let config: Config = loader::load_effective(p).map_err(|e| format!("configuration: {e}"))?;
     let timeout_s = config.timeout_s;
     if !timeout_s.is_finite() || timeout_s <= 0.0 {
         let v = Violation::new("timeout_s", timeout_s, "a finite double > 0");
         return Err(format!("configuration: {}", loader::locate(p, v)));
     }
+    node.declare_read_parameters(
+        &eslas_runtime::param_server::field_docs(&[
+            include_str!("eslas_sim_reset.rs"),
+            include_str!("../config.rs"),
+        ]),
+        Vec::new(),
+    );
     node.warn_unused_params();
     let events = node
         .subscription::<EpisodeEvent>("episode_event", Qos::Default)

@@ -63,6 +63,25 @@ fn config(node: &Node) -> Result<Config, NodeError> {
 
 async fn run(node: &Node) -> Result<(), NodeError> {
     let cfg = config(node)?;
+    let docs = [
+        ("object_id", "Object id of the published tuples (string)"),
+        (
+            "properties",
+            "Property ids of the published tuples (string[], as many as 'values')",
+        ),
+        (
+            "values",
+            "Values of the published tuples (double[], SI units of each property)",
+        ),
+        ("period_s", "Publishing period, s (> 0)"),
+    ];
+    node.declare_read_parameters(
+        &docs
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect(),
+        Vec::new(),
+    );
     node.warn_unused_params();
     let mut stop = std::pin::pin!(shutdown_signal());
     if cfg.lockstep {

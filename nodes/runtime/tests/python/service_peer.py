@@ -35,7 +35,7 @@ from ros_idl import Time
 
 RELIABLE = Policy.Reliability.Reliable(duration(seconds=1))
 SERVICE_QOS = Qos(RELIABLE, Policy.Durability.Volatile, Policy.History.KeepLast(10))
-EVENTS_QOS = Qos(RELIABLE, Policy.Durability.Volatile, Policy.History.KeepLast(1000))
+EVENTS_QOS = Qos(RELIABLE, Policy.Durability.TransientLocal, Policy.History.KeepLast(1000))
 
 T = "rcl_interfaces::msg::dds_::"
 
