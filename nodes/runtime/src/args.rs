@@ -265,12 +265,21 @@ impl RosArgs {
             .unwrap_or_else(|| "/".to_string())
     }
 
-    /// The log level for the node `node_name` (a `--log-level node:=level` rule wins).
+    /// The log level for the node `node_name` in the root namespace (a `--log-level
+    /// node:=level` rule wins); see [`RosArgs::log_level_for_logger`].
     pub fn log_level_for(&self, node_name: &str) -> LogLevel {
+        self.log_level_for_logger(node_name, node_name)
+    }
+
+    /// The log level of the node whose ROS 2 logger name is `logger` (the fully qualified
+    /// node name with dots: `robot1.eslas_sim` for `/robot1/eslas_sim`, as rclcpp names it)
+    /// and whose base name is `node_name`: the last `--log-level NAME:=level` rule naming
+    /// the logger (or, as before, the base name), else `--log-level level`, else info.
+    pub fn log_level_for_logger(&self, logger: &str, node_name: &str) -> LogLevel {
         self.logger_levels
             .iter()
             .rev()
-            .find(|(l, _)| l == node_name)
+            .find(|(l, _)| l == logger || l == node_name)
             .map(|(_, lvl)| *lvl)
             .or(self.log_level)
             .unwrap_or(LogLevel::Info)
@@ -403,6 +412,32 @@ mod tests {
         assert!(
             e.to_string().contains(&path) && e.to_string().contains("line"),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn log_level_by_ros2_logger_name() {
+        let a = RosArgs::parse([
+            "--ros-args",
+            "--log-level",
+            "error",
+            "--log-level",
+            "robot1.eslas_sim:=warn",
+            "--log-level",
+            "eslas_amaf:=debug",
+        ])
+        .unwrap();
+        assert_eq!(
+            a.log_level_for_logger("robot1.eslas_sim", "eslas_sim"),
+            LogLevel::Warn
+        );
+        assert_eq!(
+            a.log_level_for_logger("robot2.eslas_sim", "eslas_sim"),
+            LogLevel::Error
+        );
+        assert_eq!(
+            a.log_level_for_logger("robot1.eslas_amaf", "eslas_amaf"),
+            LogLevel::Debug
         );
     }
 }

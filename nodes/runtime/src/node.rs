@@ -365,7 +365,8 @@ impl Node {
             &args.remaps,
         )?;
         let fqn = resolver.node_fqn();
-        let level = args.log_level_for(&name);
+        let logger_name = fqn.trim_start_matches('/').replace('/', ".");
+        let level = args.log_level_for_logger(&logger_name, &name);
         init_tracing(level);
         let params = Parameters::resolve(&args.param_rules, &fqn, default_name);
         let use_sim_time = params.get_bool("use_sim_time", false)?;
@@ -411,7 +412,6 @@ impl Node {
             (Clock::wall(), None)
         };
 
-        let logger_name = fqn.trim_start_matches('/').replace('/', ".");
         let rosout = if args.rosout.unwrap_or(true) {
             Some(ros.logging_handle())
         } else {
@@ -669,6 +669,86 @@ impl Node {
         Ok((fqn, topic))
     }
 
+    /// `qos` with rclcpp's QoS override parameters of the topic `fqn` applied:
+    /// `qos_overrides.<fqn>.<publisher|subscription>.<policy>` with policy `reliability`
+    /// (`reliable`, `best_effort`), `durability` (`volatile`, `transient_local`),
+    /// `history` (`keep_last`, `keep_all`) and `depth` (integer >= 1, keep-last). Each one
+    /// set is declared read-only (it applies when the topic is created); a bad value is an
+    /// error naming the parameter.
+    fn qos_overrides(&self, fqn: &str, end: &str, qos: Qos) -> Result<Qos, NodeError> {
+        use ros2_client::qos::{Durability, History, Reliability, WhenFull};
+        let prefix = format!("qos_overrides.{fqn}.{end}");
+        if !self.params.contains(&prefix) {
+            return Ok(qos);
+        }
+        let p = self.params.subtree(&prefix);
+        let mut profile = qos.profile();
+        let mut declared = Vec::new();
+        let choice = |name: &str, allowed: &[&str]| -> Result<Option<String>, NodeError> {
+            if !p.contains(name) {
+                return Ok(None);
+            }
+            let v = p.get_string(name, "")?;
+            if allowed.contains(&v.as_str()) {
+                Ok(Some(v))
+            } else {
+                Err(p
+                    .invalid(
+                        name,
+                        format!("must be one of {}, found '{v}'", allowed.join(", ")),
+                    )
+                    .into())
+            }
+        };
+        if let Some(v) = choice("reliability", &["reliable", "best_effort"])? {
+            profile = profile.reliability(if v == "reliable" {
+                Reliability::Reliable {
+                    when_full: WhenFull::Wait(Duration::from_millis(100)),
+                }
+            } else {
+                Reliability::BestEffort
+            });
+            declared.push(("reliability", ParamValue::String(v)));
+        }
+        if let Some(v) = choice("durability", &["volatile", "transient_local"])? {
+            profile = profile.durability(if v == "volatile" {
+                Durability::Volatile
+            } else {
+                Durability::TransientLocal
+            });
+            declared.push(("durability", ParamValue::String(v)));
+        }
+        if let Some(v) = choice("history", &["keep_last", "keep_all"])? {
+            if v == "keep_all" {
+                profile = profile.history(History::KeepAll);
+            }
+            declared.push(("history", ParamValue::String(v)));
+        }
+        if p.contains("depth") {
+            let d = p.get_i64("depth", 10)?;
+            if !(1..=i64::from(i32::MAX)).contains(&d) {
+                return Err(p
+                    .invalid("depth", format!("must be >= 1, found {d}"))
+                    .into());
+            }
+            profile = profile.history(History::KeepLast { depth: d as usize });
+            declared.push(("depth", ParamValue::Integer(d)));
+        }
+        self.declare_parameters(
+            declared
+                .into_iter()
+                .map(|(policy, v)| {
+                    ParamSpec::read_only(
+                        &format!("{prefix}.{policy}"),
+                        v,
+                        &format!("QoS override (rclcpp's qos_overrides) of the {end} on {fqn}: {policy}; read when the topic is created"),
+                    )
+                })
+                .collect(),
+        );
+        Ok(Qos::Custom(profile))
+    }
+
     /// A publisher of `T` on `topic` (resolved and remapped), with `qos` on both the topic
     /// and the writer.
     pub fn publisher<T: RosMessage + Serialize>(
@@ -676,6 +756,8 @@ impl Node {
         topic: &str,
         qos: Qos,
     ) -> Result<Publisher<T>, NodeError> {
+        let fqn = self.resolver.resolve(topic)?;
+        let qos = self.qos_overrides(&fqn, "publisher", qos)?;
         let (fqn, t) = self.topic(topic, MessageTypeName::new(T::PACKAGE, T::NAME), &qos)?;
         let inner = self
             .with_ros(|n| n.create_publisher::<T>(&t, Some(qos.profile())))?
@@ -690,6 +772,8 @@ impl Node {
         topic: &str,
         qos: Qos,
     ) -> Result<Subscription<T>, NodeError> {
+        let fqn = self.resolver.resolve(topic)?;
+        let qos = self.qos_overrides(&fqn, "subscription", qos)?;
         let (fqn, t) = self.topic(topic, MessageTypeName::new(T::PACKAGE, T::NAME), &qos)?;
         let inner = self
             .with_ros(|n| n.create_subscription::<T>(&t, Some(qos.profile())))?
@@ -856,7 +940,9 @@ impl Node {
     /// the configuration: it catches typos in parameter files).
     pub fn warn_unused_params(&self) {
         for n in self.params.unused() {
-            if n != "use_sim_time" {
+            // QoS overrides are read when their topic is created, which may be later; one
+            // for a topic the node never creates is ignored, as in rclcpp.
+            if n != "use_sim_time" && !n.starts_with("qos_overrides.") {
                 let src = self
                     .params
                     .get(&n)

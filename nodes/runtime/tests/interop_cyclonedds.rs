@@ -277,3 +277,85 @@ fn parameter_services_answer_both_request_layouts() {
         .wait_timeout(Duration::from_secs(10))
         .is_some_and(|s| s.success()));
 }
+
+/// Issue #32, item 4: rclcpp's `qos_overrides.<topic>.<publisher|subscription>.<policy>`
+/// parameters change the QoS a writer announces (seen by Cyclone DDS's discovery,
+/// `tests/python/graph_peer.py`), and `--log-level <ROS 2 logger name>:=level` (namespace
+/// with dots) sets the node's level.
+#[test]
+fn qos_overrides_and_ros2_logger_names() {
+    require_isolation();
+    let domain = 33;
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_eslas_demo_node"))
+        .args(["--ros-args", "-r", "__ns:=/robot1"])
+        .args([
+            "-p",
+            "qos_overrides./robot1/perception.publisher.reliability:=best_effort",
+        ])
+        .args([
+            "-p",
+            "qos_overrides./robot1/perception.publisher.durability:=transient_local",
+        ])
+        .args(["-p", "not_a_parameter:=1"])
+        .args(["--log-level", "robot1.eslas_demo_node:=warn"])
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start eslas_demo_node");
+    let mut demo = common::Proc(child);
+    let out = Command::new(python())
+        .arg(repo_root().join("nodes/runtime/tests/python/graph_peer.py"))
+        .args(["--domain", &domain.to_string(), "--seconds", "2"])
+        .stderr(Stdio::inherit())
+        .output()
+        .expect("graph_peer.py");
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let writer = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["kind"] == "writer" && e["topic"] == "rt/robot1/perception")
+        .unwrap_or_else(|| panic!("no perception writer: {v}"));
+    assert_eq!(writer["reliability"], "best_effort", "{writer}");
+    assert!(
+        writer["durability"]
+            .as_str()
+            .unwrap()
+            .contains("TransientLocal"),
+        "{writer}"
+    );
+    let echo = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["kind"] == "writer" && e["topic"] == "rt/robot1/eslas_demo_node/echo")
+        .unwrap_or_else(|| panic!("no echo writer: {v}"));
+    assert_eq!(echo["reliability"], "reliable", "not overridden: {echo}");
+    demo.terminate();
+    assert!(demo
+        .wait_timeout(Duration::from_secs(10))
+        .is_some_and(|s| s.success()));
+    let mut stderr = String::new();
+    use std::io::Read;
+    demo.0
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut stderr)
+        .unwrap();
+    assert!(
+        stderr.contains("WARN") && stderr.contains("not_a_parameter"),
+        "{stderr}"
+    );
+    assert!(
+        !stderr.contains("INFO"),
+        "info logged at level warn: {stderr}"
+    );
+    assert!(
+        !stderr.contains("qos_overrides"),
+        "an override reported unused: {stderr}"
+    );
+}
