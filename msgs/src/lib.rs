@@ -17,7 +17,8 @@ pub mod std_types;
 
 pub use eslas::*;
 pub use std_types::{
-    builtin_interfaces, geometry_msgs, nav_msgs, rosgraph_msgs, std_msgs, std_srvs, tf2_msgs,
+    builtin_interfaces, geometry_msgs, nav_msgs, rosgraph_msgs, sensor_msgs, std_msgs, std_srvs,
+    tf2_msgs, visualization_msgs,
 };
 
 /// A ROS 2 message type: its package, name and `.msg` definition.

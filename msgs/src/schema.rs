@@ -20,7 +20,8 @@
 //! ```
 
 use crate::std_types::{
-    builtin_interfaces, geometry_msgs, nav_msgs, rosgraph_msgs, std_msgs, tf2_msgs,
+    builtin_interfaces, geometry_msgs, nav_msgs, rosgraph_msgs, sensor_msgs, std_msgs, tf2_msgs,
+    visualization_msgs,
 };
 use crate::{eslas, RosMessage};
 use std::collections::{BTreeSet, HashSet};
@@ -105,6 +106,12 @@ pub const STANDARD_TYPES: &[TypeInfo] = &[
     TypeInfo::of::<nav_msgs::Odometry>(),
     TypeInfo::of::<tf2_msgs::TFMessage>(),
     TypeInfo::of::<rosgraph_msgs::Clock>(),
+    TypeInfo::of::<std_msgs::ColorRGBA>(),
+    TypeInfo::of::<sensor_msgs::CompressedImage>(),
+    TypeInfo::of::<visualization_msgs::UVCoordinate>(),
+    TypeInfo::of::<visualization_msgs::MeshFile>(),
+    TypeInfo::of::<visualization_msgs::Marker>(),
+    TypeInfo::of::<visualization_msgs::MarkerArray>(),
 ];
 
 /// Every message type of this crate: [`ESLAS_TYPES`] then [`STANDARD_TYPES`].

@@ -138,6 +138,8 @@ pub mod std_msgs {
     use super::builtin_interfaces::Time;
     use serde::{Deserialize, Serialize};
 
+    pub use super::color::ColorRGBA;
+
     /// `std_msgs/msg/Header`.
     #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
     pub struct Header {
@@ -160,6 +162,36 @@ pub mod std_msgs {
         "std_msgs",
         "Header",
         "builtin_interfaces/Time stamp\nstring frame_id\n"
+    );
+}
+
+/// `std_msgs/msg/ColorRGBA` (in module [`std_msgs`]).
+pub mod color {
+    use serde::{Deserialize, Serialize};
+
+    /// `std_msgs/msg/ColorRGBA`: a colour, each channel in [0, 1].
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct ColorRGBA {
+        /// Red, [0, 1].
+        pub r: f32,
+        /// Green, [0, 1].
+        pub g: f32,
+        /// Blue, [0, 1].
+        pub b: f32,
+        /// Opacity, [0, 1] (0 is invisible).
+        pub a: f32,
+    }
+    impl ColorRGBA {
+        /// An opaque-or-not colour.
+        pub const fn new(r: f32, g: f32, b: f32, a: f32) -> Self {
+            Self { r, g, b, a }
+        }
+    }
+    super::ros_message!(
+        ColorRGBA,
+        "std_msgs",
+        "ColorRGBA",
+        "float32 r\nfloat32 g\nfloat32 b\nfloat32 a\n"
     );
 }
 
@@ -495,6 +527,149 @@ pub mod rosgraph_msgs {
         "rosgraph_msgs",
         "Clock",
         "builtin_interfaces/Time clock\n"
+    );
+}
+
+/// `sensor_msgs` (the one type `visualization_msgs/Marker` needs).
+pub mod sensor_msgs {
+    use super::std_msgs::Header;
+    use serde::{Deserialize, Serialize};
+
+    /// `sensor_msgs/msg/CompressedImage` (a marker's texture; empty in ESLAS markers).
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct CompressedImage {
+        /// Header.
+        pub header: Header,
+        /// `jpeg`, `png`, ...
+        pub format: String,
+        /// The image bytes.
+        pub data: Vec<u8>,
+    }
+    super::ros_message!(
+        CompressedImage,
+        "sensor_msgs",
+        "CompressedImage",
+        "std_msgs/Header header\nstring format\nuint8[] data\n"
+    );
+}
+
+/// `visualization_msgs` (ROS 2 Jazzy layout): what RViz and Foxglove draw.
+pub mod visualization_msgs {
+    use super::builtin_interfaces::Duration;
+    use super::color::ColorRGBA;
+    use super::geometry_msgs::{Point, Pose, Vector3};
+    use super::sensor_msgs::CompressedImage;
+    use super::std_msgs::Header;
+    use serde::{Deserialize, Serialize};
+
+    /// `visualization_msgs/msg/UVCoordinate`.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+    pub struct UVCoordinate {
+        /// u.
+        pub u: f32,
+        /// v.
+        pub v: f32,
+    }
+    super::ros_message!(
+        UVCoordinate,
+        "visualization_msgs",
+        "UVCoordinate",
+        "float32 u\nfloat32 v\n"
+    );
+
+    /// `visualization_msgs/msg/MeshFile`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct MeshFile {
+        /// File name.
+        pub filename: String,
+        /// Its bytes.
+        pub data: Vec<u8>,
+    }
+    super::ros_message!(
+        MeshFile,
+        "visualization_msgs",
+        "MeshFile",
+        "string filename\nuint8[] data\n"
+    );
+
+    /// `visualization_msgs/msg/Marker`: one shape in a frame (sizes in m).
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Marker {
+        /// Frame and time.
+        pub header: Header,
+        /// Namespace: with `id`, the marker's identity.
+        pub ns: String,
+        /// Id in `ns`.
+        pub id: i32,
+        /// Shape: [`Marker::CUBE`], [`Marker::CYLINDER`], ...
+        pub r#type: i32,
+        /// [`Marker::ADD`] (add or modify), [`Marker::DELETE`], [`Marker::DELETEALL`].
+        pub action: i32,
+        /// Pose of the shape's centre, m.
+        pub pose: Pose,
+        /// Size, m (for text, `z` is the letter height).
+        pub scale: Vector3,
+        /// Colour.
+        pub color: ColorRGBA,
+        /// How long it is shown (0: until replaced).
+        pub lifetime: Duration,
+        /// Re-transform with the frame every frame.
+        pub frame_locked: bool,
+        /// Points of line and list shapes, m.
+        pub points: Vec<Point>,
+        /// Per-point colours.
+        pub colors: Vec<ColorRGBA>,
+        /// Texture resource (unused here).
+        pub texture_resource: String,
+        /// Texture (unused here).
+        pub texture: CompressedImage,
+        /// Texture coordinates (unused here).
+        pub uv_coordinates: Vec<UVCoordinate>,
+        /// Text of [`Marker::TEXT_VIEW_FACING`].
+        pub text: String,
+        /// Mesh resource (unused here).
+        pub mesh_resource: String,
+        /// Mesh file (unused here).
+        pub mesh_file: MeshFile,
+        /// Use the mesh's materials.
+        pub mesh_use_embedded_materials: bool,
+    }
+    impl Marker {
+        /// A box.
+        pub const CUBE: i32 = 1;
+        /// A sphere.
+        pub const SPHERE: i32 = 2;
+        /// A cylinder (axis z).
+        pub const CYLINDER: i32 = 3;
+        /// A line through `points`.
+        pub const LINE_STRIP: i32 = 4;
+        /// Text facing the viewer.
+        pub const TEXT_VIEW_FACING: i32 = 9;
+        /// Add or modify.
+        pub const ADD: i32 = 0;
+        /// Delete this marker.
+        pub const DELETE: i32 = 2;
+        /// Delete every marker of the namespace (all namespaces when `ns` is empty).
+        pub const DELETEALL: i32 = 3;
+    }
+    super::ros_message!(
+        Marker,
+        "visualization_msgs",
+        "Marker",
+        "int32 ARROW=0\nint32 CUBE=1\nint32 SPHERE=2\nint32 CYLINDER=3\nint32 LINE_STRIP=4\nint32 LINE_LIST=5\nint32 CUBE_LIST=6\nint32 SPHERE_LIST=7\nint32 POINTS=8\nint32 TEXT_VIEW_FACING=9\nint32 MESH_RESOURCE=10\nint32 TRIANGLE_LIST=11\nint32 ARROW_STRIP=12\nint32 ADD=0\nint32 MODIFY=0\nint32 DELETE=2\nint32 DELETEALL=3\nstd_msgs/Header header\nstring ns\nint32 id\nint32 type\nint32 action\ngeometry_msgs/Pose pose\ngeometry_msgs/Vector3 scale\nstd_msgs/ColorRGBA color\nbuiltin_interfaces/Duration lifetime\nbool frame_locked\ngeometry_msgs/Point[] points\nstd_msgs/ColorRGBA[] colors\nstring texture_resource\nsensor_msgs/CompressedImage texture\nUVCoordinate[] uv_coordinates\nstring text\nstring mesh_resource\nMeshFile mesh_file\nbool mesh_use_embedded_materials\n"
+    );
+
+    /// `visualization_msgs/msg/MarkerArray`.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    pub struct MarkerArray {
+        /// The markers.
+        pub markers: Vec<Marker>,
+    }
+    super::ros_message!(
+        MarkerArray,
+        "visualization_msgs",
+        "MarkerArray",
+        "Marker[] markers\n"
     );
 }
 

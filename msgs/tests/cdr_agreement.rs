@@ -24,9 +24,11 @@ use eslas_msgs::geometry_msgs::{
 };
 use eslas_msgs::nav_msgs::Odometry;
 use eslas_msgs::rosgraph_msgs::Clock;
-use eslas_msgs::std_msgs::Header;
+use eslas_msgs::sensor_msgs::CompressedImage;
+use eslas_msgs::std_msgs::{ColorRGBA, Header};
 use eslas_msgs::std_srvs::{EmptyRequest, EmptyResponse};
 use eslas_msgs::tf2_msgs::TFMessage;
+use eslas_msgs::visualization_msgs::{Marker, MarkerArray, MeshFile, UVCoordinate};
 use eslas_msgs::*;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -252,6 +254,46 @@ fn skill_complex() -> SkillDefinition {
 
 /// Sample values of every message, with odd-length strings, nested sequences, negatives and
 /// extreme integers.
+/// A marker with every field set (points and colours included).
+fn marker(ns: &str, kind: i32, text: &str) -> Marker {
+    Marker {
+        header: header(12, "map"),
+        ns: ns.into(),
+        id: -4,
+        r#type: kind,
+        action: Marker::ADD,
+        pose: Pose {
+            position: Point {
+                x: 1.5,
+                y: -2.25,
+                z: 0.1,
+            },
+            orientation: Quaternion::from_yaw(0.5),
+        },
+        scale: Vector3 {
+            x: 0.3,
+            y: 0.2,
+            z: 0.1,
+        },
+        color: ColorRGBA::new(1.0, 0.8, 0.0, 1.0),
+        lifetime: eslas_msgs::builtin_interfaces::Duration { sec: 1, nanosec: 5 },
+        frame_locked: true,
+        points: vec![Point {
+            x: 1.0,
+            y: 2.0,
+            z: 3.0,
+        }],
+        colors: vec![ColorRGBA::new(0.0, 0.0, 1.0, 0.5)],
+        texture_resource: String::new(),
+        texture: CompressedImage::default(),
+        uv_coordinates: vec![UVCoordinate { u: 0.1, v: 0.2 }],
+        text: text.into(),
+        mesh_resource: String::new(),
+        mesh_file: MeshFile::default(),
+        mesh_use_embedded_materials: false,
+    }
+}
+
 fn cases() -> Vec<Case> {
     vec![
         // builtin_interfaces
@@ -419,6 +461,31 @@ fn cases() -> Vec<Case> {
             "Clock",
             Clock {
                 clock: t(1_700_000_000, 5),
+            },
+        ),
+        // std_msgs/ColorRGBA, sensor_msgs/CompressedImage, visualization_msgs (issue #32)
+        case("ColorRGBA", ColorRGBA::new(0.25, 0.5, 1.0, 0.75)),
+        case(
+            "CompressedImage",
+            CompressedImage {
+                header: header(3, "map"),
+                format: "png".into(),
+                data: vec![1, 2, 3],
+            },
+        ),
+        case("UVCoordinate", UVCoordinate { u: 0.5, v: -1.0 }),
+        case(
+            "MeshFile",
+            MeshFile {
+                filename: "m.dae".into(),
+                data: vec![9],
+            },
+        ),
+        case("Marker text", marker("robot", 9, "train")),
+        case(
+            "MarkerArray",
+            MarkerArray {
+                markers: vec![marker("walls", 4, ""), marker("puck0", 3, "")],
             },
         ),
         // std_srvs/srv/Empty: an empty structure, laid out like std_msgs/msg/Empty.

@@ -376,6 +376,9 @@ pub struct SimNodeConfig {
     /// (1 = every tick). They are not part of the tick protocol and are published after the
     /// perception, off the lockstep critical path.
     pub aux_period_ticks: u64,
+    /// `markers` (`visualization_msgs/MarkerArray`: walls, goal base, pucks, robot, the
+    /// running skill's name) is published every this many ticks, >= 1.
+    pub marker_period_ticks: u64,
     /// Lockstep only: at shutdown, write the per-tick wall-time statistics
     /// ([`crate::ros_out::LockstepStats`]) to this file as JSON; `off` (`None`): no file
     /// (they are logged at shutdown anyway).
@@ -394,6 +397,7 @@ impl Default for SimNodeConfig {
             real_time_factor: Some(1.0),
             command_timeout_s: 0.5,
             aux_period_ticks: 1,
+            marker_period_ticks: 5,
             lockstep_stats_file: None,
             lockstep_stats_warmup_ticks: 100,
             lockstep_stats_period_s: Some(10.0),
@@ -431,6 +435,9 @@ impl SimNodeConfig {
         }
         if self.aux_period_ticks == 0 {
             return Err(Violation::new("aux_period_ticks", 0, "an integer >= 1"));
+        }
+        if self.marker_period_ticks == 0 {
+            return Err(Violation::new("marker_period_ticks", 0, "an integer >= 1"));
         }
         if self.lockstep_stats_file.as_deref() == Some("") {
             return Err(Violation::new(

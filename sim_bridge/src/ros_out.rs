@@ -12,8 +12,9 @@ use eslas_msgs::geometry_msgs::{
 };
 use eslas_msgs::nav_msgs::Odometry;
 use eslas_msgs::rosgraph_msgs::Clock;
-use eslas_msgs::std_msgs::Header;
+use eslas_msgs::std_msgs::{ColorRGBA, Header};
 use eslas_msgs::tf2_msgs::TFMessage;
+use eslas_msgs::visualization_msgs::{Marker, MarkerArray};
 
 /// The world frame.
 pub const MAP_FRAME: &str = "map";
@@ -92,6 +93,128 @@ pub fn ground_truth_poses(world: &World) -> Vec<(String, PoseStamped)> {
         out.push((puck_id(i), ps(p.x_m, p.y_m, p.yaw_rad)));
     }
     out
+}
+
+/// Height of the drawn walls, m.
+const WALL_HEIGHT_M: f64 = 0.3;
+/// Height of the drawn pucks, m.
+const PUCK_HEIGHT_M: f64 = 0.1;
+/// Height of the drawn robot footprint, m.
+const ROBOT_HEIGHT_M: f64 = 0.2;
+/// Height of the running skill's name above the ground, m.
+const SKILL_TEXT_Z_M: f64 = 0.7;
+
+/// The world for RViz and Foxglove (`visualization_msgs/MarkerArray` in `map`, issue #32):
+/// namespace `walls` (ids 0-3: +y, -y, +x, -x; boxes of the wall thickness around the
+/// arena), `goal` (id 0: a flat cylinder of the goal base's radius), `pucks` (id i: puck i,
+/// a cylinder of the puck radius), `robot` (id 0: a box of the robot's length and width at
+/// its pose) and `skill` (id 0: the running skill's name above the robot; deleted when
+/// `skill` is `None`). Every marker's pose is the ground truth of its object at the
+/// world's current tick (z: half the drawn height), stamped with the world's time.
+pub fn markers(world: &World, skill: Option<&str>) -> MarkerArray {
+    let c = world.config();
+    let header = Header::new(world.stamp(), MAP_FRAME);
+    let marker =
+        |ns: &str, id: i32, kind: i32, pose: Pose, scale: Vector3, color: ColorRGBA| Marker {
+            header: header.clone(),
+            ns: ns.to_string(),
+            id,
+            r#type: kind,
+            action: Marker::ADD,
+            pose,
+            scale,
+            color,
+            ..Default::default()
+        };
+    let at = |x: f64, y: f64, z: f64, yaw: f64| {
+        let mut p = Pose::planar(x, y, yaw);
+        p.position.z = z;
+        p
+    };
+    let (hw, hh, t) = (
+        c.arena_width_m / 2.0,
+        c.arena_height_m / 2.0,
+        c.wall_thickness_m,
+    );
+    let grey = ColorRGBA::new(0.5, 0.5, 0.55, 1.0);
+    let zw = WALL_HEIGHT_M / 2.0;
+    let mut out = vec![
+        marker(
+            "walls",
+            0,
+            Marker::CUBE,
+            at(0.0, hh + t / 2.0, zw, 0.0),
+            Vector3::new(c.arena_width_m + 2.0 * t, t, WALL_HEIGHT_M),
+            grey,
+        ),
+        marker(
+            "walls",
+            1,
+            Marker::CUBE,
+            at(0.0, -hh - t / 2.0, zw, 0.0),
+            Vector3::new(c.arena_width_m + 2.0 * t, t, WALL_HEIGHT_M),
+            grey,
+        ),
+        marker(
+            "walls",
+            2,
+            Marker::CUBE,
+            at(hw + t / 2.0, 0.0, zw, 0.0),
+            Vector3::new(t, c.arena_height_m, WALL_HEIGHT_M),
+            grey,
+        ),
+        marker(
+            "walls",
+            3,
+            Marker::CUBE,
+            at(-hw - t / 2.0, 0.0, zw, 0.0),
+            Vector3::new(t, c.arena_height_m, WALL_HEIGHT_M),
+            grey,
+        ),
+    ];
+    let g = world.goal();
+    out.push(marker(
+        "goal",
+        0,
+        Marker::CYLINDER,
+        at(g.x_m, g.y_m, 0.005, 0.0),
+        Vector3::new(2.0 * g.radius_m, 2.0 * g.radius_m, 0.01),
+        ColorRGBA::new(1.0, 0.85, 0.0, 0.6),
+    ));
+    for (i, p) in world.puck_poses().into_iter().enumerate() {
+        let d = 2.0 * c.puck_radius_m;
+        out.push(marker(
+            "pucks",
+            i32::try_from(i).unwrap_or(i32::MAX),
+            Marker::CYLINDER,
+            at(p.x_m, p.y_m, PUCK_HEIGHT_M / 2.0, p.yaw_rad),
+            Vector3::new(d, d, PUCK_HEIGHT_M),
+            ColorRGBA::new(0.85, 0.1, 0.1, 1.0),
+        ));
+    }
+    let r = world.robot_pose();
+    out.push(marker(
+        "robot",
+        0,
+        Marker::CUBE,
+        at(r.x_m, r.y_m, ROBOT_HEIGHT_M / 2.0, r.yaw_rad),
+        Vector3::new(c.robot_length_m, c.robot_width_m, ROBOT_HEIGHT_M),
+        ColorRGBA::new(0.1, 0.35, 0.9, 1.0),
+    ));
+    let mut text = marker(
+        "skill",
+        0,
+        Marker::TEXT_VIEW_FACING,
+        at(r.x_m, r.y_m, SKILL_TEXT_Z_M, 0.0),
+        Vector3::new(0.0, 0.0, 0.25),
+        ColorRGBA::new(1.0, 1.0, 1.0, 1.0),
+    );
+    match skill {
+        Some(s) => text.text = s.to_string(),
+        None => text.action = Marker::DELETE,
+    }
+    out.push(text);
+    MarkerArray { markers: out }
 }
 
 /// A velocity command for the robot.

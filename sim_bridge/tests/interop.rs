@@ -291,5 +291,12 @@ fn sim_services_parameters_and_clock_as_ros2_expects() {
         );
     }
     assert_eq!(v["error_lines"], serde_json::json!([]), "{v}");
+    // item 5 over DDS: markers of the world, the robot's at its ground-truth pose
+    assert!(v["markers_matched"].as_u64().unwrap() >= 1, "{v}");
+    assert_eq!(
+        v["marker_namespaces"],
+        serde_json::json!(["goal", "pucks", "robot", "skill", "walls"]),
+        "{v}"
+    );
     assert_eq!(v["sim_exit"], 0, "{v}");
 }

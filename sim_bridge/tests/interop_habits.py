@@ -26,10 +26,11 @@ from cyclonedds.core import Policy, Qos
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
+from cyclonedds.util import duration
 
 PEERS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "nodes", "runtime", "tests", "python")
 sys.path.insert(0, PEERS)
-from ros_idl import Clock, fail  # noqa: E402
+from ros_idl import Clock, MarkerArray, PoseStamped, fail  # noqa: E402
 
 
 def service_peer(args):
@@ -70,6 +71,9 @@ def main():
         pubs = BuiltinDataReader(dp, BuiltinTopicDcpsPublication)
         clock_r = DataReader(dp, Topic(dp, "rt/clock", Clock),
                              qos=Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(10)))
+        reliable = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(100))
+        markers_r = DataReader(dp, Topic(dp, "rt/markers", MarkerArray), qos=reliable)
+        truth_r = DataReader(dp, Topic(dp, "rt/ground_truth/robot", PoseStamped), qos=reliable)
         # 2. services, both layouts (each call retries until the sim answers)
         out["cyclone"] = service_peer([
             "--node", "/eslas_sim", "--layout", "cyclone", "--reset", "/reset",
@@ -80,6 +84,22 @@ def main():
             "--node", "/eslas_sim", "--layout", "plain", "--reset", "/reset",
             "--get", "real_time_factor", "--set", "real_time_factor=1"])
         out["rtf_after_reset_to_1"] = clock_rate(clock_r, 1.5)
+        # 4. markers over DDS: the robot box at the ground-truth pose of the same stamp
+        truth = {}
+        for s in truth_r.take(N=100):
+            truth[(s.header.stamp.sec, s.header.stamp.nanosec)] = s.pose.position
+        matched = 0
+        namespaces = set()
+        for arr in markers_r.take(N=100):
+            for m in arr.markers:
+                namespaces.add(m.ns)
+                st = (m.header.stamp.sec, m.header.stamp.nanosec)
+                if m.ns == "robot" and st in truth:
+                    if abs(m.pose.position.x - truth[st].x) > 1e-9 or abs(m.pose.position.y - truth[st].y) > 1e-9:
+                        fail(f"robot marker {m.pose.position} != ground truth {truth[st]}")
+                    matched += 1
+        out["markers_matched"] = matched
+        out["marker_namespaces"] = sorted(namespaces)
         # 1. every /clock endpoint and its type
         endpoints = []
         for kind, r in (("reader", subs), ("writer", pubs)):

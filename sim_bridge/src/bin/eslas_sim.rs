@@ -4,7 +4,7 @@
 //! Parameters (node `eslas_sim`): every world parameter of `eslas_sim::WorldConfig`
 //! (`seed`, `dt_s`, `arena_width_m`, ...) and the node's own settings of
 //! `eslas_sim::SimNodeConfig` (`lockstep`, `real_time_factor`, `command_timeout_s`,
-//! `aux_period_ticks`, `lockstep_stats_file`, `lockstep_stats_warmup_ticks`,
+//! `aux_period_ticks`, `marker_period_ticks`, `lockstep_stats_file`, `lockstep_stats_warmup_ticks`,
 //! `lockstep_stats_period_s`), each documented there with its unit and range. A bad value
 //! stops the node with an error naming the parameter, its file and line and what is
 //! allowed (logged as `configuration: ...`, exit code 1, as every layer node); a name
@@ -14,9 +14,12 @@
 //! lockstep QoS), `episode_event` (eslas_msgs/EpisodeEvent, lockstep QoS), `odom`
 //! (nav_msgs/Odometry, `odom` -> `base_link`), `/tf` (odom -> base_link), `/tf_static`
 //! (map -> odom identity), `ground_truth/robot`, `ground_truth/goal`,
-//! `ground_truth/puck<i>` (geometry_msgs/PoseStamped in `map`).
+//! `ground_truth/puck<i>` (geometry_msgs/PoseStamped in `map`), `markers`
+//! (visualization_msgs/MarkerArray in `map`, every `marker_period_ticks`: walls, goal base,
+//! pucks, robot footprint and the running skill's name, `eslas_sim::ros_out::markers`).
 //! Subscribes: `motor_effort` (eslas_msgs/MotorEffort), `cmd_vel` (geometry_msgs/Twist,
-//! free-running only). Service: `reset` (std_srvs/Empty): ends the episode (RESET event)
+//! free-running only), `skill_status` (eslas_msgs/SkillStatus: the skill name the markers
+//! show; the sim never waits for it). Service: `reset` (std_srvs/Empty): ends the episode (RESET event)
 //! and puts the robot back to its start; takes effect at the next tick.
 //! Bad commands (NaN, wrong length, out of range) are logged and the robot stops.
 
@@ -25,10 +28,11 @@ use eslas_msgs::nav_msgs::Odometry;
 use eslas_msgs::rosgraph_msgs::Clock;
 use eslas_msgs::std_srvs::{EmptyRequest, EmptyResponse};
 use eslas_msgs::tf2_msgs::TFMessage;
-use eslas_msgs::{EpisodeEvent, MotorEffort, Perception};
+use eslas_msgs::visualization_msgs::MarkerArray;
+use eslas_msgs::{EpisodeEvent, MotorEffort, Perception, SkillStatus};
 use eslas_runtime::{
     ros_error, ros_info, ros_warn, shutdown_signal, ConfigError, Node, NodeError, ParamSpec,
-    ParamValue, Publisher, Qos, RosArgs,
+    ParamValue, Publisher, Qos, RosArgs, Subscription,
 };
 use eslas_sim::ros_out::{self, Command, CommandMux, LockstepStats, LockstepSummary};
 use eslas_sim::{effort_to_speeds, SimNodeConfig, World, WorldConfig};
@@ -56,6 +60,11 @@ struct Outputs {
     odom: Publisher<Odometry>,
     tf: Publisher<TFMessage>,
     ground_truth: Vec<Publisher<PoseStamped>>,
+    markers: Publisher<MarkerArray>,
+    /// `skill_status` (AMAF's), for the running skill's name in the markers.
+    skill_status: Subscription<SkillStatus>,
+    /// The latest running skill (`skill_id` of the latest `skill_status`).
+    skill: std::cell::RefCell<Option<String>>,
 }
 
 impl Outputs {
@@ -73,6 +82,9 @@ impl Outputs {
             odom: node.publisher::<Odometry>("odom", Qos::Default)?,
             tf: node.publisher::<TFMessage>("/tf", Qos::Default)?,
             ground_truth,
+            markers: node.publisher::<MarkerArray>("markers", Qos::Default)?,
+            skill_status: node.subscription::<SkillStatus>("skill_status", Qos::Default)?,
+            skill: std::cell::RefCell::new(None),
         })
     }
 
@@ -87,6 +99,7 @@ impl Outputs {
         world: &mut World,
         events: &[EpisodeEvent],
         aux_period_ticks: u64,
+        marker_period_ticks: u64,
     ) -> Instant {
         let report = |r: Result<(), NodeError>| {
             if let Err(e) = r {
@@ -111,6 +124,16 @@ impl Outputs {
             {
                 report(p.publish(msg));
             }
+        }
+        if world.tick().is_multiple_of(marker_period_ticks) {
+            let mut skill = self.skill.borrow_mut();
+            while let Some(s) = self.skill_status.try_recv() {
+                *skill = Some(s.skill_id).filter(|id| !id.is_empty());
+            }
+            report(
+                self.markers
+                    .publish(ros_out::markers(world, skill.as_deref())),
+            );
         }
         at
     }
@@ -267,7 +290,13 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
             }
         }
     );
-    let mut perception_at = out.publish(node, &mut world, &[], s.node.aux_period_ticks);
+    let mut perception_at = out.publish(
+        node,
+        &mut world,
+        &[],
+        s.node.aux_period_ticks,
+        s.node.marker_period_ticks,
+    );
     let first_perception_at = perception_at;
     // Lockstep statistics: two u32 per tick, pre-sized for ~1 h at 300 ticks/s.
     let mut stats = LockstepStats::new(
@@ -392,7 +421,13 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
             events.push(world.reset());
         }
         log_events(node, &events);
-        let published_at = out.publish(node, &mut world, &events, s.node.aux_period_ticks);
+        let published_at = out.publish(
+            node,
+            &mut world,
+            &events,
+            s.node.aux_period_ticks,
+            s.node.marker_period_ticks,
+        );
         if let Some(got) = effort_at.take() {
             stats.record(
                 micros(got.saturating_duration_since(perception_at)),

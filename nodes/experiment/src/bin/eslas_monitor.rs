@@ -19,6 +19,7 @@ use eslas_msgs::geometry_msgs::PoseStamped;
 use eslas_msgs::nav_msgs::Odometry;
 use eslas_msgs::rosgraph_msgs::Clock;
 use eslas_msgs::tf2_msgs::TFMessage;
+use eslas_msgs::visualization_msgs::MarkerArray;
 use eslas_msgs::{
     EpisodeEvent, Motivation, MotorEffort, Perception, RosMessage, SkillCatalog, SkillCommand,
     SkillStatus, StrategyState,
@@ -215,6 +216,9 @@ async fn run(node: &Node) -> Result<(), String> {
         )?;
         subscribe::<Odometry>(node, "odom", Qos::Default, tx.clone(), other, record)?;
         subscribe::<TFMessage>(node, "/tf", Qos::Default, tx.clone(), other, record)?;
+        subscribe::<TFMessage>(node, "/tf_static", Qos::Latched, tx.clone(), other, record)?;
+        // the world as RViz and Foxglove draw it (config/foxglove_ctf.json opens it)
+        subscribe::<MarkerArray>(node, "markers", Qos::Default, tx.clone(), other, record)?;
         for gt in [
             "ground_truth/robot",
             "ground_truth/goal",
