@@ -131,3 +131,63 @@ async fn lockstep_chain_loses_nothing_and_answers_once() {
     assert!(status.success(), "{status:?}");
     driver.shutdown().await;
 }
+
+/// docs/interfaces.md, late joiners: the transient-local history of a tick topic reaches a
+/// reader that joins late. A Cyclone DDS reader with `Qos::Lockstep`'s QoS
+/// (`tests/python/late_reader.py`) keeps the newest `LOCKSTEP_DEPTH` (16); a RustDDS reader
+/// (a restarted ESLAS node) receives every sample the RustDDS writer still holds (it keeps
+/// unacknowledged samples beyond its depth, here all 100 published before any reader
+/// matched), in order and ending with the newest, and its `TickJoin` skips the stale ticks.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn late_joiners_get_the_transient_local_history_as_documented() {
+    require_isolation();
+    let domain = 34;
+    let env = DdsEnv::from_vars(|k| (k == "ROS_DOMAIN_ID").then(|| domain.to_string())).unwrap();
+    let args = RosArgs::parse(["--ros-args", "-r", "__ns:=/late_test"]).unwrap();
+    let writer = Node::with_env("late_writer", &args, env).unwrap();
+    let out = writer
+        .publisher::<Perception>("perception", Qos::Lockstep)
+        .unwrap();
+    for k in 0..100 {
+        out.publish(perception(k)).unwrap();
+    }
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let reader = Node::with_env("late_reader", &args, env).unwrap();
+    let sub = reader
+        .subscription::<Perception>("perception", Qos::Lockstep)
+        .unwrap();
+    tokio::time::sleep(Duration::from_millis(1500)).await;
+    let mut ticks = Vec::new();
+    while let Some(p) = sub.try_recv() {
+        ticks.push(p.tick);
+    }
+    assert!(
+        ticks.len() >= eslas_runtime::qos::LOCKSTEP_DEPTH && ticks.windows(2).all(|w| w[0] < w[1]),
+        "RustDDS late joiner got {} samples: {ticks:?}",
+        ticks.len()
+    );
+    assert_eq!(ticks.last(), Some(&99), "{ticks:?}");
+    let out = std::process::Command::new(common::python())
+        .arg(common::repo_root().join("nodes/runtime/tests/python/late_reader.py"))
+        .args([
+            "--domain",
+            &domain.to_string(),
+            "--topic",
+            "rt/late_test/perception",
+        ])
+        .output()
+        .expect("late_reader.py");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let cyclone: Vec<u64> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        cyclone,
+        (84..100).collect::<Vec<u64>>(),
+        "Cyclone late joiner"
+    );
+    reader.shutdown().await;
+    writer.shutdown().await;
+}
