@@ -23,6 +23,12 @@ pub trait TaskSkills: Sized + 'static {
 
     /// The skill set the core runs for `config` (`None`: AMAF's own, [`AmafCore::new`]).
     fn skill_set(&self, config: &AmafConfig) -> Option<Box<dyn SkillSet>>;
+
+    /// The sources of the task's configuration structs, whose field docs describe its
+    /// parameters to `ros2 param describe` (`eslas_runtime::param_server::field_docs`).
+    fn config_sources() -> Vec<&'static str> {
+        Vec::new()
+    }
 }
 
 /// No task skill set: AMAF's learned skills (the generic binary `eslas_amaf`).
@@ -87,7 +93,11 @@ pub struct AmafPublishers {
 impl<T: TaskSkills> LayerNode for AmafNode<T> {
     const NAME: &'static str = "eslas_amaf";
     const JOIN_KINDS: &'static [&'static str] = &["perception", "strategy_state", "skill_command"];
-    const CONFIG_SOURCES: &'static [&'static str] = &[include_str!("config.rs")];
+    fn config_sources() -> Vec<&'static str> {
+        let mut sources = vec![include_str!("config.rs")];
+        sources.extend(T::config_sources());
+        sources
+    }
     type Config = AmafNodeConfig<T>;
     type Input = AmafIn;
     type Step = (Perception, Option<SkillCommand>);

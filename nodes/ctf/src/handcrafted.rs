@@ -79,6 +79,10 @@ impl eslas_amaf::node::TaskSkills for AmafSection {
         (config.skills == eslas_amaf::SkillSource::Handcrafted)
             .then(|| Box::new(HandcraftedSkills::new(&self.handcrafted)) as Box<dyn SkillSet>)
     }
+
+    fn config_sources() -> Vec<&'static str> {
+        vec![include_str!("push.rs")]
+    }
 }
 
 /// Definitions of the two handcrafted skills, for the SkillCatalog. Their steps describe

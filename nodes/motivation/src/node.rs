@@ -33,7 +33,9 @@ impl LayerNode for MotivationNode {
         config_from_parameters(node.params()).map_err(|e| e.to_string())
     }
 
-    const CONFIG_SOURCES: &'static [&'static str] = &[include_str!("config.rs")];
+    fn config_sources() -> Vec<&'static str> {
+        vec![include_str!("config.rs")]
+    }
 
     /// Every drive's threshold mu_theta (`drive.<name>.threshold`) is settable: a changed
     /// drive changes which strategy the layers above follow, without relearning (III-A).

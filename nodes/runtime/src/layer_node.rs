@@ -201,7 +201,9 @@ pub trait LayerNode: Sized + 'static {
     /// The sources of the layer's configuration structs (`include_str!("config.rs")`),
     /// whose field docs describe its parameters to `ros2 param describe`
     /// ([`crate::param_server::field_docs`]). Default: none.
-    const CONFIG_SOURCES: &'static [&'static str] = &[];
+    fn config_sources() -> Vec<&'static str> {
+        Vec::new()
+    }
 
     /// Parameters hook: the parameters that take effect at run time, declared settable
     /// (with ranges); every other parameter the layer read is declared read-only. Default:
@@ -449,7 +451,7 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
     let config = L::load_config(node).map_err(|e| format!("configuration: {e}"))?;
     let mut layer = L::new(config, pacing, node).map_err(|e| format!("configuration: {e}"))?;
     node.declare_read_parameters(
-        &crate::param_server::field_docs(L::CONFIG_SOURCES),
+        &crate::param_server::field_docs(&L::config_sources()),
         layer.settable_params(),
     );
     node.warn_unused_params();

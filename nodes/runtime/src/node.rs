@@ -601,17 +601,15 @@ impl Node {
             .into_iter()
             .filter(|(n, _)| !s.registry.has(n) && !settable_names.contains(n))
             .map(|(n, v)| {
-                let leaf = n.rsplit('.').next().unwrap_or(&n);
                 let builtin = RUNTIME_PARAMS
                     .iter()
                     .find(|(k, _)| *k == n)
                     .map(|(_, d)| d.to_string());
-                let description =
-                    builtin
-                        .or_else(|| docs.get(leaf).cloned())
-                        .unwrap_or_else(|| {
-                            "no description: see the node's configuration rustdoc".to_string()
-                        });
+                let description = builtin
+                    .or_else(|| crate::param_server::describe(docs, &n))
+                    .unwrap_or_else(|| {
+                        "no description: see the node's configuration rustdoc".to_string()
+                    });
                 let desc = format!("{description} (read at start-up)");
                 ParamSpec::read_only(&n, v, &desc)
             })

@@ -558,14 +558,18 @@ impl ParamServices {
 }
 
 /// Descriptions of parameters from the doc comments of a configuration's source
-/// (`include_str!("config.rs")`): for every field, `/// text` lines right above a line
-/// `name: Type,` (optionally `pub`), keyed by the field name. A field name documented
-/// differently in two structs is ambiguous and left out, so a description never belongs to
-/// another parameter.
+/// (`include_str!("config.rs")`): for every field, the `/// text` lines right above a line
+/// `name: Type,` (optionally `pub`). Keys: the field name (`max_s`), when every struct that
+/// documents a field of that name says the same (else it is left out, so a description
+/// never belongs to another parameter); and `parent.field` (`commitment.max_s`) for every
+/// field `parent` whose type names the field's struct, which tells same-named fields of
+/// different structs apart. [`describe`] looks a parameter up.
 pub fn field_docs(sources: &[&str]) -> BTreeMap<String, String> {
-    let mut docs: BTreeMap<String, Option<String>> = BTreeMap::new();
+    // (struct, field) -> doc; field -> type text
+    let mut fields: Vec<(String, String, String, Option<String>)> = Vec::new();
     for src in sources {
         let mut pending: Vec<&str> = Vec::new();
+        let mut current = String::new();
         for line in src.lines() {
             let t = line.trim();
             if let Some(doc) = t.strip_prefix("///") {
@@ -576,28 +580,91 @@ pub fn field_docs(sources: &[&str]) -> BTreeMap<String, String> {
                 continue;
             }
             let decl = t.strip_prefix("pub ").unwrap_or(t);
-            let field = decl.split_once(':').map(|(n, _)| n.trim()).filter(|n| {
+            if let Some(rest) = decl.strip_prefix("struct ") {
+                current = rest
+                    .split(|c: char| !c.is_alphanumeric() && c != '_')
+                    .next()
+                    .unwrap_or("")
+                    .to_string();
+                pending.clear();
+                continue;
+            }
+            let field = decl.split_once(':').filter(|(n, ty)| {
+                let n = n.trim();
                 !n.is_empty()
                     && n.chars()
                         .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
-                    && decl.trim_end().ends_with(',')
+                    && ty.trim_end().ends_with(',')
             });
-            if let (Some(name), false) = (field, pending.is_empty()) {
-                let text = pending.join(" ");
-                docs.entry(name.to_string())
-                    .and_modify(|d| {
-                        if d.as_deref() != Some(text.as_str()) {
-                            *d = None;
-                        }
-                    })
-                    .or_insert(Some(text));
+            if let Some((name, ty)) = field {
+                let doc = (!pending.is_empty()).then(|| pending.join(" "));
+                fields.push((
+                    current.clone(),
+                    name.trim().to_string(),
+                    ty.trim().to_string(),
+                    doc,
+                ));
             }
             pending.clear();
         }
     }
-    docs.into_iter()
-        .filter_map(|(k, v)| v.map(|v| (k, v)))
-        .collect()
+    let mut by_name: BTreeMap<String, Option<String>> = BTreeMap::new();
+    let mut out = BTreeMap::new();
+    for (owner, name, _, doc) in &fields {
+        let Some(doc) = doc else { continue };
+        by_name
+            .entry(name.clone())
+            .and_modify(|d| {
+                if d.as_deref() != Some(doc.as_str()) {
+                    *d = None;
+                }
+            })
+            .or_insert(Some(doc.clone()));
+        if owner.is_empty() {
+            continue;
+        }
+        for (_, parent, ty, _) in &fields {
+            let names_owner = ty
+                .split(|c: char| !c.is_alphanumeric() && c != '_')
+                .any(|w| w == owner);
+            if names_owner {
+                out.insert(format!("{parent}.{name}"), doc.clone());
+            }
+        }
+    }
+    for (k, v) in by_name {
+        if let Some(v) = v {
+            out.insert(k, v);
+        }
+    }
+    out
+}
+
+/// The description of parameter `name` (`a.b.c`) in `docs` ([`field_docs`]): by its last
+/// two segments (`b.c`), else its last (`c`), else, for an entry of a map (`b.c` with
+/// `c` a key), the map's description naming the entry.
+pub fn describe(docs: &BTreeMap<String, String>, name: &str) -> Option<String> {
+    let segs: Vec<&str> = name.split('.').collect();
+    let n = segs.len();
+    if n >= 2 {
+        if let Some(d) = docs.get(&format!("{}.{}", segs[n - 2], segs[n - 1])) {
+            return Some(d.clone());
+        }
+    }
+    if let Some(d) = docs.get(segs[n - 1]) {
+        return Some(d.clone());
+    }
+    if n >= 2 {
+        let parent = if n >= 3 {
+            docs.get(&format!("{}.{}", segs[n - 3], segs[n - 2]))
+        } else {
+            None
+        };
+        if let Some(d) = parent.or_else(|| docs.get(segs[n - 2])) {
+            return Some(format!("{d} Entry '{}'.", segs[n - 1]));
+        }
+    }
+    None
 }
 
 #[cfg(test)]
@@ -680,10 +747,21 @@ mod tests {
 
     #[test]
     fn field_docs_are_read_from_source() {
-        let src = "struct A {\n    /// Step of the simulation, s (> 0).\n    pub dt_s: f64,\n    /// Same name,\n    /// other text.\n    #[serde(default)]\n    n: u32,\n}\nstruct B {\n    /// Other doc.\n    n: u32,\n    m: u8,\n}\n";
+        let src = "pub struct A {\n    /// Step of the simulation, s (> 0).\n    pub dt_s: f64,\n    /// Same name,\n    /// other text.\n    #[serde(default)]\n    n: u32,\n    /// B's.\n    pub b: Option<B>,\n    /// Per property, m.\n    pub limits: BTreeMap<String, f64>,\n}\nstruct B {\n    /// Other doc.\n    n: u32,\n    m: u8,\n}\n";
         let d = field_docs(&[src]);
         assert_eq!(d["dt_s"], "Step of the simulation, s (> 0).");
         assert!(!d.contains_key("n"), "ambiguous");
+        assert_eq!(d["b.n"], "Other doc.", "told apart by the parent field");
         assert!(!d.contains_key("m"), "undocumented");
+        assert_eq!(describe(&d, "x.b.n").as_deref(), Some("Other doc."));
+        assert_eq!(
+            describe(&d, "dt_s").as_deref(),
+            Some("Step of the simulation, s (> 0).")
+        );
+        assert_eq!(
+            describe(&d, "limits.angle").as_deref(),
+            Some("Per property, m. Entry 'angle'.")
+        );
+        assert_eq!(describe(&d, "n"), None);
     }
 }

@@ -96,7 +96,9 @@ impl StrategyNode {
 impl LayerNode for StrategyNode {
     const NAME: &'static str = "eslas_strategy";
     const JOIN_KINDS: &'static [&'static str] = &["perception", "motivation", "skill_status"];
-    const CONFIG_SOURCES: &'static [&'static str] = &[include_str!("config.rs")];
+    fn config_sources() -> Vec<&'static str> {
+        vec![include_str!("config.rs"), include_str!("node.rs")]
+    }
     type Config = StrategyNodeConfig;
     type Input = StrategyIn;
     type Step = StrategyInput;
