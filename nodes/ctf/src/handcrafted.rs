@@ -58,7 +58,7 @@ impl AmafSection {
     pub fn load(
         params: &eslas_runtime::Parameters,
     ) -> Result<Self, eslas_runtime::config::ConfigError> {
-        let s: Self = eslas_runtime::config::load(params)?;
+        let s: Self = eslas_runtime::config::load_effective(params)?;
         s.handcrafted.validate().map_err(|mut v| {
             v.name = format!("handcrafted.{}", v.name);
             eslas_runtime::config::locate(params, v)
@@ -78,6 +78,10 @@ impl eslas_amaf::node::TaskSkills for AmafSection {
     fn skill_set(&self, config: &AmafConfig) -> Option<Box<dyn SkillSet>> {
         (config.skills == eslas_amaf::SkillSource::Handcrafted)
             .then(|| Box::new(HandcraftedSkills::new(&self.handcrafted)) as Box<dyn SkillSet>)
+    }
+
+    fn config_sources() -> Vec<&'static str> {
+        vec![include_str!("push.rs")]
     }
 }
 

@@ -133,3 +133,229 @@ fn demo_node_interoperates_with_cyclonedds() {
         .expect("demo node did not stop on SIGTERM");
     assert!(status.success(), "demo node exit status {status:?}");
 }
+
+/// Runs `tests/python/service_peer.py` with `args` and returns its JSON report.
+fn service_peer(args: &[&str]) -> serde_json::Value {
+    let out = Command::new(python())
+        .arg(repo_root().join("nodes/runtime/tests/python/service_peer.py"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stderr(Stdio::inherit())
+        .output()
+        .expect("run service_peer.py");
+    assert!(
+        out.status.success(),
+        "service peer {args:?} failed: {:?}",
+        out.status
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(text.lines().last().unwrap_or(""))
+        .unwrap_or_else(|e| panic!("bad service peer output {text:?}: {e}"))
+}
+
+/// Issue #32, items 1 and 2: the parameter services answer a Cyclone DDS client in both
+/// request layouts, rmw_cyclonedds_cpp's 16-byte header and the header-less one, each reply
+/// in the layout of its request (the peer decodes the reply with the request's layout and
+/// checks the echoed header); and they show the parameters as rclcpp would: effective values
+/// (a default included), descriptions, `read_only`, a settable `log_level`, sets answered
+/// with success or a reason, unused parameters not declared, and `/parameter_events`.
+#[test]
+fn parameter_services_answer_both_request_layouts() {
+    require_isolation();
+    let domain = 32;
+    let mut demo = spawn_demo(
+        domain,
+        &[
+            "-r",
+            "__ns:=/robot1",
+            "-p",
+            "object_id:=puck3",
+            "-p",
+            "period_s:=0.2",
+            "-p",
+            "not_a_parameter:=1",
+        ],
+    );
+    let d = domain.to_string();
+    for layout in ["cyclone", "plain"] {
+        let v = service_peer(&[
+            "--domain",
+            &d,
+            "--node",
+            "/robot1/eslas_demo_node",
+            "--layout",
+            layout,
+            "--get",
+            "object_id",
+            "--get",
+            "period_s",
+            "--get",
+            "properties",
+            "--get",
+            "log_level",
+            "--set",
+            "object_id=other",
+            "--set",
+            "log_level=loud",
+            "--set",
+            "log_level=debug",
+            "--set",
+            "nope=1",
+            "--events",
+            "--timeout",
+            "20",
+        ]);
+        assert_eq!(v["layout"], layout);
+        let names: Vec<&str> = v["list"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|n| n.as_str())
+            .collect();
+        for n in [
+            "object_id",
+            "period_s",
+            "properties",
+            "values",
+            "use_sim_time",
+            "log_level",
+        ] {
+            assert!(names.contains(&n), "{layout}: {n} not declared: {v}");
+        }
+        assert!(
+            !names.contains(&"not_a_parameter"),
+            "{layout}: unused parameter declared: {v}"
+        );
+        assert_eq!(v["get"]["object_id"], "puck3", "{layout}: {v}");
+        assert_eq!(v["get"]["period_s"], 0.2, "{layout}: {v}");
+        // a default the node uses is its value, typed (string[] = 9)
+        assert_eq!(
+            v["get"]["properties"],
+            serde_json::json!([]),
+            "{layout}: {v}"
+        );
+        assert_eq!(v["types"]["properties"], 9, "{layout}: {v}");
+        let od = &v["describe"]["object_id"];
+        assert_eq!(od["read_only"], true, "{layout}: {v}");
+        assert!(
+            od["description"].as_str().unwrap().starts_with("Object id"),
+            "{layout}: {v}"
+        );
+        assert_eq!(
+            v["describe"]["log_level"]["read_only"], false,
+            "{layout}: {v}"
+        );
+        let set = v["set"].as_array().unwrap();
+        assert_eq!(set[0]["successful"], false);
+        assert!(
+            set[0]["reason"].as_str().unwrap().contains("read-only"),
+            "{v}"
+        );
+        assert_eq!(set[1]["successful"], false);
+        assert!(set[1]["reason"].as_str().unwrap().contains("one of"), "{v}");
+        assert_eq!(set[2]["successful"], true, "{v}");
+        assert_eq!(set[3]["successful"], false);
+        assert!(
+            set[3]["reason"].as_str().unwrap().contains("not declared"),
+            "{v}"
+        );
+        assert_eq!(v["get_after_set"]["log_level"], "debug", "{layout}: {v}");
+        assert_eq!(v["get_after_set"]["object_id"], "puck3", "{layout}: {v}");
+        // /parameter_events: the start-up declarations (new) and the accepted set (changed)
+        let events = v["events"].as_array().unwrap();
+        assert!(
+            events.iter().any(|e| e["new"]["object_id"] == "puck3"),
+            "{layout}: no start-up event: {v}"
+        );
+        assert!(
+            events.iter().any(|e| e["changed"]["log_level"] == "debug"),
+            "{layout}: no event of the set: {v}"
+        );
+    }
+    demo.terminate();
+    assert!(demo
+        .wait_timeout(Duration::from_secs(10))
+        .is_some_and(|s| s.success()));
+}
+
+/// Issue #32, item 4: rclcpp's `qos_overrides.<topic>.<publisher|subscription>.<policy>`
+/// parameters change the QoS a writer announces (seen by Cyclone DDS's discovery,
+/// `tests/python/graph_peer.py`), and `--log-level <ROS 2 logger name>:=level` (namespace
+/// with dots) sets the node's level.
+#[test]
+fn qos_overrides_and_ros2_logger_names() {
+    require_isolation();
+    let domain = 33;
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_eslas_demo_node"))
+        .args(["--ros-args", "-r", "__ns:=/robot1"])
+        .args([
+            "-p",
+            "qos_overrides./robot1/perception.publisher.reliability:=best_effort",
+        ])
+        .args([
+            "-p",
+            "qos_overrides./robot1/perception.publisher.durability:=transient_local",
+        ])
+        .args(["-p", "not_a_parameter:=1"])
+        .args(["--log-level", "robot1.eslas_demo_node:=warn"])
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start eslas_demo_node");
+    let mut demo = common::Proc(child);
+    let out = Command::new(python())
+        .arg(repo_root().join("nodes/runtime/tests/python/graph_peer.py"))
+        .args(["--domain", &domain.to_string(), "--seconds", "2"])
+        .stderr(Stdio::inherit())
+        .output()
+        .expect("graph_peer.py");
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let writer = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["kind"] == "writer" && e["topic"] == "rt/robot1/perception")
+        .unwrap_or_else(|| panic!("no perception writer: {v}"));
+    assert_eq!(writer["reliability"], "best_effort", "{writer}");
+    assert!(
+        writer["durability"]
+            .as_str()
+            .unwrap()
+            .contains("TransientLocal"),
+        "{writer}"
+    );
+    let echo = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["kind"] == "writer" && e["topic"] == "rt/robot1/eslas_demo_node/echo")
+        .unwrap_or_else(|| panic!("no echo writer: {v}"));
+    assert_eq!(echo["reliability"], "reliable", "not overridden: {echo}");
+    demo.terminate();
+    assert!(demo
+        .wait_timeout(Duration::from_secs(10))
+        .is_some_and(|s| s.success()));
+    let mut stderr = String::new();
+    use std::io::Read;
+    demo.0
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut stderr)
+        .unwrap();
+    assert!(
+        stderr.contains("WARN") && stderr.contains("not_a_parameter"),
+        "{stderr}"
+    );
+    assert!(
+        !stderr.contains("INFO"),
+        "info logged at level warn: {stderr}"
+    );
+    assert!(
+        !stderr.contains("qos_overrides"),
+        "an override reported unused: {stderr}"
+    );
+}

@@ -4,7 +4,7 @@
 //! Parameters (node `eslas_sim`): every world parameter of `eslas_sim::WorldConfig`
 //! (`seed`, `dt_s`, `arena_width_m`, ...) and the node's own settings of
 //! `eslas_sim::SimNodeConfig` (`lockstep`, `real_time_factor`, `command_timeout_s`,
-//! `aux_period_ticks`, `lockstep_stats_file`, `lockstep_stats_warmup_ticks`,
+//! `aux_period_ticks`, `marker_period_ticks`, `lockstep_stats_file`, `lockstep_stats_warmup_ticks`,
 //! `lockstep_stats_period_s`), each documented there with its unit and range. A bad value
 //! stops the node with an error naming the parameter, its file and line and what is
 //! allowed (logged as `configuration: ...`, exit code 1, as every layer node); a name
@@ -14,9 +14,12 @@
 //! lockstep QoS), `episode_event` (eslas_msgs/EpisodeEvent, lockstep QoS), `odom`
 //! (nav_msgs/Odometry, `odom` -> `base_link`), `/tf` (odom -> base_link), `/tf_static`
 //! (map -> odom identity), `ground_truth/robot`, `ground_truth/goal`,
-//! `ground_truth/puck<i>` (geometry_msgs/PoseStamped in `map`).
+//! `ground_truth/puck<i>` (geometry_msgs/PoseStamped in `map`), `markers`
+//! (visualization_msgs/MarkerArray in `map`, every `marker_period_ticks`: walls, goal base,
+//! pucks, robot footprint and the running skill's name, `eslas_sim::ros_out::markers`).
 //! Subscribes: `motor_effort` (eslas_msgs/MotorEffort), `cmd_vel` (geometry_msgs/Twist,
-//! free-running only). Service: `reset` (std_srvs/Empty): ends the episode (RESET event)
+//! free-running only), `skill_status` (eslas_msgs/SkillStatus: the skill name the markers
+//! show; the sim never waits for it). Service: `reset` (std_srvs/Empty): ends the episode (RESET event)
 //! and puts the robot back to its start; takes effect at the next tick.
 //! Bad commands (NaN, wrong length, out of range) are logged and the robot stops.
 
@@ -25,10 +28,11 @@ use eslas_msgs::nav_msgs::Odometry;
 use eslas_msgs::rosgraph_msgs::Clock;
 use eslas_msgs::std_srvs::{EmptyRequest, EmptyResponse};
 use eslas_msgs::tf2_msgs::TFMessage;
-use eslas_msgs::{EpisodeEvent, MotorEffort, Perception};
+use eslas_msgs::visualization_msgs::MarkerArray;
+use eslas_msgs::{EpisodeEvent, MotorEffort, Perception, SkillStatus};
 use eslas_runtime::{
-    ros_error, ros_info, ros_warn, shutdown_signal, ConfigError, Node, NodeError, Publisher, Qos,
-    RosArgs,
+    ros_error, ros_info, ros_warn, shutdown_signal, ConfigError, Node, NodeError, ParamSpec,
+    ParamValue, Publisher, Qos, RosArgs, Subscription,
 };
 use eslas_sim::ros_out::{self, Command, CommandMux, LockstepStats, LockstepSummary};
 use eslas_sim::{effort_to_speeds, SimNodeConfig, World, WorldConfig};
@@ -56,6 +60,11 @@ struct Outputs {
     odom: Publisher<Odometry>,
     tf: Publisher<TFMessage>,
     ground_truth: Vec<Publisher<PoseStamped>>,
+    markers: Publisher<MarkerArray>,
+    /// `skill_status` (AMAF's), for the running skill's name in the markers.
+    skill_status: Subscription<SkillStatus>,
+    /// The latest running skill (`skill_id` of the latest `skill_status`).
+    skill: std::cell::RefCell<Option<String>>,
 }
 
 impl Outputs {
@@ -73,6 +82,9 @@ impl Outputs {
             odom: node.publisher::<Odometry>("odom", Qos::Default)?,
             tf: node.publisher::<TFMessage>("/tf", Qos::Default)?,
             ground_truth,
+            markers: node.publisher::<MarkerArray>("markers", Qos::Default)?,
+            skill_status: node.subscription::<SkillStatus>("skill_status", Qos::Default)?,
+            skill: std::cell::RefCell::new(None),
         })
     }
 
@@ -87,6 +99,7 @@ impl Outputs {
         world: &mut World,
         events: &[EpisodeEvent],
         aux_period_ticks: u64,
+        marker_period_ticks: u64,
     ) -> Instant {
         let report = |r: Result<(), NodeError>| {
             if let Err(e) = r {
@@ -111,6 +124,16 @@ impl Outputs {
             {
                 report(p.publish(msg));
             }
+        }
+        if world.tick().is_multiple_of(marker_period_ticks) {
+            let mut skill = self.skill.borrow_mut();
+            while let Some(s) = self.skill_status.try_recv() {
+                *skill = Some(s.skill_id).filter(|id| !id.is_empty());
+            }
+            report(
+                self.markers
+                    .publish(ros_out::markers(world, skill.as_deref())),
+            );
         }
         at
     }
@@ -202,7 +225,29 @@ fn log_events(node: &Node, events: &[EpisodeEvent]) {
     }
 }
 
+/// `real_time_factor` is settable at run time (free-running: the step period follows it).
+fn real_time_factor_param(s: &Settings) -> ParamSpec {
+    let value = match s.node.real_time_factor {
+        Some(f) => ParamValue::Double(f),
+        None => ParamValue::String(eslas_runtime::config::OFF.to_string()),
+    };
+    let mut p = ParamSpec::settable(
+        "real_time_factor",
+        value,
+        "Free-running speed as a multiple of real time, > 0 (1 = real time), or 'off': as fast as possible; not used in lockstep; settable at run time (takes effect at the next step)",
+    )
+    .with_check("a double in (0, 1000], or 'off'", |v| match v {
+        ParamValue::Double(f) if f.is_finite() && *f > 0.0 && *f <= 1000.0 => Ok(()),
+        ParamValue::String(t) if t == eslas_runtime::config::OFF => Ok(()),
+        _ => Err("must be a double in (0, 1000], or 'off'".into()),
+    });
+    p.dynamic_typing = true;
+    p
+}
+
 async fn run(node: &Node, s: Settings) -> Result<(), String> {
+    let mut param_changes = node.param_changes();
+    let mut s = s;
     let mut world = World::new(s.world.clone()).map_err(|e| e.to_string())?;
     let out = Outputs::new(node, &world).map_err(|e| e.to_string())?;
     let tf_static = node
@@ -245,7 +290,13 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
             }
         }
     );
-    let mut perception_at = out.publish(node, &mut world, &[], s.node.aux_period_ticks);
+    let mut perception_at = out.publish(
+        node,
+        &mut world,
+        &[],
+        s.node.aux_period_ticks,
+        s.node.marker_period_ticks,
+    );
     let first_perception_at = perception_at;
     // Lockstep statistics: two u32 per tick, pre-sized for ~1 h at 300 ticks/s.
     let mut stats = LockstepStats::new(
@@ -263,10 +314,11 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
     let started = Instant::now();
     let wall_s = || started.elapsed().as_secs_f64();
     let mut mux = CommandMux::new(s.node.command_timeout_s);
-    let period = match s.node.real_time_factor {
-        Some(f) => Duration::from_secs_f64(s.world.dt_s / f),
+    let period_of = |rtf: Option<f64>, dt_s: f64| match rtf {
+        Some(f) => Duration::from_secs_f64(dt_s / f),
         None => Duration::ZERO,
     };
+    let mut period = period_of(s.node.real_time_factor, s.world.dt_s);
     let mut next = tokio::time::Instant::now() + period;
     let mut waiting_log = tokio::time::interval(Duration::from_secs(5));
     waiting_log.tick().await;
@@ -281,6 +333,23 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
                 ros_info!(node, "{sig}: shutting down at tick {}", world.tick());
                 finish_stats(node, &s, &stats, perception_at.duration_since(first_perception_at).as_secs_f64());
                 return Ok(());
+            }
+            Some(change) = async {
+                match param_changes.as_mut() {
+                    Some(rx) => rx.recv().await,
+                    None => std::future::pending().await,
+                }
+            } => {
+                if change.name == "real_time_factor" {
+                    s.node.real_time_factor = match change.value {
+                        ParamValue::Double(f) => Some(f),
+                        _ => None,
+                    };
+                    period = period_of(s.node.real_time_factor, s.world.dt_s);
+                    next = tokio::time::Instant::now() + period;
+                    ros_info!(node, "real_time_factor set to {:?} (step period {:?})", s.node.real_time_factor, period);
+                }
+                step = None;
             }
             (id, _req) = reset_srv.recv() => {
                 pending_reset = true;
@@ -352,7 +421,13 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
             events.push(world.reset());
         }
         log_events(node, &events);
-        let published_at = out.publish(node, &mut world, &events, s.node.aux_period_ticks);
+        let published_at = out.publish(
+            node,
+            &mut world,
+            &events,
+            s.node.aux_period_ticks,
+            s.node.marker_period_ticks,
+        );
         if let Some(got) = effort_at.take() {
             stats.record(
                 micros(got.saturating_duration_since(perception_at)),
@@ -412,6 +487,10 @@ async fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    node.declare_read_parameters(
+        &eslas_runtime::param_server::field_docs(&[include_str!("../config.rs")]),
+        vec![real_time_factor_param(&s)],
+    );
     node.warn_unused_params();
     let code = match run(&node, s).await {
         Ok(()) => ExitCode::SUCCESS,
