@@ -17,8 +17,12 @@
 #   --manual      the paper's "manual" condition: AMAF serves the CTF task's handcrafted
 #                 skill set (eslas_ctf::handcrafted, parameters handcrafted.*)
 #   --out DIR     results folder (default results/ctf-<date>). A folder of an earlier
-#                 run holds its learned knowledge (state/): the nodes resume from it
+#                 run holds its learned knowledge (state/): the nodes resume from it, and
+#                 this run's results go to DIR/run-2 (run-3, ...) beside the earlier ones,
+#                 which are never overwritten
 #   --fresh       learn from scratch in an existing --out: its state/ is deleted first
+#   --stall-timeout S  lockstep: stop the set when no tick progresses for S wall seconds
+#                 (default 8; 0 = never)
 #   --no-record   no MCAP recording
 #   --set K:=V    one more ROS 2 parameter for every node (repeatable), e.g.
 #                 --set episode_timeout_s:=120
@@ -26,11 +30,14 @@
 #
 # Discovery is loopback-only unless ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise.
 # Ctrl-C stops all five processes cleanly; what was written is kept.
+# Supervision: when a node exits, or (lockstep) no tick progresses for --stall-timeout
+# seconds, ctf.sh names the node, prints the last lines of its log, stops the set and
+# exits 1. Each node's dropped messages (per topic and reason) go into summary.json.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
-pushes=30 seed=1 realtime=0 isolated=0 manual=0 record=true out="" build=1 bin="" fresh=0
+pushes=30 seed=1 realtime=0 isolated=0 manual=0 record=true out="" build=1 bin="" fresh=0 stall=8
 extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -42,10 +49,11 @@ while [ $# -gt 0 ]; do
     --out) out=${2:?--out needs a folder}; shift 2 ;;
     --no-record) record=false; shift ;;
     --fresh) fresh=1; shift ;;
+    --stall-timeout) stall=${2:?--stall-timeout needs seconds}; shift 2 ;;
     --set) extra+=(-p "${2:?--set needs K:=V}"); shift 2 ;;
     --no-build) build=0; shift ;;
     --bin-dir) bin=${2:?--bin-dir needs a folder}; shift 2 ;;
-    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
     *) echo "ctf.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -69,7 +77,7 @@ if [ "$isolated" = 1 ] && ! only_lo; then
     exec "$@"' isolated "$0" --pushes "$pushes" --seed "$seed" \
       $([ "$realtime" = 1 ] && echo --realtime) $([ "$manual" = 1 ] && echo --manual) \
       $([ "$record" = false ] && echo --no-record) $([ "$fresh" = 1 ] && echo --fresh) \
-      ${out:+--out "$out"} --no-build \
+      ${out:+--out "$out"} --no-build --stall-timeout "$stall" \
       ${bin:+--bin-dir "$bin"} "${extra[@]/#-p/--set}"
 fi
 
@@ -84,7 +92,16 @@ done
 if [ -n "$(ls -A "$out/state" 2>/dev/null)" ]; then
   echo "ctf.sh: resuming from the knowledge saved in $out/state (--fresh, or a new --out, learns from scratch)" >&2
 fi
-mkdir -p "$out/state" "$out/logs"
+# The results of this run: $out, or beside an earlier run's results (never over them).
+run="$out"
+if [ -e "$out/pushes.csv" ] || [ -e "$out/summary.json" ]; then
+  n=2
+  while [ -e "$out/run-$n" ]; do n=$((n + 1)); done
+  run="$out/run-$n"
+  echo "ctf.sh: $out holds an earlier run's results; this run's go to $run" >&2
+fi
+logs="$run/logs"
+mkdir -p "$out/state" "$logs"
 condition=learning; skills=learned
 # train_offer: with the complete handcrafted skill set the strategy chooses among the
 # skills only (eslas_strategy TrainOffer::UntilSkill; as eslas_experiment's manual condition)
@@ -93,9 +110,9 @@ train_offer=always
 if [ "$realtime" = 1 ]; then lockstep=false; rtf=1.0; else lockstep=true; rtf=off; fi
 
 common=(--ros-args --params-file "$root/config/ctf.yaml" -p "lockstep:=$lockstep" "${extra[@]}")
-echo "ctf.sh: $condition, $pushes pushes, seed $seed, $([ "$lockstep" = true ] && echo lockstep || echo 'free-running at real time'); results in $out" >&2
+echo "ctf.sh: $condition, $pushes pushes, seed $seed, $([ "$lockstep" = true ] && echo lockstep || echo 'free-running at real time'); results in $run" >&2
 
-pids=()
+pids=() names=()
 stop_all() {
   # SIGTERM: background children of a script ignore SIGINT (POSIX), and every node
   # shuts down cleanly on SIGTERM.
@@ -103,31 +120,87 @@ stop_all() {
   for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
 }
 monitor=""
-on_signal() {
-  echo "ctf.sh: stopping" >&2
+stop_monitor() {
   # The monitor writes what it has (results, a closed MCAP file) before it exits.
   [ -z "$monitor" ] || { kill -TERM "$monitor" 2>/dev/null || true; wait "$monitor" 2>/dev/null || true; }
+}
+on_signal() {
+  echo "ctf.sh: stopping" >&2
+  stop_monitor
   stop_all
+  merge_drops
   exit 130
+}
+# Each node's drop counts (logs/<node>.drops.json, written at its shutdown) into
+# summary.json as "dropped": {node: {topic: {reason: count}}}.
+merge_drops() {
+  [ -e "$run/summary.json" ] || return 0
+  python3 - "$run/summary.json" "$logs" <<'PY' || echo "ctf.sh: could not add the drop counts to summary.json" >&2
+import glob, json, os, sys
+path, logs = sys.argv[1], sys.argv[2]
+with open(path) as f:
+    summary = json.load(f)
+dropped = {}
+for p in sorted(glob.glob(os.path.join(logs, "*.drops.json"))):
+    with open(p) as f:
+        d = json.load(f)
+    dropped[d["node"]] = {"total": d["total"], "topics": d["topics"]}
+summary["dropped"] = dropped
+with open(path + ".tmp", "w") as f:
+    json.dump(summary, f, indent=2)
+    f.write("\n")
+os.replace(path + ".tmp", path)
+PY
 }
 trap on_signal INT TERM
 
-"$bin/eslas_monitor" "${common[@]}" -p "pushes:=$pushes" -p "out_dir:=$out" -p "record:=$record" \
-  -p "condition:=$condition" -p "seed:=$seed" 2> >(tee "$out/logs/monitor.log" >&2) &
+start() { # start NAME CMD...: a node of the set, its log in logs/NAME.log
+  local name=$1; shift
+  "$@" -p "drops_file:=$logs/$name.drops.json" 2>"$logs/$name.log" &
+  pids+=($!) names+=("$name")
+}
+"$bin/eslas_monitor" "${common[@]}" -p "pushes:=$pushes" -p "out_dir:=$run" -p "record:=$record" \
+  -p "condition:=$condition" -p "seed:=$seed" -p "stall_timeout_s:=$stall" \
+  -p "drops_file:=$logs/monitor.drops.json" 2> >(tee "$logs/monitor.log" >&2) &
 monitor=$!
-"$bin/eslas_amaf_ctf" "${common[@]}" -p "seed:=$((seed * 7919 + 2))" -p "skills:=$skills" \
-  -p "persistence.path:=$out/state/amaf.json" 2>"$out/logs/amaf.log" &
-pids+=($!)
-"$bin/eslas_strategy" "${common[@]}" -p "seed:=$((seed * 104729 + 1))" -p "train_offer:=$train_offer" \
-  -p "state_file:=$out/state/strategy.json" 2>"$out/logs/strategy.log" &
-pids+=($!)
-"$bin/eslas_motivation" "${common[@]}" 2>"$out/logs/motivation.log" &
-pids+=($!)
-"$bin/eslas_sim" "${common[@]}" -p "seed:=$seed" -p "real_time_factor:=$rtf" 2>"$out/logs/sim.log" &
-pids+=($!)
+start amaf "$bin/eslas_amaf_ctf" "${common[@]}" -p "seed:=$((seed * 7919 + 2))" -p "skills:=$skills" \
+  -p "persistence.path:=$out/state/amaf.json"
+start strategy "$bin/eslas_strategy" "${common[@]}" -p "seed:=$((seed * 104729 + 1))" \
+  -p "train_offer:=$train_offer" -p "state_file:=$out/state/strategy.json"
+start motivation "$bin/eslas_motivation" "${common[@]}"
+start sim "$bin/eslas_sim" "${common[@]}" -p "seed:=$seed" -p "real_time_factor:=$rtf"
 
+# Supervision: the monitor ends the run (N pushes, or a stall it names); a node that
+# exits before it ends the run too.
+failed() { # failed NAME WHY: name the node, show its log's end, stop the set, exit 1
+  echo "ctf.sh: $1 $2; stopping the set" >&2
+  echo "ctf.sh: last lines of $logs/$1.log:" >&2
+  tail -n 12 "$logs/$1.log" 2>/dev/null | sed 's/^/  | /' >&2
+  stop_monitor
+  stop_all
+  merge_drops
+  exit 1
+}
 status=0
-wait "$monitor" || status=$?
+while :; do
+  if ! kill -0 "$monitor" 2>/dev/null; then
+    wait "$monitor" || status=$?
+    break
+  fi
+  for i in "${!pids[@]}"; do
+    if ! kill -0 "${pids[$i]}" 2>/dev/null; then
+      code=0
+      wait "${pids[$i]}" 2>/dev/null || code=$?
+      failed "${names[$i]}" "exited (code $code) before the run ended"
+    fi
+  done
+  sleep 0.2
+done
+if [ "$status" != 0 ] && [ -e "$run/stalled" ]; then
+  who=$(head -n 1 "$run/stalled"); who=${who#eslas_}
+  failed "$who" "stopped answering ($(sed -n 2p "$run/stalled"))"
+fi
 stop_all
+merge_drops
 trap - INT TERM
 exit "$status"

@@ -47,7 +47,8 @@ ros_message!(
     Perception,
     "eslas_msgs",
     "Perception",
-    include_str!("../msg/Perception.msg")
+    include_str!("../msg/Perception.msg"),
+    validate: crate::validate::perception
 );
 
 impl Perception {
@@ -74,7 +75,8 @@ ros_message!(
     MotorEffort,
     "eslas_msgs",
     "MotorEffort",
-    include_str!("../msg/MotorEffort.msg")
+    include_str!("../msg/MotorEffort.msg"),
+    validate: crate::validate::motor_effort
 );
 
 /// `eslas_msgs/msg/DriveState`: one drive (Eq. 1, 4).
@@ -120,7 +122,8 @@ ros_message!(
     Motivation,
     "eslas_msgs",
     "Motivation",
-    include_str!("../msg/Motivation.msg")
+    include_str!("../msg/Motivation.msg"),
+    validate: crate::validate::motivation
 );
 
 /// `eslas_msgs/msg/SkillCommand`: the strategy's choice (III-B, IV-D).
@@ -143,7 +146,8 @@ ros_message!(
     SkillCommand,
     "eslas_msgs",
     "SkillCommand",
-    include_str!("../msg/SkillCommand.msg")
+    include_str!("../msg/SkillCommand.msg"),
+    validate: crate::validate::skill_command
 );
 
 impl SkillCommand {
@@ -177,7 +181,8 @@ ros_message!(
     SkillStatus,
     "eslas_msgs",
     "SkillStatus",
-    include_str!("../msg/SkillStatus.msg")
+    include_str!("../msg/SkillStatus.msg"),
+    validate: crate::validate::skill_status
 );
 
 impl SkillStatus {
@@ -311,7 +316,8 @@ ros_message!(
     SkillCatalog,
     "eslas_msgs",
     "SkillCatalog",
-    include_str!("../msg/SkillCatalog.msg")
+    include_str!("../msg/SkillCatalog.msg"),
+    validate: crate::validate::skill_catalog
 );
 
 /// `eslas_msgs/msg/StrategyState`: the strategy layer's state, every tick.
@@ -344,7 +350,8 @@ ros_message!(
     StrategyState,
     "eslas_msgs",
     "StrategyState",
-    include_str!("../msg/StrategyState.msg")
+    include_str!("../msg/StrategyState.msg"),
+    validate: crate::validate::strategy_state
 );
 
 /// `eslas_msgs/msg/EpisodeEvent`: the end of one push episode.
@@ -367,7 +374,8 @@ ros_message!(
     EpisodeEvent,
     "eslas_msgs",
     "EpisodeEvent",
-    include_str!("../msg/EpisodeEvent.msg")
+    include_str!("../msg/EpisodeEvent.msg"),
+    validate: crate::validate::episode_event
 );
 
 impl EpisodeEvent {

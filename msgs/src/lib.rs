@@ -14,6 +14,7 @@
 pub mod eslas;
 pub mod schema;
 pub mod std_types;
+pub mod validate;
 
 pub use eslas::*;
 pub use std_types::{
@@ -37,6 +38,14 @@ pub trait RosMessage {
     /// The DDS type name, `pkg::msg::dds_::Name_`.
     fn dds_type_name() -> String {
         format!("{}::msg::dds_::{}_", Self::PACKAGE, Self::NAME)
+    }
+
+    /// Checks what the wire format cannot express (a valid time, finite values, known
+    /// constants, a consistent tick): a decoded sample that fails is dropped by the
+    /// receiving node before it can take a real message's place ([`validate`]). Default:
+    /// every value is valid.
+    fn validate(&self) -> Result<(), validate::Invalid> {
+        Ok(())
     }
 
     /// The complete `ros2msg` schema of this type for MCAP / rosbag2: its definition followed

@@ -9,6 +9,16 @@ macro_rules! ros_message {
             const DEFINITION: &'static str = $def;
         }
     };
+    ($ty:ty, $pkg:literal, $name:literal, $def:expr, validate: $check:path) => {
+        impl $crate::RosMessage for $ty {
+            const PACKAGE: &'static str = $pkg;
+            const NAME: &'static str = $name;
+            const DEFINITION: &'static str = $def;
+            fn validate(&self) -> Result<(), $crate::validate::Invalid> {
+                $check(self)
+            }
+        }
+    };
 }
 pub(crate) use ros_message;
 
@@ -494,7 +504,8 @@ pub mod rosgraph_msgs {
         Clock,
         "rosgraph_msgs",
         "Clock",
-        "builtin_interfaces/Time clock\n"
+        "builtin_interfaces/Time clock\n",
+        validate: crate::validate::clock
     );
 }
 

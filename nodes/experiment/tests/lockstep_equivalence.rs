@@ -3,6 +3,11 @@
 //! eslas_ctf's binary eslas_amaf_ctf, and eslas_monitor recording the pushes) and the in-process composition of the same cores
 //! (eslas_experiment) give the same push times, to the bit.
 //!
+//! The same holds with a hostile peer: an independent Cyclone DDS participant
+//! (`tests/python/chaos_peer.py`) publishing malformed, future-tick, forged current-tick
+//! and flood messages on every tick topic during the run changes no push time and no
+//! effort; every node counts what it dropped (`logs/*.drops.json`, summary.json).
+//!
 //! The DDS processes run in a private network namespace (ctf.sh --isolated, or the test
 //! runner's own namespace).
 
@@ -50,15 +55,58 @@ fn push_times_from_csv(path: &Path) -> Vec<f64> {
 
 #[test]
 fn four_process_lockstep_run_equals_in_process_run_learning() {
-    equivalence(Condition::Learning);
+    equivalence(Condition::Learning, None);
 }
 
 #[test]
 fn four_process_lockstep_run_equals_in_process_run_manual() {
-    equivalence(Condition::Manual);
+    equivalence(Condition::Manual, None);
 }
 
-fn equivalence(condition: Condition) {
+#[test]
+fn a_hostile_peer_neither_stalls_nor_steers_the_lockstep_run() {
+    equivalence(Condition::Learning, Some(13));
+}
+
+/// The Python with `cyclonedds`: `$ESLAS_PYTHON`, else `.venv/bin/python`
+/// (`launch_scripts/setup_venv.sh`; test.sh exports it).
+fn python() -> PathBuf {
+    match std::env::var("ESLAS_PYTHON") {
+        Ok(p) if !p.is_empty() => PathBuf::from(p),
+        _ => root().join(".venv/bin/python"),
+    }
+}
+
+/// Every node's drop counts of the run: node -> topic (without a leading '/') -> reason -> count.
+type Drops = std::collections::BTreeMap<
+    String,
+    std::collections::BTreeMap<String, std::collections::BTreeMap<String, u64>>,
+>;
+
+fn read_drops(logs: &Path) -> Drops {
+    let mut all = Drops::new();
+    for entry in std::fs::read_dir(logs).expect("logs/") {
+        let path = entry.expect("dir entry").path();
+        if !path.to_string_lossy().ends_with(".drops.json") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).expect("drops file");
+        let v: serde_json::Value = serde_json::from_str(&text).expect("drops json");
+        let node = v["node"].as_str().expect("node").to_string();
+        let topics = all.entry(node).or_default();
+        for (t, reasons) in v["topics"].as_object().expect("topics") {
+            let r = topics
+                .entry(t.trim_start_matches('/').to_string())
+                .or_default();
+            for (reason, n) in reasons.as_object().expect("reasons") {
+                *r.entry(reason.clone()).or_default() += n.as_u64().expect("count");
+            }
+        }
+    }
+    all
+}
+
+fn equivalence(condition: Condition, hostile_domain: Option<u16>) {
     let bins = bin_dir();
     for b in [
         "eslas_sim",
@@ -74,10 +122,28 @@ fn equivalence(condition: Condition) {
         );
     }
     let out = std::env::temp_dir().join(format!(
-        "eslas_equivalence_{}_{}",
+        "eslas_equivalence_{}{}_{}",
         condition.name(),
+        if hostile_domain.is_some() {
+            "_hostile"
+        } else {
+            ""
+        },
         std::process::id()
     ));
+    let domain = match (hostile_domain, condition) {
+        (Some(d), _) => d.to_string(),
+        (None, Condition::Manual) => "12".to_string(),
+        (None, _) => "11".to_string(),
+    };
+    let peer = hostile_domain.map(|d| {
+        Command::new(python())
+            .arg(root().join("nodes/experiment/tests/python/chaos_peer.py"))
+            .args(["--domain", &d.to_string(), "--after", "30"])
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("start chaos_peer.py (python with cyclonedds: launch_scripts/setup_venv.sh)")
+    });
     let _ = std::fs::remove_dir_all(&out);
     let mut child = Command::new("bash")
         .arg(root().join("launch_scripts/ctf.sh"))
@@ -95,14 +161,7 @@ fn equivalence(condition: Condition) {
         .args(["--set", &format!("episode_timeout_s:={TIMEOUT_S}")])
         // Its own DDS domain: the tests of this file run in parallel, and under the test
         // runner they share one network namespace.
-        .env(
-            "ROS_DOMAIN_ID",
-            if condition == Condition::Manual {
-                "12"
-            } else {
-                "11"
-            },
-        )
+        .env("ROS_DOMAIN_ID", &domain)
         .stdin(Stdio::null())
         .spawn()
         .expect("start ctf.sh");
@@ -119,7 +178,6 @@ fn equivalence(condition: Condition) {
     };
     assert!(status.success(), "ctf.sh failed: {status}");
     let dds = push_times_from_csv(&out.join("pushes.csv"));
-
     let mut cfg = load_layer_configs(&root().join("config/ctf.yaml")).expect("config/ctf.yaml");
     cfg.world.episode_timeout_s = TIMEOUT_S;
     let params = ExperimentParams {
@@ -172,5 +230,54 @@ fn equivalence(condition: Condition) {
         dds_digest, digest,
         "motor efforts over DDS differ from the in-process run"
     );
+    if let Some(peer) = peer {
+        let got = peer.wait_with_output().expect("chaos_peer.py");
+        assert!(got.status.success(), "chaos_peer.py failed: {}", got.status);
+        let report: serde_json::Value =
+            serde_json::from_slice(&got.stdout).expect("chaos_peer.py's JSON");
+        let drops = read_drops(&out.join("logs"));
+        // The figures: what the peer sent and what each node dropped and counted.
+        eprintln!("hostile peer: {report}");
+        for (node, topics) in &drops {
+            eprintln!("  {node}: {topics:?}");
+        }
+        let count = |topic: &str, reason: &str| -> u64 {
+            drops
+                .values()
+                .filter_map(|t| t.get(topic))
+                .filter_map(|r| r.get(reason))
+                .sum()
+        };
+        for topic in [
+            "perception",
+            "motivation",
+            "strategy_state",
+            "skill_command",
+            "skill_status",
+            "motor_effort",
+            "episode_event",
+        ] {
+            // Each subscriber counts what reached it; a reader's DDS history (keep-last 16)
+            // may lose some of a flood before the node sees them.
+            let malformed = count(topic, "invalid") + count(topic, "undecodable");
+            assert!(
+                malformed >= 2,
+                "{topic}: the malformed samples not counted: {drops:?}"
+            );
+            let ignored = ["future_tick", "foreign_writer", "stale", "duplicate"]
+                .iter()
+                .map(|r| count(topic, r))
+                .sum::<u64>();
+            assert!(
+                ignored >= 500,
+                "{topic}: the forged ticks and the flood not counted: {drops:?}"
+            );
+        }
+        assert!(
+            count("clock", "undecodable") >= 1,
+            "a Twist as /clock not counted: {drops:?}"
+        );
+    }
+
     let _ = std::fs::remove_dir_all(&out);
 }

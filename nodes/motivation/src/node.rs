@@ -145,8 +145,8 @@ mod tests {
             .map(|t| {
                 let s = d
                     .receive(&mut node, p(*t), &mut w)
-                    .or_else(|| d.next_ready(&mut node));
-                assert!(d.next_ready(&mut node).is_none());
+                    .or_else(|| d.next_ready(&mut node, &w));
+                assert!(d.next_ready(&mut node, &w).is_none());
                 s.map(|s| s.tick)
             })
             .collect()
@@ -154,10 +154,11 @@ mod tests {
 
     #[test]
     fn lockstep_answers_each_tick_once_in_order() {
-        // A gap (tick 2 lost) still answers tick 3; tick 2 arriving late is stale.
+        // Duplicates and answered ticks are dropped; tick 3 before tick 2 is beyond the
+        // window of one tick (dropped), so tick 2 is still answered when it comes.
         assert_eq!(
             stepped(Pacing::Lockstep, &[0, 1, 1, 0, 3, 2]),
-            [Some(0), Some(1), None, None, Some(3), None]
+            [Some(0), Some(1), None, None, None, Some(2)]
         );
     }
 
@@ -171,7 +172,7 @@ mod tests {
         let mut w = Warnings::new(Logger::stderr("test", LogLevel::Error));
         for tick in 0..20 {
             assert!(d.receive(&mut node, p(tick), &mut w).is_none());
-            let step = d.next_ready(&mut node).unwrap();
+            let step = d.next_ready(&mut node, &w).unwrap();
             assert_eq!(step, p(tick));
             assert_eq!(node.core.process(&step), core.process(&p(tick)));
         }

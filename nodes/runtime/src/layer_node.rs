@@ -46,8 +46,9 @@ use futures::stream::{SelectAll, Stream, StreamExt};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
+use crate::drops::{DropLog, DropReason};
 use crate::log::{LogLevel, Logger};
-use crate::node::{run_node, shutdown_signal, Node, NodeError, Publisher};
+use crate::node::{run_node, shutdown_signal, Node, NodeError, Publisher, WriterId};
 use crate::params::Parameters;
 use crate::qos::Qos;
 use crate::tick::{Insert, TickJoin, TickSet};
@@ -208,11 +209,14 @@ pub trait LayerNode: Sized + 'static {
     }
 }
 
+/// One subscription's messages, each with its writer.
+type InputStream<M> = Pin<Box<dyn Stream<Item = (M, WriterId)>>>;
+
 /// The subscriptions of a layer node, merged into one stream of the layer's input type
 /// (what [`LayerNode::connect`] fills).
 pub struct Inputs<M> {
     pacing: Pacing,
-    streams: SelectAll<Pin<Box<dyn Stream<Item = M>>>>,
+    streams: SelectAll<InputStream<M>>,
 }
 
 impl<M: 'static> Inputs<M> {
@@ -244,8 +248,8 @@ impl<M: 'static> Inputs<M> {
         let sub = node.subscription::<T>(topic, qos)?;
         let fqn = sub.topic().to_string();
         let stream = futures::stream::unfold(sub, move |sub| async move {
-            let msg = sub.recv().await;
-            Some((wrap(msg), sub))
+            let (msg, writer) = sub.recv_from().await;
+            Some(((wrap(msg), writer), sub))
         });
         self.streams.push(Box::pin(stream));
         Ok(fqn)
@@ -264,8 +268,9 @@ impl<M: 'static> Inputs<M> {
         self.subscribe(node, topic, self.pacing.input_qos(), wrap)
     }
 
-    /// The next message of any subscription (`None` when there is none). Cancel-safe.
-    async fn next(&mut self) -> Option<M> {
+    /// The next message of any subscription and its writer (`None` when there is no
+    /// subscription). Cancel-safe.
+    async fn next(&mut self) -> Option<(M, WriterId)> {
         self.streams.next().await
     }
 }
@@ -324,27 +329,72 @@ fn is_power_of_ten(n: u64) -> bool {
 }
 
 /// The DDS-free half of the driver's loop: routing and the lockstep join.
+///
+/// Lockstep input that cannot stall or steer a run (docs/interfaces.md): the join has a
+/// window of one tick (the tick the node answers next; [`TickJoin::window`]), so a
+/// message of a later tick is dropped; each join kind (tick topic) is pinned to the writer
+/// whose message was used in the first answered tick, and messages of any other writer
+/// are dropped from then on. Every drop (future, stale, duplicate, foreign writer,
+/// overflow) is counted per topic and reason ([`Dispatch::drops`]) and logged
+/// rate-limited (the first, then every power of two).
 pub struct Dispatch<L: LayerNode> {
     pacing: Pacing,
     join: TickJoin<L::Input>,
+    /// The writer of each message in the join, by (tick, kind).
+    writers: HashMap<(u64, usize), WriterId>,
+    /// The writer each kind is pinned to, once a tick was answered.
+    pinned: Vec<Option<WriterId>>,
+    drops: DropLog,
 }
 
 impl<L: LayerNode> Dispatch<L> {
-    /// An empty join of [`LayerNode::JOIN_KINDS`] under [`LayerNode::join_rule`].
+    /// An empty join of [`LayerNode::JOIN_KINDS`] under [`LayerNode::join_rule`], with a
+    /// window of one tick.
     pub fn new(pacing: Pacing) -> Self {
         Self {
             pacing,
-            join: TickJoin::with_rule(L::JOIN_KINDS.len(), L::join_rule),
+            join: TickJoin::with_rule(L::JOIN_KINDS.len(), L::join_rule).window(1),
+            writers: HashMap::new(),
+            pinned: vec![None; L::JOIN_KINDS.len()],
+            drops: DropLog::default(),
         }
     }
 
-    /// Routes one message: returns the step due now, if any (free-running). A message for
-    /// the join that is a duplicate or comes after its tick was answered is ignored and
-    /// reported to `warnings`.
+    /// The messages dropped so far, per topic (join kind) and reason.
+    pub fn drops(&self) -> &DropLog {
+        &self.drops
+    }
+
+    /// The writer kind `kind` is pinned to.
+    pub fn pinned(&self, kind: usize) -> Option<WriterId> {
+        self.pinned.get(kind).copied().flatten()
+    }
+
+    fn drop_msg(&mut self, warnings: &Warnings, topic: &str, reason: DropReason, detail: &str) {
+        if let Some(line) = self.drops.record(topic, reason, detail) {
+            warnings.logger.warn(&format!("lockstep: {line}"));
+        }
+    }
+
+    /// [`Dispatch::receive_from`] with an unknown writer (never pinned).
     pub fn receive(
         &mut self,
         layer: &mut L,
         msg: L::Input,
+        warnings: &mut Warnings,
+    ) -> Option<L::Step> {
+        self.receive_from(layer, msg, None, warnings)
+    }
+
+    /// Routes one message of writer `from`: returns the step due now, if any
+    /// (free-running). A message for the join that is a duplicate, comes after its tick
+    /// was answered, is beyond the window or comes from another writer than its topic's
+    /// pinned one is dropped and counted.
+    pub fn receive_from(
+        &mut self,
+        layer: &mut L,
+        msg: L::Input,
+        from: Option<WriterId>,
         warnings: &mut Warnings,
     ) -> Option<L::Step> {
         let (kind, tick, msg) = match layer.route(msg, self.pacing) {
@@ -353,32 +403,72 @@ impl<L: LayerNode> Dispatch<L> {
             Route::Join { kind, tick, msg } => (kind, tick, msg),
         };
         let topic = L::JOIN_KINDS.get(kind).copied().unwrap_or("?");
-        match self.join.insert(kind, tick, msg) {
-            Ok(Insert::Accepted) => {}
-            Ok(Insert::Duplicate) => warnings.report(
-                &format!("duplicate {topic}"),
-                LogLevel::Warn,
-                &format!("lockstep: a second {topic} for tick {tick} ignored (the first is kept)"),
-            ),
-            Ok(Insert::Stale) => warnings.report(
-                &format!("stale {topic}"),
-                LogLevel::Warn,
-                &format!("lockstep: {topic} of tick {tick} ignored: that tick is answered"),
-            ),
-            Err(e) => warnings.report("join", LogLevel::Error, &format!("lockstep: {e}")),
+        if let (Some(w), Some(Some(p))) = (from, self.pinned.get(kind)) {
+            if w != *p {
+                let detail = format!("tick {tick} from writer {w}, not the set's writer {p}");
+                self.drop_msg(warnings, topic, DropReason::ForeignWriter, &detail);
+                return None;
+            }
         }
+        let next = self.join.min_tick();
+        let (reason, detail) = match self.join.insert(kind, tick, msg) {
+            Ok(Insert::Accepted) => {
+                if let Some(w) = from {
+                    self.writers.insert((tick, kind), w);
+                }
+                return None;
+            }
+            Ok(Insert::Duplicate) => (
+                DropReason::Duplicate,
+                format!("a second message for tick {tick} (the first is kept)"),
+            ),
+            Ok(Insert::Stale) => (
+                DropReason::Stale,
+                format!("tick {tick}: that tick is answered (next: {next})"),
+            ),
+            Ok(Insert::Future) => (
+                DropReason::FutureTick,
+                format!("tick {tick} while the next tick to answer is {next}"),
+            ),
+            Ok(Insert::Overflow) => (
+                DropReason::Overflow,
+                format!("tick {tick}: too many ticks buffered"),
+            ),
+            Err(e) => {
+                warnings.report("join", LogLevel::Error, &format!("lockstep: {e}"));
+                return None;
+            }
+        };
+        self.drop_msg(warnings, topic, reason, &detail);
         None
+    }
+
+    /// Pins every kind not pinned yet to the writer of its message in answered tick `tick`.
+    fn pin(&mut self, tick: u64, warnings: &Warnings) {
+        for (kind, pin) in self.pinned.iter_mut().enumerate() {
+            if pin.is_none() {
+                if let Some(w) = self.writers.get(&(tick, kind)) {
+                    *pin = Some(*w);
+                    let topic = L::JOIN_KINDS.get(kind).copied().unwrap_or("?");
+                    warnings.logger.debug(&format!(
+                        "lockstep: {topic} pinned to writer {w} (others are dropped)"
+                    ));
+                }
+            }
+        }
+        self.writers.retain(|(t, _), _| *t > tick);
     }
 
     /// Lockstep: the step of the next complete tick that the layer's gate lets through.
     /// Complete ticks the layer skips are handed out and dropped.
-    pub fn next_ready(&mut self, layer: &mut L) -> Option<L::Step> {
+    pub fn next_ready(&mut self, layer: &mut L, warnings: &Warnings) -> Option<L::Step> {
         loop {
             let (tick, slots) = self.join.peek_ready()?;
             if !layer.gate(tick, slots) {
                 return None;
             }
             let set = self.join.pop_ready()?;
+            self.pin(set.tick, warnings);
             if let Some(step) = layer.assemble(set) {
                 return Some(step);
             }
@@ -396,7 +486,7 @@ impl<L: LayerNode> Dispatch<L> {
         let mut steps = Vec::new();
         for msg in msgs {
             steps.extend(self.receive(layer, msg, warnings));
-            while let Some(step) = self.next_ready(layer) {
+            while let Some(step) = self.next_ready(layer, warnings) {
                 steps.push(step);
             }
         }
@@ -446,16 +536,17 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
             }
             msg = inputs.next() => msg,
         };
-        let Some(msg) = msg else {
+        let Some((msg, writer)) = msg else {
             return Err("no input topic to read".into());
         };
-        if let Some(step) = dispatch.receive(&mut layer, msg, &mut warnings) {
+        if let Some(step) = dispatch.receive_from(&mut layer, msg, Some(writer), &mut warnings) {
             answer(&mut layer, step, node, &publishers, &mut warnings).await;
         }
-        while let Some(step) = dispatch.next_ready(&mut layer) {
+        while let Some(step) = dispatch.next_ready(&mut layer, &warnings) {
             answer(&mut layer, step, node, &publishers, &mut warnings).await;
         }
     }
+    node.merge_drops(dispatch.drops());
     layer.save(node, Save::Shutdown)
 }
 
@@ -583,8 +674,9 @@ mod tests {
             &mut l,
             &mut w,
             vec![
-                In::Value(1, 3), // odd: waits for its extra
+                In::Value(1, 3), // beyond the window of one tick: dropped
                 In::Value(0, 2),
+                In::Value(1, 3), // odd: waits for its extra
                 In::Extra(1, 7),
                 In::Value(1, 3), // tick 1 answered: stale
                 In::Value(2, 4),
@@ -592,7 +684,8 @@ mod tests {
             ],
         );
         assert_eq!(steps, vec![(2, None), (3, Some(7)), (4, None)]);
-        assert_eq!(w.count("stale value"), 2);
+        assert_eq!(d.drops().count("value", DropReason::Stale), 2);
+        assert_eq!(d.drops().count("value", DropReason::FutureTick), 1);
         // a duplicate in a tick still pending
         feed(
             &mut d,
@@ -600,26 +693,43 @@ mod tests {
             &mut w,
             vec![In::Value(3, 5), In::Value(3, 5)],
         );
-        assert_eq!(w.count("duplicate value"), 1);
+        assert_eq!(d.drops().count("value", DropReason::Duplicate), 1);
+        assert_eq!(d.drops().total(), 4);
     }
 
     #[test]
     fn a_closed_gate_holds_complete_ticks_back() {
         let (mut d, mut l, mut w) = (Dispatch::<Toy>::new(Pacing::Lockstep), toy(), warnings());
         l.gate_open = false;
-        assert!(feed(
-            &mut d,
-            &mut l,
-            &mut w,
-            vec![In::Value(0, 2), In::Value(1, 4)]
-        )
-        .is_empty());
+        assert!(feed(&mut d, &mut l, &mut w, vec![In::Value(0, 2)]).is_empty());
         l.gate_open = true;
         assert_eq!(feed(&mut d, &mut l, &mut w, vec![]), vec![]);
         assert_eq!(
-            feed(&mut d, &mut l, &mut w, vec![In::Extra(5, 0)]),
-            vec![(2, None), (4, None)]
+            feed(&mut d, &mut l, &mut w, vec![In::Extra(0, 0)]),
+            vec![(2, Some(0))]
         );
+    }
+
+    #[test]
+    fn each_kind_is_pinned_to_the_writer_of_the_first_answered_tick() {
+        let (mut d, mut l, mut w) = (Dispatch::<Toy>::new(Pacing::Lockstep), toy(), warnings());
+        let (set, other) = (WriterId([1; 16]), WriterId([2; 16]));
+        let mut steps = Vec::new();
+        let mut send = |d: &mut Dispatch<Toy>, msg, from| {
+            steps.extend(d.receive_from(&mut l, msg, Some(from), &mut w));
+            while let Some(s) = d.next_ready(&mut l, &w) {
+                steps.push(s);
+            }
+        };
+        send(&mut d, In::Value(0, 2), set);
+        assert_eq!(d.pinned(0), Some(set));
+        // no extra was used yet
+        assert_eq!(d.pinned(1), None);
+        // another participant's message for the tick the set's writer is about to send
+        send(&mut d, In::Value(1, 99), other);
+        send(&mut d, In::Value(1, 4), set);
+        assert_eq!(d.drops().count("value", DropReason::ForeignWriter), 1);
+        assert_eq!(steps, vec![(2, None), (4, None)]);
     }
 
     #[test]

@@ -38,7 +38,8 @@
 //!   `ROS_LOCALHOST_ONLY`, name resolution with remaps, [`Qos`] profiles on both ends,
 //!   publishers/subscriptions of `eslas_msgs` types, services, sim time, `/rosout`.
 //! - [`shutdown_signal`]: SIGINT / SIGTERM.
-//! - [`TickJoin`]: the lockstep input join (pure, no DDS).
+//! - [`TickJoin`]: the lockstep input join (pure, no DDS), with its window of usable ticks.
+//! - [`drops`]: the counts of dropped messages per topic and reason, logged rate-limited.
 //! - [`layer_node`]: the driver of a layer node (motivation, strategy, AMAF): its loop,
 //!   lockstep join, persistence, configuration policy and shutdown; a layer implements
 //!   [`LayerNode`] and its binary calls [`layer_node::run`].
@@ -52,6 +53,7 @@
 
 pub mod args;
 pub mod config;
+pub mod drops;
 pub mod isolation;
 #[cfg(feature = "dds")]
 pub mod layer_node;
@@ -63,6 +65,7 @@ pub mod node;
 pub mod params;
 #[cfg(feature = "dds")]
 pub mod qos;
+pub mod strict;
 #[doc(hidden)]
 pub mod test_support;
 pub mod tick;
@@ -72,6 +75,7 @@ pub mod yaml;
 
 pub use args::{ArgsError, LogLevel, RosArgs};
 pub use config::{ConfigError, Violation};
+pub use drops::{DropLog, DropReason};
 #[cfg(feature = "dds")]
 pub use layer_node::{LayerNode, Pacing, Route, Save};
 #[cfg(feature = "dds")]
@@ -80,7 +84,7 @@ pub use names::{NameError, NameResolver, Remap};
 #[cfg(feature = "dds")]
 pub use node::{
     run_node, shutdown_signal, DdsEnv, DiscoveryRange, Node, NodeError, Publisher, RequestId,
-    ServiceClient, ServiceServer, Subscription,
+    ServiceClient, ServiceServer, Subscription, WriterId,
 };
 pub use params::{ParamError, ParamValue, Parameters};
 #[cfg(feature = "dds")]

@@ -3,10 +3,12 @@
 //! resolution, QoS, publishers and subscriptions, services, time, logging and shutdown.
 
 use crate::args::RosArgs;
+use crate::drops::{DropLog, DropReason};
 use crate::log::{init_tracing, LogLevel, Logger};
 use crate::names::{NameError, NameResolver};
 use crate::params::{ParamError, ParamRule, Parameters};
 use crate::qos::Qos;
+use crate::strict::Strict;
 use crate::time::{Clock, SimTimeSetter};
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::rosgraph_msgs::Clock as ClockMsg;
@@ -174,35 +176,118 @@ impl<T: Serialize> Publisher<T> {
     }
 }
 
-/// A typed subscription (see [`Node::subscription`]).
-pub struct Subscription<T> {
-    inner: ros2_client::Subscription<T>,
-    topic: String,
+/// The DDS writer a sample came from (its publisher GID), for pinning a lockstep topic to
+/// one writer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct WriterId(pub [u8; 16]);
+
+impl WriterId {
+    /// The GUID prefix: the DDS participant (the node) the writer belongs to.
+    pub fn participant(&self) -> [u8; 12] {
+        let mut p = [0u8; 12];
+        p.copy_from_slice(&self.0[..12]);
+        p
+    }
 }
 
-impl<T: DeserializeOwned + 'static> Subscription<T> {
-    /// The next message. Samples that do not decode are logged (warn) and skipped, so this
-    /// only returns good messages. Cancel-safe (usable in `tokio::select!`).
+impl std::fmt::Display for WriterId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for b in &self.0 {
+            write!(f, "{b:02x}")?;
+        }
+        Ok(())
+    }
+}
+
+/// The drop counts a node and its subscriptions share ([`Node::drop_message`]); a clone
+/// counts into the same log from another task ([`Node::drop_counter`]).
+#[derive(Clone)]
+pub struct Drops {
+    log: Arc<Mutex<DropLog>>,
+    logger: Logger,
+}
+
+impl Drops {
+    /// Counts one drop and logs it rate-limited (the first, then every power of two).
+    pub fn record(&self, topic: &str, reason: DropReason, detail: &str) {
+        let line = match self.log.lock() {
+            Ok(mut g) => g.record(topic, reason, detail),
+            Err(poisoned) => poisoned.into_inner().record(topic, reason, detail),
+        };
+        if let Some(line) = line {
+            self.logger.warn(&line);
+        }
+    }
+
+    fn snapshot(&self) -> DropLog {
+        match self.log.lock() {
+            Ok(g) => g.clone(),
+            Err(poisoned) => poisoned.into_inner().clone(),
+        }
+    }
+}
+
+/// A typed subscription (see [`Node::subscription`]).
+pub struct Subscription<T> {
+    inner: ros2_client::Subscription<Strict<T>>,
+    topic: String,
+    drops: Drops,
+}
+
+impl<T: RosMessage + DeserializeOwned + 'static> Subscription<T> {
+    /// The next message. Samples that do not decode strictly ([`crate::strict`]) or fail
+    /// [`RosMessage::validate`] are dropped and counted ([`Node::drops`]), so this only
+    /// returns good messages. Cancel-safe (usable in `tokio::select!`).
     pub async fn recv(&self) -> T {
+        self.recv_from().await.0
+    }
+
+    /// [`Subscription::recv`] with the writer the message came from.
+    pub async fn recv_from(&self) -> (T, WriterId) {
         loop {
-            match self.inner.async_take().await {
-                Ok((msg, _info)) => return msg,
+            let got = self.inner.async_take().await;
+            if let Some(m) = self.check(got) {
+                return m;
+            }
+            tokio::task::yield_now().await;
+        }
+    }
+
+    fn check(
+        &self,
+        got: Result<(Strict<T>, ros2_client::MessageInfo), impl std::fmt::Display>,
+    ) -> Option<(T, WriterId)> {
+        match got {
+            Ok((Strict(msg), info)) => match msg.validate() {
+                Ok(()) => Some((msg, WriterId(info.publisher_gid().to_bytes16()))),
                 Err(e) => {
-                    tracing::warn!(target: "eslas", "dropping a bad sample on {}: {e}", self.topic);
-                    tokio::task::yield_now().await;
+                    self.drops
+                        .record(&self.topic, DropReason::Invalid, &e.to_string());
+                    None
                 }
+            },
+            Err(e) => {
+                self.drops
+                    .record(&self.topic, DropReason::Undecodable, &e.to_string());
+                None
             }
         }
     }
 
-    /// A message if one is waiting (bad samples are logged and skipped).
+    /// A message if one is waiting (bad samples are dropped and counted as by
+    /// [`Subscription::recv`]).
     pub fn try_recv(&self) -> Option<T> {
         loop {
             match self.inner.take() {
-                Ok(Some((msg, _))) => return Some(msg),
+                Ok(Some(got)) => {
+                    if let Some((m, _)) = self.check(Ok::<_, String>(got)) {
+                        return Some(m);
+                    }
+                }
                 Ok(None) => return None,
                 Err(e) => {
-                    tracing::warn!(target: "eslas", "dropping a bad sample on {}: {e}", self.topic)
+                    self.drops
+                        .record(&self.topic, DropReason::Undecodable, &e.to_string());
                 }
             }
         }
@@ -334,6 +419,9 @@ pub struct Node {
     env: DdsEnv,
     spinner: Option<JoinHandle<()>>,
     clock_task: Option<JoinHandle<()>>,
+    drops: Drops,
+    /// `drops_file`: where the drop counts are written at shutdown (JSON).
+    drops_file: Option<std::path::PathBuf>,
 }
 
 impl Node {
@@ -359,6 +447,7 @@ impl Node {
         init_tracing(level);
         let params = Parameters::resolve(&args.param_rules, &fqn, default_name);
         let use_sim_time = params.get_bool("use_sim_time", false)?;
+        let drops_file = params.get_string("drops_file", "")?;
 
         let participant = env.participant()?;
         let context = ros2_client::Context::from_domain_participant(participant)
@@ -391,8 +480,24 @@ impl Node {
             }
         });
 
-        let (clock, clock_task) = if use_sim_time {
+        let logger_name = fqn.trim_start_matches('/').replace('/', ".");
+        let rosout = if args.rosout.unwrap_or(true) {
+            Some(ros.logging_handle())
+        } else {
+            None
+        };
+        let (clock, clock_setter) = if use_sim_time {
             let (clock, setter) = Clock::sim();
+            (clock, Some(setter))
+        } else {
+            (Clock::wall(), None)
+        };
+        let logger = Logger::new(&logger_name, level, rosout, clock.clone());
+        let drops = Drops {
+            log: Arc::new(Mutex::new(DropLog::default())),
+            logger: logger.clone(),
+        };
+        let clock_task = if let Some(setter) = clock_setter {
             let topic = ros
                 .create_topic(
                     &Name::new("/", "clock").map_err(dds("clock topic"))?,
@@ -401,20 +506,17 @@ impl Node {
                 )
                 .map_err(dds("creating /clock"))?;
             let sub = ros
-                .create_subscription::<ClockMsg>(&topic, Some(Qos::Clock.profile()))
+                .create_subscription::<Strict<ClockMsg>>(&topic, Some(Qos::Clock.profile()))
                 .map_err(dds("subscribing /clock"))?;
-            (clock, Some(rt.spawn(follow_clock(sub, setter))))
-        } else {
-            (Clock::wall(), None)
-        };
-
-        let logger_name = fqn.trim_start_matches('/').replace('/', ".");
-        let rosout = if args.rosout.unwrap_or(true) {
-            Some(ros.logging_handle())
+            let sub = Subscription {
+                inner: sub,
+                topic: "/clock".into(),
+                drops: drops.clone(),
+            };
+            Some(rt.spawn(follow_clock(sub, setter)))
         } else {
             None
         };
-        let logger = Logger::new(&logger_name, level, rosout, clock.clone());
         for miss in crate::params::namespace_misses(&args.param_rules, &fqn) {
             logger.warn(&miss);
         }
@@ -436,6 +538,8 @@ impl Node {
             env,
             spinner: Some(spinner),
             clock_task,
+            drops,
+            drops_file: (!drops_file.is_empty()).then(|| drops_file.into()),
         })
     }
 
@@ -500,9 +604,13 @@ impl Node {
     ) -> Result<Subscription<T>, NodeError> {
         let (fqn, t) = self.topic(topic, MessageTypeName::new(T::PACKAGE, T::NAME), &qos)?;
         let inner = self
-            .with_ros(|n| n.create_subscription::<T>(&t, Some(qos.profile())))?
+            .with_ros(|n| n.create_subscription::<Strict<T>>(&t, Some(qos.reader_profile())))?
             .map_err(|e| NodeError::Dds(format!("creating subscription on {fqn}: {e}")))?;
-        Ok(Subscription { inner, topic: fqn })
+        Ok(Subscription {
+            inner,
+            topic: fqn,
+            drops: self.drops.clone(),
+        })
     }
 
     /// The resolved service name `name`: its fully qualified form and its ros2-client
@@ -660,6 +768,48 @@ impl Node {
         self.logger.debug(msg);
     }
 
+    /// Counts a message the node drops on `topic` for `reason` and logs it rate-limited
+    /// (the first, then the 2nd, 4th, 8th, ...: [`DropLog::record`]).
+    pub fn drop_message(&self, topic: &str, reason: DropReason, detail: &str) {
+        self.drops.record(topic, reason, detail);
+    }
+
+    /// A handle that counts into the node's drops from another task.
+    pub fn drop_counter(&self) -> Drops {
+        self.drops.clone()
+    }
+
+    /// Adds the counts of `other` (e.g. a lockstep join's drops) to the node's.
+    pub fn merge_drops(&self, other: &DropLog) {
+        match self.drops.log.lock() {
+            Ok(mut g) => g.merge(other),
+            Err(poisoned) => poisoned.into_inner().merge(other),
+        }
+    }
+
+    /// The messages dropped so far, per topic and reason (by the subscriptions, which drop
+    /// undecodable and invalid samples, and by [`Node::drop_message`]).
+    pub fn drops(&self) -> DropLog {
+        self.drops.snapshot()
+    }
+
+    /// Logs the drop counts (warn if any, else info) and writes them to `drops_file` if
+    /// set; [`Node::shutdown`] calls it.
+    pub fn report_drops(&self) {
+        let d = self.drops();
+        let line = format!("dropped messages: {}", d.summary());
+        if d.total() > 0 {
+            self.warn(&line);
+        } else {
+            self.info(&line);
+        }
+        if let Some(f) = &self.drops_file {
+            if let Err(e) = std::fs::write(f, d.to_json(&self.fqn())) {
+                self.error(&format!("cannot write {}: {e}", f.display()));
+            }
+        }
+    }
+
     /// Logs a warning for every parameter that was set but never read (call after reading
     /// the configuration: it catches typos in parameter files).
     pub fn warn_unused_params(&self) {
@@ -692,6 +842,7 @@ impl Node {
     /// The DDS stack's teardown errors (harmless "Cannot remove Writer/Reader") are
     /// silenced first ([`crate::log::quiet_dds_teardown`]) unless `RUST_LOG` is set.
     pub async fn shutdown(mut self) {
+        self.report_drops();
         crate::log::quiet_dds_teardown();
         let _ = self.with_ros(|n| n.stop_spinner());
         if let Some(s) = self.spinner.take() {
@@ -710,15 +861,10 @@ impl Drop for Node {
     }
 }
 
-async fn follow_clock(sub: ros2_client::Subscription<ClockMsg>, setter: SimTimeSetter) {
+async fn follow_clock(sub: Subscription<ClockMsg>, setter: SimTimeSetter) {
     loop {
-        match sub.async_take().await {
-            Ok((msg, _)) => setter.set(msg.clock),
-            Err(e) => {
-                tracing::warn!(target: "eslas", "bad /clock sample: {e}");
-                tokio::task::yield_now().await;
-            }
-        }
+        let msg = sub.recv().await;
+        setter.set(msg.clock);
     }
 }
 

@@ -9,6 +9,13 @@ use std::time::Duration;
 /// Depth of the [`Qos::Lockstep`] history (reader and writer).
 pub const LOCKSTEP_DEPTH: usize = 16;
 
+/// History depth of a lockstep *reader* ([`Qos::reader_profile`]): a reader's keep-last
+/// history is shared by every writer of its topic, so a flood of another participant's
+/// samples could push the set's own sample of a tick out before the node takes it (the
+/// run would stall; no sample is ever resent). 16384 samples absorb a flood that large
+/// between two takes; the writers keep [`LOCKSTEP_DEPTH`].
+pub const LOCKSTEP_READER_DEPTH: usize = 16_384;
+
 /// A QoS profile by name.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Qos {
@@ -59,6 +66,18 @@ impl Qos {
                     depth: LOCKSTEP_DEPTH,
                 }),
             Qos::Custom(p) => p.clone(),
+        }
+    }
+
+    /// The profile of a reader: [`Qos::profile`], except that a lockstep reader keeps
+    /// [`LOCKSTEP_READER_DEPTH`] samples (history is not part of QoS matching, so peers
+    /// see the same profile).
+    pub fn reader_profile(&self) -> QosProfile {
+        match self {
+            Qos::Lockstep => self.profile().history(History::KeepLast {
+                depth: LOCKSTEP_READER_DEPTH,
+            }),
+            _ => self.profile(),
         }
     }
 

@@ -42,6 +42,12 @@ pub enum Insert {
     Duplicate,
     /// Its tick was already handed out (or skipped, or is before the start tick): ignored.
     Stale,
+    /// Its tick is at or beyond `min_tick + window` ([`TickJoin::window`]): not a tick the
+    /// node can use next, ignored (a forged or corrupt tick cannot stall the join).
+    Future,
+    /// More than `max_pending` ticks would be buffered: the message's tick is the newest
+    /// and was not kept (the ticks the node needs first stay).
+    Overflow,
 }
 
 /// Counters, for logs.
@@ -57,6 +63,8 @@ pub struct TickJoinStats {
     pub skipped_ticks: u64,
     /// Ticks dropped because more than `max_pending` ticks were buffered.
     pub overflow_ticks: u64,
+    /// Messages ignored because their tick was beyond the window.
+    pub future: u64,
 }
 
 /// The complete input set of one tick.
@@ -87,13 +95,19 @@ type Rule<M> = Box<dyn Fn(u64, &[Option<M>]) -> bool + Send>;
 /// * Messages for ticks already handed out are [`Insert::Stale`]; a second message of the
 ///   same kind for a tick is [`Insert::Duplicate`] (the first is kept).
 /// * Early ticks are buffered, at most `max_pending` of them (default 1024; beyond that the
-///   lowest is dropped).
+///   newest is dropped, [`Insert::Overflow`], so a flood of forged future ticks never
+///   pushes out the tick the node needs).
+/// * With a window of `n` ticks ([`TickJoin::window`]) only ticks in
+///   `[min_tick, min_tick + n)` are accepted; later ones are [`Insert::Future`]. In
+///   lockstep every input of a node belongs to the tick it answers next, so the node
+///   layers use a window of 1.
 pub struct TickJoin<M> {
     kinds: usize,
     rule: Rule<M>,
     pending: BTreeMap<u64, Vec<Option<M>>>,
     min_tick: u64,
     max_pending: usize,
+    window: Option<u64>,
     stats: TickJoinStats,
 }
 
@@ -129,8 +143,16 @@ impl<M> TickJoin<M> {
             pending: BTreeMap::new(),
             min_tick: 0,
             max_pending: 1024,
+            window: None,
             stats: TickJoinStats::default(),
         }
+    }
+
+    /// Only ticks in `[min_tick, min_tick + n)` (n >= 1) are accepted; the rest are
+    /// [`Insert::Future`]. Default: no window (any later tick is buffered).
+    pub fn window(mut self, n: u64) -> Self {
+        self.window = Some(n.max(1));
+        self
     }
 
     /// Ticks below `first_tick` are stale from the start.
@@ -158,6 +180,20 @@ impl<M> TickJoin<M> {
             self.stats.stale += 1;
             return Ok(Insert::Stale);
         }
+        if self.window.is_some_and(|w| tick - self.min_tick >= w) {
+            self.stats.future += 1;
+            return Ok(Insert::Future);
+        }
+        if !self.pending.contains_key(&tick)
+            && self.pending.len() >= self.max_pending
+            && self
+                .pending
+                .last_key_value()
+                .is_some_and(|(t, _)| *t < tick)
+        {
+            self.stats.overflow_ticks += 1;
+            return Ok(Insert::Overflow);
+        }
         let kinds = self.kinds;
         let slots = self
             .pending
@@ -170,7 +206,7 @@ impl<M> TickJoin<M> {
         slots[kind] = Some(msg);
         self.stats.accepted += 1;
         while self.pending.len() > self.max_pending {
-            self.pending.pop_first();
+            self.pending.pop_last();
             self.stats.overflow_ticks += 1;
         }
         Ok(Insert::Accepted)
@@ -319,16 +355,45 @@ mod tests {
             Err(TickJoinError::UnknownKind { kind: 1, kinds: 1 })
         );
         let mut two = TickJoin::<In>::all(2).max_pending(2);
-        for t in 0..3 {
+        for t in 0..2 {
             two.insert(0, t, In::P(t)).unwrap();
         }
-        assert_eq!(two.pending_ticks(), vec![1, 2]);
+        assert_eq!(two.insert(0, 2, In::P(2)).unwrap(), Insert::Overflow);
+        assert_eq!(two.pending_ticks(), vec![0, 1]); // the newest is dropped
         assert_eq!(two.stats().overflow_ticks, 1);
         two.reset(7);
         assert!(two.pending_ticks().is_empty());
         assert_eq!(two.insert(0, 6, In::P(6)).unwrap(), Insert::Stale);
         j.insert(0, 10, In::P(10)).unwrap();
         assert_eq!(j.pop_ready().unwrap().tick, 10);
+    }
+
+    #[test]
+    fn a_window_accepts_only_the_ticks_usable_next() {
+        let mut j = TickJoin::all(2).window(1);
+        // a forged far-future tick (twelve 'x' read as a tick) and the next tick: ignored
+        assert_eq!(
+            j.insert(0, 8_680_820_740_569_200_760, In::P(0)).unwrap(),
+            Insert::Future
+        );
+        assert_eq!(j.insert(0, 1, In::P(1)).unwrap(), Insert::Future);
+        assert_eq!(j.insert(0, u64::MAX, In::P(1)).unwrap(), Insert::Future);
+        j.insert(0, 0, In::P(0)).unwrap();
+        j.insert(1, 0, In::M(0)).unwrap();
+        assert_eq!(j.pop_ready().unwrap().tick, 0);
+        // the window moved on with the answer
+        assert_eq!(j.insert(0, 1, In::P(1)).unwrap(), Insert::Accepted);
+        assert_eq!(j.insert(0, 2, In::P(2)).unwrap(), Insert::Future);
+        assert_eq!(j.stats().future, 4);
+        // a flood of 1,100 distinct future ticks cannot push the real one out
+        let mut w = TickJoin::all(2).window(2000).max_pending(1024);
+        w.insert(0, 0, In::P(0)).unwrap();
+        let overflow = (1..=1100)
+            .filter(|t| w.insert(0, *t, In::P(*t)).unwrap() == Insert::Overflow)
+            .count();
+        assert_eq!(overflow, 77);
+        w.insert(1, 0, In::M(0)).unwrap();
+        assert_eq!(w.pop_ready().unwrap().tick, 0);
     }
 
     #[test]

@@ -191,7 +191,7 @@ impl LayerNode for StrategyNode {
                 join(MOTIVATION, m.tick, StrategyIn::Motivation(m))
             }
             (StrategyIn::Status(s), Pacing::Lockstep) => {
-                join(STATUS, s.tick + 1, StrategyIn::Status(s))
+                join(STATUS, s.tick.saturating_add(1), StrategyIn::Status(s))
             }
             (StrategyIn::Motivation(m), Pacing::FreeRunning) => {
                 self.motivation = Some(m);

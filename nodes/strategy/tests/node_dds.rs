@@ -200,7 +200,7 @@ fn catalog() -> SkillCatalog {
     }
 }
 
-async fn next<T: serde::de::DeserializeOwned + 'static>(
+async fn next<T: eslas_msgs::RosMessage + serde::de::DeserializeOwned + 'static>(
     sub: &Subscription<T>,
     timeout: Duration,
 ) -> Option<T> {

@@ -27,8 +27,8 @@ use eslas_msgs::std_srvs::{EmptyRequest, EmptyResponse};
 use eslas_msgs::tf2_msgs::TFMessage;
 use eslas_msgs::{EpisodeEvent, MotorEffort, Perception};
 use eslas_runtime::{
-    ros_error, ros_info, ros_warn, shutdown_signal, ConfigError, Node, NodeError, Publisher, Qos,
-    RosArgs,
+    ros_error, ros_info, ros_warn, shutdown_signal, ConfigError, DropReason, Node, NodeError,
+    Publisher, Qos, RosArgs, WriterId,
 };
 use eslas_sim::ros_out::{self, Command, CommandMux, LockstepStats, LockstepSummary};
 use eslas_sim::{effort_to_speeds, SimNodeConfig, World, WorldConfig};
@@ -257,6 +257,7 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
     let mut stats_logged_at = Instant::now();
     let mut stats_logged_len = 0usize;
     let mut effort_at: Option<Instant> = None;
+    let mut effort_writer: Option<WriterId> = None;
 
     let mut stop = std::pin::pin!(shutdown_signal());
     let mut pending_reset = false;
@@ -290,15 +291,21 @@ async fn run(node: &Node, s: Settings) -> Result<(), String> {
                 }
                 step = None;
             }
-            e = effort_sub.recv() => {
+            (e, writer) = effort_sub.recv_from() => {
                 if s.node.lockstep {
-                    if e.tick == world.tick() {
+                    // docs/interfaces.md: only the effort of the current tick is usable, and
+                    // only from the writer whose effort was used first (AMAF's).
+                    let topic = effort_sub.topic();
+                    if effort_writer.is_some_and(|w| w != writer) {
+                        node.drop_message(topic, DropReason::ForeignWriter, &format!("tick {} from writer {writer}, not the set's AMAF", e.tick));
+                        step = None;
+                    } else if e.tick == world.tick() {
+                        effort_writer = Some(writer);
                         effort_at = Some(Instant::now());
                         step = Some(Some(Command::Effort(e.effort)));
                     } else {
-                        if e.tick > world.tick() {
-                            ros_warn!(node, "motor_effort for tick {} while at tick {}: ignored", e.tick, world.tick());
-                        }
+                        let reason = if e.tick > world.tick() { DropReason::FutureTick } else { DropReason::Stale };
+                        node.drop_message(topic, reason, &format!("tick {} while at tick {}", e.tick, world.tick()));
                         step = None;
                     }
                 } else {

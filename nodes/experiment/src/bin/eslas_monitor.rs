@@ -9,7 +9,10 @@
 //! bookkeeping reads, so the node set's DDS traffic and this node's CPU are smaller),
 //! `condition` (string, "learning"),
 //! `seed` (int, 0: the experiment seed, written into the results),
-//! `sample_period_s` (float, 50).
+//! `sample_period_s` (float, 50), `lockstep` (bool, false), `stall_timeout_s` (float, 8;
+//! 0 = never): in lockstep, when no tick topic advances for this many wall seconds the
+//! monitor (30 s at the least before the first perception) names the node the set waits for (logged, and written to `out_dir/stalled`),
+//! writes the results it has and exits 1, so `ctf.sh` stops the set.
 
 use eslas_experiment::pipeline::PushBook;
 use eslas_experiment::plots;
@@ -23,7 +26,7 @@ use eslas_msgs::{
     EpisodeEvent, Motivation, MotorEffort, Perception, RosMessage, SkillCatalog, SkillCommand,
     SkillStatus, StrategyState,
 };
-use eslas_runtime::{ros_error, ros_info, shutdown_signal, Node, Qos};
+use eslas_runtime::{ros_error, ros_info, shutdown_signal, DropReason, Node, Qos, WriterId};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use std::collections::VecDeque;
@@ -40,7 +43,45 @@ enum Tracked {
     Event(EpisodeEvent),
     Effort(MotorEffort),
     Clock(Clock),
+    Perception(u64),
     Other,
+}
+
+/// The latest tick each node of the set answered, to tell which one stopped answering.
+#[derive(Debug, Default)]
+struct Progress {
+    perception: Option<u64>,
+    motivation: u64,
+    strategy: u64,
+    effort: u64,
+}
+
+impl Progress {
+    /// The node a lockstep set waits for: the first in the tick's chain (motivation,
+    /// strategy, AMAF) that has not answered the sim's latest perception, else the sim.
+    fn waiting_for(&self) -> (&'static str, String) {
+        let Some(k) = self.perception else {
+            return ("eslas_sim", "no perception yet".into());
+        };
+        let behind = |node: &'static str, t: u64| {
+            (
+                node,
+                format!("it answered tick {t}, the sim is at tick {k}"),
+            )
+        };
+        if self.motivation < k {
+            behind("eslas_motivation", self.motivation)
+        } else if self.strategy < k {
+            behind("eslas_strategy", self.strategy)
+        } else if self.effort < k {
+            behind("eslas_amaf", self.effort)
+        } else {
+            (
+                "eslas_sim",
+                format!("every layer answered tick {k}, no perception {} yet", k + 1),
+            )
+        }
+    }
 }
 
 /// One received message, encoded for the recording (`data` empty when not recording).
@@ -50,6 +91,28 @@ struct Received {
     schema: Arc<String>,
     data: Vec<u8>,
     tracked: Tracked,
+}
+
+/// How a tick topic's samples are pinned to the node set's writer.
+#[derive(Clone)]
+enum Pin {
+    /// Not pinned (not a tick topic).
+    No,
+    /// To its first writer; `Some(shared)` also makes that writer's participant the sim's.
+    First(Option<SimParticipant>),
+    /// To a writer of the sim's participant (`episode_event`: its first sample may come
+    /// long after the run started, so "the first writer" could be anyone's).
+    Sim(SimParticipant),
+}
+
+/// The DDS participant of the simulator, from its first perception.
+type SimParticipant = Arc<std::sync::Mutex<Option<[u8; 12]>>>;
+
+fn sim_participant(p: &SimParticipant) -> Option<[u8; 12]> {
+    match p.lock() {
+        Ok(g) => *g,
+        Err(poisoned) => *poisoned.into_inner(),
+    }
 }
 
 fn subscribe<T>(
@@ -63,15 +126,68 @@ fn subscribe<T>(
 where
     T: RosMessage + Serialize + DeserializeOwned + Send + Sync + 'static,
 {
+    let pin = if qos == Qos::Lockstep {
+        Pin::First(None)
+    } else {
+        Pin::No
+    };
+    subscribe_pinned(node, topic, qos, pin, tx, track, record)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn subscribe_pinned<T>(
+    node: &Node,
+    topic: &str,
+    qos: Qos,
+    pin: Pin,
+    tx: mpsc::UnboundedSender<Received>,
+    track: fn(&T) -> Tracked,
+    record: bool,
+) -> Result<(), String>
+where
+    T: RosMessage + Serialize + DeserializeOwned + Send + Sync + 'static,
+{
     let sub = node
         .subscription::<T>(topic, qos)
         .map_err(|e| e.to_string())?;
     let name = Arc::new(node.resolve(topic).map_err(|e| e.to_string())?);
     let type_name = Arc::new(T::ros_type_name());
     let schema = Arc::new(T::ros2msg_schema().map_err(|e| e.to_string())?);
+    // A tick topic is pinned to its first writer (the node set's): another participant's
+    // samples neither count as pushes nor enter the recording (docs/interfaces.md).
+    let drops = node.drop_counter();
     tokio::spawn(async move {
+        let mut writer: Option<WriterId> = None;
         loop {
-            let msg = sub.recv().await;
+            let (msg, from) = sub.recv_from().await;
+            let foreign = match &pin {
+                Pin::No => None,
+                Pin::First(shared) => match writer {
+                    Some(w) if w != from => Some(format!("not the set's writer {w}")),
+                    Some(_) => None,
+                    None => {
+                        writer = Some(from);
+                        if let Some(sim) = shared {
+                            if let Ok(mut g) = sim.lock() {
+                                *g = Some(from.participant());
+                            }
+                        }
+                        None
+                    }
+                },
+                Pin::Sim(sim) => match sim_participant(sim) {
+                    Some(p) if p == from.participant() => None,
+                    _ => Some("not of the simulator's participant".to_string()),
+                },
+            };
+            if let Some(why) = foreign {
+                drops.record(
+                    &name,
+                    DropReason::ForeignWriter,
+                    &format!("from writer {from}, {why}"),
+                );
+                continue;
+            }
             let data = if record {
                 match cdr_bytes(&msg) {
                     Ok(d) => d,
@@ -170,10 +286,12 @@ async fn run(node: &Node) -> Result<(), String> {
         |m| Tracked::Effort(m.clone()),
         record,
     )?;
-    subscribe::<EpisodeEvent>(
+    let sim: SimParticipant = Arc::default();
+    subscribe_pinned::<EpisodeEvent>(
         node,
         "episode_event",
         Qos::Lockstep,
+        Pin::Sim(sim.clone()),
         tx.clone(),
         |m| Tracked::Event(m.clone()),
         record,
@@ -186,9 +304,17 @@ async fn run(node: &Node) -> Result<(), String> {
         |m| Tracked::Clock(*m),
         record,
     )?;
+    subscribe_pinned::<Perception>(
+        node,
+        "perception",
+        Qos::Lockstep,
+        Pin::First(Some(sim)),
+        tx.clone(),
+        |m| Tracked::Perception(m.tick),
+        record,
+    )?;
     // ... and the rest of the node set's topics, for the recording only
     if record {
-        subscribe::<Perception>(node, "perception", Qos::Lockstep, tx.clone(), other, record)?;
         subscribe::<SkillCommand>(
             node,
             "skill_command",
@@ -250,20 +376,64 @@ async fn run(node: &Node) -> Result<(), String> {
                 }
             }
         };
+    let lockstep = p.get_bool("lockstep", false).map_err(|e| e.to_string())?;
+    let stall_timeout_s = p
+        .get_finite_f64("stall_timeout_s", 8.0)
+        .map_err(|e| e.to_string())?;
+    let mut progress = Progress::default();
+    let mut progressed_at = Instant::now();
+    let mut watch = tokio::time::interval(std::time::Duration::from_millis(250));
+    let mut stalled: Option<String> = None;
     let mut stop = std::pin::pin!(shutdown_signal());
     ros_info!(node, "recording to {} ({} pushes)", out.display(), pushes);
     loop {
         let r = tokio::select! {
             sig = &mut stop => { ros_info!(node, "{sig}: writing results"); break; }
             r = rx.recv() => match r { Some(r) => r, None => break },
+            _ = watch.tick(), if lockstep && stall_timeout_s > 0.0 => {
+                let quiet_s = progressed_at.elapsed().as_secs_f64();
+                // Start-up (discovery, restoring knowledge) may take longer than a tick.
+                let limit_s = if progress.perception.is_some() {
+                    stall_timeout_s
+                } else {
+                    stall_timeout_s.max(30.0)
+                };
+                if quiet_s > limit_s {
+                    let (who, why) = progress.waiting_for();
+                    let text = format!(
+                        "no tick progress for {quiet_s:.1} s: the set waits for {who} ({why}); stopping"
+                    );
+                    ros_error!(node, "{text}");
+                    let file = out.join("stalled");
+                    if let Err(e) = std::fs::write(&file, format!("{who}\n{text}\n")) {
+                        ros_error!(node, "{}: {e}", file.display());
+                    }
+                    stalled = Some(text);
+                    break;
+                }
+                continue;
+            }
         };
+        let before = (
+            progress.perception,
+            progress.motivation,
+            progress.strategy,
+            progress.effort,
+        );
         match &r.tracked {
+            Tracked::Perception(t) => {
+                progress.perception = Some(progress.perception.map_or(*t, |p| p.max(*t)));
+            }
             Tracked::Clock(c) => {
                 sim_s = c.clock.as_secs_f64();
                 first_sim.get_or_insert((sim_s, Instant::now()));
             }
-            Tracked::Strategy(s) => stats = (s.regions, s.experience),
+            Tracked::Strategy(s) => {
+                progress.strategy = progress.strategy.max(s.tick);
+                stats = (s.regions, s.experience)
+            }
             Tracked::Motivation(m) => {
+                progress.motivation = progress.motivation.max(m.tick);
                 let now_s = m.stamp.as_secs_f64();
                 if let Some(prev) = last_mot_s {
                     if now_s > prev {
@@ -288,12 +458,25 @@ async fn run(node: &Node) -> Result<(), String> {
                     ev.stamp.as_secs_f64()
                 );
             }
-            Tracked::Effort(e) => match digest_until {
-                Some(t) if e.tick < t => digest.push(e.tick, &e.effort),
-                Some(_) => {}
-                None => pending.push_back((e.tick, e.effort.clone())),
-            },
+            Tracked::Effort(e) => {
+                progress.effort = progress.effort.max(e.tick);
+                match digest_until {
+                    Some(t) if e.tick < t => digest.push(e.tick, &e.effort),
+                    Some(_) => {}
+                    None => pending.push_back((e.tick, e.effort.clone())),
+                }
+            }
             Tracked::Other => {}
+        }
+        if before
+            != (
+                progress.perception,
+                progress.motivation,
+                progress.strategy,
+                progress.effort,
+            )
+        {
+            progressed_at = Instant::now();
         }
         if let Some(m) = mcap.as_mut() {
             let t = (sim_s * 1e9) as u64;
@@ -367,7 +550,10 @@ async fn run(node: &Node) -> Result<(), String> {
         s.wall_s,
         out.display()
     );
-    Ok(())
+    match stalled {
+        Some(text) => Err(text),
+        None => Ok(()),
+    }
 }
 
 #[tokio::main(flavor = "current_thread")]
