@@ -26,6 +26,8 @@ eslas_sim:
     max_turn_rate_radps: 1.5707963267948966   # rotation speed at effort 100 %, rad/s (90 deg/s)
     max_accel_mps2: 0.5          # tangent acceleration bound, m/s^2
     max_turn_accel_radps2: 1.5707963267948966 # rotational acceleration bound, rad/s^2
+    wheel_gain_left: 1.0         # differential drive: fraction of its commanded speed each wheel
+    wheel_gain_right: 1.0        # turns, [0, 2], 1.0 nominal (a motor fault; track = robot_width_m)
     robot_start_x_m: -1.5        # robot start pose, m, m, rad
     robot_start_y_m: -1.5
     robot_start_yaw_rad: 0.0

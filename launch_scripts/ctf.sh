@@ -22,7 +22,7 @@
 #                 which are never overwritten
 #   --fresh       learn from scratch in an existing --out: its state/ is deleted first
 #   --stall-timeout S  lockstep: stop the set when no tick progresses for S wall seconds
-#                 (default 8; 0 = never)
+#                 (default 6; 0 = never)
 #   --no-record   no MCAP recording
 #   --set K:=V    one more ROS 2 parameter for every node (repeatable), e.g.
 #                 --set episode_timeout_s:=120
@@ -37,7 +37,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
-pushes=30 seed=1 realtime=0 isolated=0 manual=0 record=true out="" build=1 bin="" fresh=0 stall=8
+pushes=30 seed=1 realtime=0 isolated=0 manual=0 record=true out="" build=1 bin="" fresh=0 stall=6
 extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -115,9 +115,15 @@ echo "ctf.sh: $condition, $pushes pushes, seed $seed, $([ "$lockstep" = true ] &
 pids=() names=()
 stop_all() {
   # SIGTERM: background children of a script ignore SIGINT (POSIX), and every node
-  # shuts down cleanly on SIGTERM.
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-  for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+  # shuts down cleanly on SIGTERM (SIGCONT first: a stopped node cannot take it). A node
+  # that has not exited 3 s later (hung) is killed.
+  for p in "${pids[@]}"; do kill -CONT "$p" 2>/dev/null || true; kill -TERM "$p" 2>/dev/null || true; done
+  local end=$((SECONDS + 3))
+  for p in "${pids[@]}"; do
+    while kill -0 "$p" 2>/dev/null && [ "$SECONDS" -lt "$end" ]; do sleep 0.1; done
+    kill -0 "$p" 2>/dev/null && { echo "ctf.sh: pid $p did not stop on SIGTERM: killed" >&2; kill -KILL "$p" 2>/dev/null || true; }
+    wait "$p" 2>/dev/null || true
+  done
 }
 monitor=""
 stop_monitor() {

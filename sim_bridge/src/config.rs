@@ -73,6 +73,13 @@ pub struct WorldConfig {
     pub max_accel_mps2: f64,
     /// Rotational acceleration bound, rad/s^2, > 0.
     pub max_turn_accel_radps2: f64,
+    /// Gain of the left wheel of the differential drive, in [0, 2] (1.0 nominal): the
+    /// left wheel turns at this fraction of its commanded speed (a motor fault; the
+    /// wheel track is `robot_width_m`). With both gains 1.0 the drive is exactly the
+    /// commanded (v, w).
+    pub wheel_gain_left: f64,
+    /// Gain of the right wheel, in [0, 2] (1.0 nominal); see `wheel_gain_left`.
+    pub wheel_gain_right: f64,
     /// Robot start x, metres (the robot must lie inside the arena).
     pub robot_start_x_m: f64,
     /// Robot start y, metres (the robot must lie inside the arena).
@@ -146,6 +153,8 @@ impl Default for WorldConfig {
             max_turn_rate_radps: std::f64::consts::FRAC_PI_2,
             max_accel_mps2: 0.5,
             max_turn_accel_radps2: std::f64::consts::FRAC_PI_2,
+            wheel_gain_left: 1.0,
+            wheel_gain_right: 1.0,
             robot_start_x_m: -1.5,
             robot_start_y_m: -1.5,
             robot_start_yaw_rad: 0.0,
@@ -227,6 +236,14 @@ impl WorldConfig {
         for (name, v) in positive {
             if !v.is_finite() || v <= 0.0 {
                 return Err(Violation::new(name, v, "a finite double > 0"));
+            }
+        }
+        for (name, v) in [
+            ("wheel_gain_left", self.wheel_gain_left),
+            ("wheel_gain_right", self.wheel_gain_right),
+        ] {
+            if !(0.0..=2.0).contains(&v) {
+                return Err(Violation::new(name, v, "a double in [0, 2] (1.0 nominal)"));
             }
         }
         if let Some(v) = self.puck_fence_inset_m {

@@ -198,6 +198,10 @@ pub enum WorldError {
         .0.allowed
     )]
     Config(Violation),
+    /// A parameter cannot be changed during a run, or its new value is invalid
+    /// ([`World::change`]).
+    #[error("world change: {0}")]
+    Change(String),
 }
 
 /// Checks an effort vector and converts it to target speeds (m/s, rad/s) with the given
@@ -693,8 +697,14 @@ impl World {
         self.cmd_v_mps += (target_v - self.cmd_v_mps).clamp(-dv, dv);
         self.cmd_w_radps += (target_w - self.cmd_w_radps).clamp(-dw, dw);
         let before = self.robot_pose();
-        let v = self.cmd_v_mps as f32;
-        let w = self.cmd_w_radps as f32;
+        let (v, w) = wheel_gains(
+            self.cmd_v_mps,
+            self.cmd_w_radps,
+            self.config.wheel_gain_left,
+            self.config.wheel_gain_right,
+            self.config.robot_width_m,
+        );
+        let (v, w) = (v as f32, w as f32);
         for _ in 0..self.config.physics_substeps {
             let body = &mut self.physics.bodies[self.robot];
             let rot = *body.rotation();
@@ -734,6 +744,27 @@ impl World {
             events,
             input_error: error,
         }
+    }
+
+    /// Changes a world parameter in the middle of a run (`eslas_experiment --change`):
+    /// only those that act on the next step without rebuilding the world, the wheel gains.
+    /// Errors name the parameter and what is allowed.
+    pub fn change(&mut self, name: &str, value: f64) -> Result<(), WorldError> {
+        let mut next = self.config.clone();
+        match name {
+            "wheel_gain_left" => next.wheel_gain_left = value,
+            "wheel_gain_right" => next.wheel_gain_right = value,
+            _ => {
+                return Err(WorldError::Change(format!(
+                    "{name} cannot change during a run (changeable: wheel_gain_left, \
+                     wheel_gain_right)"
+                )))
+            }
+        }
+        next.validate()
+            .map_err(|v| WorldError::Change(format!("{}: {} ({})", v.name, v.found, v.allowed)))?;
+        self.config = next;
+        Ok(())
     }
 
     fn event(&self, outcome: u8, puck: usize) -> EpisodeEvent {
@@ -879,4 +910,17 @@ impl World {
         }
         self.set_body(self.pucks[i], best.0, best.1, 0.0);
     }
+}
+
+/// The (v, w) a differential drive makes of the commanded (v, w) when its wheels turn at
+/// `gain_left` and `gain_right` of their commanded speeds, with wheel track `track_m`:
+/// wheel speeds v -+ w track / 2, scaled, then back to (v, w). Gains of 1.0 return the
+/// command unchanged (bit for bit).
+pub fn wheel_gains(v: f64, w: f64, gain_left: f64, gain_right: f64, track_m: f64) -> (f64, f64) {
+    if gain_left == 1.0 && gain_right == 1.0 {
+        return (v, w);
+    }
+    let left = gain_left * (v - w * track_m / 2.0);
+    let right = gain_right * (v + w * track_m / 2.0);
+    ((left + right) / 2.0, (right - left) / track_m)
 }

@@ -599,3 +599,37 @@ fn same_seed_same_trajectory_across_processes() {
         format!("{:016x}", trajectory_hash(&mut w, chase_effort, 3000))
     );
 }
+
+#[test]
+fn a_weak_right_wheel_turns_the_robot_right_and_can_be_changed_mid_run() {
+    assert_eq!(
+        eslas_sim::world::wheel_gains(0.3, 0.7, 1.0, 1.0, 0.38),
+        (0.3, 0.7)
+    );
+    let (v, w) = eslas_sim::world::wheel_gains(0.5, 0.0, 1.0, 0.6, 0.38);
+    assert!(
+        (v - 0.4).abs() < 1e-12 && (w - -0.2 / 0.38).abs() < 1e-12,
+        "{v} {w}"
+    );
+    let mut nominal = free_world();
+    let mut faulty = free_world();
+    faulty.change("wheel_gain_right", 0.6).unwrap();
+    for _ in 0..30 {
+        nominal.step(&effort(100.0, 0.0));
+        faulty.step(&effort(100.0, 0.0));
+    }
+    let (a, b) = (nominal.robot_pose(), faulty.robot_pose());
+    assert!(a.yaw_rad.abs() < 1e-6, "nominal drives straight: {a:?}");
+    assert!(
+        b.yaw_rad < -0.5,
+        "a weak right wheel turns right (clockwise): {b:?}"
+    );
+    assert!(b.x_m < a.x_m);
+    for (name, value) in [("wheel_gain_right", 2.5), ("wheel_gain_left", f64::NAN)] {
+        let e = faulty.change(name, value).unwrap_err().to_string();
+        assert!(e.contains(name) && e.contains("[0, 2]"), "{e}");
+    }
+    let e = faulty.change("dt_s", 0.2).unwrap_err().to_string();
+    assert!(e.contains("cannot change during a run"), "{e}");
+    assert_eq!(faulty.config().wheel_gain_right, 0.6);
+}

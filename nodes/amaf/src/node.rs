@@ -7,8 +7,10 @@ use std::marker::PhantomData;
 use std::path::PathBuf;
 
 use eslas_msgs::{MotorEffort, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
-use eslas_runtime::layer_node::{publish_or_log, Inputs, LayerNode, Pacing, Route, Save, Warnings};
-use eslas_runtime::{ros_error, ros_info, Node, NodeError, Parameters, Publisher, Qos, TickSet};
+use eslas_runtime::layer_node::{
+    publish_or_log, unusable_knowledge, Inputs, LayerNode, Pacing, Route, Save, Warnings,
+};
+use eslas_runtime::{ros_info, Node, NodeError, Parameters, Publisher, Qos, TickSet};
 
 use crate::config::AmafConfig;
 use crate::core::{AmafCore, AmafOutput};
@@ -131,13 +133,8 @@ impl<T: TaskSkills> LayerNode for AmafNode<T> {
                 "no knowledge file at {}: starting from scratch",
                 path.display()
             ),
-            Err(e) => {
-                ros_error!(
-                    node,
-                    "{e}; starting from scratch, persistence disabled (file left untouched)"
-                );
-                self.persist = None;
-            }
+            // Set aside; refuses to start unless `start_fresh` (the same in every layer).
+            Err(e) => unusable_knowledge(node, &path, &e.to_string())?,
         }
         Ok(())
     }

@@ -237,6 +237,39 @@ pub struct ExperimentParams {
     pub max_sim_s: f64,
     /// Sample period of the learning curves, sim seconds.
     pub sample_period_s: f64,
+    /// World parameters changed in the middle of the run (a motor fault), in order.
+    pub changes: Vec<WorldChange>,
+}
+
+/// A world parameter set to `value` from push `at_push` on (1-based: the change is made
+/// when push `at_push - 1` has ended), `eslas_experiment --change-at-push K --change
+/// NAME:=VALUE` ([`eslas_sim::World::change`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldChange {
+    /// The first push under the change.
+    pub at_push: u32,
+    /// The world parameter, e.g. `wheel_gain_right`.
+    pub name: String,
+    /// Its new value.
+    pub value: f64,
+}
+
+/// Makes every change of `changes` (from index `*made` on) that is due now that `done`
+/// pushes have ended.
+fn make_changes(
+    world: &mut World,
+    changes: &[WorldChange],
+    made: &mut usize,
+    done: usize,
+) -> Result<(), PipelineError> {
+    while let Some(c) = changes.get(*made) {
+        if (c.at_push as usize) > done + 1 {
+            break;
+        }
+        world.change(&c.name, c.value)?;
+        *made += 1;
+    }
+    Ok(())
 }
 
 /// Bookkeeping shared by every condition and by the DDS monitor of the main job: pushes,
@@ -391,7 +424,14 @@ pub fn run_experiment(
         Condition::Learning | Condition::Manual => {
             cfg.apply_condition(params.condition);
             let mut cores = EslasCores::new(&cfg)?;
+            let mut made = 0;
             loop {
+                make_changes(
+                    &mut cores.world,
+                    &params.changes,
+                    &mut made,
+                    rec.records().len(),
+                )?;
                 let out = cores.tick();
                 let now_s = out.perception.stamp.as_secs_f64();
                 let st = (out.strategy.state.regions, out.strategy.state.experience);
@@ -406,7 +446,9 @@ pub fn run_experiment(
             let mut world = World::new(cfg.world.clone())?;
             let mut motivation = MotivationCore::new(cfg.motivation.clone())?;
             let mut oracle = Oracle::new(world.config());
+            let mut made = 0;
             loop {
+                make_changes(&mut world, &params.changes, &mut made, rec.records().len())?;
                 let p = world.perception();
                 let m = motivation.process(&p);
                 let effort = oracle.effort(&world.ground_truth());
@@ -433,7 +475,9 @@ pub fn run_experiment(
             let dims = cfg.strategy.state_dims.clone();
             let mut next_id = 1u64;
             let mut decide = true;
+            let mut made = 0;
             loop {
+                make_changes(&mut world, &params.changes, &mut made, rec.records().len())?;
                 let p = world.perception();
                 let m = motivation.process(&p);
                 let issued = decide.then(|| {

@@ -185,6 +185,7 @@ fn equivalence(condition: Condition, hostile_domain: Option<u16>) {
         pushes: PUSHES,
         max_sim_s: 1e9,
         sample_period_s: 50.0,
+        changes: Vec::new(),
     };
     let inproc: Vec<f64> = run_experiment(&cfg, &params, 0, SEED)
         .expect("in-process run")

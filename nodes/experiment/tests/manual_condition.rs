@@ -40,6 +40,7 @@ fn the_manual_condition_reproduces_the_baseline_pushes() {
         pushes: 4,
         max_sim_s: 200_000.0,
         sample_period_s: 50.0,
+        changes: Vec::new(),
     };
     for (experiment, seed, pinned) in [(0, 1, EXPERIMENT_0_SEED_1), (3, 4, EXPERIMENT_3_SEED_4)] {
         let r = run_experiment(&cfg, &params, experiment, seed).expect("experiment");

@@ -38,6 +38,7 @@
 use std::collections::HashMap;
 use std::fmt;
 use std::future::Future;
+use std::path::{Path, PathBuf};
 use std::pin::Pin;
 use std::process::ExitCode;
 
@@ -345,6 +346,8 @@ pub struct Dispatch<L: LayerNode> {
     /// The writer each kind is pinned to, once a tick was answered.
     pinned: Vec<Option<WriterId>>,
     drops: DropLog,
+    /// The tick of the last step [`Dispatch::next_ready`] handed out.
+    last_tick: Option<u64>,
 }
 
 impl<L: LayerNode> Dispatch<L> {
@@ -357,7 +360,13 @@ impl<L: LayerNode> Dispatch<L> {
             writers: HashMap::new(),
             pinned: vec![None; L::JOIN_KINDS.len()],
             drops: DropLog::default(),
+            last_tick: None,
         }
+    }
+
+    /// Lockstep: the tick of the last step handed out.
+    pub fn last_tick(&self) -> Option<u64> {
+        self.last_tick
     }
 
     /// The messages dropped so far, per topic (join kind) and reason.
@@ -469,6 +478,7 @@ impl<L: LayerNode> Dispatch<L> {
             }
             let set = self.join.pop_ready()?;
             self.pin(set.tick, warnings);
+            self.last_tick = Some(set.tick);
             if let Some(step) = layer.assemble(set) {
                 return Some(step);
             }
@@ -525,6 +535,8 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
     let publishers = layer
         .connect(node, &mut inputs)
         .map_err(|e| e.to_string())?;
+    let checkpoint = Checkpoint::from_params(node.params(), pacing)
+        .map_err(|e| format!("configuration: {e}"))?;
     let mut dispatch = Dispatch::<L>::new(pacing);
     let mut warnings = Warnings::new(node.logger());
     let mut stop = std::pin::pin!(shutdown_signal());
@@ -540,31 +552,160 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
             return Err("no input topic to read".into());
         };
         if let Some(step) = dispatch.receive_from(&mut layer, msg, Some(writer), &mut warnings) {
-            answer(&mut layer, step, node, &publishers, &mut warnings).await;
+            answer(
+                &mut layer,
+                step,
+                None,
+                checkpoint,
+                node,
+                &publishers,
+                &mut warnings,
+            )
+            .await;
         }
         while let Some(step) = dispatch.next_ready(&mut layer, &warnings) {
-            answer(&mut layer, step, node, &publishers, &mut warnings).await;
+            let tick = dispatch.last_tick();
+            answer(
+                &mut layer,
+                step,
+                tick,
+                checkpoint,
+                node,
+                &publishers,
+                &mut warnings,
+            )
+            .await;
         }
     }
     node.merge_drops(dispatch.drops());
     layer.save(node, Save::Shutdown)
 }
 
+/// When a layer saves what it knows between steps.
+///
+/// Lockstep, with parameter `checkpoint_ticks` N > 0 (default 300, 30 sim s in CTF): after answering every
+/// tick t with (t + 1) a multiple of N, in every layer alike, so the knowledge files of
+/// all layers always hold the same tick (a consistent pair; a `kill -9` loses at most
+/// the last N ticks of learning); the layer's own schedule ([`LayerNode::save_due`]) is
+/// not used then. Free-running, or `checkpoint_ticks: 0`: the layer's own schedule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Checkpoint {
+    /// Every `n` ticks (lockstep).
+    EveryTicks(u64),
+    /// The layer's [`LayerNode::save_due`].
+    LayerSchedule,
+}
+
+impl Checkpoint {
+    /// From parameter `checkpoint_ticks` (int >= 0, default 300) and the pacing.
+    pub fn from_params(params: &Parameters, pacing: Pacing) -> Result<Checkpoint, String> {
+        let n = params
+            .get_u64("checkpoint_ticks", 300)
+            .map_err(|e| e.to_string())?;
+        Ok(if pacing.is_lockstep() && n > 0 {
+            Checkpoint::EveryTicks(n)
+        } else {
+            Checkpoint::LayerSchedule
+        })
+    }
+
+    /// Is a save due after answering `tick` (`None`: a free-running step)?
+    fn due<L: LayerNode>(self, layer: &mut L, tick: Option<u64>) -> bool {
+        match (self, tick) {
+            (Checkpoint::EveryTicks(n), Some(t)) => {
+                t.checked_add(1).is_some_and(|x| x.is_multiple_of(n))
+            }
+            (Checkpoint::EveryTicks(_), None) => false,
+            (Checkpoint::LayerSchedule, _) => layer.save_due(),
+        }
+    }
+}
+
 /// One step: the core, its outputs published, a periodic save if one is due.
 async fn answer<L: LayerNode>(
     layer: &mut L,
     step: L::Step,
+    tick: Option<u64>,
+    checkpoint: Checkpoint,
     node: &Node,
     publishers: &L::Publishers,
     warnings: &mut Warnings,
 ) {
     let out = layer.step(step, node, warnings);
     layer.publish(out, publishers, node).await;
-    if layer.save_due() {
+    if checkpoint.due(layer, tick) {
         if let Err(e) = layer.save(node, Save::Periodic) {
             node.error(&e);
         }
     }
+}
+
+/// The policy for a knowledge file that exists but cannot be used (corrupt, truncated, of
+/// another configuration), the same in every layer: the file is set aside (renamed to
+/// `<name>.corrupt-<UTC time>`, [`set_aside`]), never silently replaced, and the node
+/// says so. With parameter `start_fresh: true` the layer then learns from scratch (and
+/// saves to `path` again); without it the node refuses to start (the `Err` exits 1).
+pub fn unusable_knowledge(node: &Node, path: &Path, error: &str) -> Result<(), String> {
+    let fresh = node
+        .params()
+        .get_bool("start_fresh", false)
+        .map_err(|e| format!("configuration: {e}"))?;
+    let aside = set_aside(path, std::time::SystemTime::now())?;
+    if fresh {
+        node.warn(&format!(
+            "{}: {error}; set aside as {}; start_fresh: learning from scratch",
+            path.display(),
+            aside.display()
+        ));
+        Ok(())
+    } else {
+        Err(format!(
+            "{}: {error}; set aside as {}; refusing to start without it (start_fresh:=true \
+             learns from scratch)",
+            path.display(),
+            aside.display()
+        ))
+    }
+}
+
+/// Renames `path` to `<path>.corrupt-<YYYYMMDDTHHMMSSZ>` (UTC time `now`) and returns the
+/// new name.
+pub fn set_aside(path: &Path, now: std::time::SystemTime) -> Result<PathBuf, String> {
+    let secs = now
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let mut name = path.as_os_str().to_owned();
+    name.push(format!(".corrupt-{}", utc_stamp(secs)));
+    let aside = PathBuf::from(name);
+    std::fs::rename(path, &aside).map_err(|e| {
+        format!(
+            "{}: cannot set the unusable file aside as {}: {e}",
+            path.display(),
+            aside.display()
+        )
+    })?;
+    Ok(aside)
+}
+
+/// `YYYYMMDDTHHMMSSZ` of `secs` since the Unix epoch (civil date from days, H. Hinnant).
+fn utc_stamp(secs: u64) -> String {
+    let days = (secs / 86_400) as i64;
+    let rem = secs % 86_400;
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}{m:02}{d:02}T{:02}{:02}{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
 }
 
 #[cfg(test)]
@@ -759,6 +900,47 @@ mod tests {
         }
         assert_eq!(w.count("x"), 12);
         assert_eq!(w.count("y"), 0);
+    }
+
+    #[test]
+    fn unusable_files_are_set_aside_with_the_time() {
+        assert_eq!(utc_stamp(0), "19700101T000000Z");
+        assert_eq!(utc_stamp(1_798_085_686), "20261224T041446Z");
+        let dir = std::env::temp_dir().join(format!("eslas_set_aside_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("amaf.json");
+        std::fs::write(&f, "{trunc").unwrap();
+        let t = std::time::UNIX_EPOCH + std::time::Duration::from_secs(86_400);
+        let aside = set_aside(&f, t).unwrap();
+        assert_eq!(aside, dir.join("amaf.json.corrupt-19700102T000000Z"));
+        assert!(!f.exists());
+        assert_eq!(std::fs::read_to_string(&aside).unwrap(), "{trunc");
+        assert!(set_aside(&f, t).unwrap_err().contains("cannot set"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn lockstep_checkpoints_fall_on_the_same_ticks_in_every_layer() {
+        use crate::params::ParamValue;
+        let p =
+            |n| Parameters::from_pairs(vec![("checkpoint_ticks".into(), ParamValue::Integer(n))]);
+        let c = Checkpoint::from_params(&p(100), Pacing::Lockstep).unwrap();
+        assert_eq!(c, Checkpoint::EveryTicks(100));
+        let mut l = toy();
+        let due: Vec<u64> = (0..350).filter(|t| c.due(&mut l, Some(*t))).collect();
+        assert_eq!(due, vec![99, 199, 299]);
+        assert_eq!(
+            Checkpoint::from_params(&p(100), Pacing::FreeRunning).unwrap(),
+            Checkpoint::LayerSchedule
+        );
+        assert_eq!(
+            Checkpoint::from_params(&p(0), Pacing::Lockstep).unwrap(),
+            Checkpoint::LayerSchedule
+        );
+        assert_eq!(
+            Checkpoint::from_params(&Parameters::default(), Pacing::Lockstep).unwrap(),
+            Checkpoint::EveryTicks(300)
+        );
     }
 
     #[test]

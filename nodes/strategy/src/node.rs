@@ -4,7 +4,9 @@
 use std::path::PathBuf;
 
 use eslas_msgs::{Motivation, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
-use eslas_runtime::layer_node::{publish_or_log, Inputs, LayerNode, Pacing, Route, Save, Warnings};
+use eslas_runtime::layer_node::{
+    publish_or_log, unusable_knowledge, Inputs, LayerNode, Pacing, Route, Save, Warnings,
+};
 use eslas_runtime::{ros_debug, ros_info, Node, NodeError, Publisher, Qos, TickSet};
 
 use crate::config::StrategyConfig;
@@ -140,14 +142,18 @@ impl LayerNode for StrategyNode {
         Self::from_config(config)
     }
 
-    /// A state file that exists but cannot be loaded refuses to start (it is never
-    /// overwritten).
+    /// A state file that exists but cannot be loaded is set aside and refuses to start
+    /// unless `start_fresh` ([`unusable_knowledge`]); it is never overwritten.
     fn restore(&mut self, node: &Node) -> Result<(), String> {
         if let Some(p) = &self.state_file {
-            let (core, existed) = load_or_new(self.config.clone(), p).map_err(|e| e.to_string())?;
-            self.core = core;
-            if existed {
-                ros_info!(node, "restored {}", p.display());
+            match load_or_new(self.config.clone(), p) {
+                Ok((core, existed)) => {
+                    self.core = core;
+                    if existed {
+                        ros_info!(node, "restored {}", p.display());
+                    }
+                }
+                Err(e) => unusable_knowledge(node, p, &e.to_string())?,
             }
         }
         Ok(())

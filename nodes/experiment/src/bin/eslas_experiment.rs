@@ -6,7 +6,9 @@
 
 use clap::Parser;
 use eslas_experiment::config::load_layer_configs_checked;
-use eslas_experiment::pipeline::{run_experiment, Condition, ExperimentParams, LayerConfigs};
+use eslas_experiment::pipeline::{
+    run_experiment, Condition, ExperimentParams, LayerConfigs, WorldChange,
+};
 use eslas_experiment::plots;
 use eslas_experiment::summary::{
     converged_range, write_pushes_csv, write_summary, ExperimentResult, Summary,
@@ -54,6 +56,45 @@ struct Cli {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// The first push under the `--change`s (a fault in the middle of the run).
+    #[arg(long, value_name = "K")]
+    change_at_push: Option<u32>,
+    /// A world parameter changed from push `--change-at-push` on, NAME:=VALUE (repeatable;
+    /// changeable: wheel_gain_left, wheel_gain_right), e.g. `wheel_gain_right:=0.6`.
+    #[arg(long, value_name = "NAME:=VALUE")]
+    change: Vec<String>,
+}
+
+/// The `--change`s, checked against a world of `cfg` (a name that cannot change, or a
+/// value out of range, is an error before any run).
+fn world_changes(cli: &Cli, cfg: &LayerConfigs) -> Result<Vec<WorldChange>, String> {
+    let at_push = match (cli.change_at_push, cli.change.is_empty()) {
+        (None, true) => return Ok(Vec::new()),
+        (None, false) => return Err("--change needs --change-at-push K".into()),
+        (Some(_), true) => return Err("--change-at-push needs at least one --change".into()),
+        (Some(k), false) => k,
+    };
+    let mut probe = eslas_sim::World::new(cfg.world.clone()).map_err(|e| e.to_string())?;
+    cli.change
+        .iter()
+        .map(|c| {
+            let (name, value) = c
+                .split_once(":=")
+                .ok_or_else(|| format!("--change {c}: expected NAME:=VALUE"))?;
+            let value: f64 = value
+                .trim()
+                .parse()
+                .map_err(|_| format!("--change {c}: '{value}' is not a number"))?;
+            probe
+                .change(name.trim(), value)
+                .map_err(|e| format!("--change {c}: {e}"))?;
+            Ok(WorldChange {
+                at_push,
+                name: name.trim().to_string(),
+                value,
+            })
+        })
+        .collect()
 }
 
 fn run(cli: Cli) -> Result<Summary, String> {
@@ -75,6 +116,7 @@ fn run(cli: Cli) -> Result<Summary, String> {
         pushes: cli.pushes,
         max_sim_s: cli.max_sim_s,
         sample_period_s: cli.sample_period_s,
+        changes: world_changes(&cli, &cfg)?,
     };
     let jobs = cli
         .jobs

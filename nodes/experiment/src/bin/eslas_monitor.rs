@@ -9,7 +9,7 @@
 //! bookkeeping reads, so the node set's DDS traffic and this node's CPU are smaller),
 //! `condition` (string, "learning"),
 //! `seed` (int, 0: the experiment seed, written into the results),
-//! `sample_period_s` (float, 50), `lockstep` (bool, false), `stall_timeout_s` (float, 8;
+//! `sample_period_s` (float, 50), `lockstep` (bool, false), `stall_timeout_s` (float, 6;
 //! 0 = never): in lockstep, when no tick topic advances for this many wall seconds the
 //! monitor (30 s at the least before the first perception) names the node the set waits for (logged, and written to `out_dir/stalled`),
 //! writes the results it has and exits 1, so `ctf.sh` stops the set.
@@ -378,7 +378,7 @@ async fn run(node: &Node) -> Result<(), String> {
         };
     let lockstep = p.get_bool("lockstep", false).map_err(|e| e.to_string())?;
     let stall_timeout_s = p
-        .get_finite_f64("stall_timeout_s", 8.0)
+        .get_finite_f64("stall_timeout_s", 6.0)
         .map_err(|e| e.to_string())?;
     let mut progress = Progress::default();
     let mut progressed_at = Instant::now();
