@@ -84,7 +84,7 @@ unset ROS_DOMAIN_ID
 seen_status=$(cat "$out/hostile.status" 2>/dev/null || echo "?")
 hostile=$(push_times "$out/hostile")
 sent=$("$py" -c 'import json,sys; d=json.load(open(sys.argv[1]))["sent"]; print(sum(sum(v.values()) for v in d.values()))' "$out/hostile.peer.json" 2>/dev/null || echo "?")
-dropped=$("$py" -c 'import json,sys; d=json.load(open(sys.argv[1])).get("dropped",{}); print(", ".join(f"{n.strip("/")} {v["total"]}" for n,v in sorted(d.items())))' "$out/hostile/summary.json" 2>/dev/null || echo "?")
+dropped=$("$py" -c 'import json,sys; d=json.load(open(sys.argv[1])).get("dropped",{}); print(", ".join(n.strip("/") + " " + str(v["total"]) for n, v in sorted(d.items())))' "$out/hostile/summary.json" 2>/dev/null || echo "?")
 same=no; [ -n "$base" ] && [ "$base" = "$hostile" ] && same=yes
 row hostile "exit 0, $pushes pushes, push times = undisturbed, drops counted" \
   "exit $seen_status; push times [$hostile] vs [$base]: equal=$same; sent $sent; dropped and counted: $dropped"
@@ -119,11 +119,14 @@ probe_kill stop-strategy eslas_strategy STOP
 dir="$out/kill-strategy"
 ctf --pushes 2 --out "$dir" > "$dir.resume.out" 2>&1 || true
 kept=no; [ -e "$dir/summary.json" ] && [ -e "$dir/run-2/pushes.csv" ] && kept=yes
-killed_s=$(grep -o "sim [0-9]* s" "$dir.out" | tail -1 | grep -o "[0-9]*" || echo 0)
+# The set stalls at the kill: the sim's shutdown tick is the tick of the kill.
+killed_tick=$(grep -o "shutting down at tick [0-9]*" "$dir/logs/sim.log" | grep -o "[0-9]*$" || echo 0)
 restored=$(grep -l "restored" "$dir/run-2/logs/strategy.log" "$dir/run-2/logs/amaf.log" 2>/dev/null | wc -l)
-# checkpoints every checkpoint_ticks = 300 ticks = 30 sim s: the learning after the last one is lost
+# checkpoints every checkpoint_ticks = 300 ticks (30 sim s at dt 0.1 s): what was learnt
+# after the last one before the kill is lost
+lost=$(( (killed_tick + 1) % 300 ))
 row resume "resumes from state/ (both layers), results in run-2 beside the first run's; < 30 sim s lost" \
-  "results beside: $kept; layers restored: $restored of 2; killed at sim ~${killed_s} s, last checkpoint at $(( killed_s / 30 * 30 )) s: ~$(( killed_s % 30 )) sim s lost"
+  "results beside: $kept; layers restored: $restored of 2; killed at tick $killed_tick, last checkpoint after tick $(( killed_tick - lost )): $(echo "scale=1; $lost / 10" | bc) sim s of learning lost"
 
 # 4. corrupt knowledge files
 probe_corrupt() { # probe_corrupt NAME FILE

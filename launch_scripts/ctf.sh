@@ -113,17 +113,29 @@ common=(--ros-args --params-file "$root/config/ctf.yaml" -p "lockstep:=$lockstep
 echo "ctf.sh: $condition, $pushes pushes, seed $seed, $([ "$lockstep" = true ] && echo lockstep || echo 'free-running at real time'); results in $run" >&2
 
 pids=() names=()
-stop_all() {
+stop_all() { # stop_all [SIGNAL]: the sim first, then the layers with SIGNAL (default TERM)
   # SIGTERM: background children of a script ignore SIGINT (POSIX), and every node
-  # shuts down cleanly on SIGTERM (SIGCONT first: a stopped node cannot take it). A node
-  # that has not exited 3 s later (hung) is killed.
-  for p in "${pids[@]}"; do kill -CONT "$p" 2>/dev/null || true; kill -TERM "$p" 2>/dev/null || true; done
-  local end=$((SECONDS + 3))
-  for p in "${pids[@]}"; do
-    while kill -0 "$p" 2>/dev/null && [ "$SECONDS" -lt "$end" ]; do sleep 0.1; done
-    kill -0 "$p" 2>/dev/null && { echo "ctf.sh: pid $p did not stop on SIGTERM: killed" >&2; kill -KILL "$p" 2>/dev/null || true; }
-    wait "$p" 2>/dev/null || true
-  done
+  # shuts down cleanly on SIGTERM (SIGCONT first: a stopped node cannot take it). The sim
+  # stops first, so the layers answer its last perception and all save the same tick.
+  # SIGUSR1 (after a node died or hung): the layers stop without their last save, so the
+  # knowledge files keep the last checkpoint common to all. A node that has not exited
+  # 3 s after its signal (hung) is killed.
+  local sig=${1:-TERM} n=${#pids[@]}
+  [ "$n" -gt 0 ] || return 0
+  stop_pid "${pids[$((n - 1))]}" TERM
+  sleep 0.3
+  for p in "${pids[@]:0:$((n - 1))}"; do kill -CONT "$p" 2>/dev/null || true; kill "-$sig" "$p" 2>/dev/null || true; done
+  for p in "${pids[@]:0:$((n - 1))}"; do stop_pid "$p" ""; done
+}
+stop_pid() { # stop_pid PID SIGNAL: send SIGNAL (none if empty), wait at most 3 s, then kill
+  local p=$1 end=$((SECONDS + 3))
+  [ -z "$2" ] || { kill -CONT "$p" 2>/dev/null || true; kill "-$2" "$p" 2>/dev/null || true; }
+  while kill -0 "$p" 2>/dev/null && [ "$SECONDS" -lt "$end" ]; do sleep 0.1; done
+  if kill -0 "$p" 2>/dev/null; then
+    echo "ctf.sh: pid $p did not stop: killed" >&2
+    kill -KILL "$p" 2>/dev/null || true
+  fi
+  wait "$p" 2>/dev/null || true
 }
 monitor=""
 stop_monitor() {
@@ -183,7 +195,7 @@ failed() { # failed NAME WHY: name the node, show its log's end, stop the set, e
   echo "ctf.sh: last lines of $logs/$1.log:" >&2
   tail -n 12 "$logs/$1.log" 2>/dev/null | sed 's/^/  | /' >&2
   stop_monitor
-  stop_all
+  stop_all USR1
   merge_drops
   exit 1
 }

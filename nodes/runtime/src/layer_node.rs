@@ -30,7 +30,8 @@
 //!    runs at once. A step is [`LayerNode::step`] (the core) then [`LayerNode::publish`];
 //! 6. the log of the core's warnings and of ignored lockstep messages ([`Warnings`]: each
 //!    kind at its 1st, 10th, 100th, ... occurrence, so a steady condition does not flood it);
-//! 7. clean shutdown on SIGINT / SIGTERM: the last save, then the node leaves the graph.
+//! 7. clean shutdown on SIGINT / SIGTERM: the last save, then the node leaves the graph;
+//!    on SIGUSR1 ([`crate::node::NO_LAST_SAVE`]) the same without the last save.
 //!
 //! [`Dispatch`] is the DDS-free half of the loop (routing and the join), so a layer's
 //! routing can be unit-tested without a participant.
@@ -49,7 +50,7 @@ use serde::Serialize;
 
 use crate::drops::{DropLog, DropReason};
 use crate::log::{LogLevel, Logger};
-use crate::node::{run_node, shutdown_signal, Node, NodeError, Publisher, WriterId};
+use crate::node::{run_node, shutdown_signal, Node, NodeError, Publisher, WriterId, NO_LAST_SAVE};
 use crate::params::Parameters;
 use crate::qos::Qos;
 use crate::tick::{Insert, TickJoin, TickSet};
@@ -544,6 +545,14 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
         let msg = tokio::select! {
             sig = &mut stop => {
                 node.info(&format!("{sig}: shutting down"));
+                if sig == NO_LAST_SAVE {
+                    node.merge_drops(dispatch.drops());
+                    node.warn(&format!(
+                        "{sig}: stopping without the last save (the knowledge files keep the \
+                         last checkpoint, common to every layer)"
+                    ));
+                    return Ok(());
+                }
                 break;
             }
             msg = inputs.next() => msg,

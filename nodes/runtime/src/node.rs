@@ -868,7 +868,13 @@ async fn follow_clock(sub: Subscription<ClockMsg>, setter: SimTimeSetter) {
     }
 }
 
-/// Resolves on SIGINT (Ctrl-C) or SIGTERM and returns the signal's name. Create it once,
+/// The signal (SIGUSR1) that stops a node like SIGTERM but without its last save of
+/// knowledge: `ctf.sh` sends it to the layers when a node of the set died or hung, so
+/// that every knowledge file keeps the last common checkpoint (a consistent set).
+pub const NO_LAST_SAVE: &str = "SIGUSR1";
+
+/// Resolves on SIGINT (Ctrl-C), SIGTERM or SIGUSR1 ([`NO_LAST_SAVE`]) and returns the
+/// signal's name. Create it once,
 /// pinned, before the node's loop: `let mut stop = std::pin::pin!(shutdown_signal());`.
 pub async fn shutdown_signal() -> &'static str {
     #[cfg(unix)]
@@ -877,11 +883,13 @@ pub async fn shutdown_signal() -> &'static str {
         match (
             signal(SignalKind::interrupt()),
             signal(SignalKind::terminate()),
+            signal(SignalKind::user_defined1()),
         ) {
-            (Ok(mut int), Ok(mut term)) => {
+            (Ok(mut int), Ok(mut term), Ok(mut usr1)) => {
                 tokio::select! {
                     _ = int.recv() => "SIGINT",
                     _ = term.recv() => "SIGTERM",
+                    _ = usr1.recv() => NO_LAST_SAVE,
                 }
             }
             _ => {
