@@ -30,7 +30,8 @@
 //!    runs at once. A step is [`LayerNode::step`] (the core) then [`LayerNode::publish`];
 //! 6. the log of the core's warnings and of ignored lockstep messages ([`Warnings`]: each
 //!    kind at its 1st, 10th, 100th, ... occurrence, so a steady condition does not flood it);
-//! 7. clean shutdown on SIGINT / SIGTERM: the last save, then the node leaves the graph.
+//! 7. clean shutdown on SIGINT / SIGTERM: the last save, then the node leaves the graph;
+//!    on SIGUSR1 ([`crate::node::NO_LAST_SAVE`]) the same without the last save.
 //!
 //! [`Dispatch`] is the DDS-free half of the loop (routing and the join), so a layer's
 //! routing can be unit-tested without a participant.
@@ -38,6 +39,7 @@
 use std::collections::HashMap;
 use std::fmt;
 use std::future::Future;
+use std::path::{Path, PathBuf};
 use std::pin::Pin;
 use std::process::ExitCode;
 
@@ -46,8 +48,9 @@ use futures::stream::{SelectAll, Stream, StreamExt};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
+use crate::drops::{DropLog, DropReason};
 use crate::log::{LogLevel, Logger};
-use crate::node::{run_node, shutdown_signal, Node, NodeError, Publisher};
+use crate::node::{run_node, shutdown_signal, Node, NodeError, Publisher, WriterId, NO_LAST_SAVE};
 use crate::param_server::{ParamChange, ParamSpec};
 use crate::params::Parameters;
 use crate::qos::Qos;
@@ -229,11 +232,14 @@ pub trait LayerNode: Sized + 'static {
     }
 }
 
+/// One subscription's messages, each with its writer.
+type InputStream<M> = Pin<Box<dyn Stream<Item = (M, WriterId)>>>;
+
 /// The subscriptions of a layer node, merged into one stream of the layer's input type
 /// (what [`LayerNode::connect`] fills).
 pub struct Inputs<M> {
     pacing: Pacing,
-    streams: SelectAll<Pin<Box<dyn Stream<Item = M>>>>,
+    streams: SelectAll<InputStream<M>>,
 }
 
 impl<M: 'static> Inputs<M> {
@@ -265,8 +271,8 @@ impl<M: 'static> Inputs<M> {
         let sub = node.subscription::<T>(topic, qos)?;
         let fqn = sub.topic().to_string();
         let stream = futures::stream::unfold(sub, move |sub| async move {
-            let msg = sub.recv().await;
-            Some((wrap(msg), sub))
+            let (msg, writer) = sub.recv_from().await;
+            Some(((wrap(msg), writer), sub))
         });
         self.streams.push(Box::pin(stream));
         Ok(fqn)
@@ -285,8 +291,9 @@ impl<M: 'static> Inputs<M> {
         self.subscribe(node, topic, self.pacing.input_qos(), wrap)
     }
 
-    /// The next message of any subscription (`None` when there is none). Cancel-safe.
-    async fn next(&mut self) -> Option<M> {
+    /// The next message of any subscription and its writer (`None` when there is no
+    /// subscription). Cancel-safe.
+    async fn next(&mut self) -> Option<(M, WriterId)> {
         self.streams.next().await
     }
 }
@@ -345,27 +352,80 @@ fn is_power_of_ten(n: u64) -> bool {
 }
 
 /// The DDS-free half of the driver's loop: routing and the lockstep join.
+///
+/// Lockstep input that cannot stall or steer a run (docs/interfaces.md): the join has a
+/// window of one tick (the tick the node answers next; [`TickJoin::window`]), so a
+/// message of a later tick is dropped; each join kind (tick topic) is pinned to the writer
+/// whose message was used in the first answered tick, and messages of any other writer
+/// are dropped from then on. Every drop (future, stale, duplicate, foreign writer,
+/// overflow) is counted per topic and reason ([`Dispatch::drops`]) and logged
+/// rate-limited (the first, then every power of two).
 pub struct Dispatch<L: LayerNode> {
     pacing: Pacing,
     join: TickJoin<L::Input>,
+    /// The writer of each message in the join, by (tick, kind).
+    writers: HashMap<(u64, usize), WriterId>,
+    /// The writer each kind is pinned to, once a tick was answered.
+    pinned: Vec<Option<WriterId>>,
+    drops: DropLog,
+    /// The tick of the last step [`Dispatch::next_ready`] handed out.
+    last_tick: Option<u64>,
 }
 
 impl<L: LayerNode> Dispatch<L> {
-    /// An empty join of [`LayerNode::JOIN_KINDS`] under [`LayerNode::join_rule`].
+    /// An empty join of [`LayerNode::JOIN_KINDS`] under [`LayerNode::join_rule`], with a
+    /// window of one tick.
     pub fn new(pacing: Pacing) -> Self {
         Self {
             pacing,
-            join: TickJoin::with_rule(L::JOIN_KINDS.len(), L::join_rule),
+            join: TickJoin::with_rule(L::JOIN_KINDS.len(), L::join_rule).window(1),
+            writers: HashMap::new(),
+            pinned: vec![None; L::JOIN_KINDS.len()],
+            drops: DropLog::default(),
+            last_tick: None,
         }
     }
 
-    /// Routes one message: returns the step due now, if any (free-running). A message for
-    /// the join that is a duplicate or comes after its tick was answered is ignored and
-    /// reported to `warnings`.
+    /// Lockstep: the tick of the last step handed out.
+    pub fn last_tick(&self) -> Option<u64> {
+        self.last_tick
+    }
+
+    /// The messages dropped so far, per topic (join kind) and reason.
+    pub fn drops(&self) -> &DropLog {
+        &self.drops
+    }
+
+    /// The writer kind `kind` is pinned to.
+    pub fn pinned(&self, kind: usize) -> Option<WriterId> {
+        self.pinned.get(kind).copied().flatten()
+    }
+
+    fn drop_msg(&mut self, warnings: &Warnings, topic: &str, reason: DropReason, detail: &str) {
+        if let Some(line) = self.drops.record(topic, reason, detail) {
+            warnings.logger.warn(&format!("lockstep: {line}"));
+        }
+    }
+
+    /// [`Dispatch::receive_from`] with an unknown writer (never pinned).
     pub fn receive(
         &mut self,
         layer: &mut L,
         msg: L::Input,
+        warnings: &mut Warnings,
+    ) -> Option<L::Step> {
+        self.receive_from(layer, msg, None, warnings)
+    }
+
+    /// Routes one message of writer `from`: returns the step due now, if any
+    /// (free-running). A message for the join that is a duplicate, comes after its tick
+    /// was answered, is beyond the window or comes from another writer than its topic's
+    /// pinned one is dropped and counted.
+    pub fn receive_from(
+        &mut self,
+        layer: &mut L,
+        msg: L::Input,
+        from: Option<WriterId>,
         warnings: &mut Warnings,
     ) -> Option<L::Step> {
         let (kind, tick, msg) = match layer.route(msg, self.pacing) {
@@ -374,32 +434,73 @@ impl<L: LayerNode> Dispatch<L> {
             Route::Join { kind, tick, msg } => (kind, tick, msg),
         };
         let topic = L::JOIN_KINDS.get(kind).copied().unwrap_or("?");
-        match self.join.insert(kind, tick, msg) {
-            Ok(Insert::Accepted) => {}
-            Ok(Insert::Duplicate) => warnings.report(
-                &format!("duplicate {topic}"),
-                LogLevel::Warn,
-                &format!("lockstep: a second {topic} for tick {tick} ignored (the first is kept)"),
-            ),
-            Ok(Insert::Stale) => warnings.report(
-                &format!("stale {topic}"),
-                LogLevel::Warn,
-                &format!("lockstep: {topic} of tick {tick} ignored: that tick is answered"),
-            ),
-            Err(e) => warnings.report("join", LogLevel::Error, &format!("lockstep: {e}")),
+        if let (Some(w), Some(Some(p))) = (from, self.pinned.get(kind)) {
+            if w != *p {
+                let detail = format!("tick {tick} from writer {w}, not the set's writer {p}");
+                self.drop_msg(warnings, topic, DropReason::ForeignWriter, &detail);
+                return None;
+            }
         }
+        let next = self.join.min_tick();
+        let (reason, detail) = match self.join.insert(kind, tick, msg) {
+            Ok(Insert::Accepted) => {
+                if let Some(w) = from {
+                    self.writers.insert((tick, kind), w);
+                }
+                return None;
+            }
+            Ok(Insert::Duplicate) => (
+                DropReason::Duplicate,
+                format!("a second message for tick {tick} (the first is kept)"),
+            ),
+            Ok(Insert::Stale) => (
+                DropReason::Stale,
+                format!("tick {tick}: that tick is answered (next: {next})"),
+            ),
+            Ok(Insert::Future) => (
+                DropReason::FutureTick,
+                format!("tick {tick} while the next tick to answer is {next}"),
+            ),
+            Ok(Insert::Overflow) => (
+                DropReason::Overflow,
+                format!("tick {tick}: too many ticks buffered"),
+            ),
+            Err(e) => {
+                warnings.report("join", LogLevel::Error, &format!("lockstep: {e}"));
+                return None;
+            }
+        };
+        self.drop_msg(warnings, topic, reason, &detail);
         None
+    }
+
+    /// Pins every kind not pinned yet to the writer of its message in answered tick `tick`.
+    fn pin(&mut self, tick: u64, warnings: &Warnings) {
+        for (kind, pin) in self.pinned.iter_mut().enumerate() {
+            if pin.is_none() {
+                if let Some(w) = self.writers.get(&(tick, kind)) {
+                    *pin = Some(*w);
+                    let topic = L::JOIN_KINDS.get(kind).copied().unwrap_or("?");
+                    warnings.logger.debug(&format!(
+                        "lockstep: {topic} pinned to writer {w} (others are dropped)"
+                    ));
+                }
+            }
+        }
+        self.writers.retain(|(t, _), _| *t > tick);
     }
 
     /// Lockstep: the step of the next complete tick that the layer's gate lets through.
     /// Complete ticks the layer skips are handed out and dropped.
-    pub fn next_ready(&mut self, layer: &mut L) -> Option<L::Step> {
+    pub fn next_ready(&mut self, layer: &mut L, warnings: &Warnings) -> Option<L::Step> {
         loop {
             let (tick, slots) = self.join.peek_ready()?;
             if !layer.gate(tick, slots) {
                 return None;
             }
             let set = self.join.pop_ready()?;
+            self.pin(set.tick, warnings);
+            self.last_tick = Some(set.tick);
             if let Some(step) = layer.assemble(set) {
                 return Some(step);
             }
@@ -417,7 +518,7 @@ impl<L: LayerNode> Dispatch<L> {
         let mut steps = Vec::new();
         for msg in msgs {
             steps.extend(self.receive(layer, msg, warnings));
-            while let Some(step) = self.next_ready(layer) {
+            while let Some(step) = self.next_ready(layer, warnings) {
                 steps.push(step);
             }
         }
@@ -461,6 +562,8 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
     let publishers = layer
         .connect(node, &mut inputs)
         .map_err(|e| e.to_string())?;
+    let checkpoint = Checkpoint::from_params(node.params(), pacing)
+        .map_err(|e| format!("configuration: {e}"))?;
     let mut dispatch = Dispatch::<L>::new(pacing);
     let mut warnings = Warnings::new(node.logger());
     let mut stop = std::pin::pin!(shutdown_signal());
@@ -468,6 +571,14 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
         let msg = tokio::select! {
             sig = &mut stop => {
                 node.info(&format!("{sig}: shutting down"));
+                if sig == NO_LAST_SAVE {
+                    node.merge_drops(dispatch.drops());
+                    node.warn(&format!(
+                        "{sig}: stopping without the last save (the knowledge files keep the \
+                         last checkpoint, common to every layer)"
+                    ));
+                    return Ok(());
+                }
                 break;
             }
             Some(change) = next_change(&mut changes) => {
@@ -479,16 +590,36 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
             }
             msg = inputs.next() => msg,
         };
-        let Some(msg) = msg else {
+        let Some((msg, writer)) = msg else {
             return Err("no input topic to read".into());
         };
-        if let Some(step) = dispatch.receive(&mut layer, msg, &mut warnings) {
-            answer(&mut layer, step, node, &publishers, &mut warnings).await;
+        if let Some(step) = dispatch.receive_from(&mut layer, msg, Some(writer), &mut warnings) {
+            answer(
+                &mut layer,
+                step,
+                None,
+                checkpoint,
+                node,
+                &publishers,
+                &mut warnings,
+            )
+            .await;
         }
-        while let Some(step) = dispatch.next_ready(&mut layer) {
-            answer(&mut layer, step, node, &publishers, &mut warnings).await;
+        while let Some(step) = dispatch.next_ready(&mut layer, &warnings) {
+            let tick = dispatch.last_tick();
+            answer(
+                &mut layer,
+                step,
+                tick,
+                checkpoint,
+                node,
+                &publishers,
+                &mut warnings,
+            )
+            .await;
         }
     }
+    node.merge_drops(dispatch.drops());
     layer.save(node, Save::Shutdown)
 }
 
@@ -502,21 +633,131 @@ async fn next_change(
     }
 }
 
+/// When a layer saves what it knows between steps.
+///
+/// Lockstep, with parameter `checkpoint_ticks` N > 0 (default 300, 30 sim s in CTF): after answering every
+/// tick t with (t + 1) a multiple of N, in every layer alike, so the knowledge files of
+/// all layers always hold the same tick (a consistent pair; a `kill -9` loses at most
+/// the last N ticks of learning); the layer's own schedule ([`LayerNode::save_due`]) is
+/// not used then. Free-running, or `checkpoint_ticks: 0`: the layer's own schedule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Checkpoint {
+    /// Every `n` ticks (lockstep).
+    EveryTicks(u64),
+    /// The layer's [`LayerNode::save_due`].
+    LayerSchedule,
+}
+
+impl Checkpoint {
+    /// From parameter `checkpoint_ticks` (int >= 0, default 300) and the pacing.
+    pub fn from_params(params: &Parameters, pacing: Pacing) -> Result<Checkpoint, String> {
+        let n = params
+            .get_u64("checkpoint_ticks", 300)
+            .map_err(|e| e.to_string())?;
+        Ok(if pacing.is_lockstep() && n > 0 {
+            Checkpoint::EveryTicks(n)
+        } else {
+            Checkpoint::LayerSchedule
+        })
+    }
+
+    /// Is a save due after answering `tick` (`None`: a free-running step)?
+    fn due<L: LayerNode>(self, layer: &mut L, tick: Option<u64>) -> bool {
+        match (self, tick) {
+            (Checkpoint::EveryTicks(n), Some(t)) => {
+                t.checked_add(1).is_some_and(|x| x.is_multiple_of(n))
+            }
+            (Checkpoint::EveryTicks(_), None) => false,
+            (Checkpoint::LayerSchedule, _) => layer.save_due(),
+        }
+    }
+}
+
 /// One step: the core, its outputs published, a periodic save if one is due.
 async fn answer<L: LayerNode>(
     layer: &mut L,
     step: L::Step,
+    tick: Option<u64>,
+    checkpoint: Checkpoint,
     node: &Node,
     publishers: &L::Publishers,
     warnings: &mut Warnings,
 ) {
     let out = layer.step(step, node, warnings);
     layer.publish(out, publishers, node).await;
-    if layer.save_due() {
+    if checkpoint.due(layer, tick) {
         if let Err(e) = layer.save(node, Save::Periodic) {
             node.error(&e);
         }
     }
+}
+
+/// The policy for a knowledge file that exists but cannot be used (corrupt, truncated, of
+/// another configuration), the same in every layer: the file is set aside (renamed to
+/// `<name>.corrupt-<UTC time>`, [`set_aside`]), never silently replaced, and the node
+/// says so. With parameter `start_fresh: true` the layer then learns from scratch (and
+/// saves to `path` again); without it the node refuses to start (the `Err` exits 1).
+pub fn unusable_knowledge(node: &Node, path: &Path, error: &str) -> Result<(), String> {
+    let fresh = node
+        .params()
+        .get_bool("start_fresh", false)
+        .map_err(|e| format!("configuration: {e}"))?;
+    let aside = set_aside(path, std::time::SystemTime::now())?;
+    if fresh {
+        node.warn(&format!(
+            "{}: {error}; set aside as {}; start_fresh: learning from scratch",
+            path.display(),
+            aside.display()
+        ));
+        Ok(())
+    } else {
+        Err(format!(
+            "{}: {error}; set aside as {}; refusing to start without it (start_fresh:=true \
+             learns from scratch)",
+            path.display(),
+            aside.display()
+        ))
+    }
+}
+
+/// Renames `path` to `<path>.corrupt-<YYYYMMDDTHHMMSSZ>` (UTC time `now`) and returns the
+/// new name.
+pub fn set_aside(path: &Path, now: std::time::SystemTime) -> Result<PathBuf, String> {
+    let secs = now
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let mut name = path.as_os_str().to_owned();
+    name.push(format!(".corrupt-{}", utc_stamp(secs)));
+    let aside = PathBuf::from(name);
+    std::fs::rename(path, &aside).map_err(|e| {
+        format!(
+            "{}: cannot set the unusable file aside as {}: {e}",
+            path.display(),
+            aside.display()
+        )
+    })?;
+    Ok(aside)
+}
+
+/// `YYYYMMDDTHHMMSSZ` of `secs` since the Unix epoch (civil date from days, H. Hinnant).
+fn utc_stamp(secs: u64) -> String {
+    let days = (secs / 86_400) as i64;
+    let rem = secs % 86_400;
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}{m:02}{d:02}T{:02}{:02}{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
 }
 
 #[cfg(test)]
@@ -626,8 +867,9 @@ mod tests {
             &mut l,
             &mut w,
             vec![
-                In::Value(1, 3), // odd: waits for its extra
+                In::Value(1, 3), // beyond the window of one tick: dropped
                 In::Value(0, 2),
+                In::Value(1, 3), // odd: waits for its extra
                 In::Extra(1, 7),
                 In::Value(1, 3), // tick 1 answered: stale
                 In::Value(2, 4),
@@ -635,7 +877,8 @@ mod tests {
             ],
         );
         assert_eq!(steps, vec![(2, None), (3, Some(7)), (4, None)]);
-        assert_eq!(w.count("stale value"), 2);
+        assert_eq!(d.drops().count("value", DropReason::Stale), 2);
+        assert_eq!(d.drops().count("value", DropReason::FutureTick), 1);
         // a duplicate in a tick still pending
         feed(
             &mut d,
@@ -643,26 +886,43 @@ mod tests {
             &mut w,
             vec![In::Value(3, 5), In::Value(3, 5)],
         );
-        assert_eq!(w.count("duplicate value"), 1);
+        assert_eq!(d.drops().count("value", DropReason::Duplicate), 1);
+        assert_eq!(d.drops().total(), 4);
     }
 
     #[test]
     fn a_closed_gate_holds_complete_ticks_back() {
         let (mut d, mut l, mut w) = (Dispatch::<Toy>::new(Pacing::Lockstep), toy(), warnings());
         l.gate_open = false;
-        assert!(feed(
-            &mut d,
-            &mut l,
-            &mut w,
-            vec![In::Value(0, 2), In::Value(1, 4)]
-        )
-        .is_empty());
+        assert!(feed(&mut d, &mut l, &mut w, vec![In::Value(0, 2)]).is_empty());
         l.gate_open = true;
         assert_eq!(feed(&mut d, &mut l, &mut w, vec![]), vec![]);
         assert_eq!(
-            feed(&mut d, &mut l, &mut w, vec![In::Extra(5, 0)]),
-            vec![(2, None), (4, None)]
+            feed(&mut d, &mut l, &mut w, vec![In::Extra(0, 0)]),
+            vec![(2, Some(0))]
         );
+    }
+
+    #[test]
+    fn each_kind_is_pinned_to_the_writer_of_the_first_answered_tick() {
+        let (mut d, mut l, mut w) = (Dispatch::<Toy>::new(Pacing::Lockstep), toy(), warnings());
+        let (set, other) = (WriterId([1; 16]), WriterId([2; 16]));
+        let mut steps = Vec::new();
+        let mut send = |d: &mut Dispatch<Toy>, msg, from| {
+            steps.extend(d.receive_from(&mut l, msg, Some(from), &mut w));
+            while let Some(s) = d.next_ready(&mut l, &w) {
+                steps.push(s);
+            }
+        };
+        send(&mut d, In::Value(0, 2), set);
+        assert_eq!(d.pinned(0), Some(set));
+        // no extra was used yet
+        assert_eq!(d.pinned(1), None);
+        // another participant's message for the tick the set's writer is about to send
+        send(&mut d, In::Value(1, 99), other);
+        send(&mut d, In::Value(1, 4), set);
+        assert_eq!(d.drops().count("value", DropReason::ForeignWriter), 1);
+        assert_eq!(steps, vec![(2, None), (4, None)]);
     }
 
     #[test]
@@ -692,6 +952,47 @@ mod tests {
         }
         assert_eq!(w.count("x"), 12);
         assert_eq!(w.count("y"), 0);
+    }
+
+    #[test]
+    fn unusable_files_are_set_aside_with_the_time() {
+        assert_eq!(utc_stamp(0), "19700101T000000Z");
+        assert_eq!(utc_stamp(1_798_085_686), "20261224T041446Z");
+        let dir = std::env::temp_dir().join(format!("eslas_set_aside_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("amaf.json");
+        std::fs::write(&f, "{trunc").unwrap();
+        let t = std::time::UNIX_EPOCH + std::time::Duration::from_secs(86_400);
+        let aside = set_aside(&f, t).unwrap();
+        assert_eq!(aside, dir.join("amaf.json.corrupt-19700102T000000Z"));
+        assert!(!f.exists());
+        assert_eq!(std::fs::read_to_string(&aside).unwrap(), "{trunc");
+        assert!(set_aside(&f, t).unwrap_err().contains("cannot set"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn lockstep_checkpoints_fall_on_the_same_ticks_in_every_layer() {
+        use crate::params::ParamValue;
+        let p =
+            |n| Parameters::from_pairs(vec![("checkpoint_ticks".into(), ParamValue::Integer(n))]);
+        let c = Checkpoint::from_params(&p(100), Pacing::Lockstep).unwrap();
+        assert_eq!(c, Checkpoint::EveryTicks(100));
+        let mut l = toy();
+        let due: Vec<u64> = (0..350).filter(|t| c.due(&mut l, Some(*t))).collect();
+        assert_eq!(due, vec![99, 199, 299]);
+        assert_eq!(
+            Checkpoint::from_params(&p(100), Pacing::FreeRunning).unwrap(),
+            Checkpoint::LayerSchedule
+        );
+        assert_eq!(
+            Checkpoint::from_params(&p(0), Pacing::Lockstep).unwrap(),
+            Checkpoint::LayerSchedule
+        );
+        assert_eq!(
+            Checkpoint::from_params(&Parameters::default(), Pacing::Lockstep).unwrap(),
+            Checkpoint::EveryTicks(300)
+        );
     }
 
     #[test]
