@@ -20,10 +20,10 @@
 //!   them), at least 1.5 m from the goal centre, 0.8 m from the robot and 0.6 m from other
 //!   pucks. With these sizes the scripted push (`eslas_ctf::oracle`) takes 20-60 s per push,
 //!   leaving room for a learner that starts slower (the paper: ~1000 s for the first push).
-//! - A puck fence 0.75 m inside the walls that stops pucks but not the robot: a puck
-//!   pressed against a wall cannot be pushed off it from behind (the robot cannot get
-//!   between puck and wall), and the push is lost for every condition. Puck centres stay
-//!   0.9 m from the walls, the spawn margin, and the robot always fits behind a puck. `puck_fence_inset_m: off` gives the plain arena.
+//! - No puck fence (the paper's world): pucks can come to rest against the walls. As a world
+//!   option (`puck_fence_inset_m: 0.75`), a kerb that far inside the walls stops pucks but
+//!   not the robot, so a puck never presses against a wall (from behind, the robot cannot
+//!   get between puck and wall) and the robot always fits behind it.
 //! - One tick = 0.1 s of sim time = 2 physics substeps of 0.05 s.
 //! - Episode timeout 600 s of sim time.
 //! - Perception noise: Gaussian, sigma 0.02 rad on angles and 0.02 m on distances.
@@ -170,7 +170,7 @@ impl Default for WorldConfig {
             goal_y_m: 1.5,
             goal_radius_m: 0.5,
             spawn_wall_margin_m: 0.9,
-            puck_fence_inset_m: Some(0.75),
+            puck_fence_inset_m: None,
             spawn_goal_clearance_m: 1.5,
             spawn_robot_clearance_m: 0.8,
             spawn_puck_clearance_m: 0.6,
@@ -557,7 +557,7 @@ mod tests {
         assert!(e.contains("1..=1000"), "{e}");
         let e = world_error("    goal_x_m: 10.0\n");
         assert!(e.contains("'goal_radius_m' (default)"), "{e}");
-        let e = world_error("    spawn_wall_margin_m: 0.5\n");
+        let e = world_error("    spawn_wall_margin_m: 0.5\n    puck_fence_inset_m: 0.75\n");
         assert!(
             e.contains("'spawn_wall_margin_m' (s.yaml:3)") && e.contains("0.9 m"),
             "{e}"

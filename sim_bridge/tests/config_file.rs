@@ -59,7 +59,7 @@ fn a_wrong_type_names_parameter_file_line_and_type() {
         ],
     );
     CTF.assert_error(
-        "    puck_fence_inset_m: 0.75 ",
+        "    puck_fence_inset_m: off ",
         "    puck_fence_inset_m: none ",
         &["'puck_fence_inset_m'", "a double, or 'off'"],
     );
@@ -76,7 +76,7 @@ fn out_of_range_names_parameter_file_line_and_range() {
         )
     );
     CTF.assert_error(
-        "    puck_fence_inset_m: 0.75 ",
+        "    puck_fence_inset_m: off ",
         "    puck_fence_inset_m: 0.0 ",
         &[
             &format!(
@@ -107,13 +107,19 @@ fn out_of_range_names_parameter_file_line_and_range() {
 
 #[test]
 fn off_turns_the_fence_and_the_pacing_off() {
-    let text = CTF_YAML
-        .replacen(
-            "    puck_fence_inset_m: 0.75 ",
-            "    puck_fence_inset_m: off ",
-            1,
-        )
-        .replacen("    real_time_factor: 1.0", "    real_time_factor: off", 1);
+    // the fence is off in config/ctf.yaml; a value turns it on
+    let on = CTF.params(&CTF_YAML.replacen(
+        "    puck_fence_inset_m: off ",
+        "    puck_fence_inset_m: 0.75 ",
+        1,
+    ));
+    assert_eq!(
+        WorldConfig::from_parameters(&on)
+            .unwrap()
+            .puck_fence_inset_m,
+        Some(0.75)
+    );
+    let text = CTF_YAML.replacen("    real_time_factor: 1.0", "    real_time_factor: off", 1);
     let p = CTF.params(&text);
     assert_eq!(
         WorldConfig::from_parameters(&p).unwrap().puck_fence_inset_m,

@@ -236,7 +236,11 @@ fn walls_stop_robot_and_pucks() {
 /// drives on over it to the wall, and gets behind a puck resting at the fence.
 #[test]
 fn the_fence_stops_pucks_not_the_robot() {
-    let mut w = World::new(WorldConfig::default()).unwrap();
+    let mut w = World::new(WorldConfig {
+        puck_fence_inset_m: Some(0.75),
+        ..WorldConfig::default()
+    })
+    .unwrap();
     let c = w.config().clone();
     let half = c.arena_width_m / 2.0;
     let fence = half - c.puck_fence_inset_m.unwrap();
@@ -278,6 +282,7 @@ fn the_fence_stops_pucks_not_the_robot() {
 fn a_puck_fence_must_leave_room() {
     let bad = WorldConfig {
         spawn_wall_margin_m: 0.5,
+        puck_fence_inset_m: Some(0.75),
         ..WorldConfig::default()
     };
     let err = World::new(bad).unwrap_err().to_string();
