@@ -90,6 +90,7 @@ MD
 else
   echo "results.sh: no AMAF knowledge file (run launch_scripts/ctf.sh first): Fig. 16 skipped" >&2
 fi
+[ ! -f docs/robustness.md ] || { echo; sed 's/^# /## /' docs/robustness.md; } >>"$extra"
 [ ! -f docs/benchmarks.md ] || { echo; sed 's/^# /## /' docs/benchmarks.md; } >>"$extra"
 cmd="launch_scripts/results.sh --experiments $experiments --pushes $pushes --seed $seed"
 [ "$vexp" = 32 ] && [ "$vpush" = 30 ] || cmd="$cmd --variant-experiments $vexp --variant-pushes $vpush"
