@@ -332,6 +332,58 @@ impl<'a> Objective<'a> {
     }
 }
 
+/// The bookkeeping of an anytime search over candidates of type `C`: the evaluations and
+/// candidates so far, the best candidate and its error, and (wall-time budget) the
+/// slowest candidate's time, so that a candidate is only started if it would still end by
+/// the deadline.
+struct Anytime<C> {
+    evals: u64,
+    candidates: u32,
+    best: C,
+    best_e: f64,
+    /// Wall time of the slowest candidate so far (wall-time budget only).
+    slowest: std::time::Duration,
+    wall: bool,
+}
+
+impl<C> Anytime<C> {
+    fn new(start: C, budget: &Budget) -> Self {
+        Self {
+            evals: 0,
+            candidates: 0,
+            best: start,
+            best_e: f64::INFINITY,
+            slowest: std::time::Duration::ZERO,
+            wall: matches!(budget, Budget::WallTime(_)),
+        }
+    }
+
+    /// Runs one evaluation `f` (it adds to the evaluation count), timing it on a wall-time
+    /// budget; its error.
+    fn timed(&mut self, f: impl FnOnce(&mut u64) -> f64) -> f64 {
+        let t0 = self.wall.then(std::time::Instant::now);
+        let e = f(&mut self.evals);
+        if let Some(t0) = t0 {
+            self.slowest = self.slowest.max(t0.elapsed());
+        }
+        e
+    }
+
+    /// Counts candidate `c` with error `e`; it becomes the best if it is better.
+    fn offer(&mut self, c: C, e: f64) {
+        self.candidates += 1;
+        if e < self.best_e {
+            self.best_e = e;
+            self.best = c;
+        }
+    }
+
+    /// Whether the budget is spent (at least one candidate is always evaluated).
+    fn done(&self, budget: &Budget) -> bool {
+        self.candidates > 0 && budget.exhausted(self.evals, self.slowest)
+    }
+}
+
 /// A plan of the lookahead (`search.lookahead`): output `first` for `first_ticks` ticks,
 /// then `then` to the end of the horizon.
 #[derive(Debug, Clone, PartialEq)]
@@ -390,53 +442,21 @@ pub fn minimize_plan(
     budget: Budget,
     rng: &mut ChaCha8Rng,
 ) -> PlanResult {
-    struct PlanSearch<'o, 'a> {
-        obj: &'o Objective<'a>,
-        horizon: usize,
-        evals: u64,
-        candidates: u32,
-        best: Plan,
-        best_e: f64,
-        slowest: std::time::Duration,
-        wall: bool,
-    }
-    impl PlanSearch<'_, '_> {
-        fn try_plan(&mut self, mut p: Plan) {
-            clamp_output(&mut p.first);
-            clamp_output(&mut p.then);
-            p.first_ticks = p.first_ticks.max(1);
-            let t0 = self.wall.then(std::time::Instant::now);
-            let e = self.obj.evaluate_plan(&p, self.horizon, &mut self.evals);
-            if let Some(t0) = t0 {
-                self.slowest = self.slowest.max(t0.elapsed());
-            }
-            self.candidates += 1;
-            if e < self.best_e {
-                self.best_e = e;
-                self.best = p;
-            }
-        }
-        fn done(&self, budget: &Budget) -> bool {
-            self.candidates > 0 && budget.exhausted(self.evals, self.slowest)
-        }
-    }
     let dof = obj.dof;
     let horizon = horizon.max(2);
-    let mut s = PlanSearch {
-        obj,
-        horizon,
-        evals: 0,
-        candidates: 0,
-        best: Plan::constant(&vec![0.0; dof]),
-        best_e: f64::INFINITY,
-        slowest: std::time::Duration::ZERO,
-        wall: matches!(budget, Budget::WallTime(_)),
+    let mut s = Anytime::new(Plan::constant(&vec![0.0; dof]), &budget);
+    let try_plan = |s: &mut Anytime<Plan>, mut p: Plan| {
+        clamp_output(&mut p.first);
+        clamp_output(&mut p.then);
+        p.first_ticks = p.first_ticks.max(1);
+        let e = s.timed(|evals| obj.evaluate_plan(&p, horizon, evals));
+        s.offer(p, e);
     };
     for seed in seeds.iter().filter(|p| p.first.len() == dof) {
         if s.done(&budget) {
             break;
         }
-        s.try_plan(seed.clone());
+        try_plan(&mut s, seed.clone());
     }
     let random_u = |rng: &mut ChaCha8Rng| -> Vec<f64> {
         (0..dof).map(|_| rng.random_range(-100.0..=100.0)).collect()
@@ -464,7 +484,7 @@ pub fn minimize_plan(
                 then: jitter(&s.best.then, rng),
             }
         };
-        s.try_plan(p);
+        try_plan(&mut s, p);
         if k % 2 == 1 {
             sigma = (sigma * 0.93).max(5.0);
         }
@@ -513,66 +533,33 @@ pub fn minimize(
     budget: Budget,
     rng: &mut ChaCha8Rng,
 ) -> SearchResult {
-    struct Search<'o, 'a> {
-        obj: &'o Objective<'a>,
-        evals: u64,
-        candidates: u32,
-        best: Vec<f64>,
-        best_e: f64,
-        /// Wall time of the slowest candidate so far (wall-time budget only).
-        slowest: std::time::Duration,
-        /// Candidates evaluated so far: (output, error, evaluations).
-        seen: Vec<(Vec<f64>, f64, u64)>,
-        wall: bool,
-    }
-    impl Search<'_, '_> {
-        fn try_u(&mut self, mut u: Vec<f64>) -> f64 {
-            clamp_output(&mut u);
-            // A candidate evaluated before in this search (often: a clamped local candidate
-            // at a corner, or a seed on the grid) gets its recorded error and evaluation
-            // count, exactly what evaluating it again would give, without the rollout.
-            let e = match self
-                .seen
-                .iter()
-                .find(|(v, _, _)| v.iter().zip(&u).all(|(a, b)| a.to_bits() == b.to_bits()))
-            {
-                Some((_, e, n)) => {
-                    self.evals += n;
-                    *e
-                }
-                None => {
-                    let t0 = self.wall.then(std::time::Instant::now);
-                    let before = self.evals;
-                    let e = self.obj.evaluate(&u, &mut self.evals);
-                    if let Some(t0) = t0 {
-                        self.slowest = self.slowest.max(t0.elapsed());
-                    }
-                    self.seen.push((u.clone(), e, self.evals - before));
-                    e
-                }
-            };
-            self.candidates += 1;
-            if e < self.best_e {
-                self.best_e = e;
-                self.best = u;
+    // Candidates evaluated so far: (output, error, evaluations). A candidate evaluated
+    // before in this search (often: a clamped local candidate at a corner, or a seed on
+    // the grid) gets its recorded error and evaluation count, exactly what evaluating it
+    // again would give, without the rollout.
+    let mut seen: Vec<(Vec<f64>, f64, u64)> = Vec::new();
+    let mut try_u = |s: &mut Anytime<Vec<f64>>, mut u: Vec<f64>| -> f64 {
+        clamp_output(&mut u);
+        let e = match seen
+            .iter()
+            .find(|(v, _, _)| v.iter().zip(&u).all(|(a, b)| a.to_bits() == b.to_bits()))
+        {
+            Some((_, e, n)) => {
+                s.evals += n;
+                *e
             }
-            e
-        }
-        fn done(&self, budget: &Budget) -> bool {
-            self.candidates > 0 && budget.exhausted(self.evals, self.slowest)
-        }
-    }
-    let dof = obj.dof;
-    let mut s = Search {
-        obj,
-        evals: 0,
-        candidates: 0,
-        best: vec![0.0; dof],
-        best_e: f64::INFINITY,
-        slowest: std::time::Duration::ZERO,
-        seen: Vec::new(),
-        wall: matches!(budget, Budget::WallTime(_)),
+            None => {
+                let before = s.evals;
+                let e = s.timed(|evals| obj.evaluate(&u, evals));
+                seen.push((u.clone(), e, s.evals - before));
+                e
+            }
+        };
+        s.offer(u, e);
+        e
     };
+    let dof = obj.dof;
+    let mut s = Anytime::new(vec![0.0; dof], &budget);
     let mut seed_errors = Vec::new();
     for seed in seeds {
         if seed.len() != dof {
@@ -581,7 +568,7 @@ pub fn minimize(
         if s.done(&budget) {
             break;
         }
-        seed_errors.push(s.try_u(seed.clone()));
+        seed_errors.push(try_u(&mut s, seed.clone()));
     }
     // coarse grid: {-100, 0, 100}^n (n <= 3), else the axes
     let mut grid: Vec<Vec<f64>> = Vec::new();
@@ -610,7 +597,7 @@ pub fn minimize(
         if s.done(&budget) {
             break;
         }
-        s.try_u(u);
+        try_u(&mut s, u);
     }
     let mut sigma = 50.0;
     let mut k = 0u32;
@@ -623,7 +610,7 @@ pub fn minimize(
                 .map(|b| b + rng.random_range(-sigma..=sigma))
                 .collect()
         };
-        s.try_u(u);
+        try_u(&mut s, u);
         sigma = (sigma * 0.9).max(4.0);
         k += 1;
     }
