@@ -280,7 +280,12 @@ fn sim_services_parameters_and_clock_as_ros2_expects() {
         (0.7..1.3).contains(&slow),
         "sim at {slow}x after real_time_factor:=1: {v}"
     );
-    assert_eq!(v["reset_logged"], 2, "one reset per layout: {v}");
+    // at least one reset per layout: the client resends a request it got no reply to
+    // within 0.5 s (requests are volatile), so a loaded machine may see more
+    assert!(
+        v["reset_logged"].as_u64().is_some_and(|n| n >= 2),
+        "a reset per layout: {v}"
+    );
     // item 3: one /clock type, no ERROR line at start-up (or later)
     let endpoints = v["clock_endpoints"].as_array().unwrap();
     assert!(endpoints.iter().any(|e| e[0] == "writer"), "{v}");
