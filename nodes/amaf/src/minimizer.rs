@@ -632,6 +632,23 @@ mod tests {
     use crate::log::{CentralLog, Transition};
     use rand::SeedableRng;
 
+    /// The configuration with `dof` outputs and polynomial models only, and the models it
+    /// fits to the transitions of `log`.
+    fn polynomial_models(
+        log: &mut CentralLog,
+        reg: &KeyRegistry,
+        dof: usize,
+    ) -> (AmafConfig, PredictionModelManager) {
+        let mut cfg = AmafConfig {
+            dof,
+            ..AmafConfig::default()
+        };
+        cfg.models.algorithms = vec![Algorithm::Polynomial];
+        let mut pmm = PredictionModelManager::default();
+        pmm.learn(log, reg, &cfg, &|_| true);
+        (cfg, pmm)
+    }
+
     /// x' = x + 0.1 * m0 / 100 ; decreasing |x| means m0 = -100 * sign(x), and the
     /// search must find it within its budget.
     #[test]
@@ -651,13 +668,7 @@ mod tests {
                 after: vec![Some(x + 0.1 * m0 / 100.0)],
             });
         }
-        let cfg = {
-            let mut c = AmafConfig::default();
-            c.models.algorithms = vec![Algorithm::Polynomial];
-            c
-        };
-        let mut pmm = PredictionModelManager::default();
-        pmm.learn(&mut log, &reg, &cfg, &|_| true);
+        let (cfg, pmm) = polynomial_models(&mut log, &reg, 2);
         let def = ActionDef::Basic {
             control: Control::Decrease,
             property: "x".into(),
@@ -741,16 +752,7 @@ mod tests {
                 after: vec![Some(x + 0.1 * v), Some(v + 0.1 * m0 / 100.0)],
             });
         }
-        let cfg = {
-            let mut c = AmafConfig {
-                dof: 1,
-                ..AmafConfig::default()
-            };
-            c.models.algorithms = vec![Algorithm::Polynomial];
-            c
-        };
-        let mut pmm = PredictionModelManager::default();
-        pmm.learn(&mut log, &reg, &cfg, &|_| true);
+        let (_, pmm) = polynomial_models(&mut log, &reg, 1);
         let dec = |p: &str| RefDef {
             control: Control::Decrease,
             property: p.into(),

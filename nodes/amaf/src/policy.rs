@@ -321,12 +321,13 @@ impl DecisionPolicy {
         self.exploration = None;
     }
 
-    /// The ERROR MINIMIZER's budget for a decision with `deadline_s` (evaluations pro rata
-    /// the default deadline, or the wall time since the tick's start).
-    fn budget(&self, deadline_s: f64, cfg: &AmafConfig) -> Budget {
+    /// The budget of a search with `deadline_s`: `budget_evals` (the lockstep budget at the
+    /// default deadline: `search.budget_evals`, or the lookahead's) pro rata the default
+    /// deadline, or the wall time since the tick's start.
+    fn budget(&self, deadline_s: f64, budget_evals: u64, cfg: &AmafConfig) -> Budget {
         match self.budget_mode {
             BudgetMode::Evaluations => Budget::Evaluations(
-                ((cfg.search.budget_evals as f64) * deadline_s / cfg.search.default_deadline_s)
+                ((budget_evals as f64) * deadline_s / cfg.search.default_deadline_s)
                     .round()
                     .max(1.0) as u64,
             ),
@@ -494,14 +495,7 @@ impl DecisionPolicy {
             seeds.push(a.plan.advanced(since));
         }
         seeds.push(Plan::constant(&chosen.output));
-        let budget = match self.budget_mode {
-            BudgetMode::Evaluations => Budget::Evaluations(
-                ((la.budget_evals as f64) * deadline_s / cfg.search.default_deadline_s)
-                    .round()
-                    .max(1.0) as u64,
-            ),
-            BudgetMode::WallTime => self.budget(deadline_s, cfg),
-        };
+        let budget = self.budget(deadline_s, la.budget_evals, cfg);
         let res = minimize_plan(obj, la.horizon_ticks, &seeds, budget, &mut self.rng);
         self.stats.evaluations += res.evaluations;
         self.stats.lookaheads += 1;
@@ -535,7 +529,7 @@ impl DecisionPolicy {
         k: &Knowledge,
         cfg: &AmafConfig,
     ) -> Chosen {
-        let budget = self.budget(deadline_s, cfg);
+        let budget = self.budget(deadline_s, cfg.search.budget_evals, cfg);
         let proposal = k.behavior.propose(key, inputs);
         let trusted = k.behavior.trusted(key, cfg);
         let serve = proposal.is_some() && trusted && !validate;
