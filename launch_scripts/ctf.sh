@@ -76,16 +76,22 @@ if [ "$isolated" = 1 ] && ! only_lo; then
   build_all
   as_root=()
   [ "$(id -u)" = 0 ] || as_root=(--map-root-user)
+  # the same options again, as an array (paths with spaces stay one word)
+  again=(--pushes "$pushes" --seed "$seed" --no-build --stall-timeout "$stall")
+  [ "$realtime" = 1 ] && again+=(--realtime)
+  [ "$manual" = 1 ] && again+=(--manual)
+  [ "$record" = false ] && again+=(--no-record)
+  [ "$fresh" = 1 ] && again+=(--fresh)
+  [ "$hint" = 1 ] && again+=(--hint)
+  for v in "${variants[@]}"; do again+=(--variant "$v"); done
+  [ -n "$out" ] && again+=(--out "$out")
+  [ -n "$bin" ] && again+=(--bin-dir "$bin")
+  again+=("${extra[@]/#-p/--set}")
   exec unshare --net "${as_root[@]}" -- bash -c '
     ip link set lo up
     ip link set lo multicast on
     ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
-    exec "$@"' isolated "$0" --pushes "$pushes" --seed "$seed" \
-      $([ "$realtime" = 1 ] && echo --realtime) $([ "$manual" = 1 ] && echo --manual) \
-      $([ "$record" = false ] && echo --no-record) $([ "$fresh" = 1 ] && echo --fresh) \
-      $([ "$hint" = 1 ] && echo --hint) $(for v in "${variants[@]}"; do printf -- '--variant %q ' "$v"; done) \
-      ${out:+--out "$out"} --no-build --stall-timeout "$stall" \
-      ${bin:+--bin-dir "$bin"} "${extra[@]/#-p/--set}"
+    exec "$@"' isolated "$0" "${again[@]}"
 fi
 
 only_lo || build_all
