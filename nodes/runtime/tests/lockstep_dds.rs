@@ -132,15 +132,17 @@ async fn lockstep_chain_loses_nothing_and_answers_once() {
     driver.shutdown().await;
 }
 
-/// docs/interfaces.md, late joiners: the transient-local history of a tick topic reaches a
-/// reader that joins late. A Cyclone DDS reader with `Qos::Lockstep`'s QoS
-/// (`tests/python/late_reader.py`) keeps the newest `LOCKSTEP_DEPTH` (16); a RustDDS reader
-/// (a restarted ESLAS node) receives every sample the RustDDS writer still holds (it keeps
-/// unacknowledged samples beyond its depth, here all 100 published before any reader
-/// matched), in order and ending with the newest, and its `TickJoin` skips the stale ticks.
+/// docs/interfaces.md, late joiners: a tick topic's writer (`Qos::Lockstep`, keep-last
+/// `LOCKSTEP_DEPTH` = 16) keeps at most its depth in its transient-local history (the
+/// patched RustDDS, vendor/rustdds/ESLAS-PATCH.md), so a reader that joins late gets the
+/// newest 16 samples, in order, whatever its own depth: a RustDDS reader (a restarted
+/// ESLAS node, reader depth 16384) after 100 samples written with no reader matched, and a
+/// Cyclone DDS reader of depth 1000 (`tests/python/late_reader.py`, the independent peer)
+/// after 40 more written while the RustDDS reader was matched and acknowledging.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn late_joiners_get_the_transient_local_history_as_documented() {
     require_isolation();
+    let depth = eslas_runtime::qos::LOCKSTEP_DEPTH as u64;
     let domain = 34;
     let env = DdsEnv::from_vars(|k| (k == "ROS_DOMAIN_ID").then(|| domain.to_string())).unwrap();
     let args = RosArgs::parse(["--ros-args", "-r", "__ns:=/late_test"]).unwrap();
@@ -156,17 +158,36 @@ async fn late_joiners_get_the_transient_local_history_as_documented() {
     let sub = reader
         .subscription::<Perception>("perception", Qos::Lockstep)
         .unwrap();
-    tokio::time::sleep(Duration::from_millis(1500)).await;
     let mut ticks = Vec::new();
+    let until = tokio::time::Instant::now() + Duration::from_secs(20);
+    while ticks.last() != Some(&99) && tokio::time::Instant::now() < until {
+        match tokio::time::timeout(Duration::from_millis(200), sub.recv()).await {
+            Ok(p) => ticks.push(p.tick),
+            Err(_) => continue,
+        }
+    }
+    // anything further the writer still sent
+    tokio::time::sleep(Duration::from_millis(300)).await;
     while let Some(p) = sub.try_recv() {
         ticks.push(p.tick);
     }
-    assert!(
-        ticks.len() >= eslas_runtime::qos::LOCKSTEP_DEPTH && ticks.windows(2).all(|w| w[0] < w[1]),
-        "RustDDS late joiner got {} samples: {ticks:?}",
-        ticks.len()
+    assert_eq!(
+        ticks,
+        (100 - depth..100).collect::<Vec<u64>>(),
+        "RustDDS late joiner: the newest {depth} of 100"
     );
-    assert_eq!(ticks.last(), Some(&99), "{ticks:?}");
+    // 40 more while the RustDDS reader is matched (it acknowledges them)
+    for k in 100..140 {
+        out.publish(perception(k)).unwrap();
+    }
+    let mut live = Vec::new();
+    while live.last() != Some(&139) {
+        let p = tokio::time::timeout(Duration::from_secs(10), sub.recv())
+            .await
+            .unwrap_or_else(|_| panic!("matched reader got only {live:?}"));
+        live.push(p.tick);
+    }
+    assert_eq!(live, (100..140).collect::<Vec<u64>>(), "matched reader");
     let out = std::process::Command::new(common::python())
         .arg(common::repo_root().join("nodes/runtime/tests/python/late_reader.py"))
         .args([
@@ -174,6 +195,8 @@ async fn late_joiners_get_the_transient_local_history_as_documented() {
             &domain.to_string(),
             "--topic",
             "rt/late_test/perception",
+            "--depth",
+            "1000",
         ])
         .output()
         .expect("late_reader.py");
@@ -185,8 +208,8 @@ async fn late_joiners_get_the_transient_local_history_as_documented() {
     let cyclone: Vec<u64> = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(
         cyclone,
-        (84..100).collect::<Vec<u64>>(),
-        "Cyclone late joiner"
+        (140 - depth..140).collect::<Vec<u64>>(),
+        "Cyclone late joiner (keep-last 1000): the newest {depth}"
     );
     reader.shutdown().await;
     writer.shutdown().await;
