@@ -373,3 +373,102 @@ async fn free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_sh
         "saved on shutdown"
     );
 }
+
+/// Issue #32, item 2, the node the issue found listing one parameter: `eslas_strategy`
+/// started with config/ctf.yaml, as a ROS 2 client on Cyclone DDS sees it
+/// (`nodes/runtime/tests/python/service_peer.py`, rmw_cyclonedds_cpp's request layout):
+/// every parameter it reads is declared, a default it uses (`theta_o`, not in the file)
+/// with its value and a description; what cannot change at run time is `read_only` and a
+/// set of it is refused with the reason; `log_level` is settable; a parameter set but not
+/// used is warned about and not declared.
+#[test]
+fn parameters_show_as_rclcpp_shows_them() {
+    if !ensure_isolated("parameters_show_as_rclcpp_shows_them") {
+        return;
+    }
+    let domain = 68;
+    let child = test_support::start_node(
+        env!("CARGO_BIN_EXE_eslas_strategy"),
+        &ctf_yaml(),
+        domain,
+        &["-p", "commitment.max_ss:=1.0"],
+        Stdio::piped(),
+    );
+    let python = std::env::var("ESLAS_PYTHON")
+        .unwrap_or_else(|_| format!("{}/../../.venv/bin/python", env!("CARGO_MANIFEST_DIR")));
+    let script =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../runtime/tests/python/service_peer.py");
+    let out = Command::new(python)
+        .arg(script)
+        .args(["--domain", &domain.to_string(), "--node", "/eslas_strategy"])
+        .args([
+            "--layout", "cyclone", "--get", "theta_o", "--get", "theta_tv",
+        ])
+        .args(["--get", "commitment.train.max_s", "--get", "log_level"])
+        .args(["--set", "theta_tv=0.3", "--set", "log_level=info"])
+        .stderr(Stdio::inherit())
+        .output()
+        .expect("service_peer.py");
+    let (code, err) = test_support::stop_briefly(child);
+    assert!(
+        out.status.success(),
+        "service peer failed; node log:\n{err}"
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let text = String::from_utf8_lossy(&out.stdout);
+    let v: serde_json::Value = serde_json::from_str(text.lines().last().unwrap_or("")).unwrap();
+    let names: Vec<&str> = v["list"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|n| n.as_str())
+        .collect();
+    // every strategy parameter of ctf.yaml, defaults, and the runtime's own
+    for n in [
+        "lockstep",
+        "seed",
+        "state_dims",
+        "beta_per_s",
+        "theta_tv",
+        "optimism.visits",
+        "commitment.max_s",
+        "commitment.train.max_s",
+        "train_offer",
+        "theta_o",
+        "theta_r",
+        "use_sim_time",
+        "log_level",
+    ] {
+        assert!(names.contains(&n), "{n} not declared: {names:?}");
+    }
+    assert!(names.len() > 30, "{} parameters: {names:?}", names.len());
+    assert!(!names.contains(&"commitment.max_ss"), "{names:?}");
+    assert!(
+        err.contains("'commitment.max_ss'") && err.contains("not used"),
+        "{err}"
+    );
+    assert_eq!(v["get"]["theta_tv"], 0.2, "{v}");
+    assert_eq!(v["get"]["commitment.train.max_s"], 45.0, "{v}");
+    assert!(v["get"]["theta_o"].as_f64().is_some(), "default: {v}");
+    for n in ["theta_o", "theta_tv", "commitment.train.max_s"] {
+        let d = &v["describe"][n];
+        assert_eq!(d["read_only"], true, "{n}: {v}");
+        assert!(
+            !d["description"]
+                .as_str()
+                .unwrap()
+                .starts_with("no description"),
+            "{n}: {v}"
+        );
+    }
+    assert_eq!(v["describe"]["log_level"]["read_only"], false, "{v}");
+    let set = v["set"].as_array().unwrap();
+    assert_eq!(set[0]["successful"], false, "{v}");
+    assert!(
+        set[0]["reason"].as_str().unwrap().contains("read-only"),
+        "{v}"
+    );
+    assert_eq!(set[1]["successful"], true, "{v}");
+    assert_eq!(v["get_after_set"]["theta_tv"], 0.2, "{v}");
+    assert_eq!(v["get_after_set"]["log_level"], "info", "{v}");
+}
