@@ -281,7 +281,10 @@ fn parameter_services_answer_both_request_layouts() {
 /// Issue #32, item 4: rclcpp's `qos_overrides.<topic>.<publisher|subscription>.<policy>`
 /// parameters change the QoS a writer announces (seen by Cyclone DDS's discovery,
 /// `tests/python/graph_peer.py`), and `--log-level <ROS 2 logger name>:=level` (namespace
-/// with dots) sets the node's level.
+/// with dots) sets the node's level. Item 3 for a runtime node with `use_sim_time:=true`:
+/// its `/clock` reader has the ROS 2 type `rosgraph_msgs/msg/Clock`, no other type is on
+/// `/clock` (ros2-client's spinner used to add a `builtin_interfaces/msg/Time` reader), and
+/// no ERROR line is logged.
 #[test]
 fn qos_overrides_and_ros2_logger_names() {
     require_isolation();
@@ -296,7 +299,7 @@ fn qos_overrides_and_ros2_logger_names() {
             "-p",
             "qos_overrides./robot1/perception.publisher.durability:=transient_local",
         ])
-        .args(["-p", "not_a_parameter:=1"])
+        .args(["-p", "not_a_parameter:=1", "-p", "use_sim_time:=true"])
         .args(["--log-level", "robot1.eslas_demo_node:=warn"])
         .env("ROS_DOMAIN_ID", domain.to_string())
         .stdin(Stdio::null())
@@ -334,6 +337,19 @@ fn qos_overrides_and_ros2_logger_names() {
         .find(|e| e["kind"] == "writer" && e["topic"] == "rt/robot1/eslas_demo_node/echo")
         .unwrap_or_else(|| panic!("no echo writer: {v}"));
     assert_eq!(echo["reliability"], "reliable", "not overridden: {echo}");
+    let clock: Vec<&serde_json::Value> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["topic"] == "rt/clock")
+        .collect();
+    assert!(
+        clock.iter().any(|e| e["kind"] == "reader"),
+        "no /clock reader with use_sim_time: {v}"
+    );
+    for e in &clock {
+        assert_eq!(e["type"], "rosgraph_msgs::msg::dds_::Clock_", "{e}");
+    }
     demo.terminate();
     assert!(demo
         .wait_timeout(Duration::from_secs(10))
@@ -354,6 +370,7 @@ fn qos_overrides_and_ros2_logger_names() {
         !stderr.contains("INFO"),
         "info logged at level warn: {stderr}"
     );
+    assert!(!stderr.contains("ERROR"), "an ERROR line: {stderr}");
     assert!(
         !stderr.contains("qos_overrides"),
         "an override reported unused: {stderr}"
