@@ -107,6 +107,7 @@ fn read_drops(logs: &Path) -> Drops {
 }
 
 fn equivalence(condition: Condition, hostile_domain: Option<u16>) {
+    let record = hostile_domain.is_none();
     let bins = bin_dir();
     for b in [
         "eslas_sim",
@@ -147,7 +148,14 @@ fn equivalence(condition: Condition, hostile_domain: Option<u16>) {
     let _ = std::fs::remove_dir_all(&out);
     let mut child = Command::new("bash")
         .arg(root().join("launch_scripts/ctf.sh"))
-        .args(["--isolated", "--no-build", "--no-record"])
+        .args(["--isolated", "--no-build"])
+        // the runs without a hostile peer record ctf.mcap, whose markers are checked below
+        // (issue #32, item 5)
+        .args(if record {
+            &[][..]
+        } else {
+            &["--no-record"][..]
+        })
         .args(if condition == Condition::Manual {
             &["--manual"][..]
         } else {
@@ -231,6 +239,9 @@ fn equivalence(condition: Condition, hostile_domain: Option<u16>) {
         dds_digest, digest,
         "motor efforts over DDS differ from the in-process run"
     );
+    if record {
+        check_run_markers(&out.join("ctf.mcap"));
+    }
     if let Some(peer) = peer {
         let got = peer.wait_with_output().expect("chaos_peer.py");
         assert!(got.status.success(), "chaos_peer.py failed: {}", got.status);
@@ -281,4 +292,35 @@ fn equivalence(condition: Condition, hostile_domain: Option<u16>) {
     }
 
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Issue #32, item 5, in a lockstep run over DDS: the `/markers` eslas_sim published and
+/// eslas_monitor recorded in ctf.mcap decode alike in `mcap` + `mcap-ros2-support` and
+/// `rosbags`, the robot's marker is at the recorded ground truth of its stamp, and the
+/// text above the robot names the skill AMAF ran (`tests/python/check_run_markers.py`).
+fn check_run_markers(mcap: &Path) {
+    let out = Command::new(python())
+        .arg(root().join("nodes/experiment/tests/python/check_run_markers.py"))
+        .arg(mcap)
+        .output()
+        .expect("check_run_markers.py");
+    assert!(
+        out.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&out.stdout).trim()).expect("JSON report");
+    eprintln!("markers in ctf.mcap: {v}");
+    let arrays = v["arrays"].as_u64().unwrap_or(0);
+    assert!(arrays >= 20, "{v}");
+    assert!(v["compared"].as_u64().unwrap_or(0) * 2 >= arrays, "{v}");
+    let named: u64 = v["texts"]
+        .as_object()
+        .map_or(0, |t| t.values().filter_map(|n| n.as_u64()).sum());
+    assert!(
+        named * 2 >= arrays,
+        "the running skill named in too few arrays: {v}"
+    );
 }
