@@ -279,7 +279,7 @@ fn parameter_services_answer_both_request_layouts() {
 }
 
 /// Issue #32, item 4: rclcpp's `qos_overrides.<topic>.<publisher|subscription>.<policy>`
-/// parameters change the QoS a writer announces (seen by Cyclone DDS's discovery,
+/// parameters change the QoS a writer and a reader announce (seen by Cyclone DDS's discovery,
 /// `tests/python/graph_peer.py`), and `--log-level <ROS 2 logger name>:=level` (namespace
 /// with dots) sets the node's level. Item 3 for a runtime node with `use_sim_time:=true`:
 /// its `/clock` reader has the ROS 2 type `rosgraph_msgs/msg/Clock`, no other type is on
@@ -298,6 +298,10 @@ fn qos_overrides_and_ros2_logger_names() {
         .args([
             "-p",
             "qos_overrides./robot1/perception.publisher.durability:=transient_local",
+        ])
+        .args([
+            "-p",
+            "qos_overrides./robot1/cmd_vel.subscription.reliability:=best_effort",
         ])
         .args(["-p", "not_a_parameter:=1", "-p", "use_sim_time:=true"])
         .args(["--log-level", "robot1.eslas_demo_node:=warn"])
@@ -337,6 +341,13 @@ fn qos_overrides_and_ros2_logger_names() {
         .find(|e| e["kind"] == "writer" && e["topic"] == "rt/robot1/eslas_demo_node/echo")
         .unwrap_or_else(|| panic!("no echo writer: {v}"));
     assert_eq!(echo["reliability"], "reliable", "not overridden: {echo}");
+    let cmd_vel = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["kind"] == "reader" && e["topic"] == "rt/robot1/cmd_vel")
+        .unwrap_or_else(|| panic!("no cmd_vel reader: {v}"));
+    assert_eq!(cmd_vel["reliability"], "best_effort", "{cmd_vel}");
     let clock: Vec<&serde_json::Value> = v
         .as_array()
         .unwrap()
