@@ -281,7 +281,7 @@ fn parameter_services_answer_both_request_layouts() {
 /// Issue #32, item 4: rclcpp's `qos_overrides.<topic>.<publisher|subscription>.<policy>`
 /// parameters change the QoS a writer and a reader announce (seen by Cyclone DDS's discovery,
 /// `tests/python/graph_peer.py`), and `--log-level <ROS 2 logger name>:=level` (namespace
-/// with dots) sets the node's level. Item 3 for a runtime node with `use_sim_time:=true`:
+/// with dots) sets the node's level, and a `log_level` set at run time changes it. Item 3 for a runtime node with `use_sim_time:=true`:
 /// its `/clock` reader has the ROS 2 type `rosgraph_msgs/msg/Clock`, no other type is on
 /// `/clock` (ros2-client's spinner used to add a `builtin_interfaces/msg/Time` reader), and
 /// no ERROR line is logged.
@@ -348,6 +348,19 @@ fn qos_overrides_and_ros2_logger_names() {
         .find(|e| e["kind"] == "reader" && e["topic"] == "rt/robot1/cmd_vel")
         .unwrap_or_else(|| panic!("no cmd_vel reader: {v}"));
     assert_eq!(cmd_vel["reliability"], "best_effort", "{cmd_vel}");
+    // `log_level` set at run time takes effect: the node started at warn, set to info, logs
+    // its shutdown at info
+    let set = service_peer(&[
+        "--domain",
+        &domain.to_string(),
+        "--node",
+        "/robot1/eslas_demo_node",
+        "--layout",
+        "plain",
+        "--set",
+        "log_level=info",
+    ]);
+    assert_eq!(set["set"][0]["successful"], true, "{set}");
     let clock: Vec<&serde_json::Value> = v
         .as_array()
         .unwrap()
@@ -378,8 +391,14 @@ fn qos_overrides_and_ros2_logger_names() {
         "{stderr}"
     );
     assert!(
-        !stderr.contains("INFO"),
-        "info logged at level warn: {stderr}"
+        !stderr
+            .lines()
+            .any(|l| l.contains("INFO") && l.contains("publishing")),
+        "the start-up info line logged at level warn: {stderr}"
+    );
+    assert!(
+        stderr.contains("INFO") && stderr.contains("shutting down"),
+        "no info line after log_level:=info: {stderr}"
     );
     assert!(!stderr.contains("ERROR"), "an ERROR line: {stderr}");
     assert!(
