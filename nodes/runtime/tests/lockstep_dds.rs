@@ -188,6 +188,8 @@ async fn late_joiners_get_the_transient_local_history_as_documented() {
         live.push(p.tick);
     }
     assert_eq!(live, (100..140).collect::<Vec<u64>>(), "matched reader");
+    // its acknowledgements (on the heartbeat after each sample) let the writer trim
+    tokio::time::sleep(Duration::from_millis(500)).await;
     let out = std::process::Command::new(common::python())
         .arg(common::repo_root().join("nodes/runtime/tests/python/late_reader.py"))
         .args([
