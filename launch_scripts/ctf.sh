@@ -194,10 +194,18 @@ start() { # start NAME CMD...: a node of the set, its log in logs/NAME.log
   -p "condition:=$condition" -p "seed:=$seed" -p "stall_timeout_s:=$stall" \
   -p "drops_file:=$logs/monitor.drops.json" 2> >(tee "$logs/monitor.log" >&2) &
 monitor=$!
+# Knowledge that survives crashes (docs/interfaces.md): both layers save after the same
+# ticks (every episode end, which they read off the perception's episode clock, and every
+# checkpoint_ticks) with this launch's run id in the files, keeping the checkpoint before
+# it as *.prev; on resume each loads the newest checkpoint both files hold, and a pair
+# without one is set aside (*.mismatch-<time>) and refused unless start_fresh:=true.
+run_id="$(date -u +%Y%m%dT%H%M%SZ)-$$"
+knowledge=(-p "run_id:=$run_id" -p "episode_clock:=robot.episode_time_s"
+  -p "knowledge_set:=[$out/state/amaf.json, $out/state/strategy.json]")
 start amaf "$bin/eslas_amaf_ctf" "${common[@]}" -p "seed:=$((seed * 7919 + 2))" -p "skills:=$skills" \
-  "${amaf_hint[@]}" -p "persistence.path:=$out/state/amaf.json"
+  "${amaf_hint[@]}" -p "persistence.path:=$out/state/amaf.json" "${knowledge[@]}"
 start strategy "$bin/eslas_strategy" "${common[@]}" -p "seed:=$((seed * 104729 + 1))" \
-  -p "train_offer:=$train_offer" -p "state_file:=$out/state/strategy.json"
+  -p "train_offer:=$train_offer" -p "state_file:=$out/state/strategy.json" "${knowledge[@]}"
 start motivation "$bin/eslas_motivation" "${common[@]}"
 start sim "$bin/eslas_sim" "${common[@]}" -p "seed:=$seed" -p "real_time_factor:=$rtf"
 

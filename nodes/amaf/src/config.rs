@@ -375,6 +375,12 @@ pub struct Maturity {
     pub min_trials: usize,
     /// Success rate over the window needed for maturity; in [0, 1].
     pub success_rate: f64,
+    /// Withdrawal (the ACTION MANAGER's score falls, paper IV-F): a mature (action,
+    /// target list) whose success rate over a full window of `window_trials` trials falls
+    /// below this loses its maturity (it leaves the SkillCatalog and is trained again);
+    /// in [0, `success_rate`), the gap is the hysteresis (maturity comes back only at
+    /// `success_rate`); `off` = maturity is never withdrawn.
+    pub withdraw_below: Option<f64>,
 }
 
 impl Default for Maturity {
@@ -383,6 +389,7 @@ impl Default for Maturity {
             window_trials: 10,
             min_trials: 6,
             success_rate: 0.8,
+            withdraw_below: Some(0.5),
         }
     }
 }
@@ -808,6 +815,14 @@ impl AmafConfig {
         at_least_usize("maturity.window_trials", mt.window_trials, 1)?;
         at_least_usize("maturity.min_trials", mt.min_trials, 1)?;
         unit("maturity.success_rate", mt.success_rate)?;
+        if let Some(w) = mt.withdraw_below {
+            finite(
+                "maturity.withdraw_below",
+                w,
+                "a double in [0, maturity.success_rate) or off",
+                w >= 0.0 && w < mt.success_rate,
+            )?;
+        }
         let c = &self.curriculum;
         unit(
             "curriculum.complex_prerequisite_factor",

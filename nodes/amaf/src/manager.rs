@@ -33,6 +33,9 @@ pub struct TargetStats {
     /// lists that still matured were, `examples/carry_eval`).
     #[serde(default)]
     pub longest_failure_run: u64,
+    /// Times its maturity was withdrawn (`maturity.withdraw_below`).
+    #[serde(default)]
+    pub withdrawals: u64,
 }
 
 impl TargetStats {
@@ -82,6 +85,26 @@ pub struct ActionManager {
     /// standard set; [`ActionManager::set_templates`] replaces it).
     #[serde(skip)]
     templates: TemplateSet,
+}
+
+/// Maturity of a target list after its latest trials (IV-E.3, IV-F): it matures when at
+/// least `min_trials` recent trials succeeded at `success_rate` or more; a mature list
+/// loses its maturity when its success rate over a full window (`window_trials`) falls
+/// below `withdraw_below` (the ACTION MANAGER's score of it falls: e.g. after a motor
+/// fault), and matures again only at `success_rate` (hysteresis: no flapping at one
+/// threshold). A withdrawal is counted in `withdrawals`.
+fn maturity_after(s: &mut TargetStats, m: &crate::config::Maturity) -> bool {
+    let rate = s.recent_rate();
+    if !s.mature {
+        return s.recent.len() >= m.min_trials && rate >= m.success_rate;
+    }
+    let withdrawn = m
+        .withdraw_below
+        .is_some_and(|w| s.recent.len() >= m.window_trials && rate < w);
+    if withdrawn {
+        s.withdrawals += 1;
+    }
+    !withdrawn
 }
 
 fn target_key(targets: &[String]) -> String {
@@ -285,12 +308,7 @@ impl ActionManager {
         }
         for a in self.actions.values_mut() {
             for s in a.stats.values_mut() {
-                if !s.mature
-                    && s.recent.len() >= cfg.maturity.min_trials
-                    && s.recent_rate() >= cfg.maturity.success_rate
-                {
-                    s.mature = true;
-                }
+                s.mature = maturity_after(s, &cfg.maturity);
             }
             a.mature = a.stats.values().any(|s| s.mature);
             a.score = a
@@ -666,6 +684,56 @@ mod tests {
         assert_eq!(am.actions[carry].stats["puck0,goal"].failures_in_a_row, 3);
         let retired = am.interest(carry, &pg, &cfg);
         assert!(retired < 0.2 * fresh, "{retired} vs {fresh}");
+    }
+
+    /// A mature list whose success rate over a full window falls below
+    /// `maturity.withdraw_below` loses maturity (the catalog changes) and matures again
+    /// only at `maturity.success_rate`.
+    #[test]
+    fn maturity_is_withdrawn_when_the_success_rate_falls() {
+        let (cfg, _, mut am) = two_of_three(&["puck0"]);
+        let cfg = {
+            let mut c = cfg;
+            c.maturity.min_trials = 4;
+            c.maturity.window_trials = 4;
+            c.maturity.success_rate = 0.75;
+            c.maturity.withdraw_below = Some(0.5);
+            c
+        };
+        let mut log = CentralLog::new(10, 10);
+        let angle = "decrease_angle";
+        let run = |am: &mut ActionManager, log: &mut CentralLog, oks: &[bool]| {
+            for ok in oks {
+                trial(log, angle, "puck0", *ok, 1.0);
+            }
+            am.learn(log, &cfg)
+        };
+        assert!(run(&mut am, &mut log, &[true; 4]), "matures");
+        assert_eq!(am.catalog().len(), 1);
+        // 2 of 4: not below 0.5, still mature (hysteresis band)
+        assert!(!run(&mut am, &mut log, &[false, false]));
+        assert!(am.actions[angle].mature);
+        // 1 of 4: below, withdrawn, the catalog changes
+        assert!(run(&mut am, &mut log, &[false]));
+        let st = &am.actions[angle].stats["puck0"];
+        assert!(!st.mature && !am.actions[angle].mature);
+        assert_eq!(st.withdrawals, 1);
+        assert!(am.catalog().is_empty());
+        // 1 of 4, 2 of 4: not again; 3 of 4 (0.75): mature again
+        assert!(!run(&mut am, &mut log, &[true]));
+        assert!(!run(&mut am, &mut log, &[true]));
+        assert!(run(&mut am, &mut log, &[true]), "3 of 4 again: mature");
+        // off: never withdrawn
+        let off = {
+            let mut c = cfg.clone();
+            c.maturity.withdraw_below = None;
+            c
+        };
+        for _ in 0..4 {
+            trial(&mut log, angle, "puck0", false, 1.0);
+        }
+        assert!(!am.learn(&mut log, &off));
+        assert!(am.actions[angle].mature);
     }
 
     /// The templates are the manager's value: without them no complex action is created,

@@ -4,12 +4,12 @@
 //! own skill set, e.g. a handcrafted one for `skills: handcrafted`).
 
 use std::marker::PhantomData;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use eslas_msgs::{MotorEffort, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
-use eslas_runtime::layer_node::{
-    publish_or_log, unusable_knowledge, Inputs, LayerNode, Pacing, Route, Save, Warnings,
-};
+use eslas_runtime::checkpoint::CheckpointId;
+use eslas_runtime::layer_node::{publish_or_log, Inputs, LayerNode, Pacing, Route, Save, Warnings};
+use eslas_runtime::DropReason;
 use eslas_runtime::{ros_info, Node, NodeError, Parameters, Publisher, Qos, TickSet};
 
 use crate::config::AmafConfig;
@@ -131,23 +131,22 @@ impl<T: TaskSkills> LayerNode for AmafNode<T> {
         })
     }
 
-    /// Knowledge from `persistence.path`; a file that does not load is reported and left
-    /// untouched, and the node starts from scratch without persistence.
-    fn restore(&mut self, node: &Node) -> Result<(), String> {
-        let Some(path) = self.persist.clone() else {
-            return Ok(());
-        };
-        match self.core.restore(&path) {
-            Ok(true) => ros_info!(node, "knowledge restored from {}", path.display()),
-            Ok(false) => ros_info!(
-                node,
-                "no knowledge file at {}: starting from scratch",
-                path.display()
-            ),
-            // Set aside; refuses to start unless `start_fresh` (the same in every layer).
-            Err(e) => unusable_knowledge(node, &path, &e.to_string())?,
+    fn knowledge_file(&self) -> Option<PathBuf> {
+        self.persist.clone()
+    }
+
+    /// Knowledge from `from` (`persistence.path` or its `.prev`, as the driver chose); an
+    /// error sets the file aside ([`eslas_runtime::layer_node::unusable_knowledge`]).
+    fn restore(&mut self, _node: &Node, from: &Path) -> Result<(), String> {
+        match self.core.restore(from) {
+            Ok(true) => Ok(()),
+            Ok(false) => Err("the file vanished".into()),
+            Err(e) => Err(e.to_string()),
         }
-        Ok(())
+    }
+
+    fn perception(step: &Self::Step) -> Option<&Perception> {
+        Some(&step.0)
     }
 
     fn connect(
@@ -224,9 +223,7 @@ impl<T: TaskSkills> LayerNode for AmafNode<T> {
         warnings: &mut Warnings,
     ) -> AmafOutput {
         let out = self.core.process(&p, c.as_ref());
-        for w in self.core.take_warnings() {
-            warnings.warn(&w);
-        }
+        report(self.core.take_warnings(), warnings);
         out
     }
 
@@ -253,16 +250,30 @@ impl<T: TaskSkills> LayerNode for AmafNode<T> {
 
     /// A learning pass still running on its worker (free-running) is finished first, also
     /// at shutdown without persistence.
-    fn save(&mut self, node: &Node, why: Save) -> Result<(), String> {
+    fn save(&mut self, node: &Node, why: Save, id: &CheckpointId) -> Result<(), String> {
         self.core.wait_learning();
         let Some(path) = &self.persist else {
             return Ok(());
         };
-        self.core.save(path).map_err(|e| e.to_string())?;
+        crate::persist::save_checkpoint(path, &self.config, self.core.knowledge(), Some(id))
+            .map_err(|e| e.to_string())?;
         if why == Save::Shutdown {
             ros_info!(node, "knowledge saved to {}", path.display());
         }
         Ok(())
+    }
+}
+
+/// The core's warnings: a command naming a skill or target id AMAF does not know is a
+/// drop of `skill_command` (reason `unknown_id`, counted and logged at every power of
+/// two); the others are logged as warnings.
+fn report(core_warnings: Vec<String>, warnings: &mut Warnings) {
+    for w in core_warnings {
+        if w.contains("ignored unknown") {
+            warnings.drop_message("skill_command", DropReason::UnknownId, &w);
+        } else {
+            warnings.warn(&w);
+        }
     }
 }
 
@@ -332,6 +343,33 @@ mod tests {
             ],
         );
         assert_eq!(got, [(0, None), (1, Some(7)), (2, None)]);
+    }
+
+    #[test]
+    fn commands_with_unknown_ids_are_counted_as_drops() {
+        let mut n = node();
+        let mut w = Warnings::new(Logger::stderr("test", LogLevel::Error));
+        let mut cmd = |id: u64, skill: &str, targets: Vec<String>| SkillCommand {
+            tick: id,
+            command_id: id,
+            skill_id: skill.into(),
+            targets,
+            ..Default::default()
+        };
+        let p0 = Perception {
+            stamp: Time::from_secs_f64(1.0),
+            tick: 0,
+            tuples: vec![eslas_msgs::PerceptionTuple::new("a", "distance", 1.0)],
+        };
+        n.core.process(&p0, Some(&cmd(1, "no_such_skill", vec![])));
+        report(n.core.take_warnings(), &mut w);
+        let d = w.drops();
+        assert_eq!(d.count("skill_command", DropReason::UnknownId), 1, "{}", d.summary());
+        // train is known; nothing dropped
+        let p1 = Perception { tick: 1, ..p0.clone() };
+        n.core.process(&p1, Some(&cmd(2, SkillCommand::TRAIN, vec![])));
+        report(n.core.take_warnings(), &mut w);
+        assert_eq!(w.drops().total(), 1);
     }
 
     #[test]

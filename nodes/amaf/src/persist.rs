@@ -5,6 +5,7 @@
 
 use crate::config::AmafConfig;
 use crate::core::Knowledge;
+use eslas_runtime::checkpoint::CheckpointId;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -56,10 +57,24 @@ struct SnapshotRef<'a> {
     version: u32,
     dof: usize,
     knowledge: &'a Knowledge,
+    /// The checkpoint this file holds (`eslas_runtime::checkpoint::read_id` reads it; the
+    /// loader ignores it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    checkpoint: Option<&'a CheckpointId>,
 }
 
 /// Writes `k` to `path` atomically.
 pub fn save(path: &Path, cfg: &AmafConfig, k: &Knowledge) -> Result<(), PersistError> {
+    save_checkpoint(path, cfg, k, None)
+}
+
+/// [`save`] with checkpoint `id` in the file (its top-level field `checkpoint`).
+pub fn save_checkpoint(
+    path: &Path,
+    cfg: &AmafConfig,
+    k: &Knowledge,
+    id: Option<&CheckpointId>,
+) -> Result<(), PersistError> {
     let io = |source| PersistError::Io {
         path: path.to_path_buf(),
         source,
@@ -69,6 +84,7 @@ pub fn save(path: &Path, cfg: &AmafConfig, k: &Knowledge) -> Result<(), PersistE
         version: FORMAT_VERSION,
         dof: cfg.dof,
         knowledge: k,
+        checkpoint: id,
     };
     let text = serde_json::to_vec(&snap).map_err(|e| PersistError::Corrupt {
         path: path.to_path_buf(),

@@ -36,11 +36,14 @@ pub enum DropReason {
     ForeignWriter,
     /// More early ticks buffered than the join holds (the newest is dropped).
     Overflow,
+    /// It names an id the receiving layer does not know (a skill, object or drive id);
+    /// the message, or the part of it that names the id, is not used.
+    UnknownId,
 }
 
 impl DropReason {
     /// Every reason, in order.
-    pub const ALL: [DropReason; 7] = [
+    pub const ALL: [DropReason; 8] = [
         DropReason::Undecodable,
         DropReason::Invalid,
         DropReason::FutureTick,
@@ -48,6 +51,7 @@ impl DropReason {
         DropReason::Duplicate,
         DropReason::ForeignWriter,
         DropReason::Overflow,
+        DropReason::UnknownId,
     ];
 
     /// The reason's name in logs and JSON (`future_tick`, ...).
@@ -60,6 +64,7 @@ impl DropReason {
             DropReason::Duplicate => "duplicate",
             DropReason::ForeignWriter => "foreign_writer",
             DropReason::Overflow => "overflow",
+            DropReason::UnknownId => "unknown_id",
         }
     }
 }
@@ -188,6 +193,7 @@ mod tests {
             "{\"node\": \"n\\\"1\", \"total\": 21, \"topics\": {\"/a\": {\"invalid\": 20}, \"/b\": {\"stale\": 1}}}\n"
         );
         assert_eq!(DropLog::default().summary(), "none");
-        assert_eq!(DropReason::ALL.len(), 7);
+        assert_eq!(DropReason::ALL.len(), 8);
+        assert_eq!(DropReason::UnknownId.name(), "unknown_id");
     }
 }

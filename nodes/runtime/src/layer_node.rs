@@ -43,11 +43,12 @@ use std::path::{Path, PathBuf};
 use std::pin::Pin;
 use std::process::ExitCode;
 
-use eslas_msgs::RosMessage;
+use eslas_msgs::{Perception, RosMessage};
 use futures::stream::{SelectAll, Stream, StreamExt};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
+use crate::checkpoint::{choose, keep_previous, previous, CheckpointId, Choice, EpisodeClock};
 use crate::drops::{DropLog, DropReason};
 use crate::log::{LogLevel, Logger};
 use crate::node::{run_node, shutdown_signal, Node, NodeError, Publisher, WriterId, NO_LAST_SAVE};
@@ -128,6 +129,9 @@ pub enum Route<M, S> {
 pub enum Save {
     /// After a step, because [`LayerNode::save_due`] said so.
     Periodic,
+    /// After a step whose perception began a new episode
+    /// ([`crate::checkpoint::EpisodeClock`]).
+    EpisodeEnd,
     /// On SIGINT / SIGTERM, the last one.
     Shutdown,
 }
@@ -160,11 +164,26 @@ pub trait LayerNode: Sized + 'static {
     /// The layer (its core) for `config` and `pacing`. An error refuses to start.
     fn new(config: Self::Config, pacing: Pacing, node: &Node) -> Result<Self, String>;
 
-    /// Persistence hook: restores what the layer knew, at start, before any topic is
-    /// connected. An error refuses to start (a layer that starts from scratch instead
-    /// logs and returns `Ok`).
-    fn restore(&mut self, _node: &Node) -> Result<(), String> {
+    /// Persistence hook: the layer's knowledge file (`None`: no persistence). The driver
+    /// chooses which checkpoint to resume from ([`crate::checkpoint::choose`]: this file or
+    /// its `.prev`, the newest one every layer of the set holds) and keeps the previous
+    /// checkpoint beside it at every save.
+    fn knowledge_file(&self) -> Option<PathBuf> {
+        None
+    }
+
+    /// Persistence hook: restores what the layer knew from the knowledge file at `from`,
+    /// at start, before any topic is connected. An error means the file cannot be used
+    /// (corrupt, incompatible): it is set aside and the node refuses to start unless
+    /// `start_fresh` ([`unusable_knowledge`]).
+    fn restore(&mut self, _node: &Node, _from: &Path) -> Result<(), String> {
         Ok(())
+    }
+
+    /// The perception a step answers (its tick and the episode clock,
+    /// [`crate::checkpoint::EpisodeClock`]); `None`: the layer reads none.
+    fn perception(_step: &Self::Step) -> Option<&Perception> {
+        None
     }
 
     /// Subscribes the layer's input topics (through `inputs`) and creates its publishers.
@@ -176,6 +195,14 @@ pub trait LayerNode: Sized + 'static {
 
     /// Where `msg` goes under `pacing`.
     fn route(&mut self, msg: Self::Input, pacing: Pacing) -> Route<Self::Input, Self::Step>;
+
+    /// Lockstep: a message the layer keeps aside (not joined, e.g. a latched catalog) that
+    /// must come from the same participant (node) as the writer join kind `kind` is
+    /// pinned to: `Some((topic, kind))`. Once that kind is pinned, such a message from
+    /// another participant is dropped and counted (`foreign_writer`). Default: none.
+    fn same_participant_as(_msg: &Self::Input) -> Option<(&'static str, usize)> {
+        None
+    }
 
     /// Lockstep: is tick `tick` complete with these slots (indexed as
     /// [`LayerNode::JOIN_KINDS`])?
@@ -226,8 +253,10 @@ pub trait LayerNode: Sized + 'static {
         false
     }
 
-    /// Persistence hook: saves what the layer knows. Default: nothing to save.
-    fn save(&mut self, _node: &Node, _why: Save) -> Result<(), String> {
+    /// Persistence hook: saves what the layer knows to its knowledge file, atomically,
+    /// with checkpoint `id` in it (the top-level field `checkpoint`,
+    /// [`crate::checkpoint::read_id`]). Default: nothing to save.
+    fn save(&mut self, _node: &Node, _why: Save, _id: &CheckpointId) -> Result<(), String> {
         Ok(())
     }
 }
@@ -304,6 +333,9 @@ impl<M: 'static> Inputs<M> {
 pub struct Warnings {
     logger: Logger,
     counts: HashMap<String, u64>,
+    /// The messages the layer dropped in its steps (e.g. unknown ids), per topic and
+    /// reason ([`Warnings::drop_message`]); the driver adds them to the node's drops.
+    drops: DropLog,
 }
 
 impl Warnings {
@@ -312,7 +344,24 @@ impl Warnings {
         Self {
             logger,
             counts: HashMap::new(),
+            drops: DropLog::default(),
         }
+    }
+
+    /// Counts a message (or a part of one) the layer could not use on `topic` for
+    /// `reason` (e.g. [`DropReason::UnknownId`]: a skill, object or drive id it does not
+    /// know) and logs it rate-limited (the first, then every power of two,
+    /// [`DropLog::record`]); reported at shutdown and in the run's summary with the
+    /// node's other drops.
+    pub fn drop_message(&mut self, topic: &str, reason: DropReason, detail: &str) {
+        if let Some(line) = self.drops.record(topic, reason, detail) {
+            self.logger.warn(&line);
+        }
+    }
+
+    /// The drops [`Warnings::drop_message`] counted.
+    pub fn drops(&self) -> &DropLog {
+        &self.drops
     }
 
     /// Counts one `kind` and logs `text` at `level` if the count is a power of ten.
@@ -428,6 +477,20 @@ impl<L: LayerNode> Dispatch<L> {
         from: Option<WriterId>,
         warnings: &mut Warnings,
     ) -> Option<L::Step> {
+        if let (Pacing::Lockstep, Some((topic, kind)), Some(w)) =
+            (self.pacing, L::same_participant_as(&msg), from)
+        {
+            if let Some(Some(p)) = self.pinned.get(kind) {
+                if w.participant() != p.participant() {
+                    let detail = format!(
+                        "from writer {w}, not of the participant of the set's {} writer {p}",
+                        L::JOIN_KINDS.get(kind).copied().unwrap_or("?")
+                    );
+                    self.drop_msg(warnings, topic, DropReason::ForeignWriter, &detail);
+                    return None;
+                }
+            }
+        }
         let (kind, tick, msg) = match layer.route(msg, self.pacing) {
             Route::Kept => return None,
             Route::Step(step) => return Some(step),
@@ -551,19 +614,23 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
     let pacing = Pacing::from_params(node.params()).map_err(|e| format!("configuration: {e}"))?;
     let config = L::load_config(node).map_err(|e| format!("configuration: {e}"))?;
     let mut layer = L::new(config, pacing, node).map_err(|e| format!("configuration: {e}"))?;
+    let mut persistence =
+        Persistence::from_params(node.params(), pacing).map_err(|e| format!("configuration: {e}"))?;
+    let peers = node
+        .params()
+        .get_string_list("knowledge_set", &[])
+        .map_err(|e| format!("configuration: {e}"))?;
     node.declare_read_parameters(
         &crate::param_server::field_docs(&L::config_sources()),
         layer.settable_params(),
     );
     node.warn_unused_params();
     let mut changes = node.param_changes();
-    layer.restore(node)?;
+    restore_knowledge(&mut layer, node, &peers)?;
     let mut inputs = Inputs::new(pacing);
     let publishers = layer
         .connect(node, &mut inputs)
         .map_err(|e| e.to_string())?;
-    let checkpoint = Checkpoint::from_params(node.params(), pacing)
-        .map_err(|e| format!("configuration: {e}"))?;
     let mut dispatch = Dispatch::<L>::new(pacing);
     let mut warnings = Warnings::new(node.logger());
     let mut stop = std::pin::pin!(shutdown_signal());
@@ -573,6 +640,7 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
                 node.info(&format!("{sig}: shutting down"));
                 if sig == NO_LAST_SAVE {
                     node.merge_drops(dispatch.drops());
+                    node.merge_drops(&warnings.drops);
                     node.warn(&format!(
                         "{sig}: stopping without the last save (the knowledge files keep the \
                          last checkpoint, common to every layer)"
@@ -598,7 +666,7 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
                 &mut layer,
                 step,
                 None,
-                checkpoint,
+                &mut persistence,
                 node,
                 &publishers,
                 &mut warnings,
@@ -611,7 +679,7 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
                 &mut layer,
                 step,
                 tick,
-                checkpoint,
+                &mut persistence,
                 node,
                 &publishers,
                 &mut warnings,
@@ -620,7 +688,147 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
         }
     }
     node.merge_drops(dispatch.drops());
-    layer.save(node, Save::Shutdown)
+    node.merge_drops(&warnings.drops);
+    let saved = save_checkpoint(&mut layer, node, Save::Shutdown, &persistence);
+    if saved.is_ok() && layer.knowledge_file().is_some() {
+        node.info(&format!("checkpoint: {}", persistence.id()));
+    }
+    saved
+}
+
+/// The knowledge the layer resumes from ([`crate::checkpoint::choose`] over its file and
+/// the other layers' files of `knowledge_set`); a corrupt file or a set without a common
+/// checkpoint goes to [`unusable_knowledge`].
+fn restore_knowledge<L: LayerNode>(
+    layer: &mut L,
+    node: &Node,
+    knowledge_set: &[String],
+) -> Result<(), String> {
+    let Some(own) = layer.knowledge_file() else {
+        return Ok(());
+    };
+    let peers: Vec<PathBuf> = knowledge_set
+        .iter()
+        .map(PathBuf::from)
+        .filter(|p| *p != own)
+        .collect();
+    match choose(&own, &peers) {
+        Choice::Fresh => {
+            node.info(&format!(
+                "no knowledge file at {}: starting from scratch",
+                own.display()
+            ));
+            Ok(())
+        }
+        Choice::Load(from) => match layer.restore(node, &from) {
+            Ok(()) => {
+                let id = match crate::checkpoint::read_id(&from) {
+                    crate::checkpoint::FileId::Id(Some(id)) => id.to_string(),
+                    _ => "no checkpoint id".into(),
+                };
+                node.info(&format!("knowledge restored from {} ({id})", from.display()));
+                Ok(())
+            }
+            Err(e) => unusable_knowledge(node, &own, Unusable::Corrupt, &e),
+        },
+        Choice::Corrupt(e) => unusable_knowledge(node, &own, Unusable::Corrupt, &e),
+        Choice::Mismatch(e) => unusable_knowledge(node, &own, Unusable::Mismatch, &e),
+    }
+}
+
+/// Why a knowledge file cannot be used ([`unusable_knowledge`]); its name is the label
+/// of the set-aside file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Unusable {
+    /// It does not load (corrupt, truncated, of another format or configuration).
+    Corrupt,
+    /// It loads, but the set's files hold no common checkpoint.
+    Mismatch,
+}
+
+impl Unusable {
+    /// `corrupt` or `mismatch`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Unusable::Corrupt => "corrupt",
+            Unusable::Mismatch => "mismatch",
+        }
+    }
+}
+
+/// Save points and checkpoint ids of the driver: when to save ([`Checkpoint`], and at
+/// every episode end the [`EpisodeClock`] of parameter `episode_clock` marks), the run
+/// (parameter `run_id`) and the last tick answered.
+#[derive(Debug, Clone)]
+pub struct Persistence {
+    checkpoint: Checkpoint,
+    clock: EpisodeClock,
+    run: String,
+    lockstep: bool,
+    tick: u64,
+}
+
+impl Persistence {
+    /// From parameters `checkpoint_ticks` ([`Checkpoint::from_params`]), `episode_clock`
+    /// (`object.property`, default `""`: none) and `run_id` (default `""`).
+    pub fn from_params(params: &Parameters, pacing: Pacing) -> Result<Self, String> {
+        let clock = params
+            .get_string("episode_clock", "")
+            .map_err(|e| e.to_string())?;
+        Ok(Self {
+            checkpoint: Checkpoint::from_params(params, pacing)?,
+            clock: EpisodeClock::new(&clock)?,
+            run: params.get_string("run_id", "").map_err(|e| e.to_string())?,
+            lockstep: pacing.is_lockstep(),
+            tick: 0,
+        })
+    }
+
+    /// The id of a checkpoint saved now.
+    pub fn id(&self) -> CheckpointId {
+        CheckpointId {
+            run: self.run.clone(),
+            tick: self.tick,
+            lockstep: self.lockstep,
+        }
+    }
+
+    /// Notes a step of join tick `tick` (lockstep; `None` free-running, where the
+    /// perception's tick counts) before it is made: returns whether its perception begins
+    /// a new episode (the episode clock went back).
+    fn observe(&mut self, tick: Option<u64>, perception: Option<&Perception>) -> bool {
+        if let Some(t) = tick.or(perception.map(|p| p.tick)) {
+            self.tick = t;
+        }
+        perception.is_some_and(|p| self.clock.ended(p))
+    }
+
+    /// After the step [`Persistence::observe`] saw: why a save is due, if one is: an
+    /// episode end, else the checkpoint schedule ([`Checkpoint`]).
+    fn due<L: LayerNode>(&self, layer: &mut L, tick: Option<u64>, ended: bool) -> Option<Save> {
+        let scheduled = self.checkpoint.due(layer, tick);
+        if ended {
+            Some(Save::EpisodeEnd)
+        } else if scheduled {
+            Some(Save::Periodic)
+        } else {
+            None
+        }
+    }
+}
+
+/// Saves a checkpoint: the previous one is kept as `<file>.prev`
+/// ([`crate::checkpoint::keep_previous`]), then [`LayerNode::save`] writes the new one.
+fn save_checkpoint<L: LayerNode>(
+    layer: &mut L,
+    node: &Node,
+    why: Save,
+    persistence: &Persistence,
+) -> Result<(), String> {
+    if let Some(path) = layer.knowledge_file() {
+        keep_previous(&path)?;
+    }
+    layer.save(node, why, &persistence.id())
 }
 
 /// The next accepted parameter set, if the node has a receiver (else never).
@@ -633,12 +841,13 @@ async fn next_change(
     }
 }
 
-/// When a layer saves what it knows between steps.
+/// When a layer saves what it knows between steps, besides every episode end
+/// ([`Persistence`]).
 ///
 /// Lockstep, with parameter `checkpoint_ticks` N > 0 (default 300, 30 sim s in CTF): after answering every
 /// tick t with (t + 1) a multiple of N, in every layer alike, so the knowledge files of
-/// all layers always hold the same tick (a consistent pair; a `kill -9` loses at most
-/// the last N ticks of learning); the layer's own schedule ([`LayerNode::save_due`]) is
+/// all layers hold the same ticks (a consistent pair; a `kill -9` loses at most
+/// the learning since the last episode end or the last N ticks); the layer's own schedule ([`LayerNode::save_due`]) is
 /// not used then. Free-running, or `checkpoint_ticks: 0`: the layer's own schedule.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Checkpoint {
@@ -673,61 +882,91 @@ impl Checkpoint {
     }
 }
 
-/// One step: the core, its outputs published, a periodic save if one is due.
+/// One step: the core, its outputs published, a checkpoint if one is due.
 async fn answer<L: LayerNode>(
     layer: &mut L,
     step: L::Step,
     tick: Option<u64>,
-    checkpoint: Checkpoint,
+    persistence: &mut Persistence,
     node: &Node,
     publishers: &L::Publishers,
     warnings: &mut Warnings,
 ) {
+    let ended = persistence.observe(tick, L::perception(&step));
     let out = layer.step(step, node, warnings);
     layer.publish(out, publishers, node).await;
-    if checkpoint.due(layer, tick) {
-        if let Err(e) = layer.save(node, Save::Periodic) {
+    if let Some(why) = persistence.due(layer, tick, ended) {
+        if let Err(e) = save_checkpoint(layer, node, why, persistence) {
             node.error(&e);
+        } else if layer.knowledge_file().is_some() {
+            node.debug(&format!("checkpoint ({why:?}): {}", persistence.id()));
         }
     }
 }
 
-/// The policy for a knowledge file that exists but cannot be used (corrupt, truncated, of
-/// another configuration), the same in every layer: the file is set aside (renamed to
-/// `<name>.corrupt-<UTC time>`, [`set_aside`]), never silently replaced, and the node
-/// says so. With parameter `start_fresh: true` the layer then learns from scratch (and
-/// saves to `path` again); without it the node refuses to start (the `Err` exits 1).
-pub fn unusable_knowledge(node: &Node, path: &Path, error: &str) -> Result<(), String> {
+/// The policy for a knowledge file that exists but cannot be used, the same in every
+/// layer: a corrupt one (it does not load) or a mismatched set (the layers' files hold
+/// no common checkpoint, [`crate::checkpoint::choose`]). The layer's file and its `.prev`
+/// are set aside (renamed to `<name>.<corrupt|mismatch>-<UTC time>`, [`set_aside_as`]),
+/// never silently replaced, and the node says so. With parameter `start_fresh: true` the
+/// layer then learns from scratch (and saves to `path` again); without it the node
+/// refuses to start (the `Err` exits 1).
+pub fn unusable_knowledge(
+    node: &Node,
+    path: &Path,
+    why: Unusable,
+    error: &str,
+) -> Result<(), String> {
     let fresh = node
         .params()
         .get_bool("start_fresh", false)
         .map_err(|e| format!("configuration: {e}"))?;
-    let aside = set_aside(path, std::time::SystemTime::now())?;
+    let now = std::time::SystemTime::now();
+    let mut aside = Vec::new();
+    for p in [path.to_path_buf(), previous(path)] {
+        if p.exists() {
+            aside.push(set_aside_as(&p, why.name(), now)?.display().to_string());
+        }
+    }
+    let aside = if aside.is_empty() {
+        "nothing to set aside".to_string()
+    } else {
+        format!("set aside as {}", aside.join(", "))
+    };
     if fresh {
         node.warn(&format!(
-            "{}: {error}; set aside as {}; start_fresh: learning from scratch",
+            "{} ({}): {error}; {aside}; start_fresh: learning from scratch",
             path.display(),
-            aside.display()
+            why.name()
         ));
         Ok(())
     } else {
         Err(format!(
-            "{}: {error}; set aside as {}; refusing to start without it (start_fresh:=true \
+            "{} ({}): {error}; {aside}; refusing to start without it (start_fresh:=true \
              learns from scratch)",
             path.display(),
-            aside.display()
+            why.name()
         ))
     }
 }
 
-/// Renames `path` to `<path>.corrupt-<YYYYMMDDTHHMMSSZ>` (UTC time `now`) and returns the
-/// new name.
+/// [`set_aside_as`] with label `corrupt`.
 pub fn set_aside(path: &Path, now: std::time::SystemTime) -> Result<PathBuf, String> {
+    set_aside_as(path, "corrupt", now)
+}
+
+/// Renames `path` to `<path>.<label>-<YYYYMMDDTHHMMSSZ>` (UTC time `now`) and returns the
+/// new name.
+pub fn set_aside_as(
+    path: &Path,
+    label: &str,
+    now: std::time::SystemTime,
+) -> Result<PathBuf, String> {
     let secs = now
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
     let mut name = path.as_os_str().to_owned();
-    name.push(format!(".corrupt-{}", utc_stamp(secs)));
+    name.push(format!(".{label}-{}", utc_stamp(secs)));
     let aside = PathBuf::from(name);
     std::fs::rename(path, &aside).map_err(|e| {
         format!(
@@ -775,6 +1014,8 @@ mod tests {
     enum In {
         Value(u64, u64),
         Extra(u64, u64),
+        /// Kept aside (like a latched catalog), from the participant of "value".
+        Side(u64),
     }
 
     impl LayerNode for Toy {
@@ -795,8 +1036,15 @@ mod tests {
         fn connect(&self, _node: &Node, _inputs: &mut Inputs<In>) -> Result<(), NodeError> {
             Ok(())
         }
+        fn same_participant_as(msg: &In) -> Option<(&'static str, usize)> {
+            matches!(msg, In::Side(_)).then_some(("side", 0))
+        }
         fn route(&mut self, msg: In, pacing: Pacing) -> Route<In, Self::Step> {
             match (pacing, msg) {
+                (_, In::Side(x)) => {
+                    self.latest_extra = Some(x);
+                    Route::Kept
+                }
                 (Pacing::Lockstep, In::Value(t, v)) => Route::Join {
                     kind: 0,
                     tick: t,
@@ -923,6 +1171,83 @@ mod tests {
         send(&mut d, In::Value(1, 4), set);
         assert_eq!(d.drops().count("value", DropReason::ForeignWriter), 1);
         assert_eq!(steps, vec![(2, None), (4, None)]);
+    }
+
+    #[test]
+    fn a_kept_aside_topic_is_pinned_to_the_participant_of_its_join_kind() {
+        let (mut d, mut l, mut w) = (Dispatch::<Toy>::new(Pacing::Lockstep), toy(), warnings());
+        let set = WriterId([1; 16]);
+        let mut same = [1; 16];
+        same[15] = 9; // another writer of the same participant
+        let other = WriterId([2; 16]);
+        // before the pin: taken
+        d.receive_from(&mut l, In::Side(5), Some(other), &mut w);
+        assert_eq!(l.latest_extra, Some(5));
+        d.receive_from(&mut l, In::Value(0, 2), Some(set), &mut w);
+        assert!(d.next_ready(&mut l, &w).is_some());
+        d.receive_from(&mut l, In::Side(6), Some(other), &mut w);
+        assert_eq!(l.latest_extra, Some(5));
+        assert_eq!(d.drops().count("side", DropReason::ForeignWriter), 1);
+        d.receive_from(&mut l, In::Side(7), Some(WriterId(same)), &mut w);
+        assert_eq!(l.latest_extra, Some(7));
+        assert_eq!(d.drops().total(), 1);
+    }
+
+    #[test]
+    fn checkpoints_fall_on_episode_ends_and_the_schedule() {
+        use crate::params::ParamValue;
+        let params = Parameters::from_pairs(vec![
+            ("checkpoint_ticks".into(), ParamValue::Integer(100)),
+            ("episode_clock".into(), ParamValue::String("robot.episode_time_s".into())),
+            ("run_id".into(), ParamValue::String("r1".into())),
+        ]);
+        let mut p = Persistence::from_params(&params, Pacing::Lockstep).unwrap();
+        let mut l = toy();
+        let perception = |tick: u64, clock: f64| Perception {
+            tick,
+            tuples: vec![eslas_msgs::PerceptionTuple::new(
+                "robot",
+                "episode_time_s",
+                clock,
+            )],
+            ..Default::default()
+        };
+        let mut saves = Vec::new();
+        for t in 0..250u64 {
+            // an episode of 7 s (70 ticks), then the next one
+            let clock = (t % 70) as f64 / 10.0;
+            let ended = p.observe(Some(t), Some(&perception(t, clock)));
+            if let Some(why) = p.due(&mut l, Some(t), ended) {
+                saves.push((t, why));
+            }
+        }
+        assert_eq!(
+            saves,
+            vec![
+                (70, Save::EpisodeEnd),
+                (99, Save::Periodic),
+                (140, Save::EpisodeEnd),
+                (199, Save::Periodic),
+                (210, Save::EpisodeEnd),
+            ]
+        );
+        assert_eq!(
+            p.id(),
+            CheckpointId {
+                run: "r1".into(),
+                tick: 249,
+                lockstep: true
+            }
+        );
+        assert!(Persistence::from_params(
+            &Parameters::from_pairs(vec![(
+                "episode_clock".into(),
+                ParamValue::String("nodot".into())
+            )]),
+            Pacing::Lockstep
+        )
+        .unwrap_err()
+        .contains("object.property"));
     }
 
     #[test]

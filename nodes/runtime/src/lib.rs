@@ -52,6 +52,7 @@
 #![warn(missing_docs)]
 
 pub mod args;
+pub mod checkpoint;
 pub mod config;
 pub mod drops;
 pub mod isolation;

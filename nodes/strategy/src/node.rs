@@ -1,17 +1,17 @@
 //! The strategy layer as a ROS 2 node (feature `node`): [`StrategyNode`], driven by
 //! [`eslas_runtime::layer_node`]. The binary `eslas_strategy` runs it.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use eslas_msgs::{Motivation, Perception, SkillCatalog, SkillCommand, SkillStatus, StrategyState};
-use eslas_runtime::layer_node::{
-    publish_or_log, unusable_knowledge, Inputs, LayerNode, Pacing, Route, Save, Warnings,
-};
+use eslas_runtime::checkpoint::CheckpointId;
+use eslas_runtime::layer_node::{publish_or_log, Inputs, LayerNode, Pacing, Route, Save, Warnings};
+use eslas_runtime::DropReason;
 use eslas_runtime::{ros_debug, ros_info, Node, NodeError, Publisher, Qos, TickSet};
 
 use crate::config::StrategyConfig;
-use crate::core::{StrategyCore, StrategyInput};
-use crate::persist::{load_or_new, save};
+use crate::core::{StrategyCore, StrategyInput, StrategyWarning};
+use crate::persist::{load, save_checkpoint};
 
 /// What the strategy node reads from its parameters.
 #[derive(Debug, Clone)]
@@ -145,21 +145,19 @@ impl LayerNode for StrategyNode {
         Self::from_config(config)
     }
 
-    /// A state file that exists but cannot be loaded is set aside and refuses to start
-    /// unless `start_fresh` ([`unusable_knowledge`]); it is never overwritten.
-    fn restore(&mut self, node: &Node) -> Result<(), String> {
-        if let Some(p) = &self.state_file {
-            match load_or_new(self.config.clone(), p) {
-                Ok((core, existed)) => {
-                    self.core = core;
-                    if existed {
-                        ros_info!(node, "restored {}", p.display());
-                    }
-                }
-                Err(e) => unusable_knowledge(node, p, &e.to_string())?,
-            }
-        }
+    fn knowledge_file(&self) -> Option<PathBuf> {
+        self.state_file.clone()
+    }
+
+    /// The state saved at `from` (the state file or its `.prev`, as the driver chose);
+    /// an error sets the file aside ([`eslas_runtime::layer_node::unusable_knowledge`]).
+    fn restore(&mut self, _node: &Node, from: &Path) -> Result<(), String> {
+        self.core = load(self.config.clone(), from).map_err(|e| e.to_string())?;
         Ok(())
+    }
+
+    fn perception(step: &StrategyInput) -> Option<&Perception> {
+        Some(&step.perception)
     }
 
     fn connect(
@@ -222,6 +220,11 @@ impl LayerNode for StrategyNode {
         }
     }
 
+    /// The catalog comes from AMAF, the participant of the `skill_status` writer.
+    fn same_participant_as(msg: &StrategyIn) -> Option<(&'static str, usize)> {
+        matches!(msg, StrategyIn::Catalog(_)).then_some(("skill_catalog", STATUS))
+    }
+
     fn join_rule(tick: u64, slots: &[Option<StrategyIn>]) -> bool {
         slots[PERCEPTION].is_some()
             && slots[MOTIVATION].is_some()
@@ -265,9 +268,7 @@ impl LayerNode for StrategyNode {
     ) -> (Option<SkillCommand>, StrategyState) {
         self.stamp_s = Some(inp.perception.stamp.as_secs_f64());
         let out = self.core.process(&inp);
-        for w in &out.warnings {
-            warnings.warn(w);
-        }
+        report(&out.warnings, warnings);
         for (d, a) in &out.adaptations {
             ros_info!(
                 node,
@@ -312,18 +313,36 @@ impl LayerNode for StrategyNode {
     }
 
     /// At shutdown the open decisions are dropped first ([`StrategyCore::reset_open`]).
-    fn save(&mut self, node: &Node, why: Save) -> Result<(), String> {
+    fn save(&mut self, node: &Node, why: Save, id: &CheckpointId) -> Result<(), String> {
         let Some(p) = &self.state_file else {
             return Ok(());
         };
         if why == Save::Shutdown {
             self.core.reset_open();
         }
-        save(&self.core, p).map_err(|e| e.to_string())?;
+        save_checkpoint(&self.core, p, Some(id)).map_err(|e| e.to_string())?;
         if why == Save::Shutdown {
             ros_info!(node, "saved {}", p.display());
         }
         Ok(())
+    }
+}
+
+/// The core's warnings: a status naming a skill the strategy is not running, and a drive
+/// beyond `max_drives`, name ids this layer does not know: drops of their topic
+/// (reason `unknown_id`, counted and logged at every power of two); the others are logged
+/// as warnings.
+fn report(core_warnings: &[StrategyWarning], warnings: &mut Warnings) {
+    for w in core_warnings {
+        let topic = match w {
+            StrategyWarning::StatusWrongSkill { .. } => Some("skill_status"),
+            StrategyWarning::TooManyDrives(_) => Some("motivation"),
+            _ => None,
+        };
+        match topic {
+            Some(t) => warnings.drop_message(t, DropReason::UnknownId, &w.to_string()),
+            None => warnings.warn(w),
+        }
     }
 }
 
@@ -406,6 +425,29 @@ mod tests {
             got,
             [(0, None, None), (1, Some(0), Some(1)), (2, Some(1), None)]
         );
+    }
+
+    #[test]
+    fn unknown_ids_are_counted_as_drops_of_their_topic() {
+        let mut w = Warnings::new(Logger::stderr("test", LogLevel::Error));
+        report(
+            &[
+                StrategyWarning::StatusNotRunning { got: 9, running: 1 },
+                StrategyWarning::StatusWrongSkill {
+                    got: "x".into(),
+                    running: "y".into(),
+                },
+                StrategyWarning::TooManyDrives("z".into()),
+                StrategyWarning::StatusCode(9),
+            ],
+            &mut w,
+        );
+        let d = w.drops();
+        assert_eq!(d.count("skill_status", DropReason::UnknownId), 1);
+        assert_eq!(d.count("motivation", DropReason::UnknownId), 1);
+        assert_eq!(d.total(), 2);
+        assert_eq!(w.count("status code 9 unknown"), 1);
+        assert_eq!(w.count("status for command 9 ignored: command 1 is running"), 1);
     }
 
     #[test]

@@ -14,6 +14,7 @@ use crate::core::{ActionDef, CoreError, StrategyCore};
 use crate::interaction::{Interaction, InteractionId};
 use crate::regions::RegionId;
 use crate::strategy::{AdaptationCounts, RestoreParts, Strategy};
+use eslas_runtime::checkpoint::CheckpointId;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -95,6 +96,10 @@ struct Saved {
     epsilon: f64,
     decisions: u64,
     strategies: Vec<SavedStrategy>,
+    /// The checkpoint this file holds (`eslas_runtime::checkpoint`); absent in files of
+    /// older builds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    checkpoint: Option<CheckpointId>,
 }
 
 fn saved_strategy(st: &Strategy) -> SavedStrategy {
@@ -128,6 +133,16 @@ fn saved_strategy(st: &Strategy) -> SavedStrategy {
 
 /// Save atomically to `path` (temporary file + rename).
 pub fn save(core: &StrategyCore, path: &Path) -> Result<(), PersistError> {
+    save_checkpoint(core, path, None)
+}
+
+/// [`save`] with checkpoint `id` in the file (its top-level field `checkpoint`, read by
+/// `eslas_runtime::checkpoint::read_id`).
+pub fn save_checkpoint(
+    core: &StrategyCore,
+    path: &Path,
+    id: Option<&CheckpointId>,
+) -> Result<(), PersistError> {
     let saved = Saved {
         format: FORMAT.into(),
         version: VERSION,
@@ -150,6 +165,7 @@ pub fn save(core: &StrategyCore, path: &Path) -> Result<(), PersistError> {
         epsilon: core.explorer.epsilon(),
         decisions: core.explorer.decisions(),
         strategies: core.strategies.values().map(saved_strategy).collect(),
+        checkpoint: id.cloned(),
     };
     let io = |source| PersistError::Io {
         path: path.to_path_buf(),

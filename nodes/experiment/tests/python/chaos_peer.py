@@ -117,6 +117,53 @@ class EpisodeEvent(IdlStruct, typename="eslas_msgs::msg::dds_::EpisodeEvent_"):
     object_id: str
 
 
+@dataclass
+class Reference(IdlStruct, typename="eslas_msgs::msg::dds_::Reference_"):
+    control: str
+    property: str
+    target_index: uint32
+    weight: float64
+    relative_to_index: int32
+
+
+@dataclass
+class WeightedAction(IdlStruct, typename="eslas_msgs::msg::dds_::WeightedAction_"):
+    control: str
+    property: str
+    target_index: uint32
+    shape: str
+    scale: float64
+    start: float64
+    relative_to_index: int32
+
+
+@dataclass
+class ActionStep(IdlStruct, typename="eslas_msgs::msg::dds_::ActionStep_"):
+    references: sequence[Reference]
+    success_threshold: float64
+    precondition_threshold: float64
+    actions: sequence[WeightedAction]
+
+
+@dataclass
+class SkillDefinition(IdlStruct, typename="eslas_msgs::msg::dds_::SkillDefinition_"):
+    id: str
+    kind: uint8
+    control: str
+    property: str
+    targets: uint32
+    default_targets: sequence[str]
+    steps: sequence[ActionStep]
+    score: float64
+
+
+@dataclass
+class SkillCatalog(IdlStruct, typename="eslas_msgs::msg::dds_::SkillCatalog_"):
+    stamp: Time
+    version: uint32
+    skills: sequence[SkillDefinition]
+
+
 def stamp(tick):
     return Time(sec=int32(tick // 10 % 2**31), nanosec=uint32(tick % 10 * 100_000_000))
 
@@ -236,6 +283,14 @@ def main():
         for t in range(k + 3, k + 1103):
             w["valid"].write(forged(kind, t))
             n["flood"] += 1
+    # a forged latched catalog (a newer version, a skill AMAF does not have): the strategy
+    # takes the catalog only from the participant of its pinned skill_status writer
+    cat_qos = Qos(RELIABLE, Policy.Durability.TransientLocal, Policy.History.KeepLast(1))
+    cat_w = DataWriter(valid, Topic(valid, "rt/skill_catalog", SkillCatalog, qos=cat_qos), qos=cat_qos)
+    cat_w.write(SkillCatalog(stamp=stamp(k), version=4_000_000_000, skills=[
+        SkillDefinition(id="forged_skill", kind=0, control="decrease", property="distance", targets=1,
+                        default_targets=["puck0"], steps=[], score=1.0)]))
+    sent["/skill_catalog"] = {"forged": 1}
     for _ in range(3):
         clock_w.write(ClockTwist(linear=Vector3(1.0, 2.0, 3.0), angular=Vector3(4.0, 5.0, 6.0)))
     sent["/clock"] = {"malformed": 3}
