@@ -18,10 +18,19 @@
 #                  mid-run: ctf.sh names it and exits 1; seconds from kill to exit
 #   stop-strategy  SIGSTOP of eslas_strategy (alive, not answering): ctf.sh names it
 #   resume         a run resumed into the folder of a killed one: its results go beside
-#                  (run-2), the earlier ones stay; sim seconds of learning lost at the kill
+#                  (run-2), the earlier ones stay; both layers load the same checkpoint;
+#                  sim seconds of learning lost at the kill (the layers save at every
+#                  episode end and every 300 ticks; the old rule, every 300 ticks only,
+#                  beside it)
+#   mismatch       amaf.json of one run, strategy.json of another: both set aside as
+#                  *.mismatch-<time>, the nodes refuse to start, ctf.sh exits 1
+#   mismatch-fresh the same with start_fresh:=true: both layers learn from scratch, exit 0
 #   corrupt-amaf, corrupt-strategy
 #                  a truncated knowledge file: set aside as *.corrupt-<time>, the node
 #                  refuses to start, ctf.sh exits 1
+#   free-running   kill -9 of eslas_strategy in a free-running run (real time, 10 s
+#                  episodes), then the set restarted into the same folder: both layers
+#                  resume from their saved knowledge; sim seconds of learning lost
 #
 # Every DDS process runs in a private network namespace (ctf.sh --isolated). Needs the
 # Python peer of launch_scripts/setup_venv.sh (ESLAS_PYTHON or .venv/bin/python).
@@ -36,7 +45,7 @@ while [ $# -gt 0 ]; do
     --seed) seed=${2:?}; shift 2 ;;
     --bin-dir) bin=${2:?}; shift 2 ;;
     --no-build) build=0; shift ;;
-    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,37p' "$0"; exit 0 ;;
     *) echo "chaos.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -85,9 +94,25 @@ seen_status=$(cat "$out/hostile.status" 2>/dev/null || echo "?")
 hostile=$(push_times "$out/hostile")
 sent=$("$py" -c 'import json,sys; d=json.load(open(sys.argv[1]))["sent"]; print(sum(sum(v.values()) for v in d.values()))' "$out/hostile.peer.json" 2>/dev/null || echo "?")
 dropped=$("$py" -c 'import json,sys; d=json.load(open(sys.argv[1])).get("dropped",{}); print(", ".join(n.strip("/") + " " + str(v["total"]) for n, v in sorted(d.items())))' "$out/hostile/summary.json" 2>/dev/null || echo "?")
+catalog=$("$py" -c 'import json,sys; d=json.load(open(sys.argv[1])).get("dropped",{}); t=[v for n, v in d.items() if n.endswith("eslas_strategy")]; print(t[0]["topics"].get("skill_catalog",{}).get("foreign_writer",0) if t else "?")' "$out/hostile/summary.json" 2>/dev/null || echo "?")
 same=no; [ -n "$base" ] && [ "$base" = "$hostile" ] && same=yes
-row hostile "exit 0, $pushes pushes, push times = undisturbed, drops counted" \
-  "exit $seen_status; push times [$hostile] vs [$base]: equal=$same; sent $sent; dropped and counted: $dropped"
+row hostile "exit 0, $pushes pushes, push times = undisturbed, drops counted (a forged skill_catalog too)" \
+  "exit $seen_status; push times [$hostile] vs [$base]: equal=$same; sent $sent; dropped and counted: $dropped; forged skill_catalog dropped by the strategy: $catalog"
+
+# The checkpoint a knowledge file holds: "tick" of its "checkpoint" field ("-" if none).
+ckpt_tick() { "$py" -c 'import json,sys
+try: print(json.load(open(sys.argv[1])).get("checkpoint",{}).get("tick","-"))
+except Exception: print("-")' "$1"; }
+# The tick the set stalled at after a kill: the sim's last tick, else (the sim killed) the
+# last tick a surviving layer answered.
+sim_tick() { local t
+  t=$(grep -o "shutting down at tick [0-9]*" "$1/logs/sim.log" 2>/dev/null | grep -o "[0-9]*$" || true)
+  [ -n "$t" ] || t=$(grep -ho "without the last save at tick [0-9]*" "$1/logs/"*.log 2>/dev/null | grep -o "[0-9]*$" | sort -n | tail -1 || true)
+  echo "${t:-0}"; }
+# sim seconds (dt 0.1 s) of N ticks
+secs() { echo "scale=1; $1 / 10" | bc; }
+# what the old rule (a checkpoint every 300 ticks only) would have lost at tick K
+old_rule() { secs $(( ($1 + 1) % 300 )); }
 
 # 2. kill -9 / SIGSTOP of each node mid-run
 probe_kill() { # probe_kill NAME BINARY SIGNAL
@@ -106,8 +131,15 @@ probe_kill() { # probe_kill NAME BINARY SIGNAL
   t1=$(date +%s.%N)
   local said; said=$(grep -o "ctf.sh: [a-z]* \(exited\|stopped answering\)[^;]*" "$dir.out" | head -1)
   printf '%s|%s\n' "$code" "$(echo "$t1 - $t0" | bc)" > "$dir.kill"
+  # learning lost: from the checkpoint of the layers' files (the same tick in both) to the
+  # tick the set stalled at
+  local k a st lost=""
+  k=$(sim_tick "$dir"); a=$(ckpt_tick "$dir/state/amaf.json"); st=$(ckpt_tick "$dir/state/strategy.json")
+  if [ "$a" != "-" ]; then
+    lost="; checkpoints: amaf tick $a, strategy tick $st; killed at tick $k: $(secs $((k - a))) sim s of learning lost (every 300 ticks only: $(old_rule "$k"))"
+  fi
   row "$name" "ctf.sh names the node, exits 1 within 10 s" \
-    "exit $code after $(printf '%.1f' "$(echo "$t1 - $t0" | bc)") s; \"${said:-nothing}\""
+    "exit $code after $(printf '%.1f' "$(echo "$t1 - $t0" | bc)") s; \"${said:-nothing}\"$lost"
 }
 probe_kill kill-amaf eslas_amaf_ctf KILL
 probe_kill kill-strategy eslas_strategy KILL
@@ -117,16 +149,34 @@ probe_kill stop-strategy eslas_strategy STOP
 
 # 3. resume into the folder of the killed strategy run: results beside, learning lost
 dir="$out/kill-strategy"
+killed_tick=$(sim_tick "$dir")
 ctf --pushes 2 --out "$dir" > "$dir.resume.out" 2>&1 || true
 kept=no; [ -e "$dir/summary.json" ] && [ -e "$dir/run-2/pushes.csv" ] && kept=yes
-# The set stalls at the kill: the sim's shutdown tick is the tick of the kill.
-killed_tick=$(grep -o "shutting down at tick [0-9]*" "$dir/logs/sim.log" | grep -o "[0-9]*$" || echo 0)
-restored=$(grep -l "restored" "$dir/run-2/logs/strategy.log" "$dir/run-2/logs/amaf.log" 2>/dev/null | wc -l)
-# checkpoints every checkpoint_ticks = 300 ticks (30 sim s at dt 0.1 s): what was learnt
-# after the last one before the kill is lost
-lost=$(( (killed_tick + 1) % 300 ))
-row resume "resumes from state/ (both layers), results in run-2 beside the first run's; < 30 sim s lost" \
-  "results beside: $kept; layers restored: $restored of 2; killed at tick $killed_tick, last checkpoint after tick $(( killed_tick - lost )): $(echo "scale=1; $lost / 10" | bc) sim s of learning lost"
+restored=$(grep -l "knowledge restored" "$dir/run-2/logs/strategy.log" "$dir/run-2/logs/amaf.log" 2>/dev/null | wc -l)
+from_tick() { grep -o "knowledge restored from .* tick [0-9]*" "$1" 2>/dev/null | grep -o "[0-9]*$" || echo "-"; }
+rs=$(from_tick "$dir/run-2/logs/strategy.log"); ra=$(from_tick "$dir/run-2/logs/amaf.log")
+lost="?"; [ "$rs" != "-" ] && lost=$(secs $((killed_tick - rs)))
+row resume "resumes from state/ (both layers, the same checkpoint), results in run-2 beside the first run's; lost <= since the last episode end" \
+  "results beside: $kept; layers restored: $restored of 2 (strategy from tick $rs, amaf from tick $ra); killed at tick $killed_tick: $lost sim s of learning lost (every 300 ticks only: $(old_rule "$killed_tick"))"
+
+# 3b. a mismatched pair: amaf.json of the kill-amaf run, strategy.json of the kill-motivation run
+probe_mismatch() { # probe_mismatch NAME [--set start_fresh:=true]
+  local name=$1 dir="$out/$1" code=0; shift
+  rm -rf "$dir"; mkdir -p "$dir/state"
+  cp "$out/kill-amaf/state/amaf.json" "$dir/state/" 2>/dev/null || true
+  cp "$out/kill-motivation/state/strategy.json" "$dir/state/" 2>/dev/null || true
+  ctf --pushes 1 --out "$dir" "$@" > "$dir.out" 2>&1 || code=$?
+  local aside; aside=$(ls "$dir/state" | grep -c mismatch || true)
+  if [ $# -eq 0 ]; then
+    row "$name" "both files set aside as *.mismatch-<time>, the nodes refuse to start, exit 1" \
+      "exit $code; set aside: $aside file(s) ($(ls "$dir/state" | grep mismatch | tr '\n' ' ')); $(grep -ho "not a matched pair[^;]*" "$dir/logs/"*.log | head -1)"
+  else
+    row "$name" "both set aside, both layers learn from scratch, exit 0" \
+      "exit $code; set aside: $aside file(s); start_fresh in $(grep -l "start_fresh: learning from scratch" "$dir/logs/"*.log 2>/dev/null | wc -l) of 2 layers; pushes: $(tail -n +2 "$dir/pushes.csv" 2>/dev/null | wc -l)"
+  fi
+}
+probe_mismatch mismatch
+probe_mismatch mismatch-fresh --set start_fresh:=true
 
 # 4. corrupt knowledge files
 probe_corrupt() { # probe_corrupt NAME FILE
@@ -136,12 +186,33 @@ probe_corrupt() { # probe_corrupt NAME FILE
   [ -s "$dir/state/$file" ] || echo '{"format":' > "$dir/state/$file"
   head -c 200 "$dir/state/$file" > "$dir/state/$file.tmp" && mv "$dir/state/$file.tmp" "$dir/state/$file"
   ctf --pushes 200 --out "$dir" > "$dir.out" 2>&1 || code=$?
-  local aside; aside=$(ls "$dir/state" | grep corrupt || true)
-  row "$name" "set aside as *.corrupt-<time>, node refuses to start, exit 1" \
-    "exit $code; set aside: ${aside:-none}; $(grep -o "refusing to start[^(]*" "$dir/logs/"*.log | head -1 | sed 's/.*://')"
+  local aside; aside=$(ls "$dir/state" | grep "corrupt\|mismatch" | tr '\n' ' ' || true)
+  row "$name" "set aside as *.corrupt-<time> (the other layer's, no longer a pair, as *.mismatch-<time>), the nodes refuse to start, exit 1" \
+    "exit $code; set aside: ${aside:-none}; refusing: $(grep -l "refusing to start" "$dir/logs/"*.log 2>/dev/null | xargs -n1 basename 2>/dev/null | tr '\n' ' ')"
 }
 probe_corrupt corrupt-amaf amaf.json
 probe_corrupt corrupt-strategy strategy.json
+
+# 5. free-running: kill -9 of the strategy, then the set restarted into the same folder
+dir="$out/free-running"
+rm -rf "$dir"
+ctf --realtime --pushes 200 --set episode_timeout_s:=10.0 --out "$dir" > "$dir.out" 2>&1 &
+job=$! pid=""
+for _ in $(seq 1 100); do
+  pid=$(pgrep -f "eslas_strategy .*--ros-args.*$dir/" | head -1 || true)
+  [ -n "$pid" ] && break; sleep 0.1
+done
+sleep 25
+[ -n "$pid" ] && kill -KILL "$pid"
+code=0; wait "$job" || code=$?
+killed_tick=$(sim_tick "$dir")
+fs=$(ckpt_tick "$dir/state/strategy.json"); fa=$(ckpt_tick "$dir/state/amaf.json")
+ctf --realtime --pushes 1 --set episode_timeout_s:=10.0 --out "$dir" > "$dir.resume.out" 2>&1 || true
+restored=$(grep -l "knowledge restored" "$dir/run-2/logs/strategy.log" "$dir/run-2/logs/amaf.log" 2>/dev/null | wc -l)
+rs=$(from_tick "$dir/run-2/logs/strategy.log")
+lost="?"; [ "$fs" != "-" ] && lost=$(secs $((killed_tick - fs)))
+row free-running "kill -9 of the strategy free-running: exit 1; the restarted set resumes from the saved knowledge (both layers)" \
+  "exit $code; files: strategy tick $fs, amaf tick $fa; restarted: layers restored $restored of 2 (strategy from tick $rs); sim at tick <= $killed_tick at the kill: <= $lost sim s of the strategy's learning lost; pushes after the restart: $(tail -n +2 "$dir/run-2/pushes.csv" 2>/dev/null | wc -l)"
 
 echo
 printf '| %s | %s | %s |\n' probe expected seen

@@ -349,7 +349,7 @@ mod tests {
     fn commands_with_unknown_ids_are_counted_as_drops() {
         let mut n = node();
         let mut w = Warnings::new(Logger::stderr("test", LogLevel::Error));
-        let mut cmd = |id: u64, skill: &str, targets: Vec<String>| SkillCommand {
+        let cmd = |id: u64, skill: &str, targets: Vec<String>| SkillCommand {
             tick: id,
             command_id: id,
             skill_id: skill.into(),
@@ -364,10 +364,19 @@ mod tests {
         n.core.process(&p0, Some(&cmd(1, "no_such_skill", vec![])));
         report(n.core.take_warnings(), &mut w);
         let d = w.drops();
-        assert_eq!(d.count("skill_command", DropReason::UnknownId), 1, "{}", d.summary());
+        assert_eq!(
+            d.count("skill_command", DropReason::UnknownId),
+            1,
+            "{}",
+            d.summary()
+        );
         // train is known; nothing dropped
-        let p1 = Perception { tick: 1, ..p0.clone() };
-        n.core.process(&p1, Some(&cmd(2, SkillCommand::TRAIN, vec![])));
+        let p1 = Perception {
+            tick: 1,
+            ..p0.clone()
+        };
+        n.core
+            .process(&p1, Some(&cmd(2, SkillCommand::TRAIN, vec![])));
         report(n.core.take_warnings(), &mut w);
         assert_eq!(w.drops().total(), 1);
     }

@@ -119,8 +119,9 @@ pub enum Choice {
 /// The checkpoint layer `own` resumes from, given the knowledge files of the other layers
 /// of the set (`peers`, their paths as in parameter `knowledge_set`): the newest one (own
 /// file before own `.prev`) whose id every peer holds in its file or its `.prev`. Without
-/// peers, the own file as it is. A peer's unreadable file counts as holding nothing (that
-/// peer reports it as corrupt).
+/// peers, the own file as it is. A peer's unreadable file is a mismatch (that peer reports
+/// it as corrupt and sets it aside, so no layer resumes alone); an unreadable `.prev`
+/// counts as absent.
 pub fn choose(own: &Path, peers: &[PathBuf]) -> Choice {
     let cur = read_id(own);
     if let FileId::Unreadable(e) = &cur {
@@ -131,6 +132,15 @@ pub fn choose(own: &Path, peers: &[PathBuf]) -> Choice {
         FileId::Unreadable(_) => FileId::Absent,
         p => p,
     };
+    if let Some((p, e)) = peers.iter().find_map(|p| match read_id(p) {
+        FileId::Unreadable(e) => Some((p, e)),
+        _ => None,
+    }) {
+        return Choice::Mismatch(format!(
+            "the set's file {} cannot be read ({e}): no matched pair",
+            p.display()
+        ));
+    }
     let peer_ids: Vec<(PathBuf, Vec<Option<CheckpointId>>)> = peers
         .iter()
         .map(|p| {
@@ -144,13 +154,14 @@ pub fn choose(own: &Path, peers: &[PathBuf]) -> Choice {
             (p.clone(), ids)
         })
         .collect();
-    let own_ids: Vec<(PathBuf, Option<CheckpointId>)> = [(own.to_path_buf(), cur), (prev_path, prev)]
-        .into_iter()
-        .filter_map(|(p, f)| match f {
-            FileId::Id(id) => Some((p, id)),
-            _ => None,
-        })
-        .collect();
+    let own_ids: Vec<(PathBuf, Option<CheckpointId>)> =
+        [(own.to_path_buf(), cur), (prev_path, prev)]
+            .into_iter()
+            .filter_map(|(p, f)| match f {
+                FileId::Id(id) => Some((p, id)),
+                _ => None,
+            })
+            .collect();
     let any_peer = peer_ids.iter().any(|(_, ids)| !ids.is_empty());
     if own_ids.is_empty() {
         return if any_peer {
@@ -184,7 +195,10 @@ pub fn choose(own: &Path, peers: &[PathBuf]) -> Choice {
             "nothing".to_string()
         } else {
             ids.iter()
-                .map(|i| i.as_ref().map_or("no checkpoint id".into(), |i| i.to_string()))
+                .map(|i| {
+                    i.as_ref()
+                        .map_or("no checkpoint id".into(), |i| i.to_string())
+                })
                 .collect::<Vec<_>>()
                 .join(" / ")
         }
@@ -293,7 +307,10 @@ mod tests {
         // a killed between the two saves of tick 599: b resumes from its .prev
         keep_previous(&b).unwrap();
         write(&b, Some(&id("r", 599)));
-        assert_eq!(choose(&b, &[a.clone()]), Choice::Load(previous(&b)));
+        assert_eq!(
+            choose(&b, std::slice::from_ref(&a)),
+            Choice::Load(previous(&b))
+        );
         assert_eq!(choose(&a, &peers), Choice::Load(a.clone()));
         // files of two different runs: a mismatch, named
         write(&a, Some(&id("other", 599)));
@@ -308,10 +325,17 @@ mod tests {
         // one layer's files gone, the other's there
         std::fs::remove_file(&a).unwrap();
         assert!(matches!(choose(&a, &peers), Choice::Mismatch(_)));
-        assert!(matches!(choose(&b, &[a.clone()]), Choice::Mismatch(_)));
-        // a corrupt own file
+        assert!(matches!(
+            choose(&b, std::slice::from_ref(&a)),
+            Choice::Mismatch(_)
+        ));
+        // a corrupt own file; for the other layer, a mismatch
         std::fs::write(&a, "{\"format\": tr").unwrap();
         assert!(matches!(choose(&a, &peers), Choice::Corrupt(_)));
+        assert!(matches!(
+            choose(&b, std::slice::from_ref(&a)),
+            Choice::Mismatch(_)
+        ));
         // free-running ids match by run
         let fr = |t| CheckpointId {
             lockstep: false,
@@ -346,6 +370,8 @@ mod tests {
         assert!(!c.ended(&Perception::default()));
         let mut none = EpisodeClock::new("").unwrap();
         assert!(!none.ended(&p(0.0)) && !none.ended(&p(-1.0)));
-        assert!(EpisodeClock::new("robot").unwrap_err().contains("object.property"));
+        assert!(EpisodeClock::new("robot")
+            .unwrap_err()
+            .contains("object.property"));
     }
 }

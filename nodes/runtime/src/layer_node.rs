@@ -614,8 +614,8 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
     let pacing = Pacing::from_params(node.params()).map_err(|e| format!("configuration: {e}"))?;
     let config = L::load_config(node).map_err(|e| format!("configuration: {e}"))?;
     let mut layer = L::new(config, pacing, node).map_err(|e| format!("configuration: {e}"))?;
-    let mut persistence =
-        Persistence::from_params(node.params(), pacing).map_err(|e| format!("configuration: {e}"))?;
+    let mut persistence = Persistence::from_params(node.params(), pacing)
+        .map_err(|e| format!("configuration: {e}"))?;
     let peers = node
         .params()
         .get_string_list("knowledge_set", &[])
@@ -642,8 +642,9 @@ pub async fn drive<L: LayerNode>(node: &Node) -> Result<(), String> {
                     node.merge_drops(dispatch.drops());
                     node.merge_drops(&warnings.drops);
                     node.warn(&format!(
-                        "{sig}: stopping without the last save (the knowledge files keep the \
-                         last checkpoint, common to every layer)"
+                        "{sig}: stopping without the last save at tick {} (the knowledge files \
+                         keep the last checkpoint, common to every layer)",
+                        persistence.tick
                     ));
                     return Ok(());
                 }
@@ -726,7 +727,10 @@ fn restore_knowledge<L: LayerNode>(
                     crate::checkpoint::FileId::Id(Some(id)) => id.to_string(),
                     _ => "no checkpoint id".into(),
                 };
-                node.info(&format!("knowledge restored from {} ({id})", from.display()));
+                node.info(&format!(
+                    "knowledge restored from {} ({id})",
+                    from.display()
+                ));
                 Ok(())
             }
             Err(e) => unusable_knowledge(node, &own, Unusable::Corrupt, &e),
@@ -923,7 +927,9 @@ pub fn unusable_knowledge(
         .map_err(|e| format!("configuration: {e}"))?;
     let now = std::time::SystemTime::now();
     let mut aside = Vec::new();
-    for p in [path.to_path_buf(), previous(path)] {
+    // `.prev` first: another layer reading the set meanwhile sees this file (unusable)
+    // or no file of this layer, a mismatch either way, never a `.prev` alone
+    for p in [previous(path), path.to_path_buf()] {
         if p.exists() {
             aside.push(set_aside_as(&p, why.name(), now)?.display().to_string());
         }
@@ -1198,7 +1204,10 @@ mod tests {
         use crate::params::ParamValue;
         let params = Parameters::from_pairs(vec![
             ("checkpoint_ticks".into(), ParamValue::Integer(100)),
-            ("episode_clock".into(), ParamValue::String("robot.episode_time_s".into())),
+            (
+                "episode_clock".into(),
+                ParamValue::String("robot.episode_time_s".into()),
+            ),
             ("run_id".into(), ParamValue::String("r1".into())),
         ]);
         let mut p = Persistence::from_params(&params, Pacing::Lockstep).unwrap();

@@ -447,7 +447,10 @@ mod tests {
         assert_eq!(d.count("motivation", DropReason::UnknownId), 1);
         assert_eq!(d.total(), 2);
         assert_eq!(w.count("status code 9 unknown"), 1);
-        assert_eq!(w.count("status for command 9 ignored: command 1 is running"), 1);
+        assert_eq!(
+            w.count("status for command 9 ignored: command 1 is running"),
+            1
+        );
     }
 
     #[test]
