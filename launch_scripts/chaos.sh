@@ -96,8 +96,11 @@ sent=$("$py" -c 'import json,sys; d=json.load(open(sys.argv[1]))["sent"]; print(
 dropped=$("$py" -c 'import json,sys; d=json.load(open(sys.argv[1])).get("dropped",{}); print(", ".join(n.strip("/") + " " + str(v["total"]) for n, v in sorted(d.items())))' "$out/hostile/summary.json" 2>/dev/null || echo "?")
 catalog=$("$py" -c 'import json,sys; d=json.load(open(sys.argv[1])).get("dropped",{}); t=[v for n, v in d.items() if n.endswith("eslas_strategy")]; print(t[0]["topics"].get("skill_catalog",{}).get("foreign_writer",0) if t else "?")' "$out/hostile/summary.json" 2>/dev/null || echo "?")
 same=no; [ -n "$base" ] && [ "$base" = "$hostile" ] && same=yes
-row hostile "exit 0, $pushes pushes, push times = undisturbed, drops counted (a forged skill_catalog too)" \
-  "exit $seen_status; push times [$hostile] vs [$base]: equal=$same; sent $sent; dropped and counted: $dropped; forged skill_catalog dropped by the strategy: $catalog"
+# every motor effort of the run (the monitor's digest of motor_effort): the same trajectory
+digest=no; cmp -s "$out/undisturbed/effort_digest.json" "$out/hostile/effort_digest.json" && digest=yes
+efforts=$(grep -o '"efforts": [0-9]*' "$out/hostile/effort_digest.json" 2>/dev/null | grep -o "[0-9]*$" || echo "?")
+row hostile "exit 0, $pushes pushes, push times and every motor effort = undisturbed, drops counted (a forged skill_catalog too)" \
+  "exit $seen_status; push times [$hostile] vs [$base]: equal=$same; effort digest of $efforts efforts equal: $digest; sent $sent; dropped and counted: $dropped; forged skill_catalog dropped by the strategy: $catalog"
 
 # The checkpoint a knowledge file holds: "tick" of its "checkpoint" field ("-" if none).
 ckpt_tick() { "$py" -c 'import json,sys

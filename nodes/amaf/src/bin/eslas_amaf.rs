@@ -16,11 +16,14 @@
 //! [`eslas_amaf::AmafConfig`]). Skills: `learned` only; a task's handcrafted skill set runs
 //! in the task's binary (`AmafNode<Task>`, [`eslas_amaf::node::TaskSkills`]).
 //! A bad parameter stops the node at start-up (exit code 1) with an error naming it.
-//! Knowledge is restored from `persistence.path` at start (a corrupt or mismatched file is
-//! set aside as `<file>.corrupt-<UTC time>` and the node refuses to start unless
-//! `start_fresh:=true`: `eslas_runtime::layer_node::unusable_knowledge`), saved in lockstep
-//! every `checkpoint_ticks` ticks (the same ticks as the strategy), free-running every
-//! `persistence.interval_ticks`, and on shutdown.
+//! Knowledge is restored from `persistence.path` (or its `.prev`: the newest checkpoint
+//! every file of `knowledge_set` holds) at start (a corrupt file is set aside as
+//! `<file>.corrupt-<UTC time>`, a mismatched set as `<file>.mismatch-<UTC time>`, and the
+//! node refuses to start unless `start_fresh:=true`:
+//! `eslas_runtime::layer_node::unusable_knowledge`), saved at every episode end
+//! (`episode_clock`), in lockstep every `checkpoint_ticks` ticks (the same ticks as the
+//! strategy), free-running every `persistence.interval_ticks`, and on shutdown
+//! (`eslas_runtime::checkpoint`).
 //!
 //! The node is [`eslas_amaf::node::AmafNode`] on the layer-node driver
 //! ([`eslas_runtime::layer_node`]).

@@ -17,7 +17,13 @@
 //! set keeps its default. A bad value stops the node at start-up (exit code 1) naming the
 //! parameter, its file and line and what is allowed; a parameter that is no field is a
 //! warning.
-//! A state file that exists but cannot be loaded stops the node (it is never overwritten).
+//! Persistence as every layer's (`eslas_runtime::checkpoint`): saved at every episode end
+//! (`episode_clock`), in lockstep every `checkpoint_ticks` ticks (the same ticks as AMAF),
+//! free-running every `save_period_s`, and on shutdown, with the checkpoint id in the file
+//! and the previous one kept as `.prev`; restored from the newest checkpoint every file of
+//! `knowledge_set` holds. A state file that cannot be loaded (or a set without a common
+//! checkpoint) is set aside (`.corrupt-` / `.mismatch-<UTC time>`, never overwritten) and
+//! stops the node unless `start_fresh:=true`.
 //!
 //! The node is [`eslas_strategy::node::StrategyNode`] on the layer-node driver
 //! ([`eslas_runtime::layer_node`]).
