@@ -18,9 +18,14 @@
 //! 3. the configuration policy: [`LayerNode::load_config`] then [`LayerNode::new`]; an
 //!    error refuses to start (logged as `configuration: ...`, exit 1); then a warning for
 //!    every parameter that was set but never read ([`Node::warn_unused_params`]);
-//! 4. persistence: [`LayerNode::restore`] before any topic is connected (an error refuses
-//!    to start); [`LayerNode::save`] with [`Save::Periodic`] after every step for which
-//!    [`LayerNode::save_due`] says so (an error is logged and the node goes on), and with
+//! 4. persistence ([`crate::checkpoint`], [`Persistence`]): [`LayerNode::restore`] before
+//!    any topic is connected, from the newest checkpoint every file of parameter
+//!    `knowledge_set` holds (the layer's [`LayerNode::knowledge_file`] or its `.prev`; a
+//!    corrupt file or a mismatched set goes to [`unusable_knowledge`]);
+//!    [`LayerNode::save`], with the checkpoint id and the previous checkpoint kept as
+//!    `.prev`, with [`Save::EpisodeEnd`] after a step whose perception begins a new
+//!    episode (parameter `episode_clock`), with [`Save::Periodic`] after every step the
+//!    [`Checkpoint`] schedule names (an error is logged and the node goes on), and with
 //!    [`Save::Shutdown`] on SIGINT / SIGTERM (an error exits 1);
 //! 5. the loop: every message of the topics [`LayerNode::connect`] subscribed goes through
 //!    [`LayerNode::route`]. In lockstep it goes into the [`TickJoin`] of
@@ -29,7 +34,8 @@
 //!    step [`LayerNode::assemble`] makes of it. Free-running, the step that `route` returns
 //!    runs at once. A step is [`LayerNode::step`] (the core) then [`LayerNode::publish`];
 //! 6. the log of the core's warnings and of ignored lockstep messages ([`Warnings`]: each
-//!    kind at its 1st, 10th, 100th, ... occurrence, so a steady condition does not flood it);
+//!    kind at its 1st, 10th, 100th, ... occurrence, so a steady condition does not flood it;
+//!    the ids a layer does not know are drops, [`Warnings::drop_message`]);
 //! 7. clean shutdown on SIGINT / SIGTERM: the last save, then the node leaves the graph;
 //!    on SIGUSR1 ([`crate::node::NO_LAST_SAVE`]) the same without the last save.
 //!
@@ -127,7 +133,8 @@ pub enum Route<M, S> {
 /// Why [`LayerNode::save`] is called.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Save {
-    /// After a step, because [`LayerNode::save_due`] said so.
+    /// After a step the checkpoint schedule names ([`Checkpoint`]: every `checkpoint_ticks`
+    /// in lockstep, else [`LayerNode::save_due`]).
     Periodic,
     /// After a step whose perception began a new episode
     /// ([`crate::checkpoint::EpisodeClock`]).
