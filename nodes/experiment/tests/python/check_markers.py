@@ -17,14 +17,12 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.typesys import Stores, get_typestore
 
+from marker_decoders import MARKER_ARRAY, agree, yaw
+
 
 def fail(msg):
     print(f"check_markers: {msg}", file=sys.stderr)
     sys.exit(1)
-
-
-def yaw(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def close(a, b, what, tol=1e-9):
@@ -48,22 +46,13 @@ def main():
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         for schema, channel, message, decoded in reader.iter_decoded_messages(topics=["/markers"]):
-            if schema.name != "visualization_msgs/msg/MarkerArray":
+            if schema.name != MARKER_ARRAY:
                 fail(f"schema {schema.name}")
-            raw = ts.deserialize_cdr(message.data, "visualization_msgs/msg/MarkerArray")
-            if len(raw.markers) != len(decoded.markers):
-                fail("the two decoders disagree on the number of markers")
-            m = {}
-            for a, b in zip(decoded.markers, raw.markers):
-                for field in ("ns", "id", "type", "action", "text"):
-                    if getattr(a, field) != getattr(b, field):
-                        fail(f"decoders disagree on {field}")
-                for axis in ("x", "y", "z"):
-                    close(getattr(a.pose.position, axis), getattr(b.pose.position, axis), "decoders")
-                    close(getattr(a.scale, axis), getattr(b.scale, axis), "decoders")
+            raw = ts.deserialize_cdr(message.data, MARKER_ARRAY)
+            m = agree(decoded, raw, fail)
+            for a in decoded.markers:
                 if a.header.frame_id != "map":
                     fail(f"frame {a.header.frame_id}")
-                m[(a.ns, a.id)] = a
             st = decoded.markers[0].header.stamp
             snap = by_stamp.get((st.sec, st.nanosec))
             if snap is None:

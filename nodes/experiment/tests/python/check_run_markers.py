@@ -15,12 +15,13 @@ Prints one JSON report (arrays, compared with ground truth, texts by name); exit
 the first mismatch.
 """
 import json
-import math
 import sys
 
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.typesys import Stores, get_typestore
+
+from marker_decoders import MARKER_ARRAY, agree, yaw
 
 
 def fail(msg):
@@ -30,10 +31,6 @@ def fail(msg):
 
 def ns_of(stamp):
     return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
-def yaw(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def main():
@@ -53,25 +50,15 @@ def main():
                 if decoded.skill_id:
                     statuses.append((ns_of(decoded.stamp), decoded.skill_id))
             else:
-                if schema.name != "visualization_msgs/msg/MarkerArray":
+                if schema.name != MARKER_ARRAY:
                     fail(f"schema {schema.name}")
-                arrays.append((decoded, ts.deserialize_cdr(message.data, "visualization_msgs/msg/MarkerArray")))
+                arrays.append((decoded, ts.deserialize_cdr(message.data, MARKER_ARRAY)))
     if not arrays:
         fail("no /markers in the recording")
     compared = 0
     texts = {}
     for decoded, raw in arrays:
-        if len(raw.markers) != len(decoded.markers):
-            fail("the two decoders disagree on the number of markers")
-        m = {}
-        for a, b in zip(decoded.markers, raw.markers):
-            for field in ("ns", "id", "type", "action", "text"):
-                if getattr(a, field) != getattr(b, field):
-                    fail(f"decoders disagree on {field}")
-            for axis in ("x", "y", "z"):
-                if getattr(a.pose.position, axis) != getattr(b.pose.position, axis):
-                    fail("decoders disagree on a position")
-            m[(a.ns, a.id)] = a
+        m = agree(decoded, raw, fail)
         stamp = ns_of(decoded.markers[0].header.stamp)
         robot = m[("robot", 0)]
         text = m[("skill", 0)]
