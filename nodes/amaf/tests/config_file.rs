@@ -105,7 +105,7 @@ fn a_wrong_type_names_parameter_file_line_and_type() {
     );
     CTF.assert_error("    dof: 2 ", "    dof: 2.5 ", &["'dof'", "an integer"]);
     CTF.assert_error(
-        "      complex_breadth_first: true ",
+        "      complex_breadth_first: false ",
         "      complex_breadth_first: 1 ",
         &["'curriculum.complex_breadth_first'", "a bool"],
     );
