@@ -253,12 +253,7 @@ async fn drive_threshold_is_settable_at_run_time() {
     publ.publish(scripted(0)).unwrap();
     let m0 = next(&sub, Duration::from_secs(30)).await.expect("tick 0");
     assert_eq!(m0.drives[0].threshold, 0.0);
-    let python = std::env::var("ESLAS_PYTHON")
-        .unwrap_or_else(|_| format!("{}/../../.venv/bin/python", env!("CARGO_MANIFEST_DIR")));
-    let script =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../runtime/tests/python/service_peer.py");
-    let out = Command::new(python)
-        .arg(script)
+    let out = test_support::service_peer()
         .args([
             "--domain",
             &domain.to_string(),

@@ -1,9 +1,28 @@
 //! Helpers the nodes' tests share (not part of the runtime's API): a node binary run
 //! briefly on a parameter file, and variants of a parameter file's text.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
+
+/// The Python interpreter with the independent ROS 2 peers (`cyclonedds`, `rosbags`,
+/// `mcap`): `$ESLAS_PYTHON`, else the repository's `.venv/bin/python`
+/// (launch_scripts/setup_venv.sh makes it).
+pub fn python() -> PathBuf {
+    match std::env::var_os("ESLAS_PYTHON") {
+        Some(p) => PathBuf::from(p),
+        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv/bin/python"),
+    }
+}
+
+/// A command that runs the Cyclone DDS service client `nodes/runtime/tests/python/service_peer.py`
+/// (parameter services and `/reset`, in either request layout) with [`python`]; the caller adds
+/// its arguments.
+pub fn service_peer() -> Command {
+    let mut c = Command::new(python());
+    c.arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/service_peer.py"));
+    c
+}
 
 /// Starts the node binary `exe` with `--ros-args --params-file params_file -p
 /// use_sim_time:=false` and `extra`, in the DDS domain `domain`, logging warnings, stdout

@@ -394,12 +394,7 @@ fn parameters_show_as_rclcpp_shows_them() {
         &["-p", "commitment.max_ss:=1.0"],
         Stdio::piped(),
     );
-    let python = std::env::var("ESLAS_PYTHON")
-        .unwrap_or_else(|_| format!("{}/../../.venv/bin/python", env!("CARGO_MANIFEST_DIR")));
-    let script =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../runtime/tests/python/service_peer.py");
-    let out = Command::new(python)
-        .arg(script)
+    let out = test_support::service_peer()
         .args(["--domain", &domain.to_string(), "--node", "/eslas_strategy"])
         .args([
             "--layout", "cyclone", "--get", "theta_o", "--get", "theta_tv",
