@@ -132,28 +132,27 @@ pub fn choose(own: &Path, peers: &[PathBuf]) -> Choice {
         FileId::Unreadable(_) => FileId::Absent,
         p => p,
     };
-    if let Some((p, e)) = peers.iter().find_map(|p| match read_id(p) {
-        FileId::Unreadable(e) => Some((p, e)),
-        _ => None,
-    }) {
-        return Choice::Mismatch(format!(
-            "the set's file {} cannot be read ({e}): no matched pair",
-            p.display()
-        ));
+    // each peer's file read once (knowledge files can be large)
+    let mut peer_ids: Vec<(PathBuf, Vec<Option<CheckpointId>>)> = Vec::with_capacity(peers.len());
+    for p in peers {
+        let file = match read_id(p) {
+            FileId::Unreadable(e) => {
+                return Choice::Mismatch(format!(
+                    "the set's file {} cannot be read ({e}): no matched pair",
+                    p.display()
+                ))
+            }
+            f => f,
+        };
+        let ids = [file, read_id(&previous(p))]
+            .into_iter()
+            .filter_map(|f| match f {
+                FileId::Id(id) => Some(id),
+                _ => None,
+            })
+            .collect();
+        peer_ids.push((p.clone(), ids));
     }
-    let peer_ids: Vec<(PathBuf, Vec<Option<CheckpointId>>)> = peers
-        .iter()
-        .map(|p| {
-            let ids = [read_id(p), read_id(&previous(p))]
-                .into_iter()
-                .filter_map(|f| match f {
-                    FileId::Id(id) => Some(id),
-                    _ => None,
-                })
-                .collect();
-            (p.clone(), ids)
-        })
-        .collect();
     let own_ids: Vec<(PathBuf, Option<CheckpointId>)> =
         [(own.to_path_buf(), cur), (prev_path, prev)]
             .into_iter()
