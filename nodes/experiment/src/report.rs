@@ -127,17 +127,18 @@ pub fn results_markdown_with_longer(
     let oracle = find(runs, "oracle");
     let smdpq = find(runs, "smdp-q");
     let conv = |s: Option<&Summary>| s.map(|s| s.converged_push_time_s);
+    let learning_over_manual = conv(learning).zip(conv(manual)).map(|(a, b)| a / b);
     target(
         &mut o,
         "learning converged / manual converged <= 1.5",
-        conv(learning).zip(conv(manual)).map(|(a, b)| a / b),
+        learning_over_manual,
         Some(1.5),
         |m, b| m <= b,
     );
     target(
         &mut o,
         "(stretch) learning converged / manual converged <= 1.10",
-        conv(learning).zip(conv(manual)).map(|(a, b)| a / b),
+        learning_over_manual,
         Some(1.10),
         |m, b| m <= b,
     );
