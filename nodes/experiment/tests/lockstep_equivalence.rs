@@ -15,6 +15,7 @@ use eslas_experiment::config::load_layer_configs;
 use eslas_experiment::pipeline::{run_experiment, Condition, EslasCores, ExperimentParams};
 use eslas_experiment::summary::EffortDigest;
 use eslas_msgs::EpisodeEvent;
+use eslas_runtime::test_support;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -66,15 +67,6 @@ fn four_process_lockstep_run_equals_in_process_run_manual() {
 #[test]
 fn a_hostile_peer_neither_stalls_nor_steers_the_lockstep_run() {
     equivalence(Condition::Learning, Some(13));
-}
-
-/// The Python with `cyclonedds`: `$ESLAS_PYTHON`, else `.venv/bin/python`
-/// (`launch_scripts/setup_venv.sh`; test.sh exports it).
-fn python() -> PathBuf {
-    match std::env::var("ESLAS_PYTHON") {
-        Ok(p) if !p.is_empty() => PathBuf::from(p),
-        _ => root().join(".venv/bin/python"),
-    }
 }
 
 /// Every node's drop counts of the run: node -> topic (without a leading '/') -> reason -> count.
@@ -138,7 +130,7 @@ fn equivalence(condition: Condition, hostile_domain: Option<u16>) {
         (None, _) => "11".to_string(),
     };
     let peer = hostile_domain.map(|d| {
-        Command::new(python())
+        Command::new(test_support::python())
             .arg(root().join("nodes/experiment/tests/python/chaos_peer.py"))
             .args(["--domain", &d.to_string(), "--after", "30"])
             .stdout(Stdio::piped())
@@ -299,7 +291,7 @@ fn equivalence(condition: Condition, hostile_domain: Option<u16>) {
 /// `rosbags`, the robot's marker is at the recorded ground truth of its stamp, and the
 /// text above the robot names the skill AMAF ran (`tests/python/check_run_markers.py`).
 fn check_run_markers(mcap: &Path) {
-    let out = Command::new(python())
+    let out = Command::new(test_support::python())
         .arg(root().join("nodes/experiment/tests/python/check_run_markers.py"))
         .arg(mcap)
         .output()

@@ -6,12 +6,12 @@ use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 /// The Python interpreter with the independent ROS 2 peers (`cyclonedds`, `rosbags`,
-/// `mcap`): `$ESLAS_PYTHON`, else the repository's `.venv/bin/python`
-/// (launch_scripts/setup_venv.sh makes it).
+/// `mcap`): `$ESLAS_PYTHON` if set and not empty (test.sh exports it), else the
+/// repository's `.venv/bin/python` (launch_scripts/setup_venv.sh makes it).
 pub fn python() -> PathBuf {
     match std::env::var_os("ESLAS_PYTHON") {
-        Some(p) => PathBuf::from(p),
-        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv/bin/python"),
+        Some(p) if !p.is_empty() => PathBuf::from(p),
+        _ => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv/bin/python"),
     }
 }
 
