@@ -14,7 +14,9 @@
 //! `CTF_TRACE_Q` (every region's values), `CTF_TRACE_AMAF` (AMAF's decision counts and target lists),
 //! `CTF_TRACE_SKILL=<id prefix>` (every second of a running skill), `CTF_TRACE_STUCK`
 //! (poses every 30 s). At the end: the sim seconds each step of a commanded multi-step skill
-//! ran, by tens of pushes and by whether the puck was within 1 m of a wall.
+//! ran, by tens of pushes and by whether the puck was within 1 m of a wall; the sim seconds
+//! the robot was commanded a tangent speed of 30 % or more, and of them at a standstill
+//! (pinned, as against a wall); the timed-out pushes, and how many left the puck at a wall.
 
 use eslas_experiment::config::load_layer_configs_checked;
 use eslas_experiment::pipeline::{Condition, EslasCores};
@@ -74,6 +76,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             kinds[c.2]
         );
     };
+    let mut pinned = [0.0f64; 2];
+    // timed-out pushes, and of them those that left puck 0 within 0.4 m of a wall
+    let mut timeouts = [0u32; 2];
     let trace_skill = std::env::var("CTF_TRACE_SKILL").ok();
     let trace_stuck = std::env::var_os("CTF_TRACE_STUCK").is_some();
     let trace_q = std::env::var_os("CTF_TRACE_Q").is_some();
@@ -125,6 +130,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         explore_s[current_kind] += dt_s;
+        // pinned: a commanded tangent speed of 30 % or more while the robot does not move
+        let (v_mps, _) = cores.world.robot_velocity();
+        if t.amaf
+            .effort
+            .effort
+            .first()
+            .is_some_and(|e| e.abs() >= 30.0)
+        {
+            pinned[0] += dt_s;
+            if v_mps.abs() < 0.02 {
+                pinned[1] += dt_s;
+            }
+        }
         if trace_commands && status.status >= SkillStatus::SUCCESS {
             if t.strategy.state.action == SkillCommand::TRAIN {
                 // a `train` command runs training trials one after another: each one's list
@@ -197,6 +215,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 );
             }
             if ev.outcome != EpisodeEvent::DELIVERED {
+                timeouts[0] += 1;
+                if before
+                    .pucks
+                    .first()
+                    .is_some_and(|q| (hw - q.x_m.abs()).min(hh - q.y_m.abs()) < 0.4)
+                {
+                    timeouts[1] += 1;
+                }
                 // where a timed-out push left the robot and the pucks (the last tick's pose)
                 let pucks: Vec<String> = before
                     .pucks
@@ -311,6 +337,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             v[0], v[1], v[2]
         );
     }
+    println!(
+        "pinned: {:.1} sim s of a commanded tangent speed >= 30 %, of which {:.1} s with the robot at < 0.02 m/s",
+        pinned[0], pinned[1]
+    );
+    println!(
+        "timeouts: {}, of which {} left the puck within 0.4 m of a wall",
+        timeouts[0], timeouts[1]
+    );
     let later = &times[times.len().min(1)..];
     println!(
         "mean push time: all {:.1} s, pushes 2.. {:.1} s",
