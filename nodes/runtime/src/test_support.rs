@@ -1,18 +1,106 @@
-//! Helpers the nodes' tests share (not part of the runtime's API): a node binary run
-//! briefly on a parameter file, and variants of a parameter file's text.
+//! Helpers the nodes' tests share (not part of the runtime's API): the Python interpreter
+//! with the independent ROS 2 peers, a node binary run briefly on a parameter file, and
+//! variants of a parameter file's text.
 
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
+use std::sync::OnceLock;
 use std::time::Duration;
 
+/// The modules of the independent ROS 2 peers (`cyclonedds`, `rosbags`, `mcap`,
+/// `mcap-ros2-support`) that [`python`] checks its interpreter imports.
+const PEER_MODULES: &str = "cyclonedds.domain, rosbags, mcap, mcap_ros2";
+
 /// The Python interpreter with the independent ROS 2 peers (`cyclonedds`, `rosbags`,
-/// `mcap`): `$ESLAS_PYTHON` if set and not empty (test.sh exports it), else the
-/// repository's `.venv/bin/python` (launch_scripts/setup_venv.sh makes it).
+/// `mcap`, `mcap-ros2-support`), found once per test binary (parallel tests share it, and
+/// launch_scripts/setup_venv.sh runs at most once):
+/// 1. `$ESLAS_PYTHON` when set and not empty (launch_scripts/test.sh exports it); nothing
+///    else is tried when it is set and lacks the peers;
+/// 2. else the repository's `.venv/bin/python` when it is there and imports the peers;
+/// 3. else the python that launch_scripts/setup_venv.sh prints on the last line of its
+///    stdout (it makes or completes `.venv`, with pip: this needs the network).
+///
+/// # Panics
+/// When none of these gives an interpreter that imports the peers: the message names the
+/// interpreter or the script that failed and why (the test fails, it never skips).
 pub fn python() -> PathBuf {
-    match std::env::var_os("ESLAS_PYTHON") {
-        Some(p) if !p.is_empty() => PathBuf::from(p),
-        _ => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv/bin/python"),
+    static PYTHON: OnceLock<Result<PathBuf, String>> = OnceLock::new();
+    match PYTHON.get_or_init(find_python) {
+        Ok(py) => py.clone(),
+        Err(e) => panic!(
+            "no python with the independent ROS 2 peers ({PEER_MODULES}): {e}. \
+             Run launch_scripts/setup_venv.sh, or set ESLAS_PYTHON to a python that has them."
+        ),
     }
+}
+
+/// The search of [`python`], without the cache; the error says what failed.
+fn find_python() -> Result<PathBuf, String> {
+    // nodes/runtime -> the repository
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .nth(2)
+        .unwrap_or(Path::new("."));
+    find_python_in(std::env::var_os("ESLAS_PYTHON"), root)
+}
+
+/// [`find_python`] with the value of `ESLAS_PYTHON` `eslas_python` and the repository `root`.
+fn find_python_in(eslas_python: Option<OsString>, root: &Path) -> Result<PathBuf, String> {
+    if let Some(p) = eslas_python.filter(|p| !p.is_empty()) {
+        let py = PathBuf::from(p);
+        return imports_peers(&py)
+            .map(|()| py)
+            .map_err(|e| format!("ESLAS_PYTHON={e}"));
+    }
+    let venv = root.join(".venv/bin/python");
+    let venv_error = if venv.exists() {
+        match imports_peers(&venv) {
+            Ok(()) => return Ok(venv),
+            Err(e) => format!("{e}, so "),
+        }
+    } else {
+        format!("{} does not exist, so ", venv.display())
+    };
+    let script = root.join("launch_scripts/setup_venv.sh");
+    let failed = |why: String| format!("{venv_error}{} was run and {why}", script.display());
+    let out = Command::new("bash")
+        .arg(&script)
+        .stdin(Stdio::null())
+        .output()
+        .map_err(|e| failed(format!("could not be started: {e}")))?;
+    if !out.status.success() {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+        // pip's retries come first; its last lines say what failed
+        let tail = lines[lines.len().saturating_sub(3)..].join("\n");
+        return Err(failed(format!("failed ({}): {tail}", out.status)));
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let printed = stdout.lines().map(str::trim).rfind(|l| !l.is_empty());
+    let py = PathBuf::from(printed.ok_or_else(|| failed("printed no python path".into()))?);
+    imports_peers(&py).map(|()| py).map_err(failed)
+}
+
+/// Whether the interpreter `py` imports [`PEER_MODULES`]; the error names `py` and says why
+/// not (it cannot be started, or the import failed and what Python said).
+fn imports_peers(py: &Path) -> Result<(), String> {
+    let out = Command::new(py)
+        .args(["-c", &format!("import {PEER_MODULES}")])
+        .stdin(Stdio::null())
+        .output()
+        .map_err(|e| format!("{} cannot be started: {e}", py.display()))?;
+    if out.status.success() {
+        return Ok(());
+    }
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let last = stderr.lines().rfind(|l| !l.trim().is_empty()).unwrap_or("");
+    Err(format!(
+        "{} cannot import the peers ({}): {}",
+        py.display(),
+        out.status,
+        last.trim()
+    ))
 }
 
 /// A command that runs the Cyclone DDS service client `nodes/runtime/tests/python/service_peer.py`
@@ -184,5 +272,110 @@ impl<C: std::fmt::Debug, E: std::fmt::Display> SectionTest<C, E> {
     /// `prefix` ([`line_of`]; the section is the node's name without its `/`).
     pub fn line_of(&self, prefix: &str) -> usize {
         line_of(self.text, Some(self.node.trim_start_matches('/')), prefix)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // The fake interpreters are links to `true` (imports everything) and `false` (imports
+    // nothing), not scripts written here: a file written while a parallel test forks can
+    // fail to start ("text file busy"). The fake setup_venv.sh is a script: bash reads it.
+
+    /// `root/rel`, made a link to the program `name` (`true` or `false`).
+    fn fake_python(root: &Path, rel: &str, name: &str) -> PathBuf {
+        let program = ["/usr/bin", "/bin"]
+            .iter()
+            .map(|d| Path::new(d).join(name))
+            .find(|p| p.exists())
+            .unwrap();
+        let path = root.join(rel);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        let _ = std::fs::remove_file(&path);
+        std::os::unix::fs::symlink(program, &path).unwrap();
+        path
+    }
+
+    /// Writes the fake launch_scripts/setup_venv.sh of the repository `root`: `text`.
+    fn fake_setup(root: &Path, text: &str) -> PathBuf {
+        let path = root.join("launch_scripts/setup_venv.sh");
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    #[test]
+    fn eslas_python_is_used_when_set_and_not_empty() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = fake_python(dir.path(), "bin/py", "true");
+        let venv = fake_python(dir.path(), ".venv/bin/python", "true");
+        let found = find_python_in(Some(good.clone().into()), dir.path());
+        assert_eq!(found, Ok(good));
+        // empty counts as unset: the venv
+        assert_eq!(find_python_in(Some(OsString::new()), dir.path()), Ok(venv));
+    }
+
+    #[test]
+    fn a_set_eslas_python_that_fails_is_named_and_nothing_else_is_tried() {
+        let dir = tempfile::tempdir().unwrap();
+        let bad = fake_python(dir.path(), "bin/py", "false");
+        fake_python(dir.path(), ".venv/bin/python", "true");
+        let e = find_python_in(Some(bad.clone().into()), dir.path()).unwrap_err();
+        let named = format!("ESLAS_PYTHON={} cannot import the peers", bad.display());
+        assert_contains(&e, &[&named, "exit status: 1"]);
+        let missing = dir.path().join("no/python");
+        let e = find_python_in(Some(missing.clone().into()), dir.path()).unwrap_err();
+        let named = format!("ESLAS_PYTHON={} cannot be started", missing.display());
+        assert_contains(&e, &[&named]);
+    }
+
+    #[test]
+    fn without_a_venv_setup_venv_runs_and_what_it_prints_last_is_used() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = fake_python(dir.path(), "elsewhere/python", "true");
+        fake_setup(
+            dir.path(),
+            &format!("echo installing >&2; echo; echo {}; echo", good.display()),
+        );
+        assert_eq!(find_python_in(None, dir.path()), Ok(good));
+    }
+
+    #[test]
+    fn a_venv_without_the_peers_is_completed_by_setup_venv() {
+        let dir = tempfile::tempdir().unwrap();
+        let venv = fake_python(dir.path(), ".venv/bin/python", "false");
+        let good = fake_python(dir.path(), "bin/true", "true");
+        // setup_venv.sh "installs the peers" into the venv and prints its python
+        let install = format!("ln -sf {} {1}; echo {1}", good.display(), venv.display());
+        fake_setup(dir.path(), &install);
+        assert_eq!(find_python_in(None, dir.path()), Ok(venv));
+    }
+
+    #[test]
+    fn a_failing_setup_venv_is_named_with_what_it_said_and_why_it_ran() {
+        let dir = tempfile::tempdir().unwrap();
+        let setup = fake_setup(dir.path(), "echo 'pip: no network' >&2; exit 3");
+        let e = find_python_in(None, dir.path()).unwrap_err();
+        let venv = dir.path().join(".venv/bin/python");
+        assert_contains(
+            &e,
+            &[
+                &format!("{} does not exist, so ", venv.display()),
+                &format!("{} was run and failed", setup.display()),
+                "exit status: 3",
+                "pip: no network",
+            ],
+        );
+        // it ran but printed nothing
+        fake_setup(dir.path(), "true");
+        let e = find_python_in(None, dir.path()).unwrap_err();
+        assert_contains(&e, &["was run and printed no python path"]);
+        // it printed a python without the peers
+        let bad = fake_python(dir.path(), "bin/py", "false");
+        fake_setup(dir.path(), &format!("echo {}", bad.display()));
+        let e = find_python_in(None, dir.path()).unwrap_err();
+        let named = format!("was run and {} cannot import the peers", bad.display());
+        assert_contains(&e, &[&named]);
     }
 }
