@@ -12,9 +12,10 @@
 //! * parse our `ros2msg` schema text (MCAP / rosbag2): every type it defines must equal
 //!   rosbags' definition.
 //!
-//! One Python process handles every case. The interpreter is `$ESLAS_PYTHON`, else the one
-//! `launch_scripts/setup_venv.sh` prints (it installs the pinned rosbags). Without Python
-//! this test fails: it never passes without having compared.
+//! One Python process handles every case. The interpreter is
+//! `eslas_runtime::test_support::python` (a dev-dependency): `$ESLAS_PYTHON`, else
+//! `.venv/bin/python`, else the one `launch_scripts/setup_venv.sh` prints (it installs the
+//! pinned rosbags). Without Python this test fails: it never passes without having compared.
 
 use byteorder::LittleEndian;
 use eslas_msgs::builtin_interfaces::{Duration, Time};
@@ -30,6 +31,7 @@ use eslas_msgs::std_srvs::{EmptyRequest, EmptyResponse};
 use eslas_msgs::tf2_msgs::TFMessage;
 use eslas_msgs::visualization_msgs::{Marker, MarkerArray, MeshFile, UVCoordinate};
 use eslas_msgs::*;
+use eslas_runtime::test_support::python;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use serde_json::{json, Value};
@@ -685,43 +687,6 @@ fn cases() -> Vec<Case> {
             },
         ),
     ]
-}
-
-/// The Python interpreter with rosbags: `$ESLAS_PYTHON`, else what setup_venv.sh prints.
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("ESLAS_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let script = repo_root().join("launch_scripts/setup_venv.sh");
-    let out = Command::new("bash")
-        .arg(&script)
-        .stderr(Stdio::inherit())
-        .output()
-        .unwrap_or_else(|e| {
-            panic!(
-                "cannot run {}: {e}; set ESLAS_PYTHON to a python with rosbags 0.11.9",
-                script.display()
-            )
-        });
-    assert!(
-        out.status.success(),
-        "{} failed ({}); set ESLAS_PYTHON to a python with rosbags 0.11.9 installed. This test needs the \
-         independent rosbags implementation and does not pass without it.",
-        script.display(),
-        out.status
-    );
-    let path = String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .last()
-        .unwrap_or("")
-        .trim()
-        .to_string();
-    assert!(
-        !path.is_empty(),
-        "{} printed no python path",
-        script.display()
-    );
-    PathBuf::from(path)
 }
 
 /// Runs the Python peer once on every case; returns its answer.

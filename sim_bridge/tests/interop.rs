@@ -3,44 +3,23 @@
 //! odom, cmd_vel, watchdog), lockstep (the DDS trajectory equals the in-process one) and the
 //! bridge nodes (`eslas_input_abstractor`, `eslas_effort_to_twist`).
 //!
-//! The Python interpreter is `$ESLAS_PYTHON` or the one `launch_scripts/setup_venv.sh`
-//! prints. Every DDS process runs inside a private network namespace: if this test is not
-//! already in one (run it as `/work/shared/bin/isolated cargo test -p eslas_sim`), it wraps
-//! the peers with the `isolated` script (`$ESLAS_ISOLATED`, or `shared/bin/isolated` next
-//! to the repository) and fails rather than open DDS on a real network. The one exception
-//! is launch_scripts/test.sh's loopback-only fallback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+//! The Python interpreter is `eslas_runtime::test_support::python` (`$ESLAS_PYTHON`, else
+//! `.venv/bin/python`, else the one `launch_scripts/setup_venv.sh` prints). Every DDS
+//! process runs inside a private network namespace: if this test is not already in one (run
+//! it as `/work/shared/bin/isolated cargo test -p eslas_sim`), it wraps the peers with the
+//! `isolated` script (`$ESLAS_ISOLATED`, or `shared/bin/isolated` next to the repository)
+//! and fails rather than open DDS on a real network. The one exception is
+//! launch_scripts/test.sh's loopback-only fallback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 //! and a CYCLONEDDS_URI restricted to `lo`), used where namespaces are not permitted.
 
 use eslas_msgs::MotorEffort;
+use eslas_runtime::test_support::python;
 use eslas_sim::{World, WorldConfig};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-/// The Python interpreter, found once per test binary (tests run in parallel and must not
-/// run setup_venv.sh concurrently).
-fn python() -> String {
-    static PYTHON: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-    PYTHON
-        .get_or_init(|| {
-            if let Ok(p) = std::env::var("ESLAS_PYTHON") {
-                return p;
-            }
-            let out = Command::new("bash")
-                .arg(repo().join("launch_scripts/setup_venv.sh"))
-                .output()
-                .expect("setup_venv.sh");
-            assert!(
-                out.status.success(),
-                "setup_venv.sh failed: {}",
-                String::from_utf8_lossy(&out.stderr)
-            );
-            String::from_utf8_lossy(&out.stdout).trim().to_string()
-        })
-        .clone()
 }
 
 /// The command prefix that puts a process into a private network namespace.
@@ -71,7 +50,7 @@ fn isolation() -> Vec<String> {
 /// in parallel in one namespace do not hear each other).
 fn run_peer(script: &str, domain: u32, args: &[&str]) -> String {
     let mut cmd = isolation();
-    cmd.push(python());
+    cmd.push(python().display().to_string());
     cmd.push(
         repo()
             .join("sim_bridge/tests")

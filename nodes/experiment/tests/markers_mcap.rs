@@ -6,22 +6,10 @@
 
 use eslas_experiment::recorder::McapRecorder;
 use eslas_msgs::MotorEffort;
+use eslas_runtime::test_support::python;
 use eslas_sim::{ros_out, World, WorldConfig};
 use std::path::Path;
 use std::process::Command;
-
-fn python() -> String {
-    if let Ok(p) = std::env::var("ESLAS_PYTHON") {
-        return p;
-    }
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch_scripts/setup_venv.sh");
-    let out = Command::new("bash")
-        .arg(&script)
-        .output()
-        .expect("run setup_venv.sh");
-    assert!(out.status.success(), "setup_venv.sh failed");
-    String::from_utf8_lossy(&out.stdout).trim().to_string()
-}
 
 #[test]
 fn recorded_markers_match_the_ground_truth_in_independent_readers() {

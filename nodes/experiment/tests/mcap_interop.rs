@@ -1,6 +1,7 @@
 //! The main job's MCAP recording opens in an independent reader: Python `mcap` with
 //! `mcap-ros2-support` parses our ros2msg schemas itself and decodes every message type the
-//! monitor records (the interpreter comes from ESLAS_PYTHON or launch_scripts/setup_venv.sh).
+//! monitor records (the interpreter: `eslas_runtime::test_support::python`, i.e. `$ESLAS_PYTHON`,
+//! `.venv` or launch_scripts/setup_venv.sh).
 
 use eslas_experiment::recorder::McapRecorder;
 use eslas_msgs::builtin_interfaces::Time;
@@ -9,28 +10,9 @@ use eslas_msgs::nav_msgs::Odometry;
 use eslas_msgs::rosgraph_msgs::Clock;
 use eslas_msgs::tf2_msgs::TFMessage;
 use eslas_msgs::*;
+use eslas_runtime::test_support::python;
 use std::path::Path;
 use std::process::Command;
-
-fn python() -> String {
-    if let Ok(p) = std::env::var("ESLAS_PYTHON") {
-        return p;
-    }
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch_scripts/setup_venv.sh");
-    let out = Command::new("bash")
-        .arg(&script)
-        .output()
-        .expect("run setup_venv.sh");
-    assert!(
-        out.status.success(),
-        "setup_venv.sh failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout)
-        .expect("utf8")
-        .trim()
-        .to_string()
-}
 
 #[test]
 fn every_recorded_type_decodes_in_an_independent_reader() {

@@ -7,7 +7,8 @@
 
 mod common;
 
-use common::{python, repo_root, require_isolation, spawn_demo};
+use common::{repo_root, require_isolation, spawn_demo};
+use eslas_runtime::test_support::python;
 use std::io::Write;
 use std::process::{Command, Stdio};
 use std::time::Duration;

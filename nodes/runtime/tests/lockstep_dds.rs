@@ -190,7 +190,7 @@ async fn late_joiners_get_the_transient_local_history_as_documented() {
     assert_eq!(live, (100..140).collect::<Vec<u64>>(), "matched reader");
     // its acknowledgements (on the heartbeat after each sample) let the writer trim
     tokio::time::sleep(Duration::from_millis(500)).await;
-    let out = std::process::Command::new(common::python())
+    let out = std::process::Command::new(eslas_runtime::test_support::python())
         .arg(common::repo_root().join("nodes/runtime/tests/python/late_reader.py"))
         .args([
             "--domain",

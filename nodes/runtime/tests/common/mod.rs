@@ -24,23 +24,6 @@ pub fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// The Python with `cyclonedds`: `$ESLAS_PYTHON`, else `.venv/bin/python` (made by
-/// `launch_scripts/setup_venv.sh`). Panics (the test fails, it is not skipped) when missing.
-pub fn python() -> PathBuf {
-    let py = match std::env::var("ESLAS_PYTHON") {
-        Ok(p) if !p.is_empty() => PathBuf::from(p),
-        _ => repo_root().join(".venv/bin/python"),
-    };
-    let ok = Command::new(&py)
-        .args(["-c", "import cyclonedds.domain"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    assert!(ok, "python with cyclonedds not found at {} (run launch_scripts/setup_venv.sh or set ESLAS_PYTHON)", py.display());
-    py
-}
-
 /// A child process killed on drop.
 pub struct Proc(pub Child);
 
