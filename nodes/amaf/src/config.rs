@@ -13,6 +13,7 @@
 use std::collections::BTreeMap;
 
 use crate::control::Control;
+use crate::template::StandardTemplate;
 use eslas_runtime::config::{self as loader, ConfigError, Violation};
 use eslas_runtime::Parameters;
 use serde::{Deserialize, Serialize};
@@ -421,8 +422,11 @@ impl Default for Retirement {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Curriculum {
-    /// Create complex actions from mature basic actions (IV-E.2).
-    pub complex_actions: bool,
+    /// The complex-action templates the ACTION MANAGER creates complex actions from
+    /// (IV-E.2), in this order (`crate::template::StandardTemplate`: `then`, `carry`,
+    /// `approach_carry`, `align_carry`); `[]` = no complex actions. Read when the core
+    /// starts and when it restores a knowledge file (templates are not persisted).
+    pub complex_templates: Vec<StandardTemplate>,
     /// Training interest factor of a complex action while one of its component basic
     /// actions is not mature on its target (1 = no curriculum); in [0, 1].
     pub complex_prerequisite_factor: f64,
@@ -440,7 +444,7 @@ pub struct Curriculum {
 impl Default for Curriculum {
     fn default() -> Self {
         Self {
-            complex_actions: true,
+            complex_templates: StandardTemplate::ALL.to_vec(),
             complex_prerequisite_factor: 0.2,
             untried_complex_interest: 2.0,
             complex_breadth_first: false,
@@ -824,6 +828,18 @@ impl AmafConfig {
             )?;
         }
         let c = &self.curriculum;
+        if let Some(t) = c
+            .complex_templates
+            .iter()
+            .enumerate()
+            .find_map(|(i, t)| c.complex_templates[..i].contains(t).then_some(t))
+        {
+            return Err(Violation {
+                name: "curriculum.complex_templates".into(),
+                found: format!("{} twice", t.name()),
+                allowed: "each template at most once".into(),
+            });
+        }
         unit(
             "curriculum.complex_prerequisite_factor",
             c.complex_prerequisite_factor,

@@ -24,6 +24,7 @@ use crate::policy::DecisionPolicy;
 pub use crate::policy::DecisionStats;
 use crate::prediction::PredictionModelManager;
 use crate::skills::{SkillContext, SkillSet};
+use crate::template::TemplateSet;
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{MotorEffort, Perception, SkillCatalog, SkillCommand, SkillStatus};
 use eslas_runtime::config::Violation;
@@ -177,9 +178,12 @@ impl AmafCore {
         } else {
             BudgetMode::WallTime
         };
+        let mut actions = ActionManager::default();
+        actions.set_templates(TemplateSet::of(&cfg.curriculum.complex_templates));
         Ok(Self {
             k: Knowledge {
                 log: CentralLog::new(cfg.models.transition_window, 4000),
+                actions,
                 ..Default::default()
             },
             skills,
@@ -603,11 +607,16 @@ impl AmafCore {
         Ok(())
     }
 
-    /// Restores the knowledge from `path`; `Ok(false)` if there is no such file.
+    /// Restores the knowledge from `path` (with the complex-action templates of
+    /// `curriculum.complex_templates`: they are not in the file); `Ok(false)` if there is
+    /// no such file.
     /// A corrupt or incompatible file gives an error naming it (and is left untouched).
     pub fn restore(&mut self, path: &Path) -> Result<bool, AmafError> {
         match crate::persist::load(path, &self.cfg)? {
-            Some(k) => {
+            Some(mut k) => {
+                // the templates are configuration, not persisted
+                k.actions
+                    .set_templates(TemplateSet::of(&self.cfg.curriculum.complex_templates));
                 self.set_knowledge(k);
                 Ok(true)
             }

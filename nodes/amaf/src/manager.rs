@@ -81,8 +81,9 @@ pub struct ActionManager {
     /// Actions by id.
     pub actions: BTreeMap<String, ManagedAction>,
     /// The complex-action templates it instantiates ([`TemplateSet::standard`] by
-    /// default). A declaration, not knowledge: not persisted (a restored manager has the
-    /// standard set; [`ActionManager::set_templates`] replaces it).
+    /// default; `AmafCore` sets those of `curriculum.complex_templates`). A declaration,
+    /// not knowledge: not persisted (a deserialized manager has the standard set;
+    /// [`ActionManager::set_templates`] replaces it).
     #[serde(skip)]
     templates: TemplateSet,
 }
@@ -317,9 +318,7 @@ impl ActionManager {
                 .map(|s| s.recent_rate())
                 .fold(0.0, f64::max);
         }
-        if cfg.curriculum.complex_actions {
-            self.create_complex(cfg);
-        }
+        self.create_complex(cfg);
         log.set_ranking(
             "actions",
             self.actions

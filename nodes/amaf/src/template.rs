@@ -750,6 +750,50 @@ fn bracketed(name: &str) -> IdPattern {
     }
 }
 
+/// A standard complex-action template, by its name (`curriculum.complex_templates`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StandardTemplate {
+    /// [`ComplexTemplate::then`].
+    Then,
+    /// [`ComplexTemplate::carry`].
+    Carry,
+    /// [`ComplexTemplate::approach_carry`].
+    ApproachCarry,
+    /// [`ComplexTemplate::align_carry`].
+    AlignCarry,
+}
+
+impl StandardTemplate {
+    /// Every standard template, in the order of [`TemplateSet::standard`].
+    pub const ALL: [StandardTemplate; 4] = [
+        StandardTemplate::Then,
+        StandardTemplate::Carry,
+        StandardTemplate::ApproachCarry,
+        StandardTemplate::AlignCarry,
+    ];
+
+    /// Its name in the configuration, the template's [`ComplexTemplate::name`].
+    pub fn name(self) -> &'static str {
+        match self {
+            StandardTemplate::Then => "then",
+            StandardTemplate::Carry => "carry",
+            StandardTemplate::ApproachCarry => "approach_carry",
+            StandardTemplate::AlignCarry => "align_carry",
+        }
+    }
+
+    /// The template.
+    pub fn template(self) -> ComplexTemplate {
+        match self {
+            StandardTemplate::Then => ComplexTemplate::then(),
+            StandardTemplate::Carry => ComplexTemplate::carry(),
+            StandardTemplate::ApproachCarry => ComplexTemplate::approach_carry(),
+            StandardTemplate::AlignCarry => ComplexTemplate::align_carry(),
+        }
+    }
+}
+
 /// The templates the ACTION MANAGER instantiates, in order; names are unique and every
 /// template passes [`ComplexTemplate::check`].
 #[derive(Debug, Clone, PartialEq)]
@@ -773,14 +817,20 @@ impl TemplateSet {
     /// [`ComplexTemplate::carry`], [`ComplexTemplate::approach_carry`],
     /// [`ComplexTemplate::align_carry`].
     pub fn standard() -> Self {
-        Self {
-            templates: vec![
-                ComplexTemplate::then(),
-                ComplexTemplate::carry(),
-                ComplexTemplate::approach_carry(),
-                ComplexTemplate::align_carry(),
-            ],
+        Self::of(&StandardTemplate::ALL)
+    }
+
+    /// The standard templates `names`, in that order (a repeated name once, at its first
+    /// place): the set `curriculum.complex_templates` configures.
+    pub fn of(names: &[StandardTemplate]) -> Self {
+        let mut templates: Vec<ComplexTemplate> = Vec::with_capacity(names.len());
+        for n in names {
+            let t = n.template();
+            if !templates.iter().any(|u| u.name == t.name) {
+                templates.push(t);
+            }
         }
+        Self { templates }
     }
 
     /// Adds `template` after the others, if it passes [`ComplexTemplate::check`] and its
@@ -1175,6 +1225,27 @@ mod tests {
         assert!(set.push(bad_slot).is_err());
         assert_eq!(set.templates().len(), 4);
         assert!(TemplateSet::new(vec![]).is_ok_and(|s| s.templates().is_empty()));
+    }
+
+    /// `curriculum.complex_templates` names the standard templates by their own names; a
+    /// set of some of them keeps the order given, each once.
+    #[test]
+    fn standard_templates_by_name() {
+        for n in StandardTemplate::ALL {
+            assert_eq!(n.template().name, n.name());
+            assert_eq!(
+                serde_json::to_string(&n).unwrap(),
+                format!("\"{}\"", n.name())
+            );
+        }
+        assert_eq!(TemplateSet::of(&StandardTemplate::ALL), TemplateSet::standard());
+        let names = |s: &TemplateSet| -> Vec<String> {
+            s.templates().iter().map(|t| t.name.clone()).collect()
+        };
+        use StandardTemplate::*;
+        let some = TemplateSet::of(&[AlignCarry, Then, AlignCarry]);
+        assert_eq!(names(&some), ["align_carry", "then"]);
+        assert!(TemplateSet::of(&[]).templates().is_empty());
     }
 
     /// Templates are plain data: they survive a JSON round trip.

@@ -1,5 +1,5 @@
-//! Determinism in lockstep mode, bad input, persistence, and no handcrafted skill set of
-//! AMAF's own (the CTF task's is tested in nodes/ctf/tests/handcrafted.rs).
+//! Determinism in lockstep mode, bad input, persistence, the configured complex-action
+//! templates, and no handcrafted skill set of AMAF's own (the CTF task's is tested in nodes/ctf/tests/handcrafted.rs).
 
 mod common;
 use common::*;
@@ -152,4 +152,42 @@ fn knowledge_persists_atomically_and_corruption_is_reported() {
     .unwrap();
     let e = three.restore(&path).unwrap_err().to_string();
     assert!(e.contains("dof 2") && e.contains("amaf.json"), "{e}");
+}
+
+/// The ACTION MANAGER gets its templates from `curriculum.complex_templates`: at the start,
+/// and again on a restore (the templates are configuration, not in the knowledge file).
+#[test]
+fn the_configured_templates_are_the_action_managers() {
+    use eslas_amaf::template::StandardTemplate::{AlignCarry, Then};
+    let names = |a: &AmafCore| -> Vec<String> {
+        a.knowledge()
+            .actions
+            .templates()
+            .templates()
+            .iter()
+            .map(|t| t.name.clone())
+            .collect()
+    };
+    let with = |templates: Vec<_>| {
+        let mut cfg = ctf_config(9);
+        cfg.curriculum.complex_templates = templates;
+        AmafCore::new(cfg).unwrap()
+    };
+    let align = with(vec![AlignCarry]);
+    assert_eq!(names(&align), ["align_carry"]);
+    assert!(names(&with(vec![])).is_empty(), "[]: no complex actions");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("amaf.json");
+    align.save(&path).unwrap();
+    let mut then = with(vec![Then]);
+    assert!(then.restore(&path).unwrap());
+    assert_eq!(names(&then), ["then"], "the restoring core's configuration");
+    // a template twice is a configuration error that names the parameter
+    let mut cfg = ctf_config(9);
+    cfg.curriculum.complex_templates = vec![Then, AlignCarry, Then];
+    let e = AmafCore::new(cfg).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(
+        e.contains("curriculum.complex_templates") && e.contains("then twice"),
+        "{e}"
+    );
 }
