@@ -77,6 +77,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     };
     let mut pinned = [0.0f64; 2];
+    // per action running when a push's puck first came within 0.4 m of a wall: [pushes,
+    // of them delivered]
+    let mut to_wall_by: BTreeMap<String, [u32; 2]> = BTreeMap::new();
+    let mut to_wall_key: Option<String> = None;
+    let mut puck_reached_wall = false;
     // timed-out pushes, and of them those that left puck 0 within 0.4 m of a wall
     let mut timeouts = [0u32; 2];
     let trace_skill = std::env::var("CTF_TRACE_SKILL").ok();
@@ -203,10 +208,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 before.goal
             );
         }
+        // the action running when this push's puck first came within 0.4 m of a wall
+        if !puck_reached_wall
+            && before
+                .pucks
+                .first()
+                .is_some_and(|q| (hw - q.x_m.abs()).min(hh - q.y_m.abs()) < 0.4)
+        {
+            puck_reached_wall = true;
+            let key = running_key(&t.strategy.state.action, status);
+            to_wall_by.entry(key.clone()).or_default()[0] += 1;
+            to_wall_key = Some(key);
+        }
         for ev in &t.events {
             if ev.outcome == EpisodeEvent::RESET {
                 continue;
             }
+            if puck_reached_wall {
+                if let Some(k) = to_wall_key.take() {
+                    if ev.outcome == EpisodeEvent::DELIVERED {
+                        to_wall_by.entry(k).or_default()[1] += 1;
+                    }
+                }
+            }
+            puck_reached_wall = false;
             if trace_commands {
                 println!(
                     "      cmd push {} delivered or timed out at t {:.1}",
@@ -345,6 +370,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "timeouts: {}, of which {} left the puck within 0.4 m of a wall",
         timeouts[0], timeouts[1]
     );
+    for (k, [n, delivered]) in &to_wall_by {
+        println!("to a wall: {n} pushes while {k} ran ({delivered} of them delivered)");
+    }
     let later = &times[times.len().min(1)..];
     println!(
         "mean push time: all {:.1} s, pushes 2.. {:.1} s",
@@ -404,5 +432,14 @@ fn print_q(core: &StrategyCore) {
                 .collect();
             println!("      region {s}: V {:.2}  {}", st.value(s), row.join("  "));
         }
+    }
+}
+
+/// The key of [`to_wall_by`]: the strategy's action, and under `train` the trained list.
+fn running_key(action: &str, status: &eslas_msgs::SkillStatus) -> String {
+    if action == SkillCommand::TRAIN {
+        format!("train: {}@{}", status.skill_id, status.targets.join(","))
+    } else {
+        format!("{}@{}", status.skill_id, status.targets.join(","))
     }
 }
