@@ -1238,7 +1238,10 @@ mod tests {
                 format!("\"{}\"", n.name())
             );
         }
-        assert_eq!(TemplateSet::of(&StandardTemplate::ALL), TemplateSet::standard());
+        assert_eq!(
+            TemplateSet::of(&StandardTemplate::ALL),
+            TemplateSet::standard()
+        );
         let names = |s: &TemplateSet| -> Vec<String> {
             s.templates().iter().map(|t| t.name.clone()).collect()
         };

@@ -185,7 +185,10 @@ fn the_configured_templates_are_the_action_managers() {
     // a template twice is a configuration error that names the parameter
     let mut cfg = ctf_config(9);
     cfg.curriculum.complex_templates = vec![Then, AlignCarry, Then];
-    let e = AmafCore::new(cfg).err().map(|e| e.to_string()).unwrap_or_default();
+    let e = AmafCore::new(cfg)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
     assert!(
         e.contains("curriculum.complex_templates") && e.contains("then twice"),
         "{e}"
