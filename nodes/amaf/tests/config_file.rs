@@ -55,6 +55,13 @@ fn ctf_yaml_section_gives_the_ctf_settings() {
         c.curriculum.retirement, None,
         "off: never retired (the paper)"
     );
+    {
+        use eslas_amaf::template::StandardTemplate::*;
+        assert_eq!(
+            c.curriculum.complex_templates,
+            [Then, ApproachCarry, AlignCarry]
+        );
+    }
     assert_eq!(
         c.search.lookahead,
         Some(Lookahead {
@@ -127,6 +134,11 @@ fn an_unknown_enum_variant_names_the_variants() {
         "      controls: [shrink] ",
         &["'basic_actions.controls'", "'shrink'"],
     );
+    CTF.assert_error(
+        "      complex_templates: [then, approach_carry, align_carry] ",
+        "      complex_templates: [then, push] ",
+        &["'curriculum.complex_templates'", "'push'", "'align_carry'"],
+    );
 }
 
 #[test]
@@ -165,6 +177,21 @@ fn out_of_range_names_parameter_file_line_and_range() {
         "      max_ticks: 400 ",
         "      max_ticks: -1 ",
         &["'trials.max_ticks'"],
+    );
+}
+
+#[test]
+fn a_template_named_twice_is_an_error() {
+    CTF.assert_error(
+        "      complex_templates: [then, approach_carry, align_carry] ",
+        "      complex_templates: [then, align_carry, then] ",
+        &[
+            &format!(
+                "'curriculum.complex_templates' (config/ctf.yaml:{}): found then twice",
+                CTF.line_of("complex_templates:")
+            ),
+            "each template at most once",
+        ],
     );
 }
 
