@@ -273,8 +273,7 @@ async fn drive_threshold_is_settable_at_run_time() {
         .output()
         .expect("service_peer.py");
     assert!(out.status.success());
-    let text = String::from_utf8_lossy(&out.stdout);
-    let v: serde_json::Value = serde_json::from_str(text.lines().last().unwrap_or("")).unwrap();
+    let v = test_support::peer_report(&out.stdout);
     assert_eq!(
         v["describe"]["drive.capture_flag.threshold"]["read_only"], false,
         "{v}"

@@ -112,6 +112,29 @@ pub fn service_peer() -> Command {
     c
 }
 
+/// The JSON report [`service_peer`] prints on the last line of its stdout `stdout`.
+///
+/// # Panics
+/// When that line is not JSON: the message quotes the output.
+pub fn peer_report(stdout: &[u8]) -> serde_json::Value {
+    let text = String::from_utf8_lossy(stdout);
+    serde_json::from_str(text.lines().last().unwrap_or(""))
+        .unwrap_or_else(|e| panic!("bad service peer output {text:?}: {e}"))
+}
+
+/// The parameter names a [`peer_report`] lists (its `list`).
+///
+/// # Panics
+/// When the report has no list.
+pub fn listed_names(report: &serde_json::Value) -> Vec<&str> {
+    report["list"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no parameter list in {report}"))
+        .iter()
+        .filter_map(|n| n.as_str())
+        .collect()
+}
+
 /// Starts the node binary `exe` with `--ros-args --params-file params_file -p
 /// use_sim_time:=false` and `extra`, in the DDS domain `domain`, logging warnings, stdout
 /// discarded and stderr as `stderr` says.

@@ -8,7 +8,7 @@
 mod common;
 
 use common::{repo_root, require_isolation, spawn_demo};
-use eslas_runtime::test_support::python;
+use eslas_runtime::test_support::{self, python};
 use std::io::Write;
 use std::process::{Command, Stdio};
 use std::time::Duration;
@@ -137,8 +137,7 @@ fn demo_node_interoperates_with_cyclonedds() {
 
 /// Runs `tests/python/service_peer.py` with `args` and returns its JSON report.
 fn service_peer(args: &[&str]) -> serde_json::Value {
-    let out = Command::new(python())
-        .arg(repo_root().join("nodes/runtime/tests/python/service_peer.py"))
+    let out = test_support::service_peer()
         .args(args)
         .stdin(Stdio::null())
         .stderr(Stdio::inherit())
@@ -149,9 +148,7 @@ fn service_peer(args: &[&str]) -> serde_json::Value {
         "service peer {args:?} failed: {:?}",
         out.status
     );
-    let text = String::from_utf8_lossy(&out.stdout);
-    serde_json::from_str(text.lines().last().unwrap_or(""))
-        .unwrap_or_else(|e| panic!("bad service peer output {text:?}: {e}"))
+    test_support::peer_report(&out.stdout)
 }
 
 /// Issue #32, items 1 and 2: the parameter services answer a Cyclone DDS client in both
@@ -207,12 +204,7 @@ fn parameter_services_answer_both_request_layouts() {
             "20",
         ]);
         assert_eq!(v["layout"], layout);
-        let names: Vec<&str> = v["list"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter_map(|n| n.as_str())
-            .collect();
+        let names = test_support::listed_names(&v);
         for n in [
             "object_id",
             "period_s",
@@ -321,12 +313,15 @@ fn qos_overrides_and_ros2_logger_names() {
         .expect("graph_peer.py");
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let writer = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|e| e["kind"] == "writer" && e["topic"] == "rt/robot1/perception")
-        .unwrap_or_else(|| panic!("no perception writer: {v}"));
+    // the endpoint of `kind` on `topic` that the peer discovered
+    let endpoint = |kind: &str, topic: &str| {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["kind"] == kind && e["topic"] == topic)
+            .unwrap_or_else(|| panic!("no {topic} {kind}: {v}"))
+    };
+    let writer = endpoint("writer", "rt/robot1/perception");
     assert_eq!(writer["reliability"], "best_effort", "{writer}");
     assert!(
         writer["durability"]
@@ -335,19 +330,9 @@ fn qos_overrides_and_ros2_logger_names() {
             .contains("TransientLocal"),
         "{writer}"
     );
-    let echo = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|e| e["kind"] == "writer" && e["topic"] == "rt/robot1/eslas_demo_node/echo")
-        .unwrap_or_else(|| panic!("no echo writer: {v}"));
+    let echo = endpoint("writer", "rt/robot1/eslas_demo_node/echo");
     assert_eq!(echo["reliability"], "reliable", "not overridden: {echo}");
-    let cmd_vel = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|e| e["kind"] == "reader" && e["topic"] == "rt/robot1/cmd_vel")
-        .unwrap_or_else(|| panic!("no cmd_vel reader: {v}"));
+    let cmd_vel = endpoint("reader", "rt/robot1/cmd_vel");
     assert_eq!(cmd_vel["reliability"], "best_effort", "{cmd_vel}");
     // `log_level` set at run time takes effect: the node started at warn, set to info, logs
     // its shutdown at info

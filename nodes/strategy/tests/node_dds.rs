@@ -410,14 +410,8 @@ fn parameters_show_as_rclcpp_shows_them() {
         "service peer failed; node log:\n{err}"
     );
     assert_eq!(code, Some(0), "{err}");
-    let text = String::from_utf8_lossy(&out.stdout);
-    let v: serde_json::Value = serde_json::from_str(text.lines().last().unwrap_or("")).unwrap();
-    let names: Vec<&str> = v["list"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter_map(|n| n.as_str())
-        .collect();
+    let v = test_support::peer_report(&out.stdout);
+    let names = test_support::listed_names(&v);
     // every strategy parameter of ctf.yaml, defaults, and the runtime's own
     for n in [
         "lockstep",
