@@ -836,7 +836,7 @@ impl AmafConfig {
         {
             return Err(Violation {
                 name: "curriculum.complex_templates".into(),
-                found: format!("{} twice", t.name()),
+                found: format!("{} twice", t.template().name),
                 allowed: "each template at most once".into(),
             });
         }

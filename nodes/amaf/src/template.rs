@@ -773,16 +773,6 @@ impl StandardTemplate {
         StandardTemplate::AlignCarry,
     ];
 
-    /// Its name in the configuration, the template's [`ComplexTemplate::name`].
-    pub fn name(self) -> &'static str {
-        match self {
-            StandardTemplate::Then => "then",
-            StandardTemplate::Carry => "carry",
-            StandardTemplate::ApproachCarry => "approach_carry",
-            StandardTemplate::AlignCarry => "align_carry",
-        }
-    }
-
     /// The template.
     pub fn template(self) -> ComplexTemplate {
         match self {
@@ -1232,10 +1222,9 @@ mod tests {
     #[test]
     fn standard_templates_by_name() {
         for n in StandardTemplate::ALL {
-            assert_eq!(n.template().name, n.name());
             assert_eq!(
                 serde_json::to_string(&n).unwrap(),
-                format!("\"{}\"", n.name())
+                format!("\"{}\"", n.template().name)
             );
         }
         assert_eq!(
