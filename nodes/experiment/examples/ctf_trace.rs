@@ -54,6 +54,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         cfg.world.arena_width_m / 2.0,
         cfg.world.arena_height_m / 2.0,
     );
+    // the distance of a pose from the nearest wall, m
+    let wall_gap_m = |q: &eslas_sim::Pose2D| (hw - q.x_m.abs()).min(hh - q.y_m.abs());
     let mut times = Vec::new();
     // the first push at whose end a skill on two or more targets was offered
     let mut first_multi: Option<usize> = None;
@@ -80,8 +82,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // per action running when a push's puck first came within 0.4 m of a wall: [pushes,
     // of them delivered]
     let mut to_wall_by: BTreeMap<String, [u32; 2]> = BTreeMap::new();
+    // this push's key of `to_wall_by`, once its puck came within 0.4 m of a wall
     let mut to_wall_key: Option<String> = None;
-    let mut puck_reached_wall = false;
     // timed-out pushes, and of them those that left puck 0 within 0.4 m of a wall
     let mut timeouts = [0u32; 2];
     let trace_skill = std::env::var("CTF_TRACE_SKILL").ok();
@@ -121,10 +123,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if t.strategy.state.action != SkillCommand::TRAIN {
             if let Some((step, n)) = cores.amaf.running_step().filter(|(_, n)| *n > 1) {
                 // ... split by where the puck is: within 1 m of a wall or farther
-                let near = before
-                    .pucks
-                    .first()
-                    .is_some_and(|q| (hw - q.x_m.abs()).min(hh - q.y_m.abs()) < 1.0);
+                let near = before.pucks.first().is_some_and(|q| wall_gap_m(q) < 1.0);
                 let key = format!(
                     "{} step {}/{n} puck {}",
                     running,
@@ -209,13 +208,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
         // the action running when this push's puck first came within 0.4 m of a wall
-        if !puck_reached_wall
-            && before
-                .pucks
-                .first()
-                .is_some_and(|q| (hw - q.x_m.abs()).min(hh - q.y_m.abs()) < 0.4)
-        {
-            puck_reached_wall = true;
+        if to_wall_key.is_none() && before.pucks.first().is_some_and(|q| wall_gap_m(q) < 0.4) {
             let key = running_key(&t.strategy.state.action, status);
             to_wall_by.entry(key.clone()).or_default()[0] += 1;
             to_wall_key = Some(key);
@@ -224,14 +217,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if ev.outcome == EpisodeEvent::RESET {
                 continue;
             }
-            if puck_reached_wall {
-                if let Some(k) = to_wall_key.take() {
-                    if ev.outcome == EpisodeEvent::DELIVERED {
-                        to_wall_by.entry(k).or_default()[1] += 1;
-                    }
+            if let Some(k) = to_wall_key.take() {
+                if ev.outcome == EpisodeEvent::DELIVERED {
+                    to_wall_by.entry(k).or_default()[1] += 1;
                 }
             }
-            puck_reached_wall = false;
             if trace_commands {
                 println!(
                     "      cmd push {} delivered or timed out at t {:.1}",
@@ -241,11 +231,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             if ev.outcome != EpisodeEvent::DELIVERED {
                 timeouts[0] += 1;
-                if before
-                    .pucks
-                    .first()
-                    .is_some_and(|q| (hw - q.x_m.abs()).min(hh - q.y_m.abs()) < 0.4)
-                {
+                if before.pucks.first().is_some_and(|q| wall_gap_m(q) < 0.4) {
                     timeouts[1] += 1;
                 }
                 // where a timed-out push left the robot and the pucks (the last tick's pose)
@@ -435,7 +421,7 @@ fn print_q(core: &StrategyCore) {
     }
 }
 
-/// The key of [`to_wall_by`]: the strategy's action, and under `train` the trained list.
+/// The key of the tally by action: the strategy's action, and under `train` the trained list.
 fn running_key(action: &str, status: &eslas_msgs::SkillStatus) -> String {
     if action == SkillCommand::TRAIN {
         format!("train: {}@{}", status.skill_id, status.targets.join(","))
