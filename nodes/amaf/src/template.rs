@@ -397,8 +397,10 @@ impl ComplexTemplate {
     /// `align_carry[P]` on (X, Y): step 1 brings X and Y into the same direction (the
     /// relation "angle of X minus angle of Y", for P's angular properties: the robot
     /// stands on the line through Y and X, X nearer; the set on X fades in as it
-    /// progresses), step 2 reaches X keeping them aligned, step 3 carries X to Y as
-    /// [`ComplexTemplate::carry`] does. No object of a task is named: which pair works is
+    /// progresses. Its s_R sums the errors the basic actions recorded on the properties
+    /// themselves, which are larger than the relation's usual error, so V_pl, and with it
+    /// the set on X, starts high), step 2 reaches X keeping them aligned, step 3 carries
+    /// X to Y as [`ComplexTemplate::carry`] does. No object of a task is named: which pair works is
     /// what training finds out.
     pub fn align_carry() -> Self {
         let fade_in = CoefficientFn {

@@ -5,7 +5,7 @@
 //! [`LayerConfigs::seeded`]), so its push times are those of
 //! `eslas_experiment --condition C --experiments 1 --seed SEED`.
 //!
-//! `cargo run --release -p eslas_experiment --example ctf_trace -- [manual|learning] SEED PUSHES [config.yaml]`
+//! `cargo run --release -p eslas_experiment --example ctf_trace -- [manual|learning|learning-hint] SEED PUSHES [config.yaml]`
 //!
 //! Prints, per push: its time, outcome (and where a timed-out push left robot and
 //! pucks), the sim seconds each action ran and how many commands issued it, regions,
@@ -16,7 +16,9 @@
 //! (poses every 30 s). At the end: the sim seconds each step of a commanded multi-step skill
 //! ran, by tens of pushes and by whether the puck was within 1 m of a wall; the sim seconds
 //! the robot was commanded a tangent speed of 30 % or more, and of them at a standstill
-//! (pinned, as against a wall); the timed-out pushes, and how many left the puck at a wall.
+//! (pinned, as against a wall); the timed-out pushes, and how many left the puck at a wall;
+//! per action (and step, of a multi-step one) running when a push's puck first came within
+//! 0.4 m of a wall, those pushes and how many of them were delivered after all.
 
 use eslas_experiment::config::load_layer_configs_checked;
 use eslas_experiment::pipeline::{Condition, EslasCores};
@@ -31,7 +33,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let condition = match args.get(1).map(String::as_str) {
         None | Some("manual") => Condition::Manual,
         Some("learning") => Condition::Learning,
-        Some(other) => return Err(format!("condition '{other}': manual or learning").into()),
+        Some("learning-hint") => Condition::LearningHint,
+        Some(other) => {
+            return Err(format!("condition '{other}': manual, learning or learning-hint").into())
+        }
     };
     let seed: u64 = args.get(2).map_or(Ok(1), |s| s.parse())?;
     let pushes: usize = args.get(3).map_or(Ok(10), |s| s.parse())?;
@@ -79,7 +84,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     };
     let mut pinned = [0.0f64; 2];
-    // per action running when a push's puck first came within 0.4 m of a wall: [pushes,
+    // per action (and step) running when a push's puck first came within 0.4 m of a wall: [pushes,
     // of them delivered]
     let mut to_wall_by: BTreeMap<String, [u32; 2]> = BTreeMap::new();
     // this push's key of `to_wall_by`, once its puck came within 0.4 m of a wall
@@ -209,7 +214,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         // the action running when this push's puck first came within 0.4 m of a wall
         if to_wall_key.is_none() && before.pucks.first().is_some_and(|q| wall_gap_m(q) < 0.4) {
-            let key = running_key(&t.strategy.state.action, status);
+            let step = cores
+                .amaf
+                .running_step()
+                .filter(|(_, n)| *n > 1)
+                .map_or(String::new(), |(s, n)| format!(" step {}/{n}", s + 1));
+            let key = running_key(&t.strategy.state.action, status) + &step;
             to_wall_by.entry(key.clone()).or_default()[0] += 1;
             to_wall_key = Some(key);
         }
