@@ -7,14 +7,8 @@
 //! outside one it re-runs itself under `/work/shared/bin/isolated` (skipped, saying so,
 //! when that tool is absent).
 
-use eslas_runtime::{isolation, test_support};
+use eslas_runtime::test_support::{self, assert_exit, isolated_here};
 use std::path::PathBuf;
-
-/// Runs the test `name` of this binary under `isolated` when not isolated yet. Returns true
-/// when the caller should go on (already isolated).
-fn ensure_isolated(name: &str) -> bool {
-    isolation::ensure_isolated(name).unwrap() == isolation::Isolation::Here
-}
 
 /// The sim node's exit code and stderr, started on config/ctf.yaml with `extra` and
 /// stopped (SIGINT) after 1.5 s when it did not exit by itself.
@@ -32,93 +26,85 @@ fn run_bin_briefly(exe: &str, domain: u16, extra: &[&str]) -> (Option<i32>, Stri
 
 #[test]
 fn bad_parameters_stop_the_node_and_unknown_ones_are_warnings() {
-    if !ensure_isolated("bad_parameters_stop_the_node_and_unknown_ones_are_warnings") {
+    if !isolated_here("bad_parameters_stop_the_node_and_unknown_ones_are_warnings") {
         return;
     }
     // wrong type: the parameter, where it was set and the type allowed
-    let (code, err) = run_briefly(66, &["-p", "robot_start_random:=1"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains(
+    assert_exit(
+        run_briefly(66, &["-p", "robot_start_random:=1"]),
+        1,
+        &[
             "configuration: parameter 'robot_start_random' (command line): found integer 1; \
-             allowed: a bool"
-        ),
-        "{err}"
+             allowed: a bool",
+        ],
     );
     // out of range: the parameter, where it was set and the range
-    let (code, err) = run_briefly(66, &["-p", "puck_count:=0"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains("'puck_count' (command line)") && err.contains("1..=64"),
-        "{err}"
+    assert_exit(
+        run_briefly(66, &["-p", "puck_count:=0"]),
+        1,
+        &["'puck_count' (command line)", "1..=64"],
     );
-    let (code, err) = run_briefly(66, &["-p", "aux_period_ticks:=0"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains("'aux_period_ticks'") && err.contains(">= 1"),
-        "{err}"
+    assert_exit(
+        run_briefly(66, &["-p", "aux_period_ticks:=0"]),
+        1,
+        &["'aux_period_ticks'", ">= 1"],
     );
     // an unknown name is a warning: the node runs and stops cleanly
-    let (code, err) = run_briefly(66, &["-p", "puck_counts:=2"]);
-    assert_eq!(code, Some(0), "{err}");
-    assert!(
-        err.contains("'puck_counts'") && err.contains("not used"),
-        "{err}"
+    assert_exit(
+        run_briefly(66, &["-p", "puck_counts:=2"]),
+        0,
+        &["'puck_counts'", "not used"],
     );
 }
 
 #[test]
 fn the_bridge_nodes_refuse_bad_parameters_the_same_way() {
-    if !ensure_isolated("the_bridge_nodes_refuse_bad_parameters_the_same_way") {
+    if !isolated_here("the_bridge_nodes_refuse_bad_parameters_the_same_way") {
         return;
     }
     let twist = env!("CARGO_BIN_EXE_eslas_effort_to_twist");
-    let (code, err) = run_bin_briefly(twist, 67, &["-p", "stop_after_s:=0.0"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains(
+    assert_exit(
+        run_bin_briefly(twist, 67, &["-p", "stop_after_s:=0.0"]),
+        1,
+        &[
             "configuration: parameter 'stop_after_s' (command line): found 0; allowed: a \
-             finite double > 0, or 'off'"
+             finite double > 0, or 'off'",
+        ],
+    );
+    assert_exit(
+        run_bin_briefly(twist, 67, &["-p", "max_speed_mps:=fast"]),
+        1,
+        &["'max_speed_mps' (command line)", "a double"],
+    );
+    assert_exit(
+        run_bin_briefly(
+            twist,
+            67,
+            &["-p", "stop_after_s:=off", "-p", "stop_after:=1.0"],
         ),
-        "{err}"
-    );
-    let (code, err) = run_bin_briefly(twist, 67, &["-p", "max_speed_mps:=fast"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains("'max_speed_mps' (command line)") && err.contains("a double"),
-        "{err}"
-    );
-    let (code, err) = run_bin_briefly(
-        twist,
-        67,
-        &["-p", "stop_after_s:=off", "-p", "stop_after:=1.0"],
-    );
-    assert_eq!(code, Some(0), "{err}");
-    assert!(
-        err.contains("'stop_after'") && err.contains("not used"),
-        "{err}"
+        0,
+        &["'stop_after'", "not used"],
     );
     let abstractor = env!("CARGO_BIN_EXE_eslas_input_abstractor");
-    let (code, err) = run_bin_briefly(abstractor, 67, &["-p", "object_topics:=[goal_pose]"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains("'object_topics' (command line)") && err.contains("one topic per object"),
-        "{err}"
+    assert_exit(
+        run_bin_briefly(abstractor, 67, &["-p", "object_topics:=[goal_pose]"]),
+        1,
+        &["'object_topics' (command line)", "one topic per object"],
     );
-    let (code, err) = run_bin_briefly(abstractor, 67, &["-p", "max_age_s:=-1.0"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains("'max_age_s' (command line)") && err.contains("> 0, or 'off'"),
-        "{err}"
+    assert_exit(
+        run_bin_briefly(abstractor, 67, &["-p", "max_age_s:=-1.0"]),
+        1,
+        &["'max_age_s' (command line)", "> 0, or 'off'"],
     );
-    let (code, err) = run_bin_briefly(abstractor, 67, &["-p", "frame_id:=off", "-p", "frame:=map"]);
-    assert_eq!(code, Some(0), "{err}");
-    assert!(err.contains("'frame'") && err.contains("not used"), "{err}");
+    assert_exit(
+        run_bin_briefly(abstractor, 67, &["-p", "frame_id:=off", "-p", "frame:=map"]),
+        0,
+        &["'frame'", "not used"],
+    );
     let reset = env!("CARGO_BIN_EXE_eslas_sim_reset");
-    let (code, err) = run_bin_briefly(reset, 67, &["-p", "timeout_s:=-1.0"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains("configuration: parameter 'timeout_s' (command line): found -1"),
-        "{err}"
+    assert_exit(
+        run_bin_briefly(reset, 67, &["-p", "timeout_s:=-1.0"]),
+        1,
+        &["configuration: parameter 'timeout_s' (command line): found -1"],
     );
 }

@@ -8,13 +8,7 @@
 
 use std::path::PathBuf;
 
-use eslas_runtime::{isolation, test_support};
-
-/// Runs the test `name` of this binary under `isolated` when not isolated yet. Returns true
-/// when the caller should go on (already isolated).
-fn ensure_isolated(name: &str) -> bool {
-    isolation::ensure_isolated(name).unwrap() == isolation::Isolation::Here
-}
+use eslas_runtime::test_support::{self, assert_exit, isolated_here};
 
 /// The node's exit code and stderr, started with config/ctf.yaml and `extra` and stopped
 /// (SIGINT) after 1.5 s when it did not exit by itself.
@@ -29,38 +23,34 @@ fn run_briefly(extra: &[&str]) -> (Option<i32>, String) {
 
 #[test]
 fn bad_parameters_stop_the_node_and_unknown_ones_are_warnings() {
-    if !ensure_isolated("bad_parameters_stop_the_node_and_unknown_ones_are_warnings") {
+    if !isolated_here("bad_parameters_stop_the_node_and_unknown_ones_are_warnings") {
         return;
     }
     // wrong type: the parameter, where it was set and the type allowed
-    let (code, err) = run_briefly(&["-p", "search.horizon_ticks:=long"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains(
-            "parameter 'search.horizon_ticks' (command line): found string \"long\"; allowed: an integer"
-        ),
-        "{err}"
+    assert_exit(
+        run_briefly(&["-p", "search.horizon_ticks:=long"]),
+        1,
+        &["parameter 'search.horizon_ticks' (command line): found string \"long\"; allowed: an integer"],
     );
     // an unknown enum variant: the variants allowed
-    let (code, err) = run_briefly(&["-p", "complex_steps.carried_target_lost.then:=give_up"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains("'complex_steps.carried_target_lost.then' (command line)")
-            && err.contains("one of 'step_back', 'restart', 'fail'"),
-        "{err}"
+    assert_exit(
+        run_briefly(&["-p", "complex_steps.carried_target_lost.then:=give_up"]),
+        1,
+        &[
+            "'complex_steps.carried_target_lost.then' (command line)",
+            "one of 'step_back', 'restart', 'fail'",
+        ],
     );
     // out of range: the parameter, where it was set and the range
-    let (code, err) = run_briefly(&["-p", "dof:=0"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains("parameter 'dof' (command line): found 0; allowed: an integer in 1..=16"),
-        "{err}"
+    assert_exit(
+        run_briefly(&["-p", "dof:=0"]),
+        1,
+        &["parameter 'dof' (command line): found 0; allowed: an integer in 1..=16"],
     );
     // an unknown name is a warning: the node runs and stops cleanly
-    let (code, err) = run_briefly(&["-p", "search.horizon_tick:=5"]);
-    assert_eq!(code, Some(0), "{err}");
-    assert!(
-        err.contains("'search.horizon_tick'") && err.contains("not used"),
-        "{err}"
+    assert_exit(
+        run_briefly(&["-p", "search.horizon_tick:=5"]),
+        0,
+        &["'search.horizon_tick'", "not used"],
     );
 }

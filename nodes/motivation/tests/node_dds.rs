@@ -6,19 +6,16 @@
 //! saying so, when that tool is absent).
 
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Stdio};
 use std::time::Duration;
 
 use eslas_motivation::MotivationCore;
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{Motivation, Perception, PerceptionTuple};
-use eslas_runtime::{isolation, test_support, DdsEnv, Node, Qos, RosArgs, Subscription};
-
-/// Runs the test `name` of this binary under `isolated` when not isolated yet. Returns true
-/// when the caller should go on (already isolated).
-fn ensure_isolated(name: &str) -> bool {
-    isolation::ensure_isolated(name).unwrap() == isolation::Isolation::Here
-}
+use eslas_runtime::test_support::{
+    self, answer_timeout, assert_exit, assert_no_more, isolated_here, next, stop_node,
+};
+use eslas_runtime::{Node, Publisher, Qos, Subscription};
 
 fn config_file() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml")
@@ -29,26 +26,15 @@ fn start_node(domain: u16, extra: &[&str]) -> Child {
     test_support::start_node(exe, &config_file(), domain, extra, Stdio::piped())
 }
 
-fn stop_node(mut child: Child) {
-    let _ = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status();
-    for _ in 0..50 {
-        if let Ok(Some(status)) = child.try_wait() {
-            assert!(status.success(), "node exited with {status}");
-            return;
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    let _ = child.kill();
-    let _ = child.wait();
-    panic!("node did not stop within 5 s of SIGINT");
-}
-
-fn peer(domain: u16) -> Node {
-    let args = RosArgs::parse(Vec::<String>::new()).unwrap();
-    let env = DdsEnv::from_vars(|k| (k == "ROS_DOMAIN_ID").then(|| domain.to_string())).unwrap();
-    Node::with_env("motivation_test_peer", &args, env).unwrap()
+/// The test's peer node in `domain`, publishing perception and subscribed to motivation,
+/// both with `qos`.
+fn peer(domain: u16, qos: Qos) -> (Node, Publisher<Perception>, Subscription<Motivation>) {
+    let node = test_support::peer("motivation_test_peer", domain);
+    let publ = node
+        .publisher::<Perception>("perception", qos.clone())
+        .unwrap();
+    let sub = node.subscription::<Motivation>("motivation", qos).unwrap();
+    (node, publ, sub)
 }
 
 /// Puck pushed toward the goal at 0.3 m/s for 10 ticks, delivered at tick 10, then idle.
@@ -72,24 +58,14 @@ fn scripted(tick: u64) -> Perception {
     }
 }
 
-async fn next(sub: &Subscription<Motivation>, timeout: Duration) -> Option<Motivation> {
-    tokio::time::timeout(timeout, sub.recv()).await.ok()
-}
-
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn lockstep_answers_every_tick_once_like_the_core() {
-    if !ensure_isolated("lockstep_answers_every_tick_once_like_the_core") {
+    if !isolated_here("lockstep_answers_every_tick_once_like_the_core") {
         return;
     }
     let domain = 61;
     let child = start_node(domain, &["-p", "lockstep:=true"]);
-    let node = peer(domain);
-    let publ = node
-        .publisher::<Perception>("perception", Qos::Lockstep)
-        .unwrap();
-    let sub = node
-        .subscription::<Motivation>("motivation", Qos::Lockstep)
-        .unwrap();
+    let (node, publ, sub) = peer(domain, Qos::Lockstep);
     let mut core = MotivationCore::new(eslas_ctf::motivation::config()).unwrap();
     let mut lumps = Vec::new();
     for tick in 0..15u64 {
@@ -98,12 +74,7 @@ async fn lockstep_answers_every_tick_once_like_the_core() {
             // A repeated tick must not be answered again.
             publ.publish(scripted(5)).unwrap();
         }
-        let wait = if tick == 0 {
-            Duration::from_secs(30)
-        } else {
-            Duration::from_secs(5)
-        };
-        let m = next(&sub, wait)
+        let m = next(&sub, answer_timeout(tick))
             .await
             .unwrap_or_else(|| panic!("no motivation for tick {tick}"));
         // Lockstep over DDS reproduces the in-process core exactly.
@@ -118,28 +89,19 @@ async fn lockstep_answers_every_tick_once_like_the_core() {
         }
     }
     assert_eq!(lumps[10], 100.0);
-    assert!(
-        next(&sub, Duration::from_millis(500)).await.is_none(),
-        "an extra motivation was published"
-    );
+    assert_no_more(&sub, "motivation").await;
     node.shutdown().await;
     stop_node(child);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn free_running_processes_perceptions_as_they_arrive() {
-    if !ensure_isolated("free_running_processes_perceptions_as_they_arrive") {
+    if !isolated_here("free_running_processes_perceptions_as_they_arrive") {
         return;
     }
     let domain = 62;
     let child = start_node(domain, &["-p", "lockstep:=false"]);
-    let node = peer(domain);
-    let publ = node
-        .publisher::<Perception>("perception", Qos::Default)
-        .unwrap();
-    let sub = node
-        .subscription::<Motivation>("motivation", Qos::Default)
-        .unwrap();
+    let (node, publ, sub) = peer(domain, Qos::Default);
     // Volatile QoS: publish at 20 Hz until answers come; some early ones may be lost
     // before discovery, which the stamps make harmless.
     let mut answers: Vec<Motivation> = Vec::new();
@@ -183,18 +145,20 @@ async fn free_running_processes_perceptions_as_they_arrive() {
 
 #[test]
 fn bad_drive_stops_the_node_naming_drive_and_expression() {
-    if !ensure_isolated("bad_drive_stops_the_node_naming_drive_and_expression") {
+    if !isolated_here("bad_drive_stops_the_node_naming_drive_and_expression") {
         return;
     }
     let child = start_node(63, &["-p", "drive.capture_flag.excitation:=puck9.angle*2"]);
     let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        stderr.contains("'drive.capture_flag.excitation' (command line)")
-            && stderr.contains("puck9.angle*2")
-            && stderr.contains("puck9.angle"),
-        "{stderr}"
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_exit(
+        (out.status.code(), stderr),
+        1,
+        &[
+            "'drive.capture_flag.excitation' (command line)",
+            "puck9.angle*2",
+            "puck9.angle",
+        ],
     );
 }
 
@@ -206,29 +170,26 @@ fn run_briefly(domain: u16, extra: &[&str]) -> (Option<i32>, String) {
 
 #[test]
 fn bad_parameters_stop_the_node_and_unknown_ones_are_warnings() {
-    if !ensure_isolated("bad_parameters_stop_the_node_and_unknown_ones_are_warnings") {
+    if !isolated_here("bad_parameters_stop_the_node_and_unknown_ones_are_warnings") {
         return;
     }
     // wrong type: the parameter, where it was set and the type allowed
-    let (code, err) = run_briefly(64, &["-p", "drive.capture_flag.threshold:=high"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains("parameter 'drive.capture_flag.threshold' (command line): found string \"high\"; allowed: a double"),
-        "{err}"
+    assert_exit(
+        run_briefly(64, &["-p", "drive.capture_flag.threshold:=high"]),
+        1,
+        &["parameter 'drive.capture_flag.threshold' (command line): found string \"high\"; allowed: a double"],
     );
     // out of range: the parameter, its file and line and the range
-    let (code, err) = run_briefly(64, &["-p", "rho_theta:=-1.0"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains("'rho_theta' (command line)") && err.contains("> 0"),
-        "{err}"
+    assert_exit(
+        run_briefly(64, &["-p", "rho_theta:=-1.0"]),
+        1,
+        &["'rho_theta' (command line)", "> 0"],
     );
     // an unknown name is a warning: the node runs and stops cleanly
-    let (code, err) = run_briefly(64, &["-p", "rho_thetta:=1.0"]);
-    assert_eq!(code, Some(0), "{err}");
-    assert!(
-        err.contains("'rho_thetta'") && err.contains("not used"),
-        "{err}"
+    assert_exit(
+        run_briefly(64, &["-p", "rho_thetta:=1.0"]),
+        0,
+        &["'rho_thetta'", "not used"],
     );
 }
 
@@ -238,18 +199,12 @@ fn bad_parameters_stop_the_node_and_unknown_ones_are_warnings() {
 /// out-of-range value and a read-only parameter are refused with a reason.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn drive_threshold_is_settable_at_run_time() {
-    if !ensure_isolated("drive_threshold_is_settable_at_run_time") {
+    if !isolated_here("drive_threshold_is_settable_at_run_time") {
         return;
     }
     let domain = 64;
     let child = start_node(domain, &["-p", "lockstep:=true"]);
-    let node = peer(domain);
-    let publ = node
-        .publisher::<Perception>("perception", Qos::Lockstep)
-        .unwrap();
-    let sub = node
-        .subscription::<Motivation>("motivation", Qos::Lockstep)
-        .unwrap();
+    let (node, publ, sub) = peer(domain, Qos::Lockstep);
     publ.publish(scripted(0)).unwrap();
     let m0 = next(&sub, Duration::from_secs(30)).await.expect("tick 0");
     assert_eq!(m0.drives[0].threshold, 0.0);

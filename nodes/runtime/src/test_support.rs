@@ -1,6 +1,7 @@
 //! Helpers the nodes' tests share (not part of the runtime's API): the Python interpreter
-//! with the independent ROS 2 peers, a node binary run briefly on a parameter file, and
-//! variants of a parameter file's text.
+//! with the independent ROS 2 peers, a node binary started, stopped or run briefly on a
+//! parameter file, a test's own peer node and its waits, and variants of a parameter
+//! file's text.
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -161,6 +162,13 @@ pub fn start_node(
         .unwrap()
 }
 
+/// Sends SIGINT to `child` (a node's clean shutdown).
+fn interrupt(child: &Child) {
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+}
+
 /// Stops `child` with SIGINT after 1.5 s when it did not exit by itself, and returns its
 /// exit code and stderr (which must be piped).
 ///
@@ -168,14 +176,88 @@ pub fn start_node(
 /// When the child cannot be waited for.
 pub fn stop_briefly(child: Child) -> (Option<i32>, String) {
     std::thread::sleep(Duration::from_millis(1500));
-    let _ = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status();
+    interrupt(&child);
     let out = child.wait_with_output().unwrap();
     (
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// Stops the node `child` with SIGINT and waits (up to 5 s) for its exit.
+///
+/// # Panics
+/// When the node exits unsuccessfully, or has not exited 5 s after SIGINT (it is killed
+/// then).
+#[track_caller]
+pub fn stop_node(mut child: Child) {
+    interrupt(&child);
+    for _ in 0..50 {
+        if let Ok(Some(status)) = child.try_wait() {
+            assert!(status.success(), "node exited with {status}");
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    panic!("node did not stop within 5 s of SIGINT");
+}
+
+/// Whether the test `name` of the calling test binary goes on in this process: true when
+/// the process is isolated already; false when [`crate::isolation::ensure_isolated`] ran
+/// the test in an isolated process of its own (and it passed) or skipped it (saying so).
+///
+/// # Panics
+/// When the isolated run could not be started or failed.
+pub fn isolated_here(name: &str) -> bool {
+    crate::isolation::ensure_isolated(name).unwrap() == crate::isolation::Isolation::Here
+}
+
+/// A test's own ROS 2 node `name` (no command-line arguments) in the DDS domain `domain`.
+///
+/// # Panics
+/// When the node cannot be made (no tokio runtime, no DDS participant).
+#[cfg(feature = "dds")]
+pub fn peer(name: &str, domain: u16) -> crate::Node {
+    let args = crate::RosArgs::parse(Vec::<String>::new()).unwrap();
+    let env =
+        crate::DdsEnv::from_vars(|k| (k == "ROS_DOMAIN_ID").then(|| domain.to_string())).unwrap();
+    crate::Node::with_env(name, &args, env).unwrap()
+}
+
+/// The next message of `sub`, or None when none comes within `timeout`.
+#[cfg(feature = "dds")]
+pub async fn next<T>(sub: &crate::Subscription<T>, timeout: Duration) -> Option<T>
+where
+    T: eslas_msgs::RosMessage + serde::de::DeserializeOwned + 'static,
+{
+    tokio::time::timeout(timeout, sub.recv()).await.ok()
+}
+
+/// How long a lockstep test waits for the answer to the tick `tick`: 30 s for tick 0 (the
+/// node starts and discovers the test's peer meanwhile), 5 s for a later one.
+pub fn answer_timeout(tick: u64) -> Duration {
+    if tick == 0 {
+        Duration::from_secs(30)
+    } else {
+        Duration::from_secs(5)
+    }
+}
+
+/// Asserts that `sub` receives nothing more within 0.5 s: no extra `what` was published.
+///
+/// # Panics
+/// When a message comes.
+#[cfg(feature = "dds")]
+pub async fn assert_no_more<T>(sub: &crate::Subscription<T>, what: &str)
+where
+    T: eslas_msgs::RosMessage + serde::de::DeserializeOwned + 'static,
+{
+    assert!(
+        next(sub, Duration::from_millis(500)).await.is_none(),
+        "an extra {what} was published"
+    );
 }
 
 /// The exit code and stderr of the node binary `exe` started as [`start_node`] does and
@@ -187,6 +269,19 @@ pub fn run_briefly(
     extra: &[&str],
 ) -> (Option<i32>, String) {
     stop_briefly(start_node(exe, params_file, domain, extra, Stdio::piped()))
+}
+
+/// Asserts that a node run `run`, its exit code and stderr ([`run_briefly`],
+/// [`stop_briefly`]), ended with the exit code `code` and that the stderr contains every one
+/// of `parts` ([`assert_contains`]).
+///
+/// # Panics
+/// When the code differs (showing the stderr) or a part is missing.
+#[track_caller]
+pub fn assert_exit(run: (Option<i32>, String), code: i32, parts: &[&str]) {
+    let (got, stderr) = run;
+    assert_eq!(got, Some(code), "{stderr}");
+    assert_contains(&stderr, parts);
 }
 
 /// `text` with every `from` replaced by `to`.

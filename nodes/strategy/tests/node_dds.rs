@@ -6,7 +6,7 @@
 //! when that tool is absent).
 
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Stdio};
 use std::time::Duration;
 
 use eslas_msgs::builtin_interfaces::Time;
@@ -14,14 +14,11 @@ use eslas_msgs::{
     DriveState, Motivation, Perception, PerceptionTuple, SkillCatalog, SkillCommand,
     SkillDefinition, SkillStatus, StrategyState,
 };
-use eslas_runtime::{isolation, test_support, DdsEnv, Node, Qos, RosArgs, Subscription};
+use eslas_runtime::test_support::{
+    self, answer_timeout, assert_exit, assert_no_more, isolated_here, next, stop_node,
+};
+use eslas_runtime::Qos;
 use eslas_strategy::{StrategyCore, StrategyInput};
-
-/// Runs the test `name` of this binary under `isolated` when not isolated yet. Returns true
-/// when the caller should go on (already isolated).
-fn ensure_isolated(name: &str) -> bool {
-    isolation::ensure_isolated(name).unwrap() == isolation::Isolation::Here
-}
 
 fn start_node(domain: u16, extra: &[&str]) -> Child {
     let exe = env!("CARGO_BIN_EXE_eslas_strategy");
@@ -54,40 +51,37 @@ fn run_briefly_with(
 
 #[test]
 fn bad_parameters_stop_the_node_and_unknown_ones_are_warnings() {
-    if !ensure_isolated("bad_parameters_stop_the_node_and_unknown_ones_are_warnings") {
+    if !isolated_here("bad_parameters_stop_the_node_and_unknown_ones_are_warnings") {
         return;
     }
     // wrong type: the parameter, where it was set and the type allowed
-    let (code, err) = run_briefly(65, &["-p", "commitment.max_s:=long"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains(
-            "parameter 'commitment.max_s' (command line): found string \"long\"; allowed: a double"
-        ),
-        "{err}"
+    assert_exit(
+        run_briefly(65, &["-p", "commitment.max_s:=long"]),
+        1,
+        &["parameter 'commitment.max_s' (command line): found string \"long\"; allowed: a double"],
     );
-    let (code, err) = run_briefly(65, &["-p", "train_offer:=sometimes"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(err.contains("one of 'always', 'until_skill'"), "{err}");
+    assert_exit(
+        run_briefly(65, &["-p", "train_offer:=sometimes"]),
+        1,
+        &["one of 'always', 'until_skill'"],
+    );
     // out of range: the parameter and the range
-    let (code, err) = run_briefly(65, &["-p", "theta_f:=0.7"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(
-        err.contains("'theta_f' (command line)") && err.contains("theta_f < 1/2"),
-        "{err}"
+    assert_exit(
+        run_briefly(65, &["-p", "theta_f:=0.7"]),
+        1,
+        &["'theta_f' (command line)", "theta_f < 1/2"],
     );
     // an unknown name is a warning: the node runs and stops cleanly
-    let (code, err) = run_briefly(65, &["-p", "commitment.max_ss:=1.0"]);
-    assert_eq!(code, Some(0), "{err}");
-    assert!(
-        err.contains("'commitment.max_ss'") && err.contains("not used"),
-        "{err}"
+    assert_exit(
+        run_briefly(65, &["-p", "commitment.max_ss:=1.0"]),
+        0,
+        &["'commitment.max_ss'", "not used"],
     );
 }
 
 #[test]
 fn a_training_commitment_shorter_than_amafs_longest_trial_stops_the_node() {
-    if !ensure_isolated("a_training_commitment_shorter_than_amafs_longest_trial_stops_the_node") {
+    if !isolated_here("a_training_commitment_shorter_than_amafs_longest_trial_stops_the_node") {
         return;
     }
     let text = std::fs::read_to_string(ctf_yaml()).unwrap();
@@ -110,17 +104,16 @@ fn a_training_commitment_shorter_than_amafs_longest_trial_stops_the_node() {
         text.replace("        max_s: 45.0 ", "        max_s: 40.0 "),
     )
     .unwrap();
-    let (code, err) = run_briefly_with(&short, 66, &[]);
-    assert_eq!(code, Some(1), "{err}");
     let at = |line: usize| format!("({}:{line})", short.display());
-    assert!(
-        err.contains(&format!(
-            "'eslas_strategy: commitment.train.max_s' {}",
-            at(train)
-        )) && err.contains(&format!("'eslas_amaf: trials.max_ticks' {}", at(ticks)))
-            && err.contains(&format!("'eslas_sim: dt_s' {}", at(dt)))
-            && err.contains("400 x 0.1 s = 40 s"),
-        "{err}"
+    assert_exit(
+        run_briefly_with(&short, 66, &[]),
+        1,
+        &[
+            &format!("'eslas_strategy: commitment.train.max_s' {}", at(train)),
+            &format!("'eslas_amaf: trials.max_ticks' {}", at(ticks)),
+            &format!("'eslas_sim: dt_s' {}", at(dt)),
+            "400 x 0.1 s = 40 s",
+        ],
     );
     // without the eslas_amaf section there is nothing to check: the node runs
     let start = text.find("\neslas_amaf:").unwrap();
@@ -135,24 +128,7 @@ fn a_training_commitment_shorter_than_amafs_longest_trial_stops_the_node() {
         cut.replace("        max_s: 45.0 ", "        max_s: 40.0 "),
     )
     .unwrap();
-    let (code, err) = run_briefly_with(&no_amaf, 66, &[]);
-    assert_eq!(code, Some(0), "{err}");
-}
-
-fn stop_node(mut child: Child) {
-    let _ = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status();
-    for _ in 0..50 {
-        if let Ok(Some(status)) = child.try_wait() {
-            assert!(status.success(), "node exited with {status}");
-            return;
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    let _ = child.kill();
-    let _ = child.wait();
-    panic!("node did not stop within 5 s of SIGINT");
+    assert_exit(run_briefly_with(&no_amaf, 66, &[]), 0, &[]);
 }
 
 fn perception(tick: u64) -> Perception {
@@ -200,23 +176,14 @@ fn catalog() -> SkillCatalog {
     }
 }
 
-async fn next<T: eslas_msgs::RosMessage + serde::de::DeserializeOwned + 'static>(
-    sub: &Subscription<T>,
-    timeout: Duration,
-) -> Option<T> {
-    tokio::time::timeout(timeout, sub.recv()).await.ok()
-}
-
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn lockstep_answers_every_tick_once_like_the_core() {
-    if !ensure_isolated("lockstep_answers_every_tick_once_like_the_core") {
+    if !isolated_here("lockstep_answers_every_tick_once_like_the_core") {
         return;
     }
     let domain = 73;
     let child = start_node(domain, &["-p", "lockstep:=true"]);
-    let args = RosArgs::parse(Vec::<String>::new()).unwrap();
-    let env = DdsEnv::from_vars(|k| (k == "ROS_DOMAIN_ID").then(|| domain.to_string())).unwrap();
-    let node = Node::with_env("strategy_test_peer", &args, env).unwrap();
+    let node = test_support::peer("strategy_test_peer", domain);
     let pub_p = node
         .publisher::<Perception>("perception", Qos::Lockstep)
         .unwrap();
@@ -236,8 +203,7 @@ async fn lockstep_answers_every_tick_once_like_the_core() {
         .subscription::<SkillCommand>("skill_command", Qos::Lockstep)
         .unwrap();
     // the same configuration as the node: config/ctf.yaml's eslas_strategy section
-    let yaml = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml");
-    let text = std::fs::read_to_string(&yaml).unwrap();
+    let text = std::fs::read_to_string(ctf_yaml()).unwrap();
     let params =
         eslas_runtime::Parameters::from_yaml_str("config/ctf.yaml", &text, "/eslas_strategy")
             .unwrap();
@@ -274,12 +240,7 @@ async fn lockstep_answers_every_tick_once_like_the_core() {
                 None
             },
         });
-        let wait = if tick == 0 {
-            Duration::from_secs(30)
-        } else {
-            Duration::from_secs(5)
-        };
-        let got = next(&sub_state, wait)
+        let got = next(&sub_state, answer_timeout(tick))
             .await
             .unwrap_or_else(|| panic!("no strategy_state for tick {tick}"));
         assert_eq!(got, want.state, "tick {tick}");
@@ -305,10 +266,7 @@ async fn lockstep_answers_every_tick_once_like_the_core() {
             ..Default::default()
         });
     }
-    assert!(
-        next(&sub_state, Duration::from_millis(500)).await.is_none(),
-        "an extra state was published"
-    );
+    assert_no_more(&sub_state, "state").await;
     assert!(
         core.actions().iter().any(|a| a.skill_id == "push"),
         "the catalog reached the core"
@@ -319,7 +277,7 @@ async fn lockstep_answers_every_tick_once_like_the_core() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_shutdown() {
-    if !ensure_isolated(
+    if !isolated_here(
         "free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_shutdown",
     ) {
         return;
@@ -329,9 +287,7 @@ async fn free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_sh
     let file = dir.path().join("state.json");
     let file_arg = format!("state_file:={}", file.display());
     let child = start_node(domain, &["-p", "lockstep:=false", "-p", &file_arg]);
-    let args = RosArgs::parse(Vec::<String>::new()).unwrap();
-    let env = DdsEnv::from_vars(|k| (k == "ROS_DOMAIN_ID").then(|| domain.to_string())).unwrap();
-    let node = Node::with_env("strategy_test_peer2", &args, env).unwrap();
+    let node = test_support::peer("strategy_test_peer2", domain);
     let pub_p = node
         .publisher::<Perception>("perception", Qos::Default)
         .unwrap();
@@ -383,7 +339,7 @@ async fn free_running_answers_perceptions_with_the_latest_inputs_and_saves_on_sh
 /// used is warned about and not declared.
 #[test]
 fn parameters_show_as_rclcpp_shows_them() {
-    if !ensure_isolated("parameters_show_as_rclcpp_shows_them") {
+    if !isolated_here("parameters_show_as_rclcpp_shows_them") {
         return;
     }
     let domain = 68;
