@@ -21,13 +21,7 @@ fn main() {
 fn bench(seed: u64) {
     let cfg = StrategyConfig {
         theta_m: Some(10_000),
-        optimism: eslas_strategy::Optimism {
-            visits: 30,
-            train_visits: 30,
-            ..eslas_strategy::Optimism::default()
-        },
-        theta_tv: 0.02,
-        ..config()
+        ..config_30_visits()
     };
     let mut core = match StrategyCore::new(cfg) {
         Ok(c) => c,

@@ -3,9 +3,28 @@
 mod common;
 use common::*;
 use eslas_msgs::{SkillCatalog, SkillStatus};
-use eslas_strategy::{
-    load, load_or_new, save, PersistError, StrategyConfig, StrategyCore, StrategyWarning,
-};
+use eslas_strategy::{load, load_or_new, save, PersistError, StrategyCore, StrategyWarning};
+
+/// Asserts that one of the warnings of the output `out` matches `pattern`.
+macro_rules! assert_warns {
+    ($out:expr, $pattern:pat) => {
+        assert!(
+            $out.warnings.iter().any(|x| matches!(x, $pattern)),
+            "{:?}",
+            $out.warnings
+        )
+    };
+}
+
+/// A FAILURE status of the command `command_id` running the skill `skill_id`.
+fn failure(command_id: u64, skill_id: &str) -> SkillStatus {
+    SkillStatus {
+        command_id,
+        skill_id: skill_id.into(),
+        status: SkillStatus::FAILURE,
+        ..Default::default()
+    }
+}
 
 fn policy_grid(core: &StrategyCore) -> Vec<Option<String>> {
     (0..50)
@@ -18,15 +37,7 @@ fn policy_grid(core: &StrategyCore) -> Vec<Option<String>> {
 
 #[test]
 fn kill_and_restart_keeps_the_policy() {
-    let cfg = StrategyConfig {
-        optimism: eslas_strategy::Optimism {
-            visits: 30,
-            train_visits: 30,
-            ..eslas_strategy::Optimism::default()
-        },
-        theta_tv: 0.02,
-        ..config()
-    };
+    let cfg = config_30_visits();
     let mut core = StrategyCore::new(cfg.clone()).unwrap();
     let mut w = Corridor::new(3);
     w.run(&mut core, 3000);
@@ -144,20 +155,9 @@ fn bad_input_is_reported_and_ignored() {
 
     // status for a command that is not running
     let mut inp = w.input();
-    inp.status = Some(SkillStatus {
-        command_id: running + 7,
-        skill_id: "left".into(),
-        status: SkillStatus::FAILURE,
-        ..Default::default()
-    });
+    inp.status = Some(failure(running + 7, "left"));
     let out = core.process(&inp);
-    assert!(
-        out.warnings
-            .iter()
-            .any(|x| matches!(x, StrategyWarning::StatusNotRunning { .. })),
-        "{:?}",
-        out.warnings
-    );
+    assert_warns!(out, StrategyWarning::StatusNotRunning { .. });
     assert_eq!(
         core.command_id(),
         running,
@@ -172,20 +172,9 @@ fn bad_input_is_reported_and_ignored() {
         "left"
     };
     let mut inp = w.input();
-    inp.status = Some(SkillStatus {
-        command_id: running,
-        skill_id: other.into(),
-        status: SkillStatus::FAILURE,
-        ..Default::default()
-    });
+    inp.status = Some(failure(running, other));
     let out = core.process(&inp);
-    assert!(
-        out.warnings
-            .iter()
-            .any(|x| matches!(x, StrategyWarning::StatusWrongSkill { .. })),
-        "{:?}",
-        out.warnings
-    );
+    assert_warns!(out, StrategyWarning::StatusWrongSkill { .. });
 
     // unknown skill ids / malformed catalog entries
     let mut inp = w.input();
@@ -217,13 +206,7 @@ fn bad_input_is_reported_and_ignored() {
     inp.perception.stamp = eslas_msgs::builtin_interfaces::Time::from_secs_f64(0.5);
     inp.status = None;
     let out = core.process(&inp);
-    assert!(
-        out.warnings
-            .iter()
-            .any(|x| matches!(x, StrategyWarning::TimeWentBack { .. })),
-        "{:?}",
-        out.warnings
-    );
+    assert_warns!(out, StrategyWarning::TimeWentBack { .. });
 
     // experience unchanged by all of it, and learning goes on afterwards
     assert_eq!(core.strategy(DRIVE).unwrap().experience_len(), exp);
@@ -235,15 +218,7 @@ fn bad_input_is_reported_and_ignored() {
 
 #[test]
 fn inspect_prints_regions_and_policy_and_plots() {
-    let cfg = StrategyConfig {
-        optimism: eslas_strategy::Optimism {
-            visits: 30,
-            train_visits: 30,
-            ..eslas_strategy::Optimism::default()
-        },
-        theta_tv: 0.02,
-        ..config()
-    };
+    let cfg = config_30_visits();
     let mut core = StrategyCore::new(cfg.clone()).unwrap();
     Corridor::new(1).run(&mut core, 2000);
     let dir = tempfile::tempdir().unwrap();

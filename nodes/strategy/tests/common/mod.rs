@@ -97,6 +97,21 @@ pub fn config() -> eslas_strategy::StrategyConfig {
     }
 }
 
+/// [`config`] with 30 visits before a pair (skill or `train`) counts as tried and the
+/// transition heuristic's QVar threshold theta_TV at 0.02 (the corridor needs less than the
+/// paper's 0.2, see tests/synthetic_world.rs): the restart, inspection and benchmark runs.
+pub fn config_30_visits() -> eslas_strategy::StrategyConfig {
+    eslas_strategy::StrategyConfig {
+        optimism: eslas_strategy::Optimism {
+            visits: 30,
+            train_visits: 30,
+            ..eslas_strategy::Optimism::default()
+        },
+        theta_tv: 0.02,
+        ..config()
+    }
+}
+
 impl Corridor {
     pub fn new(seed: u64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
