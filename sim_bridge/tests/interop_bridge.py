@@ -11,7 +11,6 @@ effort). Prints "INTEROP OK" at the end. Run inside /work/shared/bin/isolated.
 
 import math
 import os
-import subprocess
 import sys
 import time
 
@@ -27,6 +26,7 @@ from ros_idl import (  # noqa: E402  (shared message types)
     Time, Clock, PerceptionTuple, Perception, Header, Point, Quaternion, Vector3, Pose,
     PoseWithCovariance, Twist, TwistWithCovariance, Odometry, MotorEffort, PoseStamped, fail
 )
+from node_procs import check_running, running  # noqa: E402
 
 
 def quat(yaw):
@@ -35,32 +35,17 @@ def quat(yaw):
 
 def main():
     ia_bin, e2t_bin = sys.argv[1], sys.argv[2]
-    procs = [
-        subprocess.Popen([ia_bin, "--ros-args", "-p", "period_s:=0.05"], stdout=sys.stderr, stderr=sys.stderr),
-        subprocess.Popen(
-            [e2t_bin, "--ros-args", "-p", "max_speed_mps:=0.26", "-p", "max_turn_rate_radps:=1.82", "-p", "stop_after_s:=off"],
-            stdout=sys.stderr,
-            stderr=sys.stderr,
-        ),
-    ]
-    try:
+    with running(
+        [ia_bin, "--ros-args", "-p", "period_s:=0.05"],
+        [e2t_bin, "--ros-args", "-p", "max_speed_mps:=0.26", "-p", "max_turn_rate_radps:=1.82", "-p", "stop_after_s:=off"],
+    ) as procs:
         run(procs)
-    finally:
-        for p in procs:
-            p.terminate()
-        for p in procs:
-            try:
-                p.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                p.kill()
 
 
 def wait_for(reader, pred, what, procs, seconds=20):
     deadline = time.time() + seconds
     while time.time() < deadline:
-        for p in procs:
-            if p.poll() is not None:
-                fail(f"{p.args[0]} exited with {p.returncode}")
+        check_running(procs)
         for s in reader.take(N=100):
             if pred(s):
                 return s
@@ -101,9 +86,7 @@ def run(procs):
     deadline = time.time() + 20
     got = None
     while time.time() < deadline and got is None:
-        for p in procs:
-            if p.poll() is not None:
-                fail(f"{p.args[0]} exited with {p.returncode}")
+        check_running(procs)
         odom_w.write(odom)
         goal_w.write(goal)
         puck_w.write(puck)

@@ -11,7 +11,6 @@ robot pose and the ground truth it reads itself. Prints "INTEROP OK". Run inside
 
 import math
 import os
-import subprocess
 import sys
 import time
 
@@ -26,33 +25,21 @@ from ros_idl import (  # noqa: E402  (shared message types)
     Time, Clock, PerceptionTuple, Perception, Header, Point, Quaternion, Vector3, Pose,
     PoseWithCovariance, Twist, TwistWithCovariance, Odometry, MotorEffort, PoseStamped, fail
 )
+from node_procs import check_running, running  # noqa: E402
 
 
 def main():
     sim_bin, ia_bin, params = sys.argv[1], sys.argv[2], sys.argv[3]
-    procs = [
-        subprocess.Popen([sim_bin, "--ros-args", "--params-file", params], stdout=sys.stderr, stderr=sys.stderr),
-        subprocess.Popen(
-            [
-                ia_bin, "--ros-args", "--params-file", params,
-                "-p", "frame_id:=off",
-                "-p", "object_topics:=[ground_truth/goal, ground_truth/puck0]",
-                "-r", "perception:=perception_bridge",
-            ],
-            stdout=sys.stderr,
-            stderr=sys.stderr,
-        ),
-    ]
-    try:
+    with running(
+        [sim_bin, "--ros-args", "--params-file", params],
+        [
+            ia_bin, "--ros-args", "--params-file", params,
+            "-p", "frame_id:=off",
+            "-p", "object_topics:=[ground_truth/goal, ground_truth/puck0]",
+            "-r", "perception:=perception_bridge",
+        ],
+    ) as procs:
         run(procs)
-    finally:
-        for p in procs:
-            p.terminate()
-        for p in procs:
-            try:
-                p.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                p.kill()
 
 
 def yaw(q):
@@ -69,9 +56,7 @@ def run(procs):
     robot = goal = puck = None
     deadline = time.time() + 20
     while time.time() < deadline:
-        for p in procs:
-            if p.poll() is not None:
-                fail(f"{p.args[0]} exited with {p.returncode}")
+        check_running(procs)
         for r, name in ((robot_r, "robot"), (goal_r, "goal"), (puck_r, "puck")):
             s = r.take(N=100)
             if s:

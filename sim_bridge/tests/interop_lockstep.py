@@ -10,7 +10,6 @@ test compares bit for bit with the in-process World. Run inside /work/shared/bin
 """
 
 import os
-import subprocess
 import sys
 import time
 
@@ -26,6 +25,7 @@ from ros_idl import (  # noqa: E402  (shared message types)
     Time, Clock, PerceptionTuple, Perception, Header, Point, Quaternion, Vector3, Pose,
     PoseWithCovariance, Twist, TwistWithCovariance, Odometry, MotorEffort, fail
 )
+from node_procs import running  # noqa: E402
 
 
 def scripted(k):
@@ -34,19 +34,8 @@ def scripted(k):
 
 def main():
     sim_bin, params, ticks = sys.argv[1], sys.argv[2], int(sys.argv[3])
-    sim = subprocess.Popen(
-        [sim_bin, "--ros-args", "--params-file", params, "-p", "lockstep:=true"],
-        stdout=sys.stderr,
-        stderr=sys.stderr,
-    )
-    try:
+    with running([sim_bin, "--ros-args", "--params-file", params, "-p", "lockstep:=true"]) as (sim,):
         run(sim, ticks)
-    finally:
-        sim.terminate()
-        try:
-            sim.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            sim.kill()
 
 
 def run(sim, ticks):

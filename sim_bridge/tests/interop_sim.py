@@ -11,7 +11,6 @@ line per check and "INTEROP OK" at the end; exits non-zero on the first failure.
 
 import math
 import os
-import subprocess
 import sys
 import time
 
@@ -27,24 +26,14 @@ from ros_idl import (  # noqa: E402  (shared message types)
     Time, Clock, PerceptionTuple, Perception, Header, Point, Quaternion, Vector3, Pose,
     PoseWithCovariance, Twist, TwistWithCovariance, Odometry, fail
 )
+from node_procs import running  # noqa: E402
 
 
 def main():
     sim_bin, params = sys.argv[1], sys.argv[2]
-    sim = subprocess.Popen(
-        # Exactly as a user starts it: the parameter file alone must give free-running at real time.
-        [sim_bin, "--ros-args", "--params-file", params],
-        stdout=sys.stderr,
-        stderr=sys.stderr,
-    )
-    try:
+    # Exactly as a user starts it: the parameter file alone must give free-running at real time.
+    with running([sim_bin, "--ros-args", "--params-file", params]) as (sim,):
         run(sim)
-    finally:
-        sim.terminate()
-        try:
-            sim.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            sim.kill()
 
 
 def latest(reader):
