@@ -72,14 +72,7 @@ fn main() {
                 }
             }
             let cat = amaf.catalog();
-            let done = ["decrease_angle", "decrease_distance"].iter().all(|id| {
-                cat.skills.iter().any(|s| {
-                    s.id == *id
-                        && ["puck0", "goal"]
-                            .iter()
-                            .all(|t| s.default_targets.iter().any(|d| d == t))
-                })
-            });
+            let done = basic_skills_mature(&cat);
             if done && matured_at.is_none() {
                 matured_at = Some(world.tick());
             }
@@ -119,55 +112,25 @@ fn main() {
             amaf.save(std::path::Path::new(&path)).expect("save");
         }
     }
-    for v in amaf.knowledge().prediction.ranking.values() {
-        let m = &amaf.knowledge().prediction.models[&v[0]];
-        println!(
-            "  best model {} score {:.3} holdout rmse {:.4}",
-            m.id, m.score, m.holdout_rmse
-        );
+    for line in best_models(&amaf) {
+        println!("{line}");
     }
-    let angles = [-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0];
-    let distances = [1.0, 2.0, 3.0];
-    let map = amaf
-        .output_map(
-            "decrease_angle",
-            "puck0",
-            &angles,
-            &distances,
-            amaf.config().search.horizon_ticks,
-            4000,
-        )
-        .expect("map");
+    let map = fig16_map(&amaf);
     let mut shape_ok = true;
-    for (row, d) in map.iter().zip(distances) {
+    for (row, d) in map.iter().zip(FIG16_DISTANCES_M) {
         println!(
             "  d {d}: rotation {:?}",
             row.iter().map(|u| u[1].round()).collect::<Vec<_>>()
         );
-        for (u, a) in row.iter().zip(angles) {
-            let toward = u[1] * f64::signum(a);
+        for (u, a) in row.iter().zip(FIG16_ANGLES_RAD) {
             // the test's check (tests/ctf_learning.rs)
-            let ok = if a.abs() >= 2.0 {
-                toward > 50.0
-            } else if a.abs() >= 1.0 {
-                toward > 10.0
-            } else if a.abs() >= 0.5 {
-                toward > 0.0
-            } else {
-                u[1].abs() < 30.0
-            };
-            shape_ok &= ok;
+            shape_ok &= fig16_shape_ok(a, u[1]);
         }
     }
     println!("fig16 shape ok: {shape_ok}");
     let mut id = 1;
     let mut summary = Vec::new();
-    for (skill, target) in [
-        ("decrease_angle", "puck0"),
-        ("decrease_angle", "goal"),
-        ("decrease_distance", "puck0"),
-        ("decrease_distance", "goal"),
-    ] {
+    for (skill, target) in BASIC_SKILLS {
         let mut ok = 0;
         let mut ticks = Vec::new();
         for _ in 0..trials {

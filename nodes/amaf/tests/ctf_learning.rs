@@ -49,15 +49,7 @@ fn learns_ctf_basic_skills_from_scratch() {
     let mut matured_at = None;
     for _ in 0..30 {
         train(&mut amaf, &mut world, 1000, |_| {});
-        let cat = amaf.catalog();
-        let done = ["decrease_angle", "decrease_distance"].iter().all(|id| {
-            cat.skills.iter().any(|s| {
-                s.id == *id
-                    && ["puck0", "goal"]
-                        .iter()
-                        .all(|t| s.default_targets.iter().any(|d| d == t))
-            })
-        });
+        let done = basic_skills_mature(&amaf.catalog());
         if done && matured_at.is_none() {
             matured_at = Some(world.tick());
         }
@@ -73,71 +65,30 @@ fn learns_ctf_basic_skills_from_scratch() {
         matured_at as f64 * 0.1,
         world.tick()
     );
-    for v in amaf.knowledge().prediction.ranking.values() {
-        let m = &amaf.knowledge().prediction.models[&v[0]];
-        eprintln!(
-            "  best model {} score {:.3} holdout rmse {:.4}",
-            m.id, m.score, m.holdout_rmse
-        );
+    for line in best_models(&amaf) {
+        eprintln!("{line}");
     }
 
     // Fig. 16 shape: rotation toward the puck (CCW positive for a puck on the left), none
     // when centred.
-    let angles = [-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0];
-    let distances = [1.0, 2.0, 3.0];
-    let map = amaf
-        .output_map(
-            "decrease_angle",
-            "puck0",
-            &angles,
-            &distances,
-            amaf.config().search.horizon_ticks,
-            4000,
-        )
-        .unwrap();
-    for (row, d) in map.iter().zip(distances) {
+    let map = fig16_map(&amaf);
+    for (row, d) in map.iter().zip(FIG16_DISTANCES_M) {
         eprintln!(
             "  d {d}: rotation {:?}",
             row.iter().map(|u| u[1].round()).collect::<Vec<_>>()
         );
-        for (u, a) in row.iter().zip(angles) {
-            // With the configured 2 s horizon a moderate turn is optimal for a small angle
-            // (a full one would overshoot; the paper's one-step search turns fully), a
-            // strong one for a large angle, none when centred. Held for the horizon, the
-            // rotation that turns by 0.5 rad is ~17 % (1.0 rad: ~35 %; turn rate
-            // pi/2 rad/s, 1 s to full rate): at 0.5 the sign is checked, at 1.0 > 10 %.
-            let toward = u[1] * a.signum();
-            let min_toward = if a.abs() >= 1.0 { 10.0 } else { 0.0 };
-            if a.abs() >= 2.0 {
-                assert!(
-                    toward > 50.0,
-                    "angle {a} distance {d}: rotation {} not toward the puck",
-                    u[1]
-                );
-            } else if a.abs() >= 0.5 {
-                assert!(
-                    toward > min_toward,
-                    "angle {a} distance {d}: rotation {} not toward the puck",
-                    u[1]
-                );
-            } else {
-                assert!(
-                    u[1].abs() < 30.0,
-                    "centred, distance {d}: rotation {}",
-                    u[1]
-                );
-            }
+        for (u, a) in row.iter().zip(FIG16_ANGLES_RAD) {
+            assert!(
+                fig16_shape_ok(a, u[1]),
+                "angle {a} distance {d}: rotation {} not toward the puck (or, centred, too strong)",
+                u[1]
+            );
         }
     }
 
     let mut id = 1;
     let mut rates = Vec::new();
-    for (skill, target) in [
-        ("decrease_angle", "puck0"),
-        ("decrease_angle", "goal"),
-        ("decrease_distance", "puck0"),
-        ("decrease_distance", "goal"),
-    ] {
+    for (skill, target) in BASIC_SKILLS {
         let mut ok = 0;
         let mut ticks = Vec::new();
         for _ in 0..20 {

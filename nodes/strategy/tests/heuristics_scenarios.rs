@@ -267,6 +267,19 @@ fn zones(core: &StrategyCore) -> [u32; 3] {
     ]
 }
 
+/// A core on [`cfg`] with the merges' value guard off (tolerance 1), for the tests of
+/// Eq. (22) and Eq. (23) themselves.
+fn without_value_guard() -> StrategyCore {
+    StrategyCore::new(StrategyConfig {
+        merge: eslas_strategy::config::Merge {
+            value_tolerance: 1.0,
+            ..Default::default()
+        },
+        ..cfg()
+    })
+    .unwrap()
+}
+
 #[test]
 fn chain_merge_where_eq22_holds() {
     // The walk A -go-> B -go-> C -go-> A goes on with the same rates after phase 1.
@@ -274,14 +287,7 @@ fn chain_merge_where_eq22_holds() {
     // does not hold for (B, C) (succ(C) = A is not distinct from... it is, but then A, B, C
     // all qualify in turn): the first merge must be a chain merge of two consecutive zones.
     // The value guard is off (tolerance 1): this tests Eq. (22) itself.
-    let mut core = StrategyCore::new(StrategyConfig {
-        merge: eslas_strategy::config::Merge {
-            value_tolerance: 1.0,
-            ..Default::default()
-        },
-        ..cfg()
-    })
-    .unwrap();
+    let mut core = without_value_guard();
     let mut sim = Sim::new(0.0);
     let mut n = 0u64;
     let cat = one_skill();
@@ -315,14 +321,7 @@ fn sibling_merge_where_eq23_holds() {
     // Phase 2: from A and from B "go" jumps into C; from C it jumps into A or B, with
     // the zones' rates unchanged. Eq. (23) holds for (A, B): succ(A) = succ(B) = C with
     // the same action; Eq. (22) does not (succ(C) is not deterministic).
-    let mut core = StrategyCore::new(StrategyConfig {
-        merge: eslas_strategy::config::Merge {
-            value_tolerance: 1.0,
-            ..Default::default()
-        },
-        ..cfg()
-    })
-    .unwrap();
+    let mut core = without_value_guard();
     let mut sim = Sim::new(0.0);
     let mut n = 0u64;
     let cat = one_skill();
