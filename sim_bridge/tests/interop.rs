@@ -46,6 +46,20 @@ fn isolation() -> Vec<String> {
     panic!("not in a private network namespace and no `isolated` script found: run under /work/shared/bin/isolated");
 }
 
+/// The parameter file config/ctf.yaml.
+fn ctf_yaml() -> PathBuf {
+    repo().join("config/ctf.yaml")
+}
+
+/// [`run_peer`] of a peer that starts `eslas_sim` itself: its arguments are the sim's
+/// binary, config/ctf.yaml and `more`.
+fn run_sim_peer(script: &str, domain: u32, more: &[&str]) -> String {
+    let params = ctf_yaml().display().to_string();
+    let mut args = vec![env!("CARGO_BIN_EXE_eslas_sim"), params.as_str()];
+    args.extend_from_slice(more);
+    run_peer(script, domain, &args)
+}
+
 /// Runs a Python peer on DDS domain `domain` (each test has its own, so that tests running
 /// in parallel in one namespace do not hear each other).
 fn run_peer(script: &str, domain: u32, args: &[&str]) -> String {
@@ -77,15 +91,7 @@ fn run_peer(script: &str, domain: u32, args: &[&str]) -> String {
 
 #[test]
 fn free_running_sim_talks_to_cyclonedds() {
-    let params = repo().join("config/ctf.yaml");
-    let out = run_peer(
-        "interop_sim.py",
-        41,
-        &[
-            env!("CARGO_BIN_EXE_eslas_sim"),
-            &params.display().to_string(),
-        ],
-    );
+    let out = run_sim_peer("interop_sim.py", 41, &[]);
     assert!(out.contains("INTEROP OK"), "{out}");
 }
 
@@ -104,14 +110,13 @@ fn bridge_nodes_talk_to_cyclonedds() {
 
 #[test]
 fn sim_ground_truth_through_the_input_abstractor() {
-    let params = repo().join("config/ctf.yaml");
     let out = run_peer(
         "interop_chain.py",
         44,
         &[
             env!("CARGO_BIN_EXE_eslas_sim"),
             env!("CARGO_BIN_EXE_eslas_input_abstractor"),
-            &params.display().to_string(),
+            &ctf_yaml().display().to_string(),
         ],
     );
     assert!(out.contains("INTEROP OK"), "{out}");
@@ -121,7 +126,7 @@ fn sim_ground_truth_through_the_input_abstractor() {
 /// ros2-client): the call is answered and the RESET EpisodeEvent arrives.
 #[test]
 fn reset_service_ends_the_episode() {
-    let params = repo().join("config/ctf.yaml");
+    let params = ctf_yaml();
     let script = format!(
         "{sim} --ros-args --params-file {p} & sim=$!; sleep 1; {reset} --ros-args -p timeout_s:=20.0; rc=$?; kill $sim; wait $sim; exit $rc",
         sim = env!("CARGO_BIN_EXE_eslas_sim"),
@@ -159,16 +164,7 @@ fn scripted_effort(k: u64) -> Vec<f64> {
 #[test]
 fn lockstep_sim_over_dds_equals_in_process() {
     let ticks = 60u64;
-    let params = repo().join("config/ctf.yaml");
-    let out = run_peer(
-        "interop_lockstep.py",
-        42,
-        &[
-            env!("CARGO_BIN_EXE_eslas_sim"),
-            &params.display().to_string(),
-            &ticks.to_string(),
-        ],
-    );
+    let out = run_sim_peer("interop_lockstep.py", 42, &[&ticks.to_string()]);
     let line = out
         .lines()
         .find_map(|l| l.strip_prefix("FINAL "))
@@ -179,7 +175,7 @@ fn lockstep_sim_over_dds_equals_in_process() {
         .collect();
     assert_eq!(v.len(), 4, "{line}");
     // The same world (ctf.yaml) stepped in-process with the same efforts.
-    let mut world = World::new(WorldConfig::from_params_file(&params).unwrap()).unwrap();
+    let mut world = World::new(WorldConfig::from_params_file(&ctf_yaml()).unwrap()).unwrap();
     let mut perceptions = Vec::new();
     for k in 0..ticks {
         perceptions.push(world.perception());
@@ -208,15 +204,7 @@ fn lockstep_sim_over_dds_equals_in_process() {
 /// `/clock` has one type on the whole graph and the sim logs no ERROR line.
 #[test]
 fn sim_services_parameters_and_clock_as_ros2_expects() {
-    let params = repo().join("config/ctf.yaml");
-    let out = run_peer(
-        "interop_habits.py",
-        46,
-        &[
-            env!("CARGO_BIN_EXE_eslas_sim"),
-            &params.display().to_string(),
-        ],
-    );
+    let out = run_sim_peer("interop_habits.py", 46, &[]);
     let v: serde_json::Value = serde_json::from_str(out.lines().last().unwrap_or("")).unwrap();
     for layout in ["cyclone", "plain"] {
         assert_eq!(v[layout]["reset"], true, "{layout}: {v}");

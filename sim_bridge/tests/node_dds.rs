@@ -7,8 +7,7 @@
 //! outside one it re-runs itself under `/work/shared/bin/isolated` (skipped, saying so,
 //! when that tool is absent).
 
-use eslas_runtime::test_support::{self, assert_exit, isolated_here};
-use std::path::PathBuf;
+use eslas_runtime::test_support::{self, assert_exit, ctf_yaml, isolated_here};
 
 /// The sim node's exit code and stderr, started on config/ctf.yaml with `extra` and
 /// stopped (SIGINT) after 1.5 s when it did not exit by itself.
@@ -20,8 +19,7 @@ fn run_briefly(domain: u16, extra: &[&str]) -> (Option<i32>, String) {
 
 /// [`run_briefly`] for the binary `exe`.
 fn run_bin_briefly(exe: &str, domain: u16, extra: &[&str]) -> (Option<i32>, String) {
-    let params_file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../config/ctf.yaml");
-    test_support::run_briefly(exe, &params_file, domain, extra)
+    test_support::run_briefly(exe, &ctf_yaml(), domain, extra)
 }
 
 #[test]

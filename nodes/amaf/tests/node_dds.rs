@@ -6,19 +6,12 @@
 //! outside one it re-runs itself under `/work/shared/bin/isolated` (skipped, saying so,
 //! when that tool is absent).
 
-use std::path::PathBuf;
-
-use eslas_runtime::test_support::{self, assert_exit, isolated_here};
+use eslas_runtime::test_support::{self, assert_exit, ctf_yaml, isolated_here};
 
 /// The node's exit code and stderr, started with config/ctf.yaml and `extra` and stopped
 /// (SIGINT) after 1.5 s when it did not exit by itself.
 fn run_briefly(extra: &[&str]) -> (Option<i32>, String) {
-    test_support::run_briefly(
-        env!("CARGO_BIN_EXE_eslas_amaf"),
-        &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml"),
-        67,
-        extra,
-    )
+    test_support::run_briefly(env!("CARGO_BIN_EXE_eslas_amaf"), &ctf_yaml(), 67, extra)
 }
 
 #[test]

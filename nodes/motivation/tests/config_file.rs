@@ -3,23 +3,23 @@
 //! its file and line and what is allowed, and an unknown name is a warning.
 
 use eslas_motivation::driver::config_from_parameters;
-use eslas_motivation::MotivationCore;
-use eslas_runtime::{test_support, Parameters};
+use eslas_motivation::{MotivationConfig, MotivationCore};
+use eslas_runtime::test_support::SectionTest;
+use eslas_runtime::{ConfigError, Parameters};
 
 const CTF_YAML: &str = include_str!("../../../config/ctf.yaml");
 
-fn params(text: &str) -> Parameters {
-    Parameters::from_yaml_str("config/ctf.yaml", text, "/eslas_motivation").unwrap()
-}
-
-/// The 1-based line of config/ctf.yaml that starts (after indentation) with `prefix`.
-fn line_of(prefix: &str) -> usize {
-    test_support::line_of(CTF_YAML, None, prefix)
-}
+/// The node's section of config/ctf.yaml, read the way the node reads it.
+const CTF: SectionTest<MotivationConfig, ConfigError> = SectionTest::new(
+    "config/ctf.yaml",
+    CTF_YAML,
+    "/eslas_motivation",
+    config_from_parameters,
+);
 
 #[test]
 fn ctf_yaml_section_is_the_ctf_drive() {
-    let p = params(CTF_YAML);
+    let p = CTF.params(CTF_YAML);
     let config = config_from_parameters(&p).unwrap();
     assert_eq!(config, eslas_ctf::motivation::config());
     MotivationCore::new(config).unwrap();
@@ -29,55 +29,49 @@ fn ctf_yaml_section_is_the_ctf_drive() {
 
 #[test]
 fn a_wrong_type_names_parameter_file_line_and_type() {
-    let e = config_from_parameters(&params(
-        &CTF_YAML.replace("        threshold: 0.0 ", "        threshold: \"low\" "),
-    ))
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.contains(&format!(
-            "parameter 'drive.capture_flag.threshold' (config/ctf.yaml:{})",
-            line_of("threshold:")
-        )) && e.contains("found string \"low\"; allowed: a double"),
-        "{e}"
+    CTF.assert_error(
+        "        threshold: 0.0 ",
+        "        threshold: \"low\" ",
+        &[
+            &format!(
+                "parameter 'drive.capture_flag.threshold' (config/ctf.yaml:{})",
+                CTF.line_of("threshold:")
+            ),
+            "found string \"low\"; allowed: a double",
+        ],
     );
-    let e = config_from_parameters(&params(
-        &CTF_YAML.replace("        mode: \"rate\"", "        mode: \"integral\""),
-    ))
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.contains("'drive.capture_flag.mode'") && e.contains("one of 'rate', 'level'"),
-        "{e}"
+    CTF.assert_error(
+        "        mode: \"rate\"",
+        "        mode: \"integral\"",
+        &["'drive.capture_flag.mode'", "one of 'rate', 'level'"],
     );
 }
 
 #[test]
 fn out_of_range_names_parameter_file_line_and_range() {
-    let e = config_from_parameters(&params(
-        &CTF_YAML.replace("    rho_theta: 5.0 ", "    rho_theta: -5.0 "),
-    ))
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.contains(&format!(
-            "parameter 'rho_theta' (config/ctf.yaml:{})",
-            line_of("rho_theta:")
-        )) && e.contains("> 0"),
-        "{e}"
+    CTF.assert_error(
+        "    rho_theta: 5.0 ",
+        "    rho_theta: -5.0 ",
+        &[
+            &format!(
+                "parameter 'rho_theta' (config/ctf.yaml:{})",
+                CTF.line_of("rho_theta:")
+            ),
+            "> 0",
+        ],
     );
 }
 
 #[test]
 fn an_unknown_name_is_a_warning_not_an_error() {
-    let p = params(&CTF_YAML.replace("    rho_theta: 5.0 ", "    rho_thetta: 5.0 "));
+    let p = CTF.params(&CTF.replaced("    rho_theta: 5.0 ", "    rho_thetta: 5.0 "));
     config_from_parameters(&p).unwrap();
     assert!(
         p.unused().contains(&"rho_thetta".to_string()),
         "{:?}",
         p.unused()
     );
-    let p = params(&CTF_YAML.replace(
+    let p = CTF.params(&CTF.replaced(
         "        initial: 0.0 ",
         "        initial: 0.0\n        inital: 1.0 ",
     ));

@@ -48,6 +48,22 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() < 1e-9
 }
 
+/// Whether every one of `out` has the reward rate `rate` ([`close`]).
+fn all_at_rate(out: &[Motivation], rate: f64) -> bool {
+    out.iter().all(|m| close(m.drives[0].reward_rate, rate))
+}
+
+/// `scenes` with the puck at the angle `puck_angle_rad`.
+fn at_angle(scenes: &[Scene], puck_angle_rad: f64) -> Vec<Scene> {
+    scenes
+        .iter()
+        .map(|s| Scene {
+            puck_angle_rad,
+            ..*s
+        })
+        .collect()
+}
+
 #[test]
 fn idling_gives_a_small_negative_rate() {
     // Puck behind the robot (120 degrees), nothing moves.
@@ -105,33 +121,13 @@ fn pushing_it_away_or_with_the_puck_aside_is_not_rewarded() {
             deliveries: 0.0,
         })
         .collect();
-    let out = run(&away);
-    assert!(out[1..]
-        .iter()
-        .all(|m| close(m.drives[0].reward_rate, -0.2)));
+    assert!(all_at_rate(&run(&away)[1..], -0.2));
     // Beside the robot (30 degrees > 20): the puck's motion does not count, idling does.
-    let aside: Vec<Scene> = away
-        .iter()
-        .map(|s| Scene {
-            puck_angle_rad: 30f64.to_radians(),
-            ..*s
-        })
-        .collect();
-    let out = run(&aside);
-    assert!(out[1..]
-        .iter()
-        .all(|m| close(m.drives[0].reward_rate, -0.01)));
+    let aside = at_angle(&away, 30f64.to_radians());
+    assert!(all_at_rate(&run(&aside)[1..], -0.01));
     // Just inside 20 degrees, either side, it counts.
-    let inside: Vec<Scene> = away
-        .iter()
-        .map(|s| Scene {
-            puck_angle_rad: -19.9f64.to_radians(),
-            ..*s
-        })
-        .collect();
-    assert!(run(&inside)[1..]
-        .iter()
-        .all(|m| close(m.drives[0].reward_rate, -0.2)));
+    let inside = at_angle(&away, -19.9f64.to_radians());
+    assert!(all_at_rate(&run(&inside)[1..], -0.2));
 }
 
 #[test]
@@ -161,9 +157,7 @@ fn a_delivery_gives_the_lump_sum_of_100_once() {
     assert_eq!(out[10].drives[0].dmu_dt, -100.0);
     assert_eq!(lumps.iter().filter(|&&r| r != 0.0).count(), 1, "{lumps:?}");
     assert!(close(out[9].drives[0].reward_rate, 0.5));
-    assert!(out[11..]
-        .iter()
-        .all(|m| close(m.drives[0].reward_rate, -0.01)));
+    assert!(all_at_rate(&out[11..], -0.01));
 }
 
 #[test]

@@ -5,7 +5,6 @@
 //! Outside one, each test re-runs itself under `/work/shared/bin/isolated` (and is skipped,
 //! saying so, when that tool is absent).
 
-use std::path::PathBuf;
 use std::process::{Child, Stdio};
 use std::time::Duration;
 
@@ -13,17 +12,13 @@ use eslas_motivation::MotivationCore;
 use eslas_msgs::builtin_interfaces::Time;
 use eslas_msgs::{Motivation, Perception, PerceptionTuple};
 use eslas_runtime::test_support::{
-    self, answer_timeout, assert_exit, assert_no_more, isolated_here, next, stop_node,
+    self, answer_timeout, assert_exit, assert_no_more, ctf_yaml, isolated_here, next, stop_node,
 };
 use eslas_runtime::{Node, Publisher, Qos, Subscription};
 
-fn config_file() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml")
-}
-
 fn start_node(domain: u16, extra: &[&str]) -> Child {
     let exe = env!("CARGO_BIN_EXE_eslas_motivation");
-    test_support::start_node(exe, &config_file(), domain, extra, Stdio::piped())
+    test_support::start_node(exe, &ctf_yaml(), domain, extra, Stdio::piped())
 }
 
 /// The test's peer node in `domain`, publishing perception and subscribed to motivation,

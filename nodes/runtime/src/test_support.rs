@@ -104,6 +104,12 @@ fn imports_peers(py: &Path) -> Result<(), String> {
     ))
 }
 
+/// The repository's parameter file config/ctf.yaml.
+pub fn ctf_yaml() -> PathBuf {
+    // nodes/runtime -> the repository
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml")
+}
+
 /// A command that runs the Cyclone DDS service client `nodes/runtime/tests/python/service_peer.py`
 /// (parameter services and `/reset`, in either request layout) with [`python`]; the caller adds
 /// its arguments.

@@ -5,7 +5,6 @@
 //! outside one it re-runs itself under `/work/shared/bin/isolated` (skipped, saying so,
 //! when that tool is absent).
 
-use std::path::PathBuf;
 use std::process::{Child, Stdio};
 use std::time::Duration;
 
@@ -15,7 +14,7 @@ use eslas_msgs::{
     SkillDefinition, SkillStatus, StrategyState,
 };
 use eslas_runtime::test_support::{
-    self, answer_timeout, assert_exit, assert_no_more, isolated_here, next, stop_node,
+    self, answer_timeout, assert_exit, assert_no_more, ctf_yaml, isolated_here, next, stop_node,
 };
 use eslas_runtime::Qos;
 use eslas_strategy::{StrategyCore, StrategyInput};
@@ -23,10 +22,6 @@ use eslas_strategy::{StrategyCore, StrategyInput};
 fn start_node(domain: u16, extra: &[&str]) -> Child {
     let exe = env!("CARGO_BIN_EXE_eslas_strategy");
     test_support::start_node(exe, &ctf_yaml(), domain, extra, Stdio::inherit())
-}
-
-fn ctf_yaml() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/ctf.yaml")
 }
 
 /// The node's exit code and stderr, started with config/ctf.yaml and `extra` and stopped
