@@ -400,8 +400,8 @@ impl ComplexTemplate {
     /// progresses. Its s_R sums the errors the basic actions recorded on the properties
     /// themselves, which are larger than the relation's usual error, so V_pl, and with it
     /// the set on X, starts high), step 2 reaches X keeping them aligned, step 3 carries
-    /// X to Y as [`ComplexTemplate::carry`] does. No object of a task is named: which pair works is
-    /// what training finds out.
+    /// X to Y as [`ComplexTemplate::carry`] does. No object of a task is named: which pair
+    /// works is what training finds out.
     pub fn align_carry() -> Self {
         let fade_in = CoefficientFn {
             shape: Shape::Linear,
