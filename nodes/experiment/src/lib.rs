@@ -5,6 +5,7 @@ pub mod config;
 pub mod pipeline;
 pub mod plots;
 pub mod recorder;
+pub mod records;
 pub mod report;
 pub mod smdp_q;
 pub mod stats;

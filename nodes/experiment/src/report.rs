@@ -399,6 +399,7 @@ mod tests {
             regions_final_mean: 5.0,
             experience_final_mean: 100.0,
             wall_s: 1.0,
+            resumed_experiments: 0,
             sim_s: 100.0,
             series_sim_s: vec![],
             series_regions_mean: vec![],

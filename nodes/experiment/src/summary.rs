@@ -78,8 +78,13 @@ pub struct Summary {
     pub experience_final_mean: f64,
     /// Mean push time over pushes 21-30 (or the last third when fewer), sim seconds.
     pub converged_push_time_s: f64,
-    /// Wall seconds of the whole run.
+    /// Wall seconds of the whole run (of a resumed run: summed over its invocations, each
+    /// up to the last experiment it finished).
     pub wall_s: f64,
+    /// Experiments read from the records of an earlier invocation (`eslas_experiment
+    /// --resume`) instead of run by the one that wrote this summary.
+    #[serde(default)]
+    pub resumed_experiments: u32,
     /// Sim seconds simulated, summed over experiments.
     pub sim_s: f64,
     /// Sample times of the mean learning curves, sim seconds.
@@ -176,6 +181,7 @@ impl Summary {
             experience_final_mean: last(&|p| p.experience as f64),
             converged_push_time_s: mean(&conv_v).unwrap_or(f64::NAN),
             wall_s,
+            resumed_experiments: 0,
             sim_s: results.iter().map(|r| r.sim_s).sum(),
             series_sim_s: (0..n_samples).map(|k| col(k, &|p| p.sim_s)).collect(),
             series_regions_mean: (0..n_samples)

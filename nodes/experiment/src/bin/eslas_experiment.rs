@@ -2,7 +2,9 @@
 //!
 //! Runs `--experiments N` independent experiments (seeds S, S+1, ...) of `--pushes K`
 //! pushes for a `--condition`, in parallel over the cores, and writes `OUT/summary.json`,
-//! `OUT/pushes.csv` and the figures.
+//! `OUT/pushes.csv` and the figures. Every finished experiment is also recorded in
+//! `OUT/experiments/` ([`eslas_experiment::records`]); `--resume` reads the experiments
+//! recorded there by an interrupted invocation of the same run instead of running them again.
 
 use clap::Parser;
 use eslas_experiment::config::load_layer_configs_layered;
@@ -10,6 +12,7 @@ use eslas_experiment::pipeline::{
     run_experiment, Condition, ExperimentParams, LayerConfigs, WorldChange,
 };
 use eslas_experiment::plots;
+use eslas_experiment::records::{text_crc32, ExecutableId, RecordStore, RunKey};
 use eslas_experiment::summary::{
     converged_range, write_pushes_csv, write_summary, ExperimentResult, Summary,
 };
@@ -60,6 +63,11 @@ struct Cli {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Reuse the experiments an earlier invocation of the same run recorded in
+    /// OUT/experiments/ (same build, configuration, condition and parameters; a record of
+    /// another run is an error); without it the records are removed and every experiment runs.
+    #[arg(long)]
+    resume: bool,
     /// The first push under the `--change`s (a fault in the middle of the run).
     #[arg(long, value_name = "K")]
     change_at_push: Option<u32>,
@@ -121,6 +129,43 @@ fn run(cli: Cli) -> Result<Summary, String> {
         sample_period_s: cli.sample_period_s,
         changes: world_changes(&cli, &cfg)?,
     };
+    let key = RunKey {
+        condition: cli.condition.name().to_string(),
+        pushes: cli.pushes,
+        max_sim_s: cli.max_sim_s,
+        sample_period_s: cli.sample_period_s,
+        changes: format!("{:?}", params.changes),
+        config_crc32: text_crc32(&format!("{cfg:?}")),
+        executable: ExecutableId::current().map_err(|e| e.to_string())?,
+    };
+    let store = RecordStore::open(&cli.out, key).map_err(|e| e.to_string())?;
+    let mut recorded = Vec::new();
+    let prior_wall_s = if cli.resume {
+        for i in 0..cli.experiments {
+            if let Some(r) = store
+                .load(cli.seed + i as u64, i)
+                .map_err(|e| e.to_string())?
+            {
+                recorded.push(r);
+            }
+        }
+        store.prior_wall_s().map_err(|e| e.to_string())?
+    } else {
+        store.clear().map_err(|e| e.to_string())?;
+        0.0
+    };
+    let resumed = recorded.len() as u32;
+    let todo: Vec<u32> = (0..cli.experiments)
+        .filter(|i| !recorded.iter().any(|r| r.experiment == *i))
+        .collect();
+    if cli.resume {
+        eprintln!(
+            "eslas_experiment: resuming {}: {resumed} of {} experiments recorded, {} to run",
+            cli.out.display(),
+            cli.experiments,
+            todo.len()
+        );
+    }
     let jobs = cli
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -137,33 +182,42 @@ fn run(cli: Cli) -> Result<Summary, String> {
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar.set_prefix(cli.condition.name());
+    bar.inc(resumed as u64);
     let next = AtomicU32::new(0);
-    let results: Mutex<Vec<ExperimentResult>> = Mutex::new(Vec::new());
+    let results: Mutex<Vec<ExperimentResult>> = Mutex::new(recorded);
     let failure: Mutex<Option<String>> = Mutex::new(None);
     let t0 = Instant::now();
     std::thread::scope(|s| {
         for _ in 0..jobs {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                if i >= cli.experiments {
-                    break;
-                }
-                match run_experiment(&cfg, &params, i, cli.seed + i as u64) {
-                    Ok(r) => {
-                        if let Ok(mut v) = results.lock() {
-                            v.push(r);
+            s.spawn(|| {
+                while let Some(&i) = todo.get(next.fetch_add(1, Ordering::Relaxed) as usize) {
+                    match run_experiment(&cfg, &params, i, cli.seed + i as u64) {
+                        Ok(r) => {
+                            if let Ok(mut v) = results.lock() {
+                                // recorded under the lock (one writer of wall.json at a time): a
+                                // run killed from now on resumes with this experiment
+                                let saved = store.save(&r).and_then(|()| {
+                                    store.save_wall_s(prior_wall_s + t0.elapsed().as_secs_f64())
+                                });
+                                if let Err(e) = saved {
+                                    if let Ok(mut f) = failure.lock() {
+                                        *f = Some(e.to_string());
+                                    }
+                                }
+                                v.push(r);
+                            }
+                        }
+                        Err(e) => {
+                            if let Ok(mut f) = failure.lock() {
+                                *f = Some(format!(
+                                    "experiment {i} (seed {}): {e}",
+                                    cli.seed + i as u64
+                                ));
+                            }
                         }
                     }
-                    Err(e) => {
-                        if let Ok(mut f) = failure.lock() {
-                            *f = Some(format!(
-                                "experiment {i} (seed {}): {e}",
-                                cli.seed + i as u64
-                            ));
-                        }
-                    }
+                    bar.inc(1);
                 }
-                bar.inc(1);
             });
         }
     });
@@ -175,9 +229,10 @@ fn run(cli: Cli) -> Result<Summary, String> {
         .into_inner()
         .map_err(|_| "a worker panicked".to_string())?;
     results.sort_by_key(|r| r.experiment);
-    let wall_s = t0.elapsed().as_secs_f64();
-    let summary =
+    let wall_s = prior_wall_s + t0.elapsed().as_secs_f64();
+    let mut summary =
         Summary::from_results(cli.condition.name(), cli.seed, cli.pushes, &results, wall_s);
+    summary.resumed_experiments = resumed;
     write_summary(&cli.out.join("summary.json"), &summary).map_err(|e| e.to_string())?;
     write_pushes_csv(&cli.out.join("pushes.csv"), &results).map_err(|e| e.to_string())?;
     let one = std::slice::from_ref(&summary);
