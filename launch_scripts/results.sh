@@ -12,8 +12,11 @@
 #                             [--variants "arena8 noise3x ..." | --variants none]
 #                             [--amaf-state FILE]
 #                             [--learning-experiments N] [--learning-pushes K]
-#                             [--long-experiments N] [--long-pushes K]
+#                             [--long-experiments N] [--long-pushes K] [--resume]
 #
+# --resume: every eslas_experiment run resumes from the experiments it recorded in its
+# output folder (an interrupted results.sh continues where it stopped; same build and
+# configuration only, see nodes/experiment/README.md).
 # Seeds: the evaluation seeds start at 1001 (settings are chosen on seeds 1-100 of the
 # base world only; the variants and seeds from 1000 on are for evaluation).
 # --learning-*: a smaller protocol for the (slow) learning conditions in the base world;
@@ -32,6 +35,7 @@ vexp=32 vpush=30 vconditions="learning manual oracle"
 variants=$(ls config/variants/*.yaml 2>/dev/null | xargs -n1 basename 2>/dev/null | sed 's/\.yaml$//' | tr '\n' ' ')
 long_exp_default=64 long_push_default=60
 long_exp=$long_exp_default long_push=$long_push_default
+resume=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --experiments) experiments=$2; shift 2 ;;
@@ -48,6 +52,7 @@ while [ $# -gt 0 ]; do
     --learning-pushes) lpush=$2; shift 2 ;;
     --long-experiments) long_exp=$2; shift 2 ;;
     --long-pushes) long_push=$2; shift 2 ;;
+    --resume) resume=(--resume); shift ;;
     *) echo "results.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -58,21 +63,21 @@ for c in $conditions; do
   case "$c" in learning*) e=${lexp:-$experiments}; p=${lpush:-$pushes} ;; esac
   echo "results.sh: base world, $c, $e x $p, seeds $seed-$((seed + e - 1))" >&2
   ./target/release/eslas_experiment --condition "$c" --experiments "$e" --pushes "$p" \
-    --seed "$seed" --out "$out/worlds/base/$c"
+    --seed "$seed" --out "$out/worlds/base/$c" "${resume[@]}"
   runs+=("$out/worlds/base/$c")
 done
 for v in $variants; do
   for c in $vconditions; do
     echo "results.sh: world $v, $c, $vexp x $vpush, seeds $seed-$((seed + vexp - 1))" >&2
     ./target/release/eslas_experiment --condition "$c" --experiments "$vexp" --pushes "$vpush" \
-      --seed "$seed" --variant "config/variants/$v.yaml" --out "$out/worlds/$v/$c"
+      --seed "$seed" --variant "config/variants/$v.yaml" --out "$out/worlds/$v/$c" "${resume[@]}"
   done
 done
 longer=()
 if [ "$long_exp" -gt 0 ]; then
   echo "results.sh: learning, longer run, $long_exp x $long_push" >&2
   ./target/release/eslas_experiment --condition learning --experiments "$long_exp" \
-    --pushes "$long_push" --seed "$seed" --out "$out/learning-long"
+    --pushes "$long_push" --seed "$seed" --out "$out/learning-long" "${resume[@]}"
   longer=(--longer "$out/learning-long")
 fi
 mkdir -p docs/figures

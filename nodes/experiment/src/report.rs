@@ -119,6 +119,25 @@ pub fn results_markdown_with_longer(
             s.sim_s / s.wall_s.max(1e-9)
         );
     }
+    let resumed: Vec<String> = runs
+        .iter()
+        .filter(|s| s.resumed_experiments > 0)
+        .map(|s| {
+            format!(
+                "`{}` ({} of {})",
+                s.condition, s.resumed_experiments, s.experiments
+            )
+        })
+        .collect();
+    if !resumed.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nResumed runs (`eslas_experiment --resume`, experiments read from the records of \
+             earlier invocations): {}. Their wall seconds sum the invocations, each up to the \
+             last experiment it finished.",
+            resumed.join(", ")
+        );
+    }
     let _ = writeln!(o, "\n## Targets\n");
     let _ = writeln!(o, "| target | measured | bound | verdict |");
     let _ = writeln!(o, "|---|---|---|---|");
@@ -443,6 +462,19 @@ mod tests {
         // converged = mean of the last third (pushes 5-6) = 10; within 10 % from push 5 on
         assert_eq!(pushes_to_converge(&s, 0.10), Some(5));
         assert_eq!(pushes_to_converge(&s, 2.0), Some(3));
+    }
+
+    #[test]
+    fn a_resumed_run_is_named_under_the_time_table() {
+        let mut learning = summary("learning", vec![50.0; 30]);
+        let manual = summary("manual", vec![50.0; 30]);
+        let md = results_markdown(&[learning.clone(), manual.clone()], "cmd", "figures", "");
+        assert!(!md.contains("Resumed runs"), "{md}");
+        learning.resumed_experiments = 3;
+        let md = results_markdown(&[learning, manual], "cmd", "figures", "");
+        assert!(md.contains("Resumed runs"), "{md}");
+        assert!(md.contains("`learning` (3 of "), "{md}");
+        assert!(!md.contains("`manual` ("), "{md}");
     }
 
     #[test]
