@@ -206,21 +206,9 @@ impl RecordStore {
         experiment: u32,
     ) -> Result<Option<ExperimentResult>, RecordError> {
         let path = self.path_of(seed);
-        let text = match std::fs::read_to_string(&path) {
-            Ok(t) => t,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(source) => {
-                return Err(RecordError::Io {
-                    path: path.display().to_string(),
-                    source,
-                })
-            }
+        let Some(rec) = read_json::<ExperimentRecord>(&path)? else {
+            return Ok(None);
         };
-        let rec: ExperimentRecord =
-            serde_json::from_str(&text).map_err(|source| RecordError::Corrupt {
-                path: path.display().to_string(),
-                source,
-            })?;
         self.check_key(&path, &rec.key)?;
         let mut r = rec.result;
         if r.seed != seed || r.pushes.iter().any(|p| p.seed != seed) {
@@ -237,50 +225,23 @@ impl RecordStore {
         Ok(Some(r))
     }
 
-    fn write_atomic(&self, path: &Path, text: &str) -> Result<(), RecordError> {
-        let tmp = path.with_extension("json.tmp");
-        let io = |p: &Path| {
-            let path = p.display().to_string();
-            move |source| RecordError::Io { path, source }
-        };
-        std::fs::write(&tmp, text).map_err(io(&tmp))?;
-        std::fs::rename(&tmp, path).map_err(io(path))
-    }
-
-    /// Writes the record of a finished experiment (write, then rename: a record is whole
-    /// or absent, also when the run is killed).
+    /// Writes the record of a finished experiment ([`write_json`]: whole or absent).
     pub fn save(&self, result: &ExperimentResult) -> Result<(), RecordError> {
         let path = self.path_of(result.seed);
         let rec = ExperimentRecord {
             key: self.key.clone(),
             result: result.clone(),
         };
-        let text = serde_json::to_string(&rec).map_err(|source| RecordError::Corrupt {
-            path: path.display().to_string(),
-            source,
-        })?;
-        self.write_atomic(&path, &text)
+        write_json(&path, &rec)
     }
 
     /// Wall seconds the earlier invocations of this run spent, up to the last experiment
     /// each finished (0 without a record).
     pub fn prior_wall_s(&self) -> Result<f64, RecordError> {
         let path = self.wall_path();
-        let text = match std::fs::read_to_string(&path) {
-            Ok(t) => t,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0.0),
-            Err(source) => {
-                return Err(RecordError::Io {
-                    path: path.display().to_string(),
-                    source,
-                })
-            }
+        let Some(rec) = read_json::<WallRecord>(&path)? else {
+            return Ok(0.0);
         };
-        let rec: WallRecord =
-            serde_json::from_str(&text).map_err(|source| RecordError::Corrupt {
-                path: path.display().to_string(),
-                source,
-            })?;
         self.check_key(&path, &rec.key)?;
         Ok(if rec.wall_s.is_finite() && rec.wall_s >= 0.0 {
             rec.wall_s
@@ -296,12 +257,44 @@ impl RecordStore {
             key: self.key.clone(),
             wall_s,
         };
-        let text = serde_json::to_string(&rec).map_err(|source| RecordError::Corrupt {
+        write_json(&path, &rec)
+    }
+}
+
+/// The JSON file at `path` as a `T`; `None` if there is no such file.
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Option<T>, RecordError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(source) => {
+            return Err(RecordError::Io {
+                path: path.display().to_string(),
+                source,
+            })
+        }
+    };
+    serde_json::from_str(&text)
+        .map(Some)
+        .map_err(|source| RecordError::Corrupt {
             path: path.display().to_string(),
             source,
-        })?;
-        self.write_atomic(&path, &text)
-    }
+        })
+}
+
+/// Writes `value` as JSON to `path`: to a temporary file first, then renamed, so the file
+/// is whole or absent, also when the run is killed.
+fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), RecordError> {
+    let text = serde_json::to_string(value).map_err(|source| RecordError::Corrupt {
+        path: path.display().to_string(),
+        source,
+    })?;
+    let tmp = path.with_extension("json.tmp");
+    let io = |p: &Path| {
+        let path = p.display().to_string();
+        move |source| RecordError::Io { path, source }
+    };
+    std::fs::write(&tmp, text).map_err(io(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(io(path))
 }
 
 #[cfg(test)]

@@ -44,6 +44,16 @@ fn ok(o: Output) -> Output {
     o
 }
 
+/// Runs `args`, which must fail, and returns the error output.
+fn refused(out: &Path, args: &[&str]) -> String {
+    let o = run(out, args);
+    assert!(
+        !o.status.success(),
+        "eslas_experiment {args:?} did not fail"
+    );
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 fn summary(out: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(out.join("summary.json")).expect("summary.json");
     serde_json::from_str(&text).expect("summary JSON")
@@ -94,15 +104,13 @@ fn records_of_another_run_or_corrupt_ones_are_refused_by_name() {
     let out = out_dir("refused");
     ok(run(&out, &["--experiments", "2", "--pushes", "2"]));
     // another number of pushes is another run
-    let o = run(&out, &["--experiments", "2", "--pushes", "3", "--resume"]);
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = refused(&out, &["--experiments", "2", "--pushes", "3", "--resume"]);
     assert!(
         err.contains("seed-1001.json") && err.contains("the pushes per experiment"),
         "{err}"
     );
     // so is another configuration (a world variant)
-    let o = run(
+    let err = refused(
         &out,
         &[
             "--experiments",
@@ -114,15 +122,12 @@ fn records_of_another_run_or_corrupt_ones_are_refused_by_name() {
             "config/variants/arena8.yaml",
         ],
     );
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("the configuration"));
+    assert!(err.contains("the configuration"), "{err}");
     // a truncated record
     let rec = out.join("experiments/seed-1002.json");
     let text = std::fs::read_to_string(&rec).expect("record");
     std::fs::write(&rec, &text[..text.len() / 3]).expect("truncate");
-    let o = run(&out, &["--experiments", "2", "--pushes", "2", "--resume"]);
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = refused(&out, &["--experiments", "2", "--pushes", "2", "--resume"]);
     assert!(
         err.contains("seed-1002.json") && err.contains("not a readable experiment record"),
         "{err}"
