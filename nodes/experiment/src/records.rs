@@ -54,10 +54,7 @@ pub struct ExecutableId {
 impl ExecutableId {
     /// The id of the file at `path`.
     pub fn of_file(path: &Path) -> Result<Self, RecordError> {
-        let data = std::fs::read(path).map_err(|source| RecordError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let data = std::fs::read(path).map_err(io_error(path))?;
         Ok(Self {
             bytes: data.len() as u64,
             crc32: crc32fast::hash(&data),
@@ -141,10 +138,7 @@ impl RecordStore {
     /// The store of the run with `key` whose output folder is `out` (the folder is created).
     pub fn open(out: &Path, key: RunKey) -> Result<Self, RecordError> {
         let dir = out.join(RECORDS_DIR);
-        std::fs::create_dir_all(&dir).map_err(|source| RecordError::Io {
-            path: dir.display().to_string(),
-            source,
-        })?;
+        std::fs::create_dir_all(&dir).map_err(io_error(&dir))?;
         Ok(Self { dir, key })
     }
 
@@ -159,17 +153,13 @@ impl RecordStore {
 
     /// Removes every record (a run that does not resume starts empty).
     pub fn clear(&self) -> Result<(), RecordError> {
-        let io = |p: &Path| {
-            let path = p.display().to_string();
-            move |source| RecordError::Io { path, source }
-        };
-        for entry in std::fs::read_dir(&self.dir).map_err(io(&self.dir))? {
-            let p = entry.map_err(io(&self.dir))?.path();
+        for entry in std::fs::read_dir(&self.dir).map_err(io_error(&self.dir))? {
+            let p = entry.map_err(io_error(&self.dir))?.path();
             let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
             let record = name.starts_with("seed-") && name.ends_with(".json");
             let ours = record || name == "wall.json" || name.ends_with(".json.tmp");
             if ours {
-                std::fs::remove_file(&p).map_err(io(&p))?;
+                std::fs::remove_file(&p).map_err(io_error(&p))?;
             }
         }
         Ok(())
@@ -266,12 +256,7 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Option<T>, R
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(source) => {
-            return Err(RecordError::Io {
-                path: path.display().to_string(),
-                source,
-            })
-        }
+        Err(e) => return Err(io_error(path)(e)),
     };
     serde_json::from_str(&text)
         .map(Some)
@@ -289,12 +274,14 @@ fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), RecordError> {
         source,
     })?;
     let tmp = path.with_extension("json.tmp");
-    let io = |p: &Path| {
-        let path = p.display().to_string();
-        move |source| RecordError::Io { path, source }
-    };
-    std::fs::write(&tmp, text).map_err(io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io(path))
+    std::fs::write(&tmp, text).map_err(io_error(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(io_error(path))
+}
+
+/// The [`RecordError::Io`] of an I/O error on `path`.
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RecordError {
+    let path = path.display().to_string();
+    move |source| RecordError::Io { path, source }
 }
 
 #[cfg(test)]

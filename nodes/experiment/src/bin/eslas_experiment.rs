@@ -139,25 +139,26 @@ fn run(cli: Cli) -> Result<Summary, String> {
         executable: ExecutableId::current().map_err(|e| e.to_string())?,
     };
     let store = RecordStore::open(&cli.out, key).map_err(|e| e.to_string())?;
+    // the recorded experiments, and the indices of those still to run
     let mut recorded = Vec::new();
+    let mut todo: Vec<u32> = Vec::new();
     let prior_wall_s = if cli.resume {
         for i in 0..cli.experiments {
-            if let Some(r) = store
+            match store
                 .load(cli.seed + i as u64, i)
                 .map_err(|e| e.to_string())?
             {
-                recorded.push(r);
+                Some(r) => recorded.push(r),
+                None => todo.push(i),
             }
         }
         store.prior_wall_s().map_err(|e| e.to_string())?
     } else {
         store.clear().map_err(|e| e.to_string())?;
+        todo.extend(0..cli.experiments);
         0.0
     };
     let resumed = recorded.len() as u32;
-    let todo: Vec<u32> = (0..cli.experiments)
-        .filter(|i| !recorded.iter().any(|r| r.experiment == *i))
-        .collect();
     if cli.resume {
         eprintln!(
             "eslas_experiment: resuming {}: {resumed} of {} experiments recorded, {} to run",
