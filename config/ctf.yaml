@@ -124,6 +124,9 @@ eslas_amaf:
       properties: [angle, distance, speed, turn_rate]
       context_objects: [robot]   # the robot's own speed and turn rate are inputs of every model
       angular_properties: [angle]  # rad; differences wrapped to (-pi, pi]
+      polar:                     # an object's position in the robot's frame: distance d (m) in direction angle (rad)
+        angle: angle
+        distance: distance
     basic_actions:
       controls: [decrease]       # decrease | increase | change_by (paper IV-E.1; paper V uses decrease)
       change_by_delta: 0.5       # delta of change_by, in the property's unit
@@ -148,6 +151,7 @@ eslas_amaf:
         horizon_ticks: 80        # ... plans of two outputs in sequence over 80 ticks (8 s) are searched
         budget_evals: 20000      # ... within this lockstep budget, model evaluations
         min_gain: 0.02           # ... and followed while they predict a decrease of the error of 2 % or more
+      keep_out_weight: 1000.0    # cost per unit of depth inside a step's keep-out, averaged over the horizon (a constraint); 0 = off
     exploration:
       duration_ticks: 1200       # random exploration before training, ticks (120 s)
       hold_ticks: 10             # a random output is held this many ticks
@@ -163,7 +167,7 @@ eslas_amaf:
       untried_complex_interest: 1.2     # training interest of an untried complex target list (an untried basic one: 2)
       complex_prerequisite_factor: 0.2  # interest x 0.2 while a complex action's basic actions are not mature
       complex_breadth_first: false      # false: a complex list that only failed ranks as unreliable, above the mature lists; true: below the untried complex lists, lower with every failure
-      complex_templates: [then, approach_carry, align_carry]  # the complex-action templates the ACTION MANAGER creates actions from, in order (of then, carry, approach_carry, align_carry; [] = none)
+      complex_templates: [then, approach_carry, aim_carry]  # the complex-action templates the ACTION MANAGER creates actions from, in order (of then, carry, approach_carry, align_carry, aim_carry; [] = none)
       retirement: off            # an (action, target list) failing n times in a row gets less training interest ({after_failures: n}); off = never retired (the paper)
     complex_steps:
       carried_target_lost:       # a carry whose carried target's error exceeds factor x its threshold ...

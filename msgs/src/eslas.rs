@@ -218,9 +218,20 @@ pub struct Reference {
     pub target_index: u32,
     /// Weight w.
     pub weight: f64,
-    /// Index of the target whose `property` is subtracted (a relation between two
-    /// targets); `-1`: none.
+    /// Index of the other target of a relation between two targets; `-1`: none.
     pub relative_to_index: i32,
+    /// The relation ([`Reference::DIFFERENCE`] or [`Reference::BEYOND`]); empty without
+    /// one.
+    pub relation: String,
+    /// Offset of the point of a [`Reference::BEYOND`] relation, m; 0 otherwise.
+    pub beyond_m: f64,
+}
+impl Reference {
+    /// `relation`: p of `target_index` minus p of `relative_to_index`.
+    pub const DIFFERENCE: &'static str = "difference";
+    /// `relation`: p of the point `beyond_m` beyond `target_index` on the line from
+    /// `relative_to_index`.
+    pub const BEYOND: &'static str = "beyond";
 }
 impl Default for Reference {
     fn default() -> Self {
@@ -230,6 +241,8 @@ impl Default for Reference {
             target_index: 0,
             weight: 0.0,
             relative_to_index: -1,
+            relation: String::new(),
+            beyond_m: 0.0,
         }
     }
 }
@@ -255,9 +268,12 @@ pub struct WeightedAction {
     pub scale: f64,
     /// Start value of the coefficient function.
     pub start: f64,
-    /// Index of the target whose `property` is subtracted (as in [`Reference`]); `-1`:
-    /// none.
+    /// Index of the other target of a relation (as in [`Reference`]); `-1`: none.
     pub relative_to_index: i32,
+    /// The relation, as in [`Reference::relation`].
+    pub relation: String,
+    /// Offset of the point of a `beyond` relation, m; 0 otherwise.
+    pub beyond_m: f64,
 }
 impl Default for WeightedAction {
     fn default() -> Self {
@@ -269,6 +285,8 @@ impl Default for WeightedAction {
             scale: 0.0,
             start: 0.0,
             relative_to_index: -1,
+            relation: String::new(),
+            beyond_m: 0.0,
         }
     }
 }
@@ -279,8 +297,8 @@ ros_message!(
     include_str!("../msg/WeightedAction.msg")
 );
 
-/// `eslas_msgs/msg/ActionStep`: `<l_R, t_R, s_R, l_A>` (Eq. 24-26).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+/// `eslas_msgs/msg/ActionStep`: `<l_R, t_R, s_R, l_A>` (Eq. 24-26), and a keep-out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ActionStep {
     /// l_R.
     pub references: Vec<Reference>,
@@ -290,6 +308,25 @@ pub struct ActionStep {
     pub precondition_threshold: f64,
     /// l_A.
     pub actions: Vec<WeightedAction>,
+    /// Target index of the keep-out; `-1`: none.
+    pub keep_out_index: i32,
+    /// The property the keep-out keeps at or above `keep_out_min`.
+    pub keep_out_property: String,
+    /// The keep-out's least value, in the property's unit.
+    pub keep_out_min: f64,
+}
+impl Default for ActionStep {
+    fn default() -> Self {
+        Self {
+            references: Vec::new(),
+            success_threshold: 0.0,
+            precondition_threshold: 0.0,
+            actions: Vec::new(),
+            keep_out_index: -1,
+            keep_out_property: String::new(),
+            keep_out_min: 0.0,
+        }
+    }
 }
 ros_message!(
     ActionStep,

@@ -208,6 +208,8 @@ fn action_step(weight: f64) -> ActionStep {
                 target_index: 1,
                 weight,
                 relative_to_index: 0,
+                relation: "beyond".into(),
+                beyond_m: 0.6,
             },
             Reference {
                 control: "turn".into(),
@@ -215,6 +217,8 @@ fn action_step(weight: f64) -> ActionStep {
                 target_index: 0,
                 weight: -weight,
                 relative_to_index: -1,
+                relation: String::new(),
+                beyond_m: 0.0,
             },
         ],
         success_threshold: 0.05,
@@ -227,7 +231,12 @@ fn action_step(weight: f64) -> ActionStep {
             scale: -0.8,
             start: 1.0,
             relative_to_index: 2,
+            relation: "difference".into(),
+            beyond_m: -0.0,
         }],
+        keep_out_index: 1,
+        keep_out_property: "distance".into(),
+        keep_out_min: 0.6,
     }
 }
 
@@ -634,6 +643,8 @@ fn cases() -> Vec<Case> {
                 target_index: 2,
                 weight: -0.5,
                 relative_to_index: i32::MIN,
+                relation: "beyond — ü".into(),
+                beyond_m: f64::MAX,
             },
         ),
         case(
@@ -646,6 +657,8 @@ fn cases() -> Vec<Case> {
                 scale: 2.0,
                 start: -0.25,
                 relative_to_index: -1,
+                relation: String::new(),
+                beyond_m: 1e-300,
             },
         ),
         case("ActionStep", action_step(1.5)),

@@ -143,6 +143,61 @@ impl CoefficientFn {
     }
 }
 
+/// How a reference or weighted action relates two targets: its value is not p of its
+/// target t itself but a value of the pair (t, `other`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Relation {
+    /// p(t) - p(`other`), an angle wrapped to (-pi, pi] (e.g. the bearing of one object
+    /// from another's, 0 when both are in the same direction).
+    Difference {
+        /// Index of the other target.
+        other: usize,
+    },
+    /// p of the point P `offset_m` beyond target t on the line from `other`:
+    /// P = x_t + offset_m (x_t - x_other) / |x_t - x_other|, with x the position of a
+    /// target in the robot's frame from its polar pair (`perception.polar`: x = d (cos a,
+    /// sin a)). p is the pair's angle (the bearing of P, rad) or its distance (|P|, m).
+    Beyond {
+        /// Index of the other target.
+        other: usize,
+        /// Offset of P beyond target t, m (>= 0).
+        offset_m: f64,
+    },
+}
+
+impl Relation {
+    /// The other target of the relation.
+    pub fn other(&self) -> usize {
+        match self {
+            Relation::Difference { other } | Relation::Beyond { other, .. } => *other,
+        }
+    }
+
+    /// `relation` of `eslas_msgs::Reference` / `WeightedAction`.
+    pub fn id(&self) -> &'static str {
+        match self {
+            Relation::Difference { .. } => "difference",
+            Relation::Beyond { .. } => "beyond",
+        }
+    }
+}
+
+/// Reads a relation of a knowledge file: a [`Relation`], or the target index of a
+/// difference as files before [`Relation::Beyond`] wrote it (`relative_to: 1`).
+fn relation_compat<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Relation>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Repr {
+        Index(usize),
+        Relation(Relation),
+    }
+    Ok(Option::<Repr>::deserialize(d)?.map(|r| match r {
+        Repr::Index(other) => Relation::Difference { other },
+        Repr::Relation(r) => r,
+    }))
+}
+
 /// A reference <c, p, t, w> of a step (IV-E.2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RefDef {
@@ -154,11 +209,10 @@ pub struct RefDef {
     pub target_index: usize,
     /// Weight w >= 0.
     pub weight: f64,
-    /// A relation between two targets: the reference is on p of target t minus p of this
-    /// target (an angle wrapped to (-pi, pi]; e.g. the bearing of one object from
-    /// another's, 0 when both are in the same direction); `None`: on p of target t.
-    #[serde(default)]
-    pub relative_to: Option<usize>,
+    /// A relation between target t and another target ([`Relation`]); `None`: the
+    /// reference is on p of target t.
+    #[serde(default, alias = "relative_to", deserialize_with = "relation_compat")]
+    pub relation: Option<Relation>,
 }
 
 /// A weighted basic action <c_a, p_a, t_a, cf_a> of a step (IV-E.2).
@@ -172,15 +226,34 @@ pub struct WeightedDef {
     pub target_index: usize,
     /// Coefficient function cf_a.
     pub coefficient: CoefficientFn,
-    /// A relation between two targets, as in [`RefDef::relative_to`].
-    #[serde(default)]
-    pub relative_to: Option<usize>,
+    /// A relation between two targets, as in [`RefDef::relation`].
+    #[serde(default, alias = "relative_to", deserialize_with = "relation_compat")]
+    pub relation: Option<Relation>,
 }
 
-/// The current and initial value (av, iv) of property `p` of target `t`, or of the
-/// relation p(t) - p(`rel`) between two targets (an angular difference wrapped to
-/// (-pi, pi]). `None` if a value is missing.
-fn term_values(src: &dyn ValueSource, t: usize, rel: Option<usize>, p: &str) -> Option<(f64, f64)> {
+/// A keep-out of a step: along the way to its references, property `property` of target
+/// `target_index` stays at or above `min` (e.g. a distance: the robot keeps out of a
+/// circle round the target). The ERROR MINIMIZER adds the depth below `min` of every
+/// predicted tick of a rollout, weighted by `search.keep_out_weight`, to the step error
+/// (a soft constraint).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KeepOut {
+    /// Index into the target list.
+    pub target_index: usize,
+    /// The property kept at or above `min` (not an angle).
+    pub property: String,
+    /// The least value, in the property's unit.
+    pub min: f64,
+}
+
+/// The current and initial value (av, iv) of property `p` of target `t`, or of a
+/// [`Relation`] of `t` to another target. `None` if a value is missing.
+fn term_values(
+    src: &dyn ValueSource,
+    t: usize,
+    rel: Option<&Relation>,
+    p: &str,
+) -> Option<(f64, f64)> {
     let one = |t: usize| -> Option<(f64, f64)> {
         let av = src.value(t, p)?;
         Some((av, src.initial(t, p).unwrap_or(av)))
@@ -188,8 +261,8 @@ fn term_values(src: &dyn ValueSource, t: usize, rel: Option<usize>, p: &str) -> 
     let (av, iv) = one(t)?;
     match rel {
         None => Some((av, iv)),
-        Some(r) => {
-            let (bv, jv) = one(r)?;
+        Some(Relation::Difference { other }) => {
+            let (bv, jv) = one(*other)?;
             let d = |x: f64, y: f64| {
                 if src.angular(p) {
                     crate::control::wrap_angle(x - y)
@@ -199,6 +272,42 @@ fn term_values(src: &dyn ValueSource, t: usize, rel: Option<usize>, p: &str) -> 
             };
             Some((d(av, bv), d(iv, jv)))
         }
+        Some(Relation::Beyond { other, offset_m }) => {
+            // the point moves with both targets: its value at the start is not a
+            // reference, so iv = av
+            let v = beyond_value(src, t, *other, *offset_m, p)?;
+            Some((v, v))
+        }
+    }
+}
+
+/// p of the point of [`Relation::Beyond`]: `offset_m` beyond target `t` on the line from
+/// target `other`, from the polar pair of `src`. `None` without a polar pair, for another
+/// property, or if a value is missing.
+fn beyond_value(
+    src: &dyn ValueSource,
+    t: usize,
+    other: usize,
+    offset_m: f64,
+    p: &str,
+) -> Option<f64> {
+    let (angle, distance) = src.polar()?;
+    let pos = |i: usize| -> Option<(f64, f64)> {
+        let a = src.value(i, angle)?;
+        let d = src.value(i, distance)?;
+        Some((d * a.cos(), d * a.sin()))
+    };
+    let (xa, ya) = pos(t)?;
+    let (xb, yb) = pos(other)?;
+    let (ex, ey) = (xa - xb, ya - yb);
+    let n = (ex * ex + ey * ey).sqrt().max(1e-9);
+    let (px, py) = (xa + offset_m * ex / n, ya + offset_m * ey / n);
+    if p == angle {
+        Some(py.atan2(px))
+    } else if p == distance {
+        Some((px * px + py * py).sqrt())
+    } else {
+        None
     }
 }
 
@@ -213,6 +322,10 @@ pub struct StepDef {
     pub precondition_threshold: f64,
     /// l_A.
     pub actions: Vec<WeightedDef>,
+    /// A property kept at or above a least value along the way ([`KeepOut`]); `None`:
+    /// none.
+    #[serde(default)]
+    pub keep_out: Option<KeepOut>,
 }
 
 /// The value of a property of a target, and its value when the action started.
@@ -223,6 +336,9 @@ pub trait ValueSource {
     fn initial(&self, target_index: usize, property: &str) -> Option<f64>;
     /// Whether `property` is an angle.
     fn angular(&self, property: &str) -> bool;
+    /// The (angle, distance) properties that place a target in the robot's frame
+    /// (`perception.polar`), for [`Relation::Beyond`]; `None`: none.
+    fn polar(&self) -> Option<(&str, &str)>;
 }
 
 impl StepDef {
@@ -231,7 +347,7 @@ impl StepDef {
     pub fn reference_error(&self, src: &dyn ValueSource) -> Option<f64> {
         let mut v = 0.0;
         for r in &self.references {
-            let (av, iv) = term_values(src, r.target_index, r.relative_to, &r.property)?;
+            let (av, iv) = term_values(src, r.target_index, r.relation.as_ref(), &r.property)?;
             v += r.weight * r.control.error(iv, av, src.angular(&r.property));
         }
         Some(v)
@@ -258,7 +374,7 @@ impl StepDef {
             if *c == 0.0 {
                 continue;
             }
-            let (av, iv) = term_values(src, a.target_index, a.relative_to, &a.property)?;
+            let (av, iv) = term_values(src, a.target_index, a.relation.as_ref(), &a.property)?;
             e += c * a.control.error(iv, av, src.angular(&a.property));
         }
         Some(e)
@@ -276,7 +392,7 @@ impl StepDef {
                     r.control,
                     r.property.as_str(),
                     r.target_index,
-                    r.relative_to,
+                    r.relation.map(|rel| rel.other()),
                 )
             })
             .chain(self.actions.iter().map(|a| {
@@ -284,7 +400,7 @@ impl StepDef {
                     a.control,
                     a.property.as_str(),
                     a.target_index,
-                    a.relative_to,
+                    a.relation.map(|rel| rel.other()),
                 )
             }));
         for (c, p, t, rel) in terms {
@@ -300,31 +416,83 @@ impl StepDef {
     pub fn targets(&self) -> usize {
         self.references
             .iter()
-            .map(|r| r.target_index.max(r.relative_to.unwrap_or(0)) + 1)
+            .map(|r| r.target_index.max(r.relation.map_or(0, |rel| rel.other())) + 1)
             .chain(
                 self.actions
                     .iter()
-                    .map(|a| a.target_index.max(a.relative_to.unwrap_or(0)) + 1),
+                    .map(|a| a.target_index.max(a.relation.map_or(0, |rel| rel.other())) + 1),
             )
+            .chain(self.keep_out.iter().map(|k| k.target_index + 1))
             .max()
             .unwrap_or(0)
     }
 }
 
-/// `relative_to_index` of `eslas_msgs::Reference` / `WeightedAction` for a relation.
-fn relative_index(r: Option<usize>) -> i32 {
-    r.map_or(-1, |i| i32::try_from(i).unwrap_or(i32::MAX))
+/// (`relative_to_index`, `relation`, `beyond_m`) of `eslas_msgs::Reference` /
+/// `WeightedAction` for a relation.
+fn relation_fields(r: Option<&Relation>) -> (i32, String, f64) {
+    match r {
+        None => (-1, String::new(), 0.0),
+        Some(rel) => (
+            i32::try_from(rel.other()).unwrap_or(i32::MAX),
+            rel.id().to_string(),
+            match rel {
+                Relation::Beyond { offset_m, .. } => *offset_m,
+                Relation::Difference { .. } => 0.0,
+            },
+        ),
+    }
 }
 
-/// The relation of a `relative_to_index` (-1: none); another negative index is invalid.
-fn relative_of(i: i32) -> Result<Option<usize>, ActionError> {
-    match i {
-        -1 => Ok(None),
-        i if i >= 0 => Ok(Some(i as usize)),
-        i => Err(ActionError::Invalid {
+/// The relation of the fields `relative_to_index` (-1: none), `relation` (`difference`
+/// or `beyond`; empty without a relation) and `beyond_m` (m, finite and >= 0).
+fn relation_of(index: i32, kind: &str, beyond_m: f64) -> Result<Option<Relation>, ActionError> {
+    let bad = |why: String| {
+        Err(ActionError::Invalid {
             id: String::new(),
-            why: format!("relative_to_index {i} (must be -1 or a target index)"),
-        }),
+            why,
+        })
+    };
+    let other = match index {
+        -1 if kind.is_empty() => return Ok(None),
+        -1 => return bad(format!("relation `{kind}` without a relative_to_index")),
+        i if i >= 0 => i as usize,
+        i => {
+            return bad(format!(
+                "relative_to_index {i} (must be -1 or a target index)"
+            ))
+        }
+    };
+    match kind {
+        "difference" => Ok(Some(Relation::Difference { other })),
+        "beyond" if beyond_m.is_finite() && beyond_m >= 0.0 => Ok(Some(Relation::Beyond {
+            other,
+            offset_m: beyond_m,
+        })),
+        "beyond" => bad(format!("beyond_m {beyond_m} (must be finite and >= 0)")),
+        k => bad(format!("unknown relation `{k}` (difference or beyond)")),
+    }
+}
+
+/// The keep-out of the fields `keep_out_index` (-1: none), `keep_out_property` and
+/// `keep_out_min` of `eslas_msgs::ActionStep`.
+fn keep_out_of(index: i32, property: &str, min: f64) -> Result<Option<KeepOut>, ActionError> {
+    let bad = |why: String| {
+        Err(ActionError::Invalid {
+            id: String::new(),
+            why,
+        })
+    };
+    match index {
+        -1 => Ok(None),
+        i if i < 0 => bad(format!("keep_out_index {i} (must be -1 or a target index)")),
+        _ if property.is_empty() => bad("a keep_out_index without a keep_out_property".into()),
+        _ if !min.is_finite() => bad(format!("keep_out_min {min} (must be finite)")),
+        i => Ok(Some(KeepOut {
+            target_index: i as usize,
+            property: property.to_string(),
+            min,
+        })),
     }
 }
 
@@ -391,7 +559,7 @@ impl ActionDef {
                         property: property.clone(),
                         target_index: 0,
                         weight: 1.0,
-                        relative_to: None,
+                        relation: None,
                     }],
                     success_threshold: t_r,
                     precondition_threshold: iv_err.max(t_r * (1.0 + 1e-9)),
@@ -400,8 +568,9 @@ impl ActionDef {
                         property: property.clone(),
                         target_index: 0,
                         coefficient: CoefficientFn::constant(1.0),
-                        relative_to: None,
+                        relation: None,
                     }],
+                    keep_out: None,
                 }]
             }
             ActionDef::Complex { steps, .. } => steps.clone(),
@@ -439,12 +608,18 @@ impl ActionDef {
                         references: s
                             .references
                             .iter()
-                            .map(|r| Reference {
-                                control: r.control.id(),
-                                property: r.property.clone(),
-                                target_index: r.target_index as u32,
-                                weight: r.weight,
-                                relative_to_index: relative_index(r.relative_to),
+                            .map(|r| {
+                                let (relative_to_index, relation, beyond_m) =
+                                    relation_fields(r.relation.as_ref());
+                                Reference {
+                                    control: r.control.id(),
+                                    property: r.property.clone(),
+                                    target_index: r.target_index as u32,
+                                    weight: r.weight,
+                                    relative_to_index,
+                                    relation,
+                                    beyond_m,
+                                }
                             })
                             .collect(),
                         success_threshold: s.success_threshold,
@@ -452,16 +627,31 @@ impl ActionDef {
                         actions: s
                             .actions
                             .iter()
-                            .map(|a| WeightedAction {
-                                control: a.control.id(),
-                                property: a.property.clone(),
-                                target_index: a.target_index as u32,
-                                shape: a.coefficient.shape.id().to_string(),
-                                scale: a.coefficient.scale,
-                                start: a.coefficient.start,
-                                relative_to_index: relative_index(a.relative_to),
+                            .map(|a| {
+                                let (relative_to_index, relation, beyond_m) =
+                                    relation_fields(a.relation.as_ref());
+                                WeightedAction {
+                                    control: a.control.id(),
+                                    property: a.property.clone(),
+                                    target_index: a.target_index as u32,
+                                    shape: a.coefficient.shape.id().to_string(),
+                                    scale: a.coefficient.scale,
+                                    start: a.coefficient.start,
+                                    relative_to_index,
+                                    relation,
+                                    beyond_m,
+                                }
                             })
                             .collect(),
+                        keep_out_index: s
+                            .keep_out
+                            .as_ref()
+                            .map_or(-1, |k| i32::try_from(k.target_index).unwrap_or(i32::MAX)),
+                        keep_out_property: s
+                            .keep_out
+                            .as_ref()
+                            .map_or_else(String::new, |k| k.property.clone()),
+                        keep_out_min: s.keep_out.as_ref().map_or(0.0, |k| k.min),
                     })
                     .collect(),
                 score,
@@ -490,7 +680,7 @@ impl ActionDef {
                             property: r.property.clone(),
                             target_index: r.target_index as usize,
                             weight: r.weight,
-                            relative_to: relative_of(r.relative_to_index)?,
+                            relation: relation_of(r.relative_to_index, &r.relation, r.beyond_m)?,
                         });
                     }
                     let mut actions = Vec::new();
@@ -504,7 +694,7 @@ impl ActionDef {
                                 scale: a.scale,
                                 start: a.start,
                             },
-                            relative_to: relative_of(a.relative_to_index)?,
+                            relation: relation_of(a.relative_to_index, &a.relation, a.beyond_m)?,
                         });
                     }
                     steps.push(StepDef {
@@ -512,6 +702,11 @@ impl ActionDef {
                         success_threshold: s.success_threshold,
                         precondition_threshold: s.precondition_threshold,
                         actions,
+                        keep_out: keep_out_of(
+                            s.keep_out_index,
+                            &s.keep_out_property,
+                            s.keep_out_min,
+                        )?,
                     });
                 }
                 let def = ActionDef::Complex {
@@ -559,8 +754,32 @@ impl ActionDef {
             {
                 return bad(format!("step {i} has an invalid reference weight"));
             }
+            if s.references.is_empty() {
+                return bad(format!("step {i} has no references"));
+            }
             if s.actions.is_empty() {
                 return bad(format!("step {i} has no weighted actions"));
+            }
+            let relations = s
+                .references
+                .iter()
+                .map(|r| (r.target_index, r.relation))
+                .chain(s.actions.iter().map(|a| (a.target_index, a.relation)));
+            for (t, rel) in relations {
+                match rel {
+                    Some(r) if r.other() == t => {
+                        return bad(format!("step {i} relates target {t} to itself"));
+                    }
+                    Some(Relation::Beyond { offset_m, .. })
+                        if !(offset_m.is_finite() && offset_m >= 0.0) =>
+                    {
+                        return bad(format!("step {i} has a beyond offset of {offset_m} m"));
+                    }
+                    _ => {}
+                }
+            }
+            if s.keep_out.as_ref().is_some_and(|k| !k.min.is_finite()) {
+                return bad(format!("step {i} has a non-finite keep-out minimum"));
             }
         }
         Ok(())
@@ -585,6 +804,9 @@ mod tests {
         }
         fn angular(&self, p: &str) -> bool {
             p == "angle"
+        }
+        fn polar(&self) -> Option<(&str, &str)> {
+            Some(("angle", "distance"))
         }
     }
 
@@ -639,14 +861,14 @@ mod tests {
                     property: "angle".into(),
                     target_index: 0,
                     weight: 1.0,
-                    relative_to: None,
+                    relation: None,
                 },
                 RefDef {
                     control: Control::Decrease,
                     property: "distance".into(),
                     target_index: 1,
                     weight: 0.5,
-                    relative_to: None,
+                    relation: None,
                 },
             ],
             success_threshold: 0.2,
@@ -657,7 +879,7 @@ mod tests {
                     property: "angle".into(),
                     target_index: 0,
                     coefficient: CoefficientFn::constant(1.0),
-                    relative_to: None,
+                    relation: None,
                 },
                 WeightedDef {
                     control: Control::ChangeBy(-1.0),
@@ -668,9 +890,10 @@ mod tests {
                         scale: 1.0,
                         start: 0.0,
                     },
-                    relative_to: None,
+                    relation: None,
                 },
             ],
+            keep_out: None,
         }
     }
 
@@ -734,5 +957,115 @@ mod tests {
         assert_eq!(steps.len(), 1);
         assert_eq!(steps[0].success_threshold, cfg.success_threshold("angle"));
         assert_eq!(steps[0].precondition_threshold, 1.0);
+    }
+
+    /// A step whose reference and action are on the point 0.5 m beyond target 0 on the
+    /// line from target 1, keeping out of 0.5 m round target 0.
+    fn beyond_step(property: &str) -> StepDef {
+        let rel = Some(Relation::Beyond {
+            other: 1,
+            offset_m: 0.5,
+        });
+        StepDef {
+            references: vec![RefDef {
+                control: Control::Decrease,
+                property: property.into(),
+                target_index: 0,
+                weight: 1.0,
+                relation: rel,
+            }],
+            success_threshold: 0.1,
+            precondition_threshold: 3.0,
+            actions: vec![WeightedDef {
+                control: Control::Decrease,
+                property: property.into(),
+                target_index: 0,
+                coefficient: CoefficientFn::constant(1.0),
+                relation: rel,
+            }],
+            keep_out: Some(KeepOut {
+                target_index: 0,
+                property: "distance".into(),
+                min: 0.5,
+            }),
+        }
+    }
+
+    /// Target 0 at (2, 0) in the robot's frame, target 1 at (2, 2): the point 0.5 m beyond
+    /// target 0 from target 1 is (2, -0.5).
+    fn beyond_values() -> Vals {
+        let mut now = BTreeMap::new();
+        now.insert((0, "angle".to_string()), 0.0);
+        now.insert((0, "distance".to_string()), 2.0);
+        now.insert((1, "angle".to_string()), std::f64::consts::FRAC_PI_4);
+        now.insert((1, "distance".to_string()), 8f64.sqrt());
+        Vals {
+            now,
+            init: BTreeMap::new(),
+        }
+    }
+
+    #[test]
+    fn the_point_beyond_a_target() {
+        let src = beyond_values();
+        let d = beyond_step("distance").reference_error(&src).unwrap();
+        assert!((d - (4.0f64 + 0.25).sqrt()).abs() < 1e-12, "{d}");
+        let a = beyond_step("angle").reference_error(&src).unwrap();
+        assert!((a - (0.5f64 / 2.0).atan()).abs() < 1e-12, "{a}");
+        // another property has no value of the point
+        assert_eq!(beyond_step("speed").reference_error(&src), None);
+    }
+
+    #[test]
+    fn relations_and_keep_outs_round_trip_through_messages() {
+        let def = ActionDef::Complex {
+            targets: 2,
+            steps: vec![beyond_step("distance"), two_target_step()],
+        };
+        let msg = def.to_definition("aim", vec!["puck0".into(), "goal".into()], 0.5);
+        let r = &msg.steps[0].references[0];
+        assert_eq!(
+            (r.relative_to_index, r.relation.as_str(), r.beyond_m),
+            (1, "beyond", 0.5)
+        );
+        assert_eq!(msg.steps[0].keep_out_index, 0);
+        assert_eq!(msg.steps[0].keep_out_property, "distance");
+        assert_eq!(msg.steps[1].keep_out_index, -1);
+        assert_eq!(msg.steps[1].references[0].relation, "");
+        assert_eq!(ActionDef::from_definition(&msg, -1.0).unwrap(), def);
+        // forged fields are named
+        let forge = |f: &dyn Fn(&mut SkillDefinition)| {
+            let mut m = msg.clone();
+            f(&mut m);
+            ActionDef::from_definition(&m, -1.0)
+                .unwrap_err()
+                .to_string()
+        };
+        let e = forge(&|m| m.steps[0].references[0].relation = "around".into());
+        assert!(e.contains("unknown relation `around`"), "{e}");
+        let e = forge(&|m| m.steps[0].actions[0].beyond_m = f64::NAN);
+        assert!(e.contains("beyond_m NaN"), "{e}");
+        let e = forge(&|m| m.steps[1].references[0].relation = "beyond".into());
+        assert!(e.contains("without a relative_to_index"), "{e}");
+        let e = forge(&|m| m.steps[0].keep_out_index = -3);
+        assert!(e.contains("keep_out_index -3"), "{e}");
+        let e = forge(&|m| m.steps[0].keep_out_min = f64::INFINITY);
+        assert!(e.contains("keep_out_min"), "{e}");
+        let e = forge(&|m| m.steps[0].keep_out_property.clear());
+        assert!(e.contains("keep_out_property"), "{e}");
+        let e = forge(&|m| m.steps[0].references[0].relative_to_index = 0);
+        assert!(e.contains("relates target 0 to itself"), "{e}");
+    }
+
+    #[test]
+    fn knowledge_files_with_a_relative_to_index_still_read() {
+        let old = r#"{"control":"Decrease","property":"angle","target_index":0,"weight":1.0,"relative_to":1}"#;
+        let r: RefDef = serde_json::from_str(old).unwrap();
+        assert_eq!(r.relation, Some(Relation::Difference { other: 1 }));
+        let none = r#"{"control":"Decrease","property":"angle","target_index":0,"weight":1.0,"relative_to":null}"#;
+        assert_eq!(serde_json::from_str::<RefDef>(none).unwrap().relation, None);
+        let step = beyond_step("angle");
+        let text = serde_json::to_string(&step).unwrap();
+        assert_eq!(serde_json::from_str::<StepDef>(&text).unwrap(), step);
     }
 }

@@ -300,7 +300,7 @@ mod tests {
                 property: p.into(),
                 target_index: 0,
                 weight: 1.0,
-                relative_to: None,
+                relation: None,
             }],
             success_threshold: 0.1,
             precondition_threshold: 3.0,
@@ -309,8 +309,9 @@ mod tests {
                 property: p.into(),
                 target_index: 0,
                 coefficient: CoefficientFn::constant(1.0),
-                relative_to: None,
+                relation: None,
             }],
+            keep_out: None,
         };
         let at = |tick: u64, x: f64, y: f64| Perception {
             tick,

@@ -80,6 +80,21 @@ pub struct PerceptionConfig {
     pub context_objects: Vec<String>,
     /// Properties whose values are angles, in rad: differences are wrapped to (-pi, pi].
     pub angular_properties: Vec<String>,
+    /// The two properties that place a perceived object in the robot's frame (polar
+    /// coordinates), for relations that need a position (`Relation::Beyond`); `off`:
+    /// none (templates with such relations make no actions).
+    pub polar: Option<PolarPair>,
+}
+
+/// The polar coordinates of a perceived object in the robot's frame: at distance d (m)
+/// in direction a (rad), its position is d (cos a, sin a).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolarPair {
+    /// The angle property a, rad (one of `angular_properties`).
+    pub angle: String,
+    /// The distance property d, m (not an angular property).
+    pub distance: String,
 }
 
 impl Default for PerceptionConfig {
@@ -89,6 +104,10 @@ impl Default for PerceptionConfig {
             properties: Vec::new(),
             context_objects: Vec::new(),
             angular_properties: vec!["angle".to_string()],
+            polar: Some(PolarPair {
+                angle: "angle".to_string(),
+                distance: "distance".to_string(),
+            }),
         }
     }
 }
@@ -271,6 +290,12 @@ pub struct SearchConfig {
     pub ineffective_output: Option<IneffectiveOutput>,
     /// Looking further ahead at a local minimum of the greedy search; `off` = never.
     pub lookahead: Option<Lookahead>,
+    /// Cost of a step's keep-out (`KeepOut`): this weight x the depth below its minimum
+    /// (in the kept property's unit), summed over a rollout's predicted ticks and divided
+    /// by its horizon, is added to the step error. Step errors are of the order of their
+    /// success thresholds, so a large weight makes the keep-out a constraint; 0 = keep-outs
+    /// off. >= 0.
+    pub keep_out_weight: f64,
 }
 
 impl Default for SearchConfig {
@@ -283,6 +308,7 @@ impl Default for SearchConfig {
             decision_hold: None,
             ineffective_output: None,
             lookahead: None,
+            keep_out_weight: 1000.0,
         }
     }
 }
@@ -776,6 +802,23 @@ impl AmafConfig {
         at_least("search.budget_evals", s.budget_evals, 1)?;
         positive("search.default_deadline_s", s.default_deadline_s)?;
         non_negative("search.switch_penalty", s.switch_penalty)?;
+        non_negative("search.keep_out_weight", s.keep_out_weight)?;
+        if let Some(pp) = &self.perception.polar {
+            if !self.is_angular(&pp.angle) {
+                return Err(Violation::new(
+                    "perception.polar.angle",
+                    format!("'{}'", pp.angle),
+                    "one of perception.angular_properties",
+                ));
+            }
+            if self.is_angular(&pp.distance) || pp.distance == pp.angle {
+                return Err(Violation::new(
+                    "perception.polar.distance",
+                    format!("'{}'", pp.distance),
+                    "a property that is not in perception.angular_properties",
+                ));
+            }
+        }
         if let Some(l) = &s.lookahead {
             at_least_usize(
                 "search.lookahead.horizon_ticks",
@@ -1015,6 +1058,18 @@ mod tests {
                 "'complex_steps.resume_window_ticks'",
             ),
             ("    persistence:\n      path: \"\"\n", "'persistence.path'"),
+            (
+                "    search:\n      keep_out_weight: -1.0\n",
+                "'search.keep_out_weight'",
+            ),
+            (
+                "    perception:\n      polar:\n        angle: distance\n        distance: distance\n",
+                "'perception.polar.angle'",
+            ),
+            (
+                "    perception:\n      polar:\n        angle: angle\n        distance: angle\n",
+                "'perception.polar.distance'",
+            ),
         ] {
             let e = load(body).unwrap_err().to_string();
             assert!(e.contains(name) && e.contains("(t.yaml:"), "{body}: {e}");

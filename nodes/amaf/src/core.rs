@@ -573,7 +573,7 @@ impl AmafCore {
                     &self.k.prediction,
                     &now,
                     r.initial.clone(),
-                    self.cfg.perception.angular_properties.clone(),
+                    crate::minimizer::ObjectiveSettings::of(&self.cfg),
                     horizon_ticks,
                     self.cfg.dof,
                 ) {

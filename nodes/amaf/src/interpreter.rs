@@ -43,6 +43,8 @@ pub struct TargetView<'a> {
     pub initial: &'a [(usize, String, f64)],
     /// Angular properties.
     pub angular: &'a [String],
+    /// The polar pair (`perception.polar`).
+    pub polar: Option<&'a crate::config::PolarPair>,
 }
 
 impl ValueSource for TargetView<'_> {
@@ -58,6 +60,10 @@ impl ValueSource for TargetView<'_> {
     }
     fn angular(&self, p: &str) -> bool {
         self.angular.iter().any(|a| a == p)
+    }
+    fn polar(&self) -> Option<(&str, &str)> {
+        self.polar
+            .map(|pp| (pp.angle.as_str(), pp.distance.as_str()))
     }
 }
 
@@ -292,6 +298,7 @@ impl RunningAction {
             values,
             initial: &self.initial,
             angular: &cfg.perception.angular_properties,
+            polar: cfg.perception.polar.as_ref(),
         }
     }
 
@@ -436,7 +443,7 @@ mod tests {
             property: "distance".into(),
             target_index: t,
             coefficient: crate::action::CoefficientFn::constant(1.0),
-            relative_to: None,
+            relation: None,
         }
     }
 
@@ -485,11 +492,12 @@ mod tests {
                 property: "distance".into(),
                 target_index: t,
                 weight: 1.0,
-                relative_to: None,
+                relation: None,
             }],
             success_threshold: 0.5,
             precondition_threshold: 5.0,
             actions,
+            keep_out: None,
         }
     }
 

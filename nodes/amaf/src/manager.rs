@@ -339,14 +339,25 @@ impl ActionManager {
         for template in templates.templates() {
             for inst in template.bind(actions) {
                 let id = template.action_id(&inst);
-                let a = actions.entry(id.clone()).or_insert_with(|| ManagedAction {
-                    id,
-                    def: template.instantiate(&inst, cfg),
-                    stats: BTreeMap::new(),
-                    mature: false,
-                    score: 0.0,
-                });
-                if let Some(targets) = &inst.targets {
+                if !actions.contains_key(&id) {
+                    let def = template.instantiate(&inst, cfg);
+                    // a relation that finds no property to relate (e.g. no polar pair)
+                    // leaves a step without references or actions: no action
+                    if def.check(&id).is_err() {
+                        continue;
+                    }
+                    actions.insert(
+                        id.clone(),
+                        ManagedAction {
+                            id: id.clone(),
+                            def,
+                            stats: BTreeMap::new(),
+                            mature: false,
+                            score: 0.0,
+                        },
+                    );
+                }
+                if let (Some(a), Some(targets)) = (actions.get_mut(&id), &inst.targets) {
                     a.stats.entry(target_key(targets)).or_default();
                 }
             }
@@ -786,7 +797,7 @@ mod tests {
                         slot,
                         weight: Scalar::Value(0.5),
                         angular_weight: None,
-                        relative_to: None,
+                        relation: None,
                     }],
                     threshold_factor: None,
                     actions: [(slot, CoefficientFn::constant(1.0)), (0, fade_out)][..=slot]
@@ -795,9 +806,10 @@ mod tests {
                             component: 0,
                             slot,
                             coefficient,
-                            relative_to: None,
+                            relation: None,
                         })
                         .collect(),
+                    keep_out: None,
                 })
                 .collect(),
         };
@@ -817,7 +829,7 @@ mod tests {
                     property: p.into(),
                     target_index: t,
                     weight: 0.5,
-                    relative_to: None,
+                    relation: None,
                 })
                 .to_vec()
         };
@@ -827,7 +839,7 @@ mod tests {
                 property: p.into(),
                 target_index: t,
                 coefficient: cf,
-                relative_to: None,
+                relation: None,
             })
         };
         let t_r = cfg.success_threshold("angle") + cfg.success_threshold("distance");
@@ -839,12 +851,14 @@ mod tests {
                     success_threshold: t_r,
                     precondition_threshold: 8.0,
                     actions: acts(0, CoefficientFn::constant(1.0)).to_vec(),
+                    keep_out: None,
                 },
                 StepDef {
                     references: refs(1),
                     success_threshold: t_r,
                     precondition_threshold: 8.0,
                     actions: [acts(1, CoefficientFn::constant(1.0)), acts(0, fade_out)].concat(),
+                    keep_out: None,
                 },
             ],
         };

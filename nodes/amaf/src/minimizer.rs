@@ -14,7 +14,8 @@
 //! only started if the slowest one so far would still end by the deadline, so the search
 //! overshoots it by at most the misestimate of one candidate (tens of microseconds here).
 
-use crate::action::{StepDef, ValueSource};
+use crate::action::{Relation, StepDef, ValueSource};
+use crate::config::{AmafConfig, PolarPair};
 use crate::log::{KeyId, KeyRegistry};
 use crate::prediction::{PredictionModel, PredictionModelManager};
 use crate::regress::MAX_DIM;
@@ -48,6 +49,35 @@ struct RolloutModel<'a> {
     inputs: Vec<usize>,
 }
 
+/// What an [`Objective`] reads of the configuration.
+#[derive(Debug, Clone, Copy)]
+pub struct ObjectiveSettings<'a> {
+    /// Angular properties (`perception.angular_properties`).
+    pub angular: &'a [String],
+    /// The polar pair (`perception.polar`), for [`Relation::Beyond`].
+    pub polar: Option<&'a PolarPair>,
+    /// `search.keep_out_weight`.
+    pub keep_out_weight: f64,
+}
+
+impl<'a> ObjectiveSettings<'a> {
+    /// No angular property, no polar pair, keep-outs off.
+    pub const NONE: ObjectiveSettings<'static> = ObjectiveSettings {
+        angular: &[],
+        polar: None,
+        keep_out_weight: 0.0,
+    };
+
+    /// The settings of `cfg`.
+    pub fn of(cfg: &'a AmafConfig) -> Self {
+        Self {
+            angular: &cfg.perception.angular_properties,
+            polar: cfg.perception.polar.as_ref(),
+            keep_out_weight: cfg.search.keep_out_weight,
+        }
+    }
+}
+
 /// The predicted error of an output for one step at one perception.
 pub struct Objective<'a> {
     keys: Vec<KeyId>,
@@ -58,7 +88,9 @@ pub struct Objective<'a> {
     /// (target index, property, state index)
     map: Vec<(usize, String, usize)>,
     initial: Vec<(usize, String, f64)>,
-    angular: Vec<String>,
+    settings: ObjectiveSettings<'a>,
+    /// The step's keep-out: (weight, least value, state index).
+    keep_out: Option<(f64, f64, usize)>,
     horizon: usize,
     dof: usize,
     previous: Option<(Vec<f64>, f64)>,
@@ -87,7 +119,13 @@ impl ValueSource for StateView<'_, '_> {
             .map(|(_, _, v)| *v)
     }
     fn angular(&self, p: &str) -> bool {
-        self.obj.angular.iter().any(|a| a == p)
+        self.obj.settings.angular.iter().any(|a| a == p)
+    }
+    fn polar(&self) -> Option<(&str, &str)> {
+        self.obj
+            .settings
+            .polar
+            .map(|pp| (pp.angle.as_str(), pp.distance.as_str()))
     }
 }
 
@@ -103,7 +141,7 @@ impl<'a> Objective<'a> {
         pmm: &'a PredictionModelManager,
         now: &BTreeMap<KeyId, f64>,
         initial: Vec<(usize, String, f64)>,
-        angular: Vec<String>,
+        settings: ObjectiveSettings<'a>,
         horizon: usize,
         dof: usize,
     ) -> Option<Self> {
@@ -111,16 +149,41 @@ impl<'a> Objective<'a> {
         let mut keys: Vec<KeyId> = Vec::new();
         let mut map = Vec::new();
         let mut acted = Vec::new();
-        // (target, property, acted on), with the other target of a relation after its own
-        let refs = step.references.iter().flat_map(|r| {
-            std::iter::once((r.target_index, &r.property, true))
-                .chain(r.relative_to.map(|o| (o, &r.property, true)))
-        });
-        let acts = step.actions.iter().zip(&coefficients).flat_map(|(a, c)| {
-            std::iter::once((a.target_index, &a.property, *c > 0.0))
-                .chain(a.relative_to.map(|o| (o, &a.property, *c > 0.0)))
-        });
-        for (t, p, used) in refs.chain(acts) {
+        // (target, property, acted on), with the other target of a relation after its own,
+        // then for a point beyond a target the polar pair of both, and last the keep-out
+        let polar: Vec<&String> = settings
+            .polar
+            .map(|pp| vec![&pp.angle, &pp.distance])
+            .unwrap_or_default();
+        let polar = &polar;
+        let related = move |t: usize, p: &'a String, rel: Option<Relation>, used: bool| {
+            let beyond = match rel {
+                Some(Relation::Beyond { other, .. }) => Some(other),
+                _ => None,
+            };
+            std::iter::once((t, p, used))
+                .chain(rel.map(|r| (r.other(), p, used)))
+                .chain(beyond.into_iter().flat_map(move |o| {
+                    polar
+                        .iter()
+                        .flat_map(move |q| [(t, *q, used), (o, *q, used)])
+                }))
+        };
+        let refs = step
+            .references
+            .iter()
+            .flat_map(|r| related(r.target_index, &r.property, r.relation, true));
+        let acts = step
+            .actions
+            .iter()
+            .zip(&coefficients)
+            .flat_map(|(a, c)| related(a.target_index, &a.property, a.relation, *c > 0.0));
+        let keep = step
+            .keep_out
+            .as_ref()
+            .filter(|_| settings.keep_out_weight > 0.0);
+        let kept = keep.map(|k| (k.target_index, &k.property, false));
+        for (t, p, used) in refs.chain(acts).chain(kept) {
             let obj = targets.get(t)?;
             let k = reg.get(obj, p)?;
             if !available(k) {
@@ -178,6 +241,15 @@ impl<'a> Objective<'a> {
                 })
             })
             .collect();
+        let keep_out = match keep {
+            Some(k) => {
+                let (_, _, i) = map
+                    .iter()
+                    .find(|(t, p, _)| *t == k.target_index && *p == k.property)?;
+                Some((settings.keep_out_weight, k.min, *i))
+            }
+            None => None,
+        };
         Some(Self {
             keys,
             state0,
@@ -186,7 +258,8 @@ impl<'a> Objective<'a> {
             coefficients,
             map,
             initial,
-            angular,
+            settings,
+            keep_out,
             horizon: horizon.max(1),
             dof,
             previous: None,
@@ -298,7 +371,14 @@ impl<'a> Objective<'a> {
         let mut inbuf = [0.0f64; MAX_DIM];
         let mut buf = [0.0f64; MAX_DIM];
         let mut total = 0.0;
+        // the keep-out's depth summed over the predicted ticks 1..=horizon
+        let mut depth = 0.0;
         for t in 0..horizon.max(1) {
+            if let Some((_, min, i)) = self.keep_out {
+                if t > 0 {
+                    depth += (min - state[i]).max(0.0);
+                }
+            }
             let u = if t < first_ticks { u } else { then };
             for rm in &self.models {
                 for (j, &i) in rm.inputs.iter().enumerate() {
@@ -323,6 +403,10 @@ impl<'a> Objective<'a> {
             .step
             .step_error(&self.coefficients, &v)
             .unwrap_or(f64::INFINITY);
+        if let Some((w, min, i)) = self.keep_out {
+            depth += (min - state[i]).max(0.0);
+            total += w * depth / horizon.max(1) as f64;
+        }
         let e = total * self.switch_factor(u);
         if e.is_finite() {
             e
@@ -685,7 +769,7 @@ mod tests {
                 &pmm,
                 &now,
                 vec![],
-                vec![],
+                ObjectiveSettings::NONE,
                 1,
                 2,
             )
@@ -714,7 +798,7 @@ mod tests {
             &pmm,
             &now,
             vec![],
-            vec![],
+            ObjectiveSettings::NONE,
             1,
             2,
         )
@@ -758,20 +842,21 @@ mod tests {
             property: p.into(),
             target_index: 0,
             weight: 1.0,
-            relative_to: None,
+            relation: None,
         };
         let act = |p: &str| WeightedDef {
             control: Control::Decrease,
             property: p.into(),
             target_index: 0,
             coefficient: CoefficientFn::constant(1.0),
-            relative_to: None,
+            relation: None,
         };
         let step = StepDef {
             references: vec![dec("x"), dec("v")],
             success_threshold: 0.05,
             precondition_threshold: 2.0,
             actions: vec![act("x"), act("v")],
+            keep_out: None,
         };
         let targets = vec!["o".to_string()];
         let now: BTreeMap<KeyId, f64> = [(kx, 1.0), (kv, 0.0)].into_iter().collect();
@@ -783,7 +868,7 @@ mod tests {
             &pmm,
             &now,
             vec![],
-            vec![],
+            ObjectiveSettings::NONE,
             40,
             1,
         )
@@ -819,5 +904,81 @@ mod tests {
             obj.evaluate_plan(&Plan::constant(&held.output), 40, &mut ev),
             held.error
         );
+    }
+
+    /// A keep-out is a constraint on the way: with x' = x + 0.001 m, from x = 1, the
+    /// output that brings x to 0 in 20 ticks (m = -50) is chosen without one; with "x at
+    /// least 0.5" the chosen output stops x near 0.5.
+    #[test]
+    fn a_keep_out_holds_the_predicted_way_out_of_its_region() {
+        use crate::action::{CoefficientFn, KeepOut, RefDef, StepDef, WeightedDef};
+        let mut reg = KeyRegistry::default();
+        let kx = reg.intern("o", "x");
+        let mut log = CentralLog::new(5000, 10);
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for t in 0..400 {
+            let x: f64 = rng.random_range(-2.0..2.0);
+            let m0: f64 = rng.random_range(-100.0..100.0);
+            log.push_transition(Transition {
+                tick: t,
+                before: vec![Some(x)],
+                output: vec![m0],
+                after: vec![Some(x + 0.001 * m0)],
+            });
+        }
+        let (_, pmm) = polynomial_models(&mut log, &reg, 1);
+        let step = |keep_out: Option<KeepOut>| StepDef {
+            references: vec![RefDef {
+                control: Control::Decrease,
+                property: "x".into(),
+                target_index: 0,
+                weight: 1.0,
+                relation: None,
+            }],
+            success_threshold: 0.05,
+            precondition_threshold: 2.0,
+            actions: vec![WeightedDef {
+                control: Control::Decrease,
+                property: "x".into(),
+                target_index: 0,
+                coefficient: CoefficientFn::constant(1.0),
+                relation: None,
+            }],
+            keep_out,
+        };
+        let targets = vec!["o".to_string()];
+        let now: BTreeMap<KeyId, f64> = [(kx, 1.0)].into_iter().collect();
+        let settings = ObjectiveSettings {
+            keep_out_weight: 1000.0,
+            ..ObjectiveSettings::NONE
+        };
+        let best = |s: &StepDef, settings: ObjectiveSettings<'_>, rng: &mut ChaCha8Rng| {
+            let obj = Objective::new(
+                s,
+                vec![1.0],
+                &targets,
+                &reg,
+                &pmm,
+                &now,
+                vec![],
+                settings,
+                20,
+                1,
+            )
+            .unwrap();
+            minimize(&obj, &[vec![0.0]], Budget::Evaluations(4000), rng).output[0]
+        };
+        let free = step(None);
+        let kept = step(Some(KeepOut {
+            target_index: 0,
+            property: "x".into(),
+            min: 0.5,
+        }));
+        let m_free = best(&free, settings, &mut rng);
+        let m_kept = best(&kept, settings, &mut rng);
+        let m_off = best(&kept, ObjectiveSettings::NONE, &mut rng);
+        assert!((m_free + 50.0).abs() < 5.0, "{m_free}");
+        assert!((m_off + 50.0).abs() < 5.0, "weight 0 is off: {m_off}");
+        assert!((-28.0..-20.0).contains(&m_kept), "{m_kept}");
     }
 }

@@ -367,7 +367,7 @@ impl DecisionPolicy {
             &k.prediction,
             &now,
             r.initial.clone(),
-            cfg.perception.angular_properties.clone(),
+            crate::minimizer::ObjectiveSettings::of(cfg),
             cfg.search.horizon_ticks,
             cfg.dof,
         )

@@ -19,7 +19,9 @@
 //! step relates two targets: [`ReferenceTemplate::relative_to`]); a user declares another one as a value and adds
 //! it with [`TemplateSet::push`], without writing a constructor.
 
-use crate::action::{ActionDef, CoefficientFn, RefDef, Shape, StepDef, WeightedDef};
+use crate::action::{
+    ActionDef, CoefficientFn, KeepOut, RefDef, Relation, Shape, StepDef, WeightedDef,
+};
 use crate::config::AmafConfig;
 use crate::control::Control;
 use crate::manager::ManagedAction;
@@ -62,6 +64,9 @@ pub enum TemplateParameter {
     ReachThresholdFactor,
     /// `complex_steps.reach_angle_weight`.
     ReachAngleWeight,
+    /// The reach distance: the success threshold of the basic action on the distance of
+    /// `perception.polar` (where a "reach" of a target ends), m; 0 without a polar pair.
+    ReachDistance,
 }
 
 impl TemplateParameter {
@@ -73,6 +78,11 @@ impl TemplateParameter {
             }
             TemplateParameter::ReachThresholdFactor => cfg.complex_steps.reach_threshold_factor,
             TemplateParameter::ReachAngleWeight => cfg.complex_steps.reach_angle_weight,
+            TemplateParameter::ReachDistance => cfg
+                .perception
+                .polar
+                .as_ref()
+                .map_or(0.0, |pp| cfg.success_threshold(&pp.distance)),
         }
     }
 }
@@ -190,11 +200,74 @@ pub struct ReferenceTemplate {
     /// Weight of the references on angular properties (`AmafConfig::is_angular`);
     /// `None`: `weight`.
     pub angular_weight: Option<Scalar>,
-    /// A relation to the target of this slot ([`RefDef::relative_to`]): the references
-    /// are on the component's angular properties only, each the bearing of `slot`'s
-    /// object from this slot's object; `None`: on every property of `slot` itself.
+    /// A relation of `slot` to the target of another slot ([`SlotRelation`]); `None`:
+    /// the references are on every property of `slot` itself.
     #[serde(default)]
-    pub relative_to: Option<usize>,
+    pub relation: Option<SlotRelation>,
+}
+
+/// A relation of a template's references or weighted actions to another target slot: the
+/// [`Relation`] of their definitions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SlotRelation {
+    /// [`Relation::Difference`] to the target of slot `other`, on the component's angular
+    /// properties only: each the bearing of the slot's object from `other`'s.
+    Difference {
+        /// The other slot.
+        other: usize,
+    },
+    /// [`Relation::Beyond`]: the point `offset` m beyond the slot's object on the line
+    /// from the object of slot `other`, on the component's properties of the polar pair
+    /// (`perception.polar`) only.
+    Beyond {
+        /// The other slot.
+        other: usize,
+        /// Offset of the point, m.
+        offset: Scalar,
+    },
+}
+
+impl SlotRelation {
+    /// The other slot.
+    pub fn other(&self) -> usize {
+        match self {
+            SlotRelation::Difference { other } | SlotRelation::Beyond { other, .. } => *other,
+        }
+    }
+
+    /// Whether a basic action on `property` takes part in the relation.
+    fn takes(&self, property: &str, cfg: &AmafConfig) -> bool {
+        match self {
+            SlotRelation::Difference { .. } => cfg.is_angular(property),
+            SlotRelation::Beyond { .. } => cfg
+                .perception
+                .polar
+                .as_ref()
+                .is_some_and(|pp| pp.angle == property || pp.distance == property),
+        }
+    }
+
+    /// The relation of a definition.
+    fn relation(&self, cfg: &AmafConfig) -> Relation {
+        match self {
+            SlotRelation::Difference { other } => Relation::Difference { other: *other },
+            SlotRelation::Beyond { other, offset } => Relation::Beyond {
+                other: *other,
+                offset_m: offset.value(cfg),
+            },
+        }
+    }
+}
+
+/// A keep-out of a step ([`KeepOut`]): the distance of `perception.polar` to the object
+/// of `slot` stays at or above `min` m on the way.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct KeepOutTemplate {
+    /// Target slot.
+    pub slot: usize,
+    /// The least distance, m.
+    pub min: Scalar,
 }
 
 /// Weighted actions of a step: every basic action of component `component` on target
@@ -207,9 +280,9 @@ pub struct WeightedTemplate {
     pub slot: usize,
     /// Coefficient function cf_a.
     pub coefficient: CoefficientFn,
-    /// A relation to the target of this slot, as in [`ReferenceTemplate::relative_to`].
+    /// A relation to another slot, as in [`ReferenceTemplate::relation`].
     #[serde(default)]
-    pub relative_to: Option<usize>,
+    pub relation: Option<SlotRelation>,
 }
 
 /// A step of a template. With T the sum of the success thresholds of its references'
@@ -225,6 +298,9 @@ pub struct StepTemplate {
     pub threshold_factor: Option<Scalar>,
     /// l_A.
     pub actions: Vec<WeightedTemplate>,
+    /// A keep-out on the way; `None`: none.
+    #[serde(default)]
+    pub keep_out: Option<KeepOutTemplate>,
 }
 
 /// A declared complex action (see the module documentation).
@@ -324,6 +400,7 @@ impl ComplexTemplate {
                             },
                         ),
                     ],
+                    keep_out: None,
                 },
                 StepTemplate {
                     references: vec![reference(b, 0)],
@@ -332,6 +409,7 @@ impl ComplexTemplate {
                         weighted(b, 0, CoefficientFn::constant(1.0)),
                         weighted(a, 0, CoefficientFn::constant(0.5)),
                     ],
+                    keep_out: None,
                 },
             ],
         }
@@ -423,6 +501,7 @@ impl ComplexTemplate {
                         weighted_aligned(0, 1, CoefficientFn::constant(1.0)),
                         weighted(0, 0, fade_in),
                     ],
+                    keep_out: None,
                 },
                 StepTemplate {
                     actions: vec![
@@ -431,6 +510,51 @@ impl ComplexTemplate {
                     ],
                     ..reach_set(0)
                 },
+                carry_set(0, 1),
+            ],
+        }
+    }
+
+    /// "Aim, reach and carry" (IV-E.2, with a reference on a point that two targets
+    /// define): for two objects X, Y on which a set P of at least two basic actions is
+    /// mature, `aim_carry[P]` on (X, Y): step 1 reaches the aiming point, the point at the
+    /// reach distance beyond X on the line from Y ([`SlotRelation::Beyond`], for P's
+    /// properties of the polar pair `perception.polar`), keeping out of X's reach on the
+    /// way (a [`KeepOutTemplate`] at the reach distance, so that the way there does not
+    /// push X); step 2 reaches X; step 3 carries X to Y as [`ComplexTemplate::carry`] does.
+    /// The reach distance is [`TemplateParameter::ReachDistance`], where step 2's "reach X"
+    /// ends: step 1 ends where step 2 can start in line with Y. No object of a task is
+    /// named: which pair works is what training finds out.
+    pub fn aim_carry() -> Self {
+        let reach = Scalar::Parameter(TemplateParameter::ReachDistance);
+        let beyond = Some(SlotRelation::Beyond {
+            other: 1,
+            offset: reach,
+        });
+        Self {
+            name: "aim_carry".into(),
+            binding: Binding::SharedSet {
+                slots: vec![SlotRequirement::Mature, SlotRequirement::Mature],
+                min_basics: 2,
+            },
+            id: bracketed("aim_carry"),
+            steps: vec![
+                StepTemplate {
+                    references: vec![ReferenceTemplate {
+                        relation: beyond,
+                        ..reference(0, 0)
+                    }],
+                    threshold_factor: None,
+                    actions: vec![WeightedTemplate {
+                        relation: beyond,
+                        ..weighted(0, 0, CoefficientFn::constant(1.0))
+                    }],
+                    keep_out: Some(KeepOutTemplate {
+                        slot: 0,
+                        min: reach,
+                    }),
+                },
+                reach_set(0),
                 carry_set(0, 1),
             ],
         }
@@ -472,12 +596,20 @@ impl ComplexTemplate {
             let terms = s
                 .references
                 .iter()
-                .map(|r| (r.component, r.slot, r.relative_to))
+                .map(|r| (r.component, r.slot, r.relation.map(|x| x.other())))
                 .chain(
                     s.actions
                         .iter()
-                        .map(|a| (a.component, a.slot, a.relative_to)),
+                        .map(|a| (a.component, a.slot, a.relation.map(|x| x.other()))),
                 );
+            if let Some(k) = &s.keep_out {
+                if k.slot >= slots {
+                    return bad(format!(
+                        "step {i} keeps out of target slot {} of {slots}",
+                        k.slot
+                    ));
+                }
+            }
             for (c, t, rel) in terms {
                 if let Some(r) = rel {
                     if r >= slots || r == t {
@@ -497,7 +629,18 @@ impl ComplexTemplate {
                 .references
                 .iter()
                 .flat_map(|r| std::iter::once(&r.weight).chain(r.angular_weight.as_ref()))
-                .chain(s.threshold_factor.as_ref());
+                .chain(s.threshold_factor.as_ref())
+                .chain(s.keep_out.as_ref().map(|k| &k.min))
+                .chain(
+                    s.references
+                        .iter()
+                        .filter_map(|r| r.relation.as_ref())
+                        .chain(s.actions.iter().filter_map(|a| a.relation.as_ref()))
+                        .filter_map(|x| match x {
+                            SlotRelation::Beyond { offset, .. } => Some(offset),
+                            SlotRelation::Difference { .. } => None,
+                        }),
+                );
             if !scalars.all(constant_ok) {
                 return bad(format!("step {i} has a negative or non-finite constant"));
             }
@@ -623,7 +766,7 @@ impl ComplexTemplate {
                     .iter()
                     .flat_map(|r| {
                         basics(r.component)
-                            .filter(move |b| r.relative_to.is_none() || cfg.is_angular(&b.property))
+                            .filter(move |b| r.relation.is_none_or(|x| x.takes(&b.property, cfg)))
                             .map(move |b| {
                                 let weight = match r.angular_weight {
                                     Some(w) if cfg.is_angular(&b.property) => w,
@@ -634,7 +777,7 @@ impl ComplexTemplate {
                                     property: b.property.clone(),
                                     target_index: r.slot,
                                     weight: weight.value(cfg),
-                                    relative_to: r.relative_to,
+                                    relation: r.relation.map(|x| x.relation(cfg)),
                                 };
                                 (def, b.errors.get(r.slot).copied().unwrap_or(0.0))
                             })
@@ -658,21 +801,29 @@ impl ComplexTemplate {
                     .iter()
                     .flat_map(|w| {
                         basics(w.component)
-                            .filter(move |b| w.relative_to.is_none() || cfg.is_angular(&b.property))
+                            .filter(move |b| w.relation.is_none_or(|x| x.takes(&b.property, cfg)))
                             .map(move |b| WeightedDef {
                                 control: b.control,
                                 property: b.property.clone(),
                                 target_index: w.slot,
                                 coefficient: w.coefficient,
-                                relative_to: w.relative_to,
+                                relation: w.relation.map(|x| x.relation(cfg)),
                             })
                     })
                     .collect();
+                let keep_out = s.keep_out.as_ref().and_then(|k| {
+                    Some(KeepOut {
+                        target_index: k.slot,
+                        property: cfg.perception.polar.as_ref()?.distance.clone(),
+                        min: k.min.value(cfg),
+                    })
+                });
                 StepDef {
                     references: refs.into_iter().map(|(r, _)| r).collect(),
                     success_threshold,
                     precondition_threshold,
                     actions,
+                    keep_out,
                 }
             })
             .collect();
@@ -690,7 +841,7 @@ fn reference(component: usize, slot: usize) -> ReferenceTemplate {
         slot,
         weight: Scalar::Value(1.0),
         angular_weight: None,
-        relative_to: None,
+        relation: None,
     }
 }
 
@@ -700,7 +851,7 @@ fn weighted(component: usize, slot: usize, coefficient: CoefficientFn) -> Weight
         component,
         slot,
         coefficient,
-        relative_to: None,
+        relation: None,
     }
 }
 
@@ -708,7 +859,7 @@ fn weighted(component: usize, slot: usize, coefficient: CoefficientFn) -> Weight
 /// from `slot`'s object (every angular basic action of component 0, as a relation).
 fn aligned(slot: usize, other: usize) -> ReferenceTemplate {
     ReferenceTemplate {
-        relative_to: Some(other),
+        relation: Some(SlotRelation::Difference { other }),
         ..reference(0, slot)
     }
 }
@@ -716,7 +867,7 @@ fn aligned(slot: usize, other: usize) -> ReferenceTemplate {
 /// Weighted actions on the bearing of `other` from `slot`'s object ([`aligned`]).
 fn weighted_aligned(slot: usize, other: usize, coefficient: CoefficientFn) -> WeightedTemplate {
     WeightedTemplate {
-        relative_to: Some(other),
+        relation: Some(SlotRelation::Difference { other }),
         ..weighted(0, slot, coefficient)
     }
 }
@@ -727,6 +878,7 @@ fn reach_set(slot: usize) -> StepTemplate {
         references: vec![reference(0, slot)],
         threshold_factor: None,
         actions: vec![weighted(0, slot, CoefficientFn::constant(1.0))],
+        keep_out: None,
     }
 }
 
@@ -740,6 +892,7 @@ fn carry_set(from: usize, to: usize) -> StepTemplate {
             weighted(0, to, CoefficientFn::constant(1.0)),
             weighted(0, from, CoefficientFn::constant(1.0)),
         ],
+        keep_out: None,
     }
 }
 
@@ -764,15 +917,18 @@ pub enum StandardTemplate {
     ApproachCarry,
     /// [`ComplexTemplate::align_carry`].
     AlignCarry,
+    /// [`ComplexTemplate::aim_carry`].
+    AimCarry,
 }
 
 impl StandardTemplate {
     /// Every standard template, in the order of [`TemplateSet::standard`].
-    pub const ALL: [StandardTemplate; 4] = [
+    pub const ALL: [StandardTemplate; 5] = [
         StandardTemplate::Then,
         StandardTemplate::Carry,
         StandardTemplate::ApproachCarry,
         StandardTemplate::AlignCarry,
+        StandardTemplate::AimCarry,
     ];
 
     /// The template.
@@ -782,6 +938,7 @@ impl StandardTemplate {
             StandardTemplate::Carry => ComplexTemplate::carry(),
             StandardTemplate::ApproachCarry => ComplexTemplate::approach_carry(),
             StandardTemplate::AlignCarry => ComplexTemplate::align_carry(),
+            StandardTemplate::AimCarry => ComplexTemplate::aim_carry(),
         }
     }
 }
@@ -903,7 +1060,7 @@ mod tests {
             property: p.into(),
             target_index: t,
             weight: w,
-            relative_to: None,
+            relation: None,
         }
     }
 
@@ -913,7 +1070,7 @@ mod tests {
             property: p.into(),
             target_index: t,
             coefficient: cf,
-            relative_to: None,
+            relation: None,
         }
     }
 
@@ -976,6 +1133,7 @@ mod tests {
                     // the largest initial error of A on any object (5 on b)
                     precondition_threshold: 5.0,
                     actions: vec![w(D, "angle", 0, one()), w(D, "distance", 0, linear)],
+                    keep_out: None,
                 },
                 StepDef {
                     references: vec![r(D, "distance", 0, 1.0)],
@@ -986,6 +1144,7 @@ mod tests {
                         w(D, "distance", 0, one()),
                         w(D, "angle", 0, CoefficientFn::constant(0.5)),
                     ],
+                    keep_out: None,
                 },
             ],
         };
@@ -1041,6 +1200,7 @@ mod tests {
                     // errors on x: 0.5 + 0.5 < 2 t_R
                     precondition_threshold: 1.5,
                     actions: a(0),
+                    keep_out: None,
                 },
                 StepDef {
                     references: p(1),
@@ -1048,6 +1208,7 @@ mod tests {
                     // errors on y: 1 + 0.5
                     precondition_threshold: 1.5,
                     actions: [a(1), a(0)].concat(),
+                    keep_out: None,
                 },
             ],
         };
@@ -1086,6 +1247,7 @@ mod tests {
                     // above the errors on x (1) and 2 T (1.5): kept above t_R
                     precondition_threshold: 2.25 * (1.0 + PRECONDITION_MARGIN),
                     actions: a(0),
+                    keep_out: None,
                 },
                 StepDef {
                     references: vec![r(D, "angle", 1, 0.25), r(D, "distance", 1, 1.0)],
@@ -1093,18 +1255,80 @@ mod tests {
                     // errors on z: 2 + 4
                     precondition_threshold: 6.0,
                     actions: a(1),
+                    keep_out: None,
                 },
                 StepDef {
                     references: vec![r(D, "angle", 2, 1.0), r(D, "distance", 2, 1.0)],
                     success_threshold: 0.75,
                     precondition_threshold: 1.5,
                     actions: [a(2), a(1)].concat(),
+                    keep_out: None,
                 },
             ],
         };
         let def = t.instantiate(&inst, &cfg);
         assert_eq!(def, expected);
         assert!(def.check("approach_carry").is_ok());
+    }
+
+    #[test]
+    fn aim_carry_goes_to_the_point_beyond_x_keeping_out_of_its_reach() {
+        let t = ComplexTemplate::aim_carry();
+        assert!(t.check().is_ok());
+        let actions = set_catalog();
+        let inst = t.bind(&actions).remove(0);
+        assert_eq!(
+            t.action_id(&inst),
+            "aim_carry[decrease_angle+decrease_distance]"
+        );
+        let def = t.instantiate(&inst, &cfg());
+        let ActionDef::Complex { targets, steps } = &def else {
+            panic!("complex")
+        };
+        assert_eq!((*targets, steps.len()), (2, 3));
+        // step 1: angle and distance of the point 0.5 m (the reach distance) beyond
+        // target 0 on the line from target 1, out of target 0's reach on the way
+        let beyond = Some(Relation::Beyond {
+            other: 1,
+            offset_m: 0.5,
+        });
+        assert_eq!(
+            steps[0]
+                .references
+                .iter()
+                .map(|r| (r.property.as_str(), r.relation))
+                .collect::<Vec<_>>(),
+            vec![("angle", beyond), ("distance", beyond)]
+        );
+        assert_eq!(
+            steps[0]
+                .actions
+                .iter()
+                .map(|a| (a.property.as_str(), a.relation))
+                .collect::<Vec<_>>(),
+            vec![("angle", beyond), ("distance", beyond)]
+        );
+        assert_eq!(steps[0].success_threshold, 0.75);
+        assert_eq!(
+            steps[0].keep_out,
+            Some(KeepOut {
+                target_index: 0,
+                property: "distance".into(),
+                min: 0.5,
+            })
+        );
+        // step 2 reaches X, step 3 carries it; neither relates nor keeps out
+        for s in &steps[1..] {
+            assert!(s.references.iter().all(|r| r.relation.is_none()));
+            assert!(s.actions.iter().all(|a| a.relation.is_none()));
+            assert!(s.keep_out.is_none());
+        }
+        assert!(def.check("aim_carry").is_ok());
+        // without a polar pair the relation has nothing to relate: the ACTION MANAGER
+        // gets a definition it refuses
+        let mut no_polar = cfg();
+        no_polar.perception.polar = None;
+        assert!(t.instantiate(&inst, &no_polar).check("aim_carry").is_err());
     }
 
     #[test]
@@ -1124,19 +1348,23 @@ mod tests {
         assert_eq!(steps.len(), 3);
         // step 1: the bearing of target 1 from target 0, angular properties only
         let rel = RefDef {
-            relative_to: Some(1),
+            relation: Some(Relation::Difference { other: 1 }),
             ..r(D, "angle", 0, 1.0)
         };
         assert_eq!(steps[0].references, vec![rel]);
         assert_eq!(steps[0].success_threshold, 0.25);
-        assert_eq!(steps[0].actions[0].relative_to, Some(1));
+        assert_eq!(
+            steps[0].actions[0].relation,
+            Some(Relation::Difference { other: 1 })
+        );
         assert_eq!(steps[0].actions[0].property, "angle");
-        assert!(steps[0].actions[1..]
-            .iter()
-            .all(|a| a.relative_to.is_none()));
+        assert!(steps[0].actions[1..].iter().all(|a| a.relation.is_none()));
         // step 2 keeps the relation among its actions; step 3 is the carry
-        assert!(steps[1].references.iter().all(|r| r.relative_to.is_none()));
-        assert!(steps[1].actions.iter().any(|a| a.relative_to == Some(1)));
+        assert!(steps[1].references.iter().all(|r| r.relation.is_none()));
+        assert!(steps[1]
+            .actions
+            .iter()
+            .any(|a| a.relation.is_some_and(|x| x.other() == 1)));
         assert!(steps[2].uses().iter().all(|(_, _, t)| *t < 2));
         assert!(def.check("align_carry").is_ok());
         assert_eq!(steps[0].uses().len(), 6);
@@ -1162,6 +1390,7 @@ mod tests {
                     references: vec![reference(c, 0)],
                     threshold_factor: None,
                     actions: vec![weighted(c, 0, one())],
+                    keep_out: None,
                 })
                 .collect(),
         };
@@ -1196,6 +1425,7 @@ mod tests {
                 references: vec![reference(1, 0)],
                 threshold_factor: None,
                 actions: vec![weighted(0, 0, one())],
+                keep_out: None,
             }],
             ..ComplexTemplate::carry()
         };
@@ -1215,7 +1445,7 @@ mod tests {
             Err(TemplateError::Duplicate("carry".into()))
         );
         assert!(set.push(bad_slot).is_err());
-        assert_eq!(set.templates().len(), 4);
+        assert_eq!(set.templates().len(), 5);
         assert!(TemplateSet::new(vec![]).is_ok_and(|s| s.templates().is_empty()));
     }
 

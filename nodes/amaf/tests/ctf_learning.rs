@@ -34,14 +34,21 @@ fn learns_ctf_basic_skills_from_scratch() {
     // `complex_steps.carried_target_lost` changes this seed's training data and figure,
     // not the skills' quality (docs/lab/2026-12-18-carry-regress.md).
     cfg.complex_steps.carried_target_lost = None;
-    // With every complex-action template, the code's default. config/ctf.yaml leaves out
-    // `carry`, which delivers more pushes, but its basic skills mature later:
+    // With the four templates `then`, `carry`, `approach_carry` and `align_carry`, the
+    // code's default until `aim_carry` was added. config/ctf.yaml leaves out `carry`, which
+    // delivers more pushes, but its basic skills mature later:
     // - `skill_eval` after 20,000 ticks, seeds 11, 5 and 7: 207 of 240 trials succeed,
     //   against 231 with `carry`;
     // - this test's seed 11: `decrease_distance` on the puck 13 / 20 after 20,000 ticks and
-    //   15 / 20 after 30,000.
-    // See docs/lab/2026-12-24-walls-and-training.md.
-    cfg.curriculum.complex_templates = eslas_amaf::template::StandardTemplate::ALL.to_vec();
+    //   15 / 20 after 30,000 (14 / 20 with `aim_carry` in place of `align_carry`).
+    // With all five standard templates this seed's `decrease_distance` on the goal is
+    // 17 / 20: the extra template changes its training data.
+    // See docs/lab/2026-12-24-walls-and-training.md and
+    // docs/lab/2026-12-24-aim-carry-built.md.
+    cfg.curriculum.complex_templates = {
+        use eslas_amaf::template::StandardTemplate::*;
+        vec![Then, Carry, ApproachCarry, AlignCarry]
+    };
     let mut amaf = AmafCore::new(cfg).unwrap();
     // The plain arena (no puck fence), the world this floor holds in; the shipped world
     // (config/ctf.yaml: fence, approach way) is measured by the `skill_eval` example.

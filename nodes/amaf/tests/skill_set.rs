@@ -22,7 +22,7 @@ fn hold_def() -> ActionDef {
                 property: "x".into(),
                 target_index: 0,
                 weight: 1.0,
-                relative_to: None,
+                relation: None,
             }],
             success_threshold: 0.1,
             precondition_threshold: 10.0,
@@ -31,8 +31,9 @@ fn hold_def() -> ActionDef {
                 property: "x".into(),
                 target_index: 0,
                 coefficient: CoefficientFn::constant(1.0),
-                relative_to: None,
+                relation: None,
             }],
+            keep_out: None,
         }],
     }
 }

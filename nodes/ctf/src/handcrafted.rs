@@ -93,7 +93,7 @@ pub fn definitions(cfg: &HandcraftedConfig) -> Vec<SkillDefinition> {
         property: p.into(),
         target_index: t,
         weight: w,
-        relative_to: None,
+        relation: None,
     };
     let act = |p: &str, t: usize| WeightedDef {
         control: Control::Decrease,
@@ -104,7 +104,7 @@ pub fn definitions(cfg: &HandcraftedConfig) -> Vec<SkillDefinition> {
             scale: 1.0,
             start: 0.0,
         },
-        relative_to: None,
+        relation: None,
     };
     // one step: decrease the distance to target `to` below `success_threshold`
     let one_step = |targets, to, success_threshold, actions| ActionDef::Complex {
@@ -114,6 +114,7 @@ pub fn definitions(cfg: &HandcraftedConfig) -> Vec<SkillDefinition> {
             success_threshold,
             precondition_threshold: 20.0,
             actions,
+            keep_out: None,
         }],
     };
     let approach = one_step(

@@ -90,6 +90,8 @@ fn every_recorded_type_decodes_in_an_independent_reader() {
             target_index: 1,
             weight: 1.0,
             relative_to_index: 0,
+            relation: "beyond".into(),
+            beyond_m: 0.6,
         }],
         success_threshold: 0.2,
         precondition_threshold: 5.0,
@@ -101,7 +103,12 @@ fn every_recorded_type_decodes_in_an_independent_reader() {
             scale: -1.0,
             start: 1.0,
             relative_to_index: -1,
+            relation: String::new(),
+            beyond_m: 0.0,
         }],
+        keep_out_index: 0,
+        keep_out_property: "distance".into(),
+        keep_out_min: 0.6,
     };
     let skill = SkillDefinition {
         id: "push_puck_to_goal".into(),

@@ -124,6 +124,8 @@ class Reference(IdlStruct, typename="eslas_msgs::msg::dds_::Reference_"):
     target_index: uint32
     weight: float64
     relative_to_index: int32
+    relation: str
+    beyond_m: float64
 
 
 @dataclass
@@ -135,6 +137,8 @@ class WeightedAction(IdlStruct, typename="eslas_msgs::msg::dds_::WeightedAction_
     scale: float64
     start: float64
     relative_to_index: int32
+    relation: str
+    beyond_m: float64
 
 
 @dataclass
@@ -143,6 +147,9 @@ class ActionStep(IdlStruct, typename="eslas_msgs::msg::dds_::ActionStep_"):
     success_threshold: float64
     precondition_threshold: float64
     actions: sequence[WeightedAction]
+    keep_out_index: int32
+    keep_out_property: str
+    keep_out_min: float64
 
 
 @dataclass
