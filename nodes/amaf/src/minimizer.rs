@@ -7,7 +7,10 @@
 //! of the horizon, with the coefficients c_a fixed at the current progress level (Eq. (25)).
 //! A horizon of 1 tick is the paper's "error associated to the next received input"; a
 //! longer one lets one-step-blind errors (distance with the target beside the robot)
-//! still be decreased.
+//! still be decreased. A step with a keep-out (`action::KeepOut`) adds
+//! `search.keep_out_weight` x the depth below its least value, summed over the predicted
+//! ticks of the rollout and divided by its horizon: a soft constraint on the way, not only
+//! on where the horizon ends.
 //!
 //! Budget: in lockstep mode counted in model evaluations (deterministic); in
 //! free-running mode a wall-clock deadline, checked before every candidate: a candidate is
