@@ -18,7 +18,8 @@
 //! the robot was commanded a tangent speed of 30 % or more, and of them at a standstill
 //! (pinned, as against a wall); the timed-out pushes, and how many left the puck at a wall;
 //! per action (and step, of a multi-step one) running when a push's puck first came within
-//! 0.4 m of a wall, those pushes and how many of them were delivered after all.
+//! 0.4 m of a wall, those pushes and how many of them were delivered after all; per action
+//! (and step) running at a delivery, the pushes delivered.
 
 use eslas_experiment::config::load_layer_configs_checked;
 use eslas_experiment::pipeline::{Condition, EslasCores};
@@ -89,6 +90,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut to_wall_by: BTreeMap<String, [u32; 2]> = BTreeMap::new();
     // this push's key of `to_wall_by`, once its puck came within 0.4 m of a wall
     let mut to_wall_key: Option<String> = None;
+    // delivered pushes per action (and step) running at the delivery
+    let mut delivered_by: BTreeMap<String, u32> = BTreeMap::new();
     // timed-out pushes, and of them those that left puck 0 within 0.4 m of a wall
     let mut timeouts = [0u32; 2];
     let trace_skill = std::env::var("CTF_TRACE_SKILL").ok();
@@ -232,6 +235,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     to_wall_by.entry(k).or_default()[1] += 1;
                 }
             }
+            if ev.outcome == EpisodeEvent::DELIVERED {
+                let step = cores
+                    .amaf
+                    .running_step()
+                    .filter(|(_, n)| *n > 1)
+                    .map_or(String::new(), |(s, n)| format!(" step {}/{n}", s + 1));
+                *delivered_by
+                    .entry(running_key(&t.strategy.state.action, status) + &step)
+                    .or_default() += 1;
+            }
             if trace_commands {
                 println!(
                     "      cmd push {} delivered or timed out at t {:.1}",
@@ -368,6 +381,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     for (k, [n, delivered]) in &to_wall_by {
         println!("to a wall: {n} pushes while {k} ran ({delivered} of them delivered)");
+    }
+    for (k, n) in &delivered_by {
+        println!("delivered: {n} pushes while {k} ran");
     }
     let later = &times[times.len().min(1)..];
     println!(
