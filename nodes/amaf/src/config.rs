@@ -450,7 +450,7 @@ impl Default for Retirement {
 pub struct Curriculum {
     /// The complex-action templates the ACTION MANAGER creates complex actions from
     /// (IV-E.2), in this order (`crate::template::StandardTemplate`: `then`, `carry`,
-    /// `approach_carry`, `align_carry`); `[]` = no complex actions. Read when the core
+    /// `approach_carry`, `align_carry`, `aim_carry`); `[]` = no complex actions. Read when the core
     /// starts and when it restores a knowledge file (templates are not persisted).
     pub complex_templates: Vec<StandardTemplate>,
     /// Training interest factor of a complex action while one of its component basic
@@ -463,8 +463,23 @@ pub struct Curriculum {
     /// but never successful ranks at `untried_complex_interest / (1 + trials)`, below the
     /// untried ones, instead of the unreliable score.
     pub complex_breadth_first: bool,
+    /// The success rate that ranks the unreliable (not mature) target lists among
+    /// themselves.
+    pub unreliable_rank_rate: RankRate,
     /// Retiring target lists that keep failing; `off` = never retire.
     pub retirement: Option<Retirement>,
+}
+
+/// The success rate of a target list that ranks it among the unreliable ones
+/// (`ActionManager::interest`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RankRate {
+    /// The rate over its last `maturity.window_trials` trials (the one maturity reads).
+    Recent,
+    /// The larger of that and the rate over all its trials: a list that succeeded keeps
+    /// its rank above lists that never did after its successes leave the window.
+    RecentOrLifetime,
 }
 
 impl Default for Curriculum {
@@ -474,6 +489,7 @@ impl Default for Curriculum {
             complex_prerequisite_factor: 0.2,
             untried_complex_interest: 2.0,
             complex_breadth_first: false,
+            unreliable_rank_rate: RankRate::Recent,
             retirement: Some(Retirement::default()),
         }
     }

@@ -5,7 +5,7 @@
 //! from the trial outcomes in the CENTRAL LOG.
 
 use crate::action::ActionDef;
-use crate::config::AmafConfig;
+use crate::config::{AmafConfig, RankRate};
 use crate::log::{CentralLog, KeyRegistry};
 use crate::template::TemplateSet;
 use eslas_msgs::SkillDefinition;
@@ -45,6 +45,19 @@ impl TargetStats {
             0.0
         } else {
             self.recent.iter().filter(|s| **s).count() as f64 / self.recent.len() as f64
+        }
+    }
+
+    /// Success rate over all trials (0 with no trials).
+    pub fn lifetime_rate(&self) -> f64 {
+        self.successes as f64 / self.trials.max(1) as f64
+    }
+
+    /// The rate that ranks an unreliable list (`curriculum.unreliable_rank_rate`).
+    pub fn rank_rate(&self, cfg: &AmafConfig) -> f64 {
+        match cfg.curriculum.unreliable_rank_rate {
+            RankRate::Recent => self.recent_rate(),
+            RankRate::RecentOrLifetime => self.recent_rate().max(self.lifetime_rate()),
         }
     }
 }
@@ -194,7 +207,8 @@ impl ActionManager {
     /// untried (2) and unreliable (~1-2) actions, low for mature ones (0.1-0.4).
     ///
     /// Among the unreliable lists (not mature) the paper gives no order; here the one that
-    /// succeeds more ranks higher (1 + 0.5 x recent success rate + 1 / (1 + trials)): it
+    /// succeeds more ranks higher (1 + 0.5 x its rank rate + 1 / (1 + trials), the rate of
+    /// `curriculum.unreliable_rank_rate`: recent, or the larger of recent and lifetime): it
     /// is the closest to maturity, so a trial of it is the most likely to add a skill.
     /// The opposite order (failing lists first) lets lists that fail again and again take
     /// the training time from a list one success short of maturity
@@ -234,7 +248,7 @@ impl ActionManager {
                 cfg.curriculum.untried_complex_interest / (1.0 + s.trials as f64)
             }
             Some(s) if s.mature => 0.1 + 0.3 * (1.0 - s.recent_rate()),
-            Some(s) => 1.0 + 0.5 * s.recent_rate() + 1.0 / (1.0 + s.trials as f64),
+            Some(s) => 1.0 + 0.5 * s.rank_rate(cfg) + 1.0 / (1.0 + s.trials as f64),
         };
         // retirement as a back-off: x factor per `curriculum.retirement.after_failures` failures in a row
         let retirement = cfg.curriculum.retirement.as_ref();
@@ -430,6 +444,42 @@ mod tests {
             initial_error: e,
             training: true,
         })
+    }
+
+    /// Two unreliable lists whose last window of trials all failed: with `recent` they rank
+    /// alike (the one with fewer trials first); with `recent_or_lifetime` the one that
+    /// succeeded once, before its window, ranks first.
+    #[test]
+    fn a_list_that_succeeded_keeps_its_rank_with_the_lifetime_rate() {
+        let mut cfg = AmafConfig::default();
+        cfg.maturity.window_trials = 3;
+        let mut reg = KeyRegistry::default();
+        reg.intern("puck0", "angle");
+        reg.intern("goal", "angle");
+        let mut am = ActionManager::default();
+        am.create_basic(&cfg, &reg);
+        let mut log = CentralLog::new(10, 10);
+        for ok in [true, false, false, false] {
+            trial(&mut log, "decrease_angle", "puck0", ok, 1.0);
+        }
+        for _ in 0..3 {
+            trial(&mut log, "decrease_angle", "goal", false, 1.0);
+        }
+        am.learn(&mut log, &cfg);
+        let rank = |cfg: &AmafConfig| {
+            (
+                am.interest("decrease_angle", &["puck0".into()], cfg),
+                am.interest("decrease_angle", &["goal".into()], cfg),
+            )
+        };
+        let (puck, goal) = rank(&cfg);
+        assert!(puck < goal, "recent: {puck} {goal}");
+        cfg.curriculum.unreliable_rank_rate = RankRate::RecentOrLifetime;
+        let (puck, goal) = rank(&cfg);
+        assert!(
+            (puck - (1.0 + 0.5 * 0.25 + 0.2)).abs() < 1e-12 && puck > goal,
+            "{puck} {goal}"
+        );
     }
 
     #[test]
