@@ -63,6 +63,10 @@ fn ctf_yaml_section_gives_the_ctf_settings() {
         );
     }
     assert_eq!(
+        c.curriculum.unreliable_rank_rate,
+        eslas_amaf::config::RankRate::RecentOrLifetime
+    );
+    assert_eq!(
         c.search.lookahead,
         Some(Lookahead {
             horizon_ticks: 80,

@@ -34,6 +34,11 @@ fn learns_ctf_basic_skills_from_scratch() {
     // `complex_steps.carried_target_lost` changes this seed's training data and figure,
     // not the skills' quality (docs/lab/2026-12-18-carry-regress.md).
     cfg.complex_steps.carried_target_lost = None;
+    // Likewise with the window's rate ranking the lists not yet mature: config/ctf.yaml's
+    // `recent_or_lifetime` gives a multi-target list that succeeded more of the training
+    // time, which changes this seed's training data and figure (`decrease_distance` on the
+    // goal 15 / 20; docs/lab/2026-12-24-aim-carry-built.md).
+    cfg.curriculum.unreliable_rank_rate = eslas_amaf::config::RankRate::Recent;
     // With the four templates `then`, `carry`, `approach_carry` and `align_carry`, the
     // code's default until `aim_carry` was added. config/ctf.yaml leaves out `carry`, which
     // delivers more pushes, but its basic skills mature later:
