@@ -444,21 +444,23 @@ fn relation_fields(r: Option<&Relation>) -> (i32, String, f64) {
     }
 }
 
+/// The [`ActionError::Invalid`] of a message field (the caller names the action).
+fn invalid<T>(why: String) -> Result<T, ActionError> {
+    Err(ActionError::Invalid {
+        id: String::new(),
+        why,
+    })
+}
+
 /// The relation of the fields `relative_to_index` (-1: none), `relation` (`difference`
 /// or `beyond`; empty without a relation) and `beyond_m` (m, finite and >= 0).
 fn relation_of(index: i32, kind: &str, beyond_m: f64) -> Result<Option<Relation>, ActionError> {
-    let bad = |why: String| {
-        Err(ActionError::Invalid {
-            id: String::new(),
-            why,
-        })
-    };
     let other = match index {
         -1 if kind.is_empty() => return Ok(None),
-        -1 => return bad(format!("relation `{kind}` without a relative_to_index")),
+        -1 => return invalid(format!("relation `{kind}` without a relative_to_index")),
         i if i >= 0 => i as usize,
         i => {
-            return bad(format!(
+            return invalid(format!(
                 "relative_to_index {i} (must be -1 or a target index)"
             ))
         }
@@ -469,25 +471,32 @@ fn relation_of(index: i32, kind: &str, beyond_m: f64) -> Result<Option<Relation>
             other,
             offset_m: beyond_m,
         })),
-        "beyond" => bad(format!("beyond_m {beyond_m} (must be finite and >= 0)")),
-        k => bad(format!("unknown relation `{k}` (difference or beyond)")),
+        "beyond" => invalid(format!("beyond_m {beyond_m} (must be finite and >= 0)")),
+        k => invalid(format!("unknown relation `{k}` (difference or beyond)")),
+    }
+}
+
+/// (`keep_out_index`, `keep_out_property`, `keep_out_min`) of `eslas_msgs::ActionStep`
+/// for a keep-out.
+fn keep_out_fields(k: Option<&KeepOut>) -> (i32, String, f64) {
+    match k {
+        None => (-1, String::new(), 0.0),
+        Some(k) => (
+            i32::try_from(k.target_index).unwrap_or(i32::MAX),
+            k.property.clone(),
+            k.min,
+        ),
     }
 }
 
 /// The keep-out of the fields `keep_out_index` (-1: none), `keep_out_property` and
 /// `keep_out_min` of `eslas_msgs::ActionStep`.
 fn keep_out_of(index: i32, property: &str, min: f64) -> Result<Option<KeepOut>, ActionError> {
-    let bad = |why: String| {
-        Err(ActionError::Invalid {
-            id: String::new(),
-            why,
-        })
-    };
     match index {
         -1 => Ok(None),
-        i if i < 0 => bad(format!("keep_out_index {i} (must be -1 or a target index)")),
-        _ if property.is_empty() => bad("a keep_out_index without a keep_out_property".into()),
-        _ if !min.is_finite() => bad(format!("keep_out_min {min} (must be finite)")),
+        i if i < 0 => invalid(format!("keep_out_index {i} (must be -1 or a target index)")),
+        _ if property.is_empty() => invalid("a keep_out_index without a keep_out_property".into()),
+        _ if !min.is_finite() => invalid(format!("keep_out_min {min} (must be finite)")),
         i => Ok(Some(KeepOut {
             target_index: i as usize,
             property: property.to_string(),
@@ -604,54 +613,52 @@ impl ActionDef {
                 default_targets,
                 steps: steps
                     .iter()
-                    .map(|s| ActionStep {
-                        references: s
-                            .references
-                            .iter()
-                            .map(|r| {
-                                let (relative_to_index, relation, beyond_m) =
-                                    relation_fields(r.relation.as_ref());
-                                Reference {
-                                    control: r.control.id(),
-                                    property: r.property.clone(),
-                                    target_index: r.target_index as u32,
-                                    weight: r.weight,
-                                    relative_to_index,
-                                    relation,
-                                    beyond_m,
-                                }
-                            })
-                            .collect(),
-                        success_threshold: s.success_threshold,
-                        precondition_threshold: s.precondition_threshold,
-                        actions: s
-                            .actions
-                            .iter()
-                            .map(|a| {
-                                let (relative_to_index, relation, beyond_m) =
-                                    relation_fields(a.relation.as_ref());
-                                WeightedAction {
-                                    control: a.control.id(),
-                                    property: a.property.clone(),
-                                    target_index: a.target_index as u32,
-                                    shape: a.coefficient.shape.id().to_string(),
-                                    scale: a.coefficient.scale,
-                                    start: a.coefficient.start,
-                                    relative_to_index,
-                                    relation,
-                                    beyond_m,
-                                }
-                            })
-                            .collect(),
-                        keep_out_index: s
-                            .keep_out
-                            .as_ref()
-                            .map_or(-1, |k| i32::try_from(k.target_index).unwrap_or(i32::MAX)),
-                        keep_out_property: s
-                            .keep_out
-                            .as_ref()
-                            .map_or_else(String::new, |k| k.property.clone()),
-                        keep_out_min: s.keep_out.as_ref().map_or(0.0, |k| k.min),
+                    .map(|s| {
+                        let (keep_out_index, keep_out_property, keep_out_min) =
+                            keep_out_fields(s.keep_out.as_ref());
+                        ActionStep {
+                            references: s
+                                .references
+                                .iter()
+                                .map(|r| {
+                                    let (relative_to_index, relation, beyond_m) =
+                                        relation_fields(r.relation.as_ref());
+                                    Reference {
+                                        control: r.control.id(),
+                                        property: r.property.clone(),
+                                        target_index: r.target_index as u32,
+                                        weight: r.weight,
+                                        relative_to_index,
+                                        relation,
+                                        beyond_m,
+                                    }
+                                })
+                                .collect(),
+                            success_threshold: s.success_threshold,
+                            precondition_threshold: s.precondition_threshold,
+                            actions: s
+                                .actions
+                                .iter()
+                                .map(|a| {
+                                    let (relative_to_index, relation, beyond_m) =
+                                        relation_fields(a.relation.as_ref());
+                                    WeightedAction {
+                                        control: a.control.id(),
+                                        property: a.property.clone(),
+                                        target_index: a.target_index as u32,
+                                        shape: a.coefficient.shape.id().to_string(),
+                                        scale: a.coefficient.scale,
+                                        start: a.coefficient.start,
+                                        relative_to_index,
+                                        relation,
+                                        beyond_m,
+                                    }
+                                })
+                                .collect(),
+                            keep_out_index,
+                            keep_out_property,
+                            keep_out_min,
+                        }
                     })
                     .collect(),
                 score,

@@ -97,6 +97,18 @@ pub struct PolarPair {
     pub distance: String,
 }
 
+impl PolarPair {
+    /// (angle, distance) property names.
+    pub fn names(&self) -> (&str, &str) {
+        (&self.angle, &self.distance)
+    }
+
+    /// Whether `property` is one of the pair.
+    pub fn contains(&self, property: &str) -> bool {
+        self.angle == property || self.distance == property
+    }
+}
+
 impl Default for PerceptionConfig {
     fn default() -> Self {
         Self {
@@ -827,7 +839,7 @@ impl AmafConfig {
                     "one of perception.angular_properties",
                 ));
             }
-            if self.is_angular(&pp.distance) || pp.distance == pp.angle {
+            if self.is_angular(&pp.distance) {
                 return Err(Violation::new(
                     "perception.polar.distance",
                     format!("'{}'", pp.distance),

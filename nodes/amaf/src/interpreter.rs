@@ -62,8 +62,7 @@ impl ValueSource for TargetView<'_> {
         self.angular.iter().any(|a| a == p)
     }
     fn polar(&self) -> Option<(&str, &str)> {
-        self.polar
-            .map(|pp| (pp.angle.as_str(), pp.distance.as_str()))
+        self.polar.map(|pp| pp.names())
     }
 }
 

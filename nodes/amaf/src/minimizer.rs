@@ -125,10 +125,7 @@ impl ValueSource for StateView<'_, '_> {
         self.obj.settings.angular.iter().any(|a| a == p)
     }
     fn polar(&self) -> Option<(&str, &str)> {
-        self.obj
-            .settings
-            .polar
-            .map(|pp| (pp.angle.as_str(), pp.distance.as_str()))
+        self.obj.settings.polar.map(|pp| pp.names())
     }
 }
 
@@ -154,11 +151,7 @@ impl<'a> Objective<'a> {
         let mut acted = Vec::new();
         // (target, property, acted on), with the other target of a relation after its own,
         // then for a point beyond a target the polar pair of both, and last the keep-out
-        let polar: Vec<&String> = settings
-            .polar
-            .map(|pp| vec![&pp.angle, &pp.distance])
-            .unwrap_or_default();
-        let polar = &polar;
+        let polar = settings.polar.map(|pp| [&pp.angle, &pp.distance]);
         let related = move |t: usize, p: &'a String, rel: Option<Relation>, used: bool| {
             let beyond = match rel {
                 Some(Relation::Beyond { other, .. }) => Some(other),
@@ -168,8 +161,9 @@ impl<'a> Objective<'a> {
                 .chain(rel.map(|r| (r.other(), p, used)))
                 .chain(beyond.into_iter().flat_map(move |o| {
                     polar
-                        .iter()
-                        .flat_map(move |q| [(t, *q, used), (o, *q, used)])
+                        .into_iter()
+                        .flatten()
+                        .flat_map(move |q| [(t, q, used), (o, q, used)])
                 }))
         };
         let refs = step
@@ -377,11 +371,6 @@ impl<'a> Objective<'a> {
         // the keep-out's depth summed over the predicted ticks 1..=horizon
         let mut depth = 0.0;
         for t in 0..horizon.max(1) {
-            if let Some((_, min, i)) = self.keep_out {
-                if t > 0 {
-                    depth += (min - state[i]).max(0.0);
-                }
-            }
             let u = if t < first_ticks { u } else { then };
             for rm in &self.models {
                 for (j, &i) in rm.inputs.iter().enumerate() {
@@ -397,6 +386,9 @@ impl<'a> Objective<'a> {
                 *evals += 1;
             }
             state.copy_from_slice(&next);
+            if let Some((_, min, i)) = self.keep_out {
+                depth += (min - state[i]).max(0.0);
+            }
         }
         let v = StateView {
             obj: self,
@@ -406,8 +398,7 @@ impl<'a> Objective<'a> {
             .step
             .step_error(&self.coefficients, &v)
             .unwrap_or(f64::INFINITY);
-        if let Some((w, min, i)) = self.keep_out {
-            depth += (min - state[i]).max(0.0);
+        if let Some((w, _, _)) = self.keep_out {
             total += w * depth / horizon.max(1) as f64;
         }
         let e = total * self.switch_factor(u);

@@ -13,10 +13,11 @@
 //!
 //! [`ComplexTemplate::bind`] finds every way a template applies to the actions known so
 //! far and [`ComplexTemplate::instantiate`] builds the [`ActionDef`] of one of them: one
-//! routine for every template. [`TemplateSet::standard`] holds the four templates of
+//! routine for every template. [`TemplateSet::standard`] holds the five templates of
 //! this implementation ([`ComplexTemplate::then`], [`ComplexTemplate::carry`],
-//! [`ComplexTemplate::approach_carry`], [`ComplexTemplate::align_carry`], whose first
-//! step relates two targets: [`ReferenceTemplate::relative_to`]); a user declares another one as a value and adds
+//! [`ComplexTemplate::approach_carry`], [`ComplexTemplate::align_carry`] and
+//! [`ComplexTemplate::aim_carry`], whose first steps relate two targets:
+//! [`ReferenceTemplate::relation`]); a user declares another one as a value and adds
 //! it with [`TemplateSet::push`], without writing a constructor.
 
 use crate::action::{
@@ -244,7 +245,7 @@ impl SlotRelation {
                 .perception
                 .polar
                 .as_ref()
-                .is_some_and(|pp| pp.angle == property || pp.distance == property),
+                .is_some_and(|pp| pp.contains(property)),
         }
     }
 
