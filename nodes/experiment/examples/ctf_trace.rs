@@ -19,7 +19,10 @@
 //! (pinned, as against a wall); the timed-out pushes, and how many left the puck at a wall;
 //! per action (and step, of a multi-step one) running when a push's puck first came within
 //! 0.4 m of a wall, those pushes and how many of them were delivered after all; per action
-//! (and step) running at a delivery, the pushes delivered.
+//! (and step) running at a delivery, the pushes delivered; the sim seconds the puck spent
+//! within 0.4 m of a wall; per skill and target list, the trials that succeeded and failed,
+//! split by whether the puck was within 0.4 m of a wall when they ended, and for a
+//! multi-step skill the failures by the step they failed in.
 
 use eslas_experiment::config::load_layer_configs_checked;
 use eslas_experiment::pipeline::{Condition, EslasCores};
@@ -90,6 +93,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut to_wall_by: BTreeMap<String, [u32; 2]> = BTreeMap::new();
     // this push's key of `to_wall_by`, once its puck came within 0.4 m of a wall
     let mut to_wall_key: Option<String> = None;
+    // trial ends per skill@targets: open success / failure, at a wall success / failure
+    let mut trial_ends: BTreeMap<String, [u32; 4]> = BTreeMap::new();
+    // sim s with puck 0 within 0.4 m of a wall
+    let mut wall_s = 0.0;
+    // the running step at the latest tick, and a multi-step skill's failures per step
+    let mut last_step: Option<(usize, usize)> = None;
+    let mut fails_in_step: BTreeMap<String, Vec<u32>> = BTreeMap::new();
     // delivered pushes per action (and step) running at the delivery
     let mut delivered_by: BTreeMap<String, u32> = BTreeMap::new();
     // timed-out pushes, and of them those that left puck 0 within 0.4 m of a wall
@@ -182,6 +192,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 };
                 cmd_line(&o, before.time_s + dt_s, end, done);
             }
+        }
+        // trial ends per skill and target list, by where the puck was: [open success,
+        // open failure, at a wall success, at a wall failure]
+        if status.status >= SkillStatus::SUCCESS && !status.skill_id.is_empty() {
+            let at_wall = before.pucks.first().is_some_and(|q| wall_gap_m(q) < 0.4);
+            let i = 2 * usize::from(at_wall) + usize::from(status.status != SkillStatus::SUCCESS);
+            let key = format!("{}@{}", status.skill_id, status.targets.join(","));
+            trial_ends.entry(key.clone()).or_insert([0; 4])[i] += 1;
+            // a multi-step skill's failures by the step it failed in
+            if let Some((step, n)) = last_step.filter(|(_, n)| *n > 1) {
+                if status.status != SkillStatus::SUCCESS {
+                    let k = format!("{key} {}", if at_wall { "at a wall" } else { "open" });
+                    let v = fails_in_step.entry(k).or_insert_with(|| vec![0; n]);
+                    if let Some(c) = v.get_mut(step) {
+                        *c += 1;
+                    }
+                }
+            }
+        }
+        last_step = cores.amaf.running_step();
+        if before.pucks.first().is_some_and(|q| wall_gap_m(q) < 0.4) {
+            wall_s += dt_s;
         }
         match status.status {
             SkillStatus::SUCCESS => ends.entry(running.clone()).or_default().0 += 1,
@@ -330,8 +362,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if trace_amaf {
                 let d = cores.amaf.stats();
                 println!(
-                    "      amaf decisions {} (behaviour model served {}, held {}), evaluations {}, exploration ticks {}",
-                    d.decisions, d.served_by_behavior, d.held, d.evaluations, d.exploration_ticks
+                    "      amaf decisions {} (behaviour model served {}, held {}), evaluations {}, lookaheads {} (plans followed {}), exploration ticks {}",
+                    d.decisions, d.served_by_behavior, d.held, d.evaluations, d.lookaheads, d.lookahead_plans, d.exploration_ticks
                 );
                 for a in cores.amaf.knowledge().actions.actions.values() {
                     let st: Vec<String> = a
@@ -379,6 +411,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "timeouts: {}, of which {} left the puck within 0.4 m of a wall",
         timeouts[0], timeouts[1]
     );
+    println!("sim s with the puck within 0.4 m of a wall: {wall_s:.0}");
+    for (k, [os, of, ws, wf]) in &trial_ends {
+        println!("trials: {k}: open {os} succeeded, {of} failed; puck at a wall {ws} succeeded, {wf} failed");
+    }
+    for (k, v) in &fails_in_step {
+        println!("failed in steps 1..: {k}: {v:?}");
+    }
     for (k, [n, delivered]) in &to_wall_by {
         println!("to a wall: {n} pushes while {k} ran ({delivered} of them delivered)");
     }
