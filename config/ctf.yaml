@@ -149,7 +149,7 @@ eslas_amaf:
         window_ticks: 10         # an output held 10 ticks (1 s) without its predicted effect (a wall) is avoided
       lookahead:                 # where no output held over horizon_ticks is predicted to help (a local minimum) ...
         horizon_ticks: 80        # ... plans of two outputs in sequence over 80 ticks (8 s) are searched
-        budget_evals: 20000      # ... within this lockstep budget, model evaluations
+        budget_evals: 80000      # ... within this lockstep budget, model evaluations
         min_gain: 0.02           # ... and followed while they predict a decrease of the error of 2 % or more
       keep_out_weight: 1000.0    # cost per unit of depth inside a step's keep-out, averaged over the horizon (a constraint); 0 = off
     exploration:

@@ -70,7 +70,7 @@ fn ctf_yaml_section_gives_the_ctf_settings() {
         c.search.lookahead,
         Some(Lookahead {
             horizon_ticks: 80,
-            budget_evals: 20_000,
+            budget_evals: 80_000,
             min_gain: 0.02
         })
     );

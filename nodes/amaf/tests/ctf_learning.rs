@@ -50,6 +50,12 @@ fn learns_ctf_basic_skills_from_scratch() {
     // 17 / 20: the extra template changes its training data.
     // See docs/lab/2026-12-24-walls-and-training.md and
     // docs/lab/2026-12-24-aim-carry-built.md.
+    // Likewise with the lookahead's budget of 20,000 evaluations: config/ctf.yaml's 80,000
+    // finds more of the plans round a target (docs/lab/2026-12-24-lookahead-budget.md),
+    // which changes this seed's training data, and costs this test's time.
+    if let Some(la) = cfg.search.lookahead.as_mut() {
+        la.budget_evals = 20_000;
+    }
     cfg.curriculum.complex_templates = {
         use eslas_amaf::template::StandardTemplate::*;
         vec![Then, Carry, ApproachCarry, AlignCarry]
