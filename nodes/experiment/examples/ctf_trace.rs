@@ -32,6 +32,9 @@ use eslas_strategy::StrategyCore;
 use std::collections::BTreeMap;
 use std::path::Path;
 
+/// A puck within this distance of a wall counts as at the wall, m.
+const AT_WALL_M: f64 = 0.4;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let condition = match args.get(1).map(String::as_str) {
@@ -112,6 +115,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     while done < pushes {
         // the poses the tick's perception is taken at (the world steps at its end)
         let before = cores.world.ground_truth();
+        // puck 0 within AT_WALL_M of a wall at this tick's perception
+        let puck_at_wall = before
+            .pucks
+            .first()
+            .is_some_and(|q| wall_gap_m(q) < AT_WALL_M);
         let t = cores.tick();
         if let Some(c) = &t.strategy.command {
             current_kind = choice_kind(&cores.strategy, &t.strategy.state, c);
@@ -196,14 +204,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // trial ends per skill and target list, by where the puck was: [open success,
         // open failure, at a wall success, at a wall failure]
         if status.status >= SkillStatus::SUCCESS && !status.skill_id.is_empty() {
-            let at_wall = before.pucks.first().is_some_and(|q| wall_gap_m(q) < 0.4);
-            let i = 2 * usize::from(at_wall) + usize::from(status.status != SkillStatus::SUCCESS);
+            let i =
+                2 * usize::from(puck_at_wall) + usize::from(status.status != SkillStatus::SUCCESS);
             let key = format!("{}@{}", status.skill_id, status.targets.join(","));
             trial_ends.entry(key.clone()).or_insert([0; 4])[i] += 1;
             // a multi-step skill's failures by the step it failed in
             if let Some((step, n)) = last_step.filter(|(_, n)| *n > 1) {
                 if status.status != SkillStatus::SUCCESS {
-                    let k = format!("{key} {}", if at_wall { "at a wall" } else { "open" });
+                    let k = format!("{key} {}", if puck_at_wall { "at a wall" } else { "open" });
                     let v = fails_in_step.entry(k).or_insert_with(|| vec![0; n]);
                     if let Some(c) = v.get_mut(step) {
                         *c += 1;
@@ -212,7 +220,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         last_step = cores.amaf.running_step();
-        if before.pucks.first().is_some_and(|q| wall_gap_m(q) < 0.4) {
+        if puck_at_wall {
             wall_s += dt_s;
         }
         match status.status {
@@ -248,7 +256,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
         // the action running when this push's puck first came within 0.4 m of a wall
-        if to_wall_key.is_none() && before.pucks.first().is_some_and(|q| wall_gap_m(q) < 0.4) {
+        if to_wall_key.is_none() && puck_at_wall {
             let step = cores
                 .amaf
                 .running_step()
@@ -286,7 +294,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             if ev.outcome != EpisodeEvent::DELIVERED {
                 timeouts[0] += 1;
-                if before.pucks.first().is_some_and(|q| wall_gap_m(q) < 0.4) {
+                if puck_at_wall {
                     timeouts[1] += 1;
                 }
                 // where a timed-out push left the robot and the pucks (the last tick's pose)
