@@ -91,21 +91,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     };
     let mut pinned = [0.0f64; 2];
-    // per action (and step) running when a push's puck first came within 0.4 m of a wall: [pushes,
+    // per action (and step) running when a push's puck first came within AT_WALL_M of a wall: [pushes,
     // of them delivered]
     let mut to_wall_by: BTreeMap<String, [u32; 2]> = BTreeMap::new();
-    // this push's key of `to_wall_by`, once its puck came within 0.4 m of a wall
+    // this push's key of `to_wall_by`, once its puck came within AT_WALL_M of a wall
     let mut to_wall_key: Option<String> = None;
     // trial ends per skill@targets: open success / failure, at a wall success / failure
     let mut trial_ends: BTreeMap<String, [u32; 4]> = BTreeMap::new();
-    // sim s with puck 0 within 0.4 m of a wall
+    // sim s with puck 0 within AT_WALL_M of a wall
     let mut wall_s = 0.0;
     // the running step at the latest tick, and a multi-step skill's failures per step
     let mut last_step: Option<(usize, usize)> = None;
     let mut fails_in_step: BTreeMap<String, Vec<u32>> = BTreeMap::new();
     // delivered pushes per action (and step) running at the delivery
     let mut delivered_by: BTreeMap<String, u32> = BTreeMap::new();
-    // timed-out pushes, and of them those that left puck 0 within 0.4 m of a wall
+    // timed-out pushes, and of them those that left puck 0 within AT_WALL_M of a wall
     let mut timeouts = [0u32; 2];
     let trace_skill = std::env::var("CTF_TRACE_SKILL").ok();
     let trace_stuck = std::env::var_os("CTF_TRACE_STUCK").is_some();
@@ -255,7 +255,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 before.goal
             );
         }
-        // the action running when this push's puck first came within 0.4 m of a wall
+        // the action running when this push's puck first came within AT_WALL_M of a wall
         if to_wall_key.is_none() && puck_at_wall {
             let step = cores
                 .amaf
@@ -416,10 +416,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         pinned[0], pinned[1]
     );
     println!(
-        "timeouts: {}, of which {} left the puck within 0.4 m of a wall",
+        "timeouts: {}, of which {} left the puck within {AT_WALL_M} m of a wall",
         timeouts[0], timeouts[1]
     );
-    println!("sim s with the puck within 0.4 m of a wall: {wall_s:.0}");
+    println!("sim s with the puck within {AT_WALL_M} m of a wall: {wall_s:.0}");
     for (k, [os, of, ws, wf]) in &trial_ends {
         println!("trials: {k}: open {os} succeeded, {of} failed; puck at a wall {ws} succeeded, {wf} failed");
     }
