@@ -363,38 +363,14 @@ impl<'a> Objective<'a> {
             let e = self.current_error() * self.switch_factor(u);
             return if e.is_finite() { e } else { f64::INFINITY };
         }
-        let mut state = self.state0.clone();
-        let mut next = state.clone();
-        let mut inbuf = [0.0f64; MAX_DIM];
-        let mut buf = [0.0f64; MAX_DIM];
-        let mut total = 0.0;
-        // the keep-out's depth summed over the predicted ticks 1..=horizon
-        let mut depth = 0.0;
-        for t in 0..horizon.max(1) {
-            let u = if t < first_ticks { u } else { then };
-            for rm in &self.models {
-                for (j, &i) in rm.inputs.iter().enumerate() {
-                    inbuf[j] = state[i];
-                }
-                let n = rm.inputs.len();
-                if n + u.len() > MAX_DIM {
-                    return f64::INFINITY;
-                }
-                next[rm.target] = rm
-                    .model
-                    .predict_next(state[rm.target], &inbuf[..n], u, &mut buf);
-                *evals += 1;
-            }
-            state.copy_from_slice(&next);
-            if let Some((_, min, i)) = self.keep_out {
-                depth += (min - state[i]).max(0.0);
-            }
-        }
+        let Some((state, depth)) = self.simulate(u, first_ticks, then, horizon, evals) else {
+            return f64::INFINITY;
+        };
         let v = StateView {
             obj: self,
             state: &state,
         };
-        total += self
+        let mut total = self
             .step
             .step_error(&self.coefficients, &v)
             .unwrap_or(f64::INFINITY);
@@ -407,6 +383,72 @@ impl<'a> Objective<'a> {
         } else {
             f64::INFINITY
         }
+    }
+
+    /// The step error (Eq. (26)) alone at the end of `horizon` ticks of `plan`: no
+    /// keep-out, no switch penalty, not counted as search evaluations. What the plan
+    /// promises, for [`PlanAudit`](crate::policy::PlanAudit).
+    pub fn plan_step_error(&self, plan: &Plan, horizon: usize) -> f64 {
+        let mut evals = 0;
+        if plan.first.len() != self.dof || plan.then.len() != self.dof {
+            return f64::INFINITY;
+        }
+        let Some((state, _)) = self.simulate(
+            &plan.first,
+            plan.first_ticks,
+            &plan.then,
+            horizon,
+            &mut evals,
+        ) else {
+            return f64::INFINITY;
+        };
+        let v = StateView {
+            obj: self,
+            state: &state,
+        };
+        self.step
+            .step_error(&self.coefficients, &v)
+            .unwrap_or(f64::INFINITY)
+    }
+
+    /// The rollout of the models: `u` for `first_ticks` ticks, then `then`, to `horizon`;
+    /// the state at its end and the keep-out's depth summed over its ticks. `None` if a
+    /// model's inputs exceed [`MAX_DIM`].
+    fn simulate(
+        &self,
+        u: &[f64],
+        first_ticks: usize,
+        then: &[f64],
+        horizon: usize,
+        evals: &mut u64,
+    ) -> Option<(Vec<f64>, f64)> {
+        let mut state = self.state0.clone();
+        let mut next = state.clone();
+        let mut inbuf = [0.0f64; MAX_DIM];
+        let mut buf = [0.0f64; MAX_DIM];
+        // the keep-out's depth summed over the predicted ticks 1..=horizon
+        let mut depth = 0.0;
+        for t in 0..horizon.max(1) {
+            let u = if t < first_ticks { u } else { then };
+            for rm in &self.models {
+                for (j, &i) in rm.inputs.iter().enumerate() {
+                    inbuf[j] = state[i];
+                }
+                let n = rm.inputs.len();
+                if n + u.len() > MAX_DIM {
+                    return None;
+                }
+                next[rm.target] = rm
+                    .model
+                    .predict_next(state[rm.target], &inbuf[..n], u, &mut buf);
+                *evals += 1;
+            }
+            state.copy_from_slice(&next);
+            if let Some((_, min, i)) = self.keep_out {
+                depth += (min - state[i]).max(0.0);
+            }
+        }
+        Some((state, depth))
     }
 }
 

@@ -5,6 +5,7 @@
 //! blocked for the rest of the step ([`IneffectiveOutputs`]); without a predictable
 //! objective AMAF explores with random outputs ([`Exploration`]).
 
+use crate::action::StepDef;
 use crate::behavior::BehaviorKey;
 use crate::config::AmafConfig;
 use crate::core::{BudgetMode, Knowledge};
@@ -46,6 +47,100 @@ pub struct DecisionStats {
     pub lookaheads: u64,
     /// Of which found a plan the output came from.
     pub lookahead_plans: u64,
+    /// Whether the plans come true.
+    pub plan_audit: PlanAudit,
+}
+
+/// Whether the lookahead's plans come true (a diagnostic; it changes no decision). The
+/// next plan adopted once the last audited one has resolved is audited: the step error
+/// (Eq. (26), at the coefficients of its adoption) its models predicted at the end of its
+/// horizon is compared with the error perceived at that tick, if the step is still
+/// running then. Errors are relative to the step error when the plan was adopted.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PlanAudit {
+    /// Plans audited.
+    pub audited: u64,
+    /// Of which the step ended before the horizon and the action went on to its next step.
+    pub step_done_before: u64,
+    /// Of which the action's run ended before the horizon (success, failure or
+    /// preemption).
+    pub run_ended_before: u64,
+    /// Of which the horizon came with the step still running.
+    pub at_horizon: u64,
+    /// Of those, the realized decrease of the error was at least half the predicted one.
+    pub kept_half_promise: u64,
+    /// Over those at the horizon: the sum of predicted error / error at adoption.
+    pub sum_predicted_ratio: f64,
+    /// Over those at the horizon: the sum of realized error / error at adoption.
+    pub sum_realized_ratio: f64,
+}
+
+impl PlanAudit {
+    /// Mean predicted error / error at adoption, over the plans that reached their horizon.
+    pub fn mean_predicted_ratio(&self) -> Option<f64> {
+        (self.at_horizon > 0).then(|| self.sum_predicted_ratio / self.at_horizon as f64)
+    }
+
+    /// Mean realized error / error at adoption, over the plans that reached their horizon.
+    pub fn mean_realized_ratio(&self) -> Option<f64> {
+        (self.at_horizon > 0).then(|| self.sum_realized_ratio / self.at_horizon as f64)
+    }
+
+    /// Counts the audit of `p`, resolved for running action `r` at perception `values`;
+    /// the step's error is recomputed at `p`'s coefficients.
+    fn resolve(
+        &mut self,
+        p: &PendingAudit,
+        r: &RunningAction,
+        values: &BTreeMap<(String, String), f64>,
+        cfg: &AmafConfig,
+    ) {
+        if !p.run.is(r) {
+            if r.start_tick == p.run.start_tick
+                && r.command_id == p.run.command_id
+                && r.step > p.run.step
+            {
+                self.step_done_before += 1;
+            } else {
+                self.run_ended_before += 1;
+            }
+            return;
+        }
+        let view = crate::interpreter::TargetView {
+            targets: &p.run.targets,
+            values,
+            initial: &p.initial,
+            angular: &cfg.perception.angular_properties,
+            polar: cfg.perception.polar.as_ref(),
+        };
+        let Some(realized) = p
+            .step
+            .step_error(&p.coefficients, &view)
+            .filter(|e| e.is_finite())
+        else {
+            // a property the step needs is no longer perceived: the run cannot go on
+            self.run_ended_before += 1;
+            return;
+        };
+        self.at_horizon += 1;
+        self.sum_predicted_ratio += p.predicted_error / p.start_error;
+        self.sum_realized_ratio += realized / p.start_error;
+        if p.start_error - realized >= 0.5 * (p.start_error - p.predicted_error) {
+            self.kept_half_promise += 1;
+        }
+    }
+}
+
+/// A plan under audit ([`PlanAudit`]): what it predicted, and when.
+#[derive(Debug, Clone, PartialEq)]
+struct PendingAudit {
+    run: StepRun,
+    step: StepDef,
+    coefficients: Vec<f64>,
+    initial: Vec<(usize, String, f64)>,
+    start_error: f64,
+    predicted_error: f64,
+    due_tick: u64,
 }
 
 /// The lookahead's plan being followed: made in `step` at `planned_tick`, when the step
@@ -236,6 +331,8 @@ pub(crate) struct DecisionPolicy {
     hold: Option<Hold>,
     /// The lookahead's plan being followed (`search.lookahead`).
     plan: Option<ActivePlan>,
+    /// The plan under audit ([`PlanAudit`]).
+    audit: Option<PendingAudit>,
     ineffective: IneffectiveOutputs,
     /// The output of the previous tick (seeds the search; the switch penalty's reference).
     last_output: Vec<f64>,
@@ -253,6 +350,7 @@ impl DecisionPolicy {
             exploration: None,
             hold: None,
             plan: None,
+            audit: None,
             ineffective: IneffectiveOutputs::default(),
             last_output: vec![0.0; cfg.dof],
             stats: DecisionStats::default(),
@@ -355,6 +453,9 @@ impl DecisionPolicy {
             .iter()
             .filter_map(|((o, p), v)| k.registry.get(o, p).map(|id| (id, *v)))
             .collect();
+        if let Some(p) = self.audit.take_if(|p| !p.run.is(r) || tick >= p.due_tick) {
+            self.stats.plan_audit.resolve(&p, r, values, cfg);
+        }
         let Some(step) = r.steps.get(r.step) else {
             return vec![0.0; cfg.dof];
         };
@@ -507,6 +608,20 @@ impl DecisionPolicy {
         self.stats.evaluations += ev;
         self.stats.lookahead_plans += 1;
         let u = res.plan.first.clone();
+        if self.audit.is_none() {
+            if let Some(step_def) = r.steps.get(r.step) {
+                self.stats.plan_audit.audited += 1;
+                self.audit = Some(PendingAudit {
+                    run: step.clone(),
+                    step: step_def.clone(),
+                    coefficients: step_def.coefficients(r.progress),
+                    initial: r.initial.clone(),
+                    start_error: current,
+                    predicted_error: obj.plan_step_error(&res.plan, la.horizon_ticks),
+                    due_tick: tick + la.horizon_ticks as u64,
+                });
+            }
+        }
         self.plan = Some(ActivePlan {
             step,
             entry_error: active.map_or(current, |a| a.entry_error),
@@ -613,6 +728,74 @@ mod tests {
     use crate::core::AmafCore;
     use eslas_msgs::SkillCommand;
     use std::collections::BTreeMap;
+
+    /// The plan audit compares the error a plan predicted with the error perceived at its
+    /// horizon, relative to the error at adoption, and counts a step or run that ended
+    /// first.
+    #[test]
+    fn the_plan_audit_counts_what_a_plan_promised_and_what_happened() {
+        use super::{PendingAudit, PlanAudit, StepRun};
+        use crate::action::ActionDef;
+        use crate::control::Control;
+        use crate::interpreter::RunningAction;
+        let cfg = config(true);
+        let def = ActionDef::Basic {
+            control: Control::Decrease,
+            property: "x".into(),
+        };
+        let targets = ["o".to_string()];
+        let at = |x: f64| BTreeMap::from([(("o".to_string(), "x".to_string()), x)]);
+        let r = RunningAction::start("dec", &def, &targets, &at(2.0), &cfg, 10, true, 7).unwrap();
+        let step = r.steps[0].clone();
+        let coefficients = step.coefficients(r.progress);
+        let error_at = |x: f64| {
+            let view = crate::interpreter::TargetView {
+                targets: &targets,
+                values: &at(x),
+                initial: &r.initial,
+                angular: &cfg.perception.angular_properties,
+                polar: None,
+            };
+            step.step_error(&coefficients, &view).unwrap()
+        };
+        let start = error_at(2.0);
+        assert!(start > 0.0);
+        let pending = PendingAudit {
+            run: StepRun::of(&r),
+            step: step.clone(),
+            coefficients: coefficients.clone(),
+            initial: r.initial.clone(),
+            start_error: start,
+            predicted_error: error_at(0.5),
+            due_tick: 90,
+        };
+        let mut a = PlanAudit::default();
+        // realized 1.0: less than half of the promised decrease (2 -> 0.5)
+        a.resolve(&pending, &r, &at(1.4), &cfg);
+        // realized 0.5: the promise kept
+        a.resolve(&pending, &r, &at(0.5), &cfg);
+        assert_eq!(a.at_horizon, 2);
+        assert_eq!(a.kept_half_promise, 1);
+        let predicted = error_at(0.5) / start;
+        assert!((a.mean_predicted_ratio().unwrap() - predicted).abs() < 1e-12);
+        let realized = (error_at(1.4) + error_at(0.5)) / (2.0 * start);
+        assert!((a.mean_realized_ratio().unwrap() - realized).abs() < 1e-12);
+        // the same run one step further: the step ended before the horizon
+        let mut next = r.clone();
+        next.step = 1;
+        a.resolve(&pending, &next, &at(1.0), &cfg);
+        // another run: the run ended before it
+        let other =
+            RunningAction::start("dec", &def, &targets, &at(2.0), &cfg, 50, true, 8).unwrap();
+        a.resolve(&pending, &other, &at(1.0), &cfg);
+        // the property no longer perceived: the run cannot go on
+        a.resolve(&pending, &r, &BTreeMap::new(), &cfg);
+        assert_eq!(
+            (a.step_done_before, a.run_ended_before, a.at_horizon),
+            (1, 2, 2)
+        );
+        assert_eq!(PlanAudit::default().mean_realized_ratio(), None);
+    }
 
     /// With `search.decision_hold.ticks` a search's output is held for that many ticks of the
     /// same step; 0 holds nothing; a new command searches at once.

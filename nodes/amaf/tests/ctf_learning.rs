@@ -125,6 +125,14 @@ fn learns_ctf_basic_skills_from_scratch() {
         rates.push((skill, target, ok));
     }
     eprintln!("decision stats {:?}", amaf.stats());
+    // every audited plan but the one under way is resolved, once
+    let audit = amaf.stats().plan_audit;
+    let resolved = audit.step_done_before + audit.run_ended_before + audit.at_horizon;
+    assert!(audit.audited > 0, "the lookahead adopted no plan");
+    assert!(
+        resolved <= audit.audited && audit.audited <= resolved + 1,
+        "plan audit {audit:?}"
+    );
     for (skill, target, ok) in rates {
         // The goal: >= 90 % (18 of 20) for all four skills on this seed (deterministic);
         // the figures of other seeds: docs/lab/2026-12-15-amaf-basic-skills.md.

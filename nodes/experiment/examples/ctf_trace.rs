@@ -22,7 +22,8 @@
 //! (and step) running at a delivery, the pushes delivered; the sim seconds the puck spent
 //! within 0.4 m of a wall; per skill and target list, the trials that succeeded and failed,
 //! split by whether the puck was within 0.4 m of a wall when they ended, and for a
-//! multi-step skill the failures by the step they failed in.
+//! multi-step skill the failures by the step they failed in; whether the lookahead's plans
+//! came true (`eslas_amaf::policy::PlanAudit`).
 
 use eslas_experiment::config::load_layer_configs_checked;
 use eslas_experiment::pipeline::{Condition, EslasCores};
@@ -432,6 +433,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (k, n) in &delivered_by {
         println!("delivered: {n} pushes while {k} ran");
     }
+    let a = cores.amaf.stats().plan_audit;
+    let ratio = |r: Option<f64>| r.map_or("-".to_string(), |r| format!("{r:.2}"));
+    println!(
+        "lookahead plans audited {}: step done before the horizon {}, run ended before {}, at the horizon {} (error / error at adoption, mean: predicted {}, realized {}; realized at least half the predicted decrease {})",
+        a.audited,
+        a.step_done_before,
+        a.run_ended_before,
+        a.at_horizon,
+        ratio(a.mean_predicted_ratio()),
+        ratio(a.mean_realized_ratio()),
+        a.kept_half_promise
+    );
     let later = &times[times.len().min(1)..];
     println!(
         "mean push time: all {:.1} s, pushes 2.. {:.1} s",
