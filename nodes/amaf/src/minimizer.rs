@@ -363,7 +363,12 @@ impl<'a> Objective<'a> {
             let e = self.current_error() * self.switch_factor(u);
             return if e.is_finite() { e } else { f64::INFINITY };
         }
-        let Some((state, depth)) = self.simulate(u, first_ticks, then, horizon, evals) else {
+        let outputs = TwoPart {
+            first: u,
+            first_ticks,
+            then,
+        };
+        let Some((state, depth)) = self.simulate(&outputs, horizon, evals) else {
             return f64::INFINITY;
         };
         let v = StateView {
@@ -389,17 +394,29 @@ impl<'a> Objective<'a> {
     /// keep-out, no switch penalty, not counted as search evaluations. What the plan
     /// promises, for [`PlanAudit`](crate::policy::PlanAudit).
     pub fn plan_step_error(&self, plan: &Plan, horizon: usize) -> f64 {
-        let mut evals = 0;
         if plan.first.len() != self.dof || plan.then.len() != self.dof {
             return f64::INFINITY;
         }
-        let Some((state, _)) = self.simulate(
-            &plan.first,
-            plan.first_ticks,
-            &plan.then,
-            horizon,
-            &mut evals,
-        ) else {
+        let outputs = TwoPart {
+            first: &plan.first,
+            first_ticks: plan.first_ticks,
+            then: &plan.then,
+        };
+        self.bare_step_error(&outputs, horizon)
+    }
+
+    /// The step error (Eq. (26)) alone after the outputs `executed`, one per tick, as
+    /// [`Objective::plan_step_error`]: what the models predict of what was done.
+    pub fn executed_step_error(&self, executed: &[Vec<f64>]) -> f64 {
+        if executed.is_empty() || executed.iter().any(|u| u.len() != self.dof) {
+            return f64::INFINITY;
+        }
+        self.bare_step_error(executed, executed.len())
+    }
+
+    fn bare_step_error<O: OutputSequence + ?Sized>(&self, outputs: &O, horizon: usize) -> f64 {
+        let mut evals = 0;
+        let Some((state, _)) = self.simulate(outputs, horizon, &mut evals) else {
             return f64::INFINITY;
         };
         let v = StateView {
@@ -411,14 +428,12 @@ impl<'a> Objective<'a> {
             .unwrap_or(f64::INFINITY)
     }
 
-    /// The rollout of the models: `u` for `first_ticks` ticks, then `then`, to `horizon`;
-    /// the state at its end and the keep-out's depth summed over its ticks. `None` if a
-    /// model's inputs exceed [`MAX_DIM`].
-    fn simulate(
+    /// The rollout of the models over `horizon` ticks of `outputs`; the state at its end
+    /// and the keep-out's depth summed over its ticks. `None` if a model's inputs exceed
+    /// [`MAX_DIM`].
+    fn simulate<O: OutputSequence + ?Sized>(
         &self,
-        u: &[f64],
-        first_ticks: usize,
-        then: &[f64],
+        outputs: &O,
         horizon: usize,
         evals: &mut u64,
     ) -> Option<(Vec<f64>, f64)> {
@@ -429,7 +444,7 @@ impl<'a> Objective<'a> {
         // the keep-out's depth summed over the predicted ticks 1..=horizon
         let mut depth = 0.0;
         for t in 0..horizon.max(1) {
-            let u = if t < first_ticks { u } else { then };
+            let u = outputs.at(t);
             for rm in &self.models {
                 for (j, &i) in rm.inputs.iter().enumerate() {
                     inbuf[j] = state[i];
@@ -449,6 +464,36 @@ impl<'a> Objective<'a> {
             }
         }
         Some((state, depth))
+    }
+}
+
+/// The output of each tick of a rollout.
+trait OutputSequence {
+    /// The output at tick `t` (0-based).
+    fn at(&self, t: usize) -> &[f64];
+}
+
+/// `first` for `first_ticks` ticks, then `then`.
+struct TwoPart<'a> {
+    first: &'a [f64],
+    first_ticks: usize,
+    then: &'a [f64],
+}
+
+impl OutputSequence for TwoPart<'_> {
+    fn at(&self, t: usize) -> &[f64] {
+        if t < self.first_ticks {
+            self.first
+        } else {
+            self.then
+        }
+    }
+}
+
+/// One output per tick; the last one held past the end.
+impl OutputSequence for [Vec<f64>] {
+    fn at(&self, t: usize) -> &[f64] {
+        self.get(t).or(self.last()).map_or(&[], Vec::as_slice)
     }
 }
 
@@ -940,6 +985,16 @@ mod tests {
             obj.evaluate_plan(&Plan::constant(&held.output), 40, &mut ev),
             held.error
         );
+        // without keep-out and switch penalty, the plan's bare step error is its score, and
+        // the same outputs given tick by tick predict the same
+        let p = &plan.plan;
+        let executed: Vec<Vec<f64>> = (0..40)
+            .map(|t| if t < p.first_ticks { &p.first } else { &p.then }.clone())
+            .collect();
+        assert_eq!(obj.plan_step_error(p, 40), plan.error);
+        assert_eq!(obj.executed_step_error(&executed), plan.error);
+        assert!(obj.executed_step_error(&executed[..20]) != plan.error);
+        assert_eq!(obj.executed_step_error(&[]), f64::INFINITY);
     }
 
     /// A keep-out is a constraint on the way: with x' = x + 0.001 m, from x = 1, the

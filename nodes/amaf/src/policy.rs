@@ -73,6 +73,13 @@ pub struct PlanAudit {
     pub sum_predicted_ratio: f64,
     /// Over those at the horizon: the sum of realized error / error at adoption.
     pub sum_realized_ratio: f64,
+    /// Of those at the horizon, the ones whose executed outputs the models (as they are
+    /// at the horizon) could roll out from the perception at adoption.
+    pub executed_predicted: u64,
+    /// Over those: the sum of the error the models predict along the executed outputs /
+    /// error at adoption. Near the realized ratio: the models predict what was done;
+    /// far above the predicted ratio: what was done was not the plan.
+    pub sum_executed_ratio: f64,
 }
 
 impl PlanAudit {
@@ -86,6 +93,13 @@ impl PlanAudit {
         (self.at_horizon > 0).then(|| self.sum_realized_ratio / self.at_horizon as f64)
     }
 
+    /// Mean error predicted along the executed outputs / error at adoption, over the
+    /// plans that reached their horizon and could be rolled out.
+    pub fn mean_executed_ratio(&self) -> Option<f64> {
+        (self.executed_predicted > 0)
+            .then(|| self.sum_executed_ratio / self.executed_predicted as f64)
+    }
+
     /// Counts the audit of `p`, resolved for running action `r` at perception `values`;
     /// the step's error is recomputed at `p`'s coefficients.
     fn resolve(
@@ -93,6 +107,7 @@ impl PlanAudit {
         p: &PendingAudit,
         r: &RunningAction,
         values: &BTreeMap<(String, String), f64>,
+        k: &Knowledge,
         cfg: &AmafConfig,
     ) {
         if !p.run.is(r) {
@@ -128,6 +143,24 @@ impl PlanAudit {
         if p.start_error - realized >= 0.5 * (p.start_error - p.predicted_error) {
             self.kept_half_promise += 1;
         }
+        let executed = Objective::new(
+            &p.step,
+            p.coefficients.clone(),
+            &p.run.targets,
+            &k.registry,
+            &k.prediction,
+            &p.perception,
+            p.initial.clone(),
+            crate::minimizer::ObjectiveSettings::of(cfg),
+            1,
+            cfg.dof,
+        )
+        .map(|o| o.executed_step_error(&p.executed))
+        .filter(|e| e.is_finite());
+        if let Some(e) = executed {
+            self.executed_predicted += 1;
+            self.sum_executed_ratio += e / p.start_error;
+        }
     }
 }
 
@@ -141,6 +174,11 @@ struct PendingAudit {
     start_error: f64,
     predicted_error: f64,
     due_tick: u64,
+    /// The perception at adoption.
+    perception: BTreeMap<KeyId, f64>,
+    /// The outputs executed since, one per tick, up to the horizon.
+    executed: Vec<Vec<f64>>,
+    horizon: usize,
 }
 
 /// The lookahead's plan being followed: made in `step` at `planned_tick`, when the step
@@ -368,6 +406,9 @@ impl DecisionPolicy {
 
     /// A tick ends with output `u`.
     pub fn end_tick(&mut self, u: &[f64]) {
+        if let Some(a) = self.audit.as_mut().filter(|a| a.executed.len() < a.horizon) {
+            a.executed.push(u.to_vec());
+        }
         self.last_output.clear();
         self.last_output.extend_from_slice(u);
     }
@@ -454,7 +495,7 @@ impl DecisionPolicy {
             .filter_map(|((o, p), v)| k.registry.get(o, p).map(|id| (id, *v)))
             .collect();
         if let Some(p) = self.audit.take_if(|p| !p.run.is(r) || tick >= p.due_tick) {
-            self.stats.plan_audit.resolve(&p, r, values, cfg);
+            self.stats.plan_audit.resolve(&p, r, values, k, cfg);
         }
         let Some(step) = r.steps.get(r.step) else {
             return vec![0.0; cfg.dof];
@@ -496,7 +537,7 @@ impl DecisionPolicy {
         let (key, inputs) = behavior_inputs(r, &now, k);
         let mut chosen = self.choose(&obj, &key, &inputs, validate, deadline_s, k, cfg);
         if chosen.full_search {
-            if let Some((u, e)) = self.look_ahead(r, &obj, &chosen, tick, deadline_s, cfg) {
+            if let Some((u, e)) = self.look_ahead(r, &obj, &chosen, &now, tick, deadline_s, cfg) {
                 chosen.output = u;
                 chosen.error = e;
             }
@@ -572,6 +613,7 @@ impl DecisionPolicy {
         r: &RunningAction,
         obj: &Objective,
         chosen: &Chosen,
+        now: &BTreeMap<KeyId, f64>,
         tick: u64,
         deadline_s: f64,
         cfg: &AmafConfig,
@@ -619,6 +661,9 @@ impl DecisionPolicy {
                     start_error: current,
                     predicted_error: obj.plan_step_error(&res.plan, la.horizon_ticks),
                     due_tick: tick + la.horizon_ticks as u64,
+                    perception: now.clone(),
+                    executed: Vec::with_capacity(la.horizon_ticks),
+                    horizon: la.horizon_ticks,
                 });
             }
         }
@@ -768,12 +813,18 @@ mod tests {
             start_error: start,
             predicted_error: error_at(0.5),
             due_tick: 90,
+            perception: BTreeMap::new(),
+            executed: vec![vec![0.0, 0.0]; 80],
+            horizon: 80,
         };
+        // no prediction model yet: what was done cannot be rolled out
+        let core = AmafCore::new(cfg.clone()).unwrap();
+        let k = core.knowledge();
         let mut a = PlanAudit::default();
         // realized 1.0: less than half of the promised decrease (2 -> 0.5)
-        a.resolve(&pending, &r, &at(1.4), &cfg);
+        a.resolve(&pending, &r, &at(1.4), k, &cfg);
         // realized 0.5: the promise kept
-        a.resolve(&pending, &r, &at(0.5), &cfg);
+        a.resolve(&pending, &r, &at(0.5), k, &cfg);
         assert_eq!(a.at_horizon, 2);
         assert_eq!(a.kept_half_promise, 1);
         let predicted = error_at(0.5) / start;
@@ -783,17 +834,18 @@ mod tests {
         // the same run one step further: the step ended before the horizon
         let mut next = r.clone();
         next.step = 1;
-        a.resolve(&pending, &next, &at(1.0), &cfg);
+        a.resolve(&pending, &next, &at(1.0), k, &cfg);
         // another run: the run ended before it
         let other =
             RunningAction::start("dec", &def, &targets, &at(2.0), &cfg, 50, true, 8).unwrap();
-        a.resolve(&pending, &other, &at(1.0), &cfg);
+        a.resolve(&pending, &other, &at(1.0), k, &cfg);
         // the property no longer perceived: the run cannot go on
-        a.resolve(&pending, &r, &BTreeMap::new(), &cfg);
+        a.resolve(&pending, &r, &BTreeMap::new(), k, &cfg);
         assert_eq!(
             (a.step_done_before, a.run_ended_before, a.at_horizon),
             (1, 2, 2)
         );
+        assert_eq!((a.executed_predicted, a.mean_executed_ratio()), (0, None));
         assert_eq!(PlanAudit::default().mean_realized_ratio(), None);
     }
 

@@ -436,12 +436,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let a = cores.amaf.stats().plan_audit;
     let ratio = |r: Option<f64>| r.map_or("-".to_string(), |r| format!("{r:.2}"));
     println!(
-        "lookahead plans audited {}: step done before the horizon {}, run ended before {}, at the horizon {} (error / error at adoption, mean: predicted {}, realized {}; realized at least half the predicted decrease {})",
+        "lookahead plans audited {}: step done before the horizon {}, run ended before {}, at the horizon {} (error / error at adoption, mean: predicted {}, along the executed outputs {} of {}, realized {}; realized at least half the predicted decrease {})",
         a.audited,
         a.step_done_before,
         a.run_ended_before,
         a.at_horizon,
         ratio(a.mean_predicted_ratio()),
+        ratio(a.mean_executed_ratio()),
+        a.executed_predicted,
         ratio(a.mean_realized_ratio()),
         a.kept_half_promise
     );
