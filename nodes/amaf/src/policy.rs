@@ -607,7 +607,9 @@ impl DecisionPolicy {
     /// error not yet below its value when the plan began), a search over two-output plans
     /// at the longer horizon, seeded with the plan so far and `chosen` held; the first
     /// output of a plan predicted to decrease the error, with its predicted error at the
-    /// greedy horizon. None: the greedy output stands.
+    /// greedy horizon. None: the greedy output stands. A plan adopted while none is under
+    /// audit is audited ([`PlanAudit`]; `now`: the perception).
+    #[allow(clippy::too_many_arguments)]
     fn look_ahead(
         &mut self,
         r: &RunningAction,
