@@ -652,8 +652,11 @@ impl DecisionPolicy {
         self.stats.evaluations += ev;
         self.stats.lookahead_plans += 1;
         let u = res.plan.first.clone();
-        if self.audit.is_none() {
-            if let Some(step_def) = r.steps.get(r.step) {
+        // audit this plan if none is under audit and its prediction is a number
+        let step_def = r.steps.get(r.step).filter(|_| self.audit.is_none());
+        if let Some(step_def) = step_def.filter(|_| current > 0.0) {
+            let predicted = obj.plan_step_error(&res.plan, la.horizon_ticks);
+            if predicted.is_finite() {
                 self.stats.plan_audit.audited += 1;
                 self.audit = Some(PendingAudit {
                     run: step.clone(),
@@ -661,7 +664,7 @@ impl DecisionPolicy {
                     coefficients: step_def.coefficients(r.progress),
                     initial: r.initial.clone(),
                     start_error: current,
-                    predicted_error: obj.plan_step_error(&res.plan, la.horizon_ticks),
+                    predicted_error: predicted,
                     due_tick: tick + la.horizon_ticks as u64,
                     perception: now.clone(),
                     executed: Vec::with_capacity(la.horizon_ticks),
