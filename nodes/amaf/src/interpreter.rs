@@ -287,7 +287,7 @@ impl RunningAction {
     }
 
     /// `values` through this action's targets and start values.
-    fn view<'a>(
+    pub(crate) fn view<'a>(
         &'a self,
         values: &'a BTreeMap<(String, String), f64>,
         cfg: &'a AmafConfig,

@@ -312,10 +312,12 @@ impl<'a> Objective<'a> {
 
     /// The current (unpredicted) step error.
     pub fn current_error(&self) -> f64 {
-        let v = StateView {
-            obj: self,
-            state: &self.state0,
-        };
+        self.error_at(&self.state0)
+    }
+
+    /// The step error (Eq. (26)) at rollout state `state`, infinite if a value is missing.
+    fn error_at(&self, state: &[f64]) -> f64 {
+        let v = StateView { obj: self, state };
         self.step
             .step_error(&self.coefficients, &v)
             .unwrap_or(f64::INFINITY)
@@ -371,14 +373,7 @@ impl<'a> Objective<'a> {
         let Some((state, depth)) = self.simulate(&outputs, horizon, evals) else {
             return f64::INFINITY;
         };
-        let v = StateView {
-            obj: self,
-            state: &state,
-        };
-        let mut total = self
-            .step
-            .step_error(&self.coefficients, &v)
-            .unwrap_or(f64::INFINITY);
+        let mut total = self.error_at(&state);
         if let Some((w, _, _)) = self.keep_out {
             total += w * depth / horizon.max(1) as f64;
         }
@@ -416,16 +411,8 @@ impl<'a> Objective<'a> {
 
     fn bare_step_error<O: OutputSequence + ?Sized>(&self, outputs: &O, horizon: usize) -> f64 {
         let mut evals = 0;
-        let Some((state, _)) = self.simulate(outputs, horizon, &mut evals) else {
-            return f64::INFINITY;
-        };
-        let v = StateView {
-            obj: self,
-            state: &state,
-        };
-        self.step
-            .step_error(&self.coefficients, &v)
-            .unwrap_or(f64::INFINITY)
+        self.simulate(outputs, horizon, &mut evals)
+            .map_or(f64::INFINITY, |(state, _)| self.error_at(&state))
     }
 
     /// The rollout of the models over `horizon` ticks of `outputs`; the state at its end

@@ -5,7 +5,6 @@
 //! blocked for the rest of the step ([`IneffectiveOutputs`]); without a predictable
 //! objective AMAF explores with random outputs ([`Exploration`]).
 
-use crate::action::StepDef;
 use crate::behavior::BehaviorKey;
 use crate::config::AmafConfig;
 use crate::core::{BudgetMode, Knowledge};
@@ -121,16 +120,13 @@ impl PlanAudit {
             }
             return;
         }
-        let view = crate::interpreter::TargetView {
-            targets: &p.run.targets,
-            values,
-            initial: &p.initial,
-            angular: &cfg.perception.angular_properties,
-            polar: cfg.perception.polar.as_ref(),
+        // the same run: its steps and start values are the plan's
+        let Some(step) = r.steps.get(p.run.step) else {
+            self.run_ended_before += 1;
+            return;
         };
-        let Some(realized) = p
-            .step
-            .step_error(&p.coefficients, &view)
+        let Some(realized) = step
+            .step_error(&p.coefficients, &r.view(values, cfg))
             .filter(|e| e.is_finite())
         else {
             // a property the step needs is no longer perceived: the run cannot go on
@@ -144,13 +140,13 @@ impl PlanAudit {
             self.kept_half_promise += 1;
         }
         let executed = Objective::new(
-            &p.step,
+            step,
             p.coefficients.clone(),
-            &p.run.targets,
+            &r.targets,
             &k.registry,
             &k.prediction,
             &p.perception,
-            p.initial.clone(),
+            r.initial.clone(),
             crate::minimizer::ObjectiveSettings::of(cfg),
             1,
             cfg.dof,
@@ -167,10 +163,11 @@ impl PlanAudit {
 /// A plan under audit ([`PlanAudit`]): what it predicted, and when.
 #[derive(Debug, Clone, PartialEq)]
 struct PendingAudit {
+    /// The step of the run it was adopted in (whose definition and start values the
+    /// running action holds).
     run: StepRun,
-    step: StepDef,
+    /// The step's coefficients at adoption.
     coefficients: Vec<f64>,
-    initial: Vec<(usize, String, f64)>,
     start_error: f64,
     predicted_error: f64,
     due_tick: u64,
@@ -660,9 +657,7 @@ impl DecisionPolicy {
                 self.stats.plan_audit.audited += 1;
                 self.audit = Some(PendingAudit {
                     run: step.clone(),
-                    step: step_def.clone(),
                     coefficients: step_def.coefficients(r.progress),
-                    initial: r.initial.clone(),
                     start_error: current,
                     predicted_error: predicted,
                     due_tick: tick + la.horizon_ticks as u64,
@@ -799,22 +794,14 @@ mod tests {
         let step = r.steps[0].clone();
         let coefficients = step.coefficients(r.progress);
         let error_at = |x: f64| {
-            let view = crate::interpreter::TargetView {
-                targets: &targets,
-                values: &at(x),
-                initial: &r.initial,
-                angular: &cfg.perception.angular_properties,
-                polar: None,
-            };
-            step.step_error(&coefficients, &view).unwrap()
+            step.step_error(&coefficients, &r.view(&at(x), &cfg))
+                .unwrap()
         };
         let start = error_at(2.0);
         assert!(start > 0.0);
         let pending = PendingAudit {
             run: StepRun::of(&r),
-            step: step.clone(),
             coefficients: coefficients.clone(),
-            initial: r.initial.clone(),
             start_error: start,
             predicted_error: error_at(0.5),
             due_tick: 90,
