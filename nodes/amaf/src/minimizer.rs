@@ -20,7 +20,7 @@
 use crate::action::{Relation, StepDef, ValueSource};
 use crate::config::{AmafConfig, PolarPair};
 use crate::log::{KeyId, KeyRegistry};
-use crate::prediction::{PredictionModel, PredictionModelManager};
+use crate::prediction::{encoded_len, PredictionModel, PredictionModelManager};
 use crate::regress::MAX_DIM;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -433,12 +433,12 @@ impl<'a> Objective<'a> {
         for t in 0..horizon.max(1) {
             let u = outputs.at(t);
             for rm in &self.models {
+                let n = rm.inputs.len();
+                if encoded_len(n, &rm.model.circular_inputs) + u.len() > MAX_DIM {
+                    return None;
+                }
                 for (j, &i) in rm.inputs.iter().enumerate() {
                     inbuf[j] = state[i];
-                }
-                let n = rm.inputs.len();
-                if n + u.len() > MAX_DIM {
-                    return None;
                 }
                 next[rm.target] = rm
                     .model

@@ -2,6 +2,10 @@
 //! the value property p takes at the next perception from the values of the properties P
 //! and the output M, for several subsets P and every configured algorithm, each scored by
 //! its prediction quality on the most recent data; the best usable one is chosen.
+//!
+//! An angle among the inputs P enters f as the point (cos, sin) of the unit circle, not
+//! as its value in (-pi, pi]: the dynamics are continuous where the angle wraps (an object
+//! straight behind the robot), and f sees both sides of the wrap as the neighbours they are.
 
 use crate::config::{Algorithm, AmafConfig};
 use crate::control::wrap_angle;
@@ -31,11 +35,65 @@ pub struct PredictionModel {
     pub score: f64,
     /// RMSE of the predicted change on the held-out data.
     pub holdout_rmse: f64,
+    /// Per input of P, whether it is an angle, given to f as (cos, sin) (see the module
+    /// doc). Empty in knowledge files written before the encoding: every input as its
+    /// value, until the model is refitted in a full pass.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub circular_inputs: Vec<bool>,
+}
+
+/// An input set P of prediction models: its properties, and which of them are angles
+/// (given to f as (cos, sin)).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct InputSet {
+    /// The properties of P, in input order.
+    pub keys: Vec<KeyId>,
+    /// Per key, whether it is an angle; missing entries count as `false`.
+    pub circular: Vec<bool>,
+}
+
+impl InputSet {
+    /// P with no angle encoded (each input as its value).
+    pub fn plain(keys: Vec<KeyId>) -> Self {
+        Self {
+            keys,
+            circular: Vec::new(),
+        }
+    }
+
+    /// The number of values P gives f: one per input, two per angle.
+    pub fn encoded_len(&self) -> usize {
+        encoded_len(self.keys.len(), &self.circular)
+    }
+}
+
+/// The number of values `n` inputs give f, those flagged in `circular` as two.
+pub fn encoded_len(n: usize, circular: &[bool]) -> usize {
+    n + circular.iter().take(n).filter(|c| **c).count()
+}
+
+/// Writes the input values (`circular` as in [`InputSet`]) into `out` as f takes them;
+/// returns the number written. `out` must hold [`encoded_len`] entries.
+#[inline]
+fn encode_inputs(values: &[f64], circular: &[bool], out: &mut [f64]) -> usize {
+    let mut n = 0;
+    for (j, v) in values.iter().enumerate() {
+        if circular.get(j).copied().unwrap_or(false) {
+            out[n] = v.cos();
+            out[n + 1] = v.sin();
+            n += 2;
+        } else {
+            out[n] = *v;
+            n += 1;
+        }
+    }
+    n
 }
 
 impl PredictionModel {
     /// Predicted next value of p, given the input values (in the order of `inputs`)
-    /// and the output M (percent). `buf` is scratch space of at least |P| + |M| entries.
+    /// and the output M (percent). `buf` is scratch space of at least
+    /// [`encoded_len`] of the inputs plus |M| entries; a shorter one gives NaN.
     #[inline]
     pub fn predict_next(
         &self,
@@ -44,8 +102,10 @@ impl PredictionModel {
         output: &[f64],
         buf: &mut [f64],
     ) -> f64 {
-        let n = inputs.len();
-        buf[..n].copy_from_slice(inputs);
+        if encoded_len(inputs.len(), &self.circular_inputs) + output.len() > buf.len() {
+            return f64::NAN;
+        }
+        let n = encode_inputs(inputs, &self.circular_inputs, buf);
         for (b, m) in buf[n..n + output.len()].iter_mut().zip(output) {
             *b = m / 100.0;
         }
@@ -83,7 +143,7 @@ impl Samples {
 /// predicted change and output are looked up once, not once per subset.
 pub fn samples(
     log: &CentralLog,
-    subsets: &[Vec<KeyId>],
+    subsets: &[InputSet],
     predicted: KeyId,
     angular: bool,
     dof: usize,
@@ -91,7 +151,7 @@ pub fn samples(
     let mut out: Vec<Samples> = subsets
         .iter()
         .map(|inputs| {
-            let dim = inputs.len() + dof;
+            let dim = inputs.encoded_len() + dof;
             Samples {
                 x: Vec::with_capacity(log.transitions.len() * dim),
                 dim,
@@ -110,8 +170,12 @@ pub fn samples(
         let d = if angular { wrap_angle(a - b) } else { a - b };
         'subset: for (inputs, smp) in subsets.iter().zip(out.iter_mut()) {
             let start = smp.x.len();
-            for k in inputs {
+            for (j, k) in inputs.keys.iter().enumerate() {
                 match t.before.get(*k) {
+                    Some(Some(v)) if inputs.circular.get(j).copied().unwrap_or(false) => {
+                        smp.x.push(v.cos());
+                        smp.x.push(v.sin());
+                    }
                     Some(Some(v)) => smp.x.push(*v),
                     _ => {
                         smp.x.truncate(start);
@@ -128,10 +192,39 @@ pub fn samples(
 
 /// The input subsets P of the models predicting `key` (a property of `object`): the
 /// property alone, every usable property of the object, and those plus the context
-/// objects' (each only if it adds inputs).
+/// objects' (each only if it adds inputs); the angles among them marked circular.
 fn input_subsets(
     reg: &KeyRegistry,
     cfg: &AmafConfig,
+    key: KeyId,
+    object: &str,
+    usable: &dyn Fn(KeyId) -> bool,
+) -> Vec<InputSet> {
+    // no angle among the inputs: no flags (the persisted form of such a model is as before)
+    let circular = |keys: Vec<KeyId>| {
+        let flags: Vec<bool> = keys
+            .iter()
+            .map(|k| reg.key(*k).is_some_and(|(_, p)| cfg.is_angular(p)))
+            .collect();
+        InputSet {
+            circular: if flags.contains(&true) {
+                flags
+            } else {
+                Vec::new()
+            },
+            keys,
+        }
+    };
+    key_subsets(cfg, reg, key, object, usable)
+        .into_iter()
+        .map(circular)
+        .collect()
+}
+
+/// The keys of [`input_subsets`].
+fn key_subsets(
+    cfg: &AmafConfig,
+    reg: &KeyRegistry,
     key: KeyId,
     object: &str,
     usable: &dyn Fn(KeyId) -> bool,
@@ -309,8 +402,13 @@ impl PredictionModelManager {
                     .and_then(|r| r.first())
                     .and_then(|id| self.models.get(id))
             };
+            // a partial refit keeps the model's own encoding (a model of an older
+            // knowledge file stays plain until a full pass)
             let subsets = match only {
-                Some(m) => vec![m.inputs.clone()],
+                Some(m) => vec![InputSet {
+                    keys: m.inputs.clone(),
+                    circular: m.circular_inputs.clone(),
+                }],
                 None => input_subsets(reg, cfg, key, object, usable),
             };
             let only_id = only.map(|m| m.id.clone());
@@ -331,6 +429,7 @@ impl PredictionModelManager {
                         "pm/{}/P={}/{}",
                         key_name(reg, key),
                         inputs
+                            .keys
                             .iter()
                             .map(|k| key_name(reg, *k))
                             .collect::<Vec<_>>()
@@ -372,7 +471,8 @@ impl PredictionModelManager {
                                 id.clone(),
                                 PredictionModel {
                                     id,
-                                    inputs: inputs.clone(),
+                                    inputs: inputs.keys.clone(),
+                                    circular_inputs: inputs.circular.clone(),
                                     outputs: cfg.dof,
                                     predicted: key,
                                     angular,
@@ -432,6 +532,7 @@ mod tests {
     use crate::log::Transition;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+    use std::f64::consts::PI;
 
     /// One pass builds each subset's samples as a pass of its own would: a transition
     /// missing an input is left out of the subsets with that input only.
@@ -447,7 +548,10 @@ mod tests {
                 after: vec![Some(t as f64 + 0.25), y],
             });
         }
-        let subsets = vec![vec![0], vec![0, 1], vec![1, 0]];
+        let subsets: Vec<InputSet> = [vec![0], vec![0, 1], vec![1, 0]]
+            .into_iter()
+            .map(InputSet::plain)
+            .collect();
         let sets = samples(&log, &subsets, 0, false, 2);
         for (inputs, got) in subsets.iter().zip(&sets) {
             let alone = samples(&log, std::slice::from_ref(inputs), 0, false, 2);
@@ -457,6 +561,101 @@ mod tests {
         assert_eq!(sets[1].y.len(), 13); // t % 3 == 0 has no value of key 1
         assert_eq!(sets[1].x[..4], [1.0, 0.5, 0.1, -0.05]);
         assert_eq!(sets[2].x[..4], [0.5, 1.0, 0.1, -0.05]);
+    }
+
+    /// An angle among the inputs is given to f as (cos, sin), the other inputs and the
+    /// outputs as before; a transition missing it is left out as before.
+    #[test]
+    fn samples_give_an_angle_as_a_point_of_the_circle() {
+        let mut log = CentralLog::new(100, 10);
+        for t in 0..4u64 {
+            let a = (t != 2).then_some(3.0 - t as f64);
+            log.push_transition(Transition {
+                tick: t,
+                before: vec![Some(t as f64), a],
+                output: vec![20.0, -40.0],
+                after: vec![Some(t as f64 + 1.0), a],
+            });
+        }
+        let set = InputSet {
+            keys: vec![0, 1],
+            circular: vec![false, true],
+        };
+        assert_eq!(set.encoded_len(), 3);
+        let got = &samples(&log, std::slice::from_ref(&set), 0, false, 2)[0];
+        assert_eq!(got.dim, 5);
+        assert_eq!(got.y, vec![1.0; 3]);
+        let a1 = 2.0f64;
+        assert_eq!(got.x[5..10], [1.0, a1.cos(), a1.sin(), 0.2, -0.4]);
+        // t = 2 has no angle: the third row is t = 3's
+        assert_eq!(got.x[10], 3.0);
+    }
+
+    /// An object's bearing a turning with the output, a' = a + 0.1 sin(a) + 0.05 m0 (a
+    /// drift continuous on the circle), with samples all round it: the fitted models take
+    /// the angle as (cos, sin), so the best one predicts the same change on both sides of
+    /// the wrap at +-pi, and the right one there; a model of a knowledge file without
+    /// the encoding is read as plain and predicts as before.
+    #[test]
+    fn angle_inputs_are_continuous_across_the_wrap() {
+        let mut reg = KeyRegistry::default();
+        let ka = reg.intern("o", "angle");
+        let mut log = CentralLog::new(5000, 10);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let step = |a: f64, m0: f64| 0.1 * a.sin() + 0.05 * m0 / 100.0;
+        for t in 0..1500 {
+            let a: f64 = rng.random_range(-PI..PI);
+            let m0: f64 = rng.random_range(-100.0..100.0);
+            log.push_transition(Transition {
+                tick: t,
+                before: vec![Some(a)],
+                output: vec![m0, 0.0],
+                after: vec![Some(wrap_angle(a + step(a, m0)))],
+            });
+        }
+        let cfg = AmafConfig::default();
+        assert!(cfg.is_angular("angle"));
+        let mut pmm = PredictionModelManager::default();
+        pmm.learn(&mut log, &reg, &cfg, &|_| true);
+        let best = pmm.best(ka, &|_| true).unwrap();
+        assert_eq!(best.circular_inputs, vec![true]);
+        let mut buf = [0.0; 8];
+        let change = |m: &PredictionModel, a: f64, buf: &mut [f64]| {
+            wrap_angle(m.predict_next(a, &[a], &[50.0, 0.0], buf) - a)
+        };
+        let (below, above) = (PI - 0.01, -PI + 0.01);
+        let (c_below, c_above) = (change(best, below, &mut buf), change(best, above, &mut buf));
+        assert!((c_below - c_above).abs() < 0.005, "{c_below} vs {c_above}");
+        assert!((c_below - step(below, 50.0)).abs() < 0.005, "{c_below}");
+        let text = serde_json::to_string(best).unwrap();
+        assert!(text.contains(r#""circular_inputs":[true]"#), "{text}");
+        assert_eq!(
+            &serde_json::from_str::<PredictionModel>(&text).unwrap(),
+            best
+        );
+        // the same data as a property that is not an angle: a plain model, whose persisted
+        // form (as files before the encoding) has no encoding field and reads back plain
+        let mut reg_x = KeyRegistry::default();
+        let kx = reg_x.intern("o", "x");
+        let mut pmm_x = PredictionModelManager::default();
+        pmm_x.learn(&mut log, &reg_x, &cfg, &|_| true);
+        let plain = pmm_x.best(kx, &|_| true).unwrap();
+        assert_eq!(plain.circular_inputs, Vec::<bool>::new());
+        let text = serde_json::to_string(plain).unwrap();
+        assert!(!text.contains("circular_inputs"), "{text}");
+        assert_eq!(
+            &serde_json::from_str::<PredictionModel>(&text).unwrap(),
+            plain
+        );
+        let raw = plain.f.predict(&[below, 0.5, 0.0]);
+        assert_eq!(
+            plain.predict_next(0.0, &[below], &[50.0, 0.0], &mut buf),
+            raw
+        );
+        // a scratch buffer too short for the encoded inputs gives NaN, not a panic
+        assert!(best
+            .predict_next(0.0, &[below], &[50.0, 0.0], &mut [0.0; 3])
+            .is_nan());
     }
 
     /// x' = x + 0.05 * m0 with 15 % of the samples replaced by "contacts" (no change): the
