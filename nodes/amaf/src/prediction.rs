@@ -72,6 +72,12 @@ pub fn encoded_len(n: usize, circular: &[bool]) -> usize {
     n + circular.iter().take(n).filter(|c| **c).count()
 }
 
+/// An angle as f takes it: the point (cos, sin) of the unit circle.
+#[inline]
+fn on_circle(angle: f64) -> [f64; 2] {
+    [angle.cos(), angle.sin()]
+}
+
 /// Writes the input values (`circular` as in [`InputSet`]) into `out` as f takes them;
 /// returns the number written. `out` must hold [`encoded_len`] entries.
 #[inline]
@@ -79,8 +85,7 @@ fn encode_inputs(values: &[f64], circular: &[bool], out: &mut [f64]) -> usize {
     let mut n = 0;
     for (j, v) in values.iter().enumerate() {
         if circular.get(j).copied().unwrap_or(false) {
-            out[n] = v.cos();
-            out[n + 1] = v.sin();
+            out[n..n + 2].copy_from_slice(&on_circle(*v));
             n += 2;
         } else {
             out[n] = *v;
@@ -173,8 +178,7 @@ pub fn samples(
             for (j, k) in inputs.keys.iter().enumerate() {
                 match t.before.get(*k) {
                     Some(Some(v)) if inputs.circular.get(j).copied().unwrap_or(false) => {
-                        smp.x.push(v.cos());
-                        smp.x.push(v.sin());
+                        smp.x.extend(on_circle(*v));
                     }
                     Some(Some(v)) => smp.x.push(*v),
                     _ => {
