@@ -33,9 +33,20 @@ const SEEDS: [u64; 2] = [11, 12];
 
 #[test]
 fn learns_ctf_basic_skills_from_scratch() {
+    // the seeds in parallel (each is deterministic on its own)
+    let runs: Vec<_> = std::thread::scope(|s| {
+        let handles: Vec<_> = SEEDS
+            .iter()
+            .map(|seed| s.spawn(move || learn_and_run(*seed)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
     let mut pooled: Vec<(&str, &str, u32)> = Vec::new();
-    for seed in SEEDS {
-        for (skill, target, ok) in learn_and_run(seed) {
+    for rates in runs {
+        for (skill, target, ok) in rates {
             match pooled
                 .iter_mut()
                 .find(|(s, t, _)| *s == skill && *t == target)
