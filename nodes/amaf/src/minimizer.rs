@@ -50,6 +50,8 @@ struct RolloutModel<'a> {
     model: &'a PredictionModel,
     target: usize,
     inputs: Vec<usize>,
+    /// The number of values the model's inputs give f ([`encoded_len`]).
+    encoded_inputs: usize,
 }
 
 /// What an [`Objective`] reads of the configuration.
@@ -234,6 +236,7 @@ impl<'a> Objective<'a> {
                 Some(RolloutModel {
                     model: m,
                     target,
+                    encoded_inputs: encoded_len(inputs.len(), &m.circular_inputs),
                     inputs,
                 })
             })
@@ -434,7 +437,7 @@ impl<'a> Objective<'a> {
             let u = outputs.at(t);
             for rm in &self.models {
                 let n = rm.inputs.len();
-                if encoded_len(n, &rm.model.circular_inputs) + u.len() > MAX_DIM {
+                if rm.encoded_inputs + u.len() > MAX_DIM {
                     return None;
                 }
                 for (j, &i) in rm.inputs.iter().enumerate() {

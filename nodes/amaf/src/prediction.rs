@@ -79,20 +79,20 @@ fn on_circle(angle: f64) -> [f64; 2] {
 }
 
 /// Writes the input values (`circular` as in [`InputSet`]) into `out` as f takes them;
-/// returns the number written. `out` must hold [`encoded_len`] entries.
+/// returns the number written, or `None` if `out` is shorter than [`encoded_len`].
 #[inline]
-fn encode_inputs(values: &[f64], circular: &[bool], out: &mut [f64]) -> usize {
+fn encode_inputs(values: &[f64], circular: &[bool], out: &mut [f64]) -> Option<usize> {
     let mut n = 0;
     for (j, v) in values.iter().enumerate() {
         if circular.get(j).copied().unwrap_or(false) {
-            out[n..n + 2].copy_from_slice(&on_circle(*v));
+            out.get_mut(n..n + 2)?.copy_from_slice(&on_circle(*v));
             n += 2;
         } else {
-            out[n] = *v;
+            *out.get_mut(n)? = *v;
             n += 1;
         }
     }
-    n
+    Some(n)
 }
 
 impl PredictionModel {
@@ -107,11 +107,13 @@ impl PredictionModel {
         output: &[f64],
         buf: &mut [f64],
     ) -> f64 {
-        if encoded_len(inputs.len(), &self.circular_inputs) + output.len() > buf.len() {
+        let Some(n) = encode_inputs(inputs, &self.circular_inputs, buf) else {
             return f64::NAN;
-        }
-        let n = encode_inputs(inputs, &self.circular_inputs, buf);
-        for (b, m) in buf[n..n + output.len()].iter_mut().zip(output) {
+        };
+        let Some(outs) = buf.get_mut(n..n + output.len()) else {
+            return f64::NAN;
+        };
+        for (b, m) in outs.iter_mut().zip(output) {
             *b = m / 100.0;
         }
         let d = self.f.predict(&buf[..n + output.len()]);
