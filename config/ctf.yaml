@@ -138,6 +138,7 @@ eslas_amaf:
     models:
       algorithms: [radial_basis, polynomial]  # the best by held-out prediction quality
       trim_mad: 3.0              # refit without samples whose residual > 3 robust sd (contacts); off = one fit
+      transition_window: 16000   # the newest transitions (ticks) the CENTRAL LOG keeps for the model fits (1600 s at 10 Hz); each fit subsamples them to max_fit_samples (2000)
     search:
       horizon_ticks: 20          # prediction horizon of the ERROR MINIMIZER, ticks
       budget_evals: 2000         # lockstep search budget per decision, model evaluations

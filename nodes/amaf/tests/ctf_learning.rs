@@ -8,11 +8,12 @@
 //! none when centred) at all but at most one of its 21 points, for each seed.
 //!
 //! Two seeds, pooled: one seed's count moves by several trials with any change of its
-//! training data. The goal is 90 % per skill; this test's settings reach it on
-//! seed 11 and not on seed 12 (`decrease_distance` on the puck 13 / 20 with the
-//! encoding of angles before 2026-12-25), and `skill_eval` on seeds 1-11 under
-//! config/ctf.yaml gives counts of 14 to 20 of 20 per skill and seed, 90-99 % pooled
-//! (docs/lab/2026-12-25-circular-angle-inputs.md). The floor of 80 % fails a real loss
+//! training data. The goal is 90 % per skill. This test's settings reached it on
+//! seed 11 and not on seed 12 before 2026-12-25 (`decrease_distance` on the puck 13 / 20
+//! with the encoding of angles before); with config/ctf.yaml's 16,000-transition model
+//! window they give 159 of 160 (seed 11: 20 20 20 20, seed 12: 20 19 20 20). `skill_eval`
+//! on seeds 1-12 under config/ctf.yaml gives 942 of 960 trials, 13 to 20 of 20 per skill
+//! and seed (docs/lab/2026-12-25-model-window.md). The floor of 80 % fails a real loss
 //! of skill, not one seed's draw.
 //!
 //! AMAF sees the paper's objects (Sec. V: goal, puck, and the robot's own speed and
