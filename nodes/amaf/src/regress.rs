@@ -12,6 +12,7 @@ use thiserror::Error;
 mod exp;
 mod gram;
 mod kernel;
+mod poly;
 
 use kernel::Centers;
 
@@ -115,6 +116,10 @@ pub struct Regressor {
 struct PolyTerms {
     idx: Vec<u16>,
     stride: usize,
+    /// The factor lists of whole groups of four terms transposed ([`poly::lanes`]).
+    lanes: Vec<i32>,
+    /// The largest index of `idx`.
+    max_index: usize,
 }
 
 impl PolyTerms {
@@ -140,7 +145,12 @@ impl PolyTerms {
             }
             idx.resize(start + stride, 0);
         }
-        Self { idx, stride }
+        Self {
+            lanes: poly::lanes(&idx, stride),
+            max_index: idx.iter().copied().max().map_or(0, usize::from),
+            idx,
+            stride,
+        }
     }
 }
 
@@ -585,7 +595,8 @@ impl Regressor {
     /// The polynomial's sum of terms at standardised inputs `z` (`N` >= 6 |z|): four
     /// partial sums (term t into s[t mod 4]) of the first 4 (n / 4) terms, then
     /// (s0 + s1) + (s2 + s3), then the remaining terms in order. Four independent chains
-    /// of additions instead of one (see `kernel::rbf_sum`).
+    /// of additions instead of one (see `kernel::rbf_sum`); the partial sums come from
+    /// [`poly::partial_sums`] (four terms per vector where the CPU has AVX2).
     #[inline]
     fn poly_sum<const N: usize>(&self, z: &[f64]) -> f64 {
         let pw = powers::<N>(z, self.degree);
@@ -599,18 +610,14 @@ impl Regressor {
         };
         let n = (self.terms.idx.len() / st).min(self.weights.len());
         let whole = n / 4 * 4;
-        let mut s = [0.0f64; 4];
-        for (t4, w4) in self
-            .terms
-            .idx
-            .chunks_exact(4 * st)
-            .zip(self.weights.chunks_exact(4))
-            .take(whole / 4)
-        {
-            for ((si, t), w) in s.iter_mut().zip(t4.chunks_exact(st)).zip(w4) {
-                *si += term(t, *w);
-            }
-        }
+        let s = poly::partial_sums(
+            &pw,
+            &self.terms.idx,
+            &self.terms.lanes,
+            self.terms.max_index,
+            st,
+            &self.weights[..whole],
+        );
         let mut acc = (s[0] + s[1]) + (s[2] + s[3]);
         for (t, w) in self
             .terms

@@ -164,15 +164,7 @@ mod avx2 {
         let r = _mm256_fmadd_pd(kd, _mm256_set1_pd(exp::NEG_LN2_LO_N), r);
         // table index 2 (k mod N): at most 2 (N - 1) + 1 < TABLE.len()
         let idx = _mm256_slli_epi64::<1>(_mm256_and_si256(ki, _mm256_set1_epi64x(exp::N_MASK)));
-        let base = exp::TABLE.as_ptr() as *const i64;
-        // SAFETY: every index is at most 2 (N - 1) and `base + 1 + index` at most
-        // 2N - 1: inside the table of 2N entries.
-        let (tail, hi) = unsafe {
-            (
-                _mm256_i64gather_epi64::<8>(base, idx),
-                _mm256_i64gather_epi64::<8>(base.add(1), idx),
-            )
-        };
+        let (tail, hi) = table_pairs(idx);
         let top = _mm256_slli_epi64::<{ 52 - exp::TABLE_BITS as i32 }>(ki);
         let scale = _mm256_castsi256_pd(_mm256_add_epi64(hi, top));
         let tail = _mm256_castsi256_pd(tail);
@@ -182,6 +174,30 @@ mod avx2 {
         let tmp = _mm256_fmadd_pd(p23, r2, _mm256_add_pd(tail, r));
         let tmp = _mm256_fmadd_pd(_mm256_mul_pd(r2, r2), p45, tmp);
         _mm256_fmadd_pd(scale, tmp, scale)
+    }
+
+    /// The table entries `(TABLE[i], TABLE[i + 1])` of every lane's index i (even, at most
+    /// 2 (N - 1)), as two vectors: one 16-byte load per lane and two unpacks, in place of
+    /// two gathers (see `avx512::table_pairs`); the same values.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn table_pairs(idx: __m256i) -> (__m256i, __m256i) {
+        let mut ix = [0i64; 4];
+        // SAFETY: `ix` holds four i64 (unaligned store).
+        unsafe { _mm256_storeu_si256(ix.as_mut_ptr().cast(), idx) };
+        let base = exp::TABLE.as_ptr();
+        // SAFETY: every index is even and at most 2 (N - 1), so the pair at `base + index`
+        // ends at most at entry 2N - 1: inside the table of 2N entries.
+        let pair = |j: usize| unsafe {
+            _mm_loadu_si128(
+                base.add((ix[j] as usize) & (2 * exp::N_MASK as usize))
+                    .cast(),
+            )
+        };
+        // (lane 0, lane 2) and (lane 1, lane 3): the unpacks pair the 128-bit halves
+        let a = _mm256_inserti128_si256::<1>(_mm256_castsi128_si256(pair(0)), pair(2));
+        let b = _mm256_inserti128_si256::<1>(_mm256_castsi128_si256(pair(1)), pair(3));
+        (_mm256_unpacklo_epi64(a, b), _mm256_unpackhi_epi64(a, b))
     }
 
     /// exp of four lanes one by one with [`exp::exp_fma`]: [`exp4`]'s rare lanes outside the
@@ -335,15 +351,7 @@ mod avx512 {
         let r = _mm512_fmadd_pd(kd, _mm512_set1_pd(exp::NEG_LN2_LO_N), r);
         // table index 2 (k mod N): at most 2 (N - 1) + 1 < TABLE.len()
         let idx = _mm512_slli_epi64::<1>(_mm512_and_si512(ki, _mm512_set1_epi64(exp::N_MASK)));
-        let base = exp::TABLE.as_ptr() as *const i64;
-        // SAFETY: every index is at most 2 (N - 1) and `base + 1 + index` at most
-        // 2N - 1: inside the table of 2N entries.
-        let (tail, hi) = unsafe {
-            (
-                _mm512_i64gather_epi64::<8>(idx, base),
-                _mm512_i64gather_epi64::<8>(idx, base.add(1)),
-            )
-        };
+        let (tail, hi) = table_pairs(idx);
         let top = _mm512_slli_epi64::<{ 52 - exp::TABLE_BITS }>(ki);
         let scale = _mm512_castsi512_pd(_mm512_add_epi64(hi, top));
         let tail = _mm512_castsi512_pd(tail);
@@ -353,6 +361,43 @@ mod avx512 {
         let tmp = _mm512_fmadd_pd(p23, r2, _mm512_add_pd(tail, r));
         let tmp = _mm512_fmadd_pd(_mm512_mul_pd(r2, r2), p45, tmp);
         _mm512_fmadd_pd(scale, tmp, scale)
+    }
+
+    /// The table entries `(TABLE[i], TABLE[i + 1])` of every lane's index i (even, at most
+    /// 2 (N - 1)), as two vectors. Each lane's pair is one 16-byte load, and the pairs are
+    /// split by two permutes, in place of two eight-lane gathers: on the AMD EPYC of the
+    /// project machine `rbf_sum` took 104-107 ns a call with the gathers and 67-73 ns with
+    /// these loads (`kernel_paths_timed`, alternated); the values are the same.
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    #[inline]
+    fn table_pairs(idx: __m512i) -> (__m512i, __m512i) {
+        let mut ix = [0i64; 8];
+        // SAFETY: `ix` holds eight i64 (unaligned store).
+        unsafe { _mm512_storeu_si512(ix.as_mut_ptr().cast(), idx) };
+        let base = exp::TABLE.as_ptr();
+        // SAFETY: every index is even and at most 2 (N - 1), so the pair at `base + index`
+        // ends at most at entry 2N - 1: inside the table of 2N entries.
+        let pair = |j: usize| unsafe {
+            _mm_loadu_si128(
+                base.add((ix[j] as usize) & (2 * exp::N_MASK as usize))
+                    .cast(),
+            )
+        };
+        let four = |j: usize| {
+            _mm512_inserti64x4::<1>(
+                _mm512_castsi256_si512(_mm256_inserti128_si256::<1>(
+                    _mm256_castsi128_si256(pair(j)),
+                    pair(j + 1),
+                )),
+                _mm256_inserti128_si256::<1>(_mm256_castsi128_si256(pair(j + 2)), pair(j + 3)),
+            )
+        };
+        // lanes 0-3 and 4-7 as (entry i, entry i + 1) pairs
+        let (a, b) = (four(0), four(4));
+        (
+            _mm512_permutex2var_epi64(a, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), b),
+            _mm512_permutex2var_epi64(a, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), b),
+        )
     }
 
     /// exp of eight lanes one by one with [`exp::exp_fma`]: [`exp8`]'s rare lanes outside
