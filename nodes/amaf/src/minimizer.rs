@@ -20,7 +20,7 @@
 use crate::action::{Relation, StepDef, ValueSource};
 use crate::config::{AmafConfig, PolarPair};
 use crate::log::{KeyId, KeyRegistry};
-use crate::prediction::{encoded_len, PredictionModel, PredictionModelManager};
+use crate::prediction::{encoded_len, on_circle, PredictionModel, PredictionModelManager};
 use crate::regress::MAX_DIM;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -50,6 +50,8 @@ struct RolloutModel<'a> {
     model: &'a PredictionModel,
     target: usize,
     inputs: Vec<usize>,
+    /// Per input, whether f takes it as an angle, (cos, sin) ([`PredictionModel::circular_inputs`]).
+    circular: Vec<bool>,
     /// The number of values the model's inputs give f ([`encoded_len`]).
     encoded_inputs: usize,
 }
@@ -88,6 +90,8 @@ pub struct Objective<'a> {
     keys: Vec<KeyId>,
     state0: Vec<f64>,
     models: Vec<RolloutModel<'a>>,
+    /// The state indices some model takes as an angle, ascending.
+    angles: Vec<usize>,
     step: &'a StepDef,
     coefficients: Vec<f64>,
     /// (target index, property, state index)
@@ -224,7 +228,7 @@ impl<'a> Objective<'a> {
             .iter()
             .map(|k| now.get(k).copied().unwrap_or(0.0))
             .collect();
-        let models = models
+        let models: Vec<RolloutModel> = models
             .into_iter()
             .filter_map(|(k, m)| {
                 let target = keys.iter().position(|x| *x == k)?;
@@ -237,10 +241,21 @@ impl<'a> Objective<'a> {
                     model: m,
                     target,
                     encoded_inputs: encoded_len(inputs.len(), &m.circular_inputs),
+                    circular: (0..inputs.len())
+                        .map(|j| m.circular_inputs.get(j).copied().unwrap_or(false))
+                        .collect(),
                     inputs,
                 })
             })
             .collect();
+        let mut angles: Vec<usize> = models
+            .iter()
+            .flat_map(|rm| rm.inputs.iter().zip(&rm.circular))
+            .filter(|(_, c)| **c)
+            .map(|(i, _)| *i)
+            .collect();
+        angles.sort_unstable();
+        angles.dedup();
         let keep_out = match keep {
             Some(k) => {
                 let (_, _, i) = map
@@ -254,6 +269,7 @@ impl<'a> Objective<'a> {
             keys,
             state0,
             models,
+            angles,
             step,
             coefficients,
             map,
@@ -429,23 +445,36 @@ impl<'a> Objective<'a> {
     ) -> Option<(Vec<f64>, f64)> {
         let mut state = self.state0.clone();
         let mut next = state.clone();
-        let mut inbuf = [0.0f64; MAX_DIM];
         let mut buf = [0.0f64; MAX_DIM];
+        // (cos, sin) of the state's angles that some model takes as such, once a tick for
+        // all the models (the same values each model's own encoding would compute)
+        let mut circle = vec![[0.0f64; 2]; state.len()];
         // the keep-out's depth summed over the predicted ticks 1..=horizon
         let mut depth = 0.0;
         for t in 0..horizon.max(1) {
             let u = outputs.at(t);
+            for &i in &self.angles {
+                circle[i] = on_circle(state[i]);
+            }
             for rm in &self.models {
-                let n = rm.inputs.len();
                 if rm.encoded_inputs + u.len() > MAX_DIM {
                     return None;
                 }
-                for (j, &i) in rm.inputs.iter().enumerate() {
-                    inbuf[j] = state[i];
+                let mut n = 0;
+                for (&i, &c) in rm.inputs.iter().zip(&rm.circular) {
+                    if c {
+                        buf[n..n + 2].copy_from_slice(&circle[i]);
+                        n += 2;
+                    } else {
+                        buf[n] = state[i];
+                        n += 1;
+                    }
                 }
-                next[rm.target] = rm
-                    .model
-                    .predict_next(state[rm.target], &inbuf[..n], u, &mut buf);
+                for m in u {
+                    buf[n] = m / 100.0;
+                    n += 1;
+                }
+                next[rm.target] = rm.model.predict_encoded(state[rm.target], &buf[..n]);
                 *evals += 1;
             }
             state.copy_from_slice(&next);
@@ -802,6 +831,112 @@ mod tests {
         let mut pmm = PredictionModelManager::default();
         pmm.learn(log, reg, &cfg, &|_| true);
         (cfg, pmm)
+    }
+
+    /// A rollout encodes each angle once a tick for all its models: it predicts, bit for
+    /// bit, what each model's own `predict_next` gives tick by tick from the same state.
+    #[test]
+    fn a_rollout_equals_the_models_tick_by_tick() {
+        use crate::action::{CoefficientFn, RefDef, StepDef, WeightedDef};
+        let mut reg = KeyRegistry::default();
+        let ka = reg.intern("o", "angle");
+        let kx = reg.intern("o", "x");
+        let mut log = CentralLog::new(5000, 10);
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        for t in 0..900 {
+            let a: f64 = rng.random_range(-3.1..3.1);
+            let x: f64 = rng.random_range(-2.0..2.0);
+            let m0: f64 = rng.random_range(-100.0..100.0);
+            log.push_transition(Transition {
+                tick: t,
+                before: vec![Some(a), Some(x)],
+                output: vec![m0],
+                after: vec![
+                    Some(crate::control::wrap_angle(a + 0.2 * m0 / 100.0)),
+                    Some(x + 0.1 * a.cos()),
+                ],
+            });
+        }
+        let mut cfg = AmafConfig {
+            dof: 1,
+            ..AmafConfig::default()
+        };
+        cfg.perception.angular_properties = vec!["angle".into()];
+        let mut pmm = PredictionModelManager::default();
+        pmm.learn(&mut log, &reg, &cfg, &|_| true);
+        let step = StepDef {
+            references: vec![RefDef {
+                control: Control::Decrease,
+                property: "x".into(),
+                target_index: 0,
+                weight: 1.0,
+                relation: None,
+            }],
+            success_threshold: 0.05,
+            precondition_threshold: 2.0,
+            actions: vec![WeightedDef {
+                control: Control::Decrease,
+                property: "x".into(),
+                target_index: 0,
+                coefficient: CoefficientFn::constant(1.0),
+                relation: None,
+            }],
+            keep_out: None,
+        };
+        let targets = vec!["o".to_string()];
+        let now: BTreeMap<KeyId, f64> = [(ka, 2.9), (kx, 1.0)].into_iter().collect();
+        let obj = Objective::new(
+            &step,
+            vec![1.0],
+            &targets,
+            &reg,
+            &pmm,
+            &now,
+            vec![],
+            ObjectiveSettings::of(&cfg),
+            30,
+            1,
+        )
+        .unwrap();
+        assert!(
+            obj.models
+                .iter()
+                .any(|rm| rm.model.circular_inputs.contains(&true)),
+            "no model takes the angle as an angle: the test would not test the encoding"
+        );
+        let plan = Plan {
+            first: vec![80.0],
+            first_ticks: 12,
+            then: vec![-60.0],
+        };
+        let outputs = TwoPart {
+            first: &plan.first,
+            first_ticks: plan.first_ticks,
+            then: &plan.then,
+        };
+        let mut evals = 0;
+        let (rolled, _) = obj.simulate(&outputs, 30, &mut evals).unwrap();
+        let mut state = obj.state0.clone();
+        let mut buf = [0.0f64; MAX_DIM];
+        for t in 0..30 {
+            let next: Vec<f64> = (0..state.len())
+                .map(|i| {
+                    obj.models
+                        .iter()
+                        .find(|rm| rm.target == i)
+                        .map_or(state[i], |rm| {
+                            let inputs: Vec<f64> = rm.inputs.iter().map(|j| state[*j]).collect();
+                            rm.model
+                                .predict_next(state[i], &inputs, outputs.at(t), &mut buf)
+                        })
+                })
+                .collect();
+            state = next;
+        }
+        assert_eq!(evals, 30 * obj.models.len() as u64);
+        for (a, b) in rolled.iter().zip(&state) {
+            assert_eq!(a.to_bits(), b.to_bits(), "{rolled:?} against {state:?}");
+        }
     }
 
     /// x' = x + 0.1 * m0 / 100 ; decreasing |x| means m0 = -100 * sign(x), and the

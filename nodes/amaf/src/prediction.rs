@@ -74,7 +74,7 @@ pub fn encoded_len(n: usize, circular: &[bool]) -> usize {
 
 /// An angle as f takes it: the point (cos, sin) of the unit circle.
 #[inline]
-fn on_circle(angle: f64) -> [f64; 2] {
+pub(crate) fn on_circle(angle: f64) -> [f64; 2] {
     [angle.cos(), angle.sin()]
 }
 
@@ -116,7 +116,16 @@ impl PredictionModel {
         for (b, m) in outs.iter_mut().zip(output) {
             *b = m / 100.0;
         }
-        let d = self.f.predict(&buf[..n + output.len()]);
+        self.predict_encoded(current, &buf[..n + output.len()])
+    }
+
+    /// Predicted next value of p from its inputs as f takes them: the encoded inputs
+    /// (each angle as (cos, sin), [`InputSet`]) followed by the output M / 100, as
+    /// [`PredictionModel::predict_next`] lays them out. For callers that encode the
+    /// inputs of several models at once (the ERROR MINIMIZER's rollouts).
+    #[inline]
+    pub fn predict_encoded(&self, current: f64, encoded: &[f64]) -> f64 {
+        let d = self.f.predict(encoded);
         if self.angular {
             wrap_angle(current + d)
         } else {
