@@ -169,7 +169,7 @@ eslas_amaf:
       complex_prerequisite_factor: 0.2  # interest x 0.2 while a complex action's basic actions are not mature
       complex_breadth_first: false      # false: a complex list that only failed ranks as unreliable, above the mature lists; true: below the untried complex lists, lower with every failure
       unreliable_rank_rate: recent_or_lifetime  # the success rate that ranks the lists not yet mature: recent (the maturity window's) | recent_or_lifetime (the larger of it and the rate over all trials)
-      complex_templates: [then, approach_carry, aim_carry]  # the complex-action templates the ACTION MANAGER creates actions from, in order (of then, carry, approach_carry, align_carry, aim_carry; [] = none)
+      complex_templates: [approach_carry, aim_carry]  # the complex-action templates the ACTION MANAGER creates actions from, in order (of then, carry, approach_carry, align_carry, aim_carry; [] = none)
       retirement: off            # an (action, target list) failing n times in a row gets less training interest ({after_failures: n}); off = never retired (the paper)
     complex_steps:
       carried_target_lost:       # a carry whose carried target's error exceeds factor x its threshold ...

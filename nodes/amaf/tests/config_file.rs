@@ -59,7 +59,7 @@ fn ctf_yaml_section_gives_the_ctf_settings() {
         use eslas_amaf::template::StandardTemplate::*;
         assert_eq!(
             c.curriculum.complex_templates,
-            [Then, ApproachCarry, AimCarry]
+            [ApproachCarry, AimCarry]
         );
     }
     assert_eq!(
@@ -139,7 +139,7 @@ fn an_unknown_enum_variant_names_the_variants() {
         &["'basic_actions.controls'", "'shrink'"],
     );
     CTF.assert_error(
-        "      complex_templates: [then, approach_carry, aim_carry] ",
+        "      complex_templates: [approach_carry, aim_carry] ",
         "      complex_templates: [then, push] ",
         &["'curriculum.complex_templates'", "'push'", "'aim_carry'"],
     );
@@ -187,7 +187,7 @@ fn out_of_range_names_parameter_file_line_and_range() {
 #[test]
 fn a_template_named_twice_is_an_error() {
     CTF.assert_error(
-        "      complex_templates: [then, approach_carry, aim_carry] ",
+        "      complex_templates: [approach_carry, aim_carry] ",
         "      complex_templates: [then, align_carry, then] ",
         &[
             &format!(

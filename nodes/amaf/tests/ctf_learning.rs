@@ -12,9 +12,9 @@
 //! seed 11 and not on seed 12 before 2026-12-25 (`decrease_distance` on the puck 13 / 20
 //! with the encoding of angles before); with config/ctf.yaml's 16,000-transition model
 //! window they give 159 of 160 (seed 11: 20 20 20 20, seed 12: 20 19 20 20). `skill_eval`
-//! on seeds 1-12 under config/ctf.yaml gives 942 of 960 trials, 13 to 20 of 20 per skill
-//! and seed (docs/lab/2026-12-25-model-window.md). The floor of 80 % fails a real loss
-//! of skill, not one seed's draw.
+//! on seeds 1-12 under config/ctf.yaml gives 939 of 960 trials, 17 to 20 of 20 per skill
+//! and seed (without the `then` template; docs/lab/2026-12-25-no-then-template.md). The
+//! floor of 80 % fails a real loss of skill, not one seed's draw.
 //!
 //! AMAF sees the paper's objects (Sec. V: goal, puck, and the robot's own speed and
 //! turn rate). config/ctf.yaml adds the approach way `puck0_approach`, which spreads the
