@@ -57,10 +57,7 @@ fn ctf_yaml_section_gives_the_ctf_settings() {
     );
     {
         use eslas_amaf::template::StandardTemplate::*;
-        assert_eq!(
-            c.curriculum.complex_templates,
-            [ApproachCarry, AimCarry]
-        );
+        assert_eq!(c.curriculum.complex_templates, [ApproachCarry, AimCarry]);
     }
     assert_eq!(
         c.curriculum.unreliable_rank_rate,
