@@ -833,30 +833,75 @@ mod tests {
         (cfg, pmm)
     }
 
+    /// A CENTRAL LOG of `ticks` transitions, each `(before, output, after)` from `draw`
+    /// with a random stream seeded by `seed`.
+    fn random_log(
+        ticks: u64,
+        seed: u64,
+        mut draw: impl FnMut(&mut ChaCha8Rng) -> (Vec<Option<f64>>, Vec<f64>, Vec<Option<f64>>),
+    ) -> CentralLog {
+        let mut log = CentralLog::new(5000, 10);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        for tick in 0..ticks {
+            let (before, output, after) = draw(&mut rng);
+            log.push_transition(Transition {
+                tick,
+                before,
+                output,
+                after,
+            });
+        }
+        log
+    }
+
+    /// The step "decrease each of `properties` of target 0" (weight 1, coefficient 1,
+    /// t_R 0.05, s_R 2) with `keep_out`.
+    fn decrease_step(properties: &[&str], keep_out: Option<crate::action::KeepOut>) -> StepDef {
+        use crate::action::{CoefficientFn, RefDef, WeightedDef};
+        StepDef {
+            references: properties
+                .iter()
+                .map(|p| RefDef {
+                    control: Control::Decrease,
+                    property: (*p).into(),
+                    target_index: 0,
+                    weight: 1.0,
+                    relation: None,
+                })
+                .collect(),
+            success_threshold: 0.05,
+            precondition_threshold: 2.0,
+            actions: properties
+                .iter()
+                .map(|p| WeightedDef {
+                    control: Control::Decrease,
+                    property: (*p).into(),
+                    target_index: 0,
+                    coefficient: CoefficientFn::constant(1.0),
+                    relation: None,
+                })
+                .collect(),
+            keep_out,
+        }
+    }
+
     /// A rollout encodes each angle once a tick for all its models: it predicts, bit for
     /// bit, what each model's own `predict_next` gives tick by tick from the same state.
     #[test]
     fn a_rollout_equals_the_models_tick_by_tick() {
-        use crate::action::{CoefficientFn, RefDef, StepDef, WeightedDef};
         let mut reg = KeyRegistry::default();
         let ka = reg.intern("o", "angle");
         let kx = reg.intern("o", "x");
-        let mut log = CentralLog::new(5000, 10);
-        let mut rng = ChaCha8Rng::seed_from_u64(8);
-        for t in 0..900 {
+        let mut log = random_log(900, 8, |rng| {
             let a: f64 = rng.random_range(-3.1..3.1);
             let x: f64 = rng.random_range(-2.0..2.0);
             let m0: f64 = rng.random_range(-100.0..100.0);
-            log.push_transition(Transition {
-                tick: t,
-                before: vec![Some(a), Some(x)],
-                output: vec![m0],
-                after: vec![
-                    Some(crate::control::wrap_angle(a + 0.2 * m0 / 100.0)),
-                    Some(x + 0.1 * a.cos()),
-                ],
-            });
-        }
+            let after = vec![
+                Some(crate::control::wrap_angle(a + 0.2 * m0 / 100.0)),
+                Some(x + 0.1 * a.cos()),
+            ];
+            (vec![Some(a), Some(x)], vec![m0], after)
+        });
         let mut cfg = AmafConfig {
             dof: 1,
             ..AmafConfig::default()
@@ -864,25 +909,7 @@ mod tests {
         cfg.perception.angular_properties = vec!["angle".into()];
         let mut pmm = PredictionModelManager::default();
         pmm.learn(&mut log, &reg, &cfg, &|_| true);
-        let step = StepDef {
-            references: vec![RefDef {
-                control: Control::Decrease,
-                property: "x".into(),
-                target_index: 0,
-                weight: 1.0,
-                relation: None,
-            }],
-            success_threshold: 0.05,
-            precondition_threshold: 2.0,
-            actions: vec![WeightedDef {
-                control: Control::Decrease,
-                property: "x".into(),
-                target_index: 0,
-                coefficient: CoefficientFn::constant(1.0),
-                relation: None,
-            }],
-            keep_out: None,
-        };
+        let step = decrease_step(&["x"], None);
         let targets = vec!["o".to_string()];
         let now: BTreeMap<KeyId, f64> = [(ka, 2.9), (kx, 1.0)].into_iter().collect();
         let obj = Objective::new(
@@ -1025,45 +1052,19 @@ mod tests {
     /// finds such a plan, better than the best held output, within its budget.
     #[test]
     fn a_plan_of_two_outputs_beats_every_held_output() {
-        use crate::action::{CoefficientFn, RefDef, StepDef, WeightedDef};
         let mut reg = KeyRegistry::default();
         let kx = reg.intern("o", "x");
         let kv = reg.intern("o", "v");
-        let mut log = CentralLog::new(5000, 10);
-        let mut rng = ChaCha8Rng::seed_from_u64(5);
-        for t in 0..800 {
+        let mut log = random_log(800, 5, |rng| {
             let x: f64 = rng.random_range(-2.0..2.0);
             let v: f64 = rng.random_range(-1.0..1.0);
             let m0: f64 = rng.random_range(-100.0..100.0);
-            log.push_transition(Transition {
-                tick: t,
-                before: vec![Some(x), Some(v)],
-                output: vec![m0],
-                after: vec![Some(x + 0.1 * v), Some(v + 0.1 * m0 / 100.0)],
-            });
-        }
+            let after = vec![Some(x + 0.1 * v), Some(v + 0.1 * m0 / 100.0)];
+            (vec![Some(x), Some(v)], vec![m0], after)
+        });
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
         let (_, pmm) = polynomial_models(&mut log, &reg, 1);
-        let dec = |p: &str| RefDef {
-            control: Control::Decrease,
-            property: p.into(),
-            target_index: 0,
-            weight: 1.0,
-            relation: None,
-        };
-        let act = |p: &str| WeightedDef {
-            control: Control::Decrease,
-            property: p.into(),
-            target_index: 0,
-            coefficient: CoefficientFn::constant(1.0),
-            relation: None,
-        };
-        let step = StepDef {
-            references: vec![dec("x"), dec("v")],
-            success_threshold: 0.05,
-            precondition_threshold: 2.0,
-            actions: vec![act("x"), act("v")],
-            keep_out: None,
-        };
+        let step = decrease_step(&["x", "v"], None);
         let targets = vec!["o".to_string()];
         let now: BTreeMap<KeyId, f64> = [(kx, 1.0), (kv, 0.0)].into_iter().collect();
         let obj = Objective::new(
@@ -1127,41 +1128,17 @@ mod tests {
     /// least 0.5" the chosen output stops x near 0.5.
     #[test]
     fn a_keep_out_holds_the_predicted_way_out_of_its_region() {
-        use crate::action::{CoefficientFn, KeepOut, RefDef, StepDef, WeightedDef};
+        use crate::action::KeepOut;
         let mut reg = KeyRegistry::default();
         let kx = reg.intern("o", "x");
-        let mut log = CentralLog::new(5000, 10);
-        let mut rng = ChaCha8Rng::seed_from_u64(9);
-        for t in 0..400 {
+        let mut log = random_log(400, 9, |rng| {
             let x: f64 = rng.random_range(-2.0..2.0);
             let m0: f64 = rng.random_range(-100.0..100.0);
-            log.push_transition(Transition {
-                tick: t,
-                before: vec![Some(x)],
-                output: vec![m0],
-                after: vec![Some(x + 0.001 * m0)],
-            });
-        }
+            (vec![Some(x)], vec![m0], vec![Some(x + 0.001 * m0)])
+        });
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
         let (_, pmm) = polynomial_models(&mut log, &reg, 1);
-        let step = |keep_out: Option<KeepOut>| StepDef {
-            references: vec![RefDef {
-                control: Control::Decrease,
-                property: "x".into(),
-                target_index: 0,
-                weight: 1.0,
-                relation: None,
-            }],
-            success_threshold: 0.05,
-            precondition_threshold: 2.0,
-            actions: vec![WeightedDef {
-                control: Control::Decrease,
-                property: "x".into(),
-                target_index: 0,
-                coefficient: CoefficientFn::constant(1.0),
-                relation: None,
-            }],
-            keep_out,
-        };
+        let step = |keep_out: Option<KeepOut>| decrease_step(&["x"], keep_out);
         let targets = vec!["o".to_string()];
         let now: BTreeMap<KeyId, f64> = [(kx, 1.0)].into_iter().collect();
         let settings = ObjectiveSettings {
