@@ -20,7 +20,7 @@
 use crate::action::{Relation, StepDef, ValueSource};
 use crate::config::{AmafConfig, PolarPair};
 use crate::log::{KeyId, KeyRegistry};
-use crate::prediction::{encoded_len, on_circle, PredictionModel, PredictionModelManager};
+use crate::prediction::{encode, on_circle, PredictionModel, PredictionModelManager};
 use crate::regress::MAX_DIM;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -50,10 +50,6 @@ struct RolloutModel<'a> {
     model: &'a PredictionModel,
     target: usize,
     inputs: Vec<usize>,
-    /// Per input, whether f takes it as an angle, (cos, sin) ([`PredictionModel::circular_inputs`]).
-    circular: Vec<bool>,
-    /// The number of values the model's inputs give f ([`encoded_len`]).
-    encoded_inputs: usize,
 }
 
 /// What an [`Objective`] reads of the configuration.
@@ -240,17 +236,13 @@ impl<'a> Objective<'a> {
                 Some(RolloutModel {
                     model: m,
                     target,
-                    encoded_inputs: encoded_len(inputs.len(), &m.circular_inputs),
-                    circular: (0..inputs.len())
-                        .map(|j| m.circular_inputs.get(j).copied().unwrap_or(false))
-                        .collect(),
                     inputs,
                 })
             })
             .collect();
         let mut angles: Vec<usize> = models
             .iter()
-            .flat_map(|rm| rm.inputs.iter().zip(&rm.circular))
+            .flat_map(|rm| rm.inputs.iter().zip(&rm.model.circular_inputs))
             .filter(|(_, c)| **c)
             .map(|(i, _)| *i)
             .collect();
@@ -457,23 +449,14 @@ impl<'a> Objective<'a> {
                 circle[i] = on_circle(state[i]);
             }
             for rm in &self.models {
-                if rm.encoded_inputs + u.len() > MAX_DIM {
-                    return None;
-                }
-                let mut n = 0;
-                for (&i, &c) in rm.inputs.iter().zip(&rm.circular) {
-                    if c {
-                        buf[n..n + 2].copy_from_slice(&circle[i]);
-                        n += 2;
-                    } else {
-                        buf[n] = state[i];
-                        n += 1;
-                    }
-                }
-                for m in u {
-                    buf[n] = m / 100.0;
-                    n += 1;
-                }
+                let n = encode(
+                    rm.inputs.len(),
+                    &rm.model.circular_inputs,
+                    |j| state[rm.inputs[j]],
+                    |j| circle[rm.inputs[j]],
+                    u,
+                    &mut buf,
+                )?;
                 next[rm.target] = rm.model.predict_encoded(state[rm.target], &buf[..n]);
                 *evals += 1;
             }

@@ -78,21 +78,36 @@ pub(crate) fn on_circle(angle: f64) -> [f64; 2] {
     [angle.cos(), angle.sin()]
 }
 
-/// Writes the input values (`circular` as in [`InputSet`]) into `out` as f takes them;
-/// returns the number written, or `None` if `out` is shorter than [`encoded_len`].
+/// Writes f's inputs into `out` in the one layout every model takes: for each of the `n`
+/// inputs j, in order, `circle(j)` (its angle as (cos, sin), [`on_circle`]) where
+/// `circular` flags it (missing flags count as `false`, [`InputSet`]), else `value(j)`;
+/// then each output M as M / 100. Returns the number of values written, or `None` if `out`
+/// is shorter. `circle` lets a caller that encodes the inputs of several models from one
+/// state compute each angle's point once (the ERROR MINIMIZER's rollouts).
 #[inline]
-fn encode_inputs(values: &[f64], circular: &[bool], out: &mut [f64]) -> Option<usize> {
-    let mut n = 0;
-    for (j, v) in values.iter().enumerate() {
+pub(crate) fn encode(
+    n: usize,
+    circular: &[bool],
+    value: impl Fn(usize) -> f64,
+    circle: impl Fn(usize) -> [f64; 2],
+    output: &[f64],
+    out: &mut [f64],
+) -> Option<usize> {
+    let mut k = 0;
+    for j in 0..n {
         if circular.get(j).copied().unwrap_or(false) {
-            out.get_mut(n..n + 2)?.copy_from_slice(&on_circle(*v));
-            n += 2;
+            out.get_mut(k..k + 2)?.copy_from_slice(&circle(j));
+            k += 2;
         } else {
-            *out.get_mut(n)? = *v;
-            n += 1;
+            *out.get_mut(k)? = value(j);
+            k += 1;
         }
     }
-    Some(n)
+    for m in output {
+        *out.get_mut(k)? = m / 100.0;
+        k += 1;
+    }
+    Some(k)
 }
 
 impl PredictionModel {
@@ -107,22 +122,23 @@ impl PredictionModel {
         output: &[f64],
         buf: &mut [f64],
     ) -> f64 {
-        let Some(n) = encode_inputs(inputs, &self.circular_inputs, buf) else {
-            return f64::NAN;
-        };
-        let Some(outs) = buf.get_mut(n..n + output.len()) else {
-            return f64::NAN;
-        };
-        for (b, m) in outs.iter_mut().zip(output) {
-            *b = m / 100.0;
+        let encoded = encode(
+            inputs.len(),
+            &self.circular_inputs,
+            |j| inputs[j],
+            |j| on_circle(inputs[j]),
+            output,
+            buf,
+        );
+        match encoded {
+            Some(n) => self.predict_encoded(current, &buf[..n]),
+            None => f64::NAN,
         }
-        self.predict_encoded(current, &buf[..n + output.len()])
     }
 
-    /// Predicted next value of p from its inputs as f takes them: the encoded inputs
-    /// (each angle as (cos, sin), [`InputSet`]) followed by the output M / 100, as
-    /// [`PredictionModel::predict_next`] lays them out. For callers that encode the
-    /// inputs of several models at once (the ERROR MINIMIZER's rollouts).
+    /// Predicted next value of p from its inputs as f takes them ([`encode`]'s layout):
+    /// for callers that encode the inputs of several models at once (the ERROR
+    /// MINIMIZER's rollouts).
     #[inline]
     pub fn predict_encoded(&self, current: f64, encoded: &[f64]) -> f64 {
         let d = self.f.predict(encoded);
