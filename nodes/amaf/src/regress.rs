@@ -601,13 +601,6 @@ impl Regressor {
     fn poly_sum<const N: usize>(&self, z: &[f64]) -> f64 {
         let pw = powers::<N>(z, self.degree);
         let st = self.terms.stride.max(1);
-        let term = |t: &[u16], w: f64| {
-            let mut v = w;
-            for j in t {
-                v *= pw.get(*j as usize).copied().unwrap_or(1.0);
-            }
-            v
-        };
         let n = (self.terms.idx.len() / st).min(self.weights.len());
         let whole = n / 4 * 4;
         let s = poly::partial_sums(
@@ -627,7 +620,7 @@ impl Regressor {
             .take(n)
             .skip(whole)
         {
-            acc += term(t, *w);
+            acc += poly::term(&pw, t, *w);
         }
         acc
     }

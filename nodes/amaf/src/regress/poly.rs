@@ -66,16 +66,23 @@ pub(super) fn partial_sums(
     scalar(pw, idx, st, w)
 }
 
+/// One term: its weight `w` times the powers its factor list `t` indexes, left to right
+/// (an index past `pw` counts as 1).
+#[inline]
+pub(super) fn term(pw: &[f64], t: &[u16], w: f64) -> f64 {
+    let mut v = w;
+    for j in t {
+        v *= pw.get(*j as usize).copied().unwrap_or(1.0);
+    }
+    v
+}
+
 /// The plain loop of [`partial_sums`].
 fn scalar(pw: &[f64], idx: &[u16], st: usize, w: &[f64]) -> [f64; 4] {
     let mut s = [0.0f64; 4];
     for (t4, w4) in idx.chunks_exact(4 * st).zip(w.chunks_exact(4)) {
         for ((si, t), w) in s.iter_mut().zip(t4.chunks_exact(st)).zip(w4) {
-            let mut v = *w;
-            for j in t {
-                v *= pw.get(*j as usize).copied().unwrap_or(1.0);
-            }
-            *si += v;
+            *si += term(pw, t, *w);
         }
     }
     s
