@@ -9,6 +9,7 @@
 #                             [--conditions "learning learning-hint manual oracle smdp-q"]
 #                             [--variant-experiments N] [--variant-pushes K]
 #                             [--variant-conditions "learning manual oracle"]
+#                             [--variant-learning-experiments N]
 #                             [--variants "arena8 noise3x ..." | --variants none]
 #                             [--amaf-state FILE]
 #                             [--learning-experiments N] [--learning-pushes K]
@@ -20,7 +21,8 @@
 # Seeds: the evaluation seeds start at 1001 (settings are chosen on seeds 1-100 of the
 # base world only; the variants and seeds from 1000 on are for evaluation).
 # --learning-*: a smaller protocol for the (slow) learning conditions in the base world;
-# the page says so. --long-*: a longer run of the learning condition (default 64 x 60,
+# the page says so. --variant-learning-experiments: the same for the learning conditions
+# of the variants (default: --variant-experiments). --long-*: a longer run of the learning condition (default 64 x 60,
 # from the same seed), reported per block of 10 pushes in a section of its own: does the
 # learner stay converged past the protocol's push 30? --long-experiments 0 leaves it out.
 #
@@ -31,7 +33,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 experiments=200 pushes=30 seed=1001 out=results/protocol amaf_state="" lexp="" lpush=""
 conditions="learning learning-hint manual oracle smdp-q"
-vexp=32 vpush=30 vconditions="learning manual oracle"
+vexp=32 vpush=30 vconditions="learning manual oracle" vlexp=""
 variants=$(ls config/variants/*.yaml 2>/dev/null | xargs -n1 basename 2>/dev/null | sed 's/\.yaml$//' | tr '\n' ' ')
 long_exp_default=64 long_push_default=60
 long_exp=$long_exp_default long_push=$long_push_default
@@ -46,6 +48,7 @@ while [ $# -gt 0 ]; do
     --variant-experiments) vexp=$2; shift 2 ;;
     --variant-pushes) vpush=$2; shift 2 ;;
     --variant-conditions) vconditions=$2; shift 2 ;;
+    --variant-learning-experiments) vlexp=$2; shift 2 ;;
     --variants) variants=$2; [ "$variants" != none ] || variants=""; shift 2 ;;
     --amaf-state) amaf_state=$2; shift 2 ;;
     --learning-experiments) lexp=$2; shift 2 ;;
@@ -68,8 +71,10 @@ for c in $conditions; do
 done
 for v in $variants; do
   for c in $vconditions; do
-    echo "results.sh: world $v, $c, $vexp x $vpush, seeds $seed-$((seed + vexp - 1))" >&2
-    ./target/release/eslas_experiment --condition "$c" --experiments "$vexp" --pushes "$vpush" \
+    e=$vexp
+    case "$c" in learning*) e=${vlexp:-$vexp} ;; esac
+    echo "results.sh: world $v, $c, $e x $vpush, seeds $seed-$((seed + e - 1))" >&2
+    ./target/release/eslas_experiment --condition "$c" --experiments "$e" --pushes "$vpush" \
       --seed "$seed" --variant "config/variants/$v.yaml" --out "$out/worlds/$v/$c" "${resume[@]}"
   done
 done
@@ -102,6 +107,7 @@ cmd="launch_scripts/results.sh --experiments $experiments --pushes $pushes --see
 [ -n "$variants" ] || cmd="$cmd --variants none"
 [ -z "$lexp" ] || cmd="$cmd --learning-experiments $lexp"
 [ -z "$lpush" ] || cmd="$cmd --learning-pushes $lpush"
+[ -z "$vlexp" ] || cmd="$cmd --variant-learning-experiments $vlexp"
 [ "$long_exp" = "$long_exp_default" ] && [ "$long_push" = "$long_push_default" ] || cmd="$cmd --long-experiments $long_exp --long-pushes $long_push"
 ./target/release/eslas_report --command "$cmd" --variants "$out/worlds" \
   --markdown docs/RESULTS.md --figures docs/figures --append "$extra" "${longer[@]}" "${runs[@]}"
