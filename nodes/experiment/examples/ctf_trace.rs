@@ -13,7 +13,8 @@
 //! ones by name; at the end, the first push after which one was). Environment switches:
 //! `CTF_TRACE_Q` (every region's values), `CTF_TRACE_AMAF` (AMAF's decision counts and target lists),
 //! `CTF_TRACE_SKILL=<id prefix>` (every second of a running skill), `CTF_TRACE_STUCK`
-//! (poses every 30 s). At the end: the sim seconds each step of a commanded multi-step skill
+//! (poses every 30 s), `CTF_TRACE_MOVED` (at the end, each property's best prediction
+//! model's residuals over the CENTRAL LOG, in robust standard deviations). At the end: the sim seconds each step of a commanded multi-step skill
 //! ran, by tens of pushes and by whether the puck was within 1 m of a wall; the sim seconds
 //! the robot was commanded a tangent speed of 30 % or more, and of them at a standstill
 //! (pinned, as against a wall); the timed-out pushes, and how many left the puck at a wall;
@@ -447,6 +448,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ratio(a.mean_realized_ratio()),
         a.kept_half_promise
     );
+    if std::env::var_os("CTF_TRACE_MOVED").is_some() {
+        model_residuals(cores.amaf.knowledge());
+    }
     let later = &times[times.len().min(1)..];
     println!(
         "mean push time: all {:.1} s, pushes 2.. {:.1} s",
@@ -454,6 +458,63 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         later.iter().sum::<f64>() / later.len().max(1) as f64
     );
     Ok(())
+}
+
+/// `CTF_TRACE_MOVED`: per predicted property, the residuals of its best prediction model
+/// over the transitions in the CENTRAL LOG, as robust standard deviations (1.4826 x the
+/// median absolute residual): the share beyond 3 (what the trimmed refit leaves out) and
+/// beyond 10. An object that something other than the robot's own motion moves (a
+/// pushed puck) has more large residuals than one that nothing moves.
+fn model_residuals(k: &eslas_amaf::Knowledge) {
+    let mut buf = [0.0f64; 64];
+    for (key, ids) in &k.prediction.ranking {
+        let Some(m) = ids.first().and_then(|id| k.prediction.models.get(id)) else {
+            continue;
+        };
+        let mut r: Vec<f64> = Vec::new();
+        for t in &k.log.transitions {
+            let (Some(Some(cur)), Some(Some(next))) = (t.before.get(*key), t.after.get(*key))
+            else {
+                continue;
+            };
+            let Some(inputs) = m
+                .inputs
+                .iter()
+                .map(|&i| t.before.get(i).copied().flatten())
+                .collect::<Option<Vec<f64>>>()
+            else {
+                continue;
+            };
+            let p = m.predict_next(*cur, &inputs, &t.output, &mut buf);
+            let d = next - p;
+            let d = if m.angular {
+                eslas_amaf::control::wrap_angle(d)
+            } else {
+                d
+            };
+            if d.is_finite() {
+                r.push(d.abs());
+            }
+        }
+        if r.is_empty() {
+            continue;
+        }
+        r.sort_by(f64::total_cmp);
+        let sd = 1.4826 * r[r.len() / 2];
+        let beyond = |f: f64| r.iter().filter(|&&x| x > f * sd).count() as f64 / r.len() as f64;
+        let name = k
+            .registry
+            .key(*key)
+            .map_or(format!("#{key}"), |(o, q)| format!("{o}.{q}"));
+        println!(
+            "residuals: {name} ({}): n {} robust sd {:.4}, beyond 3 sd {:.2} %, beyond 10 sd {:.2} %",
+            m.id,
+            r.len(),
+            sd,
+            100.0 * beyond(3.0),
+            100.0 * beyond(10.0)
+        );
+    }
 }
 
 /// 0 / 1: `train` chosen while (region, train) was untried / tried; 2 / 3: the same for a
