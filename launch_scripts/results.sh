@@ -22,9 +22,10 @@
 # base world only; the variants and seeds from 1000 on are for evaluation).
 # --learning-*: a smaller protocol for the (slow) learning conditions in the base world;
 # the page says so. --variant-learning-experiments: the same for the learning conditions
-# of the variants (default: --variant-experiments). --long-*: a longer run of the learning condition (default 64 x 60,
-# from the same seed), reported per block of 10 pushes in a section of its own: does the
-# learner stay converged past the protocol's push 30? --long-experiments 0 leaves it out.
+# of the variants (default: --variant-experiments). --long-*: a longer run of the
+# learning condition (default 64 x 60, from the same seed), reported per block of 10
+# pushes in a section of its own: does the learner stay converged past the protocol's
+# push 30? --long-experiments 0 leaves it out.
 #
 # Fig. 16 is drawn from an AMAF knowledge file (--amaf-state, default: the newest
 # results/ctf-*/state/amaf.json that launch_scripts/ctf.sh left).

@@ -60,6 +60,13 @@ impl KeyRegistry {
         self.keys.get(id).map(|(o, p)| (o.as_str(), p.as_str()))
     }
 
+    /// `object.property` of an id (`#id` for an unknown one), as model ids and logs name it.
+    pub fn name(&self, id: KeyId) -> String {
+        self.key(id)
+            .map(|(o, p)| format!("{o}.{p}"))
+            .unwrap_or_else(|| format!("#{id}"))
+    }
+
     /// Number of keys.
     pub fn len(&self) -> usize {
         self.keys.len()

@@ -379,12 +379,6 @@ pub struct PredictionModelManager {
     pub ranking: BTreeMap<KeyId, Vec<String>>,
 }
 
-fn key_name(reg: &KeyRegistry, k: KeyId) -> String {
-    reg.key(k)
-        .map(|(o, p)| format!("{o}.{p}"))
-        .unwrap_or_else(|| format!("#{k}"))
-}
-
 impl PredictionModelManager {
     /// Refits every model from the log and updates the rankings (a learning step).
     pub fn learn(
@@ -458,11 +452,11 @@ impl PredictionModelManager {
                 let id_of = |vname: &str| {
                     format!(
                         "pm/{}/P={}/{}",
-                        key_name(reg, key),
+                        reg.name(key),
                         inputs
                             .keys
                             .iter()
-                            .map(|k| key_name(reg, *k))
+                            .map(|k| reg.name(*k))
                             .collect::<Vec<_>>()
                             .join(","),
                         vname

@@ -14,8 +14,8 @@
 //! `CTF_TRACE_Q` (every region's values), `CTF_TRACE_AMAF` (AMAF's decision counts and target lists),
 //! `CTF_TRACE_SKILL=<id prefix>` (every second of a running skill), `CTF_TRACE_STUCK`
 //! (poses every 30 s), `CTF_TRACE_MOVED` (at the end, each property's best prediction
-//! model's residuals over the CENTRAL LOG, in robust standard deviations). At the end: the sim seconds each step of a commanded multi-step skill
-//! ran, by tens of pushes and by whether the puck was within 1 m of a wall; the sim seconds
+//! model's residuals over the CENTRAL LOG, in robust standard deviations). At the end:
+//! the sim seconds each step of a commanded multi-step skill ran, by tens of pushes and by whether the puck was within 1 m of a wall; the sim seconds
 //! the robot was commanded a tangent speed of 30 % or more, and of them at a standstill
 //! (pinned, as against a wall); the timed-out pushes, and how many left the puck at a wall;
 //! per action (and step, of a multi-step one) running when a push's puck first came within
@@ -466,7 +466,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 /// beyond 10. An object that something other than the robot's own motion moves (a
 /// pushed puck) has more large residuals than one that nothing moves.
 fn model_residuals(k: &eslas_amaf::Knowledge) {
-    let mut buf = [0.0f64; 64];
+    let mut buf = [0.0f64; eslas_amaf::regress::MAX_DIM];
     for (key, ids) in &k.prediction.ranking {
         let Some(m) = ids.first().and_then(|id| k.prediction.models.get(id)) else {
             continue;
@@ -502,10 +502,7 @@ fn model_residuals(k: &eslas_amaf::Knowledge) {
         r.sort_by(f64::total_cmp);
         let sd = 1.4826 * r[r.len() / 2];
         let beyond = |f: f64| r.iter().filter(|&&x| x > f * sd).count() as f64 / r.len() as f64;
-        let name = k
-            .registry
-            .key(*key)
-            .map_or(format!("#{key}"), |(o, q)| format!("{o}.{q}"));
+        let name = k.registry.name(*key);
         println!(
             "residuals: {name} ({}): n {} robust sd {:.4}, beyond 3 sd {:.2} %, beyond 10 sd {:.2} %",
             m.id,
