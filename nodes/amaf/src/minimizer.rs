@@ -12,10 +12,12 @@
 //! ticks of the rollout and divided by its horizon: a soft constraint on the way, not only
 //! on where the horizon ends.
 //!
-//! Budget: in lockstep mode counted in model evaluations (deterministic); in
-//! free-running mode a wall-clock deadline, checked before every candidate: a candidate is
-//! only started if the slowest one so far would still end by the deadline, so the search
-//! overshoots it by at most the misestimate of one candidate (tens of microseconds here).
+//! Budget: in lockstep mode counted in model evaluations (deterministic), and at most
+//! [`CANDIDATES_PER_PAID_ROLLOUT`] x the candidates it pays full rollouts for (a blocked
+//! candidate costs no evaluation); in free-running mode a wall-clock deadline, checked
+//! before every candidate: a candidate is only started if the slowest one so far would
+//! still end by the deadline, so the search overshoots it by at most the misestimate of
+//! one candidate (tens of microseconds here).
 
 use crate::action::{Relation, StepDef, ValueSource};
 use crate::config::{AmafConfig, PolarPair};
@@ -35,7 +37,25 @@ pub enum Budget {
     WallTime(std::time::Instant),
 }
 
+/// A search in model evaluations also ends after this many times the candidates its budget
+/// pays full rollouts for: a candidate predicted blocked
+/// ([`Objective::with_blocked`]) costs no evaluation, so a search whose candidates are all
+/// blocked (a blocked radius that covers the outputs) would otherwise never spend its
+/// budget. A search of free-running mode ends at its deadline anyway.
+pub const CANDIDATES_PER_PAID_ROLLOUT: u64 = 16;
+
 impl Budget {
+    /// The most candidates a search of rollouts costing `rollout_evals` each may try
+    /// ([`CANDIDATES_PER_PAID_ROLLOUT`]); unbounded on a wall-time budget.
+    fn max_candidates(&self, rollout_evals: u64) -> u64 {
+        match self {
+            Budget::Evaluations(n) => {
+                CANDIDATES_PER_PAID_ROLLOUT.saturating_mul((n / rollout_evals.max(1)).max(1))
+            }
+            Budget::WallTime(_) => u64::MAX,
+        }
+    }
+
     /// Whether the search must stop: `evals` evaluations used, or (wall time) one more
     /// candidate taking `candidate` would end past the deadline.
     fn exhausted(&self, evals: u64, candidate: std::time::Duration) -> bool {
@@ -313,7 +333,12 @@ impl<'a> Objective<'a> {
 
     /// Number of model evaluations one call of [`Objective::evaluate`] costs.
     pub fn cost(&self) -> u64 {
-        (self.models.len() * self.horizon) as u64
+        self.rollout_cost(self.horizon)
+    }
+
+    /// Number of model evaluations a rollout of `horizon` ticks costs.
+    pub fn rollout_cost(&self, horizon: usize) -> u64 {
+        (self.models.len() * horizon) as u64
     }
 
     /// The keys of the rollout state.
@@ -506,6 +531,8 @@ impl OutputSequence for [Vec<f64>] {
 struct Anytime<C> {
     evals: u64,
     candidates: u32,
+    /// The most candidates to try ([`Budget::max_candidates`]).
+    max_candidates: u64,
     best: C,
     best_e: f64,
     /// Wall time of the slowest candidate so far (wall-time budget only).
@@ -514,10 +541,12 @@ struct Anytime<C> {
 }
 
 impl<C> Anytime<C> {
-    fn new(start: C, budget: &Budget) -> Self {
+    /// A search on `budget` whose full rollouts cost `rollout_evals` evaluations each.
+    fn new(start: C, budget: &Budget, rollout_evals: u64) -> Self {
         Self {
             evals: 0,
             candidates: 0,
+            max_candidates: budget.max_candidates(rollout_evals),
             best: start,
             best_e: f64::INFINITY,
             slowest: std::time::Duration::ZERO,
@@ -545,9 +574,12 @@ impl<C> Anytime<C> {
         }
     }
 
-    /// Whether the budget is spent (at least one candidate is always evaluated).
+    /// Whether the budget is spent, or the most candidates tried (at least one candidate is
+    /// always evaluated).
     fn done(&self, budget: &Budget) -> bool {
-        self.candidates > 0 && budget.exhausted(self.evals, self.slowest)
+        self.candidates > 0
+            && (budget.exhausted(self.evals, self.slowest)
+                || u64::from(self.candidates) >= self.max_candidates)
     }
 }
 
@@ -611,7 +643,11 @@ pub fn minimize_plan(
 ) -> PlanResult {
     let dof = obj.dof;
     let horizon = horizon.max(2);
-    let mut s = Anytime::new(Plan::constant(&vec![0.0; dof]), &budget);
+    let mut s = Anytime::new(
+        Plan::constant(&vec![0.0; dof]),
+        &budget,
+        obj.rollout_cost(horizon),
+    );
     let try_plan = |s: &mut Anytime<Plan>, mut p: Plan| {
         clamp_output(&mut p.first);
         clamp_output(&mut p.then);
@@ -726,7 +762,7 @@ pub fn minimize(
         e
     };
     let dof = obj.dof;
-    let mut s = Anytime::new(vec![0.0; dof], &budget);
+    let mut s = Anytime::new(vec![0.0; dof], &budget, obj.cost());
     let mut seed_errors = Vec::new();
     for seed in seeds {
         if seed.len() != dof {
@@ -1027,6 +1063,30 @@ mod tests {
             state: &[0.5],
         };
         assert_eq!(v.value(0, "x"), Some(0.5));
+        // every output blocked (a radius over the whole output square): no candidate costs
+        // an evaluation, and both searches still end, after their most candidates
+        let blocked = obj.with_blocked(&[vec![0.0, 0.0]], 300.0);
+        let r = minimize(
+            &blocked,
+            &[vec![0.0, 0.0]],
+            Budget::Evaluations(200),
+            &mut rng,
+        );
+        assert_eq!(r.evaluations, 0);
+        assert_eq!(
+            u64::from(r.candidates),
+            CANDIDATES_PER_PAID_ROLLOUT * (200 / blocked.cost())
+        );
+        assert_eq!(r.error, blocked.current_error());
+        let plan = minimize_plan(
+            &blocked,
+            10,
+            &[Plan::constant(&[0.0, 0.0])],
+            Budget::Evaluations(200),
+            &mut rng,
+        );
+        assert_eq!(plan.evaluations, 0);
+        assert_eq!(plan.error, blocked.current_error());
     }
 
     /// A double integrator (x' = x + 0.1 v, v' = v + 0.1 m0 / 100) and the step "x and v
