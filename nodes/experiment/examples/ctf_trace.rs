@@ -11,12 +11,13 @@
 //! pucks), the sim seconds each action ran and how many commands issued it, regions,
 //! interactions, the splits/merges by heuristic, and the skills offered (the multi-target
 //! ones by name; at the end, the first push after which one was). Environment switches:
-//! `CTF_TRACE_Q` (every region's values), `CTF_TRACE_AMAF` (AMAF's decision counts and target lists),
-//! `CTF_TRACE_SKILL=<id prefix>` (every second of a running skill), `CTF_TRACE_STUCK`
-//! (poses every 30 s), `CTF_TRACE_MOVED` (at the end, each property's best prediction
-//! model's residuals over the CENTRAL LOG, in robust standard deviations). At the end:
-//! the sim seconds each step of a commanded multi-step skill ran, by tens of pushes and by whether the puck was within 1 m of a wall; the sim seconds
-//! the robot was commanded a tangent speed of 30 % or more, and of them at a standstill
+//! `CTF_TRACE_Q` (every region's values), `CTF_TRACE_AMAF` (AMAF's decision counts and
+//! target lists), `CTF_TRACE_SKILL=<id prefix>` (every second of a running skill),
+//! `CTF_TRACE_STUCK` (poses every 30 s), `CTF_TRACE_MOVED` (at the end, each property's
+//! best prediction model's residuals over the CENTRAL LOG, in robust standard deviations).
+//! At the end: the sim seconds each step of a commanded multi-step skill ran, by tens of
+//! pushes and by whether the puck was within 1 m of a wall; the sim seconds the robot was
+//! commanded a tangent speed of 30 % or more, and of them at a standstill
 //! (pinned, as against a wall); the timed-out pushes, and how many left the puck at a wall;
 //! per action (and step, of a multi-step one) running when a push's puck first came within
 //! 0.4 m of a wall, those pushes and how many of them were delivered after all; per action
